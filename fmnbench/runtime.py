@@ -1,0 +1,60 @@
+"""The one place where Taichi is initialised.
+
+Kernels never call ``ti.init`` themselves; they call :func:`ensure_init`, which initialises
+Taichi lazily on first use with the settings chosen by :func:`configure` (the CLI's
+``--arch/--threads`` options) or with the defaults (CPU backend, f64, all cores).
+"""
+
+from __future__ import annotations
+
+import os
+
+_settings = {"arch": "cpu", "threads": None}
+_initialised = False
+
+
+def configure(arch: str = "cpu", threads: int | None = None) -> None:
+    """Choose the Taichi backend before the first kernel runs.
+
+    ``arch`` is ``"cpu"`` (default), ``"cuda"``, ``"vulkan"`` or ``"gpu"``; ``threads`` caps the
+    number of CPU threads (None: all cores). Calling it again after Taichi started with other
+    settings is an error, because Taichi cannot be re-initialised without losing compiled kernels.
+    """
+    if arch not in ("cpu", "cuda", "vulkan", "gpu"):
+        raise ValueError(f"arch must be one of cpu, cuda, vulkan, gpu; got {arch!r}")
+    if threads is not None and (int(threads) != threads or threads < 1):
+        raise ValueError(f"threads must be a positive integer; got {threads!r}")
+    new = {"arch": arch, "threads": None if threads is None else int(threads)}
+    if _initialised and new != _settings:
+        raise RuntimeError(
+            f"Taichi already initialised with {_settings}; cannot switch to {new} in one process"
+        )
+    _settings.update(new)
+
+
+def settings() -> dict:
+    """The settings Taichi runs (or will run) with."""
+    return dict(_settings, initialised=_initialised)
+
+
+def ensure_init() -> None:
+    """Initialise Taichi once, with f64 as the default float type."""
+    global _initialised
+    if _initialised:
+        return
+    import taichi as ti
+
+    arch = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}[_settings["arch"]]
+    kwargs = dict(arch=arch, default_fp=ti.f64, default_ip=ti.i32, log_level=ti.WARN)
+    threads = _settings["threads"] or _env_threads()
+    if threads:
+        kwargs["cpu_max_num_threads"] = threads
+    if os.environ.get("FMNBENCH_OFFLINE_CACHE", "1") == "0":
+        kwargs["offline_cache"] = False
+    ti.init(**kwargs)
+    _initialised = True
+
+
+def _env_threads() -> int | None:
+    value = os.environ.get("FMNBENCH_THREADS")
+    return int(value) if value else None
