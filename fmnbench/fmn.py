@@ -1,0 +1,233 @@
+"""Fast multipole networks (paper §4) assembled from the quad-tree.
+
+Rules, each edge labelled with the first rule that produces it:
+
+1. ``clique``: every pair of vertices in the same leaf;
+2. ``adjacent``: for every pair of touching leaves that both hold vertices, their closest pair;
+3. ``isolated``: every vertex still without an edge gets one to its nearest other vertex;
+4. ``bridge`` (ours; ``connect="bridge"``): while several components remain, the shortest
+   edge between two different components (Kruskal over components), so the result is
+   connected with the least added length. ``connect="paper"`` stops after rule 3.
+
+Rule 4 exists because the paper's claim "by construction, FMN is connected" fails when
+vertex-free regions separate clusters. The minimum-length edge across any cut is a Gabriel,
+hence Delaunay, edge, so Kruskal over Delaunay edges between components is exact.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import runtime
+from .graph import Graph
+from .tree import QuadTree, quadtree
+from .validate import as_points, check_choice
+
+CLIQUE, ADJACENT, ISOLATED, BRIDGE = 0, 1, 2, 3
+#: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
+MAX_EDGES = 200_000_000
+
+
+def fmn(
+    points,
+    eps: float = 0.5e-3,
+    leaf_size: int | None = None,
+    extra_points=None,
+    connect: str = "bridge",
+    tree: QuadTree | None = None,
+) -> Graph:
+    """The fast multipole network of ``points``.
+
+    Parameters
+    ----------
+    points : (N, 2) vertex positions (robots).
+    eps, leaf_size, extra_points : quad-tree parameters (see :func:`fmnbench.quadtree`).
+    connect : ``"bridge"`` (default, always connected) or ``"paper"`` (rules 1-3 only).
+    tree : a tree already built with these points as vertices (e.g. by the FMM); reused.
+
+    Returns a :class:`Graph` with ``kinds`` and ``meta`` holding the tree, the component count
+    after the paper's rules (``components_paper``) and the stage timings.
+    """
+    check_choice(connect, ("bridge", "paper"), "connect")
+    t0 = time.perf_counter()
+    if tree is None:
+        tree = quadtree(points, leaf_size=leaf_size, eps=eps, extra_points=extra_points)
+    else:
+        pts = as_points(points, "points")
+        if pts.shape != tree.vertices.shape or not np.array_equal(pts, tree.vertices):
+            raise ValueError("tree was built on other vertices than points")
+    t1 = time.perf_counter()
+    edges, kinds, info = fmn_edges(tree, connect=connect)
+    t2 = time.perf_counter()
+    meta = dict(info)
+    meta.update(tree=tree, connect=connect,
+                timings={"tree": t1 - t0, "edges": t2 - t1, **info.pop("timings", {})})
+    meta.pop("timings_edges", None)
+    return Graph(tree.vertices, edges, kinds, "FMN", meta)
+
+
+def fmn_edges(tree: QuadTree, connect: str = "bridge"):
+    """Edge list (E, 2), kind codes (E,) and info for the FMN of ``tree``'s vertices."""
+    runtime.ensure_init()
+    from .kernels import fmn as K
+
+    n = len(tree.vertices)
+    timings = {}
+    t0 = time.perf_counter()
+    sorted_pts = np.ascontiguousarray(tree.vertices[tree.vertex_order])
+    order = tree.vertex_order
+    leaves = tree.leaves
+    vs, ve = tree.vertex_start, tree.vertex_end
+
+    # Rule 1: leaf cliques.
+    k = (ve[leaves] - vs[leaves]).astype(np.int64)
+    counts = k * (k - 1) // 2
+    total = int(counts.sum())
+    if total > MAX_EDGES:
+        raise ValueError(
+            f"the leaf cliques would have {total} edges; the input has too many coincident "
+            "points (or a leaf_size far too large) for an FMN"
+        )
+    offsets = np.zeros(len(leaves), np.int64)
+    np.cumsum(counts[:-1], out=offsets[1:]) if len(leaves) > 1 else None
+    clique = np.zeros((total, 2), np.int64)
+    sel = counts > 0
+    if total:
+        K.clique_edges(np.ascontiguousarray(vs[leaves][sel]), np.ascontiguousarray(ve[leaves][sel]),
+                       np.ascontiguousarray(offsets[sel]), order, clique)
+    t1 = time.perf_counter()
+
+    # Rule 2: closest pair of each pair of touching leaves that both hold vertices.
+    pairs = tree.adjacent_leaf_pairs()
+    nvb = ve - vs
+    pairs = pairs[(nvb[pairs[:, 0]] > 0) & (nvb[pairs[:, 1]] > 0)].astype(np.int32)
+    adjacent = np.zeros((len(pairs), 2), np.int64)
+    if len(pairs):
+        K.closest_pairs(np.ascontiguousarray(pairs), vs, ve, sorted_pts, order, adjacent)
+    t2 = time.perf_counter()
+
+    # Rule 3: vertices still without an edge: alone in a leaf with no vertex-holding neighbour.
+    linked = np.zeros(tree.n_boxes, bool)
+    linked[pairs.ravel()] = True
+    lonely_leaves = leaves[(nvb[leaves] == 1) & ~linked[leaves]] if n > 1 else leaves[:0]
+    lonely = np.ascontiguousarray(vs[lonely_leaves], dtype=np.int32)
+    isolated = np.zeros((len(lonely), 2), np.int64)
+    if len(lonely):
+        nearest = np.zeros(len(lonely), np.int64)
+        K.nearest_vertex(lonely, sorted_pts, order, np.ascontiguousarray(tree.center),
+                         np.ascontiguousarray(tree.side), vs, ve, tree.is_leaf.astype(np.int32),
+                         tree.skip, nearest)
+        isolated = np.stack([order[lonely], nearest], axis=1)
+    t3 = time.perf_counter()
+
+    edges = np.concatenate([clique, adjacent, isolated])
+    kinds = np.concatenate([
+        np.full(len(clique), CLIQUE, np.int8),
+        np.full(len(adjacent), ADJACENT, np.int8),
+        np.full(len(isolated), ISOLATED, np.int8),
+    ])
+    edges, kinds = sort_edges(n, edges, kinds)
+    t4 = time.perf_counter()
+
+    # Components on the leaf graph: a leaf's vertices are one clique, so leaves stand for them.
+    n_comp, vertex_label = _leaf_components(tree, pairs, isolated)
+    info = {"components_paper": n_comp, "n_bridge_edges": 0}
+    if connect == "bridge" and n_comp > 1:
+        bridges = bridge_edges(tree.vertices, vertex_label)
+        info["n_bridge_edges"] = len(bridges)
+        edges, kinds = sort_edges(
+            n,
+            np.concatenate([edges, bridges]),
+            np.concatenate([kinds, np.full(len(bridges), BRIDGE, np.int8)]),
+        )
+    t5 = time.perf_counter()
+    timings.update(clique=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, merge=t4 - t3,
+                   bridge=t5 - t4)
+    info["timings"] = timings
+    return edges, kinds, info
+
+
+def sort_edges(n: int, edges: np.ndarray, kinds: np.ndarray):
+    """Canonical (i < j, sorted, unique; first kind kept) edges in O(E), by Taichi kernels."""
+    from .kernels import edges as KE
+
+    if len(edges) == 0:
+        return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
+    edges = np.ascontiguousarray(edges, dtype=np.int64)
+    kinds = np.ascontiguousarray(kinds, dtype=np.int8)
+    counts = np.zeros(n, np.int64)
+    KE.count_first(edges, counts)
+    ptr = np.zeros(n + 1, np.int64)
+    np.cumsum(counts, out=ptr[1:])
+    cursor = ptr[:-1].copy()
+    second = np.empty(len(edges), np.int64)
+    kind_sorted = np.empty(len(edges), np.int8)
+    KE.scatter_by_first(edges, kinds, cursor, second, kind_sorted)
+    KE.sort_rows(ptr, second, kind_sorted)
+    KE.count_unique(ptr, second, counts)
+    out_ptr = np.zeros(n + 1, np.int64)
+    np.cumsum(counts, out=out_ptr[1:])
+    out = np.empty((int(out_ptr[-1]), 2), np.int64)
+    out_kind = np.empty(int(out_ptr[-1]), np.int8)
+    KE.write_unique(ptr, second, kind_sorted, out_ptr, out, out_kind)
+    return out, out_kind
+
+
+def _leaf_components(tree: QuadTree, pairs: np.ndarray, isolated: np.ndarray):
+    """Number of components of the FMN before bridging, and a component label per vertex."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(tree.vertices)
+    if n == 0:
+        return 0, np.zeros(0, np.int64)
+    leaves = tree.leaves
+    counts = tree.vertex_end[leaves] - tree.vertex_start[leaves]
+    leaf_at_pos = np.repeat(leaves, counts)  # sorted position -> leaf
+    leaf_of = np.empty(n, np.int64)
+    leaf_of[tree.vertex_order] = leaf_at_pos
+    e = np.concatenate([pairs.astype(np.int64), leaf_of[isolated]]) if len(isolated) else pairs
+    b = tree.n_boxes
+    m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
+    _, box_label = connected_components(m, directed=False)
+    held = np.unique(box_label[leaves[counts > 0]])
+    return int(held.size), box_label[leaf_of]
+
+
+def bridge_edges(points: np.ndarray, label: np.ndarray) -> np.ndarray:
+    """Shortest edges joining the components (``label`` per point) into one (Kruskal).
+
+    Candidates are the Delaunay edges between different components: the shortest edge across
+    any cut of the point set is a Gabriel edge, hence a Delaunay edge.
+    """
+    from .baselines import delaunay
+
+    n = len(points)
+    uniq, label = np.unique(label, return_inverse=True)
+    n_comp = len(uniq)
+    if n_comp <= 1 or n < 2:
+        return np.zeros((0, 2), np.int64)
+    cand = delaunay(points).edges
+    cand = cand[label[cand[:, 0]] != label[cand[:, 1]]]
+    d = points[cand[:, 0]] - points[cand[:, 1]]
+    length = np.hypot(d[:, 0], d[:, 1])
+    cand = cand[np.lexsort((cand[:, 1], cand[:, 0], length))]
+    parent = np.arange(n_comp)
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    chosen = []
+    for u, v in cand.tolist():
+        ru, rv = find(label[u]), find(label[v])
+        if ru != rv:
+            parent[ru] = rv
+            chosen.append((u, v))
+            if len(chosen) == n_comp - 1:
+                break
+    return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)

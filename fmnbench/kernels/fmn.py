@@ -1,0 +1,127 @@
+"""Taichi kernels of the FMN rules: leaf cliques, closest pairs of adjacent leaves, and the
+nearest other vertex of isolated vertices (a pruned stackless walk of the quad-tree).
+
+Vertices are addressed by their position in the Morton-sorted order (``sorted_pts``);
+``vertex_order`` maps positions back to input ids. Ties in distance go to the pair with the
+smaller (min id, max id), so results do not depend on thread scheduling.
+"""
+
+# No "from __future__ import annotations": Taichi reads the annotations as objects.
+import taichi as ti
+
+f64_1d = ti.types.ndarray(dtype=ti.f64, ndim=1)
+f64_2d = ti.types.ndarray(dtype=ti.f64, ndim=2)
+i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
+i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
+i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
+i64_2d = ti.types.ndarray(dtype=ti.i64, ndim=2)
+
+
+@ti.func
+def _better(d: ti.f64, lo: ti.i64, hi: ti.i64, bd: ti.f64, blo: ti.i64, bhi: ti.i64) -> ti.i32:
+    return int(d < bd or (d == bd and (lo < blo or (lo == blo and hi < bhi))))
+
+
+@ti.kernel
+def clique_edges(
+    leaf_start: i32_1d, leaf_end: i32_1d, offsets: i64_1d, vertex_order: i64_1d, out: i64_2d
+):
+    """All pairs of vertices of each leaf, written from ``offsets[t]``."""
+    for t in range(leaf_start.shape[0]):
+        s, e = leaf_start[t], leaf_end[t]
+        k = offsets[t]
+        for a in range(s, e):
+            for b in range(a + 1, e):
+                u, v = vertex_order[a], vertex_order[b]
+                out[k, 0] = ti.min(u, v)
+                out[k, 1] = ti.max(u, v)
+                k += 1
+
+
+@ti.kernel
+def closest_pairs(
+    pairs: i32_2d,
+    vstart: i32_1d,
+    vend: i32_1d,
+    sorted_pts: f64_2d,
+    vertex_order: i64_1d,
+    out: i64_2d,
+):
+    """For each pair of boxes (a, b), the closest pair (u in a, v in b)."""
+    for t in range(pairs.shape[0]):
+        a, b = pairs[t, 0], pairs[t, 1]
+        bd = ti.f64(1e300)
+        blo = ti.i64(-1)
+        bhi = ti.i64(-1)
+        for i in range(vstart[a], vend[a]):
+            xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
+            ui = vertex_order[i]
+            for j in range(vstart[b], vend[b]):
+                dx = sorted_pts[j, 0] - xi
+                dy = sorted_pts[j, 1] - yi
+                d = dx * dx + dy * dy
+                uj = vertex_order[j]
+                lo, hi = ti.min(ui, uj), ti.max(ui, uj)
+                if _better(d, lo, hi, bd, blo, bhi):
+                    bd, blo, bhi = d, lo, hi
+        out[t, 0] = blo
+        out[t, 1] = bhi
+
+
+@ti.kernel
+def nearest_vertex(
+    query_pos: i32_1d,
+    sorted_pts: f64_2d,
+    vertex_order: i64_1d,
+    centers: f64_2d,
+    sides: f64_1d,
+    vstart: i32_1d,
+    vend: i32_1d,
+    is_leaf: i32_1d,
+    skip: i32_1d,
+    out: i64_1d,
+):
+    """Nearest other vertex of each queried vertex (given by sorted position).
+
+    A stackless pre-order walk that skips boxes holding no vertex or lying farther than the
+    best distance so far; the vertex's Morton neighbours seed the bound.
+    """
+    nboxes = sides.shape[0]
+    nv = sorted_pts.shape[0]
+    for t in range(query_pos.shape[0]):
+        p = query_pos[t]
+        qx, qy = sorted_pts[p, 0], sorted_pts[p, 1]
+        uq = vertex_order[p]
+        bd = ti.f64(1e300)
+        blo = ti.i64(-1)
+        bhi = ti.i64(-1)
+        best = ti.i64(-1)
+        for off in ti.static((-1, 1)):
+            j = p + off
+            if 0 <= j < nv:
+                dx = sorted_pts[j, 0] - qx
+                dy = sorted_pts[j, 1] - qy
+                d = dx * dx + dy * dy
+                uj = vertex_order[j]
+                if _better(d, ti.min(uq, uj), ti.max(uq, uj), bd, blo, bhi):
+                    bd, blo, bhi, best = d, ti.min(uq, uj), ti.max(uq, uj), uj
+        i = 0
+        while i < nboxes:
+            h = sides[i] * 0.5
+            gx = ti.max(ti.abs(qx - centers[i, 0]) - h, 0.0)
+            gy = ti.max(ti.abs(qy - centers[i, 1]) - h, 0.0)
+            if vend[i] == vstart[i] or gx * gx + gy * gy > bd:
+                i = skip[i]
+            elif is_leaf[i]:
+                for j in range(vstart[i], vend[i]):
+                    if j != p:
+                        dx = sorted_pts[j, 0] - qx
+                        dy = sorted_pts[j, 1] - qy
+                        d = dx * dx + dy * dy
+                        uj = vertex_order[j]
+                        if _better(d, ti.min(uq, uj), ti.max(uq, uj), bd, blo, bhi):
+                            bd, blo, bhi, best = d, ti.min(uq, uj), ti.max(uq, uj), uj
+                i = skip[i]
+            else:
+                i += 1
+        out[t] = best

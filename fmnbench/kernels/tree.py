@@ -1,0 +1,150 @@
+"""Taichi kernels of the adaptive quad-tree: Morton keys, level splitting, adjacency.
+
+Boxes are addressed by their level ``l`` and integer coordinates ``(ix, iy)`` on the dyadic
+grid of that level; a point's 60-bit Morton key interleaves its level-30 cell coordinates, so
+the points of any box are one contiguous run of the key-sorted points. Adjacency tests run on
+exact integers (level-30 cell units), which is the 1e-4 tolerance rule made exact for dyadic
+boxes.
+"""
+
+# No "from __future__ import annotations": Taichi reads the annotations as objects.
+
+import taichi as ti
+
+MAX_LEVEL = 30
+
+f64_1d = ti.types.ndarray(dtype=ti.f64, ndim=1)
+f64_2d = ti.types.ndarray(dtype=ti.f64, ndim=2)
+u64_1d = ti.types.ndarray(dtype=ti.u64, ndim=1)
+i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
+i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
+i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
+
+
+@ti.func
+def _spread_bits(v: ti.u64) -> ti.u64:
+    # Insert a zero bit between each of the low 32 bits of v.
+    x = v & ti.u64(0x00000000FFFFFFFF)
+    x = (x | (x << ti.u64(16))) & ti.u64(0x0000FFFF0000FFFF)
+    x = (x | (x << ti.u64(8))) & ti.u64(0x00FF00FF00FF00FF)
+    x = (x | (x << ti.u64(4))) & ti.u64(0x0F0F0F0F0F0F0F0F)
+    x = (x | (x << ti.u64(2))) & ti.u64(0x3333333333333333)
+    x = (x | (x << ti.u64(1))) & ti.u64(0x5555555555555555)
+    return x
+
+
+@ti.func
+def _cell(t: ti.f64) -> ti.u64:
+    # ceil(t * 2^30) - 1, clamped: a point exactly on a split line goes to the lower/left cell.
+    n = ti.static(float(1 << MAX_LEVEL))
+    c = ti.ceil(t * n) - 1.0
+    c = ti.max(0.0, ti.min(c, n - 1.0))
+    return ti.cast(c, ti.u64)
+
+
+@ti.kernel
+def morton_keys(pts: f64_2d, x0: ti.f64, y0: ti.f64, side: ti.f64, keys: u64_1d):
+    for i in range(pts.shape[0]):
+        cx = _cell((pts[i, 0] - x0) / side)
+        cy = _cell((pts[i, 1] - y0) / side)
+        keys[i] = _spread_bits(cx) | (_spread_bits(cy) << ti.u64(1))
+
+
+@ti.func
+def _lower_bound(keys: ti.template(), lo: ti.i32, hi: ti.i32, target: ti.u64) -> ti.i32:
+    l, h = lo, hi
+    while l < h:
+        m = (l + h) // 2
+        if keys[m] < target:
+            l = m + 1
+        else:
+            h = m
+    return l
+
+
+@ti.kernel
+def split_level(
+    vkeys: u64_1d,
+    ekeys: u64_1d,
+    prefix: u64_1d,
+    vrange: i32_2d,
+    erange: i32_2d,
+    level: ti.i32,
+    leaf_size: ti.i32,
+    vbounds: i32_2d,
+    ebounds: i32_2d,
+    split: i32_1d,
+):
+    """For each box of one level: split or not; if split, the child ranges by quadrant.
+
+    ``vbounds[b, q]`` is the first key-sorted vertex of quadrant q (q = xbit + 2*ybit) and
+    ``vbounds[b, 4]`` the end of the box's range; likewise ``ebounds`` for extra points.
+    """
+    for b in range(prefix.shape[0]):
+        nv = vrange[b, 1] - vrange[b, 0]
+        ne = erange[b, 1] - erange[b, 0]
+        s = 0
+        if (nv > leaf_size or ne > leaf_size) and level < MAX_LEVEL:
+            s = 1
+            shift = ti.u64(2 * (MAX_LEVEL - level - 1))
+            for q in ti.static(range(4)):
+                target = (prefix[b] * ti.u64(4) + ti.u64(q)) << shift
+                vbounds[b, q] = _lower_bound(vkeys, vrange[b, 0], vrange[b, 1], target)
+                ebounds[b, q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
+            vbounds[b, 4] = vrange[b, 1]
+            ebounds[b, 4] = erange[b, 1]
+        split[b] = s
+
+
+@ti.func
+def _touch(level: ti.template(), ix: ti.template(), iy: ti.template(), a: ti.i32, b: ti.i32) -> ti.i32:
+    # Closed squares touch (corners included), exact on the level-30 integer grid.
+    sa = MAX_LEVEL - level[a]
+    sb = MAX_LEVEL - level[b]
+    ax0 = ix[a] << sa
+    ax1 = (ix[a] + 1) << sa
+    ay0 = iy[a] << sa
+    ay1 = (iy[a] + 1) << sa
+    bx0 = ix[b] << sb
+    bx1 = (ix[b] + 1) << sb
+    by0 = iy[b] << sb
+    by1 = (iy[b] + 1) << sb
+    return int(ax0 <= bx1 and bx0 <= ax1 and ay0 <= by1 and by0 <= ay1)
+
+
+@ti.kernel
+def adjacent_leaves(
+    leaf_ids: i32_1d,
+    level: i32_1d,
+    ix: i64_1d,
+    iy: i64_1d,
+    is_leaf: i32_1d,
+    skip: i32_1d,
+    ptr: i64_1d,
+    fill: ti.i32,
+    counts: i32_1d,
+    out: i32_1d,
+):
+    """Leaves touching each given leaf (itself excluded), by a stackless pre-order walk.
+
+    Pass 1 (``fill == 0``) writes ``counts``; pass 2 writes neighbours at ``out[ptr[t]:]`` in
+    ascending box order (pre-order ids), which keeps the CSR lists deterministic.
+    """
+    nboxes = level.shape[0]
+    for t in range(leaf_ids.shape[0]):
+        b = leaf_ids[t]
+        i = 0
+        cnt = 0
+        while i < nboxes:
+            if _touch(level, ix, iy, i, b):
+                if is_leaf[i]:
+                    if i != b:
+                        if fill:
+                            out[ptr[t] + cnt] = i
+                        cnt += 1
+                    i = skip[i]
+                else:
+                    i += 1
+            else:
+                i = skip[i]
+        counts[t] = cnt

@@ -1,0 +1,313 @@
+"""The adaptive quad-tree of FMMLIB2D, built by the kernels in :mod:`fmnbench.kernels.tree`.
+
+Rules (FMMLIB2D's, which the paper used):
+
+* the root is the square whose side is the larger extent of the bounding box of all tree
+  points (vertices and extra points), centred on that box (side 1 if all points coincide);
+* a box is split into its four children while it holds more than ``leaf_size`` vertices or
+  more than ``leaf_size`` extra points (counted separately), up to level 30; children holding
+  no point are dropped; a point on a split line goes to the lower/left child;
+* ``leaf_size`` defaults from the precision ``eps`` by FMMLIB2D's table.
+
+Boxes are numbered in pre-order (root 0, each box before its descendants, children in
+quadrant order q = xbit + 2*ybit), so the subtree of box b is ``b .. skip[b]-1`` and the
+vertices of box b are ``vertex_order[vertex_start[b]:vertex_end[b]]``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import runtime
+from .validate import as_points, check_eps, check_leaf_size
+
+MAX_LEVEL = 30
+
+#: FMMLIB2D's precision → leaf size table (eps upper bounds, leaf sizes).
+LEAF_SIZE_TABLE = (
+    (0.5, 3),
+    (0.5e-1, 5),
+    (0.5e-2, 8),
+    (0.5e-3, 10),
+    (0.5e-6, 15),
+    (0.5e-9, 20),
+    (0.5e-12, 25),
+    (0.5e-15, 45),
+)
+
+
+def leaf_size_for_eps(eps: float) -> int:
+    """Leaf size for precision ``eps``: the entry of the smallest table eps that is >= eps
+    (eps below 0.5e-15 uses 45)."""
+    eps = check_eps(eps)
+    size = LEAF_SIZE_TABLE[0][1]
+    for bound, s in LEAF_SIZE_TABLE:
+        if eps <= bound * (1 + 1e-12):
+            size = s
+    return size
+
+
+@dataclass
+class QuadTree:
+    """An adaptive quad-tree over vertices (graph nodes / targets) and extra points."""
+
+    vertices: np.ndarray  # (N, 2) input vertices
+    extra_points: np.ndarray  # (M, 2) ambient points that shape the tree only
+    leaf_size: int
+    root_center: np.ndarray  # (2,)
+    root_side: float
+    level: np.ndarray  # (B,) int32
+    ix: np.ndarray  # (B,) int64 integer coordinates on the level's dyadic grid
+    iy: np.ndarray
+    parent: np.ndarray  # (B,) int32, -1 for the root
+    children: np.ndarray  # (B, 4) int32 by quadrant, -1 where absent
+    skip: np.ndarray  # (B,) int32: first box after the subtree (pre-order)
+    vertex_order: np.ndarray  # (N,) int64 vertex ids sorted by Morton key
+    extra_order: np.ndarray  # (M,) int64
+    vertex_start: np.ndarray  # (B,) int32 ranges into vertex_order
+    vertex_end: np.ndarray
+    extra_start: np.ndarray
+    extra_end: np.ndarray
+    adjacent_ptr: np.ndarray  # (B+1,) int64 CSR over boxes (non-leaves have empty rows)
+    adjacent_idx: np.ndarray  # adjacent leaf ids, ascending within a row
+    timings: dict = field(default_factory=dict)
+
+    # ---- derived views -------------------------------------------------------------------
+    @property
+    def n_boxes(self) -> int:
+        return int(self.level.size)
+
+    @property
+    def is_leaf(self) -> np.ndarray:
+        return (self.children < 0).all(axis=1)
+
+    @property
+    def leaves(self) -> np.ndarray:
+        return np.flatnonzero(self.is_leaf).astype(np.int32)
+
+    @property
+    def side(self) -> np.ndarray:
+        return self.root_side / np.exp2(self.level.astype(np.float64))
+
+    @property
+    def center(self) -> np.ndarray:
+        s = self.side
+        lo = self.root_center - self.root_side / 2
+        return np.stack([lo[0] + (self.ix + 0.5) * s, lo[1] + (self.iy + 0.5) * s], axis=1)
+
+    @property
+    def n_vertices_in(self) -> np.ndarray:
+        return self.vertex_end - self.vertex_start
+
+    @property
+    def n_extra_in(self) -> np.ndarray:
+        return self.extra_end - self.extra_start
+
+    @property
+    def depth(self) -> int:
+        return int(self.level.max()) if self.level.size else 0
+
+    def box_vertices(self, b: int) -> np.ndarray:
+        """Vertex ids in box ``b`` (Morton order)."""
+        return self.vertex_order[self.vertex_start[b] : self.vertex_end[b]]
+
+    def box_extra_points(self, b: int) -> np.ndarray:
+        return self.extra_order[self.extra_start[b] : self.extra_end[b]]
+
+    def adjacent(self, b: int) -> np.ndarray:
+        return self.adjacent_idx[self.adjacent_ptr[b] : self.adjacent_ptr[b + 1]]
+
+    def adjacent_leaf_pairs(self) -> np.ndarray:
+        """(P, 2) pairs of touching leaves, a < b, sorted."""
+        rows = np.repeat(np.arange(self.n_boxes), np.diff(self.adjacent_ptr))
+        pairs = np.stack([rows, self.adjacent_idx.astype(np.int64)], axis=1)
+        return pairs[pairs[:, 0] < pairs[:, 1]]
+
+    def leaf_of_vertex(self) -> np.ndarray:
+        """(N,) the leaf box holding each vertex."""
+        out = np.empty(len(self.vertices), dtype=np.int32)
+        leaves = self.leaves
+        counts = self.vertex_end[leaves] - self.vertex_start[leaves]
+        out[self.vertex_order[np.concatenate([np.arange(s, e) for s, e in zip(
+            self.vertex_start[leaves], self.vertex_end[leaves])]) if len(leaves) else []]] = (
+            np.repeat(leaves, counts))
+        return out
+
+    def leaf_rectangles(self) -> np.ndarray:
+        """(L, 4) x0, y0, x1, y1 of each leaf (for plots)."""
+        leaves = self.leaves
+        c, s = self.center[leaves], self.side[leaves]
+        return np.column_stack([c[:, 0] - s / 2, c[:, 1] - s / 2, c[:, 0] + s / 2, c[:, 1] + s / 2])
+
+    def summary(self) -> dict:
+        return {
+            "n_vertices": int(len(self.vertices)),
+            "n_extra_points": int(len(self.extra_points)),
+            "leaf_size": self.leaf_size,
+            "n_boxes": self.n_boxes,
+            "n_leaves": int(self.is_leaf.sum()),
+            "depth": self.depth,
+            "n_adjacent_leaf_pairs": int(len(self.adjacent_idx) // 2),
+        }
+
+
+def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> QuadTree:
+    """Build the adaptive quad-tree of ``points`` (vertices) and ``extra_points``.
+
+    ``leaf_size`` defaults to FMMLIB2D's value for ``eps``; see the module docstring.
+    """
+    vertices = as_points(points, "points")
+    extra = as_points(np.zeros((0, 2)) if extra_points is None else extra_points, "extra_points")
+    leaf_size = leaf_size_for_eps(eps) if leaf_size is None else check_leaf_size(leaf_size)
+    runtime.ensure_init()
+    from .kernels import tree as K
+
+    timings = {}
+    t0 = time.perf_counter()
+    allpts = np.concatenate([vertices, extra]) if len(extra) else vertices
+    if len(allpts):
+        lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+        center = (lo + hi) / 2
+        side = float((hi - lo).max())
+    else:
+        center, side = np.zeros(2), 1.0
+    if side <= 0.0:
+        side = 1.0  # all points coincide: any square works; the depth cap ends the splitting
+    x0, y0 = center - side / 2
+
+    def keys_of(p):
+        keys = np.empty(len(p), dtype=np.uint64)
+        if len(p):
+            K.morton_keys(p, float(x0), float(y0), side, keys)
+        return keys
+
+    vkeys_raw, ekeys_raw = keys_of(vertices), keys_of(extra)
+    t1 = time.perf_counter()
+    vorder = np.argsort(vkeys_raw, kind="stable")
+    eorder = np.argsort(ekeys_raw, kind="stable")
+    vkeys = np.ascontiguousarray(vkeys_raw[vorder])
+    ekeys = np.ascontiguousarray(ekeys_raw[eorder])
+    # Taichi needs non-empty buffers; a one-element dummy is never read when ranges are empty.
+    vkeys_k = vkeys if len(vkeys) else np.zeros(1, np.uint64)
+    ekeys_k = ekeys if len(ekeys) else np.zeros(1, np.uint64)
+    t2 = time.perf_counter()
+
+    # Level-by-level split in breadth-first order.
+    lv = [np.zeros(1, np.int32)]
+    pre = [np.zeros(1, np.uint64)]
+    bix = [np.zeros(1, np.int64)]
+    biy = [np.zeros(1, np.int64)]
+    par = [np.full(1, -1, np.int64)]
+    vr = [np.array([[0, len(vertices)]], np.int32)]
+    er = [np.array([[0, len(extra)]], np.int32)]
+    child_rows = []  # per level: (nb, 4) child index (global BFS id) or -1
+    offset = 1
+    level = 0
+    while True:
+        nb = len(pre[-1])
+        vb = np.zeros((nb, 5), np.int32)
+        eb = np.zeros((nb, 5), np.int32)
+        split = np.zeros(nb, np.int32)
+        K.split_level(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, leaf_size, vb, eb, split)
+        nv = np.diff(vb, axis=1)
+        ne = np.diff(eb, axis=1)
+        exists = (split[:, None] == 1) & ((nv + ne) > 0)
+        ids = np.full((nb, 4), -1, np.int64)
+        n_new = int(exists.sum())
+        ids[exists] = offset + np.arange(n_new)
+        child_rows.append(ids)
+        if n_new == 0:
+            break
+        b_idx, q_idx = np.nonzero(exists)
+        lv.append(np.full(n_new, level + 1, np.int32))
+        pre.append(pre[-1][b_idx] * np.uint64(4) + q_idx.astype(np.uint64))
+        bix.append(2 * bix[-1][b_idx] + (q_idx & 1))
+        biy.append(2 * biy[-1][b_idx] + (q_idx >> 1))
+        par.append(offset - nb + b_idx)
+        vr.append(np.stack([vb[b_idx, q_idx], vb[b_idx, q_idx + 1]], axis=1).astype(np.int32))
+        er.append(np.stack([eb[b_idx, q_idx], eb[b_idx, q_idx + 1]], axis=1).astype(np.int32))
+        offset += n_new
+        level += 1
+    t3 = time.perf_counter()
+
+    level_arr = np.concatenate(lv)
+    prefix = np.concatenate(pre)
+    parent_bfs = np.concatenate(par)
+    children_bfs = np.concatenate(child_rows)
+    vrange = np.concatenate(vr)
+    erange = np.concatenate(er)
+    ix, iy = np.concatenate(bix), np.concatenate(biy)
+
+    # Pre-order: sort by the key prefix padded to level 30, ancestors first.
+    full = prefix << (2 * (MAX_LEVEL - level_arr)).astype(np.uint64)
+    order = np.lexsort((level_arr, full))
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    parent = np.where(parent_bfs[order] >= 0, rank[np.maximum(parent_bfs[order], 0)], -1)
+    ch = children_bfs[order]
+    children = np.where(ch >= 0, rank[np.maximum(ch, 0)], -1).astype(np.int32)
+    level_arr = level_arr[order]
+    # Subtree sizes bottom-up, deepest level first.
+    size = np.ones(order.size, np.int64)
+    for lev in range(int(level_arr.max()), 0, -1):
+        sel = np.flatnonzero(level_arr == lev)
+        np.add.at(size, parent[sel], size[sel])
+    skip = (np.arange(order.size) + size).astype(np.int32)
+    t4 = time.perf_counter()
+
+    tree = QuadTree(
+        vertices=vertices,
+        extra_points=extra,
+        leaf_size=leaf_size,
+        root_center=np.asarray(center, dtype=np.float64),
+        root_side=side,
+        level=np.ascontiguousarray(level_arr, dtype=np.int32),
+        ix=np.ascontiguousarray(ix[order]),
+        iy=np.ascontiguousarray(iy[order]),
+        parent=parent.astype(np.int32),
+        children=children,
+        skip=skip,
+        vertex_order=vorder.astype(np.int64),
+        extra_order=eorder.astype(np.int64),
+        vertex_start=np.ascontiguousarray(vrange[order, 0]),
+        vertex_end=np.ascontiguousarray(vrange[order, 1]),
+        extra_start=np.ascontiguousarray(erange[order, 0]),
+        extra_end=np.ascontiguousarray(erange[order, 1]),
+        adjacent_ptr=np.zeros(1, np.int64),
+        adjacent_idx=np.zeros(0, np.int32),
+    )
+    _build_adjacency(tree, K)
+    t5 = time.perf_counter()
+    tree.timings = {
+        "keys": t1 - t0,
+        "sort": t2 - t1,
+        "split": t3 - t2,
+        "order": t4 - t3,
+        "adjacency": t5 - t4,
+        "total": t5 - t0,
+    }
+    return tree
+
+
+def _build_adjacency(tree: QuadTree, K) -> None:
+    leaves = tree.leaves
+    is_leaf = tree.is_leaf.astype(np.int32)
+    counts = np.zeros(len(leaves), np.int32)
+    dummy_ptr = np.zeros(len(leaves) + 1, np.int64)
+    dummy_out = np.zeros(1, np.int32)
+    K.adjacent_leaves(leaves, tree.level, tree.ix, tree.iy, is_leaf, tree.skip, dummy_ptr, 0,
+                      counts, dummy_out)
+    ptr_leaves = np.zeros(len(leaves) + 1, np.int64)
+    np.cumsum(counts, out=ptr_leaves[1:])
+    out = np.zeros(max(int(ptr_leaves[-1]), 1), np.int32)
+    K.adjacent_leaves(leaves, tree.level, tree.ix, tree.iy, is_leaf, tree.skip, ptr_leaves, 1,
+                      counts, out)
+    row_counts = np.zeros(tree.n_boxes, np.int64)
+    row_counts[leaves] = counts
+    ptr = np.zeros(tree.n_boxes + 1, np.int64)
+    np.cumsum(row_counts, out=ptr[1:])
+    tree.adjacent_ptr = ptr
+    tree.adjacent_idx = out[: int(ptr[-1])]
