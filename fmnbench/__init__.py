@@ -1,0 +1,34 @@
+"""fmnbench: fast multipole networks (Huntsman, arXiv 1904.04869) in Taichi.
+
+Public API (re-exports only)::
+
+    import fmnbench as fb
+    tree = fb.quadtree(points, eps=0.5e-3)               # adaptive quad-tree (FMMLIB2D rules)
+    g = fb.fmn(points, extra_points=charges_xy)          # fast multipole network (Graph)
+    res = fb.fmm(sources, charges, targets=robots)       # 2-D Laplace FMM: potential, gradient
+    fb.efficiency(fb.restrict(g, 0.14), metric="hop")    # network metrics
+"""
+
+from .graph import KIND_NAMES, Graph
+from .tree import QuadTree, leaf_size_for_eps, quadtree
+from .fmn import fmn
+from .baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
+from .metrics import (
+    betweenness,
+    degree_distribution,
+    efficiency,
+    efficiency_per_edge,
+    efficiency_per_energy,
+    energy_omni,
+    energy_uni,
+    n_components,
+    summary,
+)
+from .runtime import configure
+
+try:  # the FMM lands in its own module
+    from .fmm import direct, fmm
+except ImportError:  # pragma: no cover
+    pass
+
+__version__ = "0.1.0"

@@ -40,14 +40,13 @@ LEAF_SIZE_TABLE = (
 
 
 def leaf_size_for_eps(eps: float) -> int:
-    """Leaf size for precision ``eps``: the entry of the smallest table eps that is >= eps
-    (eps below 0.5e-15 uses 45)."""
+    """Leaf size for precision ``eps``: the entry of the loosest table precision that is at
+    least as strict as ``eps`` (e.g. 0.4e-3 → the 0.5e-6 entry, 15; below 0.5e-15: 45)."""
     eps = check_eps(eps)
-    size = LEAF_SIZE_TABLE[0][1]
-    for bound, s in LEAF_SIZE_TABLE:
-        if eps <= bound * (1 + 1e-12):
-            size = s
-    return size
+    for bound, size in LEAF_SIZE_TABLE:
+        if bound <= eps * (1 + 1e-12):
+            return size
+    return LEAF_SIZE_TABLE[-1][1]
 
 
 @dataclass
@@ -128,12 +127,10 @@ class QuadTree:
 
     def leaf_of_vertex(self) -> np.ndarray:
         """(N,) the leaf box holding each vertex."""
-        out = np.empty(len(self.vertices), dtype=np.int32)
+        # Leaves in pre-order cover the Morton-sorted vertices in order, one run each.
         leaves = self.leaves
-        counts = self.vertex_end[leaves] - self.vertex_start[leaves]
-        out[self.vertex_order[np.concatenate([np.arange(s, e) for s, e in zip(
-            self.vertex_start[leaves], self.vertex_end[leaves])]) if len(leaves) else []]] = (
-            np.repeat(leaves, counts))
+        out = np.empty(len(self.vertices), dtype=np.int32)
+        out[self.vertex_order] = np.repeat(leaves, self.vertex_end[leaves] - self.vertex_start[leaves])
         return out
 
     def leaf_rectangles(self) -> np.ndarray:

@@ -1,0 +1,57 @@
+"""The ``fmnbench`` command: one module per subcommand, heavy imports inside the commands."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from .. import runtime
+
+
+class FmnbenchGroup(click.Group):
+    """Turns ``ValueError`` raised by the library into a one-line usage error (exit code 2)."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except ValueError as exc:
+            click.echo(f"Error: {exc}", err=True)
+            sys.exit(2)
+
+
+@click.group(cls=FmnbenchGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.option("--arch", type=click.Choice(["cpu", "cuda", "vulkan", "gpu"]), default="cpu",
+              show_default=True, help="Taichi backend.")
+@click.option("--threads", type=click.IntRange(min=1), default=None,
+              help="CPU threads for Taichi (default: all cores).")
+@click.version_option(package_name="fmnbench")
+def cli(arch, threads):
+    """Fast multipole networks: quad-tree, FMM and FMN in Taichi, with baselines,
+    scaling studies, motion runs and the paper's figures."""
+    runtime.configure(arch=arch, threads=threads)
+
+
+def _register():
+    from .graph import graph
+
+    cli.add_command(graph)
+    for module, name in (("scale", "scale"), ("reproduce", "reproduce"), ("motion", "motion")):
+        try:
+            mod = __import__(f"fmnbench.cli.{module}", fromlist=[name])
+        except ModuleNotFoundError as exc:
+            if exc.name != f"fmnbench.cli.{module}":
+                raise
+            continue
+        cli.add_command(getattr(mod, name))
+
+
+_register()
+
+
+def main():
+    cli(prog_name="fmnbench")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,148 @@
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import fmnbench as fb
+from fmnbench.graph import KIND_NAMES
+from tests.oracles.fmn_oracle import oracle_fmn
+
+
+def _as_dict(g):
+    return {(int(i), int(j)): KIND_NAMES[k] for (i, j), k in zip(g.edges.tolist(), g.kinds)}
+
+
+def _cases():
+    rng = np.random.default_rng(np.random.SeedSequence(2024))
+    for trial in range(4):
+        n = int(rng.integers(2, 300))
+        pts = rng.uniform(-1, 1, (n, 2))
+        yield f"uniform{trial}", pts, None, int(rng.choice([1, 3, 5, 10]))
+    for trial in range(3):
+        n = int(rng.integers(20, 250))
+        pts = rng.uniform(-1, 1, (n, 2)) * [1, 0.5] + [0, 0.5]
+        extra = rng.uniform(-1, 1, (int(rng.integers(10, 200)), 2))
+        yield f"extra{trial}", pts, extra, int(rng.choice([3, 5, 8]))
+    c = np.concatenate([rng.normal((-0.8, -0.8), 0.02, (40, 2)),
+                        rng.normal((0.8, 0.7), 0.03, (40, 2)), rng.uniform(-1, 1, (5, 2))])
+    yield "clusters", c, rng.uniform(-1, 1, (60, 2)), 4
+
+
+CASES = list(_cases())
+
+
+@pytest.mark.parametrize("connect", ["paper", "bridge"])
+@pytest.mark.parametrize("name,pts,extra,leaf", CASES, ids=[c[0] for c in CASES])
+def test_fmn_equals_oracle(name, pts, extra, leaf, connect):
+    g = fb.fmn(pts, leaf_size=leaf, extra_points=extra, connect=connect)
+    ex = [] if extra is None else [tuple(p) for p in extra]
+    want, comps, _ = oracle_fmn([tuple(p) for p in pts], ex, leaf, connect=connect)
+    assert _as_dict(g) == want
+    assert g.meta["components_paper"] == comps
+    # canonical: i < j, sorted, unique
+    e = g.edges
+    assert np.all(e[:, 0] < e[:, 1])
+    assert np.all(np.diff(e[:, 0] * len(pts) + e[:, 1]) > 0)
+
+
+def test_isolated_and_bridge_rules_fire():
+    # Two far clusters separated by a region holding only extra points.
+    rng = np.random.default_rng(5)
+    pts = np.concatenate([rng.normal((-0.9, -0.9), 0.01, (30, 2)),
+                          rng.normal((0.9, 0.9), 0.01, (30, 2)), [[0.9, -0.9]]])
+    extra = rng.uniform(-1, 1, (400, 2))
+    paper = fb.fmn(pts, leaf_size=5, extra_points=extra, connect="paper")
+    bridged = fb.fmn(pts, leaf_size=5, extra_points=extra, connect="bridge")
+    assert paper.meta["components_paper"] > 1
+    assert nx.number_connected_components(paper.to_networkx()) > 1
+    assert nx.is_connected(bridged.to_networkx())
+    counts = bridged.kind_counts()
+    assert counts["isolated"] >= 1 and counts["bridge"] == paper.meta["components_paper"] - 1
+
+
+def test_same_edges_across_runs():
+    pts = np.random.default_rng(1).uniform(-1, 1, (5000, 2))
+    a = fb.fmn(pts)
+    b = fb.fmn(pts)
+    assert np.array_equal(a.edges, b.edges) and np.array_equal(a.kinds, b.kinds)
+
+
+def test_reuses_given_tree():
+    pts = np.random.default_rng(3).uniform(-1, 1, (500, 2))
+    extra = np.random.default_rng(4).uniform(-1, 1, (100, 2))
+    tree = fb.quadtree(pts, extra_points=extra)
+    g = fb.fmn(pts, tree=tree)
+    assert g.meta["tree"] is tree
+    assert np.array_equal(g.edges, fb.fmn(pts, extra_points=extra).edges)
+    with pytest.raises(ValueError, match="other vertices"):
+        fb.fmn(pts[:-1], tree=tree)
+
+
+def test_small_and_bad_inputs():
+    assert fb.fmn(np.zeros((0, 2))).n_edges == 0
+    assert fb.fmn(np.zeros((1, 2))).n_edges == 0
+    assert fb.fmn([[0, 0], [1, 1]]).edges.tolist() == [[0, 1]]
+    with pytest.raises(ValueError, match="connect"):
+        fb.fmn(np.zeros((3, 2)), connect="magic")
+    with pytest.raises(ValueError, match="NaN"):
+        fb.fmn([[0, 0], [np.nan, 1]])
+
+
+# ---- hypothesis: connectivity on adversarial inputs ----------------------------------------
+coords = st.floats(-1, 1, allow_nan=False, width=32)
+
+
+@st.composite
+def adversarial_points(draw):
+    kind = draw(st.sampled_from(["clusters", "duplicates", "collinear", "mixed"]))
+    n = draw(st.integers(2, 120))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    if kind == "clusters":
+        k = draw(st.integers(2, 5))
+        centres = rng.uniform(-100, 100, (k, 2))
+        pts = centres[rng.integers(0, k, n)] + rng.normal(0, draw(st.sampled_from([1e-6, 1e-3, 0.1])), (n, 2))
+    elif kind == "duplicates":
+        base = rng.uniform(-1, 1, (max(1, n // 4), 2))
+        pts = base[rng.integers(0, len(base), n)]
+    elif kind == "collinear":
+        t = rng.uniform(-1, 1, n)
+        d = np.array([draw(coords), draw(coords)]) + [1e-3, 0]
+        pts = np.outer(t, d) + [draw(coords), draw(coords)]
+    else:
+        pts = np.concatenate([rng.uniform(-1, 1, (n, 2)), [[5, 5]] * 3, [[-50, 0]]])
+    extra = None
+    if draw(st.booleans()):
+        extra = rng.uniform(pts.min() - 1, pts.max() + 1, (draw(st.integers(1, 80)), 2))
+    return pts, extra, draw(st.sampled_from([1, 2, 3, 5, 10]))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(adversarial_points())
+def test_bridge_fmn_always_connected(case):
+    pts, extra, leaf = case
+    g = fb.fmn(pts, leaf_size=leaf, extra_points=extra)
+    assert nx.is_connected(g.to_networkx())
+    paper = fb.fmn(pts, leaf_size=leaf, extra_points=extra, connect="paper")
+    assert paper.edge_set() <= g.edge_set()
+    assert g.kind_counts()["bridge"] == paper.meta["components_paper"] - 1
+
+
+def test_same_edges_across_thread_counts(tmp_path):
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, hashlib, fmnbench as fb;"
+        "p=np.random.default_rng(9).uniform(-1,1,(20000,2));"
+        "x=np.random.default_rng(8).uniform(-1,1,(3000,2));"
+        "g=fb.fmn(p, extra_points=x, leaf_size=5);"
+        "print(hashlib.sha1(g.edges.tobytes()+g.kinds.tobytes()).hexdigest())"
+    )
+    digests = set()
+    for threads in ("1", "2"):
+        env = dict(__import__("os").environ, FMNBENCH_THREADS=threads)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             env=env, check=True, timeout=300)
+        digests.add(out.stdout.strip().splitlines()[-1])
+    assert len(digests) == 1
