@@ -26,7 +26,7 @@ def scatter_by_first(edges: i64_2d, kinds: i8_1d, cursor: i64_1d, second: i64_1d
 @ti.kernel
 def sort_rows(ptr: i64_1d, second: i64_1d, kind: i8_1d):
     for r in range(ptr.shape[0] - 1):
-        s, e = ptr[r], ptr[r + 1]
+        s, e = ti.cast(ptr[r], ti.i32), ti.cast(ptr[r + 1], ti.i32)
         for a in range(s + 1, e):
             kv = second[a]
             kk = kind[a]
@@ -50,7 +50,7 @@ def count_unique(ptr: i64_1d, second: i64_1d, uniq: i64_1d):
     # Rows are sorted, so a repeat sits right after its first copy; self-loops are dropped.
     for r in range(ptr.shape[0] - 1):
         c = ti.i64(0)
-        for a in range(ptr[r], ptr[r + 1]):
+        for a in range(ti.cast(ptr[r], ti.i32), ti.cast(ptr[r + 1], ti.i32)):
             if second[a] != r and (a == ptr[r] or second[a] != second[a - 1]):
                 c += 1
         uniq[r] = c
@@ -62,7 +62,7 @@ def write_unique(
 ):
     for r in range(ptr.shape[0] - 1):
         k = out_ptr[r]
-        for a in range(ptr[r], ptr[r + 1]):
+        for a in range(ti.cast(ptr[r], ti.i32), ti.cast(ptr[r + 1], ti.i32)):
             if second[a] != r and (a == ptr[r] or second[a] != second[a - 1]):
                 out[k, 0] = r
                 out[k, 1] = second[a]
