@@ -1,0 +1,213 @@
+"""Taichi kernels for sums of inverse shortest-path distances (graph efficiency).
+
+Every kernel takes a graph in CSR form (``indptr``, ``indices`` as int32, ``weights`` as f64)
+plus scratch arrays allocated by the caller from numpy, and writes, for each requested source
+``s``, ``out[i] = sum over reachable v != s of 1 / d(s, v)``. Unreachable vertices contribute
+nothing.
+
+Parallelism: only the outermost loop of a Taichi kernel runs in parallel on the CPU, and the
+CPU backend hands out that loop in chunks of at least 512 iterations. Each kernel therefore owns
+``n_slots`` rows of scratch memory and runs an outer loop of ``n_slots * STRIDE`` iterations of
+which only iteration ``t * STRIDE`` does work: it processes, one after the other, the batches
+``t, t + n_slots, ...`` of sources with scratch row ``t``. So each row is used by exactly one
+iteration (no races whatever the chunking), while the chunking spreads the rows over threads.
+Each per-source sum goes to its own entry of ``out`` (plain stores, no atomics), and the result
+does not depend on how the work is spread.
+
+Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init` first.
+"""
+
+import taichi as ti
+
+#: Outer-loop iterations per scratch row (matches the CPU backend's minimum chunk of 512).
+STRIDE = 512
+#: Sources per bit-parallel BFS batch (bits of a u64 word).
+BATCH = 64
+#: Arity of the Dijkstra heap.
+ARITY = 4
+
+_i32_1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
+_i32_2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
+_u64_2 = ti.types.ndarray(dtype=ti.u64, ndim=2)
+_f64_1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
+_f64_2 = ti.types.ndarray(dtype=ti.f64, ndim=2)
+
+
+@ti.kernel
+def msbfs_inverse_sums(
+    indptr: _i32_1,
+    indices: _i32_1,
+    sources: _i32_1,
+    vis: _u64_2,
+    front: _u64_2,
+    nxt: _u64_2,
+    out: _f64_1,
+    per_source: ti.i32,
+):
+    """Hop metric: bit-parallel multi-source BFS, 64 sources per batch.
+
+    Bit ``j`` of ``vis[t, v]`` says source ``base + j`` has reached ``v``; one BFS level costs
+    one pass over the adjacency lists for all 64 sources of the batch (vertices already reached
+    by every source of the batch are skipped). ``vis``, ``front``, ``nxt``: scratch of shape
+    ``(n_slots, n)``. ``out`` (shape ``(n_src,)``) is overwritten: with ``per_source != 0`` each
+    entry is its source's sum; otherwise only the totals are needed and the whole batch's sum is
+    stored in the entry of its first source (others 0), which is cheaper (popcount per word).
+    """
+    n_src = sources.shape[0]
+    n_slots = vis.shape[0]
+    n = vis.shape[1]
+    n_batches = (n_src + BATCH - 1) // BATCH
+    one = ti.u64(1)
+    zero = ti.u64(0)
+    for it in range(n_slots * STRIDE):
+        if it % STRIDE == 0:
+            t = it // STRIDE
+            b = t
+            while b < n_batches:
+                base = b * BATCH
+                cnt = ti.min(BATCH, n_src - base)
+                full = ~zero
+                if cnt < BATCH:
+                    full = (one << ti.u64(cnt)) - one
+                for v in range(n):
+                    vis[t, v] = zero
+                    front[t, v] = zero
+                for j in range(cnt):
+                    s = sources[base + j]
+                    bit = one << ti.u64(j)
+                    vis[t, s] = vis[t, s] | bit
+                    front[t, s] = front[t, s] | bit
+                    out[base + j] = 0.0
+                total = 0.0
+                d = 0
+                active = 1
+                while active != 0:
+                    d += 1
+                    inv = 1.0 / d
+                    active = 0
+                    level_count = 0
+                    for v in range(n):
+                        seen = vis[t, v]
+                        x = zero
+                        if seen != full:
+                            acc = zero
+                            for k in range(indptr[v], indptr[v + 1]):
+                                acc = acc | front[t, indices[k]]
+                            x = acc & ~seen
+                        nxt[t, v] = x
+                        if x != zero:
+                            active = 1
+                            vis[t, v] = seen | x
+                            if per_source != 0:
+                                while x != zero:
+                                    low = x & (~x + one)
+                                    j = 63 - ti.cast(ti.math.clz(low), ti.i32)
+                                    out[base + j] = out[base + j] + inv
+                                    x = x ^ low
+                            else:
+                                level_count += ti.cast(ti.math.popcnt(x), ti.i32)
+                    total += level_count * inv
+                    for v in range(n):
+                        front[t, v] = nxt[t, v]
+                if per_source == 0:
+                    out[base] = total
+                b += n_slots
+
+
+@ti.kernel
+def dijkstra_inverse_sums(
+    indptr: _i32_1,
+    indices: _i32_1,
+    weights: _f64_1,
+    sources: _i32_1,
+    dist: _f64_1,
+    hkey: _f64_1,
+    hvert: _i32_1,
+    pos: _i32_1,
+    n: ti.i32,
+    out: _f64_1,
+):
+    """Positive edge weights: Dijkstra from each source with an indexed ``ARITY``-ary heap
+    (decrease-key; keys stored next to the vertex ids so sifting reads contiguous memory).
+
+    ``dist``, ``hkey`` (f64), ``hvert``, ``pos`` (i32): scratch of shape ``(n_slots, n)``;
+    ``pos`` must be -1 everywhere on entry and is left that way; ``pos[o + v]`` is -1 (not in
+    the heap) or the index in the heap. ``dist`` is reset to +inf per source; a settled vertex
+    ``v`` has ``dist[v] <= d(u) < d(u) + w`` so relaxations never touch it again.
+    """
+    n_src = sources.shape[0]
+    n_slots = dist.shape[0] // n
+    for it in range(n_slots * STRIDE):
+        if it % STRIDE == 0:
+            t = it // STRIDE
+            o = t * n
+            i = t
+            while i < n_src:
+                s = sources[i]
+                for v in range(n):
+                    dist[o + v] = ti.math.inf
+                acc = 0.0
+                size = 1
+                hkey[o + 0] = 0.0
+                hvert[o + 0] = s
+                pos[o + s] = 0
+                dist[o + s] = 0.0
+                while size > 0:
+                    u = hvert[o + 0]
+                    du = hkey[o + 0]
+                    pos[o + u] = -1
+                    size -= 1
+                    if size > 0:
+                        last = hvert[o + size]
+                        kl = hkey[o + size]
+                        j = 0
+                        while True:
+                            c0 = ARITY * j + 1
+                            if c0 >= size:
+                                break
+                            c = c0
+                            kc = hkey[o + c0]
+                            for q in ti.static(range(1, ARITY)):
+                                if c0 + q < size:
+                                    kq = hkey[o + c0 + q]
+                                    if kq < kc:
+                                        c = c0 + q
+                                        kc = kq
+                            if kc < kl:
+                                hkey[o + j] = kc
+                                w = hvert[o + c]
+                                hvert[o + j] = w
+                                pos[o + w] = j
+                                j = c
+                            else:
+                                break
+                        hkey[o + j] = kl
+                        hvert[o + j] = last
+                        pos[o + last] = j
+                    if du > 0.0:
+                        acc += 1.0 / du
+                    for k in range(indptr[u], indptr[u + 1]):
+                        v = indices[k]
+                        nd = du + weights[k]
+                        if nd < dist[o + v]:
+                            dist[o + v] = nd
+                            j = pos[o + v]
+                            if j < 0:
+                                j = size
+                                size += 1
+                            while j > 0:
+                                p = (j - 1) // ARITY
+                                kp = hkey[o + p]
+                                if kp > nd:
+                                    hkey[o + j] = kp
+                                    w = hvert[o + p]
+                                    hvert[o + j] = w
+                                    pos[o + w] = j
+                                    j = p
+                                else:
+                                    break
+                            hkey[o + j] = nd
+                            hvert[o + j] = v
+                            pos[o + v] = j
+                out[i] = acc
+                i += n_slots

@@ -1,0 +1,275 @@
+"""Network metrics of the paper (Section "Comparison"): efficiency, per-edge and per-energy
+efficiency, energies, degree distribution, betweenness, components.
+
+Efficiency (Latora-Marchiori) of a graph with n vertices::
+
+    eff(G) = 1 / (n (n - 1)) * sum_{j != k} 1 / d_jk = 1 / C(n, 2) * sum_{j < k} 1 / d_jk
+
+with ``d_jk`` the hop count (``metric="hop"``) or the length of a shortest path with Euclidean
+edge lengths (``metric="euclidean"``); unreachable pairs contribute 0 and ``n < 2`` gives 0.0.
+The all-pairs sums run in Taichi kernels (:mod:`fmnbench.kernels.paths`): one BFS or Dijkstra
+per source vertex, sources in parallel; the per-source sums are added in numpy in a fixed order,
+so results are deterministic.
+"""
+
+from __future__ import annotations
+
+import numbers
+import os
+
+import numpy as np
+
+from . import runtime
+from .graph import Graph
+from .validate import check_choice
+
+__all__ = [
+    "efficiency",
+    "efficiency_per_edge",
+    "efficiency_per_energy",
+    "source_inverse_sums",
+    "energy_uni",
+    "energy_omni",
+    "degree_distribution",
+    "betweenness",
+    "n_components",
+    "summary",
+]
+
+METRICS = ("hop", "euclidean")
+ENERGIES = ("uni", "omni")
+
+#: Scratch memory the kernels may use (bytes); bounds the number of parallel slots.
+_SCRATCH_BYTES = 256 * 2**20
+
+
+def _check_graph(graph) -> Graph:
+    if not isinstance(graph, Graph):
+        raise ValueError(f"expected a fmnbench.graph.Graph; got {type(graph).__name__}")
+    return graph
+
+
+def _n_slots(n_src: int, n: int, bytes_per_entry: int) -> int:
+    threads = runtime.settings().get("threads") or os.cpu_count() or 1
+    want = max(1, 4 * int(threads))
+    cap = max(1, _SCRATCH_BYTES // max(1, n * bytes_per_entry))
+    return int(max(1, min(n_src, want, cap)))
+
+
+def _csr32(graph: Graph, weighted: bool):
+    """Symmetric CSR adjacency with int32 indices (neighbour order within a row is irrelevant
+    to the kernels, so a stable counting-style argsort replaces a full lexsort)."""
+    n, m = graph.n_nodes, graph.n_edges
+    if 2 * m >= 2**31 or n >= 2**31:
+        raise ValueError("graph too large for the int32 kernels (>= 2^31 directed edges)")
+    e = graph.edges
+    src = np.concatenate([e[:, 0], e[:, 1]]).astype(np.int32)
+    dst = np.concatenate([e[:, 1], e[:, 0]]).astype(np.int32)
+    order = np.argsort(src, kind="stable")
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    indices = np.ascontiguousarray(dst[order])
+    w = None
+    if weighted:
+        lw = graph.lengths()
+        w = np.ascontiguousarray(np.concatenate([lw, lw])[order])
+    return indptr, indices, w
+
+
+def source_inverse_sums(
+    graph: Graph, metric: str = "hop", sources=None, per_source: bool = True
+) -> np.ndarray:
+    """For each source ``s`` (all vertices by default): ``sum_{v != s reachable} 1 / d(s, v)``.
+
+    With ``per_source=False`` only ``.sum()`` of the result is meaningful (the hop kernel then
+    stores batch totals, which is faster).
+
+    Raises ValueError for ``metric="euclidean"`` when an edge has length 0 (coincident
+    endpoints would give an infinite inverse distance).
+    """
+    graph = _check_graph(graph)
+    check_choice(metric, METRICS, "metric")
+    n = graph.n_nodes
+    if sources is None:
+        src = np.arange(n, dtype=np.int32)
+    else:
+        src = _as_sources(sources, n)
+    if len(src) == 0 or n == 0:
+        return np.zeros(len(src))
+    out = np.zeros(len(src), dtype=np.float64)
+    if graph.n_edges == 0:
+        return out
+    runtime.ensure_init()
+    from .kernels import paths
+
+    if metric == "hop":
+        indptr, indices, _ = _csr32(graph, weighted=False)
+        n_batches = -(-len(src) // paths.BATCH)
+        slots = _n_slots(n_batches, n, 24)
+        vis = np.zeros((slots, n), dtype=np.uint64)
+        front = np.zeros((slots, n), dtype=np.uint64)
+        nxt = np.zeros((slots, n), dtype=np.uint64)
+        paths.msbfs_inverse_sums(indptr, indices, src, vis, front, nxt, out, int(per_source))
+    else:
+        indptr, indices, w = _csr32(graph, weighted=True)
+        if np.any(w <= 0):
+            raise ValueError(
+                "euclidean efficiency needs positive edge lengths; the graph has zero-length "
+                "edges (coincident points)"
+            )
+        slots = _n_slots(len(src), n, 24)
+        dist = np.zeros(slots * n, dtype=np.float64)
+        hkey = np.zeros(slots * n, dtype=np.float64)
+        hvert = np.zeros(slots * n, dtype=np.int32)
+        pos = np.full(slots * n, -1, dtype=np.int32)
+        paths.dijkstra_inverse_sums(indptr, indices, w, src, dist, hkey, hvert, pos, n, out)
+    return out
+
+
+def _as_sources(sources, n: int) -> np.ndarray:
+    arr = np.asarray(sources)
+    if arr.ndim != 1 or (arr.size and not np.issubdtype(arr.dtype, np.integer)):
+        raise ValueError(f"sources must be a 1-D array of vertex indices; got {arr!r}")
+    if arr.size and (arr.min() < 0 or arr.max() >= n):
+        raise ValueError(f"sources must lie in [0, {n}); got range [{arr.min()}, {arr.max()}]")
+    return np.ascontiguousarray(arr, dtype=np.int32)
+
+
+def efficiency(graph: Graph, metric: str = "hop", sources=None, seed=None):
+    """Global efficiency ``1 / C(n, 2) * sum_{j<k} 1 / d_jk`` (0.0 for n < 2).
+
+    ``metric``: ``"hop"`` (every edge has length 1) or ``"euclidean"`` (edge lengths).
+
+    ``sources``: None (exact, every vertex is a source; returns a float), an int ``m`` (estimate
+    from ``m`` distinct sources drawn uniformly with ``numpy.random.default_rng(seed)``) or an
+    array of distinct vertex indices. With sources, returns ``(estimate, standard_error)``: the
+    mean over sources ``s`` of ``sum_v 1/d(s,v) / (n - 1)`` (an unbiased estimate of the
+    efficiency, by symmetry of ``d``) and its standard error with the finite-population
+    correction (0 when every vertex is a source).
+    """
+    graph = _check_graph(graph)
+    check_choice(metric, METRICS, "metric")
+    n = graph.n_nodes
+    if sources is None:
+        if n < 2:
+            return 0.0
+        sums = source_inverse_sums(graph, metric, per_source=False)
+        return float(sums.sum() / (n * (n - 1.0)))
+    if isinstance(sources, numbers.Integral) and not isinstance(sources, bool):
+        m = int(sources)
+        if m < 1:
+            raise ValueError(f"sources must be >= 1 when given as a count; got {m}")
+        m = min(m, n)
+        src = np.random.default_rng(seed).choice(n, size=m, replace=False) if n else []
+    else:
+        src = _as_sources(sources, n)
+        if len(np.unique(src)) != len(src):
+            raise ValueError("sources must be distinct vertex indices")
+    if n < 2 or len(src) == 0:
+        return 0.0, 0.0
+    vals = source_inverse_sums(graph, metric, src) / (n - 1.0)
+    m = len(vals)
+    mean = float(vals.mean())
+    if m < 2:
+        return mean, float("nan") if m < n else 0.0
+    fpc = (n - m) / (n - 1.0)
+    se = float(np.sqrt(vals.var(ddof=1) / m * fpc))
+    return mean, se
+
+
+def efficiency_per_edge(graph: Graph, metric: str = "hop") -> float:
+    """``efficiency / |E|`` (0.0 when there are no edges)."""
+    graph = _check_graph(graph)
+    if graph.n_edges == 0:
+        return 0.0
+    return efficiency(graph, metric) / graph.n_edges
+
+
+def energy_uni(graph: Graph) -> float:
+    """Unidirectional energy: ``sum over edges of length^2``."""
+    graph = _check_graph(graph)
+    l = graph.lengths()
+    return float(np.dot(l, l))
+
+
+def energy_omni(graph: Graph) -> float:
+    """Omnidirectional energy: ``sum over vertices of (longest incident edge)^2``; isolated
+    vertices contribute 0."""
+    graph = _check_graph(graph)
+    if graph.n_edges == 0:
+        return 0.0
+    l = graph.lengths()
+    longest = np.zeros(graph.n_nodes)
+    np.maximum.at(longest, graph.edges[:, 0], l)
+    np.maximum.at(longest, graph.edges[:, 1], l)
+    return float(np.dot(longest, longest))
+
+
+def efficiency_per_energy(graph: Graph, metric: str = "hop", energy: str = "uni") -> float:
+    """``efficiency / energy_uni`` or ``/ energy_omni`` (0.0 when the energy is 0)."""
+    graph = _check_graph(graph)
+    check_choice(energy, ENERGIES, "energy")
+    e = energy_uni(graph) if energy == "uni" else energy_omni(graph)
+    if e == 0.0:
+        return 0.0
+    return efficiency(graph, metric) / e
+
+
+def degree_distribution(graph: Graph) -> np.ndarray:
+    """``counts[d]`` = number of vertices of degree ``d`` (length max degree + 1; empty for n=0)."""
+    graph = _check_graph(graph)
+    if graph.n_nodes == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.bincount(graph.degrees()).astype(np.int64)
+
+
+def betweenness(graph: Graph) -> np.ndarray:
+    """Normalised (hop) betweenness centrality of each vertex, via networkx."""
+    import networkx as nx
+
+    graph = _check_graph(graph)
+    bc = nx.betweenness_centrality(graph.to_networkx(), normalized=True)
+    return np.array([bc[i] for i in range(graph.n_nodes)], dtype=np.float64)
+
+
+def n_components(graph: Graph) -> int:
+    """Number of connected components (isolated vertices count; 0 for an empty graph)."""
+    graph = _check_graph(graph)
+    if graph.n_nodes == 0:
+        return 0
+    from scipy.sparse.csgraph import connected_components
+
+    return int(connected_components(graph.to_scipy(), directed=False)[0])
+
+
+def summary(graph: Graph) -> dict:
+    """A JSON-ready dict of the metrics above."""
+    graph = _check_graph(graph)
+    n, m = graph.n_nodes, graph.n_edges
+    hop = efficiency(graph, "hop")
+    has_zero = m > 0 and bool(np.any(graph.lengths() == 0))
+    euc = None if has_zero else efficiency(graph, "euclidean")
+    e_uni, e_omni = energy_uni(graph), energy_omni(graph)
+
+    def per(x, d):
+        return None if x is None else (float(x / d) if d else 0.0)
+
+    return {
+        "name": graph.name,
+        "nodes": n,
+        "edges": m,
+        "components": n_components(graph),
+        "mean_degree": float(2.0 * m / n) if n else 0.0,
+        "efficiency_hop": hop,
+        "efficiency_euclidean": euc,
+        "efficiency_per_edge_hop": per(hop, m),
+        "efficiency_per_edge_euclidean": per(euc, m),
+        "energy_uni": e_uni,
+        "energy_omni": e_omni,
+        "efficiency_per_energy_uni_hop": per(hop, e_uni),
+        "efficiency_per_energy_omni_hop": per(hop, e_omni),
+        "efficiency_per_energy_uni_euclidean": per(euc, e_uni),
+        "efficiency_per_energy_omni_euclidean": per(euc, e_omni),
+        "degree_distribution": degree_distribution(graph).tolist(),
+        "kind_counts": graph.kind_counts(),
+    }
