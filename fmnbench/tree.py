@@ -151,6 +151,21 @@ class QuadTree:
         }
 
 
+def morton_argsort(keys: np.ndarray) -> np.ndarray:
+    """``np.argsort(keys, kind="stable")`` for 60-bit Morton keys, about 3x faster.
+
+    Two stable 16-bit radix passes (numpy sorts 16-bit integers by radix) order the keys by
+    their top 32 bits (levels 1-16); a final stable sort by the full key then only has to
+    repair runs of equal top bits, which timsort does in near-linear time.
+    """
+    if len(keys) < 2:
+        return np.arange(len(keys))
+    top = (keys >> np.uint64(2 * MAX_LEVEL - 32)).astype(np.uint32)
+    order = np.argsort((top & 0xFFFF).astype(np.uint16), kind="stable")
+    order = order[np.argsort((top >> 16).astype(np.uint16)[order], kind="stable")]
+    return order[np.argsort(keys[order], kind="stable")]
+
+
 def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> QuadTree:
     """Build the adaptive quad-tree of ``points`` (vertices) and ``extra_points``.
 
@@ -166,7 +181,9 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     t0 = time.perf_counter()
     allpts = np.concatenate([vertices, extra]) if len(extra) else vertices
     if len(allpts):
-        lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+        # Column-wise reductions: numpy's axis=0 reduction over (N, 2) is ~10x slower.
+        lo = np.array([allpts[:, 0].min(), allpts[:, 1].min()])
+        hi = np.array([allpts[:, 0].max(), allpts[:, 1].max()])
         center = (lo + hi) / 2
         side = float((hi - lo).max())
     else:
@@ -183,8 +200,8 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
 
     vkeys_raw, ekeys_raw = keys_of(vertices), keys_of(extra)
     t1 = time.perf_counter()
-    vorder = np.argsort(vkeys_raw, kind="stable")
-    eorder = np.argsort(ekeys_raw, kind="stable")
+    vorder = morton_argsort(vkeys_raw)
+    eorder = morton_argsort(ekeys_raw)
     vkeys = np.ascontiguousarray(vkeys_raw[vorder])
     ekeys = np.ascontiguousarray(ekeys_raw[eorder])
     # Taichi needs non-empty buffers; a one-element dummy is never read when ranges are empty.

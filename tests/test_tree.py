@@ -136,3 +136,13 @@ def test_bad_leaf_size(leaf_size):
 def test_bad_eps(eps):
     with pytest.raises(ValueError, match="eps"):
         fb.quadtree(np.zeros((2, 2)), eps=eps)
+
+
+def test_morton_argsort_equals_stable_argsort():
+    from fmnbench.tree import morton_argsort
+
+    rng = np.random.default_rng(0)
+    keys = rng.integers(0, 2**60, 20000, dtype=np.uint64)
+    keys[::7] = keys[0]  # many exact ties
+    keys[1::5] = keys[1] + np.arange(len(keys[1::5]), dtype=np.uint64)  # equal top bits
+    assert np.array_equal(morton_argsort(keys), np.argsort(keys, kind="stable"))
