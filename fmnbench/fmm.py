@@ -1,0 +1,302 @@
+"""2-D Laplace fast multipole method on the FMMLIB2D quad-tree (Taichi kernels).
+
+For sources y_j with real charges q_j and targets x_i::
+
+    potential_i = sum_j q_j log|x_i - y_j|,      gradient_i = grad_{x_i} potential_i.
+
+Pairs at distance exactly 0 contribute nothing; in particular, when ``targets`` is None the
+sources are the targets and each source's self-interaction is excluded (so are coincident
+duplicates). The algorithm is Greengard–Rokhlin's adaptive FMM with complex-variable
+multipole/local expansions scaled by box size, on the adaptive, non-level-restricted tree of
+:func:`fmnbench.tree.quadtree` with interaction lists 1-4 (:mod:`fmnbench.kernels.lists`).
+
+Stages run in this order, each timed in ``FMMResult.timings``: tree, lists, p2m, m2m, m2l,
+p2l, l2l, l2p, m2p, p2p (plus ``total``).
+
+With separate targets the tree is ``quadtree(targets, extra_points=sources)``, i.e. the
+targets are the tree's vertices, so the same tree can be handed to ``fmnbench.fmn.fmn(targets,
+tree=...)``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import NamedTuple
+
+import numpy as np
+
+from . import runtime
+from .tree import QuadTree, quadtree
+from .validate import as_charges, as_points, check_eps, check_leaf_size
+
+_STAGES = ("tree", "lists", "p2m", "m2m", "m2l", "p2l", "l2l", "l2p", "m2p", "p2p")
+
+
+class FMMResult(NamedTuple):
+    potential: np.ndarray  # (Nt,)
+    gradient: np.ndarray | None  # (Nt, 2), None when grad=False
+    tree: QuadTree | None  # when return_tree=True
+    timings: dict | None  # per-stage wall seconds when return_timings=True
+    p: int  # number of expansion terms
+
+
+def nterms(eps: float) -> int:
+    """FMMLIB2D's rule: the smallest p >= 2 with (sqrt(2)/2)^p / 1.5^(p+1) < eps."""
+    eps = check_eps(eps)
+    p = 2
+    while (math.sqrt(2) / 2) ** p / 1.5 ** (p + 1) >= eps:
+        p += 1
+    return p
+
+
+def _binomials(n: int) -> np.ndarray:
+    c = np.zeros((n + 1, n + 1))
+    for i in range(n + 1):
+        c[i, 0] = 1.0
+        for k in range(1, i + 1):
+            c[i, k] = c[i - 1, k - 1] + (c[i - 1, k] if k < i else 0.0)
+    return c
+
+
+def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
+    if not isinstance(tree, QuadTree):
+        raise ValueError(f"tree must be a fmnbench.tree.QuadTree; got {type(tree).__name__}")
+    if not targets_given:
+        if tree.vertices.shape != sources.shape or not np.array_equal(tree.vertices, sources):
+            raise ValueError("tree was not built on these sources (its vertices must be the sources)")
+    else:
+        if tree.vertices.shape != targets.shape or not np.array_equal(tree.vertices, targets):
+            raise ValueError("tree was not built on these targets (its vertices must be the targets)")
+        if tree.extra_points.shape != sources.shape or not np.array_equal(tree.extra_points,
+                                                                            sources):
+            raise ValueError("tree was not built with these sources as extra_points")
+    return tree
+
+
+def _prepare(sources, charges, targets, eps, leaf_size):
+    sources = as_points(sources, "sources")
+    charges = as_charges(charges, len(sources))
+    targets_given = targets is not None
+    targets = as_points(targets, "targets") if targets_given else sources
+    eps = check_eps(eps)
+    if leaf_size is not None:
+        leaf_size = check_leaf_size(leaf_size)
+    return sources, charges, targets, targets_given, eps, leaf_size
+
+
+class _Plan:
+    """Box arrays, source/target ranges, sorted points and interaction lists of one tree."""
+
+    def __init__(self, tree: QuadTree, targets_given: bool, sources, charges, p: int):
+        from .kernels import lists as KL
+
+        self.tree = tree
+        B = tree.n_boxes
+        self.B, self.p = B, p
+        self.level = np.ascontiguousarray(tree.level, np.int32)
+        self.ix = np.ascontiguousarray(tree.ix, np.int64)
+        self.iy = np.ascontiguousarray(tree.iy, np.int64)
+        self.parent = np.ascontiguousarray(tree.parent, np.int32)
+        self.children = np.ascontiguousarray(tree.children, np.int32)
+        self.skip = np.ascontiguousarray(tree.skip, np.int32)
+        self.is_leaf = tree.is_leaf.astype(np.int32)
+        self.center = np.ascontiguousarray(tree.center)
+        self.side = np.ascontiguousarray(tree.side)
+        self.tstart = np.ascontiguousarray(tree.vertex_start, np.int32)
+        self.tend = np.ascontiguousarray(tree.vertex_end, np.int32)
+        self.torder = tree.vertex_order
+        if targets_given:
+            self.sstart = np.ascontiguousarray(tree.extra_start, np.int32)
+            self.send = np.ascontiguousarray(tree.extra_end, np.int32)
+            self.sorder = tree.extra_order
+        else:
+            self.sstart, self.send, self.sorder = self.tstart, self.tend, self.torder
+        self.nsrc = (self.send - self.sstart).astype(np.int32)
+        self.ntrg = (self.tend - self.tstart).astype(np.int32)
+        self.spts = np.ascontiguousarray(sources[self.sorder])
+        self.sq = np.ascontiguousarray(charges[self.sorder])
+        self.tpts = np.ascontiguousarray(tree.vertices[self.torder])
+        self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
+        self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
+        self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)
+        by_level = np.argsort(self.level, kind="stable").astype(np.int32)
+        self.by_level = by_level
+        depth = int(self.level.max()) if B else 0
+        self.level_bounds = np.searchsorted(self.level[by_level], np.arange(depth + 2))
+        self.depth = depth
+
+        # Lists 2 and 4 (rows: positions in trg_boxes), list 3 (rows: positions in trg_leaves).
+        nb = len(self.trg_boxes)
+        cnt2 = np.zeros(max(nb, 1), np.int32)
+        cnt4 = np.zeros(max(nb, 1), np.int32)
+        z64 = np.zeros(max(nb, 1) + 1, np.int64)
+        z32 = np.zeros(1, np.int32)
+        tb = self.trg_boxes if nb else np.zeros(0, np.int32)
+        if nb:
+            KL.lists_24(tb, self.level, self.ix, self.iy, self.parent, self.children, self.skip,
+                        self.is_leaf, self.nsrc, 0, z64, z64, cnt2, cnt4, z32, z32)
+        self.ptr2 = np.zeros(nb + 1, np.int64)
+        self.ptr4 = np.zeros(nb + 1, np.int64)
+        np.cumsum(cnt2[:nb], out=self.ptr2[1:])
+        np.cumsum(cnt4[:nb], out=self.ptr4[1:])
+        self.idx2 = np.zeros(max(int(self.ptr2[-1]), 1), np.int32)
+        self.idx4 = np.zeros(max(int(self.ptr4[-1]), 1), np.int32)
+        if nb:
+            KL.lists_24(tb, self.level, self.ix, self.iy, self.parent, self.children, self.skip,
+                        self.is_leaf, self.nsrc, 1, self.ptr2, self.ptr4, cnt2, cnt4,
+                        self.idx2, self.idx4)
+        nl = len(self.trg_leaves)
+        cnt3 = np.zeros(max(nl, 1), np.int32)
+        if nl:
+            KL.list_3(self.trg_leaves, self.level, self.ix, self.iy, self.children, self.skip,
+                      self.is_leaf, self.nsrc, 0, np.zeros(nl + 1, np.int64), cnt3, z32)
+        self.ptr3 = np.zeros(nl + 1, np.int64)
+        np.cumsum(cnt3[:nl], out=self.ptr3[1:])
+        self.idx3 = np.zeros(max(int(self.ptr3[-1]), 1), np.int32)
+        if nl:
+            KL.list_3(self.trg_leaves, self.level, self.ix, self.iy, self.children, self.skip,
+                      self.is_leaf, self.nsrc, 1, self.ptr3, cnt3, self.idx3)
+        self.adj_ptr = np.ascontiguousarray(tree.adjacent_ptr, np.int64)
+        self.adj_idx = (np.ascontiguousarray(tree.adjacent_idx, np.int32)
+                        if len(tree.adjacent_idx) else np.zeros(1, np.int32))
+
+    def list_sizes(self) -> dict:
+        return {"list1": int(self.adj_ptr[-1]) + len(self.trg_leaves),
+                "list2": int(self.ptr2[-1]), "list3": int(self.ptr3[-1]),
+                "list4": int(self.ptr4[-1])}
+
+
+def _evaluate(plan: _Plan, timings: dict):
+    import taichi as ti
+
+    from .kernels import fmm_ops as K
+
+    p, B = plan.p, plan.B
+    nt = len(plan.tpts)
+    pot = np.zeros(nt)
+    grad = np.zeros((nt, 2))
+    M = np.zeros((B, p + 1, 2))
+    L = np.zeros((B, p + 1, 2))
+    work = np.zeros((max(B, 1), p + 1, 2))
+    binom = _binomials(2 * p + 1)
+    lb = plan.level_bounds
+
+    def stage(name, fn):
+        t0 = time.perf_counter()
+        fn()
+        ti.sync()
+        timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
+
+    def up():
+        for lev in range(plan.depth - 1, -1, -1):
+            lo, hi = int(lb[lev]), int(lb[lev + 1])
+            if hi > lo:
+                K.m2m(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc,
+                      plan.center, plan.side, binom, p, M, work)
+
+    def down():
+        for lev in range(1, plan.depth + 1):
+            lo, hi = int(lb[lev]), int(lb[lev + 1])
+            if hi > lo:
+                K.l2l(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.center, plan.side,
+                      binom, p, L, work)
+
+    tb, tl = plan.trg_boxes, plan.trg_leaves
+    if len(plan.src_leaves):
+        stage("p2m", lambda: K.p2m(plan.src_leaves, plan.sstart, plan.send, plan.spts, plan.sq,
+                                   plan.center, plan.side, p, M))
+    stage("m2m", up)
+    if len(tb):
+        stage("m2l", lambda: K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, binom, p,
+                                   M, L, work))
+        stage("p2l", lambda: K.p2l(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
+                                   plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
+                                   plan.tpts, plan.center, plan.side, p, p, L, pot, grad))
+    stage("l2l", down)
+    if len(tl):
+        stage("l2p", lambda: K.l2p(tl, plan.tstart, plan.tend, plan.tpts, plan.center,
+                                   plan.side, p, L, pot, grad))
+        stage("m2p", lambda: K.m2p(tl, plan.ptr3, plan.idx3, plan.sstart, plan.send,
+                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts,
+                                   plan.center, plan.side, p, p, M, pot, grad))
+        stage("p2p", lambda: K.p2p(tl, plan.adj_ptr, plan.adj_idx, plan.sstart, plan.send,
+                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts, pot,
+                                   grad))
+    out_pot = np.empty(nt)
+    out_grad = np.empty((nt, 2))
+    out_pot[plan.torder] = pot
+    out_grad[plan.torder] = grad
+    return out_pot, out_grad
+
+
+def fmm(sources, charges, targets=None, eps: float = 0.5e-6, grad: bool = True,
+        leaf_size: int | None = None, return_tree: bool = False, return_timings: bool = False,
+        tree: QuadTree | None = None) -> FMMResult:
+    """Potential and gradient of ``sum_j q_j log|x - y_j|`` at the targets (see module doc).
+
+    ``targets=None`` evaluates at the sources, self-interaction excluded. ``eps`` in (0, 1)
+    sets the expansion order (:func:`nterms`) and, unless ``leaf_size`` is given, the tree's
+    leaf size. A prebuilt ``tree`` must have the targets (or the sources when targets is None)
+    as vertices and, with separate targets, the sources as extra points.
+    """
+    t_start = time.perf_counter()
+    sources, charges, targets, targets_given, eps, leaf_size = _prepare(
+        sources, charges, targets, eps, leaf_size)
+    p = nterms(eps)
+    timings = {s: 0.0 for s in _STAGES}
+    nt = len(targets)
+    if tree is not None:
+        tree = _check_tree(tree, targets_given, sources, targets)
+    if (len(sources) == 0 or nt == 0) and tree is None and not return_tree:
+        pot, g = np.zeros(nt), np.zeros((nt, 2))
+    else:
+        runtime.ensure_init()
+        t0 = time.perf_counter()
+        if tree is None:
+            if targets_given:
+                tree = quadtree(targets, leaf_size=leaf_size, eps=eps, extra_points=sources)
+            else:
+                tree = quadtree(sources, leaf_size=leaf_size, eps=eps)
+        t1 = time.perf_counter()
+        timings["tree"] = t1 - t0
+        if len(sources) == 0 or nt == 0:
+            pot, g = np.zeros(nt), np.zeros((nt, 2))
+        else:
+            plan = _Plan(tree, targets_given, sources, charges, p)
+            timings["lists"] = time.perf_counter() - t1
+            pot, g = _evaluate(plan, timings)
+    timings["total"] = time.perf_counter() - t_start
+    return FMMResult(pot, g if grad else None, tree if return_tree else None,
+                     timings if return_timings else None, p)
+
+
+def plan(sources, charges, targets=None, eps: float = 0.5e-6, leaf_size=None, tree=None):
+    """The tree and interaction lists the FMM would use (for inspection and tests)."""
+    sources, charges, targets, targets_given, eps, leaf_size = _prepare(
+        sources, charges, targets, eps, leaf_size)
+    runtime.ensure_init()
+    if tree is None:
+        tree = (quadtree(targets, leaf_size=leaf_size, eps=eps, extra_points=sources)
+                if targets_given else quadtree(sources, leaf_size=leaf_size, eps=eps))
+    else:
+        tree = _check_tree(tree, targets_given, sources, targets)
+    return _Plan(tree, targets_given, sources, charges, nterms(eps))
+
+
+def direct(sources, charges, targets=None, grad: bool = True):
+    """Exact O(N·M) sums (Taichi kernel) with the same zero-distance rule as :func:`fmm`.
+
+    Returns ``(potential, gradient)``; gradient is None when ``grad`` is False.
+    """
+    sources = as_points(sources, "sources")
+    charges = as_charges(charges, len(sources))
+    targets = sources if targets is None else as_points(targets, "targets")
+    nt = len(targets)
+    pot, g = np.zeros(nt), np.zeros((nt, 2))
+    if nt and len(sources):
+        runtime.ensure_init()
+        from .kernels.direct import direct_sum
+
+        direct_sum(sources, charges, targets, pot, g)
+    return pot, (g if grad else None)

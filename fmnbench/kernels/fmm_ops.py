@@ -1,0 +1,291 @@
+"""Taichi kernels of the 2-D Laplace FMM (Greengard–Rokhlin complex-variable expansions).
+
+The potential of charges q_j at z_j is Re f(z) with f(z) = sum_j q_j log(z - z_j); the gradient
+is (Re f'(z), -Im f'(z)). Expansions are scaled by the box side r:
+
+* multipole of box c (centre z_c): f(z) = a_0 log(z - z_c) + sum_k A_k (r/(z - z_c))^k;
+* local of box b (centre z_b):     f(z) = sum_l B_l ((z - z_b)/r)^l  (only Re B_0 is kept).
+
+Complex numbers are ``vec2`` (re, im). Expansion arrays are (B, p+1) ndarrays of vec2;
+``work`` is a (rows, p+1) vec2 scratch array, one private row per parallel item. Every kernel
+writes each output slot from one parallel item only, so no atomics are needed. Pairs at
+distance exactly 0 contribute nothing (P2P skips them; expansions only meet separated boxes).
+"""
+
+# No "from __future__ import annotations": Taichi reads the annotations as objects.
+
+import taichi as ti
+
+vec2 = ti.math.vec2
+f64_1d = ti.types.ndarray(dtype=ti.f64, ndim=1)
+f64_2d = ti.types.ndarray(dtype=ti.f64, ndim=2)
+i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
+i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
+i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
+c_2d = ti.types.ndarray(dtype=vec2, ndim=2)
+
+
+@ti.func
+def cmul(a, b):
+    return vec2(a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+
+@ti.func
+def cinv(a):
+    d = a[0] * a[0] + a[1] * a[1]
+    return vec2(a[0] / d, -a[1] / d)
+
+
+@ti.func
+def _p2p_range(px: ti.f64, py: ti.f64, spts: ti.template(), sq: ti.template(), j0: ti.i32,
+               j1: ti.i32) -> ti.math.vec3:
+    # (grad_x, grad_y, pot) at (px, py) of the sources j0..j1-1
+    pot = 0.0
+    gx = 0.0
+    gy = 0.0
+    for j in range(j0, j1):
+        dx = px - spts[j, 0]
+        dy = py - spts[j, 1]
+        r2 = dx * dx + dy * dy
+        if r2 > 0.0:
+            q = sq[j]
+            inv = q / r2
+            pot += 0.5 * q * ti.log(r2)
+            gx += inv * dx
+            gy += inv * dy
+    return ti.math.vec3(gx, gy, pot)
+
+
+# ---- upward pass ------------------------------------------------------------------------------
+@ti.kernel
+def p2m(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq: f64_1d,
+        center: f64_2d, side: f64_1d, p: ti.i32, M: c_2d):
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        r = side[b]
+        cx = center[b, 0]
+        cy = center[b, 1]
+        for k in range(p + 1):
+            M[b, k] = vec2(0.0, 0.0)
+        for j in range(sstart[b], send[b]):
+            z = vec2((spts[j, 0] - cx) / r, (spts[j, 1] - cy) / r)
+            q = sq[j]
+            M[b, 0] = M[b, 0] + vec2(q, 0.0)
+            zk = vec2(1.0, 0.0)
+            for k in range(1, p + 1):
+                zk = cmul(zk, z)
+                M[b, k] = M[b, k] - (q / k) * zk
+
+
+@ti.kernel
+def m2m(ids: i32_1d, lo: ti.i32, hi: ti.i32, children: i32_2d, is_leaf: i32_1d, nsrc: i32_1d,
+        center: f64_2d, side: f64_1d, binom: f64_2d, p: ti.i32, M: c_2d, work: c_2d):
+    """Multipoles of the non-leaf source boxes ids[lo:hi] (one level) from their children."""
+    for t in range(hi - lo):
+        b = ids[lo + t]
+        if is_leaf[b] == 0 and nsrc[b] > 0:
+            r0 = side[b]
+            for l in range(p + 1):
+                M[b, l] = vec2(0.0, 0.0)
+            for q in ti.static(range(4)):
+                c = children[b, q]
+                if c >= 0:
+                    if nsrc[c] > 0:
+                        d = vec2((center[c, 0] - center[b, 0]) / r0,
+                                 (center[c, 1] - center[b, 1]) / r0)
+                        rr = side[c] / r0
+                        dk = vec2(1.0, 0.0)
+                        for k in range(p + 1):
+                            work[t, k] = dk
+                            dk = cmul(dk, d)
+                        a0 = M[c, 0][0]
+                        M[b, 0] = M[b, 0] + vec2(a0, 0.0)
+                        for l in range(1, p + 1):
+                            acc = (-a0 / l) * work[t, l]
+                            rk = 1.0
+                            for k in range(1, l + 1):
+                                rk *= rr
+                                acc += (binom[l - 1, k - 1] * rk) * cmul(M[c, k], work[t, l - k])
+                            M[b, l] = M[b, l] + acc
+
+
+# ---- translations to local expansions -----------------------------------------------------------
+@ti.kernel
+def m2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, center: f64_2d, side: f64_1d, binom: f64_2d,
+        p: ti.i32, M: c_2d, L: c_2d, work: c_2d):
+    """L[b] += M2L of the multipoles of list 2 of b; rows of ptr are positions t in boxes."""
+    for t in range(boxes.shape[0]):
+        b = boxes[t]
+        rb = side[b]
+        for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
+            c = idx[s]
+            w = vec2(center[c, 0] - center[b, 0], center[c, 1] - center[b, 1])
+            iw = cinv(w)
+            x = (-side[c]) * iw
+            y = rb * iw
+            a0 = M[c, 0][0]
+            b0 = vec2(a0 * 0.5 * ti.log(w[0] * w[0] + w[1] * w[1]), 0.0)
+            xk = vec2(1.0, 0.0)
+            for k in range(1, p + 1):
+                xk = cmul(xk, x)
+                u = cmul(M[c, k], xk)
+                work[t, k] = u
+                b0 += u
+            L[b, 0] = L[b, 0] + b0
+            yl = vec2(1.0, 0.0)
+            for l in range(1, p + 1):
+                yl = cmul(yl, y)
+                acc = vec2(-a0 / l, 0.0)
+                for k in range(1, p + 1):
+                    acc += binom[l + k - 1, k - 1] * work[t, k]
+                L[b, l] = L[b, l] + cmul(yl, acc)
+
+
+@ti.kernel
+def p2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d, send: i32_1d,
+        tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, center: f64_2d,
+        side: f64_1d, p: ti.i32, direct_max: ti.i32, L: c_2d, pot: f64_1d, grad: f64_2d):
+    """List 4: sources of leaves c into the local expansion of b, or straight to b's targets
+    when b is a leaf with at most ``direct_max`` targets."""
+    for t in range(boxes.shape[0]):
+        b = boxes[t]
+        r = side[b]
+        cx = center[b, 0]
+        cy = center[b, 1]
+        direct = is_leaf[b] == 1 and (tend[b] - tstart[b]) <= direct_max
+        for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
+            c = idx[s]
+            if direct:
+                for i in range(tstart[b], tend[b]):
+                    g = _p2p_range(tpts[i, 0], tpts[i, 1], spts, sq, sstart[c], send[c])
+                    pot[i] += g[2]
+                    grad[i, 0] += g[0]
+                    grad[i, 1] += g[1]
+            else:
+                for j in range(sstart[c], send[c]):
+                    y = vec2(spts[j, 0] - cx, spts[j, 1] - cy)
+                    q = sq[j]
+                    L[b, 0] = L[b, 0] + vec2(q * 0.5 * ti.log(y[0] * y[0] + y[1] * y[1]), 0.0)
+                    v = r * cinv(y)
+                    vl = vec2(1.0, 0.0)
+                    for l in range(1, p + 1):
+                        vl = cmul(vl, v)
+                        L[b, l] = L[b, l] - (q / l) * vl
+
+
+# ---- downward pass ------------------------------------------------------------------------------
+@ti.kernel
+def l2l(ids: i32_1d, lo: ti.i32, hi: ti.i32, parent: i32_1d, ntrg: i32_1d, center: f64_2d,
+        side: f64_1d, binom: f64_2d, p: ti.i32, L: c_2d, work: c_2d):
+    """L[b] += the parent's local expansion shifted to b, for the target boxes ids[lo:hi]."""
+    for t in range(hi - lo):
+        b = ids[lo + t]
+        a = parent[b]
+        if a >= 0 and ntrg[b] > 0:
+            r0 = side[a]
+            d = vec2((center[b, 0] - center[a, 0]) / r0, (center[b, 1] - center[a, 1]) / r0)
+            rr = side[b] / r0
+            dk = vec2(1.0, 0.0)
+            for k in range(p + 1):
+                work[t, k] = dk
+                dk = cmul(dk, d)
+            rm = 1.0
+            for m in range(p + 1):
+                acc = vec2(0.0, 0.0)
+                for l in range(m, p + 1):
+                    acc += binom[l, m] * cmul(L[a, l], work[t, l - m])
+                L[b, m] = L[b, m] + rm * acc
+                rm *= rr
+
+
+# ---- evaluation at targets ----------------------------------------------------------------------
+@ti.kernel
+def l2p(leaves: i32_1d, tstart: i32_1d, tend: i32_1d, tpts: f64_2d, center: f64_2d,
+        side: f64_1d, p: ti.i32, L: c_2d, pot: f64_1d, grad: f64_2d):
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        r = side[b]
+        cx = center[b, 0]
+        cy = center[b, 1]
+        for i in range(tstart[b], tend[b]):
+            u = vec2((tpts[i, 0] - cx) / r, (tpts[i, 1] - cy) / r)
+            f = L[b, p]
+            g = p * L[b, p]
+            for jj in range(p):
+                l = p - 1 - jj
+                f = cmul(f, u) + L[b, l]
+                if l >= 1:
+                    g = cmul(g, u) + l * L[b, l]
+            pot[i] += f[0]
+            grad[i, 0] += g[0] / r
+            grad[i, 1] -= g[1] / r
+
+
+@ti.kernel
+def m2p(leaves: i32_1d, ptr: i64_1d, idx: i32_1d, sstart: i32_1d, send: i32_1d, tstart: i32_1d,
+        tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, center: f64_2d, side: f64_1d,
+        p: ti.i32, direct_max: ti.i32, M: c_2d, pot: f64_1d, grad: f64_2d):
+    """List 3: multipoles of boxes c at the targets of leaf b, or P2P when c has at most
+    ``direct_max`` sources."""
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
+            c = idx[s]
+            if send[c] - sstart[c] <= direct_max:
+                for i in range(tstart[b], tend[b]):
+                    g = _p2p_range(tpts[i, 0], tpts[i, 1], spts, sq, sstart[c], send[c])
+                    pot[i] += g[2]
+                    grad[i, 0] += g[0]
+                    grad[i, 1] += g[1]
+            else:
+                r = side[c]
+                a0 = M[c, 0][0]
+                for i in range(tstart[b], tend[b]):
+                    dz = vec2(tpts[i, 0] - center[c, 0], tpts[i, 1] - center[c, 1])
+                    idz = cinv(dz)
+                    w = r * idz
+                    s1 = M[c, p]
+                    s2 = p * M[c, p]
+                    for jj in range(p - 1):
+                        k = p - 1 - jj
+                        s1 = cmul(s1, w) + M[c, k]
+                        s2 = cmul(s2, w) + k * M[c, k]
+                    s1 = cmul(s1, w)
+                    s2 = cmul(s2, w)
+                    fp = cmul(vec2(a0, 0.0) - s2, idz)
+                    pot[i] += a0 * 0.5 * ti.log(dz[0] * dz[0] + dz[1] * dz[1]) + s1[0]
+                    grad[i, 0] += fp[0]
+                    grad[i, 1] -= fp[1]
+
+
+@ti.kernel
+def p2p(leaves: i32_1d, adj_ptr: i64_1d, adj_idx: i32_1d, sstart: i32_1d, send: i32_1d,
+        tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, pot: f64_1d,
+        grad: f64_2d):
+    """List 1: the leaf itself and its adjacent leaves, by direct summation."""
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        for i in range(tstart[b], tend[b]):
+            px = tpts[i, 0]
+            py = tpts[i, 1]
+            g = _p2p_range(px, py, spts, sq, sstart[b], send[b])
+            for s in range(ti.cast(adj_ptr[b], ti.i32), ti.cast(adj_ptr[b + 1], ti.i32)):
+                c = adj_idx[s]
+                g += _p2p_range(px, py, spts, sq, sstart[c], send[c])
+            pot[i] += g[2]
+            grad[i, 0] += g[0]
+            grad[i, 1] += g[1]
+
+
+@ti.kernel
+def count_list1(leaves: i32_1d, adj_ptr: i64_1d, adj_idx: i32_1d, sstart: i32_1d, send: i32_1d,
+                tstart: i32_1d, tend: i32_1d, cnt: f64_1d):
+    """Instrumentation: number of sources each target meets through list 1 (tests)."""
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        n = send[b] - sstart[b]
+        for s in range(ti.cast(adj_ptr[b], ti.i32), ti.cast(adj_ptr[b + 1], ti.i32)):
+            c = adj_idx[s]
+            n += send[c] - sstart[c]
+        for i in range(tstart[b], tend[b]):
+            cnt[i] += n
