@@ -30,6 +30,8 @@ zero-length copy edges are kept (their disk is a single point holding only the c
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from .graph import Graph
@@ -89,7 +91,8 @@ def rgg(points, r) -> Graph:
 
 def _unique(pts: np.ndarray):
     """Distinct locations: ``(upts, rep, inverse)`` with ``upts = pts[rep]`` (``rep`` the first
-    occurrence of each location, in order of first occurrence) and ``pts[i] == upts[inverse[i]]``."""
+    occurrence of each location, in order of first occurrence) and
+    ``pts[i] == upts[inverse[i]]``."""
     if len(pts) == 0:
         return pts, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     _, first, inv = np.unique(pts, axis=0, return_index=True, return_inverse=True)
@@ -153,8 +156,10 @@ def _triangulate(upts: np.ndarray):
 
 
 def _coplanar_edges(tri) -> np.ndarray:
-    """Qhull may leave near-coincident points out of the triangulation ("coplanar" points):
-    join each to the nearest triangulation vertex so that no location is isolated."""
+    """Qhull may leave near-coincident (but distinct) points out of the triangulation
+    ("coplanar" points): join each to its nearest triangulation vertex so that no location is
+    isolated. (The Delaunay graph then also gets the exactly verified Gabriel edges at those
+    points; it may still miss other Delaunay edges there, a limitation for such inputs.)"""
     cop = np.asarray(tri.coplanar, dtype=np.int64).reshape(-1, 3)
     if len(cop) == 0:
         return _EMPTY
@@ -172,7 +177,12 @@ def _unique_delaunay_edges(upts: np.ndarray) -> np.ndarray:
     tri = _triangulate(upts)
     if tri is None:
         return _path_edges(upts)
-    return np.concatenate([_simplex_edges(tri.simplices), _coplanar_edges(tri)])
+    e = np.concatenate([_simplex_edges(tri.simplices), _coplanar_edges(tri)])
+    if len(tri.coplanar):
+        # points Qhull left out: add the (exactly verified) Gabriel edges at them, which are
+        # Delaunay edges of the full set, so that G stays a subgraph of D
+        e = np.concatenate([e, _unique_gabriel_edges(upts)])
+    return e
 
 
 def _unique_gabriel_edges(upts: np.ndarray) -> np.ndarray:
@@ -199,23 +209,42 @@ def _unique_gabriel_edges(upts: np.ndarray) -> np.ndarray:
     keep = uniq[~killed]
     cop = _coplanar_edges(tri)
     if len(cop):
-        # points Qhull left out: check them against the kept edges by brute force (rare)
-        keep = _drop_by_points(upts, keep, cop[:, 0])
-        keep = np.concatenate([keep, cop])
+        # Qhull left near-coincident points out of the triangulation (rare). Candidates: the
+        # Delaunay edges plus, for each left-out point c with nearest vertex q, the edges from c
+        # to q and to q's Delaunay neighbours; every candidate is then checked exactly against
+        # all points near its diametral disk.
+        de = _simplex_edges(s)
+        nbrs = {}
+        for a, b in de.tolist():
+            nbrs.setdefault(a, set()).add(b)
+            nbrs.setdefault(b, set()).add(a)
+        extra = []
+        for c, q in cop.tolist():
+            for x in {q} | nbrs.get(q, set()):
+                extra.append((min(c, x), max(c, x)))
+        for c1, c2 in itertools.combinations(cop[:, 0].tolist(), 2):
+            extra.append((min(c1, c2), max(c1, c2)))
+        cand = np.unique(np.concatenate([de, np.array(extra, dtype=np.int64)]), axis=0)
+        keep = _verify_gabriel(upts, cand)
     return keep
 
 
-def _drop_by_points(upts, edges, pts_idx) -> np.ndarray:
-    if len(edges) == 0:
-        return edges
-    u = upts[edges[:, 0]]
-    v = upts[edges[:, 1]]
-    alive = np.ones(len(edges), dtype=bool)
-    for p in pts_idx:
-        w = upts[p]
-        dot = ((u - w) * (v - w)).sum(axis=1)
-        alive &= ~((dot <= 0) & (edges[:, 0] != p) & (edges[:, 1] != p))
-    return edges[alive]
+def _verify_gabriel(upts, cand) -> np.ndarray:
+    """Exact closed-disk test of candidate edges against all points (k-d tree range query)."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(upts)
+    alive = np.ones(len(cand), dtype=bool)
+    for idx, (a, b) in enumerate(cand.tolist()):
+        u, v = upts[a], upts[b]
+        rad = 0.5 * float(np.hypot(*(u - v)))
+        for k in tree.query_ball_point(0.5 * (u + v), rad * (1 + 1e-9) + 1e-300):
+            if k != a and k != b:
+                w = upts[k]
+                if (u[0] - w[0]) * (v[0] - w[0]) + (u[1] - w[1]) * (v[1] - w[1]) <= 0.0:
+                    alive[idx] = False
+                    break
+    return cand[alive]
 
 
 def _lift(edges_unique: np.ndarray, rep: np.ndarray, inverse: np.ndarray) -> np.ndarray:
@@ -310,7 +339,9 @@ def emst_edges(points) -> np.ndarray:
 
 
 def connectivity_threshold(points) -> float:
-    """The longest EMST edge: the smallest ``r`` with ``RGG(points; r)`` connected (0.0 if N < 2)."""
+    """The longest EMST edge: the smallest ``r`` with ``RGG(points; r)`` connected.
+
+    0.0 for N < 2 (and when all points coincide)."""
     pts = as_points(points)
     e = emst_edges(pts)
     if len(e) == 0:
