@@ -74,7 +74,7 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
                                       connect=connect, points=points_file, random=n_random),
                      seed=seed)
     click.echo(f"{g.name}: {g.n_nodes} nodes, {g.n_edges} edges, "
-               f"{metrics['n_components']} component(s); wrote {out}/edges.csv, metrics.json")
+               f"{metrics['components']} component(s); wrote {out}/edges.csv, metrics.json")
     if plot_path:
         import matplotlib
 
