@@ -14,9 +14,7 @@ from fmnbench.graph import Graph
 
 def brute_rgg(p, r):
     n = len(p)
-    return {
-        (i, j) for i in range(n) for j in range(i + 1, n) if np.hypot(*(p[i] - p[j])) <= r
-    }
+    return {(i, j) for i in range(n) for j in range(i + 1, n) if np.hypot(*(p[i] - p[j])) <= r}
 
 
 def brute_gabriel(p):
@@ -162,9 +160,7 @@ def test_gabriel_grid_differs_from_open_disk():
     p = grid(3)
 
     def open_disk(i, j):
-        return all(
-            np.dot(p[i] - p[k], p[j] - p[k]) >= 0 for k in range(len(p)) if k not in (i, j)
-        )
+        return all(np.dot(p[i] - p[k], p[j] - p[k]) >= 0 for k in range(len(p)) if k not in (i, j))
 
     d = B.delaunay(p).edge_set()
     open_set = {e for e in d if open_disk(*e)}

@@ -1,0 +1,174 @@
+"""Metrics against networkx / direct-loop oracles."""
+
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fmnbench import baselines as B
+from fmnbench import metrics as M
+from fmnbench.graph import Graph
+
+
+def random_graph(seed, n, p_edge):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1, 1, (n, 2))
+    iu = np.array([(i, j) for i in range(n) for j in range(i + 1, n)]).reshape(-1, 2)
+    keep = rng.random(len(iu)) < p_edge
+    return Graph.from_edges(pts, iu[keep])
+
+
+def nx_euclidean_efficiency(g: Graph) -> float:
+    n = g.n_nodes
+    if n < 2:
+        return 0.0
+    G = g.to_networkx()
+    total = 0.0
+    for s, lengths in nx.all_pairs_dijkstra_path_length(G, weight="length"):
+        total += sum(1.0 / d for t, d in lengths.items() if t != s)
+    return total / (n * (n - 1))
+
+
+GRAPHS = [
+    ("rgg_connected", lambda: B.rgg(np.random.default_rng(0).uniform(-1, 1, (200, 2)), 0.3)),
+    ("rgg_disconnected", lambda: B.rgg(np.random.default_rng(1).uniform(-1, 1, (150, 2)), 0.12)),
+    ("sparse_random", lambda: random_graph(2, 90, 0.02)),  # isolated vertices, many parts
+    ("dense_random", lambda: random_graph(3, 70, 0.3)),
+    ("gabriel", lambda: B.gabriel(np.random.default_rng(4).uniform(-1, 1, (300, 2)))),
+    ("big_rgg", lambda: B.rgg(np.random.default_rng(5).uniform(-1, 1, (700, 2)), 0.1)),
+    ("no_edges", lambda: Graph.from_edges(np.random.default_rng(6).random((5, 2)), [])),
+    ("one_edge", lambda: Graph.from_edges(np.array([[0, 0], [3, 4.0], [1, 1]]), [[0, 1]])),
+]
+
+
+@pytest.mark.parametrize("name, make", GRAPHS)
+def test_hop_efficiency_matches_networkx(name, make):
+    g = make()
+    assert M.efficiency(g, "hop") == pytest.approx(nx.global_efficiency(g.to_networkx()), 1e-12)
+
+
+@pytest.mark.parametrize("name, make", GRAPHS)
+def test_euclidean_efficiency_matches_networkx(name, make):
+    g = make()
+    assert M.efficiency(g, "euclidean") == pytest.approx(nx_euclidean_efficiency(g), 1e-12)
+
+
+@pytest.mark.parametrize("name, make", GRAPHS[:4])
+@pytest.mark.parametrize("metric", ["hop", "euclidean"])
+def test_per_source_sums(name, make, metric):
+    g = make()
+    G = g.to_networkx()
+    w = None if metric == "hop" else "length"
+    ref = []
+    for s in range(g.n_nodes):
+        d = (
+            nx.single_source_dijkstra_path_length(G, s, weight=w)
+            if w
+            else (nx.single_source_shortest_path_length(G, s))
+        )
+        ref.append(sum(1.0 / x for t, x in d.items() if t != s))
+    got = M.source_inverse_sums(g, metric)
+    np.testing.assert_allclose(got, ref, rtol=1e-12)
+    sub = np.array([3, 0, 7], dtype=np.int64)
+    np.testing.assert_allclose(M.source_inverse_sums(g, metric, sub), np.array(ref)[sub], 1e-12)
+
+
+def test_small_graphs():
+    for n in (0, 1):
+        g = Graph.from_edges(np.zeros((n, 2)), [])
+        assert M.efficiency(g, "hop") == 0.0
+        assert M.efficiency(g, "euclidean") == 0.0
+        assert M.efficiency_per_edge(g) == 0.0
+        assert M.n_components(g) == n
+    g = Graph.from_edges(np.array([[0, 0], [3, 4.0]]), [[0, 1]])
+    assert M.efficiency(g, "hop") == 1.0
+    assert M.efficiency(g, "euclidean") == pytest.approx(0.2)
+    assert M.efficiency_per_edge(g, "euclidean") == pytest.approx(0.2)
+
+
+def test_sampled_efficiency():
+    g = B.rgg(np.random.default_rng(7).uniform(-1, 1, (400, 2)), 0.2)
+    exact = M.efficiency(g, "hop")
+    full, se0 = M.efficiency(g, "hop", sources=np.arange(400))
+    assert full == pytest.approx(exact, 1e-12) and se0 == 0.0
+    est, se = M.efficiency(g, "hop", sources=100, seed=1)
+    assert se > 0 and abs(est - exact) < 5 * se
+    est2, _ = M.efficiency(g, "euclidean", sources=100, seed=1)
+    assert est2 == pytest.approx(M.efficiency(g, "euclidean"), rel=0.1)
+    with pytest.raises(ValueError, match="distinct"):
+        M.efficiency(g, sources=[1, 1])
+    with pytest.raises(ValueError, match="sources"):
+        M.efficiency(g, sources=[400])
+
+
+def test_energies_direct_loop():
+    g = B.delaunay(np.random.default_rng(8).uniform(-1, 1, (120, 2)))
+    g = Graph.from_edges(np.vstack([g.points, [[5.0, 5.0]]]), g.edges)  # + an isolated vertex
+    uni = 0.0
+    longest = [0.0] * g.n_nodes
+    for i, j in g.edges.tolist():
+        d2 = float(np.sum((g.points[i] - g.points[j]) ** 2))
+        uni += d2
+        longest[i] = max(longest[i], d2)
+        longest[j] = max(longest[j], d2)
+    assert M.energy_uni(g) == pytest.approx(uni, 1e-12)
+    assert M.energy_omni(g) == pytest.approx(sum(longest), 1e-12)
+    eff = M.efficiency(g, "euclidean")
+    assert M.efficiency_per_energy(g, "euclidean", "uni") == pytest.approx(eff / uni)
+    assert M.efficiency_per_energy(g, "euclidean", "omni") == pytest.approx(eff / sum(longest))
+    empty = Graph.from_edges(np.zeros((3, 2)), [])
+    assert M.energy_uni(empty) == M.energy_omni(empty) == 0.0
+    assert M.efficiency_per_energy(empty) == 0.0
+
+
+def test_degree_betweenness_components():
+    g = random_graph(9, 60, 0.05)
+    G = g.to_networkx()
+    hist = nx.degree_histogram(G)
+    assert M.degree_distribution(g).tolist() == hist
+    bc = nx.betweenness_centrality(G, normalized=True)
+    np.testing.assert_allclose(M.betweenness(g), [bc[i] for i in range(60)])
+    assert M.n_components(g) == nx.number_connected_components(G)
+
+
+def test_summary_json_ready():
+    import json
+
+    g = Graph.from_edges(np.array([[0, 0], [1, 0], [0, 1.0]]), [[0, 1], [1, 2]], kinds=[0, 3])
+    s = M.summary(g)
+    json.dumps(s)
+    assert s["nodes"] == 3 and s["edges"] == 2 and s["components"] == 1
+    assert s["efficiency_hop"] == pytest.approx((1 + 1 + 0.5) / 3)
+    assert s["kind_counts"] == {"clique": 1, "adjacent": 0, "isolated": 0, "bridge": 1}
+    assert s["mean_degree"] == pytest.approx(4 / 3)
+
+
+def test_bad_input():
+    g = Graph.from_edges(np.array([[0, 0], [1, 0.0]]), [[0, 1]])
+    with pytest.raises(ValueError, match="metric"):
+        M.efficiency(g, "manhattan")
+    with pytest.raises(ValueError, match="energy"):
+        M.efficiency_per_energy(g, "hop", "bi")
+    with pytest.raises(ValueError, match="Graph"):
+        M.efficiency(np.zeros((2, 2)))
+    dup = Graph.from_edges(np.zeros((2, 2)), [[0, 1]])
+    with pytest.raises(ValueError, match="zero-length"):
+        M.efficiency(dup, "euclidean")
+    assert M.efficiency(dup, "hop") == 1.0
+    assert M.summary(dup)["efficiency_euclidean"] is None
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 40), st.floats(0.0, 0.8), st.integers(0, 2**31 - 1))
+def test_property_efficiency_bounds(n, r, seed):
+    pts = np.random.default_rng(seed).uniform(-1, 1, (n, 2))
+    g = B.rgg(pts, r)
+    hop = M.efficiency(g, "hop")
+    assert 0.0 <= hop <= 1.0 + 1e-12
+    # RGG hop efficiency is 1 exactly when complete
+    if n >= 2 and g.n_edges == n * (n - 1) // 2:
+        assert hop == pytest.approx(1.0)
+    # adding edges never lowers efficiency
+    assert M.efficiency(B.rgg(pts, r + 0.3), "hop") >= hop - 1e-12
+    assert M.efficiency(g, "euclidean") == pytest.approx(nx_euclidean_efficiency(g), 1e-12)
