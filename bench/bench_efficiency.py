@@ -1,0 +1,99 @@
+"""Efficiency timings: fmnbench (Taichi) vs networkx vs scipy.sparse.csgraph, side by side.
+
+Graph: RGG(r) on N uniform points in [-1, 1]^2 (default N = 1000, r = 0.14, about 7000 edges),
+points drawn with numpy.random.default_rng(SeedSequence(seed)).
+
+"first" is the first call in this process (for fmnbench it includes Taichi start-up and kernel
+compilation or offline-cache load); "warm" is the median of --repeat further calls. Speed-ups
+are warm(baseline) / warm(fmnbench). Every method's value is printed so the runs can be checked
+against each other.
+
+    python bench/bench_efficiency.py [--n 1000] [--r 0.14] [--seed 0] [--repeat 15]
+"""
+
+import argparse
+import time
+
+import numpy as np
+
+
+def timed(fn, repeat):
+    t0 = time.perf_counter()
+    value = fn()
+    first = time.perf_counter() - t0
+    ts = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return value, first, float(np.median(ts))
+
+
+def scipy_efficiency(graph, weighted):
+    from scipy.sparse.csgraph import shortest_path
+
+    n = graph.n_nodes
+    d = shortest_path(
+        graph.to_scipy(weighted=weighted), method="D", directed=False, unweighted=not weighted
+    )
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / d
+    inv[~np.isfinite(inv)] = 0.0
+    return float(inv.sum() / (n * (n - 1)))
+
+
+def networkx_euclidean(G, n):
+    import networkx as nx
+
+    total = 0.0
+    for s, lengths in nx.all_pairs_dijkstra_path_length(G, weight="length"):
+        total += sum(1.0 / d for t, d in lengths.items() if t != s)
+    return total / (n * (n - 1))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=1000)
+    ap.add_argument("--r", type=float, default=0.14)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--nx-repeat", type=int, default=3, help="warm repeats for networkx")
+    args = ap.parse_args()
+
+    import networkx as nx
+
+    from fmnbench import baselines, metrics, runtime
+
+    rng = np.random.default_rng(np.random.SeedSequence(args.seed))
+    pts = rng.uniform(-1.0, 1.0, (args.n, 2))
+    g = baselines.rgg(pts, args.r)
+    G = g.to_networkx()
+    print(f"graph {g.name}: N={g.n_nodes}, E={g.n_edges}, components={metrics.n_components(g)}")
+    print(f"taichi settings: {runtime.settings()}")
+
+    rows = []
+    for metric in ("hop", "euclidean"):
+        ours = timed(lambda m=metric: metrics.efficiency(g, m), args.repeat)
+        if metric == "hop":
+            ref = timed(lambda: nx.global_efficiency(G), args.nx_repeat)
+        else:
+            ref = timed(lambda: networkx_euclidean(G, g.n_nodes), args.nx_repeat)
+        sp = timed(lambda m=metric: scipy_efficiency(g, m == "euclidean"), args.repeat // 3 or 1)
+        rows.append((metric, "fmnbench (taichi)", *ours, 1.0))
+        rows.append((metric, "networkx", *ref, ref[2] / ours[2]))
+        rows.append((metric, "scipy csgraph", *sp, sp[2] / ours[2]))
+
+    print()
+    print(
+        f"{'metric':<10} {'method':<18} {'value':>18} {'first ms':>10} {'warm ms':>10} "
+        f"{'warm / ours':>12}"
+    )
+    for metric, method, value, first, warm, ratio in rows:
+        print(
+            f"{metric:<10} {method:<18} {value:>18.15f} {first * 1e3:>10.1f} "
+            f"{warm * 1e3:>10.2f} {ratio:>11.1f}x"
+        )
+
+
+if __name__ == "__main__":
+    main()
