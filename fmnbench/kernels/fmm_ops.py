@@ -276,16 +276,3 @@ def p2p(leaves: i32_1d, adj_ptr: i64_1d, adj_idx: i32_1d, sstart: i32_1d, send: 
             grad[i, 0] += g[0]
             grad[i, 1] += g[1]
 
-
-@ti.kernel
-def count_list1(leaves: i32_1d, adj_ptr: i64_1d, adj_idx: i32_1d, sstart: i32_1d, send: i32_1d,
-                tstart: i32_1d, tend: i32_1d, cnt: f64_1d):
-    """Instrumentation: number of sources each target meets through list 1 (tests)."""
-    for t in range(leaves.shape[0]):
-        b = leaves[t]
-        n = send[b] - sstart[b]
-        for s in range(ti.cast(adj_ptr[b], ti.i32), ti.cast(adj_ptr[b + 1], ti.i32)):
-            c = adj_idx[s]
-            n += send[c] - sstart[c]
-        for i in range(tstart[b], tend[b]):
-            cnt[i] += n
