@@ -6,7 +6,9 @@ plus scratch arrays allocated by the caller from numpy, and writes, for each req
 nothing.
 
 Parallelism: only the outermost loop of a Taichi kernel runs in parallel on the CPU, and the
-CPU backend hands out that loop in chunks of at least 512 iterations. Each kernel therefore owns
+CPU backend's adaptive block size hands out that loop in chunks of
+(as measured with taichi 1.7.4) 512 or more iterations, so a loop over a few dozen slots runs on
+one thread. Each kernel therefore owns
 ``n_slots`` rows of scratch memory and runs an outer loop of ``n_slots * STRIDE`` iterations of
 which only iteration ``t * STRIDE`` does work: it processes, one after the other, the batches
 ``t, t + n_slots, ...`` of sources with scratch row ``t``. So each row is used by exactly one
