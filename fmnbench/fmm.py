@@ -180,6 +180,9 @@ def _evaluate(plan: _Plan, timings: dict):
     L = np.zeros((B, p + 1, 2))
     work = np.zeros((max(B, 1), p + 1, 2))
     binom = _binomials(2 * p + 1)
+    kk = np.arange(p + 1)
+    hankel = np.ascontiguousarray(binom[np.maximum(kk[:, None] + kk[None, :] - 1, 0),
+                                        np.maximum(kk[None, :] - 1, 0)])
     lb = plan.level_bounds
 
     def stage(name, fn):
@@ -208,7 +211,7 @@ def _evaluate(plan: _Plan, timings: dict):
                                    plan.center, plan.side, p, M))
     stage("m2m", up)
     if len(tb):
-        stage("m2l", lambda: K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, binom, p,
+        stage("m2l", lambda: K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p,
                                    M, L, work))
         stage("p2l", lambda: K.p2l(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
                                    plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,

@@ -111,9 +111,10 @@ def m2m(ids: i32_1d, lo: ti.i32, hi: ti.i32, children: i32_2d, is_leaf: i32_1d, 
 
 # ---- translations to local expansions -----------------------------------------------------------
 @ti.kernel
-def m2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, center: f64_2d, side: f64_1d, binom: f64_2d,
+def m2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, center: f64_2d, side: f64_1d, hankel: f64_2d,
         p: ti.i32, M: c_2d, L: c_2d, work: c_2d):
-    """L[b] += M2L of the multipoles of list 2 of b; rows of ptr are positions t in boxes."""
+    """L[b] += M2L of the multipoles of list 2 of b; rows of ptr are positions t in boxes.
+    ``hankel[l, k]`` = C(l+k-1, k-1)."""
     for t in range(boxes.shape[0]):
         b = boxes[t]
         rb = side[b]
@@ -137,7 +138,7 @@ def m2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, center: f64_2d, side: f64_1d, b
                 yl = cmul(yl, y)
                 acc = vec2(-a0 / l, 0.0)
                 for k in range(1, p + 1):
-                    acc += binom[l + k - 1, k - 1] * work[t, k]
+                    acc += hankel[l, k] * work[t, k]
                 L[b, l] = L[b, l] + cmul(yl, acc)
 
 
