@@ -123,7 +123,7 @@ class Scenario:
 
         xy, q = self.charges()
         res = fmm(xy, q, targets=np.asarray(points, dtype=np.float64), eps=eps, grad=True,
-                  leaf_size=leaf_size)
+                  leaf_size=leaf_size, return_tree=True, return_timings=True)
         scale = -1.0 / (2.0 * np.pi)
         return scale * np.asarray(res.potential), scale * np.asarray(res.gradient), res
 
@@ -132,9 +132,7 @@ class Scenario:
         from .fmm import direct
 
         xy, q = self.charges()
-        res = direct(xy, q, targets=np.asarray(points, dtype=np.float64), grad=True)
-        pot = getattr(res, "potential", res[0] if isinstance(res, tuple) else None)
-        grad = getattr(res, "gradient", res[1] if isinstance(res, tuple) else None)
+        pot, grad = direct(xy, q, targets=np.asarray(points, dtype=np.float64), grad=True)
         scale = -1.0 / (2.0 * np.pi)
         return scale * np.asarray(pot), scale * np.asarray(grad)
 

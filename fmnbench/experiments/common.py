@@ -1,0 +1,133 @@
+"""What Figures 1-4 share: one instance of the scenario (robots, potential, tree, graphs).
+
+The robots come from the ``scenario_robots`` stream of the root seed; the FMM evaluates the
+ambient potential at the robots (sources = the scenario's charges, targets = the robots), and
+its tree (robots as vertices, charges as extra points when ``ambient_in_tree``) is the tree of
+Figure 1 and the tree the FMN of Figure 2 is built on.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Field, at_least, in_open_unit, load_config, positive, resolve
+
+INSTANCE_SCHEMA = {
+    "title": Field("str", ""),
+    "scenario": Field("str", "scenario.toml"),
+    "seed": Field("int", 20190410),
+    "n_robots": Field("int", 0, at_least(0), help="0: the scenario's robots.n"),
+    "eps": Field("float", 0.5e-3, in_open_unit),
+    "leaf_size": Field("int", 0, at_least(0)),
+    "ambient_in_tree": Field("bool", True),
+    "r_factor": Field("float", 1.05, positive, help="r = r_factor x connectivity threshold"),
+    "r": Field("float", 0.0, at_least(0.0), help="fixed r (0: use r_factor)"),
+    "quick": {"n_robots": Field("int", 200, at_least(1))},
+}
+
+
+def load_instance_config(path, quick=False, seed=None) -> dict:
+    path = Path(path)
+    cfg = load_config(path, INSTANCE_SCHEMA)
+    if quick:
+        cfg["n_robots"] = cfg["quick"]["n_robots"]
+    if seed is not None:
+        cfg["seed"] = int(seed)
+    cfg["scenario"] = str(resolve(cfg["scenario"], path))
+    cfg["file"] = str(path)
+    return cfg
+
+
+def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
+    """Robots, potential, tree and the requested graphs of the scenario instance.
+
+    ``graphs`` is a subset of ``fmn``, ``rgg``, ``delaunay``, ``gabriel``; RGG and the
+    restrictions use r = ``cfg["r"]`` or ``r_factor`` x the robots' connectivity threshold.
+    """
+    from ..baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
+    from ..fmn import fmn
+    from ..scenario import load_scenario, scenario_robots
+    from ..tree import quadtree
+
+    t = {}
+    scen = load_scenario(cfg["scenario"])
+    n = cfg["n_robots"] or scen.n_robots
+    robots = scenario_robots(scen, cfg["seed"], n)
+    xy, q = scen.charges()
+    t0 = time.perf_counter()
+    phi, grad, res = scen.potential_and_gradient(robots, eps=cfg["eps"],
+                                                 leaf_size=cfg["leaf_size"] or None)
+    t["fmm"] = time.perf_counter() - t0
+    tree = res.tree
+    if not cfg["ambient_in_tree"]:
+        tree = quadtree(robots, eps=cfg["eps"], leaf_size=cfg["leaf_size"] or None)
+    out = {"scenario": scen, "robots": robots, "charges_xy": xy, "charges_q": q,
+           "n_goals": len(scen.goals_q), "phi": phi, "grad": grad, "tree": tree, "timings": t}
+    thr = connectivity_threshold(robots)
+    r = cfg["r"] if cfg["r"] > 0 else cfg["r_factor"] * thr
+    out["threshold"], out["r"] = thr, r
+    if "fmn" in graphs:
+        t0 = time.perf_counter()
+        out["fmn"] = fmn(robots, tree=tree)
+        t["fmn"] = time.perf_counter() - t0
+        if betweenness:
+            from ..metrics import betweenness as bc
+
+            t0 = time.perf_counter()
+            out["betweenness"] = bc(out["fmn"])
+            t["betweenness"] = time.perf_counter() - t0
+        out["rfmn"] = restrict(out["fmn"], r)
+    if "rgg" in graphs:
+        out["rgg"] = rgg(robots, r)
+    if "delaunay" in graphs:
+        t0 = time.perf_counter()
+        out["rd"] = restrict(delaunay(robots), r)
+        t["delaunay"] = time.perf_counter() - t0
+    if "gabriel" in graphs:
+        t0 = time.perf_counter()
+        out["rg"] = restrict(gabriel(robots), r)
+        t["gabriel"] = time.perf_counter() - t0
+    return out
+
+
+def graph_arrays(prefix: str, g) -> dict:
+    d = {f"{prefix}_edges": g.edges}
+    if g.kinds is not None:
+        d[f"{prefix}_kinds"] = g.kinds
+    return d
+
+
+def graph_from_arrays(data: dict, prefix: str, points, name: str):
+    from ..graph import Graph
+
+    kinds = data.get(f"{prefix}_kinds")
+    return Graph(np.asarray(points), np.asarray(data[f"{prefix}_edges"]),
+                 None if kinds is None else np.asarray(kinds), name)
+
+
+def save_instance_base(out: Path, inst: dict) -> dict:
+    """Arrays every figure of the instance stores: robots, charges, leaf boxes."""
+    tree = inst["tree"]
+    kind = np.where(np.arange(len(inst["charges_q"])) < inst["n_goals"], 0, 1)
+    np.savetxt(out / "charges.csv", np.column_stack([inst["charges_xy"], inst["charges_q"], kind]),
+               delimiter=",", header="x,y,q,kind(0=goal;1=obstacle)", comments="", fmt="%.10g")
+    np.savetxt(out / "robots.csv", np.column_stack([inst["robots"], inst["phi"], inst["grad"]]),
+               delimiter=",", header="x,y,phi,dphi_dx,dphi_dy", comments="", fmt="%.10g")
+    return {
+        "robots": inst["robots"], "charges_xy": inst["charges_xy"], "charges_q": inst["charges_q"],
+        "charge_kind": kind, "phi": inst["phi"], "grad": inst["grad"],
+        "leaf_rects": tree.leaf_rectangles(), "threshold": np.float64(inst["threshold"]),
+        "r": np.float64(inst["r"]),
+        "root": np.array([*tree.root_center, tree.root_side]),
+    }
+
+
+def write_outputs(out: Path, name: str, arrays: dict, cfg: dict, summary: dict, timings: dict):
+    from ..results import write_json, write_provenance
+
+    np.savez_compressed(out / f"{name}_data.npz", **arrays)
+    write_json(out / "summary.json", summary)
+    write_provenance(out, config=cfg, seed=cfg.get("seed"), figure=name, timings=timings)

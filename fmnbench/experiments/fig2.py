@@ -1,0 +1,36 @@
+"""Figure 2: the FMN of the scenario, nodes coloured by betweenness centrality."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..config import CONFIG_DIR
+from .common import (build_instance, graph_arrays, load_instance_config, save_instance_base,
+                     write_outputs)
+
+NAME = "fig2"
+
+
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = load_instance_config(config or CONFIG_DIR / f"{NAME}.toml", quick, seed)
+    inst = build_instance(cfg, graphs=("fmn",), betweenness=True)
+    g = inst["fmn"]
+    arrays = save_instance_base(out, inst)
+    arrays.update(graph_arrays("fmn", g))
+    arrays["betweenness"] = inst["betweenness"]
+    np.savetxt(out / "fmn_edges.csv", np.column_stack([g.edges, g.kinds]), delimiter=",",
+               header="i,j,kind(0=clique;1=adjacent;2=isolated;3=bridge)", comments="", fmt="%d")
+    summary = {"n_nodes": g.n_nodes, "n_edges": g.n_edges, "kind_counts": g.kind_counts(),
+               "components_paper_rules": int(g.meta.get("components_paper", 1)),
+               "longest_edge": float(g.lengths().max()) if g.n_edges else 0.0,
+               "betweenness_max": float(inst["betweenness"].max()),
+               "betweenness_mean": float(inst["betweenness"].mean()),
+               "tree": inst["tree"].summary()}
+    write_outputs(out, NAME, arrays, cfg, summary, inst["timings"])
+    from ..plots.fig2 import plot
+
+    return {"figures": plot(out), "summary": summary}

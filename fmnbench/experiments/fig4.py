@@ -1,0 +1,14 @@
+"""Figure 4: RG(r) and RFMN(r) of the scenario robots."""
+
+from __future__ import annotations
+
+from .fig34 import run_pair
+
+NAME = "fig4"
+
+
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
+    summary = run_pair(NAME, ("rg", "rfmn"), out, config, quick, seed)
+    from ..plots.fig4 import plot
+
+    return {"figures": plot(out), "summary": summary}

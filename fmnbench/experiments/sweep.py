@@ -1,0 +1,317 @@
+"""The trial sweep behind Figures 5 and 6 (computed once, plotted twice).
+
+Each trial draws ``n_points`` uniform points in the scenario's bounds from its own random stream
+(``SeedSequence(seed)`` → purpose ``sweep`` → trial index), builds ONE quad-tree (the ambient
+charges of the scenario are its extra points when ``ambient_in_tree``), ONE FMN, ONE Delaunay and
+ONE Gabriel graph, and the RGG edges for every r from one ``query_pairs`` at ``r_max``. For each
+family (RGG, RD, RG, RFMN) the edges are sorted by length once; the restriction to ``r`` is a
+prefix of that order, so two radii with the same prefix length give the same graph and its
+metrics are computed once (in particular every r past a graph's longest edge).
+
+Per trial and family, for every r: edge count, hop and Euclidean efficiency, uni/omni energy,
+number of components; plus the degree distribution at r = the trial's own connectivity
+threshold (the longest EMST edge of that trial's points), the FMN's longest edge (the smallest
+r with RFMN(r) = FMN) and the number of components left by the paper's three rules alone.
+
+Trials are saved one ``.npz`` each as they finish (:class:`fmnbench.results.TrialStore`, keyed
+by a hash of the config without the trial count), so an interrupted sweep resumes, and a rerun
+with the same seed gives identical numbers.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Field, at_least, in_open_unit, load_config, positive, resolve
+
+FAMILIES = ("RGG", "RD", "RG", "RFMN")
+COLORS = {"RGG": "black", "RD": "red", "RG": "magenta", "RFMN": "blue"}
+PER_R = ("edges", "eff_hop", "eff_euclidean", "se_euclidean", "energy_uni", "energy_omni",
+         "components")
+
+SWEEP_SCHEMA = {
+    "scenario": Field("str", "scenario.toml"),
+    "seed": Field("int", 20190410),
+    "trials": Field("int", 100, at_least(1)),
+    "n_points": Field("int", 1000, at_least(3)),
+    "eps": Field("float", 0.5e-3, in_open_unit),
+    "leaf_size": Field("int", 0, at_least(0), help="0: from eps by FMMLIB2D's table"),
+    "ambient_in_tree": Field("bool", True),
+    "connect": Field("str", "bridge", choices=("bridge", "paper")),
+    "r_min": Field("float", 0.05, positive),
+    "r_max": Field("float", 0.36, positive),
+    "r_count": Field("int", 24, at_least(2)),
+    "r_spacing": Field("str", "linear", choices=("linear", "log")),
+    "euclidean_sources": Field("int", 0, at_least(0),
+                               help="0: exact Euclidean efficiency; m: estimate from m sources"),
+}
+QUICK_SCHEMA = {k: Field(v.kind, None, v.check, v.choices) for k, v in SWEEP_SCHEMA.items()}
+
+FIG_SCHEMA = {
+    "title": Field("str", ""),
+    "sweep": SWEEP_SCHEMA,
+    "quick": QUICK_SCHEMA,
+    "plot": {
+        "band": Field("str", "q10-q90", choices=("q10-q90", "q25-q75", "sd", "minmax")),
+        "degree_r": Field("str", "own_threshold", choices=("own_threshold",)),
+    },
+}
+
+
+def load_sweep_config(path, quick=False, trials=None, seed=None) -> dict:
+    """The sweep table of a figure config, with the ``[quick]`` overrides and CLI overrides."""
+    path = Path(path)
+    cfg = load_config(path, FIG_SCHEMA)
+    sw = dict(cfg["sweep"])
+    if quick:
+        sw.update({k: v for k, v in cfg["quick"].items() if v is not None})
+    if trials is not None:
+        if int(trials) < 1:
+            raise ValueError(f"trials must be >= 1; got {trials}")
+        sw["trials"] = int(trials)
+    if seed is not None:
+        sw["seed"] = int(seed)
+    if not sw["r_min"] < sw["r_max"]:
+        raise ValueError(f"{path}: key 'sweep.r_min': must be < r_max")
+    sw["scenario"] = str(resolve(sw["scenario"], path))
+    return {"file": str(path), "sweep": sw, "plot": cfg["plot"], "title": cfg["title"]}
+
+
+def radii(sw: dict) -> np.ndarray:
+    if sw["r_spacing"] == "log":
+        return np.geomspace(sw["r_min"], sw["r_max"], sw["r_count"])
+    return np.linspace(sw["r_min"], sw["r_max"], sw["r_count"])
+
+
+def store_key(sw: dict) -> str:
+    """Hash of everything that changes a trial's numbers (not the trial count)."""
+    from ..results import config_key
+
+    k = {key: v for key, v in sw.items() if key != "trials"}
+    k["scenario"] = Path(sw["scenario"]).read_text()  # content, not path
+    k["version"] = 1
+    return config_key(k)
+
+
+def _sorted_family(points, edges):
+    from ..graph import Graph
+
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    g = Graph(points, e)
+    lengths = g.lengths()
+    order = np.argsort(lengths, kind="stable")
+    return e[order], lengths[order]
+
+
+def _graph_metrics(points, edges, lengths, metrics_mod, sources=None):
+    from ..graph import Graph
+
+    g = Graph(points, edges)
+    n = len(points)
+    out = {"edges": len(edges)}
+    out["eff_hop"] = metrics_mod.efficiency(g, "hop")
+    if sources is None:
+        out["eff_euclidean"] = metrics_mod.efficiency(g, "euclidean")
+        out["se_euclidean"] = 0.0
+    else:
+        out["eff_euclidean"], out["se_euclidean"] = metrics_mod.efficiency(
+            g, "euclidean", sources=sources)
+    out["energy_uni"] = float(np.dot(lengths, lengths))
+    longest = np.zeros(n)
+    if len(edges):
+        np.maximum.at(longest, edges[:, 0], lengths)
+        np.maximum.at(longest, edges[:, 1], lengths)
+    out["energy_omni"] = float(np.dot(longest, longest))
+    out["components"] = metrics_mod.n_components(g)
+    return out
+
+
+def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray) -> dict:
+    """All numbers of one trial, as a dict of arrays (see the module docstring)."""
+    from scipy.spatial import cKDTree
+
+    from .. import metrics as M
+    from ..baselines import connectivity_threshold, delaunay, gabriel
+    from ..fmn import fmn
+    from ..scenario import rng
+    from ..tree import quadtree
+
+    t = {}
+    t0 = time.perf_counter()
+    lo, hi = _bounds(sw)
+    gen = rng(sw["seed"], "sweep", trial)
+    pts = gen.uniform(lo, hi, (sw["n_points"], 2))
+    m = sw["euclidean_sources"]
+    # One source sample per trial, shared by every family and r (common random numbers).
+    sources = None if m == 0 or m >= len(pts) else np.sort(
+        gen.choice(len(pts), size=m, replace=False)).astype(np.int32)
+    tree = quadtree(pts, eps=sw["eps"], leaf_size=sw["leaf_size"] or None,
+                    extra_points=charges_xy if sw["ambient_in_tree"] else None)
+    g_fmn = fmn(pts, tree=tree, connect=sw["connect"])
+    t["tree_fmn"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    g_d = delaunay(pts)
+    t["delaunay"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    g_g = gabriel(pts)
+    t["gabriel"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    thr = connectivity_threshold(pts)
+    r_top = float(max(rs.max(), thr))
+    pairs = cKDTree(pts).query_pairs(r_top * (1 + 1e-9), output_type="ndarray")
+    t["rgg_pairs"] = time.perf_counter() - t0
+
+    fams = {"RGG": pairs, "RD": g_d.edges, "RG": g_g.edges, "RFMN": g_fmn.edges}
+    out = {"radii": rs, "threshold": np.float64(thr),
+           "components_paper": np.int64(g_fmn.meta.get("components_paper", 1)),
+           "n_bridge_edges": np.int64(g_fmn.meta.get("n_bridge_edges", 0)),
+           "n_leaves": np.int64(int(tree.is_leaf.sum()))}
+    t_eff = 0.0
+    for name, edges in fams.items():
+        e, l = _sorted_family(pts, edges)
+        if name == "RGG":
+            keep = l <= r_top
+            e, l = e[keep], l[keep]
+        out[f"longest_{name}"] = np.float64(l[-1] if len(l) else 0.0)
+        out[f"total_edges_{name}"] = np.int64(len(l))
+        ks = np.searchsorted(l, rs, side="right")
+        cache = {}
+        rows = {key: np.zeros(len(rs)) for key in PER_R}
+        t1 = time.perf_counter()
+        for i, k in enumerate(ks):
+            k = int(k)
+            if k not in cache:
+                cache[k] = _graph_metrics(pts, e[:k], l[:k], M, sources)
+            for key in PER_R:
+                rows[key][i] = cache[k][key]
+        t_eff += time.perf_counter() - t1
+        out[f"n_distinct_{name}"] = np.int64(len(cache))
+        for key in PER_R:
+            out[f"{key}_{name}"] = rows[key]
+        k_thr = int(np.searchsorted(l, thr, side="right"))
+        deg = np.bincount(e[:k_thr].ravel(), minlength=len(pts))
+        out[f"degree_{name}"] = np.bincount(deg).astype(np.int64)
+    t["metrics"] = t_eff
+    for key, v in t.items():
+        out[f"time_{key}"] = np.float64(v)
+    return out
+
+
+def _bounds(sw):
+    from ..scenario import load_scenario
+
+    return load_scenario(sw["scenario"]).bounds
+
+
+def cache_dir(out: Path, sw: dict) -> Path:
+    """Where the sweep's trials live: next to the figure folders, shared by fig5 and fig6."""
+    return Path(out).parent / f"sweep_{store_key(sw)}"
+
+
+def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep") -> list[dict]:
+    """Run (or resume) the sweep; returns the trials in order. ``max_trials`` stops after that
+    many NEW trials (for tests of resuming)."""
+    from tqdm import tqdm
+
+    from ..results import TrialStore
+    from ..scenario import load_scenario
+
+    scen = load_scenario(sw["scenario"])
+    charges_xy, _ = scen.charges()
+    rs = radii(sw)
+    store = TrialStore(cache_dir(out, sw), store_key(sw))
+    todo = [i for i in range(sw["trials"]) if not store.done(i)]
+    new = 0
+    with tqdm(total=sw["trials"], initial=sw["trials"] - len(todo), desc=desc,
+              disable=not progress, unit="trial") as bar:
+        for i in todo:
+            if max_trials is not None and new >= max_trials:
+                break
+            store.save(i, **compute_trial(sw, charges_xy, i, rs))
+            new += 1
+            bar.update(1)
+    return [store.load(i) for i in range(sw["trials"]) if store.done(i)]
+
+
+def band(values: np.ndarray, kind: str):
+    """(centre, low, high) over axis 0: mean and the spread ``kind``."""
+    mean = values.mean(axis=0)
+    if kind == "sd":
+        sd = values.std(axis=0, ddof=1) if len(values) > 1 else np.zeros_like(mean)
+        return mean, mean - sd, mean + sd
+    q = {"q10-q90": (10, 90), "q25-q75": (25, 75), "minmax": (0, 100)}[kind]
+    return mean, np.percentile(values, q[0], axis=0), np.percentile(values, q[1], axis=0)
+
+
+def stack(trials, key: str) -> np.ndarray:
+    """(trials, ...) array of ``key`` from a list of trial dicts or an already stacked dict
+    (the saved ``sweep.npz``)."""
+    if isinstance(trials, dict):
+        return np.asarray(trials[key])
+    return np.stack([np.asarray(t[key]) for t in trials])
+
+
+def degree_matrix(trials: list[dict], name: str) -> np.ndarray:
+    """(trials, max degree + 1) degree counts, zero padded."""
+    width = max(len(t[f"degree_{name}"]) for t in trials)
+    m = np.zeros((len(trials), width))
+    for i, t in enumerate(trials):
+        d = t[f"degree_{name}"]
+        m[i, : len(d)] = d
+    return m
+
+
+def write_csv(trials: list[dict], path: Path, band_kind: str) -> Path:
+    """Long-format summary: family, r, quantity, mean, low, high."""
+    rs = trials[0]["radii"]
+    lines = ["family,r,quantity,mean,low,high,n_trials"]
+    for name in FAMILIES:
+        edges = stack(trials, f"edges_{name}")
+        derived = {key: stack(trials, f"{key}_{name}") for key in PER_R}
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for m in ("hop", "euclidean"):
+                eff = derived[f"eff_{m}"]
+                derived[f"eff_per_edge_{m}"] = np.where(edges > 0, eff / np.maximum(edges, 1), 0)
+                for en in ("uni", "omni"):
+                    e = derived[f"energy_{en}"]
+                    derived[f"eff_per_energy_{en}_{m}"] = np.where(e > 0, eff / np.where(
+                        e > 0, e, 1), 0)
+        for key, vals in derived.items():
+            mean, lo, hi = band(vals, band_kind)
+            for j, r in enumerate(rs):
+                lines.append(f"{name},{r:.6g},{key},{mean[j]:.10g},{lo[j]:.10g},{hi[j]:.10g},"
+                             f"{len(trials)}")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def derived(trials, name, quantity):
+    """(trials, r) array of a derived quantity: ``eff_hop``, ``eff_per_edge_hop``,
+    ``eff_per_energy_uni_euclidean``, ``energy_omni``, ..."""
+    if quantity.startswith("eff_per_edge_"):
+        eff = stack(trials, f"eff_{quantity[len('eff_per_edge_'):]}_{name}")
+        e = stack(trials, f"edges_{name}")
+    elif quantity.startswith("eff_per_energy_"):
+        en, m = quantity[len("eff_per_energy_"):].split("_")
+        eff = stack(trials, f"eff_{m}_{name}")
+        e = stack(trials, f"energy_{en}_{name}")
+    else:
+        return stack(trials, f"{quantity}_{name}")
+    return np.where(e > 0, eff / np.where(e > 0, e, 1), 0.0)
+
+
+def save_npz(trials, path: Path) -> Path:
+    keys = [k for k in trials[0] if not k.startswith("degree_")]
+    arrays = {k: stack(trials, k) for k in keys}
+    for name in FAMILIES:
+        arrays[f"degree_{name}"] = degree_matrix(trials, name)
+    np.savez_compressed(path, **arrays)
+    return path
+
+
+def load_npz(path: Path) -> dict:
+    with np.load(path) as f:
+        return {k: f[k] for k in f.files}
