@@ -1,0 +1,37 @@
+"""``fmnbench scale``: time every stage against N, write CSV/JSON/provenance and a plot."""
+
+from __future__ import annotations
+
+import click
+
+
+@click.command()
+@click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None,
+              help="TOML config (default: configs/scale.toml).")
+@click.option("--n", "n_spec", type=str, default=None,
+              help="'1e5': the ladder 1e3, 3e3, 1e4, 3e4, 1e5; or a comma list '1000,5000'.")
+@click.option("--distribution", type=click.Choice(["uniform", "clusters", "scenario"]),
+              default=None, help="Point distribution (default from the config: uniform).")
+@click.option("--repeats", type=click.IntRange(min=1), default=None,
+              help="Repeats per N (median reported).")
+@click.option("--eps", type=float, default=None, help="FMM precision (default 0.5e-6).")
+@click.option("--seed", type=int, default=None, help="Root seed.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/scale",
+              show_default=True, help="Output folder.")
+@click.option("--no-progress", is_flag=True, help="Hide the progress bar.")
+def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_progress):
+    """Wall time vs N of tree, FMM, FMN, Delaunay, Gabriel, RGG, direct sum and pyfmmlib."""
+    from fmnbench.experiments.scale import load_scale_config, run
+    from fmnbench.plots.scale import plot
+
+    cfg = load_scale_config(config_path, n=n_spec, distribution=distribution, repeats=repeats,
+                            eps=eps, seed=seed)
+    summary = run(cfg, out_dir, progress=not no_progress)
+    paths = plot(summary, f"{out_dir}/scale")
+    for r in summary["results"]:
+        med = ", ".join(f"{k} {v:.3g}" for k, v in r["median_s"].items())
+        click.echo(f"N={r['n']}: {med} s; FMM rel. err {r['fmm_rel_err']['gradient']:.1e}")
+    click.echo("slopes: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["slopes"].items()))
+    for note in summary["notes"]:
+        click.echo(f"note: {note}")
+    click.echo(f"wrote {out_dir}/scale.csv, scale.json, {paths[0].name}, {paths[1].name}")

@@ -1,0 +1,44 @@
+"""Plot of ``fmnbench scale``: log-log wall time vs N for every stage (PNG + PDF)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
+          "delaunay": "Delaunay (scipy)", "gabriel": "Gabriel", "rgg": "RGG",
+          "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM"}
+
+
+def plot(summary: dict, out_base) -> list[Path]:
+    """Draw ``summary`` (the dict :func:`fmnbench.experiments.scale.run` returns or writes to
+    scale.json) to ``out_base``.png and .pdf; returns the paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    slopes = summary.get("slopes", {})
+    for stage in summary["stages"]:
+        pts = [(r["n"], r["median_s"][stage]) for r in summary["results"]
+               if r["median_s"].get(stage, 0) > 0]
+        if not pts:
+            continue
+        n, t = zip(*pts)
+        label = LABELS.get(stage, stage)
+        if stage in slopes:
+            label += f" (slope {slopes[stage]:.2f})"
+        ax.loglog(n, t, "o-", label=label, ms=4)
+    ax.set_xlabel("N")
+    ax.set_ylabel("median wall time (s)")
+    dist = summary.get("config", {}).get("distribution", "")
+    ax.set_title(f"Scaling, {dist} points" if dist else "Scaling")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    out_base = Path(out_base)
+    paths = [out_base.with_suffix(".png"), out_base.with_suffix(".pdf")]
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    plt.close(fig)
+    return paths
