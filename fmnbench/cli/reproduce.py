@@ -1,0 +1,57 @@
+"""``fmnbench reproduce FIG``: regenerate one of the paper's figures (or all, or the claims)."""
+
+from __future__ import annotations
+
+import importlib
+import time
+from pathlib import Path
+
+import click
+
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6")
+TARGETS = FIGURES + ("claims", "all")
+
+
+def _run_one(name, out, config, quick, trials, seed, progress):
+    mod = importlib.import_module(f"fmnbench.experiments.{name}")
+    t0 = time.perf_counter()
+    res = mod.run(out, config=config, quick=quick, trials=trials, seed=seed, progress=progress)
+    dt = time.perf_counter() - t0
+    files = res.get("figures", []) + res.get("files", [])
+    click.echo(f"{name}: {dt:.1f} s -> {out} ({', '.join(Path(f).name for f in files)})")
+    return res
+
+
+@click.command()
+@click.argument("figure", metavar="FIG")
+@click.option("--trials", type=int, default=None,
+              help="Number of trials for the sweeps (fig5, fig6, claims); default from the config.")
+@click.option("--seed", type=int, default=None, help="Root seed (default from the config).")
+@click.option("--quick", is_flag=True, help="Small profile (few trials, N = 200, few r values).")
+@click.option("--out", "out", type=click.Path(file_okay=False), default=None,
+              help="Output folder (default results/FIG; for 'all': the parent, default results).")
+@click.option("--config", type=click.Path(dir_okay=False), default=None,
+              help="Config TOML (default configs/FIG.toml; not with 'all').")
+@click.option("--progress/--no-progress", default=True, show_default=True,
+              help="Show a progress bar for the trials.")
+def reproduce(figure, trials, seed, quick, out, config, progress):
+    """Reproduce FIG: one of fig1 ... fig6, 'claims' (CLAIMS.md / claims.json) or 'all'.
+
+    Each run writes PNG + PDF, raw data (CSV/NPZ) and provenance.json into its folder. The
+    trials of fig5/fig6 are saved as they finish, so an interrupted run resumes where it stopped.
+    """
+    if figure not in TARGETS:
+        raise ValueError(f"unknown figure {figure!r}; choose one of {', '.join(TARGETS)}")
+    if trials is not None and trials < 1:
+        raise ValueError(f"--trials must be >= 1; got {trials}")
+    if config is not None and not Path(config).exists():
+        raise ValueError(f"config file {config!r} does not exist")
+    if figure == "all":
+        if config is not None:
+            raise ValueError("--config cannot be used with 'all' (each figure has its own)")
+        root = Path(out) if out is not None else Path("results")
+        for name in FIGURES + ("claims",):
+            _run_one(name, root / name, None, quick, trials, seed, progress)
+        return
+    target = Path(out) if out is not None else Path("results") / figure
+    _run_one(figure, target, config, quick, trials, seed, progress)

@@ -1,0 +1,17 @@
+"""Figure 5: efficiency and efficiency per edge (hop and Euclidean) vs r, over the trials of
+the shared sweep (:mod:`fmnbench.experiments.sweep`)."""
+
+from __future__ import annotations
+
+from .sweepfig import run_sweep_figure
+
+NAME = "fig5"
+
+
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
+        max_trials=None) -> dict:
+    res = run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials)
+    from ..plots.fig5 import plot
+
+    res["figures"] = plot(out)
+    return res

@@ -1,0 +1,18 @@
+"""Figure 6: degree distributions at the connectivity threshold, energies and efficiency per
+unit energy vs r, from the same trials as Figure 5 (the sweep is computed once: both figures
+read the trials cached next to their output folders)."""
+
+from __future__ import annotations
+
+from .sweepfig import run_sweep_figure
+
+NAME = "fig6"
+
+
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
+        max_trials=None) -> dict:
+    res = run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials)
+    from ..plots.fig6 import plot
+
+    res["figures"] = plot(out, degree_max=res["cfg"]["plot"]["degree_max"])
+    return res

@@ -1,0 +1,66 @@
+"""Figure 5 from saved data (``sweep.npz``): 2x2 panels of efficiency metrics vs r."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+PANELS = (("eff_hop", "hop efficiency"), ("eff_euclidean", "Euclidean efficiency"),
+          ("eff_per_edge_hop", "hop efficiency per edge"),
+          ("eff_per_edge_euclidean", "Euclidean efficiency per edge"))
+BAND_LABEL = {"q10-q90": "10-90 % band", "q25-q75": "25-75 % band", "sd": "±1 sd band",
+              "minmax": "min-max band"}
+
+
+def band_kind(out: Path) -> str:
+    try:
+        return json.loads((out / "summary.json").read_text())["band"]
+    except (OSError, KeyError, ValueError):
+        return "q10-q90"
+
+
+def draw_panel(ax, data, quantity, ylabel, kind, thr, logy=False, fmn_r=None):
+    from ..experiments import sweep as S
+
+    rs = data["radii"][0]
+    for name in S.FAMILIES:
+        vals = S.derived(data, name, quantity)
+        mean, lo, hi = S.band(vals, kind)
+        ax.plot(rs, mean, color=S.COLORS[name], lw=1.4, label=f"{name}(r)")
+        ax.fill_between(rs, lo, hi, color=S.COLORS[name], alpha=0.18, lw=0)
+    ax.axvline(thr, color="0.4", ls="--", lw=0.8, label=f"mean threshold {thr:.3f}")
+    if fmn_r is not None:
+        ax.axvline(fmn_r, color="blue", ls=":", lw=0.8, label=f"RFMN = FMN beyond {fmn_r:.3f}")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel("r (range, units of the square [-1, 1]²)")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+
+
+def plot(out) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .network import save_figure
+
+    out = Path(out)
+    data = dict(np.load(out / "sweep.npz"))
+    kind = band_kind(out)
+    thr = float(data["threshold"].mean())
+    fmn_r = float(np.percentile(data["longest_RFMN"], 90))
+    n = len(data["threshold"])
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9))
+    for ax, (q, label) in zip(axes.ravel(), PANELS):
+        draw_panel(ax, data, q, label, kind, thr, logy="per_edge" in q, fmn_r=fmn_r)
+    axes[0, 0].legend(fontsize=8, loc="lower right")
+    fig.suptitle(f"Network metrics over {n} trials (mean and {BAND_LABEL[kind]}); "
+                 f"uniform points in [-1, 1]² in the scenario's ambient potential", fontsize=11)
+    fig.tight_layout()
+    paths = save_figure(fig, out / "fig5")
+    plt.close(fig)
+    return paths
