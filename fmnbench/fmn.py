@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from . import runtime
-from .graph import Graph
+from .graph import Graph, canonical_edges
 from .tree import QuadTree, quadtree
 from .validate import as_points, check_choice
 
@@ -81,22 +81,15 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     leaves = tree.leaves
     vs, ve = tree.vertex_start, tree.vertex_end
 
-    # Rule 1: leaf cliques.
+    # Rule 1 (leaf cliques) is generated while the rows are assembled; check its size now.
     k = (ve[leaves] - vs[leaves]).astype(np.int64)
-    counts = k * (k - 1) // 2
-    total = int(counts.sum())
+    total = int((k * (k - 1) // 2).sum())
     if total > MAX_EDGES:
         raise ValueError(
             f"the leaf cliques would have {total} edges; the input has too many coincident "
             "points (or a leaf_size far too large) for an FMN"
         )
-    offsets = np.zeros(len(leaves), np.int64)
-    np.cumsum(counts[:-1], out=offsets[1:]) if len(leaves) > 1 else None
-    clique = np.zeros((total, 2), np.int64)
-    sel = counts > 0
-    if total:
-        K.clique_edges(np.ascontiguousarray(vs[leaves][sel]), np.ascontiguousarray(ve[leaves][sel]),
-                       np.ascontiguousarray(offsets[sel]), order, clique)
+    leaf_of = tree.leaf_of_vertex()
     t1 = time.perf_counter()
 
     # Rule 2: closest pair of each pair of touching leaves that both hold vertices.
@@ -113,69 +106,72 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     linked[pairs.ravel()] = True
     lonely_leaves = leaves[(nvb[leaves] == 1) & ~linked[leaves]] if n > 1 else leaves[:0]
     lonely = np.ascontiguousarray(vs[lonely_leaves], dtype=np.int32)
-    isolated = np.zeros((len(lonely), 2), np.int64)
+    isolated = np.zeros((0, 2), np.int64)
     if len(lonely):
         nearest = np.zeros(len(lonely), np.int64)
         K.nearest_vertex(lonely, sorted_pts, order, np.ascontiguousarray(tree.center),
                          np.ascontiguousarray(tree.side), vs, ve, tree.is_leaf.astype(np.int32),
                          tree.skip, nearest)
-        isolated = np.stack([order[lonely], nearest], axis=1)
+        # Two isolated vertices may pick each other: keep one copy.
+        isolated = canonical_edges(np.stack([order[lonely], nearest], axis=1))[0]
     t3 = time.perf_counter()
 
-    edges = np.concatenate([clique, adjacent, isolated])
-    kinds = np.concatenate([
-        np.full(len(clique), CLIQUE, np.int8),
-        np.full(len(adjacent), ADJACENT, np.int8),
-        np.full(len(isolated), ISOLATED, np.int8),
-    ])
-    edges, kinds = sort_edges(n, edges, kinds)
-    t4 = time.perf_counter()
-
     # Components on the leaf graph: a leaf's vertices are one clique, so leaves stand for them.
-    n_comp, vertex_label = _leaf_components(tree, pairs, isolated)
+    n_comp, vertex_label = _leaf_components(tree, leaf_of, pairs, isolated)
     info = {"components_paper": n_comp, "n_bridge_edges": 0}
+    bridges = np.zeros((0, 2), np.int64)
     if connect == "bridge" and n_comp > 1:
         bridges = bridge_edges(tree.vertices, vertex_label)
         info["n_bridge_edges"] = len(bridges)
-        edges, kinds = sort_edges(
-            n,
-            np.concatenate([edges, bridges]),
-            np.concatenate([kinds, np.full(len(bridges), BRIDGE, np.int8)]),
-        )
+    t4 = time.perf_counter()
+
+    # The rules give disjoint edge sets, so the sorted rows need no de-duplication.
+    other = np.concatenate([adjacent, isolated, bridges])
+    other_kinds = np.concatenate([np.full(len(adjacent), ADJACENT, np.int8),
+                                  np.full(len(isolated), ISOLATED, np.int8),
+                                  np.full(len(bridges), BRIDGE, np.int8)])
+    edges, kinds = _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds)
     t5 = time.perf_counter()
-    timings.update(clique=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, merge=t4 - t3,
-                   bridge=t5 - t4)
+    timings.update(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
+                   assemble=t5 - t4)
     info["timings"] = timings
     return edges, kinds, info
 
 
-def sort_edges(n: int, edges: np.ndarray, kinds: np.ndarray):
-    """Canonical (i < j, sorted, unique; first kind kept) edges in O(E), by Taichi kernels."""
+def _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds):
+    """Canonical sorted edges: leaf cliques generated per vertex row, plus ``other`` edges
+    (rules 2-4) scattered to their smaller endpoint. Rows are filled in parallel, each by one
+    thread, so the result does not depend on the thread count."""
     from .kernels import edges as KE
 
-    if len(edges) == 0:
-        return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
-    edges = np.ascontiguousarray(edges, dtype=np.int64)
-    kinds = np.ascontiguousarray(kinds, dtype=np.int8)
+    ext_counts = np.zeros(n, np.int64)
+    ext_second = np.zeros(max(len(other), 1), np.int64)
+    ext_kind = np.zeros(max(len(other), 1), np.int8)
+    if len(other):
+        other = np.ascontiguousarray(other, dtype=np.int64)
+        KE.count_first(other, ext_counts)
+    ext_ptr = np.zeros(n + 1, np.int64)
+    np.cumsum(ext_counts, out=ext_ptr[1:])
+    if len(other):
+        KE.scatter_by_first(other, np.ascontiguousarray(other_kinds), ext_ptr[:-1].copy(),
+                            ext_second, ext_kind)
     counts = np.zeros(n, np.int64)
-    KE.count_first(edges, counts)
-    ptr = np.zeros(n + 1, np.int64)
-    np.cumsum(counts, out=ptr[1:])
-    cursor = ptr[:-1].copy()
-    second = np.empty(len(edges), np.int64)
-    kind_sorted = np.empty(len(edges), np.int8)
-    KE.scatter_by_first(edges, kinds, cursor, second, kind_sorted)
-    KE.sort_rows(ptr, second, kind_sorted)
-    KE.count_unique(ptr, second, counts)
     out_ptr = np.zeros(n + 1, np.int64)
+    dummy_e = np.zeros((1, 2), np.int64)
+    dummy_k = np.zeros(1, np.int8)
+    K.assemble_rows(leaf_of, vs, ve, order, ext_ptr, ext_second, ext_kind, 0, out_ptr, counts,
+                    dummy_e, dummy_k)
     np.cumsum(counts, out=out_ptr[1:])
-    out = np.empty((int(out_ptr[-1]), 2), np.int64)
-    out_kind = np.empty(int(out_ptr[-1]), np.int8)
-    KE.write_unique(ptr, second, kind_sorted, out_ptr, out, out_kind)
-    return out, out_kind
+    m = int(out_ptr[-1])
+    edges = np.zeros((max(m, 1), 2), np.int64)
+    kinds = np.zeros(max(m, 1), np.int8)
+    K.assemble_rows(leaf_of, vs, ve, order, ext_ptr, ext_second, ext_kind, 1, out_ptr, counts,
+                    edges, kinds)
+    return edges[:m], kinds[:m]
 
 
-def _leaf_components(tree: QuadTree, pairs: np.ndarray, isolated: np.ndarray):
+def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
+                     isolated: np.ndarray):
     """Number of components of the FMN before bridging, and a component label per vertex."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -185,9 +181,6 @@ def _leaf_components(tree: QuadTree, pairs: np.ndarray, isolated: np.ndarray):
         return 0, np.zeros(0, np.int64)
     leaves = tree.leaves
     counts = tree.vertex_end[leaves] - tree.vertex_start[leaves]
-    leaf_at_pos = np.repeat(leaves, counts)  # sorted position -> leaf
-    leaf_of = np.empty(n, np.int64)
-    leaf_of[tree.vertex_order] = leaf_at_pos
     e = np.concatenate([pairs.astype(np.int64), leaf_of[isolated]]) if len(isolated) else pairs
     b = tree.n_boxes
     m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))

@@ -1,5 +1,6 @@
-"""Taichi kernels of the FMN rules: leaf cliques, closest pairs of adjacent leaves, and the
-nearest other vertex of isolated vertices (a pruned stackless walk of the quad-tree).
+"""Taichi kernels of the FMN rules: closest pairs of adjacent leaves, the nearest other vertex
+of isolated vertices (a pruned stackless walk of the quad-tree), and the assembly of sorted
+edge rows with the leaf cliques generated in place.
 
 Vertices are addressed by their position in the Morton-sorted order (``sorted_pts``);
 ``vertex_order`` maps positions back to input ids. Ties in distance go to the pair with the
@@ -15,27 +16,12 @@ i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
 i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
 i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
 i64_2d = ti.types.ndarray(dtype=ti.i64, ndim=2)
+i8_1d = ti.types.ndarray(dtype=ti.i8, ndim=1)
 
 
 @ti.func
 def _better(d: ti.f64, lo: ti.i64, hi: ti.i64, bd: ti.f64, blo: ti.i64, bhi: ti.i64) -> ti.i32:
     return int(d < bd or (d == bd and (lo < blo or (lo == blo and hi < bhi))))
-
-
-@ti.kernel
-def clique_edges(
-    leaf_start: i32_1d, leaf_end: i32_1d, offsets: i64_1d, vertex_order: i64_1d, out: i64_2d
-):
-    """All pairs of vertices of each leaf, written from ``offsets[t]``."""
-    for t in range(leaf_start.shape[0]):
-        s, e = leaf_start[t], leaf_end[t]
-        k = offsets[t]
-        for a in range(s, e):
-            for b in range(a + 1, e):
-                u, v = vertex_order[a], vertex_order[b]
-                out[k, 0] = ti.min(u, v)
-                out[k, 1] = ti.max(u, v)
-                k += 1
 
 
 @ti.kernel
@@ -125,3 +111,57 @@ def nearest_vertex(
             else:
                 i += 1
         out[t] = best
+
+
+@ti.kernel
+def assemble_rows(
+    leaf_of: i32_1d,
+    vstart: i32_1d,
+    vend: i32_1d,
+    vertex_order: i64_1d,
+    ext_ptr: i64_1d,
+    ext_second: i64_1d,
+    ext_kind: i8_1d,
+    fill: ti.i32,
+    out_ptr: i64_1d,
+    counts: i64_1d,
+    out: i64_2d,
+    out_kind: i8_1d,
+):
+    """The sorted neighbour row of every vertex u (neighbours v > u), written in place.
+
+    A row holds u's leaf mates with larger ids (clique edges, generated here rather than
+    stored) and the other rules' edges scattered to their smaller endpoint (``ext_*``). The
+    rules give disjoint edge sets, so rows need sorting but no de-duplication. Pass 1
+    (``fill == 0``) counts; pass 2 writes at ``out_ptr[u]`` and insertion-sorts the row.
+    """
+    for u in range(leaf_of.shape[0]):
+        b = leaf_of[u]
+        c = ti.i64(0)
+        base = out_ptr[u]
+        for a in range(vstart[b], vend[b]):
+            v = vertex_order[a]
+            if v > u:
+                if fill:
+                    out[base + c, 0] = u
+                    out[base + c, 1] = v
+                    out_kind[base + c] = ti.i8(0)
+                c += 1
+        for a in range(ti.cast(ext_ptr[u], ti.i32), ti.cast(ext_ptr[u + 1], ti.i32)):
+            if fill:
+                out[base + c, 0] = u
+                out[base + c, 1] = ext_second[a]
+                out_kind[base + c] = ext_kind[a]
+            c += 1
+        counts[u] = c
+        if fill:
+            for i in range(1, c):
+                v = out[base + i, 1]
+                k = out_kind[base + i]
+                j = i - 1
+                while j >= 0 and out[base + j, 1] > v:
+                    out[base + j + 1, 1] = out[base + j, 1]
+                    out_kind[base + j + 1] = out_kind[base + j]
+                    j -= 1
+                out[base + j + 1, 1] = v
+                out_kind[base + j + 1] = k
