@@ -129,11 +129,14 @@ def _graph_metrics(points, edges, lengths, metrics_mod, sources=None):
     return out
 
 
-def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray) -> dict:
-    """All numbers of one trial, as a dict of arrays (see the module docstring)."""
+def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
+                  only_fmn: bool = False) -> dict:
+    """All numbers of one trial, as a dict of arrays (see the module docstring).
+
+    ``only_fmn``: the RFMN rows only (for sensitivity studies of the tree parameters; the
+    other families do not depend on the tree)."""
     from scipy.spatial import cKDTree
 
-    from .. import metrics as M
     from ..baselines import connectivity_threshold, delaunay, gabriel
     from ..fmn import fmn
     from ..scenario import rng
@@ -152,6 +155,11 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray) 
                     extra_points=charges_xy if sw["ambient_in_tree"] else None)
     g_fmn = fmn(pts, tree=tree, connect=sw["connect"])
     t["tree_fmn"] = time.perf_counter() - t0
+    if only_fmn:
+        thr = connectivity_threshold(pts)
+        r_top = float(max(rs.max(), thr))
+        return _family_rows(pts, {"RFMN": g_fmn.edges}, rs, thr, r_top, sources, {
+            "components_paper": np.int64(g_fmn.meta.get("components_paper", 1))}, t)
     t0 = time.perf_counter()
     g_d = delaunay(pts)
     t["delaunay"] = time.perf_counter() - t0
@@ -165,10 +173,16 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray) 
     t["rgg_pairs"] = time.perf_counter() - t0
 
     fams = {"RGG": pairs, "RD": g_d.edges, "RG": g_g.edges, "RFMN": g_fmn.edges}
-    out = {"radii": rs, "threshold": np.float64(thr),
-           "components_paper": np.int64(g_fmn.meta.get("components_paper", 1)),
-           "n_bridge_edges": np.int64(g_fmn.meta.get("n_bridge_edges", 0)),
-           "n_leaves": np.int64(int(tree.is_leaf.sum()))}
+    extra = {"components_paper": np.int64(g_fmn.meta.get("components_paper", 1)),
+             "n_bridge_edges": np.int64(g_fmn.meta.get("n_bridge_edges", 0)),
+             "n_leaves": np.int64(int(tree.is_leaf.sum()))}
+    return _family_rows(pts, fams, rs, thr, r_top, sources, extra, t)
+
+
+def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
+    from .. import metrics as M
+
+    out = {"radii": rs, "threshold": np.float64(thr), **extra}
     t_eff = 0.0
     for name, edges in fams.items():
         e, l = _sorted_family(pts, edges)

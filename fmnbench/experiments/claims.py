@@ -1,0 +1,458 @@
+"""The claims report: each claim of the paper, its words, our numbers and a verdict.
+
+Everything here is computed (never hand-written): ``run`` writes ``claims.json`` and
+``CLAIMS.md``. Inputs: the fig5/fig6 trial sweep (reused from its cache when present), small
+extra studies (connectivity of the paper's rules on uniform, scenario and clustered points; the
+tree across the precision table; build costs), ``results/scale/scale.json`` when present, and
+sensitivity runs over what the paper leaves open (leaf size over the whole eps table, ambient
+charges in the tree or not) — those only recompute RFMN, the one family that depends on the tree.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
+from . import sweep as S
+
+SCHEMA = {
+    "title": Field("str", "Claims"),
+    "sweep_config": Field("str", "fig5.toml"),
+    "connectivity_trials": Field("int", 100, at_least(1)),
+    "clusters": Field("int", 8, at_least(1)),
+    "cluster_sigma": Field("float", 0.04, positive),
+    "tree_trials": Field("int", 10, at_least(1)),
+    "sensitivity_trials": Field("int", 10, at_least(1)),
+    "leaf_sizes": Field("floats", [3, 5, 8, 10, 15, 20, 25, 45]),
+    "scale_ladder": Field("floats", [1000, 4000, 16000]),
+    "scale_json": Field("str", "results/scale/scale.json"),
+    "marginal": Field("float", 0.15, positive, help="'marginally': relative gap below this"),
+    "quick": {
+        "connectivity_trials": Field("int", 5, at_least(1)),
+        "tree_trials": Field("int", 2, at_least(1)),
+        "sensitivity_trials": Field("int", 2, at_least(1)),
+        "scale_ladder": Field("floats", [500, 1000]),
+    },
+}
+
+QUOTES = {
+    "best_hop_per_edge": "RFMN(xi;r) performs well (and for hop efficiency per edge, the best) "
+                         "for all measures of efficiency.",
+    "rfmn_equals_fmn": "Note that RFMN(xi;r) = FMN(xi) for sufficiently large r within the "
+                       "range shown.",
+    "rgg_most_efficient": "Although RGG(xi;r) is most efficient, this network performance comes "
+                          "at a high cost in edges",
+    "energy_order": "FMNs continue to perform marginally better than Delaunay graphs and "
+                    "marginally worse than Gabriel graphs for energy-normalized measures of "
+                    "network efficiency.",
+    "connected": "By construction, FMN(xi) is connected",
+    "tree_precision": "Varying the desired precision in the FMM has very little effect on this "
+                      "tree; as a practical matter it can be assumed unique.",
+    "build_cost": "G(xi) and D(xi) are more computationally expensive to construct than "
+                  "FMN(xi), and parallelism does not change this.",
+    "fmm_linear": "The FMM ... enables the simulation cost to be reduced to O(N)",
+}
+
+
+def _verdict(frac_all: float, frac_some: float = None) -> str:
+    if frac_all >= 0.999:
+        return "holds"
+    if (frac_some if frac_some is not None else frac_all) > 0:
+        return "holds partly"
+    return "does not hold"
+
+
+# ---- claims on the sweep ------------------------------------------------------------------
+def sweep_claims(data: dict, marginal: float) -> dict:
+    """Claims 1-4 from stacked sweep arrays (``data[key]`` of shape (trials, ...))."""
+    rs = np.asarray(data["radii"])[0]
+    thr = float(np.mean(data["threshold"]))
+    conn = rs >= thr
+    out = {}
+    # 1. best hop efficiency per edge
+    means = {f: S.derived(data, f, "eff_per_edge_hop").mean(axis=0) for f in S.FAMILIES}
+    m = np.stack([means[f] for f in S.FAMILIES])
+    best = np.array(S.FAMILIES)[m.argmax(axis=0)]
+    wins = S.derived(data, "RFMN", "eff_per_edge_hop") >= np.max(np.stack(
+        [S.derived(data, f, "eff_per_edge_hop") for f in S.FAMILIES if f != "RFMN"]), axis=0)
+    rf = best == "RFMN"
+    out["best_hop_per_edge"] = {
+        "verdict": _verdict(rf[conn].mean() if conn.any() else 0.0, rf.mean()),
+        "measured": {
+            "r_where_RFMN_best": rs[rf].round(4).tolist(),
+            "best_family_by_r": dict(zip(rs.round(4).tolist(), best.tolist())),
+            "fraction_of_r_above_threshold_RFMN_best": float(rf[conn].mean()) if conn.any()
+            else 0.0,
+            "per_trial_win_rate_above_threshold": float(wins[:, conn].mean()) if conn.any()
+            else 0.0,
+            "mean_eff_per_edge_hop_at_r_max": {f: float(means[f][-1]) for f in S.FAMILIES},
+            "mean_threshold": thr,
+        },
+        "scope": "r >= mean connectivity threshold (verdict); all r listed",
+    }
+    # 2. RFMN(r) = FMN within the range
+    longest = np.asarray(data["longest_RFMN"])
+    frac = float((longest <= rs.max()).mean())
+    out["rfmn_equals_fmn"] = {
+        "verdict": _verdict(frac),
+        "measured": {"fraction_of_trials_with_RFMN_eq_FMN_at_r_max": frac,
+                     "r_max": float(rs.max()),
+                     "longest_FMN_edge_mean": float(longest.mean()),
+                     "longest_FMN_edge_q10_q90": np.percentile(longest, [10, 90]).tolist(),
+                     "longest_FMN_edge_max": float(longest.max()),
+                     "smallest_r_in_grid_with_equality_in_all_trials":
+                         (float(rs[rs >= longest.max()][0]) if (rs >= longest.max()).any()
+                          else None)},
+    }
+    # 3. RGG most efficient
+    fr = {}
+    for metric in ("hop", "euclidean"):
+        rgg = S.derived(data, "RGG", f"eff_{metric}").mean(axis=0)
+        others = np.max(np.stack([S.derived(data, f, f"eff_{metric}").mean(axis=0)
+                                  for f in S.FAMILIES if f != "RGG"]), axis=0)
+        fr[metric] = float((rgg >= others * (1 - 1e-12)).mean())
+    edges = {f: float(S.derived(data, f, "edges").mean(axis=0)[np.argmax(conn)] if conn.any()
+                      else 0) for f in S.FAMILIES}
+    out["rgg_most_efficient"] = {
+        "verdict": _verdict(min(fr.values())),
+        "measured": {"fraction_of_r_RGG_most_efficient": fr,
+                     "mean_edges_at_first_r_above_threshold": edges},
+        "note": "RGG(r) contains every other restricted graph at the same r, so this holds by "
+                "construction (efficiency never drops when edges are added).",
+    }
+    # 4. energy-normalised: RD < RFMN < RG, marginally
+    cases, order_ok, marg_ok, ratios = 0, 0, 0, {}
+    for metric in ("hop", "euclidean"):
+        for en in ("uni", "omni"):
+            q = f"eff_per_energy_{en}_{metric}"
+            d = S.derived(data, "RD", q).mean(axis=0)
+            f = S.derived(data, "RFMN", q).mean(axis=0)
+            g = S.derived(data, "RG", q).mean(axis=0)
+            sel = conn
+            ok = (d[sel] < f[sel]) & (f[sel] < g[sel])
+            mg = ok & (np.abs(f[sel] / d[sel] - 1) < marginal) & (np.abs(1 - f[sel] / g[sel])
+                                                                     < marginal)
+            cases += int(sel.sum())
+            order_ok += int(ok.sum())
+            marg_ok += int(mg.sum())
+            ratios[q] = {"RFMN_over_RD_mean_over_r": float(np.mean(f[sel] / d[sel])),
+                         "RFMN_over_RG_mean_over_r": float(np.mean(f[sel] / g[sel])),
+                         "fraction_of_r_RD_lt_RFMN_lt_RG": float(ok.mean())}
+    fo = order_ok / cases if cases else 0.0
+    out["energy_order"] = {
+        "verdict": "holds" if fo >= 0.75 and marg_ok >= 0.75 * cases else (
+            "holds partly" if fo > 0.25 else "does not hold"),
+        "measured": {"fraction_of_cases_RD_lt_RFMN_lt_RG": fo,
+                     "fraction_of_cases_also_marginal": marg_ok / cases if cases else 0.0,
+                     "marginal_threshold": marginal, "by_quantity": ratios},
+        "scope": "r >= mean connectivity threshold; 4 quantities (hop/Euclidean x uni/omni)",
+    }
+    return out
+
+
+# ---- extra studies ------------------------------------------------------------------------
+def clustered_points(n, k, sigma, gen):
+    centers = gen.uniform(-0.8, 0.8, (k, 2))
+    lab = gen.integers(0, k, n)
+    return np.clip(centers[lab] + sigma * gen.standard_normal((n, 2)), -1, 1)
+
+
+def connectivity_study(sw, uniform_components, trials, k, sigma) -> dict:
+    from ..fmn import fmn
+    from ..scenario import load_scenario, rng
+    from ..tree import quadtree
+
+    scen = load_scenario(sw["scenario"])
+    xy, _ = scen.charges()
+    res = {"uniform": [int(c) for c in uniform_components]}
+    sc, cl = [], []
+    for t in range(trials):
+        pts = scen.sample_robots(sw["n_points"], rng(sw["seed"], "claims_scenario", t))
+        tr = quadtree(pts, eps=sw["eps"], leaf_size=sw["leaf_size"] or None, extra_points=xy)
+        sc.append(int(fmn(pts, tree=tr, connect="paper").meta["components_paper"]))
+        pts = clustered_points(sw["n_points"], k, sigma, rng(sw["seed"], "claims_clustered", t))
+        tr = quadtree(pts, eps=sw["eps"], leaf_size=sw["leaf_size"] or None)
+        cl.append(int(fmn(pts, tree=tr, connect="paper").meta["components_paper"]))
+    res["scenario"], res["clustered"] = sc, cl
+    summary = {name: {"trials": len(v), "disconnected": int(sum(c > 1 for c in v)),
+                      "max_components": int(max(v))} for name, v in res.items()}
+    total = sum(s["disconnected"] for s in summary.values())
+    verdict = "holds" if total == 0 else (
+        "holds partly" if summary["uniform"]["disconnected"] == 0 else "does not hold")
+    return {"verdict": verdict, "measured": summary,
+            "note": f"FMN with the paper's three rules only (connect='paper'); clustered = "
+                    f"{k} Gaussian clusters, sigma {sigma}. Our default FMN adds 'bridge' edges "
+                    "so it is always connected."}
+
+
+def _leaf_set(tree):
+    lv = tree.leaves
+    return set(zip(tree.level[lv].tolist(), tree.ix[lv].tolist(), tree.iy[lv].tolist()))
+
+
+def tree_precision_study(sw, trials) -> dict:
+    from ..scenario import load_scenario, rng
+    from ..tree import LEAF_SIZE_TABLE, leaf_size_for_eps, quadtree
+
+    scen = load_scenario(sw["scenario"])
+    xy, _ = scen.charges()
+    eps_list = [e for e, _ in LEAF_SIZE_TABLE]
+    ref_ls = leaf_size_for_eps(sw["eps"])
+    jac_ref = {e: [] for e in eps_list}
+    jac_next = {e: [] for e in eps_list[:-1]}
+    leaves = {e: [] for e in eps_list}
+    for t in range(trials):
+        pts = scen.sample_robots(sw["n_points"], rng(sw["seed"], "claims_tree", t))
+        sets = {e: _leaf_set(quadtree(pts, eps=e, extra_points=xy)) for e in eps_list}
+        ref = _leaf_set(quadtree(pts, leaf_size=ref_ls, extra_points=xy))
+        for i, e in enumerate(eps_list):
+            a = sets[e]
+            jac_ref[e].append(len(a & ref) / len(a | ref))
+            leaves[e].append(len(a))
+            if i + 1 < len(eps_list):
+                b = sets[eps_list[i + 1]]
+                jac_next[e].append(len(a & b) / len(a | b))
+    table = [{"eps": e, "leaf_size": leaf_size_for_eps(e),
+              "mean_leaves": float(np.mean(leaves[e])),
+              "jaccard_vs_default": float(np.mean(jac_ref[e])),
+              "jaccard_vs_next_eps": float(np.mean(jac_next[e])) if e in jac_next else None}
+             for e in eps_list]
+    worst = min(r["jaccard_vs_default"] for r in table)
+    neighbours = [r["jaccard_vs_next_eps"] for r in table if r["jaccard_vs_next_eps"] is not None]
+    verdict = "holds" if worst >= 0.8 else ("holds partly" if max(neighbours) >= 0.8
+                                            else "does not hold")
+    return {"verdict": verdict,
+            "measured": {"default_eps": sw["eps"], "trials": trials, "table": table,
+                         "min_jaccard_vs_default": worst},
+            "note": "Leaves compared as sets of (level, ix, iy) boxes; scenario robots with the "
+                    "ambient charges as extra points. In FMMLIB2D the precision acts on the tree "
+                    "only through the leaf size."}
+
+
+def cost_study(sw, ladder, scale_json) -> tuple[dict, dict]:
+    """(build cost claim, FMM O(N) claim) from scale.json if present, else a small ladder."""
+    source = None
+    rows = []
+    p = Path(scale_json)
+    if p.exists():
+        try:
+            js = json.loads(p.read_text())
+            for r in js["results"]:
+                m = r["median_s"]
+                rows.append({"n": r["n"], "tree": m.get("tree"), "fmn": m.get("fmn"),
+                             "fmm": m.get("fmm"), "delaunay": m.get("delaunay"),
+                             "gabriel": m.get("gabriel")})
+            source = str(p)
+        except (ValueError, KeyError, TypeError):
+            rows = []
+    if not rows:
+        rows = _ladder(sw, ladder)
+        source = f"own ladder N = {[int(n) for n in ladder]} (no {scale_json})"
+    ok_d = [r["tree"] + r["fmn"] < r["delaunay"] for r in rows]
+    ok_g = [r["tree"] + r["fmn"] < r["gabriel"] for r in rows]
+    ok_e = [r["fmn"] < r["delaunay"] for r in rows]
+    frac = (sum(ok_d) + sum(ok_g)) / (2 * len(rows))
+    cost = {"verdict": _verdict(frac, frac),
+            "measured": {"source": source, "rows_seconds": rows,
+                         "fraction_tree_plus_fmn_cheaper_than_D_and_G": frac,
+                         "fmn_edges_only_cheaper_than_D": sum(ok_e) / len(rows)},
+            "note": "Single-process wall times on this machine (Taichi CPU for tree/FMN, Qhull "
+                    "for Delaunay; Gabriel = Delaunay + filter). Parallelism was not studied."}
+    ns = np.array([r["n"] for r in rows], float)
+    tf = np.array([r["fmm"] for r in rows], float)
+    slope = float(np.polyfit(np.log(ns), np.log(tf), 1)[0]) if len(rows) >= 2 else float("nan")
+    fmm = {"verdict": "holds" if slope <= 1.2 else ("holds partly" if slope <= 1.5
+                                                     else "does not hold"),
+           "measured": {"source": source, "loglog_slope_fmm_time_vs_N": slope,
+                        "ns": ns.tolist(), "fmm_seconds": tf.tolist()},
+           "note": "slope of a least-squares fit of log(time) on log(N); small N are dominated "
+                   "by fixed costs, which flattens the slope."}
+    return cost, fmm
+
+
+def _ladder(sw, ladder):
+    from ..baselines import delaunay, gabriel
+    from ..fmm import fmm
+    from ..fmn import fmn
+    from ..scenario import load_scenario, rng
+    from ..tree import quadtree
+
+    scen = load_scenario(sw["scenario"])
+    xy, q = scen.charges()
+    rows = []
+    for i, n in enumerate(ladder):
+        pts = rng(sw["seed"], "claims_scale", i).uniform(-1, 1, (int(n), 2))
+        rec = {"n": int(n)}
+
+        def best(fn, reps=3):
+            ts = []
+            for _ in range(reps):
+                t0 = time.perf_counter()
+                r = fn()
+                ts.append(time.perf_counter() - t0)
+            return min(ts), r
+
+        rec["tree"], tr = best(lambda: quadtree(pts, eps=sw["eps"], extra_points=xy))
+        rec["fmn"], _ = best(lambda: fmn(pts, tree=tr))
+        rec["fmm"], _ = best(lambda: fmm(xy, q, targets=pts, eps=sw["eps"], tree=tr))
+        rec["delaunay"], _ = best(lambda: delaunay(pts))
+        rec["gabriel"], _ = best(lambda: gabriel(pts))
+        rows.append(rec)
+    return rows
+
+
+def sensitivity(sw, main_trials, k, leaf_sizes, marginal, progress=True) -> dict:
+    """Claims 1, 2, 4 and the paper-rule connectivity for RFMN variants (leaf size over the eps
+    table; ambient charges in the tree or not) on the first ``k`` trials of the main sweep."""
+    from tqdm import tqdm
+
+    from ..scenario import load_scenario
+
+    xy, _ = load_scenario(sw["scenario"]).charges()
+    rs = S.radii(sw)
+    base = main_trials[:k]
+    variants = [("leaf_size", int(ls), sw["ambient_in_tree"]) for ls in leaf_sizes]
+    variants.append(("ambient_in_tree", 0, not sw["ambient_in_tree"]))
+    out = []
+    with tqdm(total=len(variants) * len(base), desc="sensitivity", disable=not progress) as bar:
+        for kind, ls, amb in variants:
+            v = dict(sw, leaf_size=ls, ambient_in_tree=amb)
+            trials = []
+            for i, t in enumerate(base):
+                new = S.compute_trial(v, xy, i, rs, only_fmn=True)
+                merged = dict(t)
+                merged.update({key: val for key, val in new.items() if key.endswith("_RFMN")
+                               or key == "components_paper"})
+                trials.append(merged)
+                bar.update(1)
+            data = {key: S.stack(trials, key) for key in trials[0] if not key.startswith(
+                "degree_")}
+            c = sweep_claims(data, marginal)
+            out.append({"variant": kind, "leaf_size": ls or "from eps", "ambient_in_tree": amb,
+                        "trials": len(trials),
+                        "best_hop_per_edge": c["best_hop_per_edge"]["verdict"],
+                        "r_where_RFMN_best": c["best_hop_per_edge"]["measured"][
+                            "r_where_RFMN_best"],
+                        "rfmn_equals_fmn": c["rfmn_equals_fmn"]["verdict"],
+                        "longest_FMN_edge_max": c["rfmn_equals_fmn"]["measured"][
+                            "longest_FMN_edge_max"],
+                        "energy_order": c["energy_order"]["verdict"],
+                        "energy_order_fraction": c["energy_order"]["measured"][
+                            "fraction_of_cases_RD_lt_RFMN_lt_RG"],
+                        "paper_rules_disconnected": int(sum(int(x) > 1 for x in
+                                                            data["components_paper"]))})
+    return {"variants": out}
+
+
+# ---- driver -------------------------------------------------------------------------------
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
+    from ..results import write_json, write_provenance
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = Path(config or CONFIG_DIR / "claims.toml")
+    cfg = load_config(path, SCHEMA)
+    if quick:
+        cfg.update(cfg["quick"])
+    sweep_cfg = S.load_sweep_config(resolve(cfg["sweep_config"], path), quick, trials, seed)
+    sw = sweep_cfg["sweep"]
+    t0 = time.perf_counter()
+    main = S.run_sweep(sw, out, progress=progress, desc="claims sweep")
+    data = {key: S.stack(main, key) for key in main[0] if not key.startswith("degree_")}
+    claims = sweep_claims(data, cfg["marginal"])
+    claims["connected"] = connectivity_study(sw, data["components_paper"],
+                                             cfg["connectivity_trials"], cfg["clusters"],
+                                             cfg["cluster_sigma"])
+    claims["tree_precision"] = tree_precision_study(sw, cfg["tree_trials"])
+    claims["build_cost"], claims["fmm_linear"] = cost_study(sw, cfg["scale_ladder"],
+                                                            cfg["scale_json"])
+    sens = sensitivity(sw, main, min(cfg["sensitivity_trials"], len(main)), cfg["leaf_sizes"],
+                       cfg["marginal"], progress)
+    for c in claims.values():
+        c.setdefault("sensitivity", None)
+    for key in ("best_hop_per_edge", "rfmn_equals_fmn", "energy_order"):
+        vs = {v[key] for v in sens["variants"]}
+        claims[key]["sensitivity"] = {
+            "verdicts_over_variants": sorted(vs),
+            "robust": len(vs) == 1 and claims[key]["verdict"] in vs}
+    report = {"trials": len(main), "seed": sw["seed"], "n_points": sw["n_points"],
+              "euclidean_sources": sw["euclidean_sources"],
+              "claims": [{"id": k, "quote": QUOTES[k], **v} for k, v in claims.items()],
+              "sensitivity": sens, "seconds": time.perf_counter() - t0}
+    write_json(out / "claims.json", report)
+    (out / "CLAIMS.md").write_text(render_markdown(report))
+    write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],
+                     figure="claims")
+    return {"files": [str(out / "CLAIMS.md"), str(out / "claims.json")], "summary": {
+        c["id"]: c["verdict"] for c in report["claims"]}}
+
+
+def _fmt(x):
+    if isinstance(x, float):
+        return f"{x:.4g}"
+    if isinstance(x, list) and len(x) > 8:
+        return "[" + ", ".join(_fmt(v) for v in x[:8]) + ", ...]"
+    if isinstance(x, list):
+        return "[" + ", ".join(_fmt(v) for v in x) + "]"
+    return str(x)
+
+
+def render_markdown(report: dict) -> str:
+    lines = ["# Claims of the paper vs our measurements", "",
+             "Generated by `fmnbench reproduce claims` (do not edit). "
+             f"{report['trials']} trials of N = {report['n_points']} uniform points "
+             f"(seed {report['seed']}); Euclidean efficiency "
+             + ("exact" if not report["euclidean_sources"] else
+                f"estimated from {report['euclidean_sources']} sources per trial") + ".", "",
+             "| claim | verdict | robust to leaf size / ambient |", "|---|---|---|"]
+    for c in report["claims"]:
+        s = c.get("sensitivity")
+        rob = "—" if not s else ("yes" if s["robust"] else
+                                 "no: " + ", ".join(s["verdicts_over_variants"]))
+        lines.append(f"| {c['id']} | **{c['verdict']}** | {rob} |")
+    lines.append("")
+    for c in report["claims"]:
+        lines += [f"## {c['id']}: {c['verdict']}", "", f"> {c['quote']}", ""]
+        for k, v in c["measured"].items():
+            if k == "table":
+                lines.append("| eps | leaf size | mean leaves | Jaccard vs default | "
+                             "Jaccard vs next eps |")
+                lines.append("|---|---|---|---|---|")
+                for r in v:
+                    lines.append(f"| {r['eps']:g} | {r['leaf_size']} | {r['mean_leaves']:.1f} | "
+                                 f"{r['jaccard_vs_default']:.3f} | "
+                                 f"{_fmt(r['jaccard_vs_next_eps'])} |")
+            elif k == "rows_seconds":
+                lines.append("| N | tree | FMN edges | FMM | Delaunay | Gabriel |")
+                lines.append("|---|---|---|---|---|---|")
+                for r in v:
+                    lines.append("| " + " | ".join(_fmt(r.get(x)) for x in (
+                        "n", "tree", "fmn", "fmm", "delaunay", "gabriel")) + " |")
+            elif isinstance(v, dict):
+                lines.append(f"- {k}:")
+                for kk, vv in v.items():
+                    lines.append(f"  - {kk}: {_fmt(vv) if not isinstance(vv, dict) else ''}")
+                    if isinstance(vv, dict):
+                        for k3, v3 in vv.items():
+                            lines.append(f"    - {k3}: {_fmt(v3)}")
+            else:
+                lines.append(f"- {k}: {_fmt(v)}")
+        for key in ("scope", "note"):
+            if c.get(key):
+                lines.append(f"- {key}: {c[key]}")
+        lines.append("")
+    lines += ["## Sensitivity (RFMN recomputed; other families unchanged)", "",
+              "| variant | leaf size | ambient in tree | best hop/edge | r where RFMN best | "
+              "RFMN=FMN | longest FMN edge | energy order (fraction) | paper rules "
+              "disconnected |", "|---|---|---|---|---|---|---|---|---|"]
+    for v in report["sensitivity"]["variants"]:
+        lines.append(f"| {v['variant']} | {v['leaf_size']} | {v['ambient_in_tree']} | "
+                     f"{v['best_hop_per_edge']} | {_fmt(v['r_where_RFMN_best'])} | "
+                     f"{v['rfmn_equals_fmn']} | {v['longest_FMN_edge_max']:.3f} | "
+                     f"{v['energy_order']} ({v['energy_order_fraction']:.2f}) | "
+                     f"{v['paper_rules_disconnected']}/{v['trials']} |")
+    return "\n".join(lines) + "\n"
