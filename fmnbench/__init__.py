@@ -26,9 +26,6 @@ from .metrics import (
 )
 from .runtime import configure
 
-try:  # the FMM lands in its own module
-    from .fmm import direct, fmm
-except ImportError:  # pragma: no cover
-    pass
+from .fmm import FMMResult, direct, fmm
 
 __version__ = "0.1.0"
