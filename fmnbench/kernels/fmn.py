@@ -155,7 +155,7 @@ def assemble_rows(
             c += 1
         counts[u] = c
         if fill:
-            for i in range(1, c):
+            for i in range(1, ti.cast(c, ti.i32)):
                 v = out[base + i, 1]
                 k = out_kind[base + i]
                 j = i - 1
