@@ -1,0 +1,63 @@
+"""Copy the figures of a results folder into a publication folder and regenerate the claims.
+
+    python -m fmnbench.experiments.publish RESULTS_DIR paper_figures
+
+copies ``RESULTS_DIR/figN/figN.png`` (and the PDFs) into ``paper_figures/`` and writes
+``paper_figures/CLAIMS.md`` and ``claims.json`` from ``RESULTS_DIR/claims/claims.json`` (the
+markdown is re-rendered from the JSON, never edited by hand; the claims are computed first with
+``fmnbench reproduce claims --out RESULTS_DIR/claims`` when missing).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+from pathlib import Path
+
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6")
+
+
+def publish(results_dir, target) -> list[str]:
+    from .claims import render_markdown
+
+    results_dir, target = Path(results_dir), Path(target)
+    if not results_dir.is_dir():
+        raise ValueError(f"results folder {str(results_dir)!r} does not exist")
+    target.mkdir(parents=True, exist_ok=True)
+    written = []
+    for fig in FIGURES:
+        for ext in (".png", ".pdf"):
+            src = results_dir / fig / f"{fig}{ext}"
+            if src.exists():
+                shutil.copy2(src, target / src.name)
+                written.append(str(target / src.name))
+    cj = results_dir / "claims" / "claims.json"
+    if not cj.exists():
+        from .claims import run
+
+        run(results_dir / "claims", progress=False)
+    report = json.loads(cj.read_text())
+    (target / "claims.json").write_text(json.dumps(report, indent=2))
+    (target / "CLAIMS.md").write_text(render_markdown(report))
+    written += [str(target / "claims.json"), str(target / "CLAIMS.md")]
+    return written
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2:
+        print("usage: python -m fmnbench.experiments.publish RESULTS_DIR TARGET_DIR",
+              file=sys.stderr)
+        return 2
+    try:
+        paths = publish(*argv)
+    except ValueError as exc:
+        print(f"Error: {exc}", file=sys.stderr)
+        return 2
+    print("\n".join(paths))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
