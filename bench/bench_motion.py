@@ -35,7 +35,8 @@ def main():
     ap.add_argument("--eps", type=float, default=0.5e-3)
     ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--repel", action="store_true", help="robots are charges too")
+    ap.add_argument("--repel", action="store_true",
+                    help="robots are charges too, each 2/N (total 2, as N=1000 at the default)")
     ap.add_argument("--gabriel-repeats", type=int, default=3)
     args = ap.parse_args()
 
@@ -59,6 +60,8 @@ def main():
 
     step_rows, rebuild_rows = [], []
     for n in (int(float(s)) for s in args.sizes.split(",")):
+        if args.repel:
+            params = MotionParams(eps=args.eps, robots_repel=True, robot_charge=2.0 / n)
         sim = Simulation(sc, scenario_robots(sc, args.seed, n), params)
         t = time.perf_counter()
         sim.evaluate()

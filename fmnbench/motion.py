@@ -31,8 +31,12 @@ distance from itself and the FMM drops zero-distance pairs, so there is no self-
 is ``quadtree(robots, extra_points=sources)``, so it serves the FMN too.
 
 Arena: when the ambient set has ``bounds`` (the scenario's ``[lo, hi]^2``), robots must start
-inside it, and a step that would leave it is clipped to the wall (the outward velocity
-component is zeroed).
+inside it, and a step that would leave it is reflected off the wall (that velocity component
+reversed; clipping would stack robots on identical wall points).
+
+``robot_charge`` is per robot: the robots' total charge ``N * robot_charge`` should stay well
+below the goals' total ``|q|`` (default 0.002 for N = 1000 against 16 in the toy scenario), or
+the robots' own field pushes the swarm away from the goals.
 
 Per step the FMM's quad-tree is reused for the FMN (``fmn(robots, tree=result.tree)``), so the
 network costs only its edge rules on top of the FMM. :func:`run_motion` records, on every
@@ -319,8 +323,12 @@ class Simulation:
             lo, hi = self.ambient.bounds
             low, high = new < lo, new > hi
             if low.any() or high.any():
-                np.clip(new, lo, hi, out=new)
-                v[low | high] = 0.0
+                # Reflect off the walls (velocity component reversed). Clipping instead would
+                # pile robots onto identical wall/corner points: coincident vertices make
+                # depth-capped leaves and quadratic FMN cliques.
+                new = np.where(low, 2 * lo - new, np.where(high, 2 * hi - new, new))
+                v = np.where(low | high, -v, v)
+                np.clip(new, lo, hi, out=new)  # only for a step longer than the box
         if not np.isfinite(new).all():
             raise ValueError(f"robot positions became non-finite at step {self.step_index} "
                              "(dt too large?)")
