@@ -32,7 +32,7 @@ def draw_panel(ax, data, quantity, ylabel, kind, thr, logy=False, fmn_r=None):
         ax.fill_between(rs, lo, hi, color=S.COLORS[name], alpha=0.18, lw=0)
     ax.axvline(thr, color="0.4", ls="--", lw=0.8, label=f"mean threshold {thr:.3f}")
     if fmn_r is not None:
-        ax.axvline(fmn_r, color="blue", ls=":", lw=0.8, label=f"RFMN = FMN beyond {fmn_r:.3f}")
+        ax.axvline(fmn_r, color="blue", ls=":", lw=0.8, label=f"RFMN = FMN beyond {fmn_r:.3f} (90 % of trials)")
     if logy:
         ax.set_yscale("log")
     ax.set_xlabel("r (range, units of the square [-1, 1]²)")
