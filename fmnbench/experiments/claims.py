@@ -84,7 +84,7 @@ def sweep_claims(data: dict, marginal: float) -> dict:
         "verdict": _verdict(rf[conn].mean() if conn.any() else 0.0, rf.mean()),
         "measured": {
             "r_where_RFMN_best": rs[rf].round(4).tolist(),
-            "best_family_by_r": dict(zip(rs.round(4).tolist(), best.tolist())),
+            "best_family_by_r": dict(zip(rs.round(4).tolist(), best.tolist(), strict=True)),
             "fraction_of_r_above_threshold_RFMN_best": float(rf[conn].mean()) if conn.any()
             else 0.0,
             "per_trial_win_rate_above_threshold": float(wins[:, conn].mean()) if conn.any()
@@ -191,7 +191,8 @@ def connectivity_study(sw, uniform_components, trials, k, sigma) -> dict:
 
 def _leaf_set(tree):
     lv = tree.leaves
-    return set(zip(tree.level[lv].tolist(), tree.ix[lv].tolist(), tree.iy[lv].tolist()))
+    return set(zip(tree.level[lv].tolist(), tree.ix[lv].tolist(), tree.iy[lv].tolist(),
+                   strict=True))
 
 
 def tree_precision_study(sw, trials) -> dict:
@@ -296,11 +297,11 @@ def _ladder(sw, ladder):
                 ts.append(time.perf_counter() - t0)
             return min(ts), r
 
-        rec["tree"], tr = best(lambda: quadtree(pts, eps=sw["eps"], extra_points=xy))
-        rec["fmn"], _ = best(lambda: fmn(pts, tree=tr))
-        rec["fmm"], _ = best(lambda: fmm(xy, q, targets=pts, eps=sw["eps"], tree=tr))
-        rec["delaunay"], _ = best(lambda: delaunay(pts))
-        rec["gabriel"], _ = best(lambda: gabriel(pts))
+        rec["tree"], tr = best(lambda: quadtree(pts, eps=sw["eps"], extra_points=xy))  # noqa: B023 (called at once)
+        rec["fmn"], _ = best(lambda: fmn(pts, tree=tr))  # noqa: B023 (called at once)
+        rec["fmm"], _ = best(lambda: fmm(xy, q, targets=pts, eps=sw["eps"], tree=tr))  # noqa: B023 (called at once)
+        rec["delaunay"], _ = best(lambda: delaunay(pts))  # noqa: B023 (called at once)
+        rec["gabriel"], _ = best(lambda: gabriel(pts))  # noqa: B023 (called at once)
         rows.append(rec)
     return rows
 

@@ -7,8 +7,13 @@ from pathlib import Path
 import numpy as np
 
 from ..config import CONFIG_DIR
-from .common import (build_instance, graph_arrays, load_instance_config, save_instance_base,
-                     write_outputs)
+from .common import (
+    build_instance,
+    graph_arrays,
+    load_instance_config,
+    save_instance_base,
+    write_outputs,
+)
 
 NAME = "fig2"
 

@@ -6,8 +6,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..config import CONFIG_DIR
-from .common import (build_instance, graph_arrays, load_instance_config, save_instance_base,
-                     write_outputs)
+from .common import (
+    build_instance,
+    graph_arrays,
+    load_instance_config,
+    save_instance_base,
+    write_outputs,
+)
 
 GRAPHS = {"rgg": "rgg", "rd": "delaunay", "rg": "gabriel", "rfmn": "fmn"}
 

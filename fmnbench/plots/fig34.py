@@ -23,7 +23,7 @@ def plot_pair(out, name: str, prefixes) -> list[str]:
     d = dict(np.load(out / f"{name}_data.npz"))
     r, thr = float(d["r"]), float(d["threshold"])
     fig, axes = plt.subplots(1, 2, figsize=(13, 6.4))
-    for ax, p in zip(axes, prefixes):
+    for ax, p in zip(axes, prefixes, strict=True):
         g = graph_from_arrays(d, p, d["robots"], LABELS[p])
         g.kinds = None  # one colour per family, as in the paper
         draw_graph(ax, g, edge_color=COLORS[p], node_size=4, linewidth=0.5,

@@ -32,7 +32,8 @@ def draw_panel(ax, data, quantity, ylabel, kind, thr, logy=False, fmn_r=None):
         ax.fill_between(rs, lo, hi, color=S.COLORS[name], alpha=0.18, lw=0)
     ax.axvline(thr, color="0.4", ls="--", lw=0.8, label=f"mean threshold {thr:.3f}")
     if fmn_r is not None:
-        ax.axvline(fmn_r, color="blue", ls=":", lw=0.8, label=f"RFMN = FMN beyond {fmn_r:.3f} (90 % of trials)")
+        ax.axvline(fmn_r, color="blue", ls=":", lw=0.8,
+                   label=f"RFMN = FMN beyond {fmn_r:.3f} (90 % of trials)")
     if logy:
         ax.set_yscale("log")
     ax.set_xlabel("r (range, units of the square [-1, 1]²)")
@@ -55,7 +56,7 @@ def plot(out) -> list[str]:
     fmn_r = float(np.percentile(data["longest_RFMN"], 90))
     n = len(data["threshold"])
     fig, axes = plt.subplots(2, 2, figsize=(12, 9))
-    for ax, (q, label) in zip(axes.ravel(), PANELS):
+    for ax, (q, label) in zip(axes.ravel(), PANELS, strict=True):
         draw_panel(ax, data, q, label, kind, thr, logy="per_edge" in q, fmn_r=fmn_r)
     axes[0, 0].legend(fontsize=8, loc="lower right")
     fig.suptitle(f"Network metrics over {n} trials (mean and {BAND_LABEL[kind]}); "

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fig5 import BAND_LABEL, band_kind, draw_panel
+from .fig5 import BAND_LABEL, band_kind
 
 
 def plot(out, degree_max: int = 30) -> list[str]:
