@@ -480,6 +480,8 @@ class MotionRun:
     sample: np.ndarray | None  # efficiency source sample (None: exact)
     totals: dict  # summed stage seconds over all evaluated configurations
     trajectory: Path | None = None
+    step_seconds: list = field(default_factory=list)  # FMM + tree + FMN of every configuration
+    gabriel_seconds: list = field(default_factory=list)  # Delaunay + Gabriel rebuild, per step
 
 
 def record_steps(steps: int, record_every: int) -> list[int]:
@@ -514,6 +516,7 @@ def run_motion(ambient, robots, params: MotionParams | None = None, steps: int =
     totals = {"fmm": 0.0, "tree": 0.0, "fmn": 0.0, "advance": 0.0, "gabriel": 0.0, "steps": 0}
     prev_keys = prev_gab = None
     last = None
+    step_seconds, gabriel_seconds = [], []
     t_start = time.perf_counter()
     try:
         for k in range(steps + 1):
@@ -533,9 +536,11 @@ def run_motion(ambient, robots, params: MotionParams | None = None, steps: int =
                 gab = dict(churn(prev_gab, gkeys), s=gab_s, edges=len(gkeys))
                 prev_gab = gkeys
                 totals["gabriel"] += gab_s
+                gabriel_seconds.append(gab_s)
             for s in ("fmm", "tree", "fmn"):
                 totals[s] += res.timings[s]
             totals["steps"] += 1
+            step_seconds.append(res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"])
             if k in rec_at:
                 rec = _record(k, k * sim.params.dt, res, ch, gab, sim, sample, metrics)
                 records.append(rec)
@@ -563,7 +568,7 @@ def run_motion(ambient, robots, params: MotionParams | None = None, steps: int =
                          dt=np.float64(sim.params.dt))
             traj = writer.close(Path(trajectory_dir) / "trajectories.npz", **extra)
     totals["wall"] = time.perf_counter() - t_start
-    return MotionRun(records, sim, last, sample, totals, traj)
+    return MotionRun(records, sim, last, sample, totals, traj, step_seconds, gabriel_seconds)
 
 
 def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) -> dict:

@@ -231,6 +231,9 @@ def test_cli_small_run_writes_everything(tmp_path):
     cols = read_records_csv(out / "metrics.csv")
     assert len(cols["step"]) == 6
     assert np.isfinite(cols["gabriel_s"]).all() and np.isfinite(cols["gabriel_jaccard"][1:]).all()
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["first_step_s"] > 0 and summ["median_warm_step_s"] > 0
+    assert summ["median_warm_gabriel_s"] > 0 and summ["gabriel_over_fmn_rebuild"] > 0
     prov = json.loads((out / "provenance.json").read_text())
     assert prov["seed"] == 3 and prov["config"]["steps"] == 5
     cfg = load_motion_config(_cfg(tmp_path), steps=5)

@@ -31,6 +31,7 @@ def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir
     """
     import time
 
+    import numpy as np
     from tqdm import tqdm
 
     from fmnbench import motion as M
@@ -77,6 +78,12 @@ def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir
         "wall_s": wall,
         "mean_stage_s": {k: totals[k] / n_eval for k in ("fmm", "tree", "fmn", "gabriel")},
         "mean_step_s": (totals["fmm"] + totals["tree"] + totals["fmn"]) / n_eval,
+        # the first step includes Taichi JIT compilation (or cache loading): reported apart
+        "first_step_s": run.step_seconds[0],
+        "median_warm_step_s": (float(np.median(run.step_seconds[1:]))
+                               if len(run.step_seconds) > 1 else None),
+        "median_warm_gabriel_s": (float(np.median(run.gabriel_seconds[1:]))
+                                  if len(run.gabriel_seconds) > 1 else None),
         "final_at_goal_fraction": last["at_goal_fraction"],
         "final_efficiency_hop": last["efficiency_hop"],
         "final_efficiency_hop_se": last["efficiency_hop_se"],
@@ -110,10 +117,13 @@ def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir
                               max_frames=cfg["animation_frames"], eps=cfg["eps"], grid=grid)
             written += [str(__import__("pathlib").Path(f).name) for f in files]
     click.echo(
-        f"motion: N={cfg['robots']}, {cfg['steps']} steps in {wall:.1f} s; mean step "
+        f"motion: N={cfg['robots']}, {cfg['steps']} steps in {wall:.1f} s; first step "
+        f"{summary['first_step_s']:.2f} s (compile), mean step "
         f"{summary['mean_step_s'] * 1e3:.1f} ms (FMM {summary['mean_stage_s']['fmm'] * 1e3:.1f}, "
         f"tree {summary['mean_stage_s']['tree'] * 1e3:.1f}, "
         f"FMN {summary['mean_stage_s']['fmn'] * 1e3:.1f})"
         + (f", Delaunay+Gabriel {summary['mean_stage_s']['gabriel'] * 1e3:.1f} ms"
            if cfg["baseline"] == "gabriel" else "")
+        + (f"; warm medians: step {summary['median_warm_step_s'] * 1e3:.1f} ms"
+           if summary["median_warm_step_s"] is not None else "")
         + f"; {last['at_goal_fraction']:.1%} at goals; wrote {out}: {', '.join(written)}")
