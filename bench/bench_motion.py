@@ -84,7 +84,8 @@ def main():
         step_rows.append((n, f"{first:.3f}", f"{med * 1e3:.1f}",
                           *(f"{statistics.median(parts[k]) * 1e3:.1f}" for k in parts),
                           f"{statistics.median(adv) * 1e3:.1f}",
-                          "" if tgt is None else f"{tgt * 1e3:.0f} ({'ok' if med <= tgt else 'MISS'})"))
+                          "" if tgt is None
+                          else f"{tgt * 1e3:.0f} ({'ok' if med <= tgt else 'MISS'})"))
 
         # rebuild side by side on the same configuration, interleaved
         x = sim.x.copy()

@@ -52,7 +52,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -73,7 +73,8 @@ def _nonneg(x):
 
 
 SCHEMA = {
-    "scenario": Field("str", "scenario.toml", help="scenario TOML (relative to this file or configs/)"),
+    "scenario": Field("str", "scenario.toml",
+                      help="scenario TOML (relative to this file or configs/)"),
     "robots": Field("int", 1000, at_least(1)),
     "steps": Field("int", 200, at_least(1)),
     "dt": Field("float", 0.02, positive),
@@ -194,7 +195,7 @@ class MotionParams:
             raise ValueError(f"robots_repel must be true or false; got {self.robots_repel!r}")
 
     @classmethod
-    def from_config(cls, cfg: dict) -> "MotionParams":
+    def from_config(cls, cfg: dict) -> MotionParams:
         names = {f.name for f in fields(cls)}
         return cls(**{k: v for k, v in cfg.items() if k in names})
 
@@ -342,7 +343,8 @@ class Simulation:
             dd = np.einsum("ij,ij->i", d, d)
             for c in g:
                 ac = c - a
-                t = np.where(dd > 0, np.einsum("ij,ij->i", ac, d) / np.where(dd > 0, dd, 1.0), 0.0)
+                safe = np.where(dd > 0, dd, 1.0)
+                t = np.where(dd > 0, np.einsum("ij,ij->i", ac, d) / safe, 0.0)
                 t = np.clip(t, 0.0, 1.0)
                 closest = a + t[:, None] * d
                 hit = ((closest - c) ** 2).sum(axis=1) <= r * r
@@ -444,8 +446,9 @@ class TrajectoryWriter:
         if self.count % self.flush_every == 0 or self.count == self.n_frames:
             self.pos.flush()
             self.frz.flush()
+            done = self.steps[:self.count].tolist()
             (self.dir / "trajectory_progress.txt").write_text(
-                f"{self.count} of {self.n_frames} frames; steps {self.steps[:self.count].tolist()}\n")
+                f"{self.count} of {self.n_frames} frames; steps {done}\n")
 
     def close(self, path, **extra) -> Path:
         self.pos.flush()

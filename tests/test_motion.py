@@ -8,8 +8,17 @@ import json
 import numpy as np
 import pytest
 
-from fmnbench.motion import (Ambient, MotionParams, Simulation, churn, edge_keys,
-                             load_motion_config, read_records_csv, record_steps, run_motion)
+from fmnbench.motion import (
+    Ambient,
+    MotionParams,
+    Simulation,
+    churn,
+    edge_keys,
+    load_motion_config,
+    read_records_csv,
+    record_steps,
+    run_motion,
+)
 
 TWO_PI = 2 * np.pi
 
@@ -42,7 +51,7 @@ def test_one_goal_no_obstacles_every_robot_converges(mode):
     d = np.hypot(*(sim.x - amb.goals[0]).T)
     assert d.max() <= 0.05 + 1e-12
     fr = [r["at_goal_fraction"] for r in run.records]
-    assert fr[-1] == 1.0 and all(b >= a for a, b in zip(fr, fr[1:]))
+    assert fr[-1] == 1.0 and all(b >= a for a, b in zip(fr, fr[1:], strict=False))
     # FMN stays a connected graph (bridge rule) on every recorded step
     assert all(r["n_components"] == 1 for r in run.records)
 
@@ -104,7 +113,7 @@ def test_deterministic_for_a_seed():
     assert np.array_equal(a.simulation.x, b.simulation.x)
     assert np.array_equal(a.last.graph.edges, b.last.graph.edges)
     keys = [k for k in a.records[0] if not k.endswith("_s")]
-    for ra, rb in zip(a.records, b.records):
+    for ra, rb in zip(a.records, b.records, strict=True):
         for k in keys:
             assert ra[k] == rb[k] or (np.isnan(ra[k]) and np.isnan(rb[k])), k
 
