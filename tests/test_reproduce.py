@@ -44,6 +44,23 @@ def test_quick_outputs(quick_root, fig):
     assert list(d.glob("*.npz")) and list(d.glob("*.csv"))
 
 
+def test_quick_claims_and_publish(quick_root, tmp_path):
+    res = invoke("claims", "--quick", "--no-progress", "--out", str(quick_root / "claims"))
+    assert res.exit_code == 0, res.output
+    report = json.loads((quick_root / "claims" / "claims.json").read_text())
+    ids = {c["id"] for c in report["claims"]}
+    assert {"best_hop_per_edge", "rfmn_equals_fmn", "rgg_most_efficient", "energy_order",
+            "connected", "tree_precision", "build_cost", "fmm_linear"} <= ids
+    assert all(c["verdict"] in ("holds", "holds partly", "does not hold")
+               for c in report["claims"])
+    assert len(list(quick_root.glob("sweep_*"))) == 1  # the claims reuse the fig5/fig6 trials
+    from fmnbench.experiments.publish import publish
+
+    paths = publish(quick_root, tmp_path / "paper_figures")
+    assert (tmp_path / "paper_figures" / "CLAIMS.md").exists()
+    assert sum(p.endswith(".png") for p in paths) == 6
+
+
 def test_fig5_fig6_share_one_sweep(quick_root):
     caches = list(quick_root.glob("sweep_*"))
     assert len(caches) == 1
