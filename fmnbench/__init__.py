@@ -9,10 +9,10 @@ Public API (re-exports only)::
     fb.efficiency(fb.restrict(g, 0.14), metric="hop")    # network metrics
 """
 
-from .graph import KIND_NAMES, Graph
-from .tree import QuadTree, leaf_size_for_eps, quadtree
-from .fmn import fmn
 from .baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
+from .fmm import FMMResult, direct, fmm
+from .fmn import fmn
+from .graph import KIND_NAMES, Graph
 from .metrics import (
     betweenness,
     degree_distribution,
@@ -25,7 +25,33 @@ from .metrics import (
     summary,
 )
 from .runtime import configure
-
-from .fmm import FMMResult, direct, fmm
+from .tree import QuadTree, leaf_size_for_eps, quadtree
 
 __version__ = "0.1.0"
+
+__all__ = [
+    "KIND_NAMES",
+    "FMMResult",
+    "Graph",
+    "QuadTree",
+    "betweenness",
+    "configure",
+    "connectivity_threshold",
+    "degree_distribution",
+    "delaunay",
+    "direct",
+    "efficiency",
+    "efficiency_per_edge",
+    "efficiency_per_energy",
+    "energy_omni",
+    "energy_uni",
+    "fmm",
+    "fmn",
+    "gabriel",
+    "leaf_size_for_eps",
+    "n_components",
+    "quadtree",
+    "restrict",
+    "rgg",
+    "summary",
+]

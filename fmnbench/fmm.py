@@ -64,10 +64,12 @@ def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
         raise ValueError(f"tree must be a fmnbench.tree.QuadTree; got {type(tree).__name__}")
     if not targets_given:
         if tree.vertices.shape != sources.shape or not np.array_equal(tree.vertices, sources):
-            raise ValueError("tree was not built on these sources (its vertices must be the sources)")
+            raise ValueError(
+                "tree was not built on these sources (its vertices must be the sources)")
     else:
         if tree.vertices.shape != targets.shape or not np.array_equal(tree.vertices, targets):
-            raise ValueError("tree was not built on these targets (its vertices must be the targets)")
+            raise ValueError(
+                "tree was not built on these targets (its vertices must be the targets)")
         if tree.extra_points.shape != sources.shape or not np.array_equal(tree.extra_points,
                                                                             sources):
             raise ValueError("tree was not built with these sources as extra_points")

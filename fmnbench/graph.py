@@ -60,7 +60,9 @@ class Graph:
         e, k = canonical_edges(edges, kinds)
         n = len(points)
         if e.size and (e.min() < 0 or e.max() >= n):
-            raise ValueError(f"edge endpoints must lie in [0, {n}); got range [{e.min()}, {e.max()}]")
+            raise ValueError(
+                f"edge endpoints must lie in [0, {n}); got range [{e.min()}, {e.max()}]"
+            )
         return cls(np.asarray(points, dtype=np.float64), e, k, name, dict(meta or {}))
 
     @property

@@ -130,7 +130,8 @@ class QuadTree:
         # Leaves in pre-order cover the Morton-sorted vertices in order, one run each.
         leaves = self.leaves
         out = np.empty(len(self.vertices), dtype=np.int32)
-        out[self.vertex_order] = np.repeat(leaves, self.vertex_end[leaves] - self.vertex_start[leaves])
+        runs = self.vertex_end[leaves] - self.vertex_start[leaves]
+        out[self.vertex_order] = np.repeat(leaves, runs)
         return out
 
     def leaf_rectangles(self) -> np.ndarray:
@@ -177,7 +178,6 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     runtime.ensure_init()
     from .kernels import tree as K
 
-    timings = {}
     t0 = time.perf_counter()
     allpts = np.concatenate([vertices, extra]) if len(extra) else vertices
     if len(allpts):

@@ -70,7 +70,8 @@ def test_graph_wrong_shape_npy(tmp_path):
 
 def test_graph_negative_r_and_bad_leaf_size(tmp_path):
     base = ["graph", "--random", "50", "--out", str(tmp_path)]
-    assert ">= 0" in _one_line_error(CliRunner().invoke(cli, base + ["--family", "rgg", "--r", "-1"]))
+    res = CliRunner().invoke(cli, base + ["--family", "rgg", "--r", "-1"])
+    assert ">= 0" in _one_line_error(res)
     assert "leaf_size" in _one_line_error(CliRunner().invoke(cli, base + ["--leaf-size", "0"]))
 
 

@@ -71,14 +71,19 @@ def test_nterms_rule():
     assert F.nterms(0.5e-6) == 19
     for eps in (0.5e-3, 0.5e-6, 0.5e-9, 1e-12):
         p = F.nterms(eps)
-        r = lambda p: (np.sqrt(2) / 2) ** p / 1.5 ** (p + 1)
+        def r(p):
+            return (np.sqrt(2) / 2) ** p / 1.5 ** (p + 1)
+
         assert r(p) < eps and (p == 2 or r(p - 1) >= eps)
 
 
 def _reached_sources(plan):
     """Source indices (sorted order) reached by each sorted target through lists 1-4."""
     ss, se = plan.sstart, plan.send
-    rng_of = lambda c: np.arange(ss[c], se[c])
+
+    def rng_of(c):
+        return np.arange(ss[c], se[c])
+
     pos_box = {int(b): t for t, b in enumerate(plan.trg_boxes)}
     out = {}
     for t, b in enumerate(plan.trg_leaves):

@@ -101,7 +101,8 @@ def adversarial_points(draw):
     if kind == "clusters":
         k = draw(st.integers(2, 5))
         centres = rng.uniform(-100, 100, (k, 2))
-        pts = centres[rng.integers(0, k, n)] + rng.normal(0, draw(st.sampled_from([1e-6, 1e-3, 0.1])), (n, 2))
+        spread = draw(st.sampled_from([1e-6, 1e-3, 0.1]))
+        pts = centres[rng.integers(0, k, n)] + rng.normal(0, spread, (n, 2))
     elif kind == "duplicates":
         base = rng.uniform(-1, 1, (max(1, n // 4), 2))
         pts = base[rng.integers(0, len(base), n)]

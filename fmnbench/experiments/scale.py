@@ -188,7 +188,10 @@ def _fmm_error(cfg, state, src, q, trg, rng):
     else:
         idx = rng.choice(len(targets), min(cfg["error_sample"], len(targets)), replace=False)
         pd, gd = direct(src, q, targets[idx])
-    rel = lambda a, b: float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
+
+    def rel(a, b):
+        return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
+
     return rel(res.potential[idx], pd), rel(res.gradient[idx], gd)
 
 

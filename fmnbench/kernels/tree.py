@@ -97,7 +97,9 @@ def split_level(
 
 
 @ti.func
-def _touch(level: ti.template(), ix: ti.template(), iy: ti.template(), a: ti.i32, b: ti.i32) -> ti.i32:
+def _touch(
+    level: ti.template(), ix: ti.template(), iy: ti.template(), a: ti.i32, b: ti.i32
+) -> ti.i32:
     # Closed squares touch (corners included), exact on the level-30 integer grid.
     sa = MAX_LEVEL - level[a]
     sb = MAX_LEVEL - level[b]

@@ -81,8 +81,8 @@ def oracle_fmn(vertices, extra, leaf_size, connect="bridge"):
     for ia, a in enumerate(leaves):
         for b in leaves[ia + 1:]:
             if a["vertices"] and b["vertices"] and touching(a, b):
-                best = min(((_d2(vertices[u], vertices[v]), min(u, v), max(u, v))
-                            for u in a["vertices"] for v in b["vertices"]))
+                best = min((_d2(vertices[u], vertices[v]), min(u, v), max(u, v))
+                            for u in a["vertices"] for v in b["vertices"])
                 add(best[1], best[2], "adjacent")
     n = len(vertices)
     has_edge = set()
