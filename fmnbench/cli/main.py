@@ -33,17 +33,14 @@ def cli(arch, threads):
 
 
 def _register():
+    # Each subcommand module imports only click at the top; heavy imports live in the commands.
     from .graph import graph
+    from .motion import motion
+    from .reproduce import reproduce
+    from .scale import scale
 
-    cli.add_command(graph)
-    for module, name in (("scale", "scale"), ("reproduce", "reproduce"), ("motion", "motion")):
-        try:
-            mod = __import__(f"fmnbench.cli.{module}", fromlist=[name])
-        except ModuleNotFoundError as exc:
-            if exc.name != f"fmnbench.cli.{module}":
-                raise
-            continue
-        cli.add_command(getattr(mod, name))
+    for command in (graph, scale, reproduce, motion):
+        cli.add_command(command)
 
 
 _register()
