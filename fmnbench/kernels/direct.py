@@ -7,8 +7,7 @@ pot_i = sum_j q_j log|x_i - y_j|, grad_i its gradient in x_i; pairs at distance 
 
 import taichi as ti
 
-f64_1d = ti.types.ndarray(dtype=ti.f64, ndim=1)
-f64_2d = ti.types.ndarray(dtype=ti.f64, ndim=2)
+from .types import f64_1d, f64_2d
 
 
 @ti.kernel

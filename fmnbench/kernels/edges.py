@@ -7,9 +7,7 @@ afterwards, which makes the final order depend on the keys only.
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
-i8_1d = ti.types.ndarray(dtype=ti.i8, ndim=1)
-i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
-i64_2d = ti.types.ndarray(dtype=ti.i64, ndim=2)
+from .types import i8_1d, i64_1d, i64_2d
 
 
 @ti.kernel

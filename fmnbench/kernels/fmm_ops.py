@@ -16,12 +16,10 @@ distance exactly 0 contribute nothing (P2P skips them; expansions only meet sepa
 
 import taichi as ti
 
+from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d
+
 vec2 = ti.math.vec2
-f64_1d = ti.types.ndarray(dtype=ti.f64, ndim=1)
-f64_2d = ti.types.ndarray(dtype=ti.f64, ndim=2)
-i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
-i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
-i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
+
 c_2d = ti.types.ndarray(dtype=vec2, ndim=2)
 
 

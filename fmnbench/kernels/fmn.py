@@ -10,13 +10,7 @@ smaller (min id, max id), so results do not depend on thread scheduling.
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
-f64_1d = ti.types.ndarray(dtype=ti.f64, ndim=1)
-f64_2d = ti.types.ndarray(dtype=ti.f64, ndim=2)
-i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
-i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
-i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
-i64_2d = ti.types.ndarray(dtype=ti.i64, ndim=2)
-i8_1d = ti.types.ndarray(dtype=ti.i8, ndim=1)
+from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
 
 
 @ti.func

@@ -17,10 +17,7 @@ a list, and only boxes with targets get lists.
 import taichi as ti
 
 from .tree import _touch
-
-i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
-i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
-i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
+from .types import i32_1d, i32_2d, i64_1d
 
 
 @ti.kernel

@@ -11,14 +11,9 @@ boxes.
 
 import taichi as ti
 
-MAX_LEVEL = 30
+from .types import f64_2d, i32_1d, i32_2d, i64_1d, u64_1d
 
-f64_1d = ti.types.ndarray(dtype=ti.f64, ndim=1)
-f64_2d = ti.types.ndarray(dtype=ti.f64, ndim=2)
-u64_1d = ti.types.ndarray(dtype=ti.u64, ndim=1)
-i32_1d = ti.types.ndarray(dtype=ti.i32, ndim=1)
-i32_2d = ti.types.ndarray(dtype=ti.i32, ndim=2)
-i64_1d = ti.types.ndarray(dtype=ti.i64, ndim=1)
+MAX_LEVEL = 30
 
 
 @ti.func
