@@ -24,7 +24,8 @@ test-fast: install  ## Run the tests without the slow ones
 reproduce: install  ## Set up and run the main job: fmnbench reproduce fig5 (paper scale)
 	$(BIN)/fmnbench reproduce fig5
 
-figures: install  ## Regenerate paper_figures/ (all figures and CLAIMS.md)
+figures: install  ## Regenerate paper_figures/ (scaling study, all figures, CLAIMS.md)
+	$(BIN)/fmnbench scale --n 1e5 --out results/scale
 	$(BIN)/fmnbench reproduce all --out results
 	$(BIN)/python -m fmnbench.experiments.publish results paper_figures
 
@@ -32,6 +33,7 @@ bench: install  ## Run the side-by-side benchmarks in bench/
 	$(BIN)/python bench/bench_fmn.py
 	$(BIN)/python bench/bench_efficiency.py
 	$(BIN)/python bench/bench_fmm.py
+	$(BIN)/python bench/bench_motion.py
 
 lint: install  ## Lint with ruff
 	$(BIN)/ruff check fmnbench tests bench
