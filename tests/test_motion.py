@@ -8,17 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from fmnbench.motion import (
-    Ambient,
-    MotionParams,
-    Simulation,
-    churn,
-    edge_keys,
-    load_motion_config,
-    read_records_csv,
-    record_steps,
-    run_motion,
-)
+from fmnbench.motion import Ambient, MotionParams, Simulation, load_motion_config
+from fmnbench.motion_run import churn, edge_keys, read_records_csv, record_steps, run_motion
 
 TWO_PI = 2 * np.pi
 

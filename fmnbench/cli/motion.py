@@ -35,6 +35,7 @@ def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir
     from tqdm import tqdm
 
     from fmnbench import motion as M
+    from fmnbench import motion_run as R
     from fmnbench.results import results_dir, write_json, write_provenance
     from fmnbench.scenario import load_scenario, scenario_robots
 
@@ -59,7 +60,7 @@ def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir
     bar = tqdm(total=cfg["steps"] + 1, unit="step", desc=f"motion N={cfg['robots']}",
                disable=no_progress, mininterval=0.5)
     try:
-        run = M.run_motion(ambient, x0, params, steps=cfg["steps"],
+        run = R.run_motion(ambient, x0, params, steps=cfg["steps"],
                            record_every=cfg["record_every"], seed=cfg["seed"],
                            baseline=cfg["baseline"],
                            efficiency_exact_max=cfg["efficiency_exact_max"],
@@ -68,7 +69,7 @@ def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir
     finally:
         bar.close()
     wall = time.perf_counter() - t0
-    M.write_records_csv(out / "metrics.csv", run.records)
+    R.write_records_csv(out / "metrics.csv", run.records)
 
     totals = dict(run.totals)
     n_eval = max(totals["steps"], 1)

@@ -1,0 +1,297 @@
+"""A motion run: steps the :class:`fmnbench.motion.Simulation`, records per-step network
+metrics (components, efficiency, edge churn, distances, stage times), optionally rebuilds the
+Delaunay/Gabriel baseline each step, and streams trajectories to disk.
+
+See :mod:`fmnbench.motion` for the dynamics and the efficiency sampling rule.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .motion import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepResult, check_steps
+
+# ---- per-step records --------------------------------------------------------------------------
+
+#: Columns of the per-step metrics (CSV), in order.
+RECORD_FIELDS = (
+    "step", "time", "n_robots", "n_edges", "n_components", "components_paper", "n_bridge_edges",
+    "efficiency_hop", "efficiency_hop_se", "efficiency_sources",
+    "edges_kept", "edges_added", "edges_removed", "edge_jaccard", "edge_survival",
+    "edge_mean", "edge_max", "at_goal_fraction", "min_robot_distance", "phi_mean",
+    "fmm_s", "tree_s", "fmn_s", "step_s",
+    "gabriel_s", "gabriel_edges", "gabriel_kept", "gabriel_jaccard", "gabriel_survival",
+)
+
+
+def edge_keys(edges: np.ndarray, n: int) -> np.ndarray:
+    """Sorted unique int64 keys ``i * n + j`` of canonical (i < j, sorted) edges."""
+    e = np.asarray(edges, dtype=np.int64)
+    if e.size == 0:
+        return np.zeros(0, np.int64)
+    return e[:, 0] * np.int64(n) + e[:, 1]
+
+
+def churn(prev_keys, keys) -> dict:
+    """Edge churn between two edge-key sets: kept, added, removed, Jaccard, survival
+    (kept / previous). NaN-filled when there is no previous set."""
+    if prev_keys is None:
+        nan = float("nan")
+        return dict(kept=nan, added=nan, removed=nan, jaccard=nan, survival=nan)
+    kept = int(np.intersect1d(prev_keys, keys, assume_unique=True).size)
+    union = len(prev_keys) + len(keys) - kept
+    return dict(kept=kept, added=len(keys) - kept, removed=len(prev_keys) - kept,
+                jaccard=kept / union if union else 1.0,
+                survival=kept / len(prev_keys) if len(prev_keys) else 1.0)
+
+
+def min_pair_distance(points) -> float:
+    """Smallest distance between two robots (cKDTree); inf for fewer than two."""
+    from scipy.spatial import cKDTree
+
+    if len(points) < 2:
+        return float("inf")
+    d, _ = cKDTree(points).query(points, k=2)
+    return float(d[:, 1].min())
+
+
+def efficiency_sample(n: int, m: int, seed: int) -> np.ndarray:
+    """The run's fixed source sample for the efficiency estimate (module docstring)."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF, _SAMPLE_TAG]))
+    return np.sort(rng.choice(n, size=min(m, n), replace=False)).astype(np.int64)
+
+
+# ---- trajectory store --------------------------------------------------------------------------
+
+
+class TrajectoryWriter:
+    """Frames written to disk as the run goes, memory bounded.
+
+    ``positions.npy`` (R, N, 2) float32 and ``frozen.npy`` (R, N) bool are ``np.memmap`` files
+    preallocated for the R recorded configurations and flushed every ``flush_every`` frames;
+    ``progress`` counts the frames written. :meth:`close` consolidates them, with the record
+    steps, the final float64 state and the ambient charges, into ``trajectories.npz``
+    (uncompressed ``np.savez``, which streams the memmaps in 16 MiB chunks) and removes the
+    memmaps. An interrupted run leaves the memmaps and ``trajectory_progress.txt``.
+    """
+
+    def __init__(self, directory, n_frames: int, n: int, flush_every: int = 10):
+        from numpy.lib.format import open_memmap
+
+        self.dir = Path(directory)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.n_frames = int(n_frames)
+        self.pos = open_memmap(self.dir / "positions.npy", mode="w+", dtype=np.float32,
+                               shape=(self.n_frames, n, 2))
+        self.frz = open_memmap(self.dir / "frozen.npy", mode="w+", dtype=np.bool_,
+                               shape=(self.n_frames, n))
+        self.steps = np.full(self.n_frames, -1, dtype=np.int64)
+        self.count = 0
+        self.flush_every = flush_every
+
+    def write(self, step: int, positions, frozen):
+        if self.count >= self.n_frames:
+            raise ValueError("more frames than preallocated")
+        self.pos[self.count] = positions
+        self.frz[self.count] = frozen
+        self.steps[self.count] = step
+        self.count += 1
+        if self.count % self.flush_every == 0 or self.count == self.n_frames:
+            self.pos.flush()
+            self.frz.flush()
+            done = self.steps[:self.count].tolist()
+            (self.dir / "trajectory_progress.txt").write_text(
+                f"{self.count} of {self.n_frames} frames; steps {done}\n")
+
+    def close(self, path, **extra) -> Path:
+        self.pos.flush()
+        self.frz.flush()
+        path = Path(path)
+        k = self.count
+        tmp = path.with_name(path.stem + ".tmp.npz")
+        np.savez(tmp, positions=self.pos[:k], frozen=self.frz[:k], steps=self.steps[:k], **extra)
+        os.replace(tmp, path)
+        names = [self.pos.filename, self.frz.filename]
+        del self.pos, self.frz
+        for f in names:
+            try:
+                os.remove(f)
+            except OSError:  # pragma: no cover
+                pass
+        try:
+            os.remove(self.dir / "trajectory_progress.txt")
+        except OSError:
+            pass
+        return path
+
+
+# ---- the run -----------------------------------------------------------------------------------
+
+
+@dataclass
+class MotionRun:
+    records: list  # dicts with RECORD_FIELDS
+    simulation: Simulation
+    last: StepResult  # the final configuration, evaluated
+    sample: np.ndarray | None  # efficiency source sample (None: exact)
+    totals: dict  # summed stage seconds over all evaluated configurations
+    trajectory: Path | None = None
+    step_seconds: list = field(default_factory=list)  # FMM + tree + FMN of every configuration
+    gabriel_seconds: list = field(default_factory=list)  # Delaunay + Gabriel rebuild, per step
+
+
+def record_steps(steps: int, record_every: int) -> list[int]:
+    """Configurations recorded: 0, record_every, 2 record_every, ... and always ``steps``."""
+    out = list(range(0, steps + 1, record_every))
+    if out[-1] != steps:
+        out.append(steps)
+    return out
+
+
+def run_motion(ambient, robots, params: MotionParams | None = None, steps: int = 200,
+               record_every: int = 1, seed: int = 0, baseline: str = "none",
+               efficiency_exact_max: int = 5000, efficiency_sources: int = 200,
+               trajectory_dir=None, progress=None, on_record=None) -> MotionRun:
+    """Run ``steps`` steps; evaluate configurations ``x_0 .. x_steps`` (FMM + tree + FMN each);
+    record metrics on :func:`record_steps`. ``trajectory_dir``: write frames there
+    (:class:`TrajectoryWriter`, consolidated into ``trajectories.npz``). ``progress``: a tqdm-like
+    object (``update``, ``set_postfix``). ``on_record(record, step_result)``: callback."""
+    from . import metrics
+
+    steps = check_steps(steps)
+    record_every = check_steps(record_every, "record_every")
+    if baseline not in BASELINES:
+        raise ValueError(f"baseline must be one of {', '.join(BASELINES)}; got {baseline!r}")
+    sim = Simulation(ambient, robots, params)
+    n = sim.n
+    rec_at = set(record_steps(steps, record_every))
+    sample = None if n <= efficiency_exact_max else efficiency_sample(n, efficiency_sources, seed)
+    writer = (TrajectoryWriter(trajectory_dir, len(rec_at), n) if trajectory_dir is not None
+              else None)
+    records = []
+    totals = {"fmm": 0.0, "tree": 0.0, "fmn": 0.0, "advance": 0.0, "gabriel": 0.0, "steps": 0}
+    prev_keys = prev_gab = None
+    last = None
+    step_seconds, gabriel_seconds = [], []
+    t_start = time.perf_counter()
+    try:
+        for k in range(steps + 1):
+            t0 = time.perf_counter()
+            res = sim.evaluate()
+            keys = edge_keys(res.graph.edges, n)
+            ch = churn(prev_keys, keys)
+            prev_keys = keys
+            gab = None
+            if baseline == "gabriel":
+                from .baselines import gabriel
+
+                tg = time.perf_counter()
+                gg = gabriel(res.positions)
+                gab_s = time.perf_counter() - tg
+                gkeys = edge_keys(gg.edges, n)
+                gab = dict(churn(prev_gab, gkeys), s=gab_s, edges=len(gkeys))
+                prev_gab = gkeys
+                totals["gabriel"] += gab_s
+                gabriel_seconds.append(gab_s)
+            for s in ("fmm", "tree", "fmn"):
+                totals[s] += res.timings[s]
+            totals["steps"] += 1
+            step_seconds.append(res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"])
+            if k in rec_at:
+                rec = _record(k, k * sim.params.dt, res, ch, gab, sim, sample, metrics)
+                records.append(rec)
+                if writer is not None:
+                    writer.write(k, res.positions, sim.frozen)
+                if on_record is not None:
+                    on_record(rec, res)
+            last = res
+            if k < steps:
+                ta = time.perf_counter()
+                sim.advance(res.force)
+                totals["advance"] += time.perf_counter() - ta
+            if progress is not None:
+                progress.update(1)
+                el = time.perf_counter() - t_start
+                progress.set_postfix(step_s=f"{time.perf_counter() - t0:.3f}",
+                                     at_goal=f"{sim.frozen.mean():.2f}",
+                                     rate=f"{(k + 1) / el:.1f}/s", refresh=False)
+    finally:
+        traj = None
+        if writer is not None:
+            extra = dict(final_positions=sim.x, final_velocities=sim.v, final_frozen=sim.frozen,
+                         ambient_positions=sim.ambient.positions,
+                         ambient_charges=sim.ambient.charges, goals=sim.ambient.goals,
+                         dt=np.float64(sim.params.dt))
+            traj = writer.close(Path(trajectory_dir) / "trajectories.npz", **extra)
+    totals["wall"] = time.perf_counter() - t_start
+    return MotionRun(records, sim, last, sample, totals, traj, step_seconds, gabriel_seconds)
+
+
+def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) -> dict:
+    g = res.graph
+    n = sim.n
+    if sample is None:
+        eff, se, m = metrics.efficiency(g, "hop"), 0.0, n
+    else:
+        eff, se = metrics.efficiency(g, "hop", sources=sample)
+        m = len(sample)
+    lengths = g.lengths()
+    nan = float("nan")
+    rec = dict(
+        step=k, time=t, n_robots=n, n_edges=g.n_edges, n_components=metrics.n_components(g),
+        components_paper=int(g.meta.get("components_paper", -1)),
+        n_bridge_edges=int(g.meta.get("n_bridge_edges", 0)),
+        efficiency_hop=float(eff), efficiency_hop_se=float(se), efficiency_sources=m,
+        edges_kept=ch["kept"], edges_added=ch["added"], edges_removed=ch["removed"],
+        edge_jaccard=ch["jaccard"], edge_survival=ch["survival"],
+        edge_mean=float(lengths.mean()) if len(lengths) else nan,
+        edge_max=float(lengths.max()) if len(lengths) else nan,
+        at_goal_fraction=float(sim.frozen.mean()),
+        min_robot_distance=min_pair_distance(res.positions),
+        phi_mean=float(res.phi.mean()),
+        fmm_s=res.timings["fmm"], tree_s=res.timings["tree"], fmn_s=res.timings["fmn"],
+        step_s=res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"],
+        gabriel_s=nan, gabriel_edges=nan, gabriel_kept=nan, gabriel_jaccard=nan,
+        gabriel_survival=nan,
+    )
+    if gab is not None:
+        rec.update(gabriel_s=gab["s"], gabriel_edges=gab["edges"], gabriel_kept=gab["kept"],
+                   gabriel_jaccard=gab["jaccard"], gabriel_survival=gab["survival"])
+    return rec
+
+
+def write_records_csv(path, records) -> Path:
+    """The per-step metrics as CSV (columns :data:`RECORD_FIELDS`)."""
+    import csv
+
+    path = Path(path)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(RECORD_FIELDS)
+        for r in records:
+            w.writerow([_fmt(r[f]) for f in RECORD_FIELDS])
+    os.replace(tmp, path)
+    return path
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else repr(v)
+    return v
+
+
+def read_records_csv(path) -> dict:
+    """Columns of a metrics CSV as float arrays."""
+    import csv
+
+    with open(path) as fh:
+        rows = list(csv.reader(fh))
+    head, body = rows[0], rows[1:]
+    return {h: np.array([float(r[i]) for r in body]) for i, h in enumerate(head)}
