@@ -40,8 +40,8 @@ the robots' own field pushes the swarm away from the goals.
 
 Per step the FMM's quad-tree is reused for the FMN (``fmn(robots, tree=result.tree)``), so the
 network costs only its edge rules on top of the FMM. :func:`fmnbench.motion_run.run_motion`
-records, on every
-``record_every``-th configuration (and the last), the metrics listed in :data:`RECORD_FIELDS`.
+records, on every ``record_every``-th configuration (and the last), the metrics listed in its
+``RECORD_FIELDS``.
 Hop efficiency is exact up to ``efficiency_exact_max`` robots; above that it is the unbiased
 estimate of :func:`fmnbench.metrics.efficiency` from ``efficiency_sources`` source vertices drawn
 once per run (the same sample every step, from ``SeedSequence([seed, 0x6d6f74696f6e])``: common
