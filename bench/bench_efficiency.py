@@ -6,12 +6,15 @@ points drawn with numpy.random.default_rng(SeedSequence(seed)).
 "first" is the first call in this process (for fmnbench it includes Taichi start-up and kernel
 compilation or offline-cache load); "warm" is the median of --repeat further calls. Speed-ups
 are warm(baseline) / warm(fmnbench). Every method's value is printed so the runs can be checked
-against each other.
+against each other. For the Euclidean metric the 4-ary-heap Dijkstra kernel (the fallback for
+graphs with a very large longest / shortest edge ratio) is timed next to the default Dial
+bucket-queue kernel. Set FMNBENCH_THREADS=1 to compare with a single CPU thread.
 
     python bench/bench_efficiency.py [--n 1000] [--r 0.14] [--seed 0] [--repeat 15]
 """
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -42,6 +45,18 @@ def scipy_efficiency(graph, weighted):
     return float(inv.sum() / (n * (n - 1)))
 
 
+def heap_kernel_efficiency(graph):
+    """Euclidean efficiency with the Dial kernel switched off (heap fallback)."""
+    from fmnbench import metrics
+
+    saved = metrics._DIAL_MAX_BUCKETS
+    metrics._DIAL_MAX_BUCKETS = 0
+    try:
+        return metrics.efficiency(graph, "euclidean")
+    finally:
+        metrics._DIAL_MAX_BUCKETS = saved
+
+
 def networkx_euclidean(G, n):
     import networkx as nx
 
@@ -69,7 +84,7 @@ def main():
     g = baselines.rgg(pts, args.r)
     G = g.to_networkx()
     print(f"graph {g.name}: N={g.n_nodes}, E={g.n_edges}, components={metrics.n_components(g)}")
-    print(f"taichi settings: {runtime.settings()}")
+    print(f"taichi settings: {runtime.settings()}, os.cpu_count()={os.cpu_count()}")
 
     rows = []
     for metric in ("hop", "euclidean"):
@@ -80,6 +95,9 @@ def main():
             ref = timed(lambda: networkx_euclidean(G, g.n_nodes), args.nx_repeat)
         sp = timed(lambda m=metric: scipy_efficiency(g, m == "euclidean"), args.repeat // 3 or 1)
         rows.append((metric, "fmnbench (taichi)", *ours, 1.0))
+        if metric == "euclidean":
+            heap = timed(lambda: heap_kernel_efficiency(g), args.repeat)
+            rows.append((metric, "fmnbench heap", *heap, heap[2] / ours[2]))
         rows.append((metric, "networkx", *ref, ref[2] / ours[2]))
         rows.append((metric, "scipy csgraph", *sp, sp[2] / ours[2]))
 

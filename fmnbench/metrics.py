@@ -117,13 +117,49 @@ def source_inverse_sums(
                 "euclidean efficiency needs positive edge lengths; the graph has zero-length "
                 "edges (coincident points)"
             )
-        slots = _n_slots(len(src), n, 24)
-        dist = np.zeros(slots * n, dtype=np.float64)
-        hkey = np.zeros(slots * n, dtype=np.float64)
-        hvert = np.zeros(slots * n, dtype=np.int32)
-        pos = np.full(slots * n, -1, dtype=np.int32)
-        paths.dijkstra_inverse_sums(indptr, indices, w, src, dist, hkey, hvert, pos, n, out)
+        _weighted_sums(paths, indptr, indices, w, src, n, out)
     return out
+
+
+#: Largest bucket ring for the Dial kernel; beyond it (longest / shortest edge above about
+#: 4000) finding the next bucket would cost more than the heap kernel's sifting.
+_DIAL_MAX_BUCKETS = 4096
+
+
+def _dial_buckets(w: np.ndarray):
+    """``(nb, inv_delta)`` for :func:`paths.dial_inverse_sums`, or None when the ring would
+    exceed :data:`_DIAL_MAX_BUCKETS` buckets."""
+    from .kernels import paths
+
+    w_min, w_max = float(w.min()), float(w.max())
+    delta = w_min / (1.0 + paths.DIAL_MARGIN)
+    span = w_max / delta
+    if not np.isfinite(span) or span + 3 > _DIAL_MAX_BUCKETS:
+        return None
+    nb = max(64, 1 << (int(np.ceil(span)) + 2).bit_length())
+    return nb, 1.0 / delta
+
+
+def _weighted_sums(paths, indptr, indices, w, src, n: int, out: np.ndarray) -> None:
+    dial = _dial_buckets(w)
+    if dial is not None:
+        nb, inv_delta = dial
+        slots = _n_slots(len(src), n + nb, 16)
+        dist = np.empty(slots * n, dtype=np.float64)
+        nxt = np.empty(slots * (n + nb), dtype=np.int32)
+        prv = np.empty(slots * (n + nb), dtype=np.int32)
+        bits = np.empty(slots * (nb // 64), dtype=np.uint64)
+        cand = np.empty(slots * max(1, int(np.diff(indptr).max())), dtype=np.int32)
+        paths.dial_inverse_sums(
+            indptr, indices, w, src, dist, nxt, prv, bits, cand, n, nb, inv_delta, out
+        )
+        return
+    slots = _n_slots(len(src), n, 24)
+    dist = np.zeros(slots * n, dtype=np.float64)
+    hkey = np.zeros(slots * n, dtype=np.float64)
+    hvert = np.zeros(slots * n, dtype=np.int32)
+    pos = np.full(slots * n, -1, dtype=np.int32)
+    paths.dijkstra_inverse_sums(indptr, indices, w, src, dist, hkey, hvert, pos, n, out)
 
 
 def _as_sources(sources, n: int) -> np.ndarray:

@@ -172,3 +172,64 @@ def test_property_efficiency_bounds(n, r, seed):
     # adding edges never lowers efficiency
     assert M.efficiency(B.rgg(pts, r + 0.3), "hop") >= hop - 1e-12
     assert M.efficiency(g, "euclidean") == pytest.approx(nx_euclidean_efficiency(g), 1e-12)
+
+
+def _nx_source_sums(g: Graph):
+    G = g.to_networkx()
+    out = []
+    for s in range(g.n_nodes):
+        d = nx.single_source_dijkstra_path_length(G, s, weight="length")
+        out.append(sum(1.0 / x for t, x in d.items() if t != s))
+    return np.array(out)
+
+
+def _lattice(k, spacing=1.0):
+    """k x k grid with unit (or ``spacing``) edges: many equal path lengths, keys exactly at
+    multiples of the shortest edge."""
+    pts = np.array([(i * spacing, j * spacing) for i in range(k) for j in range(k)], float)
+    e = [(i * k + j, i * k + j + 1) for i in range(k) for j in range(k - 1)]
+    e += [(i * k + j, (i + 1) * k + j) for i in range(k - 1) for j in range(k)]
+    return Graph.from_edges(pts, e)
+
+
+def _ratio_path(n, ratio):
+    """A path whose edge lengths alternate 1 and 1/ratio (points on a line): distances up to
+    about n / 2, i.e. many times around the Dial bucket ring."""
+    x = np.cumsum([0.0] + [1.0 if i % 2 else 1.0 / ratio for i in range(n - 1)])
+    pts = np.column_stack([x, np.zeros(n)])
+    return Graph.from_edges(pts, [(i, i + 1) for i in range(n - 1)])
+
+
+WEIGHTED_EXTRA = [
+    ("lattice", lambda: _lattice(12)),
+    ("lattice_fine", lambda: _lattice(9, spacing=0.1)),
+    ("path_ratio_1000", lambda: _ratio_path(120, 1000.0)),
+    ("path_ratio_near_cap", lambda: _ratio_path(60, 4000.0)),
+    ("path_ratio_huge", lambda: _ratio_path(40, 1e9)),  # beyond the ring cap: heap kernel
+]
+
+
+@pytest.mark.parametrize("name, make", GRAPHS[:6] + WEIGHTED_EXTRA)
+def test_euclidean_kernels_agree_with_networkx(name, make, monkeypatch):
+    """The Dial kernel (default) and the heap kernel (forced, and the fallback for a huge
+    longest / shortest edge ratio) give the networkx per-source sums."""
+    g = make()
+    ref = _nx_source_sums(g)
+    dial = M.source_inverse_sums(g, "euclidean")
+    np.testing.assert_allclose(dial, ref, rtol=1e-12)
+    monkeypatch.setattr(M, "_DIAL_MAX_BUCKETS", 0)
+    heap = M.source_inverse_sums(g, "euclidean")
+    np.testing.assert_allclose(heap, ref, rtol=1e-12)
+
+
+def test_dial_bucket_ring():
+    # ring size: a power of two covering longest / bucket width + 3, at least 64
+    nb, inv = M._dial_buckets(np.array([0.5, 1.0, 2.0]))
+    assert nb == 64 and inv == pytest.approx(2.0)
+    nb, _ = M._dial_buckets(np.array([1.0, 100.0]))
+    assert nb == 128
+    nb, _ = M._dial_buckets(np.array([1.0, 4000.0]))
+    assert nb == 4096
+    assert M._dial_buckets(np.array([1.0, 5000.0])) is None
+    assert M._dial_buckets(np.array([1e-300, 1.0])) is None
+    assert M._dial_buckets(_ratio_path(40, 1e9).lengths()) is None

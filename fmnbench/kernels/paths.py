@@ -16,6 +16,10 @@ iteration (no races whatever the chunking), while the chunking spreads the rows 
 Each per-source sum goes to its own entry of ``out`` (plain stores, no atomics), and the result
 does not depend on how the work is spread.
 
+Positive edge weights use :func:`dial_inverse_sums` (a bucket queue, exact because the bucket
+width is below the shortest edge) when the ratio longest / shortest edge keeps the bucket ring
+small, and :func:`dijkstra_inverse_sums` (4-ary heap) otherwise.
+
 Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init` first.
 """
 
@@ -30,6 +34,7 @@ ARITY = 4
 
 _i32_1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
 _i32_2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
+_u64_1 = ti.types.ndarray(dtype=ti.u64, ndim=1)
 _u64_2 = ti.types.ndarray(dtype=ti.u64, ndim=2)
 _f64_1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
 _f64_2 = ti.types.ndarray(dtype=ti.f64, ndim=2)
@@ -211,5 +216,140 @@ def dijkstra_inverse_sums(
                             hkey[o + j] = nd
                             hvert[o + j] = v
                             pos[o + v] = j
+                out[i] = acc
+                i += n_slots
+
+
+#: Relative margin between the shortest edge and the Dial bucket width (see
+#: :func:`dial_inverse_sums`).
+DIAL_MARGIN = 1e-6
+
+
+@ti.kernel
+def dial_inverse_sums(
+    indptr: _i32_1,
+    indices: _i32_1,
+    weights: _f64_1,
+    sources: _i32_1,
+    dist: _f64_1,
+    nxt: _i32_1,
+    prv: _i32_1,
+    bits: _u64_1,
+    cand: _i32_1,
+    n: ti.i32,
+    nb: ti.i32,
+    inv_delta: ti.f64,
+    out: _f64_1,
+):
+    """Positive edge weights: Dijkstra from each source with a Dial bucket queue.
+
+    Bucket ``b`` holds the unsettled vertices with ``floor(dist * inv_delta) == b``. With the
+    width ``delta = 1 / inv_delta`` below the shortest edge (by the relative margin
+    :data:`DIAL_MARGIN`, which absorbs the rounding of ``dist * inv_delta``), relaxing an edge
+    out of bucket ``b`` always lands in a later bucket, so every vertex of the lowest non-empty
+    bucket already has its final distance: buckets are settled whole, in any order inside, with
+    no heap. Live buckets span fewer than ``nb`` (a power of two, at least
+    ``max_weight / delta + 3``) consecutive indices, so they live in a ring of ``nb`` circular
+    doubly linked lists (sentinel nodes ``n .. n + nb - 1`` in ``nxt`` / ``prv``; an unqueued
+    vertex is a self-loop, so unlinking it is a no-op) with one bit per bucket in ``bits``
+    telling which may be non-empty. The next bucket is found by scanning ``bits``; the caller
+    picks the heap kernel when ``nb`` would be large. A settled vertex stores ``-dist`` so
+    relaxations never touch it again.
+
+    Each row is scanned without branches (``dist = min(dist, d + w)``; improved neighbours are
+    compacted into ``cand``), then the improved ones are moved to their new buckets: this is
+    faster than branching per edge (measured). Scratch, per slot ``t``: ``dist`` (f64, ``n``),
+    ``nxt`` / ``prv`` (i32, ``n + nb``), ``bits`` (u64, ``nb / 64``), ``cand`` (i32, at least
+    the maximum degree); all are (re)initialised here. Writes ``out[i]`` for every source ``i``.
+    """
+    n_src = sources.shape[0]
+    n_slots = dist.shape[0] // n
+    nw = nb // 64
+    mask = nb - 1
+    ccap = cand.shape[0] // n_slots
+    one = ti.u64(1)
+    zero = ti.u64(0)
+    for it in range(n_slots * STRIDE):
+        if it % STRIDE == 0:
+            t = it // STRIDE
+            o = t * n
+            ol = t * (n + nb)
+            ob = t * nw
+            oc = t * ccap
+            i = t
+            while i < n_src:
+                s = sources[i]
+                for v in range(n):
+                    dist[o + v] = ti.math.inf
+                    nxt[ol + v] = v
+                    prv[ol + v] = v
+                for q in range(nb):
+                    nxt[ol + n + q] = n + q
+                    prv[ol + n + q] = n + q
+                for q in range(nw):
+                    bits[ob + q] = zero
+                acc = 0.0
+                live = 0  # queued vertices
+                dist[o + s] = -0.0
+                nxt[ol + s] = n  # after the source the walk below meets bucket 0's sentinel
+                u = s
+                du = 0.0
+                b = ti.i64(0)  # bucket being settled
+                while True:
+                    # relax the row of the settled vertex u
+                    mm = 0
+                    for k in range(indptr[u], indptr[u + 1]):
+                        x = indices[k]
+                        nd = du + weights[k]
+                        dx = dist[o + x]
+                        dist[o + x] = ti.min(nd, dx)
+                        cand[oc + mm] = x
+                        mm += ti.cast(nd < dx, ti.i32)
+                    # move the improved neighbours to their (later) buckets
+                    for j in range(mm):
+                        x = cand[oc + j]
+                        bx = ti.max(ti.cast(dist[o + x] * inv_delta, ti.i64), b + 1)
+                        q = ti.cast(bx & mask, ti.i32)
+                        a = prv[ol + x]
+                        c = nxt[ol + x]
+                        live += ti.cast(c == x, ti.i32)
+                        nxt[ol + a] = c
+                        prv[ol + c] = a
+                        sq = n + q
+                        h = nxt[ol + sq]
+                        nxt[ol + x] = h
+                        prv[ol + x] = sq
+                        prv[ol + h] = x
+                        nxt[ol + sq] = x
+                        wq = ob + (q >> 6)
+                        bits[wq] = bits[wq] | (one << ti.cast(q & 63, ti.u64))
+                    # next vertex: the rest of bucket b, else the first of the next bucket
+                    u = nxt[ol + u]
+                    if u >= n:
+                        nxt[ol + u] = u  # u is bucket b's sentinel: empty the bucket
+                        prv[ol + u] = u
+                        if live == 0:
+                            break
+                        while u >= n:
+                            cur = b + 1
+                            k = ti.i64(0)
+                            while True:
+                                p = ti.cast((cur + k) & mask, ti.i32)
+                                off = p & 63
+                                word = bits[ob + (p >> 6)] >> ti.cast(off, ti.u64)
+                                if word != zero:
+                                    low = word & (~word + one)
+                                    k += 63 - ti.cast(ti.math.clz(low), ti.i64)
+                                    break
+                                k += 64 - off
+                            b = cur + k
+                            p = ti.cast(b & mask, ti.i32)
+                            wq = ob + (p >> 6)
+                            bits[wq] = bits[wq] & ~(one << ti.cast(p & 63, ti.u64))
+                            u = nxt[ol + n + p]  # the sentinel again if the bucket emptied
+                    du = dist[o + u]
+                    dist[o + u] = -du
+                    live -= 1
+                    acc += 1.0 / du
                 out[i] = acc
                 i += n_slots
