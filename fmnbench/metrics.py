@@ -117,6 +117,8 @@ def source_inverse_sums(
                 "euclidean efficiency needs positive edge lengths; the graph has zero-length "
                 "edges (coincident points)"
             )
+        if sources is None and not per_source:
+            return _weighted_total(paths, indptr, indices, w, n)
         _weighted_sums(paths, indptr, indices, w, src, n, out)
     return out
 
@@ -140,10 +142,52 @@ def _dial_buckets(w: np.ndarray):
     return nb, 1.0 / delta
 
 
-def _weighted_sums(paths, indptr, indices, w, src, n: int, out: np.ndarray) -> None:
+#: Most vertices whose Dijkstra :func:`_weighted_total` skips (their pairwise table is
+#: ``8 * _SKIP_MAX**2`` bytes).
+_SKIP_MAX = 1024
+
+
+def _skip_set(paths, indptr, indices, n: int) -> np.ndarray:
+    """An independent set of non-isolated vertices (greedy, lowest degree first), at most
+    :data:`_SKIP_MAX` of them."""
+    deg = np.diff(indptr)
+    order = np.argsort(deg, kind="stable").astype(np.int32)
+    order = np.ascontiguousarray(order[deg[order] > 0])
+    state = np.zeros(n, dtype=np.int32)
+    paths.greedy_independent_set(indptr, indices, order, state)
+    return np.flatnonzero(state == 1)[:_SKIP_MAX].astype(np.int32)
+
+
+def _weighted_total(paths, indptr, indices, w, n: int) -> np.ndarray:
+    """All-sources Euclidean sums where only the total matters: with the Dial kernel, the
+    Dijkstras from an independent set ``D`` are skipped (``d`` is symmetric, and a shortest
+    path out of a vertex of ``D`` starts with an edge to a source). Returns an array whose sum
+    is the sum over ordered pairs of ``1 / d``."""
+    if _dial_buckets(w) is None:
+        out = np.zeros(n)
+        _weighted_sums(paths, indptr, indices, w, np.arange(n, dtype=np.int32), n, out)
+        return out
+    dlist = _skip_set(paths, indptr, indices, n)
+    n_d = len(dlist)
+    dpos = np.full(n, -1, dtype=np.int32)
+    dpos[dlist] = np.arange(n_d, dtype=np.int32)
+    src = np.flatnonzero(dpos < 0).astype(np.int32)
+    dd = np.full(max(1, n_d * n_d), np.inf)
+    out = np.zeros(len(src) + 1)
+    _weighted_sums(paths, indptr, indices, w, src, n, out[:-1], (dpos, dlist, n_d, dd))
+    if n_d > 1:
+        dd = dd.reshape(n_d, n_d)
+        np.fill_diagonal(dd, np.inf)
+        out[-1] = float(np.sum(1.0 / dd))  # unreachable pairs: 1 / inf = 0
+    return out
+
+
+def _weighted_sums(paths, indptr, indices, w, src, n: int, out: np.ndarray, skip=None) -> None:
     dial = _dial_buckets(w)
     if dial is not None:
         nb, inv_delta = dial
+        if skip is None:
+            skip = (np.full(n, -1, dtype=np.int32), np.zeros(1, dtype=np.int32), 0, np.zeros(1))
         slots = _n_slots(len(src), n + nb, 16)
         dist = np.empty(slots * n, dtype=np.float64)
         nxt = np.empty(slots * (n + nb), dtype=np.int32)
@@ -151,9 +195,11 @@ def _weighted_sums(paths, indptr, indices, w, src, n: int, out: np.ndarray) -> N
         bits = np.empty(slots * (nb // 64), dtype=np.uint64)
         cand = np.empty(slots * max(1, int(np.diff(indptr).max())), dtype=np.int32)
         paths.dial_inverse_sums(
-            indptr, indices, w, src, dist, nxt, prv, bits, cand, n, nb, inv_delta, out
+            indptr, indices, w, src, dist, nxt, prv, bits, cand, n, nb, inv_delta, *skip, out
         )
         return
+    if skip is not None:
+        raise AssertionError("skipped sources need the Dial kernel")
     slots = _n_slots(len(src), n, 24)
     dist = np.zeros(slots * n, dtype=np.float64)
     hkey = np.zeros(slots * n, dtype=np.float64)

@@ -233,3 +233,39 @@ def test_dial_bucket_ring():
     assert M._dial_buckets(np.array([1.0, 5000.0])) is None
     assert M._dial_buckets(np.array([1e-300, 1.0])) is None
     assert M._dial_buckets(_ratio_path(40, 1e9).lengths()) is None
+
+
+@pytest.mark.parametrize("name, make", GRAPHS[:6] + WEIGHTED_EXTRA[:3])
+@pytest.mark.parametrize("skip_max", [0, 3, None])
+def test_euclidean_total_with_skipped_sources(name, make, skip_max, monkeypatch):
+    """The exact total skips the Dijkstras of an independent set (all of it, at most 3
+    vertices, or none) and still gives the networkx value."""
+    g = make()
+    if skip_max is not None:
+        monkeypatch.setattr(M, "_SKIP_MAX", skip_max)
+    ref = nx_euclidean_efficiency(g)
+    assert M.efficiency(g, "euclidean") == pytest.approx(ref, rel=1e-12)
+    n = g.n_nodes
+    total = M.source_inverse_sums(g, "euclidean", per_source=False).sum()
+    assert total / (n * (n - 1)) == pytest.approx(ref, rel=1e-12)
+
+
+@pytest.mark.parametrize("name, make", GRAPHS)
+def test_skip_set_is_independent(name, make):
+    from fmnbench import runtime
+    from fmnbench.kernels import paths
+
+    g = make()
+    runtime.ensure_init()
+    indptr, indices, _ = M._csr32(g, weighted=False)
+    d = M._skip_set(paths, indptr, indices, g.n_nodes)
+    assert len(np.unique(d)) == len(d) <= M._SKIP_MAX
+    assert np.all(g.degrees()[d] > 0)
+    chosen = np.zeros(g.n_nodes, bool)
+    chosen[d] = True
+    assert not np.any(chosen[g.edges[:, 0]] & chosen[g.edges[:, 1]])
+    if g.n_edges:  # greedy: every other non-isolated vertex has a chosen neighbour
+        hit = np.zeros(g.n_nodes, bool)
+        hit[g.edges[chosen[g.edges[:, 0]], 1]] = True
+        hit[g.edges[chosen[g.edges[:, 1]], 0]] = True
+        assert np.all(chosen | hit | (g.degrees() == 0))

@@ -239,6 +239,10 @@ def dial_inverse_sums(
     n: ti.i32,
     nb: ti.i32,
     inv_delta: ti.f64,
+    dpos: _i32_1,
+    dlist: _i32_1,
+    n_d: ti.i32,
+    dd: _f64_1,
     out: _f64_1,
 ):
     """Positive edge weights: Dijkstra from each source with a Dial bucket queue.
@@ -261,6 +265,15 @@ def dial_inverse_sums(
     faster than branching per edge (measured). Scratch, per slot ``t``: ``dist`` (f64, ``n``),
     ``nxt`` / ``prv`` (i32, ``n + nb``), ``bits`` (u64, ``nb / 64``), ``cand`` (i32, at least
     the maximum degree); all are (re)initialised here. Writes ``out[i]`` for every source ``i``.
+
+    Skipped sources (``n_d > 0``): ``dlist[:n_d]`` is an independent set ``D`` of vertices that
+    are not sources, ``dpos[v]`` the index of ``v`` in it (-1 outside). Each source ``t`` then
+    also adds ``sum over s in D of 1 / d(t, s)`` to ``out[i]`` (by symmetry, ``D``'s rows
+    restricted to the sources), and for each neighbour ``s = dlist[j]`` of ``t`` lowers
+    ``dd[j * n_d + k]`` to ``w(t, s) + d(t, dlist[k])`` (``atomic_min``: the result does not
+    depend on the order). All neighbours of a vertex of ``D`` are sources, so on return
+    ``dd[j * n_d + k]`` is ``d(dlist[j], dlist[k])`` for ``j != k`` (``inf`` if unreachable;
+    ``dd`` must be ``inf`` on entry), which completes the rows of ``D``.
     """
     n_src = sources.shape[0]
     n_slots = dist.shape[0] // n
@@ -351,5 +364,36 @@ def dial_inverse_sums(
                     dist[o + u] = -du
                     live -= 1
                     acc += 1.0 / du
+                if n_d > 0:
+                    # settled vertices hold -d < 0 (d > 0 off the source); unreached ones +inf
+                    for j in range(n_d):
+                        dj = dist[o + dlist[j]]
+                        if dj < 0.0:
+                            acc -= 1.0 / dj
+                    for k in range(indptr[s], indptr[s + 1]):
+                        jx = dpos[indices[k]]
+                        if jx >= 0:
+                            wx = weights[k]
+                            row = jx * n_d
+                            for j in range(n_d):
+                                dj = dist[o + dlist[j]]
+                                if dj < 0.0:
+                                    ti.atomic_min(dd[row + j], wx - dj)
                 out[i] = acc
                 i += n_slots
+
+
+@ti.kernel
+def greedy_independent_set(indptr: _i32_1, indices: _i32_1, order: _i32_1, state: _i32_1):
+    """Greedy independent set, serial: visits ``order`` and takes every vertex none of whose
+    neighbours was taken. ``state`` (0 on entry) ends 1 for taken vertices, 2 for blocked ones,
+    0 for vertices not in ``order``."""
+    ti.loop_config(serialize=True)
+    for r in range(order.shape[0]):
+        v = order[r]
+        if state[v] == 0:
+            state[v] = 1
+            for k in range(indptr[v], indptr[v + 1]):
+                x = indices[k]
+                if state[x] == 0:
+                    state[x] = 2
