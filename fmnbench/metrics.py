@@ -56,13 +56,45 @@ def _n_slots(n_src: int, n: int, bytes_per_entry: int) -> int:
     return int(max(1, min(n_src, want, cap)))
 
 
-def _csr32(graph: Graph, weighted: bool):
+def _spread_bits(v: np.ndarray) -> np.ndarray:
+    """16-bit integers with a zero bit inserted above each bit (Morton interleaving)."""
+    v = v.astype(np.uint32)
+    v = (v | (v << 8)) & 0x00FF00FF
+    v = (v | (v << 4)) & 0x0F0F0F0F
+    v = (v | (v << 2)) & 0x33333333
+    return (v | (v << 1)) & 0x55555555
+
+
+def _spatial_labels(points: np.ndarray) -> np.ndarray:
+    """New int32 label of each vertex: its rank along a Morton (Z-order) curve through the
+    points, so that vertices near in the plane are near in memory (measured: the BFS and
+    Dijkstra kernels run faster on the relabelled graph). Efficiency does not depend on the
+    labels. Identity when the points are not all finite."""
+    p = np.asarray(points, dtype=np.float64)
+    n = len(p)
+    if n == 0 or p.ndim != 2 or p.shape[1] < 2 or not np.all(np.isfinite(p[:, :2])):
+        return np.arange(n, dtype=np.int32)
+    p = p[:, :2]
+    lo = p.min(axis=0)
+    span = float((p.max(axis=0) - lo).max())
+    scale = 65535.0 / span if span > 0 else 0.0
+    q = np.minimum((p - lo) * scale, 65535.0).astype(np.uint32)
+    key = _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << 1)
+    labels = np.empty(n, dtype=np.int32)
+    labels[np.argsort(key, kind="stable")] = np.arange(n, dtype=np.int32)
+    return labels
+
+
+def _csr32(graph: Graph, weighted: bool, labels: np.ndarray | None = None):
     """Symmetric CSR adjacency with int32 indices (neighbour order within a row is irrelevant
-    to the kernels, so a stable counting-style argsort replaces a full lexsort)."""
+    to the kernels, so a stable counting-style argsort replaces a full lexsort), of the graph
+    with vertex ``v`` renamed ``labels[v]`` when given."""
     n, m = graph.n_nodes, graph.n_edges
     if 2 * m >= 2**31 or n >= 2**31:
         raise ValueError("graph too large for the int32 kernels (>= 2^31 directed edges)")
     e = graph.edges
+    if labels is not None:
+        e = labels[e]
     src = np.concatenate([e[:, 0], e[:, 1]]).astype(np.int32)
     dst = np.concatenate([e[:, 1], e[:, 0]]).astype(np.int32)
     order = np.argsort(src, kind="stable")
@@ -96,22 +128,28 @@ def source_inverse_sums(
         src = _as_sources(sources, n)
     if len(src) == 0 or n == 0:
         return np.zeros(len(src))
-    out = np.zeros(len(src), dtype=np.float64)
     if graph.n_edges == 0:
-        return out
+        return np.zeros(len(src), dtype=np.float64)
     runtime.ensure_init()
     from .kernels import paths
 
+    # the kernels run on the spatially relabelled graph, sources in increasing new label (so
+    # that a BFS batch or a slot's run of sources is spatially compact); out is mapped back
+    labels = _spatial_labels(graph.points)
+    src = labels[src]
+    by_label = np.argsort(src, kind="stable")
+    src = np.ascontiguousarray(src[by_label])
+    res = np.zeros(len(src), dtype=np.float64)
     if metric == "hop":
-        indptr, indices, _ = _csr32(graph, weighted=False)
+        indptr, indices, _ = _csr32(graph, weighted=False, labels=labels)
         n_batches = -(-len(src) // paths.BATCH)
         slots = _n_slots(n_batches, n, 24)
         vis = np.zeros((slots, n), dtype=np.uint64)
         front = np.zeros((slots, n), dtype=np.uint64)
         nxt = np.zeros((slots, n), dtype=np.uint64)
-        paths.msbfs_inverse_sums(indptr, indices, src, vis, front, nxt, out, int(per_source))
+        paths.msbfs_inverse_sums(indptr, indices, src, vis, front, nxt, res, int(per_source))
     else:
-        indptr, indices, w = _csr32(graph, weighted=True)
+        indptr, indices, w = _csr32(graph, weighted=True, labels=labels)
         if np.any(w <= 0):
             raise ValueError(
                 "euclidean efficiency needs positive edge lengths; the graph has zero-length "
@@ -119,7 +157,9 @@ def source_inverse_sums(
             )
         if sources is None and not per_source:
             return _weighted_total(paths, indptr, indices, w, n)
-        _weighted_sums(paths, indptr, indices, w, src, n, out)
+        _weighted_sums(paths, indptr, indices, w, src, n, res)
+    out = np.empty(len(src), dtype=np.float64)
+    out[by_label] = res
     return out
 
 

@@ -269,3 +269,33 @@ def test_skip_set_is_independent(name, make):
         hit[g.edges[chosen[g.edges[:, 0]], 1]] = True
         hit[g.edges[chosen[g.edges[:, 1]], 0]] = True
         assert np.all(chosen | hit | (g.degrees() == 0))
+
+
+def test_spatial_labels():
+    pts = np.random.default_rng(11).uniform(-1, 1, (300, 2))
+    lab = M._spatial_labels(pts)
+    assert lab.dtype == np.int32 and sorted(lab.tolist()) == list(range(300))
+    # Z-order on a 2 x 2 block of cells: (0,0), (1,0), (0,1), (1,1)
+    sq = np.array([[1.0, 1.0], [0.0, 1.0], [1.0, 0.0], [0.0, 0.0]])
+    assert M._spatial_labels(sq).tolist() == [3, 2, 1, 0]
+    assert M._spatial_labels(np.zeros((4, 2))).tolist() == [0, 1, 2, 3]  # coincident: stable
+    bad = pts[:5].copy()
+    bad[2, 0] = np.nan
+    assert M._spatial_labels(bad).tolist() == [0, 1, 2, 3, 4]
+    assert len(M._spatial_labels(np.zeros((0, 2)))) == 0
+
+
+@pytest.mark.parametrize("metric", ["hop", "euclidean"])
+def test_relabelled_graph_same_sums(metric):
+    """Sums are label-independent: a randomly relabelled graph gives the permuted per-source
+    sums (the kernels see the same spatially ordered graph either way)."""
+    g = B.rgg(np.random.default_rng(12).uniform(-1, 1, (250, 2)), 0.2)
+    perm = np.random.default_rng(13).permutation(g.n_nodes)  # new vertex i = old perm[i]
+    inv = np.empty_like(perm)
+    inv[perm] = np.arange(g.n_nodes)
+    h = Graph.from_edges(g.points[perm], inv[g.edges])
+    a = M.source_inverse_sums(g, metric)
+    b = M.source_inverse_sums(h, metric)
+    np.testing.assert_allclose(b, a[perm], rtol=1e-12)
+    sub = np.array([17, 3, 200, 0])
+    np.testing.assert_allclose(M.source_inverse_sums(h, metric, sub), a[perm[sub]], rtol=1e-12)
