@@ -156,8 +156,9 @@ def source_inverse_sums(
                 "edges (coincident points)"
             )
         if sources is None and not per_source:
-            return _weighted_total(paths, indptr, indices, w, n)
-        _weighted_sums(paths, indptr, indices, w, src, n, res)
+            _weighted_total(paths, indptr, indices, w, n, res)
+        else:
+            _weighted_sums(paths, indptr, indices, w, src, n, res)
     out = np.empty(len(src), dtype=np.float64)
     out[by_label] = res
     return out
@@ -198,28 +199,30 @@ def _skip_set(paths, indptr, indices, n: int) -> np.ndarray:
     return np.flatnonzero(state == 1)[:_SKIP_MAX].astype(np.int32)
 
 
-def _weighted_total(paths, indptr, indices, w, n: int) -> np.ndarray:
+def _weighted_total(paths, indptr, indices, w, n: int, out: np.ndarray) -> None:
     """All-sources Euclidean sums where only the total matters: with the Dial kernel, the
     Dijkstras from an independent set ``D`` are skipped (``d`` is symmetric, and a shortest
-    path out of a vertex of ``D`` starts with an edge to a source). Returns an array whose sum
-    is the sum over ordered pairs of ``1 / d``."""
+    path out of a vertex of ``D`` starts with an edge to a source). Fills ``out`` (shape
+    ``(n,)``) so that its sum is the sum over ordered pairs of ``1 / d``: a source's entry has
+    its row sum plus its sum over ``D``, a vertex of ``D`` its sum over ``D``."""
+    all_src = np.arange(n, dtype=np.int32)
     if _dial_buckets(w) is None:
-        out = np.zeros(n)
-        _weighted_sums(paths, indptr, indices, w, np.arange(n, dtype=np.int32), n, out)
-        return out
+        _weighted_sums(paths, indptr, indices, w, all_src, n, out)
+        return
     dlist = _skip_set(paths, indptr, indices, n)
     n_d = len(dlist)
     dpos = np.full(n, -1, dtype=np.int32)
     dpos[dlist] = np.arange(n_d, dtype=np.int32)
-    src = np.flatnonzero(dpos < 0).astype(np.int32)
+    src = np.ascontiguousarray(all_src[dpos < 0])
     dd = np.full(max(1, n_d * n_d), np.inf)
-    out = np.zeros(len(src) + 1)
-    _weighted_sums(paths, indptr, indices, w, src, n, out[:-1], (dpos, dlist, n_d, dd))
+    res = np.zeros(len(src))
+    _weighted_sums(paths, indptr, indices, w, src, n, res, (dpos, dlist, n_d, dd))
+    out[src] = res
+    out[dlist] = 0.0
     if n_d > 1:
         dd = dd.reshape(n_d, n_d)
         np.fill_diagonal(dd, np.inf)
-        out[-1] = float(np.sum(1.0 / dd))  # unreachable pairs: 1 / inf = 0
-    return out
+        out[dlist] = np.sum(1.0 / dd, axis=1)  # unreachable pairs: 1 / inf = 0
 
 
 def _weighted_sums(paths, indptr, indices, w, src, n: int, out: np.ndarray, skip=None) -> None:

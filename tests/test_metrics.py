@@ -299,3 +299,11 @@ def test_relabelled_graph_same_sums(metric):
     np.testing.assert_allclose(b, a[perm], rtol=1e-12)
     sub = np.array([17, 3, 200, 0])
     np.testing.assert_allclose(M.source_inverse_sums(h, metric, sub), a[perm[sub]], rtol=1e-12)
+
+
+@pytest.mark.parametrize("metric", ["hop", "euclidean"])
+def test_totals_only_shape(metric):
+    g = B.rgg(np.random.default_rng(14).uniform(-1, 1, (150, 2)), 0.25)
+    tot = M.source_inverse_sums(g, metric, per_source=False)
+    assert tot.shape == (150,)
+    assert tot.sum() == pytest.approx(M.source_inverse_sums(g, metric).sum(), rel=1e-12)
