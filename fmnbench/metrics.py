@@ -164,19 +164,21 @@ def source_inverse_sums(
     return out
 
 
-#: Largest bucket ring for the Dial kernel; beyond it (longest / shortest edge above about
-#: 4000) finding the next bucket would cost more than the heap kernel's sifting.
+#: Largest bucket ring for the Dial kernel; beyond it (longest edge above about 4000 bucket
+#: widths) finding the next bucket would cost more than the heap kernel's sifting.
 _DIAL_MAX_BUCKETS = 4096
+#: Bucket width of the Dial kernel: this quantile of the edge lengths (measured on RGG,
+#: Gabriel and Delaunay graphs of 1000 points: quantiles 0.025 to 0.2 are within noise of each
+#: other and 10-15% faster than the shortest edge; wider buckets re-queue more vertices).
+_DIAL_WIDTH_QUANTILE = 0.05
 
 
 def _dial_buckets(w: np.ndarray):
     """``(nb, inv_delta)`` for :func:`paths.dial_inverse_sums`, or None when the ring would
     exceed :data:`_DIAL_MAX_BUCKETS` buckets."""
-    from .kernels import paths
-
-    w_min, w_max = float(w.min()), float(w.max())
-    delta = w_min / (1.0 + paths.DIAL_MARGIN)
-    span = w_max / delta
+    k = int(_DIAL_WIDTH_QUANTILE * (len(w) - 1))
+    delta = float(np.partition(w, k)[k])
+    span = float(w.max()) / delta
     if not np.isfinite(span) or span + 3 > _DIAL_MAX_BUCKETS:
         return None
     nb = max(64, 1 << (int(np.ceil(span)) + 2).bit_length())

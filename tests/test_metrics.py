@@ -222,8 +222,22 @@ def test_euclidean_kernels_agree_with_networkx(name, make, monkeypatch):
     np.testing.assert_allclose(heap, ref, rtol=1e-12)
 
 
-def test_dial_bucket_ring():
-    # ring size: a power of two covering longest / bucket width + 3, at least 64
+@pytest.mark.parametrize("name, make", GRAPHS[:6] + WEIGHTED_EXTRA[:4])
+@pytest.mark.parametrize("quantile", [0.0, 0.5, 1.0])
+def test_dial_any_bucket_width_is_exact(name, make, quantile, monkeypatch):
+    """Bucket width = the shortest edge (nothing is queued twice), the median or the longest
+    edge (most edges shorter than a bucket: many vertices are corrected after processing)."""
+    g = make()
+    monkeypatch.setattr(M, "_DIAL_WIDTH_QUANTILE", quantile)
+    np.testing.assert_allclose(
+        M.source_inverse_sums(g, "euclidean"), _nx_source_sums(g), rtol=1e-12
+    )
+    assert M.efficiency(g, "euclidean") == pytest.approx(nx_euclidean_efficiency(g), rel=1e-12)
+
+
+def test_dial_bucket_ring(monkeypatch):
+    # ring size: a power of two covering longest / bucket width + 3, at least 64; width: the
+    # shortest edge for these short arrays (quantile index 0)
     nb, inv = M._dial_buckets(np.array([0.5, 1.0, 2.0]))
     assert nb == 64 and inv == pytest.approx(2.0)
     nb, _ = M._dial_buckets(np.array([1.0, 100.0]))
@@ -233,6 +247,9 @@ def test_dial_bucket_ring():
     assert M._dial_buckets(np.array([1.0, 5000.0])) is None
     assert M._dial_buckets(np.array([1e-300, 1.0])) is None
     assert M._dial_buckets(_ratio_path(40, 1e9).lengths()) is None
+    monkeypatch.setattr(M, "_DIAL_WIDTH_QUANTILE", 0.5)  # width 3: 5000 / 3 + 3 buckets
+    nb, inv = M._dial_buckets(np.array([1.0, 2.0, 3.0, 4.0, 5000.0]))
+    assert nb == 2048 and inv == pytest.approx(1 / 3.0)
 
 
 @pytest.mark.parametrize("name, make", GRAPHS[:6] + WEIGHTED_EXTRA[:3])

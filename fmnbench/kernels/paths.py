@@ -16,9 +16,9 @@ iteration (no races whatever the chunking), while the chunking spreads the rows 
 Each per-source sum goes to its own entry of ``out`` (plain stores, no atomics), and the result
 does not depend on how the work is spread.
 
-Positive edge weights use :func:`dial_inverse_sums` (a bucket queue, exact because the bucket
-width is below the shortest edge) when the ratio longest / shortest edge keeps the bucket ring
-small, and :func:`dijkstra_inverse_sums` (4-ary heap) otherwise.
+Positive edge weights use :func:`dial_inverse_sums` (a bucket queue, label correcting, so exact
+for any bucket width) when the ratio of the longest edge to the bucket width keeps the ring of
+buckets small, and :func:`dijkstra_inverse_sums` (4-ary heap) otherwise.
 
 Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init` first.
 """
@@ -220,11 +220,6 @@ def dijkstra_inverse_sums(
                 i += n_slots
 
 
-#: Relative margin between the shortest edge and the Dial bucket width (see
-#: :func:`dial_inverse_sums`).
-DIAL_MARGIN = 1e-6
-
-
 @ti.kernel
 def dial_inverse_sums(
     indptr: _i32_1,
@@ -245,26 +240,27 @@ def dial_inverse_sums(
     dd: _f64_1,
     out: _f64_1,
 ):
-    """Positive edge weights: Dijkstra from each source with a Dial bucket queue.
+    """Positive edge weights: shortest paths from each source with a bucket queue (Dial /
+    delta-stepping), exact for any bucket width.
 
-    Bucket ``b`` holds the unsettled vertices with ``floor(dist * inv_delta) == b``. With the
-    width ``delta = 1 / inv_delta`` below the shortest edge (by the relative margin
-    :data:`DIAL_MARGIN`, which absorbs the rounding of ``dist * inv_delta``), relaxing an edge
-    out of bucket ``b`` always lands in a later bucket, so every vertex of the lowest non-empty
-    bucket already has its final distance: buckets are settled whole, in any order inside, with
-    no heap. Live buckets span fewer than ``nb`` (a power of two, at least
-    ``max_weight / delta + 3``) consecutive indices, so they live in a ring of ``nb`` circular
-    doubly linked lists (sentinel nodes ``n .. n + nb - 1`` in ``nxt`` / ``prv``; an unqueued
-    vertex is a self-loop, so unlinking it is a no-op) with one bit per bucket in ``bits``
-    telling which may be non-empty. The next bucket is found by scanning ``bits``; the caller
-    picks the heap kernel when ``nb`` would be large. A settled vertex stores ``-dist`` so
-    relaxations never touch it again.
+    Bucket ``b`` holds queued vertices with ``floor(dist * inv_delta) == b`` (or ``b`` itself
+    when that is lower: an edge shorter than the width ``delta = 1 / inv_delta`` can land in
+    the bucket being processed). Buckets are processed in increasing order, each first-in
+    first-out until empty; a processed vertex stores ``-dist``, and a relaxation that lowers
+    ``|dist|`` queues the vertex again (label correcting), so the result is exact whatever the
+    width: the width only sets how often that happens (with ``delta`` at most the shortest edge
+    it never does) against how many buckets there are. A relaxation from bucket ``b`` lands at
+    most ``max_weight / delta + 1`` buckets ahead, so the buckets live in a ring of ``nb`` (a
+    power of two above that) circular doubly linked lists: sentinel nodes ``n .. n + nb - 1``
+    in ``nxt`` / ``prv``, an unqueued vertex is a self-loop (unlinking it is a no-op). ``bits``
+    has one bit per bucket telling which may be non-empty; the next bucket is found by scanning
+    it. Rows are scanned without branches (the improved neighbours are compacted into
+    ``cand``, then queued): faster than branching per edge (measured). The sum of ``1 / d`` is
+    taken at the end, in vertex order.
 
-    Each row is scanned without branches (``dist = min(dist, d + w)``; improved neighbours are
-    compacted into ``cand``), then the improved ones are moved to their new buckets: this is
-    faster than branching per edge (measured). Scratch, per slot ``t``: ``dist`` (f64, ``n``),
-    ``nxt`` / ``prv`` (i32, ``n + nb``), ``bits`` (u64, ``nb / 64``), ``cand`` (i32, at least
-    the maximum degree); all are (re)initialised here. Writes ``out[i]`` for every source ``i``.
+    Scratch, per slot ``t``: ``dist`` (f64, ``n``), ``nxt`` / ``prv`` (i32, ``n + nb``),
+    ``bits`` (u64, ``nb / 64``), ``cand`` (i32, at least the maximum degree); all are
+    (re)initialised here. Writes ``out[i]`` for every source ``i``.
 
     Skipped sources (``n_d > 0``): ``dlist[:n_d]`` is an independent set ``D`` of vertices that
     are not sources, ``dpos[v]`` the index of ``v`` in it (-1 outside). Each source ``t`` then
@@ -301,46 +297,17 @@ def dial_inverse_sums(
                     prv[ol + n + q] = n + q
                 for q in range(nw):
                     bits[ob + q] = zero
-                acc = 0.0
-                live = 0  # queued vertices
-                dist[o + s] = -0.0
-                nxt[ol + s] = n  # after the source the walk below meets bucket 0's sentinel
-                u = s
-                du = 0.0
-                b = ti.i64(0)  # bucket being settled
+                dist[o + s] = 0.0  # the source, alone in bucket 0
+                nxt[ol + n] = s
+                prv[ol + n] = s
+                nxt[ol + s] = n
+                prv[ol + s] = n
+                live = 1  # queued vertices
+                b = ti.i64(0)  # bucket being processed
                 while True:
-                    # relax the row of the settled vertex u
-                    mm = 0
-                    for k in range(indptr[u], indptr[u + 1]):
-                        x = indices[k]
-                        nd = du + weights[k]
-                        dx = dist[o + x]
-                        dist[o + x] = ti.min(nd, dx)
-                        cand[oc + mm] = x
-                        mm += ti.cast(nd < dx, ti.i32)
-                    # move the improved neighbours to their (later) buckets
-                    for j in range(mm):
-                        x = cand[oc + j]
-                        bx = ti.max(ti.cast(dist[o + x] * inv_delta, ti.i64), b + 1)
-                        q = ti.cast(bx & mask, ti.i32)
-                        a = prv[ol + x]
-                        c = nxt[ol + x]
-                        live += ti.cast(c == x, ti.i32)
-                        nxt[ol + a] = c
-                        prv[ol + c] = a
-                        sq = n + q
-                        h = nxt[ol + sq]
-                        nxt[ol + x] = h
-                        prv[ol + x] = sq
-                        prv[ol + h] = x
-                        nxt[ol + sq] = x
-                        wq = ob + (q >> 6)
-                        bits[wq] = bits[wq] | (one << ti.cast(q & 63, ti.u64))
-                    # next vertex: the rest of bucket b, else the first of the next bucket
-                    u = nxt[ol + u]
-                    if u >= n:
-                        nxt[ol + u] = u  # u is bucket b's sentinel: empty the bucket
-                        prv[ol + u] = u
+                    sb = n + ti.cast(b & mask, ti.i32)
+                    u = nxt[ol + sb]
+                    if u >= n:  # bucket b is empty: find the next non-empty one
                         if live == 0:
                             break
                         while u >= n:
@@ -359,13 +326,52 @@ def dial_inverse_sums(
                             p = ti.cast(b & mask, ti.i32)
                             wq = ob + (p >> 6)
                             bits[wq] = bits[wq] & ~(one << ti.cast(p & 63, ti.u64))
-                            u = nxt[ol + n + p]  # the sentinel again if the bucket emptied
+                            sb = n + p
+                            u = nxt[ol + sb]  # the sentinel again if the bucket emptied
+                    # pop u, the front of bucket b
+                    c = nxt[ol + u]
+                    nxt[ol + sb] = c
+                    prv[ol + c] = sb
+                    nxt[ol + u] = u
+                    prv[ol + u] = u
                     du = dist[o + u]
                     dist[o + u] = -du
                     live -= 1
-                    acc += 1.0 / du
+                    # relax u's row, then queue the improved neighbours at the back of their
+                    # buckets
+                    mm = 0
+                    for k in range(indptr[u], indptr[u + 1]):
+                        x = indices[k]
+                        nd = du + weights[k]
+                        dx = dist[o + x]
+                        better = nd < ti.abs(dx)
+                        dist[o + x] = ti.select(better, nd, dx)
+                        cand[oc + mm] = x
+                        mm += ti.cast(better, ti.i32)
+                    for j in range(mm):
+                        x = cand[oc + j]
+                        bx = ti.max(ti.cast(dist[o + x] * inv_delta, ti.i64), b)
+                        q = ti.cast(bx & mask, ti.i32)
+                        a = prv[ol + x]
+                        c = nxt[ol + x]
+                        live += ti.cast(c == x, ti.i32)
+                        nxt[ol + a] = c
+                        prv[ol + c] = a
+                        sq = n + q
+                        tail = prv[ol + sq]
+                        nxt[ol + tail] = x
+                        prv[ol + x] = tail
+                        nxt[ol + x] = sq
+                        prv[ol + sq] = x
+                        wq = ob + (q >> 6)
+                        bits[wq] = bits[wq] | (ti.cast(bx > b, ti.u64) << ti.cast(q & 63, ti.u64))
+                # processed vertices hold -d (< 0 off the source); unreached ones +inf
+                acc = 0.0
+                for v in range(n):
+                    dv = dist[o + v]
+                    if dv < 0.0:
+                        acc -= 1.0 / dv
                 if n_d > 0:
-                    # settled vertices hold -d < 0 (d > 0 off the source); unreached ones +inf
                     for j in range(n_d):
                         dj = dist[o + dlist[j]]
                         if dj < 0.0:
