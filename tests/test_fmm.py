@@ -222,3 +222,18 @@ def test_agrees_with_pyfmmlib():
     assert _rel(out[2].T.real, res.gradient) < 1e-6
     assert _rel(out[4].real, rest.potential) < 1e-6
     assert _rel(out[5].T.real, rest.gradient) < 1e-6
+
+
+def test_colleagues_are_same_level_touching_boxes():
+    rng = np.random.default_rng(9)
+    x = _clusters(rng, 3000)
+    plan = F.plan(x, np.ones(len(x)), eps=0.5e-3, leaf_size=3)
+    lev, ix, iy = plan.level, plan.ix, plan.iy
+    for b in range(plan.B):
+        same = np.flatnonzero((lev == lev[b]) & (np.abs(ix - ix[b]) <= 1)
+                              & (np.abs(iy - iy[b]) <= 1))
+        row = plan.col[b]
+        assert sorted(row[row >= 0]) == sorted(same)
+        for s in np.flatnonzero(row >= 0):
+            c = row[s]
+            assert (ix[c] - ix[b], iy[c] - iy[b]) == (s // 3 - 1, s % 3 - 1)

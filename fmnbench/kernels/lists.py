@@ -1,14 +1,20 @@
 """Taichi kernels for the interaction lists of the adaptive (non-level-restricted) quad-tree.
 
-All lists are CSR arrays over boxes, built in two passes (``fill == 0`` counts, ``fill == 1``
-writes at ``out[ptr[b]:]``), with a deterministic order (pre-order walks, children by
-quadrant). ``nsrc[b]`` is the number of sources in box b; boxes without sources never enter
-a list, and only boxes with targets get lists.
+Everything starts from the colleague table ``col`` (B, 9): ``col[b, s]`` is the box at b's
+level whose integer offset from b is (dx, dy) = (s // 3 - 1, s % 3 - 1), or -1 where the tree
+has no such box (``col[b, 4] == b``). It is built level by level (:func:`colleagues`), since
+the colleagues of b are children of the colleagues of parent(b).
+
+The lists are CSR arrays over boxes, built in two passes (``fill == 0`` counts, ``fill == 1``
+writes at ``out[ptr[t]:]``) with a deterministic order (colleague slots, children by quadrant,
+pre-order walks). ``nsrc[b]`` is the number of sources in box b; boxes without sources never
+enter a list, and only boxes with targets get lists.
 
 * list 2 of b: same-level children of the colleagues of parent(b) not touching b (M2L);
 * list 3 of a leaf b: boxes c with level(c) > level(b), c not touching b, parent(c) touching b
-  (M2P, or P2P when c holds few sources);
+  (M2P, or P2P when c holds few sources); they lie in the subtrees of b's colleagues;
 * list 4 of b: leaves c with level(c) < level(b), c touching parent(b) but not b (P2L, or P2P);
+  such a leaf is a colleague of the ancestor of b at its own level;
 * list 1 of a leaf b: the tree's adjacent leaves plus b itself (P2P).
 """
 
@@ -21,6 +27,38 @@ from .types import i32_1d, i32_2d, i64_1d
 
 
 @ti.kernel
+def colleagues(
+    ids: i32_1d,
+    lo: ti.i32,
+    hi: ti.i32,
+    parent: i32_1d,
+    children: i32_2d,
+    ix: i64_1d,
+    iy: i64_1d,
+    col: i32_2d,
+):
+    """Rows of ``col`` for the boxes ids[lo:hi] (one level), from their parents' rows."""
+    for t in range(hi - lo):
+        b = ids[lo + t]
+        a = parent[b]
+        for s in ti.static(range(9)):
+            col[b, s] = -1
+        if a < 0:
+            col[b, 4] = b
+        else:
+            for s in ti.static(range(9)):
+                n = col[a, s]
+                if n >= 0:
+                    for q in ti.static(range(4)):
+                        c = children[n, q]
+                        if c >= 0:
+                            dx = ti.cast(ix[c] - ix[b], ti.i32)
+                            dy = ti.cast(iy[c] - iy[b], ti.i32)
+                            if -1 <= dx <= 1 and -1 <= dy <= 1:
+                                col[b, (dx + 1) * 3 + dy + 1] = c
+
+
+@ti.kernel
 def lists_24(
     boxes: i32_1d,
     level: i32_1d,
@@ -28,7 +66,7 @@ def lists_24(
     iy: i64_1d,
     parent: i32_1d,
     children: i32_2d,
-    skip: i32_1d,
+    col: i32_2d,
     is_leaf: i32_1d,
     nsrc: i32_1d,
     fill: ti.i32,
@@ -39,40 +77,40 @@ def lists_24(
     out2: i32_1d,
     out4: i32_1d,
 ):
-    """Lists 2 and 4 of each box in ``boxes`` by one walk over the boxes touching parent(b)
-    at levels <= level(parent(b)). Rows are indexed by position t in ``boxes``."""
-    nboxes = level.shape[0]
+    """Lists 2 and 4 of each box in ``boxes``; rows are indexed by position t in ``boxes``."""
     for t in range(boxes.shape[0]):
         b = boxes[t]
         p = parent[b]
         n2 = 0
         n4 = 0
         if p >= 0:
-            lp = level[p]
-            i = 0
-            while i < nboxes:
-                if _touch(level, ix, iy, i, p):
-                    if is_leaf[i]:
-                        # a leaf no finer than parent(b), touching parent(b): list 4 if apart
-                        if nsrc[i] > 0 and _touch(level, ix, iy, i, b) == 0:
-                            if fill:
-                                out4[ptr4[t] + n4] = i
-                            n4 += 1
-                        i = skip[i]
-                    elif level[i] == lp:
-                        # a colleague of parent(b): its children apart from b are list 2
-                        for q in ti.static(range(4)):
-                            c = children[i, q]
-                            if c >= 0:
-                                if nsrc[c] > 0 and _touch(level, ix, iy, c, b) == 0:
+            for s in ti.static(range(9)):
+                n = col[p, s]
+                if n >= 0:
+                    # a colleague of parent(b): its children apart from b are list 2
+                    for q in ti.static(range(4)):
+                        c = children[n, q]
+                        if c >= 0:
+                            dx = ti.abs(ix[c] - ix[b])
+                            dy = ti.abs(iy[c] - iy[b])
+                            if nsrc[c] > 0 and (dx > 1 or dy > 1):
+                                if fill:
+                                    out2[ptr2[t] + n2] = c
+                                n2 += 1
+            # list 4: leaf colleagues of parent(b) and of its ancestors that touch parent(b)
+            # but not b
+            a = p
+            while a >= 0:
+                for s in ti.static(range(9)):
+                    if s != 4:
+                        n = col[a, s]
+                        if n >= 0:
+                            if is_leaf[n] and nsrc[n] > 0:
+                                if _touch(level, ix, iy, n, p) and not _touch(level, ix, iy, n, b):
                                     if fill:
-                                        out2[ptr2[t] + n2] = c
-                                    n2 += 1
-                        i = skip[i]
-                    else:
-                        i += 1
-                else:
-                    i = skip[i]
+                                        out4[ptr4[t] + n4] = n
+                                    n4 += 1
+                a = parent[a]
         cnt2[t] = n2
         cnt4[t] = n4
 
@@ -85,6 +123,7 @@ def list_3(
     iy: i64_1d,
     children: i32_2d,
     skip: i32_1d,
+    col: i32_2d,
     is_leaf: i32_1d,
     nsrc: i32_1d,
     fill: ti.i32,
@@ -92,27 +131,32 @@ def list_3(
     cnt: i32_1d,
     out: i32_1d,
 ):
-    """List 3 of each leaf in ``leaves``: children apart from b of non-leaf boxes that touch b
-    and are no coarser than b. Rows are indexed by position t in ``leaves``."""
-    nboxes = level.shape[0]
+    """List 3 of each leaf b in ``leaves``: by pre-order walks of the subtrees of b's non-leaf
+    colleagues, the children apart from b of the boxes that touch b. Rows are indexed by
+    position t in ``leaves``."""
     for t in range(leaves.shape[0]):
         b = leaves[t]
         n = 0
-        i = 0
-        while i < nboxes:
-            if _touch(level, ix, iy, i, b):
-                if is_leaf[i]:
-                    i = skip[i]
-                else:
-                    if level[i] >= level[b]:
-                        for q in ti.static(range(4)):
-                            c = children[i, q]
-                            if c >= 0:
-                                if nsrc[c] > 0 and _touch(level, ix, iy, c, b) == 0:
-                                    if fill:
-                                        out[ptr[t] + n] = c
-                                    n += 1
-                    i += 1
-            else:
-                i = skip[i]
+        for s in ti.static(range(9)):
+            if s != 4:
+                root = col[b, s]
+                if root >= 0:
+                    if is_leaf[root] == 0:
+                        i = root
+                        end = skip[root]
+                        while i < end:
+                            if _touch(level, ix, iy, i, b):
+                                if is_leaf[i]:
+                                    i = skip[i]
+                                else:
+                                    for q in ti.static(range(4)):
+                                        c = children[i, q]
+                                        if c >= 0:
+                                            if nsrc[c] > 0 and _touch(level, ix, iy, c, b) == 0:
+                                                if fill:
+                                                    out[ptr[t] + n] = c
+                                                n += 1
+                                    i += 1
+                            else:
+                                i = skip[i]
         cnt[t] = n
