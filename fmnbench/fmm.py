@@ -87,10 +87,22 @@ def _prepare(sources, charges, targets, eps, leaf_size):
     return sources, charges, targets, targets_given, eps, leaf_size
 
 
+def _pairs(a: np.ndarray) -> np.ndarray:
+    """A C-contiguous (n, 2) float64 array viewed as n complex numbers (one 16-byte item per
+    row: numpy permutes those several times faster than rows of a 2-D array)."""
+    return np.ascontiguousarray(a, np.float64).view(np.complex128).reshape(-1)
+
+
+def _permute_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """``a[order]`` for an (n, 2) float64 array."""
+    return _pairs(a).take(order).view(np.float64).reshape(-1, 2)
+
+
 class _Plan:
     """Box arrays, source/target ranges, sorted points and interaction lists of one tree."""
 
     def __init__(self, tree: QuadTree, targets_given: bool, sources, charges, p: int):
+        targets = tree.vertices
         from .kernels import lists as KL
 
         self.tree = tree
@@ -116,9 +128,9 @@ class _Plan:
             self.sstart, self.send, self.sorder = self.tstart, self.tend, self.torder
         self.nsrc = (self.send - self.sstart).astype(np.int32)
         self.ntrg = (self.tend - self.tstart).astype(np.int32)
-        self.spts = np.ascontiguousarray(sources[self.sorder])
-        self.sq = np.ascontiguousarray(charges[self.sorder])
-        self.tpts = np.ascontiguousarray(tree.vertices[self.torder])
+        self.spts = _permute_rows(sources, self.sorder)
+        self.sq = charges.take(self.sorder)
+        self.tpts = _permute_rows(targets, self.torder) if targets_given else self.spts
         self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
         self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
         self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)

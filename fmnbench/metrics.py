@@ -97,7 +97,8 @@ def _csr32(graph: Graph, weighted: bool, labels: np.ndarray | None = None):
         e = labels[e]
     src = np.concatenate([e[:, 0], e[:, 1]]).astype(np.int32)
     dst = np.concatenate([e[:, 1], e[:, 0]]).astype(np.int32)
-    order = np.argsort(src, kind="stable")
+    # numpy's stable sort is a radix sort for 16-bit keys (several times faster)
+    order = np.argsort(src.astype(np.uint16) if n <= 2**16 else src, kind="stable")
     indptr = np.zeros(n + 1, dtype=np.int32)
     np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
     indices = np.ascontiguousarray(dst[order])
