@@ -102,7 +102,6 @@ class _Plan:
     """Box arrays, source/target ranges, sorted points and interaction lists of one tree."""
 
     def __init__(self, tree: QuadTree, targets_given: bool, sources, charges, p: int):
-        targets = tree.vertices
         from .kernels import lists as KL
 
         self.tree = tree
@@ -130,7 +129,7 @@ class _Plan:
         self.ntrg = (self.tend - self.tstart).astype(np.int32)
         self.spts = _permute_rows(sources, self.sorder)
         self.sq = charges.take(self.sorder)
-        self.tpts = _permute_rows(targets, self.torder) if targets_given else self.spts
+        self.tpts = _permute_rows(tree.vertices, self.torder) if targets_given else self.spts
         self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
         self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
         self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)
@@ -250,7 +249,7 @@ def _evaluate(plan: _Plan, timings: dict):
     out_pot = np.empty(nt)
     out_grad = np.empty((nt, 2))
     out_pot[plan.torder] = pot
-    out_grad[plan.torder] = grad
+    out_grad.view(np.complex128).reshape(-1)[plan.torder] = _pairs(grad)
     return out_pot, out_grad
 
 
