@@ -30,6 +30,10 @@ from . import runtime
 from .tree import QuadTree, quadtree
 from .validate import as_charges, as_points, check_eps, check_leaf_size
 
+#: Largest expansion order whose M2L kernel is compiled fully unrolled (its compile time grows
+#: about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernel.
+UNROLL_MAX_P = 30
+
 _STAGES = ("tree", "lists", "p2m", "m2m", "m2l", "p2l", "l2l", "l2p", "m2p", "p2p")
 
 
@@ -57,6 +61,17 @@ def _binomials(n: int) -> np.ndarray:
         for k in range(1, i + 1):
             c[i, k] = c[i - 1, k - 1] + (c[i - 1, k] if k < i else 0.0)
     return c
+
+
+def _m2l_offsets(p: int):
+    """For the 7 x 7 integer offsets d = dx + i dy (row o = 7 (dx + 3) + dy + 3): d^-k for
+    k = 0..p as (49, p+1, 2) re/im, and log|d| (49,); the centre row (d = 0) is unused."""
+    dx, dy = np.divmod(np.arange(49), 7)
+    d = (dx - 3) + 1j * (dy - 3)
+    d[24] = 1.0
+    inv = np.ones((49, p + 1), complex)
+    inv[:, 1:] = np.cumprod(np.broadcast_to((1.0 / d)[:, None], (49, p)), axis=1)
+    return np.ascontiguousarray(np.stack([inv.real, inv.imag], axis=-1)), np.log(np.abs(d))
 
 
 def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
@@ -231,8 +246,13 @@ def _evaluate(plan: _Plan, timings: dict):
                                    plan.center, plan.side, p, M))
     stage("m2m", up)
     if len(tb):
-        stage("m2l", lambda: K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p,
-                                   M, L, work))
+        if p <= UNROLL_MAX_P:
+            shifts, log_d = _m2l_offsets(p)
+            stage("m2l", lambda: K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy,
+                                                plan.side, shifts, log_d, p, M, L))
+        else:
+            stage("m2l", lambda: K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel,
+                                       p, M, L, work))
         stage("p2l", lambda: K.p2l(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
                                    plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
                                    plan.tpts, plan.center, plan.side, p, p, L, pot, grad))

@@ -224,6 +224,21 @@ def test_agrees_with_pyfmmlib():
     assert _rel(out[5].T.real, rest.gradient) < 1e-6
 
 
+@pytest.mark.parametrize("targets", [False, True])
+def test_unrolled_m2l_matches_loop_kernel(monkeypatch, targets):
+    # the fully unrolled same-level M2L (p <= UNROLL_MAX_P) and the loop kernel used beyond it
+    rng = np.random.default_rng(6)
+    x = _clusters(rng, 3000)
+    q = rng.normal(size=len(x))
+    y = rng.uniform(-1.5, 1.5, (1500, 2)) if targets else None
+    fast = F.fmm(x, q, targets=y, eps=0.5e-6)
+    monkeypatch.setattr(F, "UNROLL_MAX_P", 0)
+    loop = F.fmm(x, q, targets=y, eps=0.5e-6)
+    # same sums in another order: rounding only
+    assert _rel(fast.potential, loop.potential) < 1e-11
+    assert _rel(fast.gradient, loop.gradient) < 1e-11
+
+
 def test_colleagues_are_same_level_touching_boxes():
     rng = np.random.default_rng(9)
     x = _clusters(rng, 3000)

@@ -14,6 +14,8 @@ distance exactly 0 contribute nothing (P2P skips them; expansions only meet sepa
 
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 
+import math
+
 import taichi as ti
 
 from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d
@@ -138,6 +140,50 @@ def m2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, center: f64_2d, side: f64_1d, h
                 for k in range(1, p + 1):
                     acc += hankel[l, k] * work[t, k]
                 L[b, l] = L[b, l] + cmul(yl, acc)
+
+
+@ti.kernel
+def m2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, ix: i64_1d, iy: i64_1d, side: f64_1d,
+                 shifts: c_2d, log_d: f64_1d, p: ti.template(), M: c_2d, L: c_2d):
+    """:func:`m2l` for a compile-time ``p``, fully unrolled, using that list 2 of b holds boxes
+    c of b's level only: with d = (ix[c] - ix[b]) + i (iy[c] - iy[b]), an integer offset in
+    [-3, 3]^2, the translation needs only ``shifts[o, k]`` = d^-k and ``log_d[o]`` = log|d|,
+    o = 7 (dx + 3) + dy + 3. The binomials are compile-time constants and each target's local
+    expansion stays in registers across its list."""
+    for t in range(boxes.shape[0]):
+        b = boxes[t]
+        log_r = ti.log(side[b])
+        lr = ti.Vector.zero(ti.f64, p + 1)
+        li = ti.Vector.zero(ti.f64, p + 1)
+        for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
+            c = idx[s]
+            o = ti.cast(7 * (ix[c] - ix[b] + 3) + iy[c] - iy[b] + 3, ti.i32)
+            a0 = M[c, 0][0]
+            # u_k = A_k (-1/d)^k; L_0 += a0 log|w| + sum_k u_k
+            ur = ti.Vector.zero(ti.f64, p + 1)
+            ui = ti.Vector.zero(ti.f64, p + 1)
+            lr[0] += a0 * (log_r + log_d[o])
+            for k in ti.static(range(1, p + 1)):
+                m = M[c, k]
+                y = shifts[o, k]
+                sg = ti.static(-1.0 if k % 2 else 1.0)
+                ur[k] = sg * (m[0] * y[0] - m[1] * y[1])
+                ui[k] = sg * (m[0] * y[1] + m[1] * y[0])
+                lr[0] += ur[k]
+                li[0] += ui[k]
+            # L_l += d^-l (-a0 / l + sum_k C(l+k-1, k-1) u_k)
+            for l in ti.static(range(1, p + 1)):
+                ar = -a0 / l
+                ai = 0.0
+                for k in ti.static(range(1, p + 1)):
+                    h = ti.static(float(math.comb(l + k - 1, k - 1)))
+                    ar += h * ur[k]
+                    ai += h * ui[k]
+                y = shifts[o, l]
+                lr[l] += ar * y[0] - ai * y[1]
+                li[l] += ar * y[1] + ai * y[0]
+        for l in ti.static(range(p + 1)):
+            L[b, l] = L[b, l] + vec2(lr[l], li[l])
 
 
 @ti.kernel
