@@ -8,8 +8,10 @@ Efficiency (Latora-Marchiori) of a graph with n vertices::
 with ``d_jk`` the hop count (``metric="hop"``) or the length of a shortest path with Euclidean
 edge lengths (``metric="euclidean"``); unreachable pairs contribute 0 and ``n < 2`` gives 0.0.
 The all-pairs sums run in Taichi kernels (:mod:`fmnbench.kernels.paths`): one BFS or Dijkstra
-per source vertex, sources in parallel; the per-source sums are added in numpy in a fixed order,
-so results are deterministic.
+per source vertex, sources in parallel, on the graph relabelled along a space-filling curve
+(for memory locality); for the exact Euclidean efficiency the Dijkstras from an independent set
+of vertices are skipped (their distances follow from their neighbours' by symmetry). The
+per-source sums are added in numpy in a fixed order, so results are deterministic.
 """
 
 from __future__ import annotations
@@ -156,10 +158,11 @@ def source_inverse_sums(
                 "euclidean efficiency needs positive edge lengths; the graph has zero-length "
                 "edges (coincident points)"
             )
-        if sources is None and not per_source:
-            _weighted_total(paths, indptr, indices, w, n, res)
+        dial = _dial_buckets(w)
+        if sources is None and not per_source and dial is not None:
+            _dial_total(paths, indptr, indices, w, n, dial, res)
         else:
-            _weighted_sums(paths, indptr, indices, w, src, n, res)
+            _weighted_sums(paths, indptr, indices, w, src, n, dial, res)
     out = np.empty(len(src), dtype=np.float64)
     out[by_label] = res
     return out
@@ -186,7 +189,7 @@ def _dial_buckets(w: np.ndarray):
     return nb, 1.0 / delta
 
 
-#: Most vertices whose Dijkstra :func:`_weighted_total` skips (their pairwise table is
+#: Most vertices whose Dijkstra :func:`_dial_total` skips (their pairwise table is
 #: ``8 * _SKIP_MAX**2`` bytes).
 _SKIP_MAX = 1024
 
@@ -202,24 +205,20 @@ def _skip_set(paths, indptr, indices, n: int) -> np.ndarray:
     return np.flatnonzero(state == 1)[:_SKIP_MAX].astype(np.int32)
 
 
-def _weighted_total(paths, indptr, indices, w, n: int, out: np.ndarray) -> None:
-    """All-sources Euclidean sums where only the total matters: with the Dial kernel, the
+def _dial_total(paths, indptr, indices, w, n: int, dial, out: np.ndarray) -> None:
+    """All-sources Euclidean sums where only the total matters, with the Dial kernel: the
     Dijkstras from an independent set ``D`` are skipped (``d`` is symmetric, and a shortest
     path out of a vertex of ``D`` starts with an edge to a source). Fills ``out`` (shape
     ``(n,)``) so that its sum is the sum over ordered pairs of ``1 / d``: a source's entry has
     its row sum plus its sum over ``D``, a vertex of ``D`` its sum over ``D``."""
-    all_src = np.arange(n, dtype=np.int32)
-    if _dial_buckets(w) is None:
-        _weighted_sums(paths, indptr, indices, w, all_src, n, out)
-        return
     dlist = _skip_set(paths, indptr, indices, n)
     n_d = len(dlist)
     dpos = np.full(n, -1, dtype=np.int32)
     dpos[dlist] = np.arange(n_d, dtype=np.int32)
-    src = np.ascontiguousarray(all_src[dpos < 0])
+    src = np.flatnonzero(dpos < 0).astype(np.int32)
     dd = np.full(max(1, n_d * n_d), np.inf)
     res = np.zeros(len(src))
-    _weighted_sums(paths, indptr, indices, w, src, n, res, (dpos, dlist, n_d, dd))
+    _weighted_sums(paths, indptr, indices, w, src, n, dial, res, (dpos, dlist, n_d, dd))
     out[src] = res
     out[dlist] = 0.0
     if n_d > 1:
@@ -228,8 +227,10 @@ def _weighted_total(paths, indptr, indices, w, n: int, out: np.ndarray) -> None:
         out[dlist] = np.sum(1.0 / dd, axis=1)  # unreachable pairs: 1 / inf = 0
 
 
-def _weighted_sums(paths, indptr, indices, w, src, n: int, out: np.ndarray, skip=None) -> None:
-    dial = _dial_buckets(w)
+def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray, skip=None):
+    """Per-source Euclidean sums into ``out``: the Dial kernel when ``dial`` (from
+    :func:`_dial_buckets`) is not None, optionally skipping sources (see :func:`_dial_total`),
+    else the heap kernel."""
     if dial is not None:
         nb, inv_delta = dial
         if skip is None:
@@ -244,8 +245,6 @@ def _weighted_sums(paths, indptr, indices, w, src, n: int, out: np.ndarray, skip
             indptr, indices, w, src, dist, nxt, prv, bits, cand, n, nb, inv_delta, *skip, out
         )
         return
-    if skip is not None:
-        raise AssertionError("skipped sources need the Dial kernel")
     slots = _n_slots(len(src), n, 24)
     dist = np.zeros(slots * n, dtype=np.float64)
     hkey = np.zeros(slots * n, dtype=np.float64)
