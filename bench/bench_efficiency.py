@@ -57,6 +57,16 @@ def heap_kernel_efficiency(graph):
         metrics._DIAL_MAX_BUCKETS = saved
 
 
+def taichi_threads():
+    """The CPU thread count Taichi runs with (None if it cannot be read)."""
+    try:
+        import taichi as ti
+
+        return ti.lang.impl.current_cfg().cpu_max_num_threads
+    except Exception:  # noqa: BLE001 - informational only
+        return None
+
+
 def networkx_euclidean(G, n):
     import networkx as nx
 
@@ -102,6 +112,8 @@ def main():
         rows.append((metric, "scipy csgraph", *sp, sp[2] / ours[2]))
 
     print()
+    env_threads = os.environ.get("FMNBENCH_THREADS")
+    print(f"taichi CPU threads: {taichi_threads()} (FMNBENCH_THREADS={env_threads})")
     print(
         f"{'metric':<10} {'method':<18} {'value':>18} {'first ms':>10} {'warm ms':>10} "
         f"{'warm / ours':>12}"
