@@ -4,7 +4,9 @@ Graph: RGG(r) on N uniform points in [-1, 1]^2 (default N = 1000, r = 0.14, abou
 points drawn with numpy.random.default_rng(SeedSequence(seed)).
 
 "first" is the first call in this process (for fmnbench it includes Taichi start-up and kernel
-compilation or offline-cache load); "warm" is the median of --repeat further calls. Speed-ups
+compilation or offline-cache load); "warm" is the median of --repeat further calls (networkx:
+--nx-repeat, scipy: --repeat / 3), the methods of a metric called in turn, round after round, so
+that load from other processes hits them alike. Speed-ups
 are warm(baseline) / warm(fmnbench). Every method's value is printed so the runs can be checked
 against each other. For the Euclidean metric the 4-ary-heap Dijkstra kernel (the fallback for
 graphs with a very large longest / shortest edge ratio) is timed next to the default Dial
@@ -20,16 +22,27 @@ import time
 import numpy as np
 
 
-def timed(fn, repeat):
-    t0 = time.perf_counter()
-    value = fn()
-    first = time.perf_counter() - t0
-    ts = []
-    for _ in range(repeat):
+def timed_interleaved(methods):
+    """``methods``: list of ``(fn, repeat)``. Calls each once (the "first" time), then runs
+    rounds in which every method still short of its ``repeat`` warm calls is called once, so
+    that a change in the machine's load hits all methods alike. Returns, per method,
+    ``(value, first, median warm)``."""
+    values, firsts = [], []
+    for fn, _ in methods:
         t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return value, first, float(np.median(ts))
+        values.append(fn())
+        firsts.append(time.perf_counter() - t0)
+    warm = [[] for _ in methods]
+    for r in range(max(rep for _, rep in methods)):
+        for (fn, rep), ts in zip(methods, warm):
+            if r < rep:
+                t0 = time.perf_counter()
+                fn()
+                ts.append(time.perf_counter() - t0)
+    return [
+        (v, f, float(np.median(ts)) if ts else float("nan"))
+        for v, f, ts in zip(values, firsts, warm)
+    ]
 
 
 def scipy_efficiency(graph, weighted):
@@ -98,18 +111,24 @@ def main():
 
     rows = []
     for metric in ("hop", "euclidean"):
-        ours = timed(lambda m=metric: metrics.efficiency(g, m), args.repeat)
-        if metric == "hop":
-            ref = timed(lambda: nx.global_efficiency(G), args.nx_repeat)
-        else:
-            ref = timed(lambda: networkx_euclidean(G, g.n_nodes), args.nx_repeat)
-        sp = timed(lambda m=metric: scipy_efficiency(g, m == "euclidean"), args.repeat // 3 or 1)
-        rows.append((metric, "fmnbench (taichi)", *ours, 1.0))
+        methods = [("fmnbench (taichi)", lambda m=metric: metrics.efficiency(g, m), args.repeat)]
         if metric == "euclidean":
-            heap = timed(lambda: heap_kernel_efficiency(g), args.repeat)
-            rows.append((metric, "fmnbench heap", *heap, heap[2] / ours[2]))
-        rows.append((metric, "networkx", *ref, ref[2] / ours[2]))
-        rows.append((metric, "scipy csgraph", *sp, sp[2] / ours[2]))
+            methods.append(("fmnbench heap", lambda: heap_kernel_efficiency(g), args.repeat))
+        if metric == "hop":
+            methods.append(("networkx", lambda: nx.global_efficiency(G), args.nx_repeat))
+        else:
+            methods.append(("networkx", lambda: networkx_euclidean(G, g.n_nodes), args.nx_repeat))
+        methods.append(
+            (
+                "scipy csgraph",
+                lambda m=metric: scipy_efficiency(g, m == "euclidean"),
+                args.repeat // 3 or 1,
+            )
+        )
+        results = timed_interleaved([(fn, rep) for _, fn, rep in methods])
+        ours = results[0][2]
+        for (name, _, _), res in zip(methods, results):
+            rows.append((metric, name, *res, res[2] / ours))
 
     print()
     env_threads = os.environ.get("FMNBENCH_THREADS")
