@@ -252,3 +252,36 @@ def test_colleagues_are_same_level_touching_boxes():
         for s in np.flatnonzero(row >= 0):
             c = row[s]
             assert (ix[c] - ix[b], iy[c] - iy[b]) == (s // 3 - 1, s % 3 - 1)
+
+
+def test_vectorisable_log():
+    import taichi as ti
+
+    from fmnbench import runtime
+    from fmnbench.kernels import fmm_ops
+
+    runtime.ensure_init()
+
+    @ti.kernel
+    def log_of(x: ti.types.ndarray(dtype=ti.f64, ndim=1), out: ti.types.ndarray(dtype=ti.f64,
+                                                                                  ndim=1)):
+        for i in range(x.shape[0]):
+            out[i] = fmm_ops._log(x[i])
+
+    rng = np.random.default_rng(10)
+    x = np.concatenate([np.exp(rng.uniform(-708, 709, 200_000)), 2.0 ** np.arange(-1022, 1024),
+                        np.sqrt(0.5) * (1 + np.linspace(-1e-15, 1e-15, 11)),
+                        np.sqrt(2.0) * (1 + np.linspace(-1e-15, 1e-15, 11)),
+                        [np.finfo(float).tiny, np.finfo(float).max, 1.0]])
+    out = np.empty_like(x)
+    log_of(x, out)
+    ref = np.log(x)
+    assert np.all(np.abs(out - ref) <= 4 * np.spacing(np.maximum(np.abs(ref), 1.0)))
+
+
+def test_p2p_at_tiny_and_huge_distances():
+    x = np.array([[0.0, 0.0], [1e-150, 0.0], [1.0, 1.0], [1e150, 0.0]])
+    res = F.fmm(x, [1.0, 2.0, 3.0, 4.0])
+    pd, gd = F.direct(x, [1.0, 2.0, 3.0, 4.0])
+    np.testing.assert_allclose(res.potential, pd, rtol=1e-14)
+    np.testing.assert_allclose(res.gradient, gd, rtol=1e-14)

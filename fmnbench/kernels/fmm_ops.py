@@ -303,21 +303,76 @@ def m2p(leaves: i32_1d, ptr: i64_1d, idx: i32_1d, sstart: i32_1d, send: i32_1d, 
                     grad[i, 1] -= fp[1]
 
 
+#: Targets per block in :func:`p2p`: one pass over the sources serves the whole block.
+P2P_LANES = 8
+
+
+@ti.func
+def _log(x: ti.f64) -> ti.f64:
+    """log(x) for finite normal x > 0 in plain arithmetic, which LLVM can vectorise (a libm call
+    it cannot): x = 2^e m with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s) with
+    s = (m-1)/(m+1), |s| < 0.172, summed to s^21 (truncation < 1e-18 relative; about 1 ulp in
+    all). Subnormal x never come here: Taichi's CPU threads flush them to zero."""
+    bits = ti.bit_cast(x, ti.i64)
+    e = ti.cast((bits >> ti.i64(52)) & ti.i64(0x7FF), ti.i32) - 1023
+    m = ti.bit_cast((bits & ti.i64(0x000FFFFFFFFFFFFF)) | ti.i64(0x3FF0000000000000), ti.f64)
+    big = m > 1.4142135623730951
+    m = ti.select(big, 0.5 * m, m)
+    e = ti.select(big, e + 1, e)
+    s = (m - 1.0) / (m + 1.0)
+    z = s * s
+    poly = 1.0 / 21.0
+    for k in ti.static(range(9, -1, -1)):
+        poly = poly * z + ti.static(1.0 / (2 * k + 1))
+    return ti.cast(e, ti.f64) * 0.6931471805599453 + 2.0 * s * poly
+
+
 @ti.kernel
 def p2p(leaves: i32_1d, adj_ptr: i64_1d, adj_idx: i32_1d, sstart: i32_1d, send: i32_1d,
         tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, pot: f64_1d,
         grad: f64_2d):
-    """List 1: the leaf itself and its adjacent leaves, by direct summation."""
+    """List 1: the leaf itself and its adjacent leaves, by direct summation. The leaf's targets
+    go in blocks of ``P2P_LANES`` (the last block repeats its last target and drops the copies),
+    so the per-target arithmetic of each source vectorises across the block."""
+    W = ti.static(P2P_LANES)
     for t in range(leaves.shape[0]):
         b = leaves[t]
-        for i in range(tstart[b], tend[b]):
-            px = tpts[i, 0]
-            py = tpts[i, 1]
-            g = _p2p_range(px, py, spts, sq, sstart[b], send[b])
-            for s in range(ti.cast(adj_ptr[b], ti.i32), ti.cast(adj_ptr[b + 1], ti.i32)):
-                c = adj_idx[s]
-                g += _p2p_range(px, py, spts, sq, sstart[c], send[c])
-            pot[i] += g[2]
-            grad[i, 0] += g[0]
-            grad[i, 1] += g[1]
-
+        i0 = tstart[b]
+        i1 = tend[b]
+        a0 = ti.cast(adj_ptr[b], ti.i32)
+        a1 = ti.cast(adj_ptr[b + 1], ti.i32)
+        for blk in range((i1 - i0 + W - 1) // W):
+            px = ti.Vector.zero(ti.f64, W)
+            py = ti.Vector.zero(ti.f64, W)
+            for l in ti.static(range(W)):
+                i = ti.min(i0 + W * blk + l, i1 - 1)
+                px[l] = tpts[i, 0]
+                py[l] = tpts[i, 1]
+            ps = ti.Vector.zero(ti.f64, W)
+            gx = ti.Vector.zero(ti.f64, W)
+            gy = ti.Vector.zero(ti.f64, W)
+            for r in range(a0 - 1, a1):
+                c = b  # r = a0 - 1: the leaf itself
+                if r >= a0:
+                    c = adj_idx[r]
+                for j in range(sstart[c], send[c]):
+                    sx = spts[j, 0]
+                    sy = spts[j, 1]
+                    qj = sq[j]
+                    for l in ti.static(range(W)):
+                        dx = px[l] - sx
+                        dy = py[l] - sy
+                        r2 = dx * dx + dy * dy
+                        apart = r2 > 0.0
+                        q = ti.select(apart, qj, 0.0)
+                        r2 = ti.select(apart, r2, 1.0)
+                        inv = q / r2
+                        ps[l] += q * _log(r2)
+                        gx[l] += inv * dx
+                        gy[l] += inv * dy
+            for l in ti.static(range(W)):
+                i = i0 + W * blk + l
+                if i < i1:
+                    pot[i] += 0.5 * ps[l]
+                    grad[i, 0] += gx[l]
+                    grad[i, 1] += gy[l]
