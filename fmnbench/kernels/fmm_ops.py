@@ -36,24 +36,89 @@ def cinv(a):
     return vec2(a[0] / d, -a[1] / d)
 
 
+# ---- evaluation at targets, LANES at a time ------------------------------------------------------
+#: Targets per block in the kernels that evaluate at targets: one pass over a source box (or
+#: expansion) serves the block, and the per-target arithmetic, written across the block's lanes,
+#: vectorises. The last block of a box repeats its last target and drops the copies.
+LANES = 8
+
+
 @ti.func
-def _p2p_range(px: ti.f64, py: ti.f64, spts: ti.template(), sq: ti.template(), j0: ti.i32,
-               j1: ti.i32) -> ti.math.vec3:
-    # (grad_x, grad_y, pot) at (px, py) of the sources j0..j1-1
-    pot = 0.0
-    gx = 0.0
-    gy = 0.0
+def _log(x: ti.f64) -> ti.f64:
+    """log(x) for finite normal x > 0 in plain arithmetic, which LLVM can vectorise (a libm call
+    it cannot): x = 2^e m with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s) with
+    s = (m-1)/(m+1), |s| < 0.172, summed to s^21 (truncation < 1e-18 relative; about 1 ulp in
+    all). Subnormal x never come here: Taichi's CPU threads flush them to zero."""
+    bits = ti.bit_cast(x, ti.i64)
+    e = ti.cast((bits >> ti.i64(52)) & ti.i64(0x7FF), ti.i32) - 1023
+    m = ti.bit_cast((bits & ti.i64(0x000FFFFFFFFFFFFF)) | ti.i64(0x3FF0000000000000), ti.f64)
+    big = m > 1.4142135623730951
+    m = ti.select(big, 0.5 * m, m)
+    e = ti.select(big, e + 1, e)
+    s = (m - 1.0) / (m + 1.0)
+    z = s * s
+    poly = 1.0 / 21.0
+    for k in ti.static(range(9, -1, -1)):
+        poly = poly * z + ti.static(1.0 / (2 * k + 1))
+    return ti.cast(e, ti.f64) * 0.6931471805599453 + 2.0 * s * poly
+
+
+@ti.func
+def _lane_points(tpts: ti.template(), i0: ti.i32, i1: ti.i32):
+    """x and y of the targets i0 .. i0 + LANES - 1 (lanes past i1 - 1 repeat it)."""
+    px = ti.Vector.zero(ti.f64, LANES)
+    py = ti.Vector.zero(ti.f64, LANES)
+    for l in ti.static(range(LANES)):
+        i = ti.min(i0 + l, i1 - 1)
+        px[l] = tpts[i, 0]
+        py[l] = tpts[i, 1]
+    return px, py
+
+
+@ti.func
+def _lane_store(pot: ti.template(), grad: ti.template(), i0: ti.i32, i1: ti.i32, f, gx, gy):
+    """Add (f, gx, gy) of lanes i0 .. i1 - 1 to the potential and gradient."""
+    for l in ti.static(range(LANES)):
+        i = i0 + l
+        if i < i1:
+            pot[i] += f[l]
+            grad[i, 0] += gx[l]
+            grad[i, 1] += gy[l]
+
+
+@ti.func
+def _p2p_lanes(px, py, spts: ti.template(), sq: ti.template(), j0: ti.i32, j1: ti.i32):
+    """(potential, grad x, grad y) at the lane targets of the sources j0 .. j1 - 1."""
+    f = ti.Vector.zero(ti.f64, LANES)
+    gx = ti.Vector.zero(ti.f64, LANES)
+    gy = ti.Vector.zero(ti.f64, LANES)
     for j in range(j0, j1):
-        dx = px - spts[j, 0]
-        dy = py - spts[j, 1]
-        r2 = dx * dx + dy * dy
-        if r2 > 0.0:
-            q = sq[j]
+        sx = spts[j, 0]
+        sy = spts[j, 1]
+        qj = sq[j]
+        for l in ti.static(range(LANES)):
+            dx = px[l] - sx
+            dy = py[l] - sy
+            r2 = dx * dx + dy * dy
+            apart = r2 > 0.0
+            q = ti.select(apart, qj, 0.0)
+            r2 = ti.select(apart, r2, 1.0)
             inv = q / r2
-            pot += 0.5 * q * ti.log(r2)
-            gx += inv * dx
-            gy += inv * dy
-    return ti.math.vec3(gx, gy, pot)
+            f[l] += q * _log(r2)
+            gx[l] += inv * dx
+            gy[l] += inv * dy
+    return 0.5 * f, gx, gy
+
+
+@ti.func
+def _p2p_box(pot: ti.template(), grad: ti.template(), tpts: ti.template(), i0: ti.i32,
+             i1: ti.i32, spts: ti.template(), sq: ti.template(), j0: ti.i32, j1: ti.i32):
+    """Direct sum of the sources j0 .. j1 - 1 at the targets i0 .. i1 - 1."""
+    for blk in range((i1 - i0 + LANES - 1) // LANES):
+        k0 = i0 + LANES * blk
+        px, py = _lane_points(tpts, k0, i1)
+        f, gx, gy = _p2p_lanes(px, py, spts, sq, j0, j1)
+        _lane_store(pot, grad, k0, i1, f, gx, gy)
 
 
 # ---- upward pass ------------------------------------------------------------------------------
@@ -201,11 +266,7 @@ def p2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d
         for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
             c = idx[s]
             if direct:
-                for i in range(tstart[b], tend[b]):
-                    g = _p2p_range(tpts[i, 0], tpts[i, 1], spts, sq, sstart[c], send[c])
-                    pot[i] += g[2]
-                    grad[i, 0] += g[0]
-                    grad[i, 1] += g[1]
+                _p2p_box(pot, grad, tpts, tstart[b], tend[b], spts, sq, sstart[c], send[c])
             else:
                 for j in range(sstart[c], send[c]):
                     y = vec2(spts[j, 0] - cx, spts[j, 1] - cy)
@@ -247,23 +308,27 @@ def l2l(ids: i32_1d, lo: ti.i32, hi: ti.i32, parent: i32_1d, ntrg: i32_1d, cente
 @ti.kernel
 def l2p(leaves: i32_1d, tstart: i32_1d, tend: i32_1d, tpts: f64_2d, center: f64_2d,
         side: f64_1d, p: ti.i32, L: c_2d, pot: f64_1d, grad: f64_2d):
+    """Local expansions at the targets of their leaves (Horner), LANES targets at a time."""
     for t in range(leaves.shape[0]):
         b = leaves[t]
         r = side[b]
-        cx = center[b, 0]
-        cy = center[b, 1]
-        for i in range(tstart[b], tend[b]):
-            u = vec2((tpts[i, 0] - cx) / r, (tpts[i, 1] - cy) / r)
-            f = L[b, p]
-            g = p * L[b, p]
+        i1 = tend[b]
+        for blk in range((i1 - tstart[b] + LANES - 1) // LANES):
+            k0 = tstart[b] + LANES * blk
+            px, py = _lane_points(tpts, k0, i1)
+            ur = (px - center[b, 0]) / r
+            ui = (py - center[b, 1]) / r
+            fr = ti.Vector.zero(ti.f64, LANES) + L[b, p][0]
+            fi = ti.Vector.zero(ti.f64, LANES) + L[b, p][1]
+            gr = p * fr
+            gi = p * fi
             for jj in range(p):
                 l = p - 1 - jj
-                f = cmul(f, u) + L[b, l]
+                c = L[b, l]
+                fr, fi = fr * ur - fi * ui + c[0], fr * ui + fi * ur + c[1]
                 if l >= 1:
-                    g = cmul(g, u) + l * L[b, l]
-            pot[i] += f[0]
-            grad[i, 0] += g[0] / r
-            grad[i, 1] -= g[1] / r
+                    gr, gi = gr * ur - gi * ui + l * c[0], gr * ui + gi * ur + l * c[1]
+            _lane_store(pot, grad, k0, i1, fr, gr / r, -gi / r)
 
 
 @ti.kernel
@@ -271,108 +336,73 @@ def m2p(leaves: i32_1d, ptr: i64_1d, idx: i32_1d, sstart: i32_1d, send: i32_1d, 
         tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, center: f64_2d, side: f64_1d,
         p: ti.i32, direct_max: ti.i32, M: c_2d, pot: f64_1d, grad: f64_2d):
     """List 3: multipoles of boxes c at the targets of leaf b, or P2P when c has at most
-    ``direct_max`` sources."""
+    ``direct_max`` sources; LANES targets at a time."""
     for t in range(leaves.shape[0]):
         b = leaves[t]
+        i1 = tend[b]
         for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
             c = idx[s]
             if send[c] - sstart[c] <= direct_max:
-                for i in range(tstart[b], tend[b]):
-                    g = _p2p_range(tpts[i, 0], tpts[i, 1], spts, sq, sstart[c], send[c])
-                    pot[i] += g[2]
-                    grad[i, 0] += g[0]
-                    grad[i, 1] += g[1]
+                _p2p_box(pot, grad, tpts, tstart[b], i1, spts, sq, sstart[c], send[c])
             else:
                 r = side[c]
                 a0 = M[c, 0][0]
-                for i in range(tstart[b], tend[b]):
-                    dz = vec2(tpts[i, 0] - center[c, 0], tpts[i, 1] - center[c, 1])
-                    idz = cinv(dz)
-                    w = r * idz
-                    s1 = M[c, p]
-                    s2 = p * M[c, p]
+                for blk in range((i1 - tstart[b] + LANES - 1) // LANES):
+                    k0 = tstart[b] + LANES * blk
+                    px, py = _lane_points(tpts, k0, i1)
+                    dx = px - center[c, 0]
+                    dy = py - center[c, 1]
+                    d2 = dx * dx + dy * dy
+                    # 1/dz and w = r/dz
+                    zr = dx / d2
+                    zi = -dy / d2
+                    wr = r * zr
+                    wi = r * zi
+                    # s1 = sum_k A_k w^k, s2 = sum_k k A_k w^k by Horner
+                    s1r = ti.Vector.zero(ti.f64, LANES) + M[c, p][0]
+                    s1i = ti.Vector.zero(ti.f64, LANES) + M[c, p][1]
+                    s2r = p * s1r
+                    s2i = p * s1i
                     for jj in range(p - 1):
                         k = p - 1 - jj
-                        s1 = cmul(s1, w) + M[c, k]
-                        s2 = cmul(s2, w) + k * M[c, k]
-                    s1 = cmul(s1, w)
-                    s2 = cmul(s2, w)
-                    fp = cmul(vec2(a0, 0.0) - s2, idz)
-                    pot[i] += a0 * 0.5 * ti.log(dz[0] * dz[0] + dz[1] * dz[1]) + s1[0]
-                    grad[i, 0] += fp[0]
-                    grad[i, 1] -= fp[1]
-
-
-#: Targets per block in :func:`p2p`: one pass over the sources serves the whole block.
-P2P_LANES = 8
-
-
-@ti.func
-def _log(x: ti.f64) -> ti.f64:
-    """log(x) for finite normal x > 0 in plain arithmetic, which LLVM can vectorise (a libm call
-    it cannot): x = 2^e m with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s) with
-    s = (m-1)/(m+1), |s| < 0.172, summed to s^21 (truncation < 1e-18 relative; about 1 ulp in
-    all). Subnormal x never come here: Taichi's CPU threads flush them to zero."""
-    bits = ti.bit_cast(x, ti.i64)
-    e = ti.cast((bits >> ti.i64(52)) & ti.i64(0x7FF), ti.i32) - 1023
-    m = ti.bit_cast((bits & ti.i64(0x000FFFFFFFFFFFFF)) | ti.i64(0x3FF0000000000000), ti.f64)
-    big = m > 1.4142135623730951
-    m = ti.select(big, 0.5 * m, m)
-    e = ti.select(big, e + 1, e)
-    s = (m - 1.0) / (m + 1.0)
-    z = s * s
-    poly = 1.0 / 21.0
-    for k in ti.static(range(9, -1, -1)):
-        poly = poly * z + ti.static(1.0 / (2 * k + 1))
-    return ti.cast(e, ti.f64) * 0.6931471805599453 + 2.0 * s * poly
+                        m = M[c, k]
+                        s1r, s1i = s1r * wr - s1i * wi + m[0], s1r * wi + s1i * wr + m[1]
+                        s2r, s2i = s2r * wr - s2i * wi + k * m[0], s2r * wi + s2i * wr + k * m[1]
+                    s1r, s1i = s1r * wr - s1i * wi, s1r * wi + s1i * wr
+                    s2r, s2i = s2r * wr - s2i * wi, s2r * wi + s2i * wr
+                    # f' = (a0 - s2) / dz
+                    er = a0 - s2r
+                    fpr = er * zr + s2i * zi
+                    fpi = er * zi - s2i * zr
+                    f = ti.Vector.zero(ti.f64, LANES)
+                    for l in ti.static(range(LANES)):
+                        f[l] = 0.5 * a0 * _log(d2[l]) + s1r[l]
+                    _lane_store(pot, grad, k0, i1, f, fpr, -fpi)
 
 
 @ti.kernel
 def p2p(leaves: i32_1d, adj_ptr: i64_1d, adj_idx: i32_1d, sstart: i32_1d, send: i32_1d,
         tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, pot: f64_1d,
         grad: f64_2d):
-    """List 1: the leaf itself and its adjacent leaves, by direct summation. The leaf's targets
-    go in blocks of ``P2P_LANES`` (the last block repeats its last target and drops the copies),
-    so the per-target arithmetic of each source vectorises across the block."""
-    W = ti.static(P2P_LANES)
+    """List 1: the leaf itself and its adjacent leaves, by direct summation, LANES targets at a
+    time."""
     for t in range(leaves.shape[0]):
         b = leaves[t]
-        i0 = tstart[b]
         i1 = tend[b]
         a0 = ti.cast(adj_ptr[b], ti.i32)
         a1 = ti.cast(adj_ptr[b + 1], ti.i32)
-        for blk in range((i1 - i0 + W - 1) // W):
-            px = ti.Vector.zero(ti.f64, W)
-            py = ti.Vector.zero(ti.f64, W)
-            for l in ti.static(range(W)):
-                i = ti.min(i0 + W * blk + l, i1 - 1)
-                px[l] = tpts[i, 0]
-                py[l] = tpts[i, 1]
-            ps = ti.Vector.zero(ti.f64, W)
-            gx = ti.Vector.zero(ti.f64, W)
-            gy = ti.Vector.zero(ti.f64, W)
+        for blk in range((i1 - tstart[b] + LANES - 1) // LANES):
+            k0 = tstart[b] + LANES * blk
+            px, py = _lane_points(tpts, k0, i1)
+            f = ti.Vector.zero(ti.f64, LANES)
+            gx = ti.Vector.zero(ti.f64, LANES)
+            gy = ti.Vector.zero(ti.f64, LANES)
             for r in range(a0 - 1, a1):
                 c = b  # r = a0 - 1: the leaf itself
                 if r >= a0:
                     c = adj_idx[r]
-                for j in range(sstart[c], send[c]):
-                    sx = spts[j, 0]
-                    sy = spts[j, 1]
-                    qj = sq[j]
-                    for l in ti.static(range(W)):
-                        dx = px[l] - sx
-                        dy = py[l] - sy
-                        r2 = dx * dx + dy * dy
-                        apart = r2 > 0.0
-                        q = ti.select(apart, qj, 0.0)
-                        r2 = ti.select(apart, r2, 1.0)
-                        inv = q / r2
-                        ps[l] += q * _log(r2)
-                        gx[l] += inv * dx
-                        gy[l] += inv * dy
-            for l in ti.static(range(W)):
-                i = i0 + W * blk + l
-                if i < i1:
-                    pot[i] += 0.5 * ps[l]
-                    grad[i, 0] += gx[l]
-                    grad[i, 1] += gy[l]
+                df, dgx, dgy = _p2p_lanes(px, py, spts, sq, sstart[c], send[c])
+                f += df
+                gx += dgx
+                gy += dgy
+            _lane_store(pot, grad, k0, i1, f, gx, gy)
