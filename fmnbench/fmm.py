@@ -30,8 +30,8 @@ from . import runtime
 from .tree import QuadTree, quadtree
 from .validate import as_charges, as_points, check_eps, check_leaf_size
 
-#: Largest expansion order whose M2L kernel is compiled fully unrolled (its compile time grows
-#: about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernel.
+#: Largest expansion order whose M2L/M2M/L2L kernels are compiled fully unrolled (M2L's compile
+#: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
 UNROLL_MAX_P = 30
 
 _STAGES = ("tree", "lists", "p2m", "m2m", "m2l", "p2l", "l2l", "l2p", "m2p", "p2p")
@@ -72,6 +72,21 @@ def _m2l_offsets(p: int):
     inv = np.ones((49, p + 1), complex)
     inv[:, 1:] = np.cumprod(np.broadcast_to((1.0 / d)[:, None], (49, p)), axis=1)
     return np.ascontiguousarray(np.stack([inv.real, inv.imag], axis=-1)), np.log(np.abs(d))
+
+
+def _child_shifts(p: int):
+    """Offsets of the quadrant-q child's centre from its parent's, in parent sides:
+    d_q = (+-1/4) + i (+-1/4) (x sign from bit 0 of q, y from bit 1); returns d_q^l and
+    (1/(2 d_q))^l for l = 0..p as (4, p+1, 2) re/im tables."""
+    q = np.arange(4)
+    d = np.where(q & 1, 0.25, -0.25) + 1j * np.where(q & 2, 0.25, -0.25)
+
+    def powers(z):
+        out = np.ones((4, p + 1), complex)
+        out[:, 1:] = np.cumprod(np.broadcast_to(z[:, None], (4, p)), axis=1)
+        return np.ascontiguousarray(np.stack([out.real, out.imag], axis=-1))
+
+    return powers(d), powers(0.5 / d)
 
 
 def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
@@ -226,17 +241,30 @@ def _evaluate(plan: _Plan, timings: dict):
         ti.sync()
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
 
+    unrolled = p <= UNROLL_MAX_P
+    dpow, spow = _child_shifts(p)
+
     def up():
         for lev in range(plan.depth - 1, -1, -1):
             lo, hi = int(lb[lev]), int(lb[lev + 1])
-            if hi > lo:
+            if hi <= lo:
+                continue
+            if unrolled:
+                K.m2m_unrolled(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc,
+                               dpow, spow, p, M)
+            else:
                 K.m2m(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc,
                       plan.center, plan.side, binom, p, M, work)
 
     def down():
         for lev in range(1, plan.depth + 1):
             lo, hi = int(lb[lev]), int(lb[lev + 1])
-            if hi > lo:
+            if hi <= lo:
+                continue
+            if unrolled:
+                K.l2l_unrolled(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.ix, plan.iy,
+                               dpow, spow, p, L)
+            else:
                 K.l2l(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.center, plan.side,
                       binom, p, L, work)
 
@@ -246,7 +274,7 @@ def _evaluate(plan: _Plan, timings: dict):
                                    plan.center, plan.side, p, M))
     stage("m2m", up)
     if len(tb):
-        if p <= UNROLL_MAX_P:
+        if unrolled:
             shifts, log_d = _m2l_offsets(p)
             stage("m2l", lambda: K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy,
                                                 plan.side, shifts, log_d, p, M, L))

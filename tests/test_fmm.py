@@ -226,7 +226,7 @@ def test_agrees_with_pyfmmlib():
 
 @pytest.mark.parametrize("targets", [False, True])
 def test_unrolled_m2l_matches_loop_kernel(monkeypatch, targets):
-    # the fully unrolled same-level M2L (p <= UNROLL_MAX_P) and the loop kernel used beyond it
+    # the unrolled M2L/M2M/L2L kernels (p <= UNROLL_MAX_P) and the loop kernels used beyond it
     rng = np.random.default_rng(6)
     x = _clusters(rng, 3000)
     q = rng.normal(size=len(x))
