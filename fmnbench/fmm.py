@@ -228,12 +228,8 @@ def _evaluate(plan: _Plan, timings: dict):
     grad = np.zeros((nt, 2))
     M = np.zeros((B, p + 1, 2))
     L = np.zeros((B, p + 1, 2))
-    work = np.zeros((max(B, 1), p + 1, 2))
-    binom = _binomials(2 * p + 1)
-    kk = np.arange(p + 1)
-    hankel = np.ascontiguousarray(binom[np.maximum(kk[:, None] + kk[None, :] - 1, 0),
-                                        np.maximum(kk[None, :] - 1, 0)])
     lb = plan.level_bounds
+    tb, tl = plan.trg_boxes, plan.trg_leaves
 
     def stage(name, fn):
         t0 = time.perf_counter()
@@ -241,46 +237,56 @@ def _evaluate(plan: _Plan, timings: dict):
         ti.sync()
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
 
-    unrolled = p <= UNROLL_MAX_P
-    dpow, spow = _child_shifts(p)
+    # The translations: unrolled kernels with offset tables, or loop kernels for large p.
+    if p <= UNROLL_MAX_P:
+        dpow, spow = _child_shifts(p)
+        shifts, log_d = _m2l_offsets(p)
+
+        def m2m(lo, hi):
+            K.m2m_unrolled(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc, dpow,
+                           spow, p, M)
+
+        def l2l(lo, hi):
+            K.l2l_unrolled(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.ix, plan.iy, dpow,
+                           spow, p, L)
+
+        def m2l():
+            K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
+                           p, M, L)
+    else:
+        work = np.zeros((max(B, 1), p + 1, 2))
+        binom = _binomials(2 * p + 1)
+        kk = np.arange(p + 1)
+        hankel = np.ascontiguousarray(binom[np.maximum(kk[:, None] + kk[None, :] - 1, 0),
+                                            np.maximum(kk[None, :] - 1, 0)])
+
+        def m2m(lo, hi):
+            K.m2m(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc, plan.center,
+                  plan.side, binom, p, M, work)
+
+        def l2l(lo, hi):
+            K.l2l(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.center, plan.side, binom,
+                  p, L, work)
+
+        def m2l():
+            K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, work)
 
     def up():
         for lev in range(plan.depth - 1, -1, -1):
-            lo, hi = int(lb[lev]), int(lb[lev + 1])
-            if hi <= lo:
-                continue
-            if unrolled:
-                K.m2m_unrolled(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc,
-                               dpow, spow, p, M)
-            else:
-                K.m2m(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc,
-                      plan.center, plan.side, binom, p, M, work)
+            if lb[lev + 1] > lb[lev]:
+                m2m(int(lb[lev]), int(lb[lev + 1]))
 
     def down():
         for lev in range(1, plan.depth + 1):
-            lo, hi = int(lb[lev]), int(lb[lev + 1])
-            if hi <= lo:
-                continue
-            if unrolled:
-                K.l2l_unrolled(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.ix, plan.iy,
-                               dpow, spow, p, L)
-            else:
-                K.l2l(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.center, plan.side,
-                      binom, p, L, work)
+            if lb[lev + 1] > lb[lev]:
+                l2l(int(lb[lev]), int(lb[lev + 1]))
 
-    tb, tl = plan.trg_boxes, plan.trg_leaves
     if len(plan.src_leaves):
         stage("p2m", lambda: K.p2m(plan.src_leaves, plan.sstart, plan.send, plan.spts, plan.sq,
                                    plan.center, plan.side, p, M))
     stage("m2m", up)
     if len(tb):
-        if unrolled:
-            shifts, log_d = _m2l_offsets(p)
-            stage("m2l", lambda: K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy,
-                                                plan.side, shifts, log_d, p, M, L))
-        else:
-            stage("m2l", lambda: K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel,
-                                       p, M, L, work))
+        stage("m2l", m2l)
         stage("p2l", lambda: K.p2l(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
                                    plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
                                    plan.tpts, plan.center, plan.side, p, p, L, pot, grad))

@@ -285,3 +285,28 @@ def test_p2p_at_tiny_and_huge_distances():
     pd, gd = F.direct(x, [1.0, 2.0, 3.0, 4.0])
     np.testing.assert_allclose(res.potential, pd, rtol=1e-14)
     np.testing.assert_allclose(res.gradient, gd, rtol=1e-14)
+
+
+def test_warm_calls_do_not_recompile():
+    # new sizes, separate targets and prebuilt trees reuse the compiled kernels (ndarray
+    # arguments; only p is a compile-time parameter)
+    from fmnbench.kernels import fmm_ops, lists
+
+    kernels = [getattr(m, n) for m in (fmm_ops, lists) for n in dir(m)
+               if hasattr(getattr(getattr(m, n), "_primal", None), "compiled_kernels")]
+    if not kernels:
+        pytest.skip("this Taichi version keeps compiled kernels elsewhere")
+
+    def compiled():
+        return {k.__name__: len(k._primal.compiled_kernels) for k in kernels}
+
+    rng = np.random.default_rng(12)
+    x = _clusters(rng, 3000)
+    F.fmm(x, rng.normal(size=len(x)))
+    F.fmm(x, rng.normal(size=len(x)), targets=x[:100] + 0.01)
+    before = compiled()
+    for n in (500, 7000):
+        y = _uniform(rng, n)
+        F.fmm(y, rng.normal(size=n))
+        F.fmm(y, rng.normal(size=n), targets=_clusters(rng, n // 2))
+    assert compiled() == before

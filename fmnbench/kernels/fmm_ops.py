@@ -10,6 +10,11 @@ Complex numbers are ``vec2`` (re, im). Expansion arrays are (B, p+1) ndarrays of
 ``work`` is a (rows, p+1) vec2 scratch array, one private row per parallel item. Every kernel
 writes each output slot from one parallel item only, so no atomics are needed. Pairs at
 distance exactly 0 contribute nothing (P2P skips them; expansions only meet separated boxes).
+
+Speed: LLVM vectorises straight-line code (SLP) but not Taichi's inner loops, so the
+translations M2M/M2L/L2L have ``*_unrolled`` variants for a compile-time p (binomials as
+constants, geometry from small offset tables, expansions in registers), and the kernels that
+evaluate at targets work on blocks of ``LANES`` targets with a log in plain arithmetic.
 """
 
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
