@@ -41,15 +41,15 @@ def colleagues(
     for t in range(hi - lo):
         b = ids[lo + t]
         a = parent[b]
-        for s in ti.static(range(9)):
+        for s in range(9):
             col[b, s] = -1
         if a < 0:
             col[b, 4] = b
         else:
-            for s in ti.static(range(9)):
+            for s in range(9):
                 n = col[a, s]
                 if n >= 0:
-                    for q in ti.static(range(4)):
+                    for q in range(4):
                         c = children[n, q]
                         if c >= 0:
                             dx = ti.cast(ix[c] - ix[b], ti.i32)
@@ -84,11 +84,11 @@ def lists_24(
         n2 = 0
         n4 = 0
         if p >= 0:
-            for s in ti.static(range(9)):
+            for s in range(9):
                 n = col[p, s]
                 if n >= 0:
                     # a colleague of parent(b): its children apart from b are list 2
-                    for q in ti.static(range(4)):
+                    for q in range(4):
                         c = children[n, q]
                         if c >= 0:
                             dx = ti.abs(ix[c] - ix[b])
@@ -101,7 +101,7 @@ def lists_24(
             # but not b
             a = p
             while a >= 0:
-                for s in ti.static(range(9)):
+                for s in range(9):
                     if s != 4:
                         n = col[a, s]
                         if n >= 0:
@@ -137,7 +137,7 @@ def list_3(
     for t in range(leaves.shape[0]):
         b = leaves[t]
         n = 0
-        for s in ti.static(range(9)):
+        for s in range(9):
             if s != 4:
                 root = col[b, s]
                 if root >= 0:
@@ -149,7 +149,7 @@ def list_3(
                                 if is_leaf[i]:
                                     i = skip[i]
                                 else:
-                                    for q in ti.static(range(4)):
+                                    for q in range(4):
                                         c = children[i, q]
                                         if c >= 0:
                                             if nsrc[c] > 0 and _touch(level, ix, iy, c, b) == 0:
