@@ -1,18 +1,23 @@
 """Benchmark of fmnbench.fmm against pyfmmlib's lfmm2dparttarg (FMMLIB2D), side by side.
 
-    .venv/bin/python bench/bench_fmm.py [--n 1e6] [--eps 0.5e-6] [--no-pyfmmlib] [--json out.json]
+    .venv/bin/python bench/bench_fmm.py [--n 1e6] [--eps 0.5e-6] [--repeats 5]
+        [--pyfmmlib-repeats 1] [--no-pyfmmlib] [--json out.json]
 
 N uniform sources in [-1, 1]^2 with mixed-sign charges; potential + gradient at the sources.
-Reports the compile (cold) time separately from warm runs, per-stage times, the relative error
-against the direct sum on a sample of targets, the scaling ladder 1e4, 1e5, 1e6 with its fitted
-log-log slope, and peak memory (max RSS, measured before pyfmmlib runs). Set
-FMNBENCH_OFFLINE_CACHE=0 for a compile time without Taichi's on-disk kernel cache.
+Reports the compile (cold) time separately from warm runs, medians over the repeats (per-stage
+medians for the main case), the relative error against the direct sum on a sample of targets,
+the scaling ladder 1e4, 1e5, 1e6 with its fitted log-log slope (of the medians), and peak memory
+(max RSS, measured before pyfmmlib runs). pyfmmlib and our FMM then run alternately, each
+pyfmmlib run followed by one of ours, so that both see the same machine load; the speedup is
+the ratio of their medians. Set FMNBENCH_OFFLINE_CACHE=0 for a compile time without Taichi's
+on-disk kernel cache.
 """
 
 import argparse
 import importlib
 import json
 import resource
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -51,7 +56,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=float, default=1e6)
     ap.add_argument("--eps", type=float, default=0.5e-6)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--pyfmmlib-repeats", type=int, default=1)
     ap.add_argument("--sample", type=int, default=1000)
     ap.add_argument("--no-pyfmmlib", action="store_true")
     ap.add_argument("--json", type=str, default=None)
@@ -81,13 +87,14 @@ def main():
     for m in ladder:
         x = rng.uniform(-1, 1, (m, 2))
         q = rng.normal(size=m)
-        best, res = np.inf, None
-        for _ in range(args.repeats if m < n else max(1, args.repeats)):
+        runs = []
+        for _ in range(max(1, args.repeats)):
             t = time.perf_counter()
             res = F.fmm(x, q, eps=eps, return_timings=True)
-            best = min(best, time.perf_counter() - t)
-        times[m] = best
-        print(f"N={m:>8d}: {best:.3f} s  (p={res.p})")
+            runs.append((time.perf_counter() - t, res.timings))
+        times[m] = statistics.median(r[0] for r in runs)
+        print(f"N={m:>8d}: median {times[m]:.3f} s, min {min(r[0] for r in runs):.3f} s"
+              f" over {len(runs)} runs  (p={res.p})")
     slope = float(np.polyfit(np.log(list(times)), np.log(list(times.values())), 1)[0]) \
         if len(times) > 1 else float("nan")
     report["ladder_s"] = {str(k): v for k, v in times.items()}
@@ -95,10 +102,10 @@ def main():
     print(f"fitted log-log slope: {slope:.3f}")
 
     # the main case: x, q of size n from the ladder
-    stages = {k: round(v, 4) for k, v in res.timings.items()}
+    stages = {k: round(statistics.median(r[1][k] for r in runs), 4) for k in runs[0][1]}
     report["stages_s"] = stages
     report["ours_s"] = times[n]
-    print("stages (s):", stages)
+    print("stages (s, medians):", stages)
     idx = rng.choice(n, min(args.sample, n), replace=False)
     ep, eg = sample_error(x, q, res.potential, res.gradient, idx)
     report["ours_rel_err"] = {"potential": ep, "gradient": eg}
@@ -109,21 +116,27 @@ def main():
 
     if not args.no_pyfmmlib:
         try:
-            dt, pp, pg = pyfmmlib_run(x, q)
+            import pyfmmlib  # noqa: F401
         except ImportError:
             print("pyfmmlib not installed: comparison skipped")
         else:
-            t = time.perf_counter()
-            F.fmm(x, q, eps=eps)
-            ours_again = time.perf_counter() - t
+            theirs, ours = [], []
+            for _ in range(max(1, args.pyfmmlib_repeats)):
+                dt, pp, pg = pyfmmlib_run(x, q)
+                theirs.append(dt)
+                t = time.perf_counter()
+                F.fmm(x, q, eps=eps)
+                ours.append(time.perf_counter() - t)
+            dt, ours_again = statistics.median(theirs), statistics.median(ours)
             e1, e2 = sample_error(x, q, pp, pg, idx)
             report.update(pyfmmlib_s=dt, ours_again_s=ours_again,
                           pyfmmlib_rel_err={"potential": e1, "gradient": e2},
-                          speedup=dt / min(times[n], ours_again),
+                          speedup=dt / ours_again, speedup_vs_ladder=dt / times[n],
                           ours_vs_pyfmmlib={"potential": rel(res.potential, pp),
                                             "gradient": rel(res.gradient, pg)})
-            print(f"pyfmmlib iprec=2: {dt:.2f} s (ours {times[n]:.2f} s, again {ours_again:.2f} s"
-                  f" right after) -> speedup {report['speedup']:.1f}x")
+            print(f"pyfmmlib iprec=2: {dt:.2f} s, ours right after each: {ours_again:.2f} s"
+                  f" (medians of {len(theirs)}) -> speedup {report['speedup']:.1f}x"
+                  f" ({report['speedup_vs_ladder']:.1f}x against the ladder median)")
             print(f"pyfmmlib rel. error: potential {e1:.2e}, gradient {e2:.2e}")
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2))
