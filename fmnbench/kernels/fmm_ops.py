@@ -53,7 +53,8 @@ def _log(x: ti.f64) -> ti.f64:
     """log(x) for finite normal x > 0 in plain arithmetic, which LLVM can vectorise (a libm call
     it cannot): x = 2^e m with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s) with
     s = (m-1)/(m+1), |s| < 0.172, summed to s^21 (truncation < 1e-18 relative; about 1 ulp in
-    all). Subnormal x never come here: Taichi's CPU threads flush them to zero."""
+    all). The callers pass squared distances computed in the kernel, which are never subnormal:
+    Taichi's CPU threads flush subnormal results to zero (and P2P drops r^2 = 0)."""
     bits = ti.bit_cast(x, ti.i64)
     e = ti.cast((bits >> ti.i64(52)) & ti.i64(0x7FF), ti.i32) - 1023
     m = ti.bit_cast((bits & ti.i64(0x000FFFFFFFFFFFFF)) | ti.i64(0x3FF0000000000000), ti.f64)
