@@ -58,7 +58,7 @@ def plot(out) -> list[str]:
     fig, axes = plt.subplots(2, 2, figsize=(12, 9))
     for ax, (q, label) in zip(axes.ravel(), PANELS, strict=True):
         draw_panel(ax, data, q, label, kind, thr, logy="per_edge" in q, fmn_r=fmn_r)
-    axes[0, 0].legend(fontsize=8, loc="lower right")
+    axes[0, 0].legend(fontsize=8, loc="upper left")
     fig.suptitle(f"Network metrics over {n} trials (mean and {BAND_LABEL[kind]}); "
                  f"uniform points in [-1, 1]² in the scenario's ambient potential", fontsize=11)
     fig.tight_layout()
