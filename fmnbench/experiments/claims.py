@@ -420,6 +420,7 @@ def render_markdown(report: dict) -> str:
         lines += [f"## {c['id']}: {c['verdict']}", "", f"> {c['quote']}", ""]
         for k, v in c["measured"].items():
             if k == "table":
+                lines.append("")  # a Markdown table needs a blank line before it
                 lines.append("| eps | leaf size | mean leaves | Jaccard vs default | "
                              "Jaccard vs next eps |")
                 lines.append("|---|---|---|---|---|")
@@ -427,12 +428,15 @@ def render_markdown(report: dict) -> str:
                     lines.append(f"| {r['eps']:g} | {r['leaf_size']} | {r['mean_leaves']:.1f} | "
                                  f"{r['jaccard_vs_default']:.3f} | "
                                  f"{_fmt(r['jaccard_vs_next_eps'])} |")
+                lines.append("")
             elif k == "rows_seconds":
+                lines.append("")
                 lines.append("| N | tree | FMN edges | FMM | Delaunay | Gabriel |")
                 lines.append("|---|---|---|---|---|---|")
                 for r in v:
                     lines.append("| " + " | ".join(_fmt(r.get(x)) for x in (
                         "n", "tree", "fmn", "fmm", "delaunay", "gabriel")) + " |")
+                lines.append("")
             elif isinstance(v, dict):
                 lines.append(f"- {k}:")
                 for kk, vv in v.items():

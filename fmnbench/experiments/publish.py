@@ -15,7 +15,8 @@ import shutil
 import sys
 from pathlib import Path
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6")
+# The paper's figures, plus the scaling study (`fmnbench scale`) when it was run.
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "scale")
 
 
 def publish(results_dir, target) -> list[str]:
