@@ -90,6 +90,9 @@ def sweep_claims(data: dict, marginal: float) -> dict:
             "per_trial_win_rate_above_threshold": float(wins[:, conn].mean()) if conn.any()
             else 0.0,
             "mean_eff_per_edge_hop_at_r_max": {f: float(means[f][-1]) for f in S.FAMILIES},
+            "q10_q90_eff_per_edge_hop_at_r_max": {
+                f: np.percentile(S.derived(data, f, "eff_per_edge_hop")[:, -1], [10, 90]).tolist()
+                for f in S.FAMILIES},
             "mean_threshold": thr,
         },
         "scope": "r >= mean connectivity threshold (verdict); all r listed",
@@ -139,8 +142,15 @@ def sweep_claims(data: dict, marginal: float) -> dict:
             cases += int(sel.sum())
             order_ok += int(ok.sum())
             marg_ok += int(mg.sum())
+            # spread over trials: each trial's ratio averaged over the same r
+            per_d = (S.derived(data, "RFMN", q) / S.derived(data, "RD", q))[:, sel].mean(axis=1)
+            per_g = (S.derived(data, "RFMN", q) / S.derived(data, "RG", q))[:, sel].mean(axis=1)
             ratios[q] = {"RFMN_over_RD_mean_over_r": float(np.mean(f[sel] / d[sel])),
+                         "RFMN_over_RD_q10_q90_over_trials":
+                             np.percentile(per_d, [10, 90]).tolist(),
                          "RFMN_over_RG_mean_over_r": float(np.mean(f[sel] / g[sel])),
+                         "RFMN_over_RG_q10_q90_over_trials":
+                             np.percentile(per_g, [10, 90]).tolist(),
                          "fraction_of_r_RD_lt_RFMN_lt_RG": float(ok.mean())}
     fo = order_ok / cases if cases else 0.0
     out["energy_order"] = {
