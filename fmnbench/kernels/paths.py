@@ -25,6 +25,8 @@ Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init`
 
 import taichi as ti
 
+from .types import f64_1d, i32_1d, u64_1d, u64_2d
+
 #: Outer-loop iterations per scratch row (matches the CPU backend's minimum chunk of 512).
 STRIDE = 512
 #: Sources per bit-parallel BFS batch (bits of a u64 word).
@@ -32,23 +34,17 @@ BATCH = 64
 #: Arity of the Dijkstra heap.
 ARITY = 4
 
-_i32_1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
-_i32_2 = ti.types.ndarray(dtype=ti.i32, ndim=2)
-_u64_1 = ti.types.ndarray(dtype=ti.u64, ndim=1)
-_u64_2 = ti.types.ndarray(dtype=ti.u64, ndim=2)
-_f64_1 = ti.types.ndarray(dtype=ti.f64, ndim=1)
-_f64_2 = ti.types.ndarray(dtype=ti.f64, ndim=2)
 
 
 @ti.kernel
 def msbfs_inverse_sums(
-    indptr: _i32_1,
-    indices: _i32_1,
-    sources: _i32_1,
-    vis: _u64_2,
-    front: _u64_2,
-    nxt: _u64_2,
-    out: _f64_1,
+    indptr: i32_1d,
+    indices: i32_1d,
+    sources: i32_1d,
+    vis: u64_2d,
+    front: u64_2d,
+    nxt: u64_2d,
+    out: f64_1d,
     per_source: ti.i32,
 ):
     """Hop metric: bit-parallel multi-source BFS, 64 sources per batch.
@@ -123,16 +119,16 @@ def msbfs_inverse_sums(
 
 @ti.kernel
 def dijkstra_inverse_sums(
-    indptr: _i32_1,
-    indices: _i32_1,
-    weights: _f64_1,
-    sources: _i32_1,
-    dist: _f64_1,
-    hkey: _f64_1,
-    hvert: _i32_1,
-    pos: _i32_1,
+    indptr: i32_1d,
+    indices: i32_1d,
+    weights: f64_1d,
+    sources: i32_1d,
+    dist: f64_1d,
+    hkey: f64_1d,
+    hvert: i32_1d,
+    pos: i32_1d,
     n: ti.i32,
-    out: _f64_1,
+    out: f64_1d,
 ):
     """Positive edge weights: Dijkstra from each source with an indexed ``ARITY``-ary heap
     (decrease-key; keys stored next to the vertex ids so sifting reads contiguous memory).
@@ -222,23 +218,23 @@ def dijkstra_inverse_sums(
 
 @ti.kernel
 def dial_inverse_sums(
-    indptr: _i32_1,
-    indices: _i32_1,
-    weights: _f64_1,
-    sources: _i32_1,
-    dist: _f64_1,
-    nxt: _i32_1,
-    prv: _i32_1,
-    bits: _u64_1,
-    cand: _i32_1,
+    indptr: i32_1d,
+    indices: i32_1d,
+    weights: f64_1d,
+    sources: i32_1d,
+    dist: f64_1d,
+    nxt: i32_1d,
+    prv: i32_1d,
+    bits: u64_1d,
+    cand: i32_1d,
     n: ti.i32,
     nb: ti.i32,
     inv_delta: ti.f64,
-    dpos: _i32_1,
-    dlist: _i32_1,
+    dpos: i32_1d,
+    dlist: i32_1d,
     n_d: ti.i32,
-    dd: _f64_1,
-    out: _f64_1,
+    dd: f64_1d,
+    out: f64_1d,
 ):
     """Positive edge weights: shortest paths from each source with a bucket queue (Dial /
     delta-stepping), exact for any bucket width.
@@ -390,7 +386,7 @@ def dial_inverse_sums(
 
 
 @ti.kernel
-def greedy_independent_set(indptr: _i32_1, indices: _i32_1, order: _i32_1, state: _i32_1):
+def greedy_independent_set(indptr: i32_1d, indices: i32_1d, order: i32_1d, state: i32_1d):
     """Greedy independent set, serial: visits ``order`` and takes every vertex none of whose
     neighbours was taken. ``state`` (0 on entry) ends 1 for taken vertices, 2 for blocked ones,
     0 for vertices not in ``order``."""
