@@ -94,17 +94,9 @@ def oracle_fmn(vertices, extra, leaf_size, connect="bridge"):
                 best = min((_d2(vertices[u], vertices[v]), min(u, v), max(u, v))
                            for v in range(n) if v != u)
                 add(best[1], best[2], "isolated")
-    comps = _components(n, edges)
+    parent, find = _union_find(n, edges)
+    comps = len({find(i) for i in range(n)})
     if connect == "bridge" and comps > 1:
-        parent = list(range(n))
-
-        def find(a):
-            while parent[a] != a:
-                a = parent[a]
-            return a
-
-        for i, j in edges:
-            parent[find(i)] = find(j)
         cand = sorted((math.dist(vertices[i], vertices[j]), i, j)
                       for i in range(n) for j in range(i + 1, n))
         for _, i, j in cand:
@@ -115,7 +107,8 @@ def oracle_fmn(vertices, extra, leaf_size, connect="bridge"):
     return edges, comps, leaves
 
 
-def _components(n, edges):
+def _union_find(n, edges):
+    """Plain union-find over ``edges``: the parent list and its find function."""
     parent = list(range(n))
 
     def find(a):
@@ -125,4 +118,4 @@ def _components(n, edges):
 
     for i, j in edges:
         parent[find(i)] = find(j)
-    return len({find(i) for i in range(n)})
+    return parent, find
