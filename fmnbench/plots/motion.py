@@ -39,9 +39,7 @@ def plot_metrics(records, path_stem, title=None) -> list[str]:
     ax2.step(t, c["n_components"], where="post", color="k", lw=0.8, ls="--",
              label="components (with bridges)")
     ax2.set_ylabel("components")
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="best")
+    _twin_legend(ax, ax2, "best")
     ax.set_title("size and connectivity", fontsize=10)
 
     ax = axes[0, 1]
@@ -83,9 +81,7 @@ def plot_metrics(records, path_stem, title=None) -> list[str]:
     ax2.semilogy(t, np.maximum(c["min_robot_distance"], 1e-300), color="C1",
                  label="min robot–robot distance")
     ax2.set_ylabel("min distance")
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="center right")
+    _twin_legend(ax, ax2, "center right")
     ax.set_title("progress and spacing", fontsize=10)
 
     ax = axes[1, 2]
@@ -245,3 +241,10 @@ def animate(ambient, trajectory_npz, path, max_frames: int = 100, fps: int = 10,
             pass
     plt.close(fig)
     return out
+
+
+def _twin_legend(ax, twin, loc):
+    """One legend for an axis and its twinx partner."""
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = twin.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc=loc)
