@@ -1,4 +1,4 @@
-"""Benchmark of fmnbench.fmm against pyfmmlib's lfmm2dparttarg (FMMLIB2D), side by side.
+"""Benchmark of fmnbench.multipole against pyfmmlib's lfmm2dparttarg (FMMLIB2D), side by side.
 
     .venv/bin/python bench/bench_fmm.py [--n 1e6] [--eps 0.5e-6] [--repeats 5]
         [--pyfmmlib-repeats 1] [--no-pyfmmlib] [--json out.json]
@@ -14,7 +14,6 @@ on-disk kernel cache.
 """
 
 import argparse
-import importlib
 import json
 import resource
 import statistics
@@ -25,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-F = importlib.import_module("fmnbench.fmm")
+from fmnbench import multipole as F
 
 
 def rel(a, b):

@@ -42,9 +42,9 @@ def main():
 
     import fmnbench as fb
     from fmnbench.baselines import gabriel
-    from fmnbench.fmn import fmn
     from fmnbench.motion import MotionParams, Simulation
     from fmnbench.motion_run import churn, edge_keys
+    from fmnbench.network import fmn
     from fmnbench.scenario import load_scenario, scenario_robots
 
     fb.configure(threads=args.threads)

@@ -10,8 +10,6 @@ Public API (re-exports only)::
 """
 
 from .baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
-from .fmm import FMMResult, direct, fmm
-from .fmn import fmn
 from .graph import KIND_NAMES, Graph
 from .metrics import (
     betweenness,
@@ -24,6 +22,8 @@ from .metrics import (
     n_components,
     summary,
 )
+from .multipole import FMMResult, direct, fmm
+from .network import fmn
 from .runtime import configure
 from .tree import QuadTree, leaf_size_for_eps, quadtree
 

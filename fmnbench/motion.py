@@ -148,7 +148,7 @@ class Ambient:
 
     def phi(self, points, eps: float = 0.5e-6):
         """``phi`` of the ambient charges at ``points`` (via the FMM)."""
-        from .fmm import fmm
+        from .multipole import fmm
 
         return -np.asarray(fmm(self.positions, self.charges, targets=as_points(points),
                                eps=eps, grad=False).potential) / TWO_PI
@@ -281,8 +281,8 @@ class Simulation:
 
     def evaluate(self) -> StepResult:
         """FMM forces and FMN at the current positions (``x_k``)."""
-        from .fmm import fmm
-        from .fmn import fmn
+        from .multipole import fmm
+        from .network import fmn
 
         p = self.params
         if p.robots_repel:

@@ -3,7 +3,7 @@
 Sign convention (paper §2): a charge ``q`` at ``x0`` contributes ``-q V(|x - x0|)`` with
 ``V(r) = (1/2pi) log r`` to the potential ``phi``; goals carry negative charges (``phi -> -inf``
 there: attractive), obstacles positive ones (repulsive), and robots move along ``-grad phi``.
-The FMM (:func:`fmnbench.fmm.fmm`) returns the raw kernel sum ``sum_j q_j log|x - y_j|``, hence
+The FMM (:func:`fmnbench.fmm`) returns the raw kernel sum ``sum_j q_j log|x - y_j|``, hence
 
     phi = -(1/2pi) * fmm.potential,    grad phi = -(1/2pi) * fmm.gradient.
 
@@ -118,8 +118,8 @@ class Scenario:
     def potential_and_gradient(self, points, eps: float = 0.5e-6, leaf_size=None):
         """``(phi, grad_phi, fmm_result)`` at ``points`` from the ambient charges, via the FMM
         (sources = charges, targets = points; ``fmm_result.tree`` is the tree of the points with
-        the charges as extra points, ready for :func:`fmnbench.fmn.fmn`)."""
-        from .fmm import fmm
+        the charges as extra points, ready for :func:`fmnbench.network.fmn`)."""
+        from .multipole import fmm
 
         xy, q = self.charges()
         res = fmm(xy, q, targets=np.asarray(points, dtype=np.float64), eps=eps, grad=True,
@@ -129,7 +129,7 @@ class Scenario:
 
     def potential_direct(self, points):
         """``(phi, grad_phi)`` by direct summation (the exact oracle)."""
-        from .fmm import direct
+        from .multipole import direct
 
         xy, q = self.charges()
         pot, grad = direct(xy, q, targets=np.asarray(points, dtype=np.float64), grad=True)

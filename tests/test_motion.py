@@ -48,7 +48,7 @@ def test_one_goal_no_obstacles_every_robot_converges(mode):
 
 
 def test_gradient_flow_never_increases_phi():
-    from fmnbench.fmm import direct
+    from fmnbench.multipole import direct
 
     # one goal and one distant obstacle; exact phi (direct sum) along the FMM-driven flow
     pos = np.array([[0.2, -0.1], [-0.6, 0.6]])
@@ -111,7 +111,7 @@ def test_deterministic_for_a_seed():
 
 @pytest.mark.parametrize("repel", [False, True])
 def test_fmm_forces_match_direct_sum(repel):
-    from fmnbench.fmm import direct
+    from fmnbench.multipole import direct
     from fmnbench.scenario import load_scenario, scenario_robots
 
     sc = load_scenario()

@@ -92,8 +92,8 @@ def test_sweep_efficiency_matches_networkx(tmp_path):
     import networkx as nx
 
     from fmnbench.experiments import sweep as S
-    from fmnbench.fmn import fmn
     from fmnbench.graph import Graph
+    from fmnbench.network import fmn
     from fmnbench.scenario import load_scenario, rng
     from fmnbench.tree import quadtree
 

@@ -81,7 +81,7 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from fmnbench.plots.network import draw_graph, save_figure
+        from fmnbench.plots.drawing import draw_graph, save_figure
 
         fig, ax = plt.subplots(figsize=(7, 7))
         title = f"{g.name}: N={g.n_nodes}, {g.n_edges} edges"

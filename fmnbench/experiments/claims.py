@@ -172,7 +172,7 @@ def clustered_points(n, k, sigma, gen):
 
 
 def connectivity_study(sw, uniform_components, trials, k, sigma) -> dict:
-    from ..fmn import fmn
+    from ..network import fmn
     from ..scenario import load_scenario, rng
     from ..tree import quadtree
 
@@ -287,8 +287,8 @@ def cost_study(sw, ladder, scale_json) -> tuple[dict, dict]:
 
 def _ladder(sw, ladder):
     from ..baselines import delaunay, gabriel
-    from ..fmm import fmm
-    from ..fmn import fmn
+    from ..multipole import fmm
+    from ..network import fmn
     from ..scenario import load_scenario, rng
     from ..tree import quadtree
 

@@ -48,7 +48,7 @@ def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
     restrictions use r = ``cfg["r"]`` or ``r_factor`` x the robots' connectivity threshold.
     """
     from ..baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
-    from ..fmn import fmn
+    from ..network import fmn
     from ..scenario import load_scenario, scenario_robots
     from ..tree import quadtree
 

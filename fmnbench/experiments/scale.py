@@ -147,8 +147,8 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
     from scipy.spatial import Delaunay
 
     from .. import baselines
-    from ..fmm import direct, fmm
-    from ..fmn import fmn
+    from ..multipole import direct, fmm
+    from ..network import fmn
     from ..tree import quadtree
 
     eps = cfg["eps"]
@@ -178,7 +178,7 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
 
 
 def _fmm_error(cfg, state, src, q, trg, rng):
-    from ..fmm import direct
+    from ..multipole import direct
 
     res = state["fmm"]
     targets = src if trg is None else trg

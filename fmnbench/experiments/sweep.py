@@ -138,7 +138,7 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
     from scipy.spatial import cKDTree
 
     from ..baselines import connectivity_threshold, delaunay, gabriel
-    from ..fmn import fmn
+    from ..network import fmn
     from ..scenario import rng
     from ..tree import quadtree
 

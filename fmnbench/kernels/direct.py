@@ -1,4 +1,4 @@
-"""Exact O(N·M) Taichi oracle for the 2-D Laplace sums of :mod:`fmnbench.fmm`.
+"""Exact O(N·M) Taichi oracle for the 2-D Laplace sums of :mod:`fmnbench.multipole`.
 
 pot_i = sum_j q_j log|x_i - y_j|, grad_i its gradient in x_i; pairs at distance 0 are skipped.
 """

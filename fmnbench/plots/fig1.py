@@ -49,7 +49,7 @@ def plot(out) -> list[str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .network import save_figure
+    from .drawing import save_figure
 
     out = Path(out)
     d = dict(np.load(out / "fig1_data.npz"))

@@ -14,8 +14,8 @@ def plot(out) -> list[str]:
     import matplotlib.pyplot as plt
 
     from ..experiments.common import graph_from_arrays
+    from .drawing import draw_graph, save_figure
     from .fig1 import SavedTree
-    from .network import draw_graph, save_figure
 
     out = Path(out)
     d = dict(np.load(out / "fig2_data.npz"))

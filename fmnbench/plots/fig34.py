@@ -17,7 +17,7 @@ def plot_pair(out, name: str, prefixes) -> list[str]:
     import matplotlib.pyplot as plt
 
     from ..experiments.common import graph_from_arrays
-    from .network import draw_graph, save_figure
+    from .drawing import draw_graph, save_figure
 
     out = Path(out)
     d = dict(np.load(out / f"{name}_data.npz"))

@@ -47,7 +47,7 @@ def plot(out) -> list[str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .network import save_figure
+    from .drawing import save_figure
 
     out = Path(out)
     data = dict(np.load(out / "sweep.npz"))

@@ -17,7 +17,7 @@ def plot(out, degree_max: int = 30) -> list[str]:
     import matplotlib.pyplot as plt
 
     from ..experiments import sweep as S
-    from .network import save_figure
+    from .drawing import save_figure
 
     out = Path(out)
     data = dict(np.load(out / "sweep.npz"))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .network import save_figure
+from .drawing import save_figure
 
 
 def _columns(records) -> dict:
@@ -216,7 +216,7 @@ def animate(ambient, trajectory_npz, path, max_frames: int = 100, fps: int = 10,
         sc.set_offsets(p)
         sc.set_color(colors[frames_frz[i].astype(int)])
         if edges:
-            from ..fmn import fmn
+            from ..network import fmn
 
             g = fmn(p, eps=eps)
             lc.set_segments(p[g.edges])

@@ -1,13 +1,12 @@
-"""FMM (fmnbench.fmm): accuracy against the direct oracle, list completeness, pyfmmlib, errors."""
+"""FMM (fmnbench.multipole): accuracy against the direct oracle, list completeness, errors."""
 
-import importlib
+
 
 import numpy as np
 import pytest
 
+from fmnbench import multipole as F
 from fmnbench.tree import quadtree
-
-F = importlib.import_module("fmnbench.fmm")
 
 EPS = (0.5e-3, 0.5e-6, 0.5e-9)
 
