@@ -10,7 +10,7 @@ Public API (re-exports only)::
 """
 
 from .baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
-from .graph import KIND_NAMES, Graph
+from .graph import KIND_NAMES, Graph, Kind
 from .metrics import (
     betweenness,
     degree_distribution,
@@ -33,6 +33,7 @@ __all__ = [
     "KIND_NAMES",
     "FMMResult",
     "Graph",
+    "Kind",
     "QuadTree",
     "betweenness",
     "configure",

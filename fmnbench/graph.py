@@ -2,12 +2,34 @@
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Edge labels of the FMN rules, in priority order (an edge two rules produce keeps the first).
-KIND_NAMES = ("clique", "adjacent", "isolated", "bridge")
+
+class Kind(enum.IntEnum):
+    """The FMN rule that produced an edge, in priority order (an edge two rules produce keeps
+    the smaller code). The codes are the int8 values stored in :attr:`Graph.kinds`."""
+
+    CLIQUE = 0
+    ADJACENT = 1
+    ISOLATED = 2
+    BRIDGE = 3
+
+    @property
+    def label(self) -> str:
+        """Lower-case name, e.g. ``"clique"``."""
+        return self.name.lower()
+
+    @classmethod
+    def header(cls, column: str = "kind") -> str:
+        """A CSV column header spelling out the codes: ``kind(0=clique;1=adjacent;...)``."""
+        return f"{column}(" + ";".join(f"{k.value}={k.label}" for k in cls) + ")"
+
+
+#: Labels of :class:`Kind` by code (kept for callers that index by code).
+KIND_NAMES = tuple(k.label for k in Kind)
 #: Colours of the paper's Figure 2 (bridge is our addition).
 KIND_COLORS = {"clique": "blue", "adjacent": "cyan", "isolated": "red", "bridge": "orange"}
 
@@ -44,7 +66,7 @@ class Graph:
     ----------
     points : (N, 2) float64 vertex positions.
     edges : (E, 2) int64, i < j, unique, sorted lexicographically.
-    kinds : (E,) int8 codes into :data:`KIND_NAMES` for FMN edges, else None.
+    kinds : (E,) int8 :class:`Kind` codes for FMN edges, else None.
     name : family name, e.g. ``"FMN"``, ``"RGG(0.14)"``.
     meta : extra information (tree, parameters, counts).
     """
@@ -81,13 +103,16 @@ class Graph:
         return np.hypot(d[:, 0], d[:, 1])
 
     def kind_names(self) -> list[str] | None:
-        return None if self.kinds is None else [KIND_NAMES[k] for k in self.kinds]
+        if self.kinds is None:
+            return None
+        labels = [k.label for k in Kind]
+        return [labels[k] for k in self.kinds.tolist()]
 
     def kind_counts(self) -> dict[str, int]:
         if self.kinds is None:
             return {}
-        counts = np.bincount(self.kinds, minlength=len(KIND_NAMES))
-        return {name: int(c) for name, c in zip(KIND_NAMES, counts)}
+        counts = np.bincount(self.kinds, minlength=len(Kind))
+        return {k.label: int(counts[k]) for k in Kind}
 
     def degrees(self) -> np.ndarray:
         return np.bincount(self.edges.ravel(), minlength=self.n_nodes)

@@ -21,11 +21,10 @@ import time
 import numpy as np
 
 from . import runtime
-from .graph import Graph, canonical_edges
+from .graph import Graph, Kind, canonical_edges
 from .tree import QuadTree, quadtree
 from .validate import as_points, check_choice
 
-CLIQUE, ADJACENT, ISOLATED, BRIDGE = 0, 1, 2, 3
 #: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
 MAX_EDGES = 200_000_000
 
@@ -127,9 +126,9 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
 
     # The rules give disjoint edge sets, so the sorted rows need no de-duplication.
     other = np.concatenate([adjacent, isolated, bridges])
-    other_kinds = np.concatenate([np.full(len(adjacent), ADJACENT, np.int8),
-                                  np.full(len(isolated), ISOLATED, np.int8),
-                                  np.full(len(bridges), BRIDGE, np.int8)])
+    other_kinds = np.concatenate([np.full(len(adjacent), Kind.ADJACENT, np.int8),
+                                  np.full(len(isolated), Kind.ISOLATED, np.int8),
+                                  np.full(len(bridges), Kind.BRIDGE, np.int8)])
     edges, kinds = _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds)
     t5 = time.perf_counter()
     timings.update(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,

@@ -5,12 +5,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-from fmnbench.graph import KIND_NAMES
+from fmnbench.graph import Kind
 from tests.oracles.fmn_oracle import oracle_fmn
 
 
 def _as_dict(g):
-    return {(int(i), int(j)): KIND_NAMES[k] for (i, j), k in zip(g.edges.tolist(), g.kinds)}
+    return {(int(i), int(j)): Kind(k).label for (i, j), k in zip(g.edges.tolist(), g.kinds)}
 
 
 def _cases():

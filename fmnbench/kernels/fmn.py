@@ -10,7 +10,11 @@ smaller (min id, max id), so results do not depend on thread scheduling.
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
+from ..graph import Kind
 from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
+
+#: Kind code of the leaf-clique edges, a compile-time constant of :func:`assemble_rows`.
+_CLIQUE = int(Kind.CLIQUE)
 
 
 @ti.func
@@ -139,7 +143,7 @@ def assemble_rows(
                 if fill:
                     out[base + c, 0] = u
                     out[base + c, 1] = v
-                    out_kind[base + c] = ti.i8(0)
+                    out_kind[base + c] = ti.i8(_CLIQUE)
                 c += 1
         for a in range(ti.cast(ext_ptr[u], ti.i32), ti.cast(ext_ptr[u + 1], ti.i32)):
             if fill:
