@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import runtime
+from . import csr, runtime
 from .validate import as_points, check_eps, check_leaf_size
 
 MAX_LEVEL = 30
@@ -49,9 +49,10 @@ def leaf_size_for_eps(eps: float) -> int:
     return LEAF_SIZE_TABLE[-1][1]
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class QuadTree:
-    """An adaptive quad-tree over vertices (graph nodes / targets) and extra points."""
+    """An adaptive quad-tree over vertices (graph nodes / targets) and extra points, built
+    complete by :func:`quadtree` (``timings``: its stage wall seconds)."""
 
     vertices: np.ndarray  # (N, 2) input vertices
     extra_points: np.ndarray  # (M, 2) ambient points that shape the tree only
@@ -272,15 +273,19 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     skip = (np.arange(order.size) + size).astype(np.int32)
     t4 = time.perf_counter()
 
-    tree = QuadTree(
+    level_arr = np.ascontiguousarray(level_arr, dtype=np.int32)
+    ix, iy = np.ascontiguousarray(ix[order]), np.ascontiguousarray(iy[order])
+    adjacent_ptr, adjacent_idx = _adjacency(K, level_arr, ix, iy, children, skip)
+    t5 = time.perf_counter()
+    return QuadTree(
         vertices=vertices,
         extra_points=extra,
         leaf_size=leaf_size,
         root_center=np.asarray(center, dtype=np.float64),
         root_side=side,
-        level=np.ascontiguousarray(level_arr, dtype=np.int32),
-        ix=np.ascontiguousarray(ix[order]),
-        iy=np.ascontiguousarray(iy[order]),
+        level=level_arr,
+        ix=ix,
+        iy=iy,
         parent=parent.astype(np.int32),
         children=children,
         skip=skip,
@@ -290,38 +295,30 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
         vertex_end=np.ascontiguousarray(vrange[order, 1]),
         extra_start=np.ascontiguousarray(erange[order, 0]),
         extra_end=np.ascontiguousarray(erange[order, 1]),
-        adjacent_ptr=np.zeros(1, np.int64),
-        adjacent_idx=np.zeros(0, np.int32),
+        adjacent_ptr=adjacent_ptr,
+        adjacent_idx=adjacent_idx,
+        timings={
+            "keys": t1 - t0,
+            "sort": t2 - t1,
+            "split": t3 - t2,
+            "order": t4 - t3,
+            "adjacency": t5 - t4,
+            "total": t5 - t0,
+        },
     )
-    _build_adjacency(tree, K)
-    t5 = time.perf_counter()
-    tree.timings = {
-        "keys": t1 - t0,
-        "sort": t2 - t1,
-        "split": t3 - t2,
-        "order": t4 - t3,
-        "adjacency": t5 - t4,
-        "total": t5 - t0,
-    }
-    return tree
 
 
-def _build_adjacency(tree: QuadTree, K) -> None:
-    leaves = tree.leaves
-    is_leaf = tree.is_leaf.astype(np.int32)
-    counts = np.zeros(len(leaves), np.int32)
-    dummy_ptr = np.zeros(len(leaves) + 1, np.int64)
-    dummy_out = np.zeros(1, np.int32)
-    K.adjacent_leaves(leaves, tree.level, tree.ix, tree.iy, is_leaf, tree.skip, dummy_ptr, 0,
-                      counts, dummy_out)
-    ptr_leaves = np.zeros(len(leaves) + 1, np.int64)
-    np.cumsum(counts, out=ptr_leaves[1:])
-    out = np.zeros(max(int(ptr_leaves[-1]), 1), np.int32)
-    K.adjacent_leaves(leaves, tree.level, tree.ix, tree.iy, is_leaf, tree.skip, ptr_leaves, 1,
-                      counts, out)
-    row_counts = np.zeros(tree.n_boxes, np.int64)
-    row_counts[leaves] = counts
-    ptr = np.zeros(tree.n_boxes + 1, np.int64)
-    np.cumsum(row_counts, out=ptr[1:])
-    tree.adjacent_ptr = ptr
-    tree.adjacent_idx = out[: int(ptr[-1])]
+def _adjacency(K, level, ix, iy, children, skip):
+    """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty)."""
+    is_leaf = (children < 0).all(axis=1)
+    leaves = np.flatnonzero(is_leaf).astype(np.int32)
+    is_leaf = is_leaf.astype(np.int32)
+
+    def run(fill, ptrs, counts, outs):
+        K.adjacent_leaves(leaves, level, ix, iy, is_leaf, skip, ptrs[0], fill, counts[0], outs[0])
+
+    (ptr_leaves,), (out,), (counts,) = csr.count_fill(run, len(leaves), [(0, np.int32)])
+    row_counts = np.zeros(len(level), np.int64)
+    row_counts[leaves] = counts[: len(leaves)]
+    ptr = csr.offsets(row_counts)
+    return ptr, out[: int(ptr[-1])]
