@@ -17,6 +17,7 @@ import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -27,8 +28,50 @@ else:  # pragma: no cover
 
 REQUIRED = object()
 
-#: The folder holding the shipped configs (``configs/`` at the repository root).
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+
+def _checkout_root() -> Path | None:
+    """The repository root when this package is imported from a source checkout (an editable
+    install, or the source tree on ``PYTHONPATH``), else None."""
+    root = Path(__file__).resolve().parent.parent
+    if (root / "pyproject.toml").is_file() and (root / "configs").is_dir():
+        return root
+    return None
+
+
+def _installed_config_dir() -> Path | None:
+    """The folder of the package data ``fmnbench.configs`` of an installed fmnbench (a wheel or
+    ``pip install .``), or None where it cannot be imported or does not lie on the disk."""
+    try:
+        found = resources.files("fmnbench.configs")
+    except ModuleNotFoundError:
+        return None
+    if isinstance(found, Path):
+        return found
+    # configs/ has no __init__.py, so fmnbench.configs is a namespace package and ``files``
+    # gives a MultiplexedPath over its folders; the shipped TOML files lie in one of them.
+    for entry in found.iterdir():
+        if isinstance(entry, Path) and entry.suffix == ".toml":
+            return entry.parent
+    return None
+
+
+def _config_dir() -> Path:
+    # A checkout first: there the code and configs/ next to it belong together (setuptools'
+    # editable finder cannot import the namespace package fmnbench.configs, and a source tree
+    # on PYTHONPATH has no fmnbench.configs at all).
+    root = _checkout_root()
+    if root is not None:
+        return root / "configs"
+    installed = _installed_config_dir()
+    if installed is not None:
+        return installed
+    return Path(__file__).resolve().parent / "configs"  # missing: errors name this path
+
+
+#: The folder holding the shipped configs: ``configs/`` at the repository root in a source
+#: checkout (editable install or ``PYTHONPATH``); in an installed fmnbench the same files,
+#: installed as the package data ``fmnbench.configs`` (``site-packages/fmnbench/configs``).
+CONFIG_DIR: Path = _config_dir()
 
 
 @dataclass(frozen=True)
