@@ -25,10 +25,19 @@ def results_dir(out: str | os.PathLike | None, name: str) -> Path:
 
 
 def commit_info() -> dict:
-    """Git commit, branch and dirty flag of the source tree (None outside a checkout)."""
-    root = Path(__file__).resolve().parent.parent
+    """Git commit, branch and dirty flag of the source checkout fmnbench runs from, with the
+    fmnbench version and the folder it was imported from. ``id``, ``branch`` and ``dirty`` are
+    None outside a git checkout (e.g. installed in site-packages, where git is not run at all)
+    or where git fails."""
+    from . import __version__
+
+    package = Path(__file__).resolve().parent
+    root = package.parent
+    in_checkout = (root / ".git").exists()  # a folder, or a file in a git worktree
 
     def git(*args):
+        if not in_checkout:
+            return None
         try:
             return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True,
                                   timeout=10, check=True).stdout.strip()
@@ -41,6 +50,8 @@ def commit_info() -> dict:
         "id": commit,
         "branch": git("rev-parse", "--abbrev-ref", "HEAD"),
         "dirty": None if status is None else bool(status),
+        "version": __version__,
+        "location": str(package),
     }
 
 
