@@ -38,7 +38,7 @@ bench: install  ## Run the side-by-side benchmarks in bench/
 lint: install  ## Lint with ruff
 	$(BIN)/ruff check fmnbench tests bench
 
-clean:  ## Remove the virtual environment and caches
-	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis
+clean:  ## Remove the virtual environment, caches and build outputs
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis build dist *.egg-info
 
 .PHONY: help install test test-fast reproduce figures bench lint clean
