@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .csr import offsets
+
 
 class Kind(enum.IntEnum):
     """The FMN rule that produced an edge, in priority order (an edge two rules produce keeps
@@ -125,8 +127,7 @@ class Graph:
         dst = np.concatenate([self.edges[:, 1], self.edges[:, 0]])
         order = np.lexsort((dst, src))
         src, dst = src[order], dst[order]
-        indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+        indptr = offsets(np.bincount(src, minlength=n))
         w = None
         if weighted:
             lw = self.lengths()

@@ -21,7 +21,7 @@ import os
 
 import numpy as np
 
-from . import runtime
+from . import csr, runtime
 from .graph import Graph
 from .validate import check_choice
 
@@ -101,8 +101,7 @@ def _csr32(graph: Graph, weighted: bool, labels: np.ndarray | None = None):
     dst = np.concatenate([e[:, 1], e[:, 0]]).astype(np.int32)
     # numpy's stable sort is a radix sort for 16-bit keys (several times faster)
     order = np.argsort(src.astype(np.uint16) if n <= 2**16 else src, kind="stable")
-    indptr = np.zeros(n + 1, dtype=np.int32)
-    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    indptr = csr.offsets(np.bincount(src, minlength=n), np.int32)
     indices = np.ascontiguousarray(dst[order])
     w = None
     if weighted:

@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import runtime
+from . import csr, runtime
 from .tree import QuadTree, quadtree
 from .validate import as_charges, as_points, check_eps, check_leaf_size
 
@@ -178,35 +178,16 @@ class _Plan:
                               self.children, self.ix, self.iy, self.col)
 
         # Lists 2 and 4 (rows: positions in trg_boxes), list 3 (rows: positions in trg_leaves).
-        nb = len(self.trg_boxes)
-        cnt2 = np.zeros(max(nb, 1), np.int32)
-        cnt4 = np.zeros(max(nb, 1), np.int32)
-        z64 = np.zeros(max(nb, 1) + 1, np.int64)
-        z32 = np.zeros(1, np.int32)
-        tb = self.trg_boxes if nb else np.zeros(0, np.int32)
-        args24 = (tb, self.level, self.ix, self.iy, self.parent, self.children, self.col,
-                  self.is_leaf, self.nsrc)
-        if nb:
-            KL.lists_24(*args24, 0, z64, z64, cnt2, cnt4, z32, z32)
-        self.ptr2 = np.zeros(nb + 1, np.int64)
-        self.ptr4 = np.zeros(nb + 1, np.int64)
-        np.cumsum(cnt2[:nb], out=self.ptr2[1:])
-        np.cumsum(cnt4[:nb], out=self.ptr4[1:])
-        self.idx2 = np.zeros(max(int(self.ptr2[-1]), 1), np.int32)
-        self.idx4 = np.zeros(max(int(self.ptr4[-1]), 1), np.int32)
-        if nb:
-            KL.lists_24(*args24, 1, self.ptr2, self.ptr4, cnt2, cnt4, self.idx2, self.idx4)
-        nl = len(self.trg_leaves)
-        cnt3 = np.zeros(max(nl, 1), np.int32)
+        args24 = (self.trg_boxes, self.level, self.ix, self.iy, self.parent, self.children,
+                  self.col, self.is_leaf, self.nsrc)
+        (self.ptr2, self.ptr4), (self.idx2, self.idx4), _ = csr.count_fill(
+            lambda fill, ptrs, counts, outs: KL.lists_24(*args24, fill, *ptrs, *counts, *outs),
+            len(self.trg_boxes), [(0, np.int32), (1, np.int32)], n_lists=2)
         args3 = (self.trg_leaves, self.level, self.ix, self.iy, self.children, self.skip,
                  self.col, self.is_leaf, self.nsrc)
-        if nl:
-            KL.list_3(*args3, 0, np.zeros(nl + 1, np.int64), cnt3, z32)
-        self.ptr3 = np.zeros(nl + 1, np.int64)
-        np.cumsum(cnt3[:nl], out=self.ptr3[1:])
-        self.idx3 = np.zeros(max(int(self.ptr3[-1]), 1), np.int32)
-        if nl:
-            KL.list_3(*args3, 1, self.ptr3, cnt3, self.idx3)
+        (self.ptr3,), (self.idx3,), _ = csr.count_fill(
+            lambda fill, ptrs, counts, outs: KL.list_3(*args3, fill, *ptrs, *counts, *outs),
+            len(self.trg_leaves), [(0, np.int32)])
         self.adj_ptr = np.ascontiguousarray(tree.adjacent_ptr, np.int64)
         self.adj_idx = (np.ascontiguousarray(tree.adjacent_idx, np.int32)
                         if len(tree.adjacent_idx) else np.zeros(1, np.int32))

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from . import runtime
+from . import csr, runtime
 from .graph import Graph, Kind, canonical_edges
 from .tree import QuadTree, quadtree
 from .validate import as_points, check_choice
@@ -143,29 +143,27 @@ def _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds):
     thread, so the result does not depend on the thread count."""
     from .kernels import edges as KE
 
-    ext_counts = np.zeros(n, np.int64)
-    ext_second = np.zeros(max(len(other), 1), np.int64)
-    ext_kind = np.zeros(max(len(other), 1), np.int8)
-    if len(other):
-        other = np.ascontiguousarray(other, dtype=np.int64)
-        KE.count_first(other, ext_counts)
-    ext_ptr = np.zeros(n + 1, np.int64)
-    np.cumsum(ext_counts, out=ext_ptr[1:])
-    if len(other):
-        KE.scatter_by_first(other, np.ascontiguousarray(other_kinds), ext_ptr[:-1].copy(),
-                            ext_second, ext_kind)
-    counts = np.zeros(n, np.int64)
-    out_ptr = np.zeros(n + 1, np.int64)
-    dummy_e = np.zeros((1, 2), np.int64)
-    dummy_k = np.zeros(1, np.int8)
-    K.assemble_rows(leaf_of, vs, ve, order, ext_ptr, ext_second, ext_kind, 0, out_ptr, counts,
-                    dummy_e, dummy_k)
-    np.cumsum(counts, out=out_ptr[1:])
+    other = np.ascontiguousarray(other, dtype=np.int64)
+    other_kinds = np.ascontiguousarray(other_kinds, dtype=np.int8)
+
+    def bucket(fill, ptrs, counts, outs):
+        if len(other) == 0:
+            return
+        if fill:
+            KE.scatter_by_first(other, other_kinds, ptrs[0][:-1].copy(), *outs)
+        else:
+            KE.count_first(other, counts[0])
+
+    (ext_ptr,), (ext_second, ext_kind), _ = csr.count_fill(
+        bucket, n, [(0, np.int64), (0, np.int8)], count_dtype=np.int64)
+
+    def rows(fill, ptrs, counts, outs):
+        K.assemble_rows(leaf_of, vs, ve, order, ext_ptr, ext_second, ext_kind, fill, *ptrs,
+                        *counts, *outs)
+
+    (out_ptr,), (edges, kinds), _ = csr.count_fill(
+        rows, n, [(0, np.int64, (2,)), (0, np.int8)], count_dtype=np.int64)
     m = int(out_ptr[-1])
-    edges = np.zeros((max(m, 1), 2), np.int64)
-    kinds = np.zeros(max(m, 1), np.int8)
-    K.assemble_rows(leaf_of, vs, ve, order, ext_ptr, ext_second, ext_kind, 1, out_ptr, counts,
-                    edges, kinds)
     return edges[:m], kinds[:m]
 
 
