@@ -60,6 +60,42 @@ def canonical_edges(edges, kinds=None):
     return out, (None if k is None else k[order][first])
 
 
+def _check_canonical(points: np.ndarray, edges: np.ndarray, kinds: np.ndarray | None) -> None:
+    """Raise ValueError unless ``edges`` is an (E, 2) int64 array of in-range pairs i < j in
+    strictly increasing lexicographic order and ``kinds`` (if given) an (E,) int8 array."""
+    if edges.dtype != np.int64 or edges.ndim != 2 or edges.shape[1] != 2:
+        raise ValueError(
+            f"edges must be an (E, 2) int64 array; got shape {edges.shape}, dtype {edges.dtype}"
+        )
+    n, m = len(points), len(edges)
+    if kinds is not None and (kinds.dtype != np.int8 or kinds.shape != (m,)):
+        raise ValueError(
+            f"kinds must be an ({m},) int8 array; got shape {kinds.shape}, dtype {kinds.dtype}"
+        )
+    if m == 0:
+        return
+    lo, hi = int(edges.min()), int(edges.max())
+    if lo < 0 or hi >= n:
+        raise ValueError(f"edge endpoints must lie in [0, {n}); got range [{lo}, {hi}]")
+    if kinds is not None and (kinds.min() < 0 or kinds.max() >= len(Kind)):
+        raise ValueError(f"kinds must be Kind codes 0..{len(Kind) - 1}")
+    i, j = edges[:, 0], edges[:, 1]
+    bad = np.flatnonzero(i >= j)
+    if bad.size:
+        raise ValueError(
+            f"edges must have i < j; row {bad[0]} is {edges[bad[0]].tolist()} "
+            "(Graph.from_edges canonicalises)"
+        )
+    di, dj = np.diff(i), np.diff(j)
+    bad = np.flatnonzero((di < 0) | ((di == 0) & (dj <= 0)))
+    if bad.size:
+        raise ValueError(
+            f"edges must be unique and sorted lexicographically; rows {bad[0]} and {bad[0] + 1} "
+            f"are {edges[bad[0]].tolist()}, {edges[bad[0] + 1].tolist()} "
+            "(Graph.from_edges canonicalises)"
+        )
+
+
 @dataclass
 class Graph:
     """An undirected geometric graph.
@@ -67,7 +103,8 @@ class Graph:
     Attributes
     ----------
     points : (N, 2) float64 vertex positions.
-    edges : (E, 2) int64, i < j, unique, sorted lexicographically.
+    edges : (E, 2) int64, i < j, unique, sorted lexicographically (checked on construction;
+        :meth:`from_edges` canonicalises any edge list).
     kinds : (E,) int8 :class:`Kind` codes for FMN edges, else None.
     name : family name, e.g. ``"FMN"``, ``"RGG(0.14)"``.
     meta : extra information (tree, parameters, counts).
@@ -79,15 +116,30 @@ class Graph:
     name: str = "graph"
     meta: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        _check_canonical(np.asarray(self.points), np.asarray(self.edges),
+                         None if self.kinds is None else np.asarray(self.kinds))
+
     @classmethod
     def from_edges(cls, points, edges, kinds=None, name="graph", meta=None):
+        """A graph on ``points`` with any edge list: canonicalised by :func:`canonical_edges`
+        (self-loops dropped, duplicates merged keeping the smallest kind code)."""
         e, k = canonical_edges(edges, kinds)
-        n = len(points)
-        if e.size and (e.min() < 0 or e.max() >= n):
-            raise ValueError(
-                f"edge endpoints must lie in [0, {n}); got range [{e.min()}, {e.max()}]"
-            )
         return cls(np.asarray(points, dtype=np.float64), e, k, name, dict(meta or {}))
+
+    def to_arrays(self, prefix: str) -> dict:
+        """The saved-array form: ``{prefix_edges}`` plus ``{prefix_kinds}`` when kinds are set."""
+        d = {f"{prefix}_edges": self.edges}
+        if self.kinds is not None:
+            d[f"{prefix}_kinds"] = self.kinds
+        return d
+
+    @classmethod
+    def from_arrays(cls, data, prefix: str, points, name: str = "graph") -> Graph:
+        """The graph saved by :meth:`to_arrays` in ``data`` (a dict or an ``np.load`` result)."""
+        key = f"{prefix}_kinds"
+        kinds = np.asarray(data[key]) if key in data else None
+        return cls(np.asarray(points), np.asarray(data[f"{prefix}_edges"]), kinds, name)
 
     @property
     def n_nodes(self) -> int:

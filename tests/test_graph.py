@@ -1,6 +1,7 @@
 """The plain-types layer: Kind codes, the Graph invariants."""
 
 import numpy as np
+import pytest
 
 import fmnbench as fb
 from fmnbench.graph import KIND_NAMES, Kind
@@ -19,3 +20,47 @@ def test_kind_names_and_counts():
     g = fb.Graph.from_edges(p, [[0, 1], [1, 2]], kinds=[Kind.CLIQUE, Kind.BRIDGE])
     assert g.kind_names() == ["clique", "bridge"]
     assert g.kind_counts() == {"clique": 1, "adjacent": 0, "isolated": 0, "bridge": 1}
+
+
+P3 = np.array([[0, 0], [1, 0], [0, 1.0]])
+
+
+@pytest.mark.parametrize(
+    "edges, kinds, match",
+    [
+        (np.array([[1, 0]]), None, "i < j"),
+        (np.array([[0, 0]]), None, "i < j"),
+        (np.array([[1, 2], [0, 1]]), None, "sorted"),
+        (np.array([[0, 1], [0, 1]]), None, "unique"),
+        (np.array([[0, 3]]), None, r"\[0, 3\)"),
+        (np.array([[-1, 1]]), None, r"\[0, 3\)"),
+        (np.array([[0, 1]], np.int32), None, "int64"),
+        (np.array([0, 1]), None, r"\(E, 2\)"),
+        (np.array([[0, 1]]), np.array([0]), "int8"),
+        (np.array([[0, 1]]), np.array([0, 0], np.int8), r"\(1,\)"),
+        (np.array([[0, 1]]), np.array([4], np.int8), "Kind codes"),
+    ],
+)
+def test_graph_refuses_non_canonical_edges(edges, kinds, match):
+    with pytest.raises(ValueError, match=match):
+        fb.Graph(P3, edges, kinds)
+
+
+def test_from_edges_canonicalises():
+    g = fb.Graph.from_edges(P3, [[2, 1], [1, 0], [0, 1], [2, 2]], kinds=[2, 1, 0, 3])
+    assert g.edges.tolist() == [[0, 1], [1, 2]] and g.kinds.tolist() == [0, 2]
+    with pytest.raises(ValueError, match=r"\[0, 3\)"):
+        fb.Graph.from_edges(P3, [[0, 5]])
+
+
+def test_arrays_round_trip(tmp_path):
+    g = fb.Graph.from_edges(P3, [[0, 1], [1, 2]], kinds=[1, 0], name="FMN")
+    d = g.to_arrays("fmn")
+    assert sorted(d) == ["fmn_edges", "fmn_kinds"]
+    np.savez(tmp_path / "g.npz", **d)
+    h = fb.Graph.from_arrays(np.load(tmp_path / "g.npz"), "fmn", P3, "FMN")
+    assert np.array_equal(h.edges, g.edges) and np.array_equal(h.kinds, g.kinds)
+    assert h.name == "FMN" and h.n_nodes == 3
+    plain = fb.Graph.from_edges(P3, [[0, 2]])
+    assert list(plain.to_arrays("d")) == ["d_edges"]
+    assert fb.Graph.from_arrays(plain.to_arrays("d"), "d", P3).kinds is None

@@ -99,17 +99,16 @@ def store_key(sw: dict) -> str:
 def _sorted_family(points, edges):
     from ..graph import Graph
 
-    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    g = Graph(points, e)
+    g = Graph.from_edges(points, edges)
     lengths = g.lengths()
     order = np.argsort(lengths, kind="stable")
-    return e[order], lengths[order]
+    return g.edges[order], lengths[order]
 
 
 def _graph_metrics(points, edges, lengths, metrics_mod, sources=None):
     from ..graph import Graph
 
-    g = Graph(points, edges)
+    g = Graph.from_edges(points, edges)
     n = len(points)
     out = {"edges": len(edges)}
     out["eff_hop"] = metrics_mod.efficiency(g, "hop")
