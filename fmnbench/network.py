@@ -60,10 +60,9 @@ def fmn(
     t1 = time.perf_counter()
     edges, kinds, info = fmn_edges(tree, connect=connect)
     t2 = time.perf_counter()
-    meta = dict(info)
-    meta.update(tree=tree, connect=connect,
-                timings={"tree": t1 - t0, "edges": t2 - t1, **info.pop("timings", {})})
-    meta.pop("timings_edges", None)
+    # The stages of fmn_edges go into the same flat dict as the tree and total edge times.
+    timings = {"tree": t1 - t0, "edges": t2 - t1, **info.pop("timings")}
+    meta = {**info, "timings": timings, "tree": tree, "connect": connect}
     return Graph(tree.vertices, edges, kinds, "FMN", meta)
 
 
@@ -73,7 +72,6 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     from .kernels import fmn as K
 
     n = len(tree.vertices)
-    timings = {}
     t0 = time.perf_counter()
     sorted_pts = np.ascontiguousarray(tree.vertices[tree.vertex_order])
     order = tree.vertex_order
@@ -131,9 +129,8 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
                                   np.full(len(bridges), Kind.BRIDGE, np.int8)])
     edges, kinds = _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds)
     t5 = time.perf_counter()
-    timings.update(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
-                   assemble=t5 - t4)
-    info["timings"] = timings
+    info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
+                           assemble=t5 - t4)
     return edges, kinds, info
 
 

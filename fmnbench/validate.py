@@ -22,10 +22,8 @@ def as_points(points, name: str = "points") -> np.ndarray:
         arr = arr.reshape(0, 2)
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ValueError(f"{name} must have shape (N, 2); got shape {arr.shape}")
-    if np.isfinite(arr).all():  # fast path; find the rows only when something is wrong
-        return np.ascontiguousarray(arr)
-    bad = ~np.isfinite(arr).all(axis=1)
-    if bad.any():
+    if not np.isfinite(arr).all():  # find the rows only when something is wrong
+        bad = ~np.isfinite(arr).all(axis=1)
         first = int(np.flatnonzero(bad)[0])
         raise ValueError(
             f"{name} has {int(bad.sum())} row(s) with NaN or infinite coordinates "
