@@ -3,25 +3,34 @@
 Kernels never call ``ti.init`` themselves; they call :func:`ensure_init`, which initialises
 Taichi lazily on first use with the settings chosen by :func:`configure` (the CLI's
 ``--arch/--threads`` options) or with the defaults (CPU backend, f64, all cores).
+
+Only the CPU backend is accepted (see :data:`CPU_ONLY`).
 """
 
 from __future__ import annotations
 
 import os
 
+#: Why ``configure`` refuses any ``arch`` but ``"cpu"``.
+CPU_ONLY = (
+    "only the CPU backend is supported: the kernels rely on CPU behaviour (flush-to-zero in "
+    "fmm_ops._log, chunk strides tuned to CPU threads) and no other backend is tested"
+)
+
 _settings = {"arch": "cpu", "threads": None}
 _initialised = False
 
 
 def configure(arch: str = "cpu", threads: int | None = None) -> None:
-    """Choose the Taichi backend before the first kernel runs.
+    """Choose the Taichi settings before the first kernel runs.
 
-    ``arch`` is ``"cpu"`` (default), ``"cuda"``, ``"vulkan"`` or ``"gpu"``; ``threads`` caps the
-    number of CPU threads (None: all cores). Calling it again after Taichi started with other
-    settings is an error, because Taichi cannot be re-initialised without losing compiled kernels.
+    ``arch`` must be ``"cpu"`` (any other backend raises ValueError, see :data:`CPU_ONLY`);
+    ``threads`` caps the number of CPU threads (None: all cores). Calling it again after Taichi
+    started with other settings is an error, because Taichi cannot be re-initialised without
+    losing compiled kernels.
     """
-    if arch not in ("cpu", "cuda", "vulkan", "gpu"):
-        raise ValueError(f"arch must be one of cpu, cuda, vulkan, gpu; got {arch!r}")
+    if arch != "cpu":
+        raise ValueError(f"{CPU_ONLY}; got arch={arch!r}")
     if threads is not None and (int(threads) != threads or threads < 1):
         raise ValueError(f"threads must be a positive integer; got {threads!r}")
     new = {"arch": arch, "threads": None if threads is None else int(threads)}
@@ -44,8 +53,7 @@ def ensure_init() -> None:
         return
     import taichi as ti
 
-    arch = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}[_settings["arch"]]
-    kwargs = dict(arch=arch, default_fp=ti.f64, default_ip=ti.i32, log_level=ti.WARN)
+    kwargs = dict(arch=ti.cpu, default_fp=ti.f64, default_ip=ti.i32, log_level=ti.WARN)
     threads = _settings["threads"] or _env_threads()
     if threads:
         kwargs["cpu_max_num_threads"] = threads

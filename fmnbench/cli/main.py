@@ -21,8 +21,9 @@ class FmnbenchGroup(click.Group):
 
 
 @click.group(cls=FmnbenchGroup, context_settings={"help_option_names": ["-h", "--help"]})
-@click.option("--arch", type=click.Choice(["cpu", "cuda", "vulkan", "gpu"]), default="cpu",
-              show_default=True, help="Taichi backend.")
+@click.option("--arch", type=click.Choice(["cpu"]), default="cpu", show_default=True,
+              help="Taichi backend: only cpu (the kernels rely on CPU behaviour; no other "
+                   "backend is tested).")
 @click.option("--threads", type=click.IntRange(min=1), default=None,
               help="CPU threads for Taichi (default: all cores).")
 @click.version_option(package_name="fmnbench")
