@@ -27,7 +27,7 @@ reproduce: install  ## Set up and run the main job: fmnbench reproduce fig5 (pap
 figures: install  ## Regenerate paper_figures/ (scaling study, all figures, CLAIMS.md)
 	$(BIN)/fmnbench scale --n 1e5 --out results/scale
 	$(BIN)/fmnbench reproduce all --out results
-	$(BIN)/python -m fmnbench.experiments.publish results paper_figures
+	$(BIN)/python -m fmnbench.publish results paper_figures
 
 bench: install  ## Run the side-by-side benchmarks in bench/
 	$(BIN)/python bench/bench_fmn.py

@@ -1,10 +1,7 @@
 """Robots moving in the artificial potential of goals and obstacles, with the FMN rebuilt each step.
 
-Potential (paper §2, sign convention of :mod:`fmnbench.scenario`): a charge ``q`` at ``x0``
-contributes ``-q/(2 pi) log|x - x0|`` to ``phi``; goals are negative charges (minima), obstacles
-positive ones. The FMM returns the raw kernel sum ``sum_j q_j log|x - y_j|`` and its gradient, so
-
-    phi = -fmm.potential / (2 pi),    force = -grad phi = +fmm.gradient / (2 pi).
+Potential: the ambient charges of a :class:`fmnbench.scenario.Scenario` (its module holds the
+paper's sign convention, :func:`fmnbench.scenario.phi_from_sums`); the force is ``-grad phi``.
 
 Dynamics (``mode``):
 
@@ -30,7 +27,7 @@ ambient charges followed by the robots, targets are the robots; a robot's own ch
 distance from itself and the FMM drops zero-distance pairs, so there is no self-force. The tree
 is ``quadtree(robots, extra_points=sources)``, so it serves the FMN too.
 
-Arena: when the ambient set has ``bounds`` (the scenario's ``[lo, hi]^2``), robots must start
+Arena: when the scenario has ``bounds`` (the scenario's ``[lo, hi]^2``), robots must start
 inside it, and a step that would leave it is reflected off the wall (that velocity component
 reversed; clipping would stack robots on identical wall points).
 
@@ -50,17 +47,17 @@ random numbers, so changes over time are not sampling noise) with its standard e
 
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
 
-from .config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
-from .validate import as_charges, as_points, check_eps
+from .config import CONFIG_DIR, Field, at_least, in_open_unit, positive, resolve
+from .config import validate as validate_schema
+from .scenario import Scenario, phi_from_sums
+from .validate import as_points
 
-TWO_PI = 2.0 * math.pi
 MODES = ("damped", "gradient")
 BASELINES = ("none", "gabriel")
 DEFAULT_CONFIG = CONFIG_DIR / "motion.toml"
@@ -72,86 +69,52 @@ def _nonneg(x):
     return None if x >= 0 else f"must be >= 0; got {x}"
 
 
-SCHEMA = {
-    "scenario": Field("str", "scenario.toml",
-                      help="scenario TOML (relative to this file or configs/)"),
-    "robots": Field("int", 1000, at_least(1)),
-    "steps": Field("int", 200, at_least(1)),
+#: The dynamics' parameters (:class:`MotionParams`); validated by this schema and nowhere else.
+PARAMS_SCHEMA = {
     "dt": Field("float", 0.02, positive),
     "mass": Field("float", 1.0, positive),
     "damping": Field("float", 2.0, _nonneg),
-    "eps": Field("float", 0.5e-3, lambda e: None if 0 < e < 1 else f"must be in (0, 1); got {e}"),
-    "seed": Field("int", 0),
+    "eps": Field("float", 0.5e-3, in_open_unit),
     "mode": Field("str", "damped", choices=MODES),
     "robots_repel": Field("bool", False),
     "robot_charge": Field("float", 0.002, positive),
     "goal_radius": Field("float", 0.03, _nonneg),
     "max_speed": Field("float", 0.5, positive),
+    "leaf_size": Field("int", 0, at_least(0), help="0: from eps by FMMLIB2D's table"),
+}
+
+#: A motion run's config file: the run's own keys plus the dynamics' parameters.
+SCHEMA = {
+    "scenario": Field("str", "scenario.toml",
+                      help="scenario TOML (relative to this file or the shipped configs)"),
+    "robots": Field("int", 1000, at_least(1)),
+    "steps": Field("int", 200, at_least(1)),
+    "seed": Field("int", 0),
     "record_every": Field("int", 1, at_least(1)),
     "baseline": Field("str", "none", choices=BASELINES),
     "efficiency_exact_max": Field("int", 5000, at_least(0)),
     "efficiency_sources": Field("int", 200, at_least(2)),
     "animation_frames": Field("int", 100, at_least(0)),
+    **PARAMS_SCHEMA,
 }
 
 
 def load_motion_config(path=None, **overrides) -> dict:
-    """Read ``configs/motion.toml`` (or ``path``), validate it, apply non-None ``overrides``
-    (re-validated), and resolve the scenario path (``cfg["scenario_path"]``)."""
-    from .config import validate
+    """Read the shipped ``motion.toml`` (or ``path``), apply non-None ``overrides`` (the CLI's
+    options, named like the keys), validate the result against :data:`SCHEMA` once, and resolve
+    the scenario path (``cfg["scenario_path"]``)."""
+    from .config import read_toml
 
     path = Path(path) if path is not None else DEFAULT_CONFIG
-    cfg = load_config(path, SCHEMA)
+    data = read_toml(path)
     over = {k: v for k, v in overrides.items() if v is not None}
     unknown = sorted(set(over) - set(SCHEMA))
     if unknown:
         raise ValueError(f"unknown motion option {unknown[0]!r}")
-    cfg = validate({**cfg, **over}, SCHEMA, f"{path} (with overrides)")
+    source = f"{path} (with options {', '.join(sorted(over))})" if over else str(path)
+    cfg = validate_schema({**data, **over} if isinstance(data, dict) else data, SCHEMA, source)
     cfg["scenario_path"] = str(resolve(cfg["scenario"], path))
     return cfg
-
-
-# ---- ambient charges ---------------------------------------------------------------------------
-
-
-@dataclass
-class Ambient:
-    """Fixed charges (goals < 0, obstacles > 0) and, optionally, the arena ``[lo, hi]^2``."""
-
-    positions: np.ndarray  # (M, 2)
-    charges: np.ndarray  # (M,)
-    goals: np.ndarray  # (G, 2) goal centres
-    bounds: tuple | None = None
-    name: str = "ambient"
-
-    @classmethod
-    def from_charges(cls, positions, charges, bounds=None, goals=None, name="ambient"):
-        """A plain charge set; goals default to the negative charges' positions."""
-        pos = as_points(positions, "ambient positions")
-        q = as_charges(charges, len(pos), "ambient charges")
-        g = pos[q < 0] if goals is None else as_points(goals, "goals")
-        if bounds is not None:
-            lo, hi = (float(b) for b in bounds)
-            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise ValueError(f"bounds must be finite with lower < upper; got {bounds}")
-            bounds = (lo, hi)
-        return cls(pos, q, np.ascontiguousarray(g.reshape(-1, 2)), bounds, name)
-
-    @classmethod
-    def from_scenario(cls, scenario):
-        pos, q = scenario.charges()
-        return cls.from_charges(pos, q, scenario.bounds, scenario.goals_xy, scenario.name)
-
-    @property
-    def obstacles(self) -> np.ndarray:
-        return self.positions[self.charges > 0]
-
-    def phi(self, points, eps: float = 0.5e-6):
-        """``phi`` of the ambient charges at ``points`` (via the FMM)."""
-        from .multipole import fmm
-
-        return -np.asarray(fmm(self.positions, self.charges, targets=as_points(points),
-                               eps=eps, grad=False).potential) / TWO_PI
 
 
 # ---- parameters --------------------------------------------------------------------------------
@@ -159,6 +122,9 @@ class Ambient:
 
 @dataclass(frozen=True)
 class MotionParams:
+    """The dynamics' parameters (module docstring); checked against :data:`PARAMS_SCHEMA` in the
+    constructor. ``leaf_size`` 0 takes the tree's leaf size from ``eps``."""
+
     dt: float = 0.02
     mass: float = 1.0
     damping: float = 2.0
@@ -168,31 +134,14 @@ class MotionParams:
     robot_charge: float = 0.002
     goal_radius: float = 0.03
     max_speed: float = 0.5
-    leaf_size: int | None = None
+    leaf_size: int = 0
 
     def __post_init__(self):
-        def real(name, lo=None, strict=True):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
-                raise ValueError(f"{name} must be a real number; got {v!r}")
-            v = float(v)
-            if not math.isfinite(v):
-                raise ValueError(f"{name} must be finite; got {v}")
-            if lo is not None and (v <= lo if strict else v < lo):
-                raise ValueError(f"{name} must be {'>' if strict else '>='} {lo}; got {v}")
-            object.__setattr__(self, name, v)
-
-        real("dt", 0.0)
-        real("mass", 0.0)
-        real("damping", 0.0, strict=False)
-        real("goal_radius", 0.0, strict=False)
-        real("max_speed", 0.0)
-        real("robot_charge", 0.0)
-        object.__setattr__(self, "eps", check_eps(self.eps))
-        if self.mode not in MODES:
-            raise ValueError(f"mode must be one of {', '.join(MODES)}; got {self.mode!r}")
-        if not isinstance(self.robots_repel, (bool, np.bool_)):
-            raise ValueError(f"robots_repel must be true or false; got {self.robots_repel!r}")
+        # numpy scalars are accepted as their Python values
+        values = {k: (v.item() if isinstance(v, np.generic) else v)
+                  for k, v in asdict(self).items()}
+        for k, v in validate_schema(values, PARAMS_SCHEMA, "motion parameters").items():
+            object.__setattr__(self, k, v)
 
     @classmethod
     def from_config(cls, cfg: dict) -> MotionParams:
@@ -224,31 +173,29 @@ class StepResult:
 
 
 class Simulation:
-    """State ``(x, v, frozen)`` of N robots in an :class:`Ambient` potential.
+    """State ``(x, v, frozen)`` of N robots in a :class:`fmnbench.scenario.Scenario`'s potential.
 
     :meth:`evaluate` runs one FMM at the current positions (tree reused for the FMN);
     :meth:`advance` moves the robots one ``dt`` with the forces of the last evaluation.
     """
 
-    def __init__(self, ambient: Ambient, robots, params: MotionParams | None = None,
+    def __init__(self, scenario: Scenario, robots, params: MotionParams | None = None,
                  velocities=None):
-        if not isinstance(ambient, Ambient):
-            if isinstance(ambient, tuple) and len(ambient) == 2:
-                ambient = Ambient.from_charges(*ambient)
-            else:  # a Scenario
-                ambient = Ambient.from_scenario(ambient)
-        self.ambient = ambient
+        if not isinstance(scenario, Scenario):
+            raise ValueError(f"scenario must be a fmnbench.scenario.Scenario (use "
+                             f"Scenario.from_charges for plain charges); got "
+                             f"{type(scenario).__name__}")
+        self.scenario = scenario
         self.params = params or MotionParams()
         x = as_points(robots, "robots")
         if len(x) < 1:
             raise ValueError("need at least one robot")
-        if ambient.bounds is not None:
-            lo, hi = ambient.bounds
-            out = ((x < lo) | (x > hi)).any(axis=1)
-            if out.any():
-                i = int(np.flatnonzero(out)[0])
-                raise ValueError(f"{int(out.sum())} robot(s) outside the box [{lo}, {hi}]^2 "
-                                 f"(first at row {i}: {x[i].tolist()})")
+        out = scenario.outside(x)
+        if out.any():
+            lo, hi = scenario.bounds
+            i = int(np.flatnonzero(out)[0])
+            raise ValueError(f"{int(out.sum())} robot(s) outside the box [{lo}, {hi}]^2 "
+                             f"(first at row {i}: {x[i].tolist()})")
         self.x = x.copy()
         self.v = np.zeros_like(self.x) if velocities is None else as_points(velocities,
                                                                             "velocities").copy()
@@ -259,18 +206,18 @@ class Simulation:
         self.step_index = 0
         self._last: StepResult | None = None
         if self.params.robots_repel:
-            self._sources = np.concatenate([ambient.positions, self.x])
-            self._q = np.concatenate([ambient.charges,
+            self._sources = np.concatenate([scenario.charges_xy, self.x])
+            self._q = np.concatenate([scenario.charges_q,
                                       np.full(len(self.x), self.params.robot_charge)])
         else:
-            self._sources, self._q = ambient.positions, ambient.charges
+            self._sources, self._q = scenario.charges_xy, scenario.charges_q
 
     @property
     def n(self) -> int:
         return len(self.x)
 
     def _freeze_inside(self):
-        g, r = self.ambient.goals, self.params.goal_radius
+        g, r = self.scenario.goals_xy, self.params.goal_radius
         if len(g) == 0:
             return
         for c in g:
@@ -286,17 +233,17 @@ class Simulation:
 
         p = self.params
         if p.robots_repel:
-            self._sources[len(self.ambient.positions):] = self.x
+            self._sources[len(self.scenario.charges_q):] = self.x
         t0 = time.perf_counter()
         res = fmm(self._sources, self._q, targets=self.x, eps=p.eps, grad=True,
-                  leaf_size=p.leaf_size, return_tree=True, return_timings=True)
+                  leaf_size=p.leaf_size or None, return_tree=True, return_timings=True)
         t1 = time.perf_counter()
         g = fmn(self.x, tree=res.tree)
         t2 = time.perf_counter()
         tree_s = float(res.timings.get("tree", 0.0))
         timings = {"fmm": (t1 - t0) - tree_s, "tree": tree_s, "fmn": t2 - t1}
-        force = np.asarray(res.gradient) / TWO_PI
-        phi = -np.asarray(res.potential) / TWO_PI
+        phi, grad_phi = phi_from_sums(res.potential, res.gradient)
+        force = -grad_phi
         out = StepResult(self.step_index, self.x.copy(), phi, force, g, timings)
         self._last = out
         return out
@@ -320,8 +267,8 @@ class Simulation:
             v[over] *= (p.max_speed / speed[over])[:, None]
         v[~moving] = 0.0
         new = self.x + p.dt * v
-        if self.ambient.bounds is not None:
-            lo, hi = self.ambient.bounds
+        if self.scenario.bounds is not None:
+            lo, hi = self.scenario.bounds
             low, high = new < lo, new > hi
             if low.any() or high.any():
                 # Reflect off the walls (velocity component reversed). Clipping instead would
@@ -335,7 +282,7 @@ class Simulation:
                              "(dt too large?)")
         # Goals: freeze a robot whose step segment passes within goal_radius of a goal.
         r = p.goal_radius
-        g = self.ambient.goals
+        g = self.scenario.goals_xy
         if len(g) and moving.any():
             idx = np.flatnonzero(moving)
             a, b = self.x[idx], new[idx]

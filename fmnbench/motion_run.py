@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .motion import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepResult, check_steps
+from .scenario import Scenario
 
 # ---- per-step records --------------------------------------------------------------------------
 
@@ -154,21 +155,35 @@ def record_steps(steps: int, record_every: int) -> list[int]:
     return out
 
 
-def run_motion(ambient, robots, params: MotionParams | None = None, steps: int = 200,
-               record_every: int = 1, seed: int = 0, baseline: str = "none",
+def animation_steps(recorded: list[int], max_frames: int) -> np.ndarray:
+    """At most ``max_frames`` of the recorded steps, evenly spaced, first and last included."""
+    if max_frames <= 0 or not recorded:
+        return np.zeros(0, dtype=np.int64)
+    idx = np.unique(np.linspace(0, len(recorded) - 1, min(max_frames, len(recorded))).round()
+                    .astype(int))
+    return np.asarray(recorded, dtype=np.int64)[idx]
+
+
+def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
+               steps: int = 200, record_every: int = 1, seed: int = 0, baseline: str = "none",
                efficiency_exact_max: int = 5000, efficiency_sources: int = 200,
-               trajectory_dir=None, progress=None, on_record=None) -> MotionRun:
+               trajectory_dir=None, progress=None, on_record=None,
+               graph_steps=()) -> MotionRun:
     """Run ``steps`` steps; evaluate configurations ``x_0 .. x_steps`` (FMM + tree + FMN each);
     record metrics on :func:`record_steps`. ``trajectory_dir``: write frames there
-    (:class:`TrajectoryWriter`, consolidated into ``trajectories.npz``). ``progress``: a tqdm-like
-    object (``update``, ``set_postfix``). ``on_record(record, step_result)``: callback."""
+    (:class:`TrajectoryWriter`, consolidated into ``trajectories.npz``); the FMNs of the
+    configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws).
+    ``progress``: a tqdm-like object (``update``, ``set_postfix``). ``on_record(record,
+    step_result)``: callback."""
     from . import metrics
 
     steps = check_steps(steps)
     record_every = check_steps(record_every, "record_every")
     if baseline not in BASELINES:
         raise ValueError(f"baseline must be one of {', '.join(BASELINES)}; got {baseline!r}")
-    sim = Simulation(ambient, robots, params)
+    sim = Simulation(scenario, robots, params)
+    graph_steps = {int(k) for k in graph_steps}
+    frame_graphs = {}
     n = sim.n
     rec_at = set(record_steps(steps, record_every))
     sample = None if n <= efficiency_exact_max else efficiency_sample(n, efficiency_sources, seed)
@@ -210,6 +225,8 @@ def run_motion(ambient, robots, params: MotionParams | None = None, steps: int =
                     writer.write(k, res.positions, sim.frozen)
                 if on_record is not None:
                     on_record(rec, res)
+            if k in graph_steps:
+                frame_graphs[k] = (res.graph.edges.astype(np.int32), res.graph.kinds)
             last = res
             if k < steps:
                 ta = time.perf_counter()
@@ -225,12 +242,28 @@ def run_motion(ambient, robots, params: MotionParams | None = None, steps: int =
         traj = None
         if writer is not None:
             extra = dict(final_positions=sim.x, final_velocities=sim.v, final_frozen=sim.frozen,
-                         ambient_positions=sim.ambient.positions,
-                         ambient_charges=sim.ambient.charges, goals=sim.ambient.goals,
-                         dt=np.float64(sim.params.dt))
+                         charges_xy=sim.scenario.charges_xy, charges_q=sim.scenario.charges_q,
+                         is_goal=sim.scenario.is_goal, dt=np.float64(sim.params.dt))
             traj = writer.close(Path(trajectory_dir) / "trajectories.npz", **extra)
+            if frame_graphs:
+                _save_frame_graphs(Path(trajectory_dir) / "frames.npz", frame_graphs)
     totals["wall"] = time.perf_counter() - t_start
     return MotionRun(records, sim, last, sample, totals, traj, step_seconds, gabriel_seconds)
+
+
+def _save_frame_graphs(path: Path, graphs: dict) -> Path:
+    """The FMN of each animated configuration as one CSR-like record: ``steps`` (F,),
+    ``edge_ptr`` (F+1,), ``edges`` (E, 2) int32 and ``kinds`` (E,) int8 concatenated."""
+    from .csr import offsets
+
+    steps = np.array(sorted(graphs), dtype=np.int64)
+    counts = np.array([len(graphs[k][0]) for k in steps], dtype=np.int64)
+    edges = np.concatenate([graphs[k][0] for k in steps]).reshape(-1, 2)
+    kinds = np.concatenate([graphs[k][1] for k in steps]).astype(np.int8)
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    np.savez_compressed(tmp, steps=steps, edge_ptr=offsets(counts), edges=edges, kinds=kinds)
+    os.replace(tmp, path)
+    return path
 
 
 def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) -> dict:

@@ -24,13 +24,18 @@ def results_dir(out: str | os.PathLike | None, name: str) -> Path:
     return path
 
 
+def _version() -> str | None:
+    try:
+        return metadata.version("fmnbench")
+    except metadata.PackageNotFoundError:  # a source tree on PYTHONPATH, not installed
+        return None
+
+
 def commit_info() -> dict:
     """Git commit, branch and dirty flag of the source checkout fmnbench runs from, with the
     fmnbench version and the folder it was imported from. ``id``, ``branch`` and ``dirty`` are
     None outside a git checkout (e.g. installed in site-packages, where git is not run at all)
     or where git fails."""
-    from . import __version__
-
     package = Path(__file__).resolve().parent
     root = package.parent
     in_checkout = (root / ".git").exists()  # a folder, or a file in a git worktree
@@ -50,7 +55,7 @@ def commit_info() -> dict:
         "id": commit,
         "branch": git("rev-parse", "--abbrev-ref", "HEAD"),
         "dirty": None if status is None else bool(status),
-        "version": __version__,
+        "version": _version(),
         "location": str(package),
     }
 

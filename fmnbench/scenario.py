@@ -1,31 +1,32 @@
-"""The paper's toy scenario (Figure 1): goals, obstacles and robots in ``[-1, 1]^2``.
+"""The one scenario type: goals, obstacles, the arena and the robot distribution (Figure 1).
 
-Sign convention (paper §2): a charge ``q`` at ``x0`` contributes ``-q V(|x - x0|)`` with
-``V(r) = (1/2pi) log r`` to the potential ``phi``; goals carry negative charges (``phi -> -inf``
-there: attractive), obstacles positive ones (repulsive), and robots move along ``-grad phi``.
-The FMM (:func:`fmnbench.fmm`) returns the raw kernel sum ``sum_j q_j log|x - y_j|``, hence
+Sign convention (paper §2), written here and nowhere else: a charge ``q`` at ``x0`` contributes
+``-q V(|x - x0|)`` with ``V(r) = (1/2pi) log r`` to the potential ``phi``; goals carry negative
+charges (``phi -> -inf`` there: attractive), obstacles positive ones (repulsive), and robots
+move along ``-grad phi``. The FMM (:func:`fmnbench.fmm`) returns the raw kernel sum
+``sum_j q_j log|x - y_j|`` and its gradient; :func:`phi_from_sums` turns them into
 
-    phi = -(1/2pi) * fmm.potential,    grad phi = -(1/2pi) * fmm.gradient.
+    phi = -(1 / (2 pi)) potential,    grad phi = -(1 / (2 pi)) gradient.
 
-Random streams: every random draw descends from one root seed through
-:class:`numpy.random.SeedSequence`; :func:`stream` gives the child for a named purpose and,
-optionally, a trial index (``SeedSequence(seed).spawn(...)[purpose].spawn(...)[trial]``).
+A :class:`Scenario` comes from a TOML file (:func:`load_scenario`, default the shipped
+``scenario.toml``) or from plain charges (:meth:`Scenario.from_charges`).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .config import CONFIG_DIR, Field, at_least, in_unit, load_config, positive
-
-#: Named purposes of the random streams; the index is the spawn key under the root seed.
-PURPOSES = ("scenario_robots", "sweep", "claims_uniform", "claims_scenario", "claims_clustered",
-            "claims_tree", "claims_scale")
+from .seeds import rng
+from .validate import as_charges, as_points
 
 DEFAULT_SCENARIO = CONFIG_DIR / "scenario.toml"
+#: phi per unit of the FMM's kernel sum (the paper's sign and 1/(2 pi)).
+PHI_PER_SUM = -1.0 / (2.0 * math.pi)
 
 SCHEMA = {
     "name": Field("str", "scenario"),
@@ -51,17 +52,11 @@ SCHEMA = {
 }
 
 
-def stream(seed: int, purpose: str, trial: int | None = None) -> np.random.SeedSequence:
-    """The SeedSequence of ``purpose`` (one of :data:`PURPOSES`), and of its ``trial``-th child."""
-    if purpose not in PURPOSES:
-        raise ValueError(f"unknown random stream purpose {purpose!r}")
-    # SeedSequence(seed, spawn_key=(p, t)) is exactly SeedSequence(seed).spawn(..)[p].spawn(..)[t]
-    key = (PURPOSES.index(purpose),) if trial is None else (PURPOSES.index(purpose), int(trial))
-    return np.random.SeedSequence(int(seed), spawn_key=key)
-
-
-def rng(seed: int, purpose: str, trial: int | None = None) -> np.random.Generator:
-    return np.random.default_rng(stream(seed, purpose, trial))
+def phi_from_sums(potential, gradient=None):
+    """``(phi, grad_phi)`` from the FMM's raw kernel sums (the paper's sign and 1/(2 pi));
+    ``grad_phi`` is None when ``gradient`` is."""
+    phi = PHI_PER_SUM * np.asarray(potential)
+    return phi, (None if gradient is None else PHI_PER_SUM * np.asarray(gradient))
 
 
 def _obstacle_points(ob: dict) -> np.ndarray:
@@ -79,33 +74,103 @@ def _obstacle_points(ob: dict) -> np.ndarray:
     return np.tile(np.asarray(ob["center"]), (n, 1))  # "point": n coincident charges
 
 
-@dataclass
+@dataclass(frozen=True)
 class Scenario:
-    """Goals (negative charges), obstacles (positive charges) and the robot distribution."""
+    """Ambient charges (goals ``q < 0``, obstacles ``q > 0``), the arena and the robots' law.
 
-    goals_xy: np.ndarray
-    goals_q: np.ndarray
-    obstacles_xy: np.ndarray
-    obstacles_q: np.ndarray
-    bounds: tuple = (-1.0, 1.0)
+    ``charges_xy`` (M, 2) and ``charges_q`` (M,) are all ambient charges; ``is_goal`` (M,) marks
+    the goals (robots stop there). ``bounds`` ``(lo, hi)`` is the arena ``[lo, hi]^2`` (None:
+    unbounded). Robots are drawn ``top_fraction`` U(top half) + the rest U(bottom half).
+    The arrays are validated and made read-only in the constructor.
+    """
+
+    charges_xy: np.ndarray
+    charges_q: np.ndarray
+    is_goal: np.ndarray
+    bounds: tuple | None = None
     n_robots: int = 1000
     top_fraction: float = 0.8
     name: str = "scenario"
-    robots: np.ndarray | None = None
-    config: dict = field(default_factory=dict)
+    config: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        xy = as_points(self.charges_xy, "charge positions")
+        q = as_charges(self.charges_q, len(xy), "charges")
+        goal = np.asarray(self.is_goal, dtype=bool).reshape(-1)
+        if goal.shape != q.shape:
+            raise ValueError(f"is_goal must have one entry per charge ({len(q)}); "
+                             f"got {goal.shape}")
+        if (q[goal] >= 0).any():
+            raise ValueError("goals need negative charges")
+        bounds = self.bounds
+        if bounds is not None:
+            lo, hi = (float(b) for b in bounds)
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"bounds must be finite with lower < upper; got {bounds}")
+            if ((xy < lo) | (xy > hi)).any():
+                raise ValueError(f"charges must lie inside bounds [{lo}, {hi}]")
+            bounds = (lo, hi)
+        if not 0.0 <= self.top_fraction <= 1.0:
+            raise ValueError(f"top_fraction must be in [0, 1]; got {self.top_fraction}")
+        for name, a in (("charges_xy", xy), ("charges_q", q), ("is_goal", goal)):
+            a = a.copy() if a is getattr(self, name) else a
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "bounds", bounds)
+
+    @classmethod
+    def from_charges(cls, positions, charges, bounds=None, name="ambient") -> Scenario:
+        """A plain charge set; the negative charges are the goals."""
+        q = np.asarray(charges, dtype=np.float64).reshape(-1)
+        return cls(positions, q, q < 0, bounds, name=name)
+
+    @classmethod
+    def from_goals_and_obstacles(cls, goals_xy, goals_q, obstacles_xy, obstacles_q,
+                                 bounds=(-1.0, 1.0), **kw) -> Scenario:
+        """Goals first, then obstacles (the charge order of a scenario file)."""
+        gxy = np.asarray(goals_xy, dtype=np.float64).reshape(-1, 2)
+        oxy = np.asarray(obstacles_xy, dtype=np.float64).reshape(-1, 2)
+        q = np.concatenate([np.asarray(goals_q, np.float64).reshape(-1),
+                            np.asarray(obstacles_q, np.float64).reshape(-1)])
+        goal = np.arange(len(q)) < len(gxy)
+        return cls(np.concatenate([gxy, oxy]), q, goal, bounds, **kw)
+
+    # ---- views ---------------------------------------------------------------------------
+    @property
+    def goals_xy(self) -> np.ndarray:
+        return self.charges_xy[self.is_goal]
+
+    @property
+    def goals_q(self) -> np.ndarray:
+        return self.charges_q[self.is_goal]
+
+    @property
+    def obstacles_xy(self) -> np.ndarray:
+        return self.charges_xy[~self.is_goal]
+
+    @property
+    def obstacles_q(self) -> np.ndarray:
+        return self.charges_q[~self.is_goal]
+
+    @property
+    def charge_kind(self) -> np.ndarray:
+        """(M,) 0 for a goal, 1 for an obstacle."""
+        return np.where(self.is_goal, 0, 1)
 
     def charges(self):
-        """All ambient charges: ``(positions (M, 2), q (M,))``, goals first."""
-        xy = np.concatenate([self.goals_xy, self.obstacles_xy]).reshape(-1, 2)
-        q = np.concatenate([self.goals_q, self.obstacles_q])
-        return np.ascontiguousarray(xy, dtype=np.float64), np.ascontiguousarray(q, dtype=np.float64)
+        """All ambient charges: ``(positions (M, 2), q (M,))`` as writable float64 copies."""
+        return (np.ascontiguousarray(self.charges_xy, dtype=np.float64).copy(),
+                np.ascontiguousarray(self.charges_q, dtype=np.float64).copy())
 
+    # ---- robots --------------------------------------------------------------------------
     def sample_robots(self, n: int | None = None, rng: np.random.Generator | None = None):
         """``n`` robots from ``top_fraction U(top half) + (1 - top_fraction) U(bottom half)``:
         each robot picks its half with a Bernoulli draw, then a uniform point in it."""
         n = self.n_robots if n is None else int(n)
         if n < 0:
             raise ValueError(f"n must be >= 0; got {n}")
+        if self.bounds is None:
+            raise ValueError("sampling robots needs a scenario with bounds")
         rng = np.random.default_rng() if rng is None else rng
         lo, hi = self.bounds
         mid = (lo + hi) / 2
@@ -115,30 +180,45 @@ class Scenario:
         y = np.where(top, mid + u * (hi - mid), lo + u * (mid - lo))
         return np.column_stack([x, y])
 
+    def outside(self, points) -> np.ndarray:
+        """(N,) bool: rows of ``points`` outside the arena (all False without bounds)."""
+        pts = np.asarray(points)
+        if self.bounds is None:
+            return np.zeros(len(pts), dtype=bool)
+        lo, hi = self.bounds
+        return ((pts < lo) | (pts > hi)).any(axis=1)
+
+    # ---- the potential -------------------------------------------------------------------
     def potential_and_gradient(self, points, eps: float = 0.5e-6, leaf_size=None):
         """``(phi, grad_phi, fmm_result)`` at ``points`` from the ambient charges, via the FMM
         (sources = charges, targets = points; ``fmm_result.tree`` is the tree of the points with
-        the charges as extra points, ready for :func:`fmnbench.network.fmn`)."""
+        the charges as extra points, ready for :func:`fmnbench.fmn`)."""
         from .multipole import fmm
 
-        xy, q = self.charges()
-        res = fmm(xy, q, targets=np.asarray(points, dtype=np.float64), eps=eps, grad=True,
-                  leaf_size=leaf_size, return_tree=True, return_timings=True)
-        scale = -1.0 / (2.0 * np.pi)
-        return scale * np.asarray(res.potential), scale * np.asarray(res.gradient), res
+        res = fmm(self.charges_xy, self.charges_q, targets=as_points(points, "points"), eps=eps,
+                  grad=True, leaf_size=leaf_size, return_tree=True, return_timings=True)
+        phi, grad = phi_from_sums(res.potential, res.gradient)
+        return phi, grad, res
+
+    def phi(self, points, eps: float = 0.5e-6) -> np.ndarray:
+        """``phi`` of the ambient charges at ``points`` (FMM, no gradient)."""
+        from .multipole import fmm
+
+        res = fmm(self.charges_xy, self.charges_q, targets=as_points(points, "points"), eps=eps,
+                  grad=False)
+        return phi_from_sums(res.potential)[0]
 
     def potential_direct(self, points):
         """``(phi, grad_phi)`` by direct summation (the exact oracle)."""
         from .multipole import direct
 
-        xy, q = self.charges()
-        pot, grad = direct(xy, q, targets=np.asarray(points, dtype=np.float64), grad=True)
-        scale = -1.0 / (2.0 * np.pi)
-        return scale * np.asarray(pot), scale * np.asarray(grad)
+        pot, grad = direct(self.charges_xy, self.charges_q,
+                           targets=as_points(points, "points"), grad=True)
+        return phi_from_sums(pot, grad)
 
 
 def load_scenario(path=None) -> Scenario:
-    """Read a scenario TOML (default ``configs/scenario.toml``)."""
+    """Read a scenario TOML (default the shipped ``scenario.toml``)."""
     path = Path(path) if path is not None else DEFAULT_SCENARIO
     cfg = load_config(path, SCHEMA)
     lo, hi = cfg["bounds"]
@@ -158,8 +238,9 @@ def load_scenario(path=None) -> Scenario:
     allxy = np.concatenate([gxy, oxy])
     if ((allxy < lo) | (allxy > hi)).any():
         raise ValueError(f"{path}: charges must lie inside bounds {cfg['bounds']}")
-    return Scenario(gxy, gq, oxy, oq, (lo, hi), cfg["robots"]["n"], cfg["robots"]["top_fraction"],
-                    cfg["name"], None, cfg)
+    return Scenario.from_goals_and_obstacles(
+        gxy, gq, oxy, oq, (lo, hi), n_robots=cfg["robots"]["n"],
+        top_fraction=cfg["robots"]["top_fraction"], name=cfg["name"], config=cfg)
 
 
 def scenario_robots(scenario: Scenario, seed: int, n: int | None = None) -> np.ndarray:

@@ -8,14 +8,15 @@ import json
 import numpy as np
 import pytest
 
-from fmnbench.motion import Ambient, MotionParams, Simulation, load_motion_config
+from fmnbench.motion import MotionParams, Simulation, load_motion_config
 from fmnbench.motion_run import churn, edge_keys, read_records_csv, record_steps, run_motion
+from fmnbench.scenario import Scenario
 
 TWO_PI = 2 * np.pi
 
 
 def _one_goal(q=-5.0, at=(0.2, -0.1)):
-    return Ambient.from_charges(np.array([at]), np.array([q]), bounds=(-1.0, 1.0))
+    return Scenario.from_charges(np.array([at]), np.array([q]), bounds=(-1.0, 1.0))
 
 
 def _robots(n, seed=0, lo=-0.95, hi=0.95):
@@ -29,7 +30,7 @@ def _obstacle_scene():
     q = np.array([-4.0, 0.4, 0.4, 0.4])
     rng = np.random.default_rng(3)
     x0 = np.column_stack([rng.uniform(-0.5, 0.5, 120), rng.uniform(-0.9, -0.4, 120)])
-    return Ambient.from_charges(pos, q, bounds=(-1.0, 1.0)), obs, x0
+    return Scenario.from_charges(pos, q, bounds=(-1.0, 1.0)), obs, x0
 
 
 @pytest.mark.parametrize("mode", ["damped", "gradient"])
@@ -39,7 +40,7 @@ def test_one_goal_no_obstacles_every_robot_converges(mode):
     run = run_motion(amb, _robots(60), p, steps=120, record_every=20)
     sim = run.simulation
     assert sim.frozen.all()
-    d = np.hypot(*(sim.x - amb.goals[0]).T)
+    d = np.hypot(*(sim.x - amb.goals_xy[0]).T)
     assert d.max() <= 0.05 + 1e-12
     fr = [r["at_goal_fraction"] for r in run.records]
     assert fr[-1] == 1.0 and all(b >= a for a, b in zip(fr, fr[1:], strict=False))
@@ -53,7 +54,7 @@ def test_gradient_flow_never_increases_phi():
     # one goal and one distant obstacle; exact phi (direct sum) along the FMM-driven flow
     pos = np.array([[0.2, -0.1], [-0.6, 0.6]])
     q = np.array([-3.0, 0.5])
-    amb = Ambient.from_charges(pos, q, bounds=(-1.0, 1.0))
+    amb = Scenario.from_charges(pos, q, bounds=(-1.0, 1.0))
     p = MotionParams(dt=0.002, mode="gradient", max_speed=0.5, goal_radius=0.05, eps=1e-6)
     sim = Simulation(amb, _robots(80, seed=1), p)
 
@@ -119,8 +120,8 @@ def test_fmm_forces_match_direct_sum(repel):
     sim = Simulation(sc, scenario_robots(sc, 2, 400), p)
     for _ in range(3):
         res = sim.evaluate()
-        amb = sim.ambient
-        src, q = amb.positions, amb.charges
+        amb = sim.scenario
+        src, q = amb.charges_xy, amb.charges_q
         if repel:
             src = np.vstack([src, sim.x])
             q = np.concatenate([q, np.full(sim.n, 0.01)])

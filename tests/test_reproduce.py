@@ -54,7 +54,7 @@ def test_quick_claims_and_publish(quick_root, tmp_path):
     assert all(c["verdict"] in ("holds", "holds partly", "does not hold")
                for c in report["claims"])
     assert len(list(quick_root.glob("sweep_*"))) == 1  # the claims reuse the fig5/fig6 trials
-    from fmnbench.experiments.publish import publish
+    from fmnbench.publish import publish
 
     paths = publish(quick_root, tmp_path / "paper_figures")
     assert (tmp_path / "paper_figures" / "CLAIMS.md").exists()
@@ -94,7 +94,8 @@ def test_sweep_efficiency_matches_networkx(tmp_path):
     from fmnbench.experiments import sweep as S
     from fmnbench.graph import Graph
     from fmnbench.network import fmn
-    from fmnbench.scenario import load_scenario, rng
+    from fmnbench.scenario import load_scenario
+    from fmnbench.seeds import rng
     from fmnbench.tree import quadtree
 
     cfg = tmp_path / "small.toml"

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from fmnbench.config import Field, load_config
-from fmnbench.scenario import Scenario, load_scenario, rng, scenario_robots, stream
+from fmnbench.scenario import Scenario, load_scenario, scenario_robots
+from fmnbench.seeds import rng, stream
 
 
 def test_load_scenario_signs_and_counts():
@@ -38,8 +39,8 @@ def test_streams_are_seedsequence_children():
 
 
 def test_potential_sign_convention():
-    s = Scenario(np.array([[0.0, 0.5]]), np.array([-2.0]), np.array([[0.0, -0.5]]),
-                 np.array([1.0]))
+    s = Scenario.from_goals_and_obstacles(np.array([[0.0, 0.5]]), np.array([-2.0]),
+                                          np.array([[0.0, -0.5]]), np.array([1.0]))
     pts = np.array([[0.3, 0.2], [-0.4, 0.9], [0.1, -0.1]])
     phi, grad, res = s.potential_and_gradient(pts, eps=0.5e-9)
     xy, q = s.charges()

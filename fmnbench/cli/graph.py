@@ -76,17 +76,14 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     click.echo(f"{g.name}: {g.n_nodes} nodes, {g.n_edges} edges, "
                f"{metrics['components']} component(s); wrote {out}/edges.csv, metrics.json")
     if plot_path:
-        import matplotlib
+        from fmnbench.plots.drawing import draw_graph
+        from fmnbench.plots.style import save_figure, use_agg
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from fmnbench.plots.drawing import draw_graph, save_figure
+        plt = use_agg()
 
         fig, ax = plt.subplots(figsize=(7, 7))
         title = f"{g.name}: N={g.n_nodes}, {g.n_edges} edges"
         draw_graph(ax, g, tree=tree, title=title)
         stem = plot_path[:-4] if plot_path.lower().endswith(".png") else plot_path
         paths = save_figure(fig, stem)
-        plt.close(fig)
         click.echo("plot: " + ", ".join(paths))

@@ -2,23 +2,17 @@
 
 from __future__ import annotations
 
-import importlib
-import time
 from pathlib import Path
 
 import click
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6")
-TARGETS = FIGURES + ("claims", "all")
-
 
 def _run_one(name, out, config, quick, trials, seed, progress):
-    mod = importlib.import_module(f"fmnbench.experiments.{name}")
-    t0 = time.perf_counter()
-    res = mod.run(out, config=config, quick=quick, trials=trials, seed=seed, progress=progress)
-    dt = time.perf_counter() - t0
-    files = res.get("figures", []) + res.get("files", [])
-    click.echo(f"{name}: {dt:.1f} s -> {out} ({', '.join(Path(f).name for f in files)})")
+    from fmnbench.registry import reproduce as run
+
+    res = run(name, out, config=config, quick=quick, trials=trials, seed=seed, progress=progress)
+    click.echo(f"{name}: {res['seconds']:.1f} s -> {out} "
+               f"({', '.join(Path(f).name for f in res['figures'])})")
     return res
 
 
@@ -40,8 +34,10 @@ def reproduce(figure, trials, seed, quick, out, config, progress):
     Each run writes PNG + PDF, raw data (CSV/NPZ) and provenance.json into its folder. The
     trials of fig5/fig6 are saved as they finish, so an interrupted run resumes where it stopped.
     """
-    if figure not in TARGETS:
-        raise ValueError(f"unknown figure {figure!r}; choose one of {', '.join(TARGETS)}")
+    from fmnbench.registry import FIGURES
+
+    if figure not in (*FIGURES, "all"):
+        raise ValueError(f"unknown figure {figure!r}; choose one of {', '.join(FIGURES)}, all")
     if trials is not None and trials < 1:
         raise ValueError(f"--trials must be >= 1; got {trials}")
     if config is not None and not Path(config).exists():
@@ -50,7 +46,7 @@ def reproduce(figure, trials, seed, quick, out, config, progress):
         if config is not None:
             raise ValueError("--config cannot be used with 'all' (each figure has its own)")
         root = Path(out) if out is not None else Path("results")
-        for name in FIGURES + ("claims",):
+        for name in FIGURES:
             _run_one(name, root / name, None, quick, trials, seed, progress)
         return
     target = Path(out) if out is not None else Path("results") / figure

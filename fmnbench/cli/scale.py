@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
 
@@ -21,13 +23,14 @@ import click
 @click.option("--no-progress", is_flag=True, help="Hide the progress bar.")
 def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_progress):
     """Wall time vs N of tree, FMM, FMN, Delaunay, Gabriel, RGG, direct sum and pyfmmlib."""
-    from fmnbench.experiments.scale import load_scale_config, run
-    from fmnbench.plots.scale import plot
+    from fmnbench.experiments.scale import load_scale_config
+    from fmnbench.registry import STUDIES
 
+    study = STUDIES["scale"]
     cfg = load_scale_config(config_path, n=n_spec, distribution=distribution, repeats=repeats,
                             eps=eps, seed=seed)
-    summary = run(cfg, out_dir, progress=not no_progress)
-    paths = plot(summary, f"{out_dir}/scale")
+    summary = study.compute_fn()(cfg, out_dir, progress=not no_progress)
+    paths = [Path(p) for p in study.plot_fn()(out_dir)]
     for r in summary["results"]:
         med = ", ".join(f"{k} {v:.3g}" for k, v in r["median_s"].items())
         click.echo(f"N={r['n']}: {med} s; FMM rel. err {r['fmm_rel_err']['gradient']:.1e}")

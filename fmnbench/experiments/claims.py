@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
+from ..trialdata import FAMILIES, derived, stack
 from . import sweep as S
 
 SCHEMA = {
@@ -74,11 +75,11 @@ def sweep_claims(data: dict, marginal: float) -> dict:
     conn = rs >= thr
     out = {}
     # 1. best hop efficiency per edge
-    means = {f: S.derived(data, f, "eff_per_edge_hop").mean(axis=0) for f in S.FAMILIES}
-    m = np.stack([means[f] for f in S.FAMILIES])
-    best = np.array(S.FAMILIES)[m.argmax(axis=0)]
-    wins = S.derived(data, "RFMN", "eff_per_edge_hop") >= np.max(np.stack(
-        [S.derived(data, f, "eff_per_edge_hop") for f in S.FAMILIES if f != "RFMN"]), axis=0)
+    means = {f: derived(data, f, "eff_per_edge_hop").mean(axis=0) for f in FAMILIES}
+    m = np.stack([means[f] for f in FAMILIES])
+    best = np.array(FAMILIES)[m.argmax(axis=0)]
+    wins = derived(data, "RFMN", "eff_per_edge_hop") >= np.max(np.stack(
+        [derived(data, f, "eff_per_edge_hop") for f in FAMILIES if f != "RFMN"]), axis=0)
     rf = best == "RFMN"
     out["best_hop_per_edge"] = {
         "verdict": _verdict(rf[conn].mean() if conn.any() else 0.0, rf.mean()),
@@ -89,10 +90,10 @@ def sweep_claims(data: dict, marginal: float) -> dict:
             else 0.0,
             "per_trial_win_rate_above_threshold": float(wins[:, conn].mean()) if conn.any()
             else 0.0,
-            "mean_eff_per_edge_hop_at_r_max": {f: float(means[f][-1]) for f in S.FAMILIES},
+            "mean_eff_per_edge_hop_at_r_max": {f: float(means[f][-1]) for f in FAMILIES},
             "q10_q90_eff_per_edge_hop_at_r_max": {
-                f: np.percentile(S.derived(data, f, "eff_per_edge_hop")[:, -1], [10, 90]).tolist()
-                for f in S.FAMILIES},
+                f: np.percentile(derived(data, f, "eff_per_edge_hop")[:, -1], [10, 90]).tolist()
+                for f in FAMILIES},
             "mean_threshold": thr,
         },
         "scope": "r >= mean connectivity threshold (verdict); all r listed",
@@ -114,12 +115,12 @@ def sweep_claims(data: dict, marginal: float) -> dict:
     # 3. RGG most efficient
     fr = {}
     for metric in ("hop", "euclidean"):
-        rgg = S.derived(data, "RGG", f"eff_{metric}").mean(axis=0)
-        others = np.max(np.stack([S.derived(data, f, f"eff_{metric}").mean(axis=0)
-                                  for f in S.FAMILIES if f != "RGG"]), axis=0)
+        rgg = derived(data, "RGG", f"eff_{metric}").mean(axis=0)
+        others = np.max(np.stack([derived(data, f, f"eff_{metric}").mean(axis=0)
+                                  for f in FAMILIES if f != "RGG"]), axis=0)
         fr[metric] = float((rgg >= others * (1 - 1e-12)).mean())
-    edges = {f: float(S.derived(data, f, "edges").mean(axis=0)[np.argmax(conn)] if conn.any()
-                      else 0) for f in S.FAMILIES}
+    edges = {f: float(derived(data, f, "edges").mean(axis=0)[np.argmax(conn)] if conn.any()
+                      else 0) for f in FAMILIES}
     out["rgg_most_efficient"] = {
         "verdict": _verdict(min(fr.values())),
         "measured": {"fraction_of_r_RGG_most_efficient": fr,
@@ -132,9 +133,9 @@ def sweep_claims(data: dict, marginal: float) -> dict:
     for metric in ("hop", "euclidean"):
         for en in ("uni", "omni"):
             q = f"eff_per_energy_{en}_{metric}"
-            d = S.derived(data, "RD", q).mean(axis=0)
-            f = S.derived(data, "RFMN", q).mean(axis=0)
-            g = S.derived(data, "RG", q).mean(axis=0)
+            d = derived(data, "RD", q).mean(axis=0)
+            f = derived(data, "RFMN", q).mean(axis=0)
+            g = derived(data, "RG", q).mean(axis=0)
             sel = conn
             ok = (d[sel] < f[sel]) & (f[sel] < g[sel])
             mg = ok & (np.abs(f[sel] / d[sel] - 1) < marginal) & (np.abs(1 - f[sel] / g[sel])
@@ -143,8 +144,8 @@ def sweep_claims(data: dict, marginal: float) -> dict:
             order_ok += int(ok.sum())
             marg_ok += int(mg.sum())
             # spread over trials: each trial's ratio averaged over the same r
-            per_d = (S.derived(data, "RFMN", q) / S.derived(data, "RD", q))[:, sel].mean(axis=1)
-            per_g = (S.derived(data, "RFMN", q) / S.derived(data, "RG", q))[:, sel].mean(axis=1)
+            per_d = (derived(data, "RFMN", q) / derived(data, "RD", q))[:, sel].mean(axis=1)
+            per_g = (derived(data, "RFMN", q) / derived(data, "RG", q))[:, sel].mean(axis=1)
             ratios[q] = {"RFMN_over_RD_mean_over_r": float(np.mean(f[sel] / d[sel])),
                          "RFMN_over_RD_q10_q90_over_trials":
                              np.percentile(per_d, [10, 90]).tolist(),
@@ -173,7 +174,8 @@ def clustered_points(n, k, sigma, gen):
 
 def connectivity_study(sw, uniform_components, trials, k, sigma) -> dict:
     from ..network import fmn
-    from ..scenario import load_scenario, rng
+    from ..scenario import load_scenario
+    from ..seeds import rng
     from ..tree import quadtree
 
     scen = load_scenario(sw["scenario"])
@@ -206,7 +208,8 @@ def _leaf_set(tree):
 
 
 def tree_precision_study(sw, trials) -> dict:
-    from ..scenario import load_scenario, rng
+    from ..scenario import load_scenario
+    from ..seeds import rng
     from ..tree import LEAF_SIZE_TABLE, leaf_size_for_eps, quadtree
 
     scen = load_scenario(sw["scenario"])
@@ -285,11 +288,22 @@ def cost_study(sw, ladder, scale_json) -> tuple[dict, dict]:
     return cost, fmm
 
 
+def _best_of(fn, *args, reps: int = 3, **kwargs):
+    """(shortest wall time over ``reps`` calls of ``fn(*args, **kwargs)``, the last result)."""
+    ts = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        r = fn(*args, **kwargs)
+        ts.append(time.perf_counter() - t0)
+    return min(ts), r
+
+
 def _ladder(sw, ladder):
     from ..baselines import delaunay, gabriel
     from ..multipole import fmm
     from ..network import fmn
-    from ..scenario import load_scenario, rng
+    from ..scenario import load_scenario
+    from ..seeds import rng
     from ..tree import quadtree
 
     scen = load_scenario(sw["scenario"])
@@ -299,19 +313,11 @@ def _ladder(sw, ladder):
         pts = rng(sw["seed"], "claims_scale", i).uniform(-1, 1, (int(n), 2))
         rec = {"n": int(n)}
 
-        def best(fn, reps=3):
-            ts = []
-            for _ in range(reps):
-                t0 = time.perf_counter()
-                r = fn()
-                ts.append(time.perf_counter() - t0)
-            return min(ts), r
-
-        rec["tree"], tr = best(lambda: quadtree(pts, eps=sw["eps"], extra_points=xy))  # noqa: B023 (called at once)
-        rec["fmn"], _ = best(lambda: fmn(pts, tree=tr))  # noqa: B023 (called at once)
-        rec["fmm"], _ = best(lambda: fmm(xy, q, targets=pts, eps=sw["eps"], tree=tr))  # noqa: B023 (called at once)
-        rec["delaunay"], _ = best(lambda: delaunay(pts))  # noqa: B023 (called at once)
-        rec["gabriel"], _ = best(lambda: gabriel(pts))  # noqa: B023 (called at once)
+        rec["tree"], tr = _best_of(quadtree, pts, eps=sw["eps"], extra_points=xy)
+        rec["fmn"], _ = _best_of(fmn, pts, tree=tr)
+        rec["fmm"], _ = _best_of(fmm, xy, q, targets=pts, eps=sw["eps"], tree=tr)
+        rec["delaunay"], _ = _best_of(delaunay, pts)
+        rec["gabriel"], _ = _best_of(gabriel, pts)
         rows.append(rec)
     return rows
 
@@ -340,7 +346,7 @@ def sensitivity(sw, main_trials, k, leaf_sizes, marginal, progress=True) -> dict
                                or key == "components_paper"})
                 trials.append(merged)
                 bar.update(1)
-            data = {key: S.stack(trials, key) for key in trials[0] if not key.startswith(
+            data = {key: stack(trials, key) for key in trials[0] if not key.startswith(
                 "degree_")}
             c = sweep_claims(data, marginal)
             out.append({"variant": kind, "leaf_size": ls or "from eps", "ambient_in_tree": amb,
@@ -373,7 +379,7 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
     sw = sweep_cfg["sweep"]
     t0 = time.perf_counter()
     main = S.run_sweep(sw, out, progress=progress, desc="claims sweep")
-    data = {key: S.stack(main, key) for key in main[0] if not key.startswith("degree_")}
+    data = {key: stack(main, key) for key in main[0] if not key.startswith("degree_")}
     claims = sweep_claims(data, cfg["marginal"])
     claims["connected"] = connectivity_study(sw, data["components_paper"],
                                              cfg["connectivity_trials"], cfg["clusters"],

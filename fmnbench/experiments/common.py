@@ -65,7 +65,7 @@ def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
     if not cfg["ambient_in_tree"]:
         tree = quadtree(robots, eps=cfg["eps"], leaf_size=cfg["leaf_size"] or None)
     out = {"scenario": scen, "robots": robots, "charges_xy": xy, "charges_q": q,
-           "n_goals": len(scen.goals_q), "phi": phi, "grad": grad, "tree": tree, "timings": t}
+           "charge_kind": scen.charge_kind, "phi": phi, "grad": grad, "tree": tree, "timings": t}
     thr = connectivity_threshold(robots)
     r = cfg["r"] if cfg["r"] > 0 else cfg["r_factor"] * thr
     out["threshold"], out["r"] = thr, r
@@ -93,25 +93,10 @@ def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
     return out
 
 
-def graph_arrays(prefix: str, g) -> dict:
-    d = {f"{prefix}_edges": g.edges}
-    if g.kinds is not None:
-        d[f"{prefix}_kinds"] = g.kinds
-    return d
-
-
-def graph_from_arrays(data: dict, prefix: str, points, name: str):
-    from ..graph import Graph
-
-    kinds = data.get(f"{prefix}_kinds")
-    return Graph(np.asarray(points), np.asarray(data[f"{prefix}_edges"]),
-                 None if kinds is None else np.asarray(kinds), name)
-
-
 def save_instance_base(out: Path, inst: dict) -> dict:
     """Arrays every figure of the instance stores: robots, charges, leaf boxes."""
     tree = inst["tree"]
-    kind = np.where(np.arange(len(inst["charges_q"])) < inst["n_goals"], 0, 1)
+    kind = inst["charge_kind"]
     np.savetxt(out / "charges.csv", np.column_stack([inst["charges_xy"], inst["charges_q"], kind]),
                delimiter=",", header="x,y,q,kind(0=goal;1=obstacle)", comments="", fmt="%.10g")
     np.savetxt(out / "robots.csv", np.column_stack([inst["robots"], inst["phi"], inst["grad"]]),

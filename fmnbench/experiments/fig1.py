@@ -26,6 +26,4 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
                "n_charges": len(inst["charges_q"]), "total_charge": float(inst["charges_q"].sum()),
                "fmm_seconds": inst["timings"]["fmm"]}
     write_outputs(out, NAME, arrays, cfg, summary, inst["timings"])
-    from ..plots.fig1 import plot
-
-    return {"figures": plot(out), "summary": summary}
+    return {"summary": summary}

@@ -7,13 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from ..config import CONFIG_DIR
-from .common import (
-    build_instance,
-    graph_arrays,
-    load_instance_config,
-    save_instance_base,
-    write_outputs,
-)
+from ..graph import Kind
+from .common import build_instance, load_instance_config, save_instance_base, write_outputs
 
 NAME = "fig2"
 
@@ -25,10 +20,10 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
     inst = build_instance(cfg, graphs=("fmn",), betweenness=True)
     g = inst["fmn"]
     arrays = save_instance_base(out, inst)
-    arrays.update(graph_arrays("fmn", g))
+    arrays.update(g.to_arrays("fmn"))
     arrays["betweenness"] = inst["betweenness"]
     np.savetxt(out / "fmn_edges.csv", np.column_stack([g.edges, g.kinds]), delimiter=",",
-               header="i,j,kind(0=clique;1=adjacent;2=isolated;3=bridge)", comments="", fmt="%d")
+               header=f"i,j,{Kind.header()}", comments="", fmt="%d")
     summary = {"n_nodes": g.n_nodes, "n_edges": g.n_edges, "kind_counts": g.kind_counts(),
                "components_paper_rules": int(g.meta.get("components_paper", 1)),
                "longest_edge": float(g.lengths().max()) if g.n_edges else 0.0,
@@ -36,6 +31,4 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
                "betweenness_mean": float(inst["betweenness"].mean()),
                "tree": inst["tree"].summary()}
     write_outputs(out, NAME, arrays, cfg, summary, inst["timings"])
-    from ..plots.fig2 import plot
-
-    return {"figures": plot(out), "summary": summary}
+    return {"summary": summary}

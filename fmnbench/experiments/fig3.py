@@ -9,6 +9,4 @@ NAME = "fig3"
 
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
     summary = run_pair(NAME, ("rgg", "rd"), out, config, quick, seed)
-    from ..plots.fig3 import plot
-
-    return {"figures": plot(out), "summary": summary}
+    return {"summary": summary}

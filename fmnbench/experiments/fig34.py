@@ -6,13 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..config import CONFIG_DIR
-from .common import (
-    build_instance,
-    graph_arrays,
-    load_instance_config,
-    save_instance_base,
-    write_outputs,
-)
+from .common import build_instance, load_instance_config, save_instance_base, write_outputs
 
 GRAPHS = {"rgg": "rgg", "rd": "delaunay", "rg": "gabriel", "rfmn": "fmn"}
 
@@ -29,7 +23,7 @@ def run_pair(name, prefixes, out, config=None, quick=False, seed=None) -> dict:
                "r_over_threshold": inst["r"] / inst["threshold"], "paper_r": 0.135}
     for p in prefixes:
         g = inst[p]
-        arrays.update(graph_arrays(p, g))
+        arrays.update(g.to_arrays(p))
         summary[p] = {"n_edges": g.n_edges, "components": M.n_components(g),
                       "efficiency_hop": M.efficiency(g, "hop"),
                       "efficiency_euclidean": M.efficiency(g, "euclidean")}

@@ -9,6 +9,4 @@ NAME = "fig4"
 
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
     summary = run_pair(NAME, ("rg", "rfmn"), out, config, quick, seed)
-    from ..plots.fig4 import plot
-
-    return {"figures": plot(out), "summary": summary}
+    return {"summary": summary}

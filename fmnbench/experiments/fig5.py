@@ -10,8 +10,4 @@ NAME = "fig5"
 
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
         max_trials=None) -> dict:
-    res = run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials)
-    from ..plots.fig5 import plot
-
-    res["figures"] = plot(out)
-    return res
+    return run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials)

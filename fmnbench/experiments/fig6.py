@@ -11,8 +11,4 @@ NAME = "fig6"
 
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
         max_trials=None) -> dict:
-    res = run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials)
-    from ..plots.fig6 import plot
-
-    res["figures"] = plot(out, degree_max=res["cfg"]["plot"]["degree_max"])
-    return res
+    return run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials)

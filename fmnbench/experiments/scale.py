@@ -284,13 +284,7 @@ def fit_slopes(per_n) -> dict:
 
 
 def _write(out_dir, summary, cfg):
-    try:
-        from ..results import provenance, write_json
-    except ImportError:  # pragma: no cover - the lead's helper is missing
-        import json
+    from ..results import provenance, write_json
 
-        summary["provenance"] = {"created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-        (out_dir / "scale.json").write_text(json.dumps(summary, indent=2, default=str))
-        return
     summary["provenance"] = provenance(config=cfg, seed=cfg["seed"])
     write_json(out_dir / "scale.json", summary)

@@ -26,11 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Field, at_least, in_open_unit, load_config, positive, resolve
-
-FAMILIES = ("RGG", "RD", "RG", "RFMN")
-COLORS = {"RGG": "black", "RD": "red", "RG": "magenta", "RFMN": "blue"}
-PER_R = ("edges", "eff_hop", "eff_euclidean", "se_euclidean", "energy_uni", "energy_omni",
-         "components")
+from ..trialdata import BANDS, FAMILIES, PER_R, band, degree_matrix, derived, stack
 
 SWEEP_SCHEMA = {
     "scenario": Field("str", "scenario.toml"),
@@ -55,7 +51,7 @@ FIG_SCHEMA = {
     "sweep": SWEEP_SCHEMA,
     "quick": QUICK_SCHEMA,
     "plot": {
-        "band": Field("str", "q10-q90", choices=("q10-q90", "q25-q75", "sd", "minmax")),
+        "band": Field("str", "q10-q90", choices=BANDS),
         "degree_r": Field("str", "own_threshold", choices=("own_threshold",)),
     },
 }
@@ -138,7 +134,7 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
 
     from ..baselines import connectivity_threshold, delaunay, gabriel
     from ..network import fmn
-    from ..scenario import rng
+    from ..seeds import rng
     from ..tree import quadtree
 
     t = {}
@@ -249,32 +245,10 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep")
     return [store.load(i) for i in range(sw["trials"]) if store.done(i)]
 
 
-def band(values: np.ndarray, kind: str):
-    """(centre, low, high) over axis 0: mean and the spread ``kind``."""
-    mean = values.mean(axis=0)
-    if kind == "sd":
-        sd = values.std(axis=0, ddof=1) if len(values) > 1 else np.zeros_like(mean)
-        return mean, mean - sd, mean + sd
-    q = {"q10-q90": (10, 90), "q25-q75": (25, 75), "minmax": (0, 100)}[kind]
-    return mean, np.percentile(values, q[0], axis=0), np.percentile(values, q[1], axis=0)
-
-
-def stack(trials, key: str) -> np.ndarray:
-    """(trials, ...) array of ``key`` from a list of trial dicts or an already stacked dict
-    (the saved ``sweep.npz``)."""
-    if isinstance(trials, dict):
-        return np.asarray(trials[key])
-    return np.stack([np.asarray(t[key]) for t in trials])
-
-
-def degree_matrix(trials: list[dict], name: str) -> np.ndarray:
-    """(trials, max degree + 1) degree counts, zero padded."""
-    width = max(len(t[f"degree_{name}"]) for t in trials)
-    m = np.zeros((len(trials), width))
-    for i, t in enumerate(trials):
-        d = t[f"degree_{name}"]
-        m[i, : len(d)] = d
-    return m
+#: The quantities of the CSV summary, in row order: the saved ones, then the ratios.
+CSV_QUANTITIES = PER_R + tuple(q for m in ("hop", "euclidean")
+                               for q in (f"eff_per_edge_{m}", f"eff_per_energy_uni_{m}",
+                                         f"eff_per_energy_omni_{m}"))
 
 
 def write_csv(trials: list[dict], path: Path, band_kind: str) -> Path:
@@ -282,38 +256,14 @@ def write_csv(trials: list[dict], path: Path, band_kind: str) -> Path:
     rs = trials[0]["radii"]
     lines = ["family,r,quantity,mean,low,high,n_trials"]
     for name in FAMILIES:
-        edges = stack(trials, f"edges_{name}")
-        derived = {key: stack(trials, f"{key}_{name}") for key in PER_R}
-        with np.errstate(divide="ignore", invalid="ignore"):
-            for m in ("hop", "euclidean"):
-                eff = derived[f"eff_{m}"]
-                derived[f"eff_per_edge_{m}"] = np.where(edges > 0, eff / np.maximum(edges, 1), 0)
-                for en in ("uni", "omni"):
-                    e = derived[f"energy_{en}"]
-                    derived[f"eff_per_energy_{en}_{m}"] = np.where(e > 0, eff / np.where(
-                        e > 0, e, 1), 0)
-        for key, vals in derived.items():
+        for key in CSV_QUANTITIES:
+            vals = derived(trials, name, key)
             mean, lo, hi = band(vals, band_kind)
             for j, r in enumerate(rs):
                 lines.append(f"{name},{r:.6g},{key},{mean[j]:.10g},{lo[j]:.10g},{hi[j]:.10g},"
                              f"{len(trials)}")
     path.write_text("\n".join(lines) + "\n")
     return path
-
-
-def derived(trials, name, quantity):
-    """(trials, r) array of a derived quantity: ``eff_hop``, ``eff_per_edge_hop``,
-    ``eff_per_energy_uni_euclidean``, ``energy_omni``, ..."""
-    if quantity.startswith("eff_per_edge_"):
-        eff = stack(trials, f"eff_{quantity[len('eff_per_edge_'):]}_{name}")
-        e = stack(trials, f"edges_{name}")
-    elif quantity.startswith("eff_per_energy_"):
-        en, m = quantity[len("eff_per_energy_"):].split("_")
-        eff = stack(trials, f"eff_{m}_{name}")
-        e = stack(trials, f"energy_{en}_{name}")
-    else:
-        return stack(trials, f"{quantity}_{name}")
-    return np.where(e > 0, eff / np.where(e > 0, e, 1), 0.0)
 
 
 def save_npz(trials, path: Path) -> Path:
@@ -325,6 +275,3 @@ def save_npz(trials, path: Path) -> Path:
     return path
 
 
-def load_npz(path: Path) -> dict:
-    with np.load(path) as f:
-        return {k: f[k] for k in f.files}

@@ -8,13 +8,14 @@ from pathlib import Path
 import numpy as np
 
 from ..config import CONFIG_DIR, Field, load_config, resolve
+from ..trialdata import BANDS
 from . import sweep as S
 
 FIG6_SCHEMA = {
     "title": Field("str", ""),
     "sweep_config": Field("str", "fig5.toml"),
     "plot": {
-        "band": Field("str", "q10-q90", choices=("q10-q90", "q25-q75", "sd", "minmax")),
+        "band": Field("str", "q10-q90", choices=BANDS),
         "degree_r": Field("str", "own_threshold", choices=("own_threshold",)),
         "degree_max": Field("int", 30),
     },
@@ -52,7 +53,7 @@ def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None
                "complete": complete, "wall_seconds_this_run": wall,
                "compute_seconds_all_trials": times,
                "sweep_cache": str(S.cache_dir(out, sw)), "radii": S.radii(sw).tolist(),
-               "band": cfg["plot"]["band"]}
+               "band": cfg["plot"]["band"], "degree_max": cfg["plot"].get("degree_max")}
     write_json(out / "summary.json", summary)
     write_provenance(out, config=cfg, seed=sw["seed"], figure=name, timings=summary)
     return {"cfg": cfg, "summary": summary, "complete": complete}

@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..graph import KIND_COLORS, KIND_NAMES
+from ..graph import Kind
+from .style import KIND_COLORS
 
 
 def draw_graph(ax, graph, tree=None, node_values=None, node_label=None, edge_color="black",
-               node_size=6, title=None, linewidth=0.5, colorbar=True):
+               node_size=6, title=None, linewidth=0.5, colorbar=True, by_kind=True):
+    """Draw ``graph`` on ``ax``: edges coloured by FMN rule when it has kinds and ``by_kind``
+    (else all ``edge_color``), ``tree``'s leaf boxes (anything with ``leaf_rectangles()``,
+    ``root_center``, ``root_side``) in grey, nodes coloured by ``node_values`` when given."""
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection, PatchCollection
     from matplotlib.lines import Line2D
@@ -22,14 +26,14 @@ def draw_graph(ax, graph, tree=None, node_values=None, node_label=None, edge_col
                                           zorder=0))
     segs = pts[graph.edges] if graph.n_edges else np.zeros((0, 2, 2))
     handles = []
-    if graph.kinds is not None:
-        for code, name in enumerate(KIND_NAMES):
-            sel = graph.kinds == code
+    if graph.kinds is not None and by_kind:
+        for kind in Kind:
+            sel = graph.kinds == kind
             if sel.any():
-                ax.add_collection(LineCollection(segs[sel], colors=KIND_COLORS[name],
+                ax.add_collection(LineCollection(segs[sel], colors=KIND_COLORS[kind],
                                                  linewidths=linewidth, zorder=1))
-                handles.append(Line2D([], [], color=KIND_COLORS[name],
-                                      label=f"{name} ({int(sel.sum())})"))
+                handles.append(Line2D([], [], color=KIND_COLORS[kind],
+                                      label=f"{kind.label} ({int(sel.sum())})"))
     else:
         ax.add_collection(LineCollection(segs, colors=edge_color, linewidths=linewidth, zorder=1))
     if node_values is not None:
@@ -57,17 +61,3 @@ def draw_graph(ax, graph, tree=None, node_values=None, node_label=None, edge_col
     if title:
         ax.set_title(title, fontsize=10)
     return ax
-
-
-def save_figure(fig, path_stem) -> list[str]:
-    """Save ``fig`` as PNG and PDF next to each other; returns the paths."""
-    from pathlib import Path
-
-    stem = Path(path_stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    out = []
-    for ext in (".png", ".pdf"):
-        p = stem.with_suffix(ext)
-        fig.savefig(p, dpi=150, bbox_inches="tight")
-        out.append(str(p))
-    return out

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .style import save_figure, use_agg
+
 
 class SavedTree:
     """The parts of a QuadTree the drawing needs, rebuilt from saved arrays."""
@@ -44,12 +46,7 @@ def draw_charges(ax, xy, q, kind, size=18):
 
 
 def plot(out) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .drawing import save_figure
+    plt = use_agg()
 
     out = Path(out)
     d = dict(np.load(out / "fig1_data.npz"))
@@ -91,6 +88,4 @@ def plot(out) -> list[str]:
     ax.set_ylabel("y")
     ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
     fig.tight_layout()
-    paths = save_figure(fig, out / "fig1")
-    plt.close(fig)
-    return paths
+    return save_figure(fig, out / "fig1")

@@ -7,29 +7,26 @@ from pathlib import Path
 
 import numpy as np
 
+from ..trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
+from .style import FAMILY_COLORS, save_figure, use_agg
+
 PANELS = (("eff_hop", "hop efficiency"), ("eff_euclidean", "Euclidean efficiency"),
           ("eff_per_edge_hop", "hop efficiency per edge"),
           ("eff_per_edge_euclidean", "Euclidean efficiency per edge"))
-BAND_LABEL = {"q10-q90": "10-90 % band", "q25-q75": "25-75 % band", "sd": "±1 sd band",
-              "minmax": "min-max band"}
 
 
-def band_kind(out: Path) -> str:
-    try:
-        return json.loads((out / "summary.json").read_text())["band"]
-    except (OSError, KeyError, ValueError):
-        return "q10-q90"
+def saved_summary(out: Path) -> dict:
+    """The figure's ``summary.json`` (band kind, plot options) as the experiment wrote it."""
+    return json.loads((Path(out) / "summary.json").read_text())
 
 
 def draw_panel(ax, data, quantity, ylabel, kind, thr, logy=False, fmn_r=None):
-    from ..experiments import sweep as S
-
     rs = data["radii"][0]
-    for name in S.FAMILIES:
-        vals = S.derived(data, name, quantity)
-        mean, lo, hi = S.band(vals, kind)
-        ax.plot(rs, mean, color=S.COLORS[name], lw=1.4, label=f"{name}(r)")
-        ax.fill_between(rs, lo, hi, color=S.COLORS[name], alpha=0.18, lw=0)
+    for name in FAMILIES:
+        vals = derived(data, name, quantity)
+        mean, lo, hi = band(vals, kind)
+        ax.plot(rs, mean, color=FAMILY_COLORS[name], lw=1.4, label=f"{name}(r)")
+        ax.fill_between(rs, lo, hi, color=FAMILY_COLORS[name], alpha=0.18, lw=0)
     ax.axvline(thr, color="0.4", ls="--", lw=0.8, label=f"mean threshold {thr:.3f}")
     if fmn_r is not None:
         ax.axvline(fmn_r, color="blue", ls=":", lw=0.8,
@@ -42,16 +39,10 @@ def draw_panel(ax, data, quantity, ylabel, kind, thr, logy=False, fmn_r=None):
 
 
 def plot(out) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .drawing import save_figure
-
+    plt = use_agg()
     out = Path(out)
-    data = dict(np.load(out / "sweep.npz"))
-    kind = band_kind(out)
+    data = load_npz(out / "sweep.npz")
+    kind = saved_summary(out)["band"]
     thr = float(data["threshold"].mean())
     fmn_r = float(np.percentile(data["longest_RFMN"], 90))
     n = len(data["threshold"])
@@ -62,6 +53,4 @@ def plot(out) -> list[str]:
     fig.suptitle(f"Network metrics over {n} trials (mean and {BAND_LABEL[kind]}); "
                  f"uniform points in [-1, 1]² in the scenario's ambient potential", fontsize=11)
     fig.tight_layout()
-    paths = save_figure(fig, out / "fig5")
-    plt.close(fig)
-    return paths
+    return save_figure(fig, out / "fig5")

@@ -1,31 +1,39 @@
-"""Figures of a motion run: metrics over time, the final frame, and an animation."""
+"""Figures of a motion run, from the files :func:`fmnbench.motion_report.run_and_save` wrote:
+metrics over time (``metrics.csv``), the final frame (``final_graph.npz``, ``scene.npz``) and
+an animation (``trajectories.npz``, ``frames.npz``, ``scene.npz``)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 
-from .drawing import save_figure
+from ..graph import Kind
+from .style import KIND_COLORS, save_figure, use_agg
 
 
-def _columns(records) -> dict:
-    if isinstance(records, dict):
-        return {k: np.asarray(v, dtype=float) for k, v in records.items()}
-    keys = records[0].keys() if records else ()
-    return {k: np.array([float(r[k]) for r in records]) for k in keys}
+def plot(out) -> list[str]:
+    """Every motion figure of the run saved in ``out``; returns the paths."""
+    out = Path(out)
+    summary = json.loads((out / "summary.json").read_text())
+    title = summary.get("title")
+    paths = plot_metrics(out, title=title)
+    paths += plot_final_frame(out, title=f"{title}: step {summary['steps']}")
+    if summary.get("animation_steps"):
+        paths += animate(out)
+    return paths
 
 
-def plot_metrics(records, path_stem, title=None) -> list[str]:
-    """Six panels over time: edges & components, hop efficiency (± 2 SE), edge churn
-    (Jaccard / survival; Gabriel too when present), edge lengths, robots at goals and the smallest
-    robot–robot distance, stage times (FMM, tree, FMN, Gabriel)."""
-    import matplotlib
+def plot_metrics(out, title=None) -> list[str]:
+    """Six panels over time from ``metrics.csv``: edges & components, hop efficiency (± 2 SE),
+    edge churn (Jaccard / survival; Gabriel too when present), edge lengths, robots at goals and
+    the smallest robot–robot distance, stage times (FMM, tree, FMN, Gabriel)."""
+    from ..motion_run import read_records_csv
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    c = _columns(records)
+    plt = use_agg()
+    out = Path(out)
+    c = read_records_csv(out / "metrics.csv")
     t = c["step"]
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5), constrained_layout=True)
     ax = axes[0, 0]
@@ -96,18 +104,7 @@ def plot_metrics(records, path_stem, title=None) -> list[str]:
         a.set_xlabel("step")
     if title:
         fig.suptitle(title, fontsize=11)
-    out = save_figure(fig, path_stem)
-    plt.close(fig)
-    return out
-
-
-def potential_grid(ambient, bounds=None, n: int = 160, eps: float = 0.5e-6):
-    """``(X, Y, phi)`` of the ambient charges on an ``n x n`` grid over ``bounds``."""
-    lo, hi = bounds if bounds is not None else (ambient.bounds or (-1.0, 1.0))
-    xs = np.linspace(lo, hi, n)
-    X, Y = np.meshgrid(xs, xs)
-    phi = ambient.phi(np.column_stack([X.ravel(), Y.ravel()]), eps=eps).reshape(X.shape)
-    return X, Y, phi
+    return save_figure(fig, out / "metrics_over_time")
 
 
 def _levels(phi, k=25):
@@ -116,47 +113,48 @@ def _levels(phi, k=25):
     return np.linspace(lo, hi, k)
 
 
-def _draw_scene(ax, ambient, grid, bounds):
-    X, Y, phi = grid
-    ax.contour(X, Y, phi, levels=_levels(phi), cmap="coolwarm", linewidths=0.6, zorder=0)
-    obs = ambient.obstacles
+def _scene(out: Path) -> dict:
+    with np.load(out / "scene.npz") as z:
+        return {k: z[k] for k in z.files}
+
+
+def _draw_scene(ax, scene):
+    gx, gy = np.meshgrid(scene["grid_x"], scene["grid_y"])
+    phi = scene["grid_phi"]
+    ax.contour(gx, gy, phi, levels=_levels(phi), cmap="coolwarm", linewidths=0.6, zorder=0)
+    goal = scene["is_goal"]
+    obs = scene["charges_xy"][~goal]
     if len(obs):
         ax.scatter(obs[:, 0], obs[:, 1], s=8, marker="s", color="firebrick", zorder=3,
                    label="obstacle charges")
-    g = ambient.goals
+    g = scene["charges_xy"][goal]
     if len(g):
         ax.scatter(g[:, 0], g[:, 1], s=90, marker="*", color="gold", edgecolors="k",
                    linewidths=0.5, zorder=4, label="goals")
-    lo, hi = bounds
+    lo, hi = scene["bounds"]
     ax.set_xlim(lo, hi)
     ax.set_ylim(lo, hi)
     ax.set_aspect("equal")
 
 
-def plot_final_frame(ambient, positions, frozen, graph, path_stem, title=None, grid=None,
-                     max_edges: int = 400_000) -> list[str]:
+def plot_final_frame(out, title=None, max_edges: int = 400_000) -> list[str]:
     """Robots (frozen ones green), potential contours, FMN edges coloured by rule."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
 
-    from ..graph import KIND_COLORS, KIND_NAMES
-
-    bounds = ambient.bounds or _bounds_of(positions)
-    grid = grid if grid is not None else potential_grid(ambient, bounds)
+    plt = use_agg()
+    out = Path(out)
+    with np.load(out / "final_graph.npz") as z:
+        pos, frozen, edges, kinds = z["positions"], z["frozen"], z["fmn_edges"], z["fmn_kinds"]
     fig, ax = plt.subplots(figsize=(8, 8))
-    _draw_scene(ax, ambient, grid, bounds)
-    pos = np.asarray(positions)
-    if graph is not None and 0 < graph.n_edges <= max_edges:
-        segs = pos[graph.edges]
-        for code, name in enumerate(KIND_NAMES):
-            sel = graph.kinds == code if graph.kinds is not None else slice(None)
-            if np.any(sel):
-                ax.add_collection(LineCollection(segs[sel], colors=KIND_COLORS[name],
+    _draw_scene(ax, _scene(out))
+    if 0 < len(edges) <= max_edges:
+        segs = pos[edges]
+        for kind in Kind:
+            sel = kinds == kind
+            if sel.any():
+                ax.add_collection(LineCollection(segs[sel], colors=KIND_COLORS[kind],
                                                  linewidths=0.3, alpha=0.8, zorder=1,
-                                                 label=f"{name} ({int(np.sum(sel))})"))
+                                                 label=f"{kind.label} ({int(sel.sum())})"))
     size = max(0.5, min(8.0, 8000.0 / len(pos)))
     fz = np.asarray(frozen, dtype=bool)
     ax.scatter(pos[~fz, 0], pos[~fz, 1], s=size, color="k", zorder=2, linewidths=0,
@@ -166,43 +164,30 @@ def plot_final_frame(ambient, positions, frozen, graph, path_stem, title=None, g
     ax.legend(fontsize=7, loc="lower right", framealpha=0.9)
     if title:
         ax.set_title(title, fontsize=10)
-    out = save_figure(fig, path_stem)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out / "final_frame")
 
 
-def _bounds_of(pos):
-    lo, hi = float(np.min(pos)), float(np.max(pos))
-    pad = 0.05 * max(hi - lo, 1e-9)
-    return lo - pad, hi + pad
-
-
-def animate(ambient, trajectory_npz, path, max_frames: int = 100, fps: int = 10,
-            edges: bool | None = None, eps: float = 0.5e-3, grid=None) -> list[str]:
-    """GIF (PillowWriter) of the recorded frames, at most ``max_frames`` of them evenly spaced,
-    plus an MP4 beside it when ffmpeg is available. With ``edges`` (default: N <= 5000) each
-    frame shows its FMN, rebuilt from the stored (float32) positions. Returns the paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def animate(out, fps: int = 10) -> list[str]:
+    """``motion.gif`` (PillowWriter) of the animated configurations the run chose, with their
+    FMN edges when the run kept them (``frames.npz``), plus an MP4 beside it when ffmpeg is
+    available. Returns the paths."""
     from matplotlib import animation
     from matplotlib.collections import LineCollection
 
-    path = Path(path)
-    with np.load(trajectory_npz) as z:
-        steps = z["steps"]
-        idx = np.unique(np.linspace(0, len(steps) - 1, min(max_frames, len(steps))).round()
-                        .astype(int))
+    plt = use_agg()
+    out = Path(out)
+    steps = np.asarray(json.loads((out / "summary.json").read_text())["animation_steps"])
+    with np.load(out / "trajectories.npz") as z:
+        idx = np.searchsorted(z["steps"], steps)
         frames_pos = z["positions"][idx].astype(np.float64)
         frames_frz = z["frozen"][idx]
-        steps = steps[idx]
+    graphs = None
+    if (out / "frames.npz").exists():
+        with np.load(out / "frames.npz") as z:
+            graphs = {k: z[k] for k in z.files}
     n = frames_pos.shape[1]
-    edges = (n <= 5000) if edges is None else edges
-    bounds = ambient.bounds or _bounds_of(frames_pos)
-    grid = grid if grid is not None else potential_grid(ambient, bounds)
     fig, ax = plt.subplots(figsize=(6, 6), dpi=90)
-    _draw_scene(ax, ambient, grid, bounds)
+    _draw_scene(ax, _scene(out))
     lc = LineCollection([], colors="tab:blue", linewidths=0.3, alpha=0.6, zorder=1)
     ax.add_collection(lc)
     size = max(0.5, min(6.0, 6000.0 / n))
@@ -215,32 +200,28 @@ def animate(ambient, trajectory_npz, path, max_frames: int = 100, fps: int = 10,
         p = frames_pos[i]
         sc.set_offsets(p)
         sc.set_color(colors[frames_frz[i].astype(int)])
-        if edges:
-            from ..network import fmn
-
-            g = fmn(p, eps=eps)
-            lc.set_segments(p[g.edges])
-            ne = g.n_edges
-        else:
-            ne = None
+        ne = None
+        if graphs is not None:
+            e = graphs["edges"][graphs["edge_ptr"][i]:graphs["edge_ptr"][i + 1]]
+            lc.set_segments(p[e])
+            ne = len(e)
         ttl.set_text(f"step {int(steps[i])}: {int(frames_frz[i].sum())}/{n} at goals"
                      + (f", FMN {ne} edges" if ne is not None else ""))
         return sc, lc, ttl
 
-    anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
-    out = []
-    path.parent.mkdir(parents=True, exist_ok=True)
+    anim = animation.FuncAnimation(fig, draw, frames=len(steps), blit=False)
+    path = out / "motion.gif"
     anim.save(path, writer=animation.PillowWriter(fps=fps))
-    out.append(str(path))
+    paths = [str(path)]
     if animation.writers.is_available("ffmpeg"):
         mp4 = path.with_suffix(".mp4")
         try:
             anim.save(mp4, writer=animation.FFMpegWriter(fps=fps))
-            out.append(str(mp4))
+            paths.append(str(mp4))
         except Exception:  # pragma: no cover - ffmpeg present but unusable
             pass
     plt.close(fig)
-    return out
+    return paths
 
 
 def _twin_legend(ax, twin, loc):

@@ -4,18 +4,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .style import save_figure, use_agg
+
 LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
           "delaunay": "Delaunay (scipy)", "gabriel": "Gabriel", "rgg": "RGG",
           "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM"}
 
 
-def plot(summary: dict, out_base) -> list[Path]:
-    """Draw ``summary`` (the dict :func:`fmnbench.experiments.scale.run` returns or writes to
-    scale.json) to ``out_base``.png and .pdf; returns the paths."""
-    import matplotlib
+def plot(out) -> list[str]:
+    """Draw ``out/scale.json`` (written by :func:`fmnbench.experiments.scale.run`) to
+    ``out/scale.png`` and ``.pdf``; returns the paths."""
+    import json
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    out = Path(out)
+    summary = json.loads((out / "scale.json").read_text())
+    plt = use_agg()
 
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     slopes = summary.get("slopes", {})
@@ -36,9 +39,4 @@ def plot(summary: dict, out_base) -> list[Path]:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
-    out_base = Path(out_base)
-    paths = [out_base.with_suffix(".png"), out_base.with_suffix(".pdf")]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return paths
+    return save_figure(fig, out / "scale")

@@ -1,6 +1,6 @@
 """Copy the figures of a results folder into a publication folder and regenerate the claims.
 
-    python -m fmnbench.experiments.publish RESULTS_DIR paper_figures
+    python -m fmnbench.publish RESULTS_DIR paper_figures
 
 copies ``RESULTS_DIR/figN/figN.png`` (and the PDFs) into ``paper_figures/`` and writes
 ``paper_figures/CLAIMS.md`` and ``claims.json`` from ``RESULTS_DIR/claims/claims.json`` (the
@@ -15,19 +15,21 @@ import shutil
 import sys
 from pathlib import Path
 
-# The paper's figures, plus the scaling study (`fmnbench scale`) when it was run.
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "scale")
+from .registry import FIGURES
+
+# Every figure with a plot, plus the scaling study (`fmnbench scale`) when it was run.
+PUBLISHED = tuple(n for n, e in FIGURES.items() if e.plot is not None) + ("scale",)
 
 
 def publish(results_dir, target) -> list[str]:
-    from .claims import render_markdown
+    from .experiments.claims import render_markdown
 
     results_dir, target = Path(results_dir), Path(target)
     if not results_dir.is_dir():
         raise ValueError(f"results folder {str(results_dir)!r} does not exist")
     target.mkdir(parents=True, exist_ok=True)
     written = []
-    for fig in FIGURES:
+    for fig in PUBLISHED:
         for ext in (".png", ".pdf"):
             src = results_dir / fig / f"{fig}{ext}"
             if src.exists():
@@ -35,9 +37,7 @@ def publish(results_dir, target) -> list[str]:
                 written.append(str(target / src.name))
     cj = results_dir / "claims" / "claims.json"
     if not cj.exists():
-        from .claims import run
-
-        run(results_dir / "claims", progress=False)
+        FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False)
     report = json.loads(cj.read_text())
     (target / "claims.json").write_text(json.dumps(report, indent=2))
     (target / "CLAIMS.md").write_text(render_markdown(report))
@@ -48,7 +48,7 @@ def publish(results_dir, target) -> list[str]:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
-        print("usage: python -m fmnbench.experiments.publish RESULTS_DIR TARGET_DIR",
+        print("usage: python -m fmnbench.publish RESULTS_DIR TARGET_DIR",
               file=sys.stderr)
         return 2
     try:

@@ -1,0 +1,43 @@
+"""What every figure shares: the colours of graph families and FMN rules, and figure saving.
+
+Colours follow the paper: RGG black, (R)D red, (R)G magenta, (R)FMN blue; FMN edges by rule as
+in its Figure 2 (clique blue, adjacent cyan, isolated red; bridge, our rule, orange).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..graph import Kind
+
+#: Family name (as in the sweeps' saved arrays) -> colour.
+FAMILY_COLORS = {"RGG": "black", "RD": "red", "RG": "magenta", "RFMN": "blue",
+                 "D": "red", "G": "magenta", "FMN": "blue"}
+#: FMN rule -> colour.
+KIND_COLORS = {Kind.CLIQUE: "blue", Kind.ADJACENT: "cyan", Kind.ISOLATED: "red",
+               Kind.BRIDGE: "orange"}
+
+
+def use_agg():
+    """The non-interactive backend (figures are only written to files); returns pyplot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path_stem, dpi: int = 150) -> list[str]:
+    """Save ``fig`` as ``<stem>.png`` and ``<stem>.pdf``, close it, return the paths."""
+    import matplotlib.pyplot as plt
+
+    stem = Path(path_stem)
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    out = []
+    for ext in (".png", ".pdf"):
+        p = stem.with_suffix(ext)
+        fig.savefig(p, dpi=dpi, bbox_inches="tight")
+        out.append(str(p))
+    plt.close(fig)
+    return out

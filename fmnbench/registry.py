@@ -1,0 +1,79 @@
+"""The one map from a figure or study name to its compute and plot functions.
+
+Each entry names a compute function in :mod:`fmnbench.experiments` (or the motion layer) that
+writes arrays, a summary and provenance into an output folder, and a plot function in
+:mod:`fmnbench.plots` that draws from those saved files only. Functions are named by dotted
+paths and imported on use, so the CLI stays light until a command runs.
+
+Adding a figure: a compute module, a plot module, a TOML in ``configs/`` and one line here.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from importlib import import_module
+from pathlib import Path
+
+
+def _load(path: str):
+    module, _, name = path.partition(":")
+    return getattr(import_module(module), name)
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A figure or study: ``compute`` and ``plot`` as ``"module:function"`` (plot may be None:
+    a report without a figure)."""
+
+    name: str
+    compute: str
+    plot: str | None
+    description: str
+
+    def compute_fn(self):
+        return _load(self.compute)
+
+    def plot_fn(self):
+        return None if self.plot is None else _load(self.plot)
+
+
+def _fig(n: int, what: str) -> Entry:
+    return Entry(f"fig{n}", f"fmnbench.experiments.fig{n}:run", f"fmnbench.plots.fig{n}:plot",
+                 what)
+
+
+#: Targets of ``fmnbench reproduce`` (in the order ``all`` runs them).
+FIGURES = {e.name: e for e in (
+    _fig(1, "the toy scenario and its quad-tree"),
+    _fig(2, "the scenario's FMN, nodes by betweenness"),
+    _fig(3, "RGG(r) and RD(r) of the scenario"),
+    _fig(4, "RG(r) and RFMN(r) of the scenario"),
+    _fig(5, "efficiency and efficiency per edge vs r (trial sweep)"),
+    _fig(6, "degrees, energies and efficiency per unit energy vs r (same sweep)"),
+    Entry("claims", "fmnbench.experiments.claims:run", None,
+          "every claim of the paper with numbers and a verdict (CLAIMS.md)"),
+)}
+
+#: Studies with commands of their own (``fmnbench scale``, ``fmnbench motion``).
+STUDIES = {e.name: e for e in (
+    Entry("scale", "fmnbench.experiments.scale:run", "fmnbench.plots.scale:plot",
+          "wall time of every stage against N"),
+    Entry("motion", "fmnbench.motion_report:run_and_save", "fmnbench.plots.motion:plot",
+          "robots descending the potential, the FMN rebuilt every step"),
+)}
+
+
+def reproduce(name: str, out, **options) -> dict:
+    """Compute figure ``name`` into ``out`` (``options``: config, quick, trials, seed,
+    progress), then draw it from the saved data. Returns the compute result with ``figures``
+    (paths) and ``seconds``."""
+    if name not in FIGURES:
+        raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}, all")
+    entry = FIGURES[name]
+    t0 = time.perf_counter()
+    res = entry.compute_fn()(Path(out), **options)
+    plot = entry.plot_fn()
+    res["figures"] = list(res.get("files", [])) + (plot(out) if plot is not None else [])
+    res["seconds"] = time.perf_counter() - t0
+    return res

@@ -1,0 +1,129 @@
+"""The layering of ARCHITECTURE.md, kept true: no module imports from a higher layer.
+
+Every ``import`` and ``from ... import`` in the package (at any depth, lazy imports in
+functions included) is parsed with :mod:`ast` and resolved to a ``fmnbench`` module; its layer
+must not exceed the importing module's.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "fmnbench"
+
+#: Lowest first; a module belongs to the layer of the longest prefix that names it.
+LAYERS = (
+    ("fmnbench.validate", "fmnbench.runtime", "fmnbench.config", "fmnbench.graph",
+     "fmnbench.csr", "fmnbench.seeds", "fmnbench.trialdata", "fmnbench.io", "fmnbench.results",
+     "fmnbench.configs"),
+    ("fmnbench.kernels",),
+    ("fmnbench.tree",),
+    ("fmnbench.baselines",),
+    ("fmnbench.multipole", "fmnbench.network"),
+    ("fmnbench.metrics",),
+    ("fmnbench",),  # the public API (re-exports of the layers below)
+    ("fmnbench.scenario",),
+    ("fmnbench.motion", "fmnbench.motion_run", "fmnbench.motion_report"),
+    ("fmnbench.experiments",),
+    ("fmnbench.plots",),
+    ("fmnbench.registry", "fmnbench.publish"),
+    ("fmnbench.cli",),
+)
+
+
+def layer_of(module: str) -> int:
+    best, layer = -1, None
+    for i, names in enumerate(LAYERS):
+        for name in names:
+            if (module == name or module.startswith(name + ".")) and len(name) > best:
+                best, layer = len(name), i
+    if layer is None:
+        raise AssertionError(f"{module} is in no layer of LAYERS: add it (and to ARCHITECTURE.md)")
+    return layer
+
+
+def package_modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+        is_pkg = parts[-1] == "__init__"
+        name = ".".join(parts[:-1] if is_pkg else parts)
+        yield name, is_pkg, path
+
+
+def imported_modules(name: str, is_pkg: bool, tree: ast.AST):
+    """(line, fmnbench module) for every import of the package in ``tree``."""
+    package = name if is_pkg else name.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] == "fmnbench":
+                    yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.split(".")[0] != "fmnbench":
+                continue
+            for alias in node.names:
+                sub = f"{mod}.{alias.name}"
+                # `from pkg import submodule` imports the submodule; else a name of `mod`
+                yield node.lineno, sub if _is_module(sub) else mod
+
+
+def _is_module(dotted: str) -> bool:
+    rel = Path(*dotted.split(".")[1:])
+    return (PACKAGE / rel).with_suffix(".py").exists() or (PACKAGE / rel / "__init__.py").exists()
+
+
+def upward_imports():
+    bad = []
+    for name, is_pkg, path in package_modules():
+        here = layer_of(name)
+        for line, target in imported_modules(name, is_pkg, ast.parse(path.read_text())):
+            if layer_of(target) > here:
+                bad.append(f"{path.relative_to(PACKAGE.parent)}:{line}: {name} (layer {here}) "
+                           f"imports {target} (layer {layer_of(target)})")
+    return bad
+
+
+def test_no_module_imports_from_a_higher_layer():
+    bad = upward_imports()
+    assert not bad, "upward imports:\n" + "\n".join(bad)
+
+
+def test_every_module_has_a_layer():
+    for name, _, _ in package_modules():
+        layer_of(name)
+
+
+def test_plots_and_experiments_do_not_import_each_other():
+    for name, is_pkg, path in package_modules():
+        targets = {t for _, t in imported_modules(name, is_pkg, ast.parse(path.read_text()))}
+        if name.startswith("fmnbench.plots"):
+            assert not any(t.startswith("fmnbench.experiments") for t in targets), name
+        if name.startswith("fmnbench.experiments"):
+            assert not any(t.startswith("fmnbench.plots") for t in targets), name
+
+
+@pytest.mark.parametrize("source, expected", [
+    ("from ..graph import Graph", "fmnbench.graph"),
+    ("from .. import metrics", "fmnbench.metrics"),
+    ("from . import sweep", "fmnbench.experiments.sweep"),
+    ("import fmnbench.plots.style", "fmnbench.plots.style"),
+    ("def f():\n    from ..plots import fig1", "fmnbench.plots.fig1"),
+])
+def test_import_resolution(source, expected):
+    found = [t for _, t in imported_modules("fmnbench.experiments.fig1", False, ast.parse(source))]
+    assert found == [expected]
+
+
+def test_the_check_catches_an_upward_import():
+    src = ast.parse("from ..plots.style import save_figure")
+    (_, target), = imported_modules("fmnbench.experiments.fig9", False, src)
+    assert layer_of(target) > layer_of("fmnbench.experiments.fig9")
