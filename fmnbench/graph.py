@@ -96,9 +96,17 @@ def _check_canonical(points: np.ndarray, edges: np.ndarray, kinds: np.ndarray | 
         )
 
 
-@dataclass
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (the caller's array itself stays writeable)."""
+    v = a.view()
+    v.setflags(write=False)
+    return v
+
+
+@dataclass(frozen=True, eq=False)
 class Graph:
-    """An undirected geometric graph.
+    """An undirected geometric graph, immutable: the fields cannot be reassigned and the arrays
+    are read-only views (``dataclasses.replace`` makes a changed copy, checked again).
 
     Attributes
     ----------
@@ -117,8 +125,13 @@ class Graph:
     meta: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        _check_canonical(np.asarray(self.points), np.asarray(self.edges),
-                         None if self.kinds is None else np.asarray(self.kinds))
+        points = _read_only(np.asarray(self.points))
+        edges = _read_only(np.asarray(self.edges))
+        kinds = None if self.kinds is None else _read_only(np.asarray(self.kinds))
+        _check_canonical(points, edges, kinds)
+        object.__setattr__(self, "points", points)
+        object.__setattr__(self, "edges", edges)
+        object.__setattr__(self, "kinds", kinds)
 
     @classmethod
     def from_edges(cls, points, edges, kinds=None, name="graph", meta=None):

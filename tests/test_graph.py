@@ -64,3 +64,21 @@ def test_arrays_round_trip(tmp_path):
     plain = fb.Graph.from_edges(P3, [[0, 2]])
     assert list(plain.to_arrays("d")) == ["d_edges"]
     assert fb.Graph.from_arrays(plain.to_arrays("d"), "d", P3).kinds is None
+
+
+def test_graph_is_frozen_with_read_only_arrays():
+    import dataclasses
+
+    pts = P3.copy()
+    g = fb.Graph.from_edges(pts, [[0, 1], [1, 2]], kinds=[0, 1])
+    for a in (g.points, g.edges, g.kinds):
+        assert not a.flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        g.kinds = None
+    assert pts.flags.writeable  # the caller's array is not frozen
+    h = dataclasses.replace(g, kinds=None)
+    assert h.kinds is None and np.array_equal(h.edges, g.edges)
+    with pytest.raises(ValueError, match="i < j"):
+        dataclasses.replace(g, edges=g.edges[:, ::-1].copy())
