@@ -22,6 +22,21 @@ def _better(d: ti.f64, lo: ti.i64, hi: ti.i64, bd: ti.f64, blo: ti.i64, bhi: ti.
     return int(d < bd or (d == bd and (lo < blo or (lo == blo and hi < bhi))))
 
 
+@ti.func
+def _closer(sorted_pts: ti.template(), vertex_order: ti.template(), x: ti.f64, y: ti.f64,
+            u: ti.i64, j: ti.i32, bd: ti.f64, blo: ti.i64, bhi: ti.i64, best: ti.i64):
+    """The best pair so far ``(bd, blo, bhi)`` and its other vertex ``best``, updated with the
+    pair of vertex u (at x, y) and the vertex at sorted position j."""
+    dx = sorted_pts[j, 0] - x
+    dy = sorted_pts[j, 1] - y
+    d = dx * dx + dy * dy
+    uj = vertex_order[j]
+    lo, hi = ti.min(u, uj), ti.max(u, uj)
+    if _better(d, lo, hi, bd, blo, bhi):
+        bd, blo, bhi, best = d, lo, hi, uj
+    return bd, blo, bhi, best
+
+
 @ti.kernel
 def closest_pairs(
     pairs: i32_2d,
@@ -37,17 +52,13 @@ def closest_pairs(
         bd = ti.f64(1e300)
         blo = ti.i64(-1)
         bhi = ti.i64(-1)
+        other = ti.i64(-1)
         for i in range(vstart[a], vend[a]):
             xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
             ui = vertex_order[i]
             for j in range(vstart[b], vend[b]):
-                dx = sorted_pts[j, 0] - xi
-                dy = sorted_pts[j, 1] - yi
-                d = dx * dx + dy * dy
-                uj = vertex_order[j]
-                lo, hi = ti.min(ui, uj), ti.max(ui, uj)
-                if _better(d, lo, hi, bd, blo, bhi):
-                    bd, blo, bhi = d, lo, hi
+                bd, blo, bhi, other = _closer(sorted_pts, vertex_order, xi, yi, ui, j, bd, blo,
+                                              bhi, other)
         out[t, 0] = blo
         out[t, 1] = bhi
 
@@ -83,12 +94,8 @@ def nearest_vertex(
         for off in ti.static((-1, 1)):
             j = p + off
             if 0 <= j < nv:
-                dx = sorted_pts[j, 0] - qx
-                dy = sorted_pts[j, 1] - qy
-                d = dx * dx + dy * dy
-                uj = vertex_order[j]
-                if _better(d, ti.min(uq, uj), ti.max(uq, uj), bd, blo, bhi):
-                    bd, blo, bhi, best = d, ti.min(uq, uj), ti.max(uq, uj), uj
+                bd, blo, bhi, best = _closer(sorted_pts, vertex_order, qx, qy, uq, j, bd, blo,
+                                             bhi, best)
         i = 0
         while i < nboxes:
             h = sides[i] * 0.5
@@ -99,12 +106,8 @@ def nearest_vertex(
             elif is_leaf[i]:
                 for j in range(vstart[i], vend[i]):
                     if j != p:
-                        dx = sorted_pts[j, 0] - qx
-                        dy = sorted_pts[j, 1] - qy
-                        d = dx * dx + dy * dy
-                        uj = vertex_order[j]
-                        if _better(d, ti.min(uq, uj), ti.max(uq, uj), bd, blo, bhi):
-                            bd, blo, bhi, best = d, ti.min(uq, uj), ti.max(uq, uj), uj
+                        bd, blo, bhi, best = _closer(sorted_pts, vertex_order, qx, qy, uq, j, bd,
+                                                     blo, bhi, best)
                 i = skip[i]
             else:
                 i += 1
