@@ -128,6 +128,16 @@ def _p2p_box(pot: ti.template(), grad: ti.template(), tpts: ti.template(), i0: t
 
 
 # ---- upward pass ------------------------------------------------------------------------------
+@ti.func
+def _sub_log_series(E: ti.template(), b: ti.i32, q: ti.f64, z: vec2, p: ti.i32):
+    """``E[b, k] -= (q / k) z^k`` for k = 1..p, the series of ``q log(1 - z)``: P2M's terms with
+    ``z = (z_j - z_c) / r``, P2L's with ``z = r / (z_j - z_b)``."""
+    zk = vec2(1.0, 0.0)
+    for k in range(1, p + 1):
+        zk = cmul(zk, z)
+        E[b, k] = E[b, k] - (q / k) * zk
+
+
 @ti.kernel
 def p2m(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq: f64_1d,
         center: f64_2d, side: f64_1d, p: ti.i32, M: c_2d):
@@ -142,10 +152,7 @@ def p2m(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq: f64_1d,
             z = vec2((spts[j, 0] - cx) / r, (spts[j, 1] - cy) / r)
             q = sq[j]
             M[b, 0] = M[b, 0] + vec2(q, 0.0)
-            zk = vec2(1.0, 0.0)
-            for k in range(1, p + 1):
-                zk = cmul(zk, z)
-                M[b, k] = M[b, k] - (q / k) * zk
+            _sub_log_series(M, b, q, z, p)
 
 
 @ti.kernel
@@ -317,11 +324,7 @@ def p2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d
                     y = vec2(spts[j, 0] - cx, spts[j, 1] - cy)
                     q = sq[j]
                     L[b, 0] = L[b, 0] + vec2(q * 0.5 * ti.log(y[0] * y[0] + y[1] * y[1]), 0.0)
-                    v = r * cinv(y)
-                    vl = vec2(1.0, 0.0)
-                    for l in range(1, p + 1):
-                        vl = cmul(vl, v)
-                        L[b, l] = L[b, l] - (q / l) * vl
+                    _sub_log_series(L, b, q, r * cinv(y), p)
 
 
 # ---- downward pass ------------------------------------------------------------------------------
