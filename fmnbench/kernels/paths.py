@@ -117,6 +117,15 @@ def msbfs_inverse_sums(
                 b += n_slots
 
 
+@ti.func
+def _heap_put(hkey: ti.template(), hvert: ti.template(), pos: ti.template(), o: ti.i32,
+              j: ti.i32, key: ti.f64, v: ti.i32):
+    """Put vertex v with ``key`` at index j of slot o's heap."""
+    hkey[o + j] = key
+    hvert[o + j] = v
+    pos[o + v] = j
+
+
 @ti.kernel
 def dijkstra_inverse_sums(
     indptr: i32_1d,
@@ -151,9 +160,7 @@ def dijkstra_inverse_sums(
                     dist[o + v] = ti.math.inf
                 acc = 0.0
                 size = 1
-                hkey[o + 0] = 0.0
-                hvert[o + 0] = s
-                pos[o + s] = 0
+                _heap_put(hkey, hvert, pos, o, 0, 0.0, s)
                 dist[o + s] = 0.0
                 while size > 0:
                     u = hvert[o + 0]
@@ -177,16 +184,11 @@ def dijkstra_inverse_sums(
                                         c = c0 + q
                                         kc = kq
                             if kc < kl:
-                                hkey[o + j] = kc
-                                w = hvert[o + c]
-                                hvert[o + j] = w
-                                pos[o + w] = j
+                                _heap_put(hkey, hvert, pos, o, j, kc, hvert[o + c])
                                 j = c
                             else:
                                 break
-                        hkey[o + j] = kl
-                        hvert[o + j] = last
-                        pos[o + last] = j
+                        _heap_put(hkey, hvert, pos, o, j, kl, last)
                     if du > 0.0:
                         acc += 1.0 / du
                     for k in range(indptr[u], indptr[u + 1]):
@@ -202,16 +204,11 @@ def dijkstra_inverse_sums(
                                 p = (j - 1) // ARITY
                                 kp = hkey[o + p]
                                 if kp > nd:
-                                    hkey[o + j] = kp
-                                    w = hvert[o + p]
-                                    hvert[o + j] = w
-                                    pos[o + w] = j
+                                    _heap_put(hkey, hvert, pos, o, j, kp, hvert[o + p])
                                     j = p
                                 else:
                                     break
-                            hkey[o + j] = nd
-                            hvert[o + j] = v
-                            pos[o + v] = j
+                            _heap_put(hkey, hvert, pos, o, j, nd, v)
                 out[i] = acc
                 i += n_slots
 
