@@ -197,10 +197,19 @@ def read_toml(path) -> dict:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
 
 
-def load_config(path, schema: dict) -> dict:
-    """Read and validate the TOML file ``path`` against ``schema``."""
+def load_config(path, schema: dict, overrides: dict | None = None) -> dict:
+    """Read and validate the TOML file ``path`` against ``schema``, then apply the non-None
+    top-level ``overrides`` (command-line options named like the keys) and validate again, so
+    that a bad option is reported as the command line's, not the file's."""
     path = Path(path)
-    return validate(read_toml(path), schema, str(path))
+    cfg = validate(read_toml(path), schema, str(path))
+    over = {k: v for k, v in (overrides or {}).items() if v is not None}
+    if not over:
+        return cfg
+    unknown = sorted(set(over) - set(schema))
+    if unknown:
+        raise ValueError(f"command line: unknown option {unknown[0]!r}")
+    return validate({**cfg, **over}, schema, "command line")
 
 
 def resolve(path, relative_to=None) -> Path:

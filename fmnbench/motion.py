@@ -53,7 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import CONFIG_DIR, Field, at_least, in_open_unit, positive, resolve
+from .config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
 from .config import validate as validate_schema
 from .scenario import Scenario, phi_from_sums
 from .validate import as_points
@@ -103,16 +103,8 @@ def load_motion_config(path=None, **overrides) -> dict:
     """Read the shipped ``motion.toml`` (or ``path``), apply non-None ``overrides`` (the CLI's
     options, named like the keys), validate the result against :data:`SCHEMA` once, and resolve
     the scenario path (``cfg["scenario_path"]``)."""
-    from .config import read_toml
-
     path = Path(path) if path is not None else DEFAULT_CONFIG
-    data = read_toml(path)
-    over = {k: v for k, v in overrides.items() if v is not None}
-    unknown = sorted(set(over) - set(SCHEMA))
-    if unknown:
-        raise ValueError(f"unknown motion option {unknown[0]!r}")
-    source = f"{path} (with options {', '.join(sorted(over))})" if over else str(path)
-    cfg = validate_schema({**data, **over} if isinstance(data, dict) else data, SCHEMA, source)
+    cfg = load_config(path, SCHEMA, overrides)
     cfg["scenario_path"] = str(resolve(cfg["scenario"], path))
     return cfg
 

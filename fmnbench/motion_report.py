@@ -18,6 +18,7 @@ import numpy as np
 
 from .motion import MotionParams
 from .motion_run import animation_steps, record_steps, run_motion, write_records_csv
+from .results import save_npz, write_json, write_provenance
 from .scenario import Scenario, load_scenario, scenario_robots
 
 #: Above this many robots the animation shows no edges (and none are kept for it).
@@ -69,7 +70,7 @@ def save_scene(path: Path, scenario: Scenario, positions, eps: float) -> Path:
     xs = np.linspace(lo, hi, GRID_POINTS)
     gx, gy = np.meshgrid(xs, xs)
     phi = scenario.phi(np.column_stack([gx.ravel(), gy.ravel()]), eps=eps)
-    np.savez_compressed(path, charges_xy=scenario.charges_xy, charges_q=scenario.charges_q,
+    save_npz(path, charges_xy=scenario.charges_xy, charges_q=scenario.charges_q,
                         is_goal=scenario.is_goal, bounds=np.array([lo, hi]), grid_x=xs,
                         grid_y=xs, grid_phi=phi.reshape(gx.shape), name=np.str_(scenario.name))
     return path
@@ -78,7 +79,6 @@ def save_scene(path: Path, scenario: Scenario, positions, eps: float) -> Path:
 def run_and_save(cfg: dict, out, progress=None) -> dict:
     """Run the motion config ``cfg`` (from :func:`fmnbench.motion.load_motion_config`) and save
     its data in ``out``; returns the summary. ``progress``: a tqdm-like bar."""
-    from .results import write_json, write_provenance
 
     out = Path(out)
     params = MotionParams.from_config(cfg)
@@ -96,7 +96,7 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
     wall = time.perf_counter() - t0
     write_records_csv(out / "metrics.csv", run.records)
     # the final configuration's graph, for the final frame
-    np.savez_compressed(out / "final_graph.npz", **run.last.graph.to_arrays("fmn"),
+    save_npz(out / "final_graph.npz", **run.last.graph.to_arrays("fmn"),
                         positions=run.last.positions, frozen=run.simulation.frozen,
                         step=np.int64(cfg["steps"]))
     save_scene(out / "scene.npz", scenario, run.last.positions, eps=0.5e-6)

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .motion import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepResult, check_steps
+from .results import atomic_path, save_npz
 from .scenario import Scenario
 
 # ---- per-step records --------------------------------------------------------------------------
@@ -115,9 +116,8 @@ class TrajectoryWriter:
         self.frz.flush()
         path = Path(path)
         k = self.count
-        tmp = path.with_name(path.stem + ".tmp.npz")
-        np.savez(tmp, positions=self.pos[:k], frozen=self.frz[:k], steps=self.steps[:k], **extra)
-        os.replace(tmp, path)
+        save_npz(path, compressed=False, positions=self.pos[:k], frozen=self.frz[:k],
+                 steps=self.steps[:k], **extra)
         names = [self.pos.filename, self.frz.filename]
         del self.pos, self.frz
         for f in names:
@@ -260,10 +260,7 @@ def _save_frame_graphs(path: Path, graphs: dict) -> Path:
     counts = np.array([len(graphs[k][0]) for k in steps], dtype=np.int64)
     edges = np.concatenate([graphs[k][0] for k in steps]).reshape(-1, 2)
     kinds = np.concatenate([graphs[k][1] for k in steps]).astype(np.int8)
-    tmp = path.with_name(path.stem + ".tmp.npz")
-    np.savez_compressed(tmp, steps=steps, edge_ptr=offsets(counts), edges=edges, kinds=kinds)
-    os.replace(tmp, path)
-    return path
+    return save_npz(path, steps=steps, edge_ptr=offsets(counts), edges=edges, kinds=kinds)
 
 
 def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) -> dict:
@@ -304,13 +301,11 @@ def write_records_csv(path, records) -> Path:
     import csv
 
     path = Path(path)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w", newline="") as fh:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(RECORD_FIELDS)
         for r in records:
             w.writerow([_fmt(r[f]) for f in RECORD_FIELDS])
-    os.replace(tmp, path)
     return path
 
 

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from .registry import FIGURES
+from .results import write_text
 
 # Every figure with a plot, plus the scaling study (`fmnbench scale`) when it was run.
 PUBLISHED = tuple(n for n, e in FIGURES.items() if e.plot is not None) + ("scale",)
@@ -39,8 +40,8 @@ def publish(results_dir, target) -> list[str]:
     if not cj.exists():
         FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False)
     report = json.loads(cj.read_text())
-    (target / "claims.json").write_text(json.dumps(report, indent=2))
-    (target / "CLAIMS.md").write_text(render_markdown(report))
+    write_text(target / "claims.json", json.dumps(report, indent=2))
+    write_text(target / "CLAIMS.md", render_markdown(report))
     written += [str(target / "claims.json"), str(target / "CLAIMS.md")]
     return written
 

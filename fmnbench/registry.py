@@ -30,6 +30,7 @@ class Entry:
     compute: str
     plot: str | None
     description: str
+    sweep: bool = False  # computed from the shared trial sweep (takes a ``cache`` folder)
 
     def compute_fn(self):
         return _load(self.compute)
@@ -38,9 +39,9 @@ class Entry:
         return None if self.plot is None else _load(self.plot)
 
 
-def _fig(n: int, what: str) -> Entry:
+def _fig(n: int, what: str, sweep: bool = False) -> Entry:
     return Entry(f"fig{n}", f"fmnbench.experiments.fig{n}:run", f"fmnbench.plots.fig{n}:plot",
-                 what)
+                 what, sweep)
 
 
 #: Targets of ``fmnbench reproduce`` (in the order ``all`` runs them).
@@ -49,10 +50,10 @@ FIGURES = {e.name: e for e in (
     _fig(2, "the scenario's FMN, nodes by betweenness"),
     _fig(3, "RGG(r) and RD(r) of the scenario"),
     _fig(4, "RG(r) and RFMN(r) of the scenario"),
-    _fig(5, "efficiency and efficiency per edge vs r (trial sweep)"),
-    _fig(6, "degrees, energies and efficiency per unit energy vs r (same sweep)"),
+    _fig(5, "efficiency and efficiency per edge vs r (trial sweep)", sweep=True),
+    _fig(6, "degrees, energies and efficiency per unit energy vs r (same sweep)", sweep=True),
     Entry("claims", "fmnbench.experiments.claims:run", None,
-          "every claim of the paper with numbers and a verdict (CLAIMS.md)"),
+          "every claim of the paper with numbers and a verdict (CLAIMS.md)", sweep=True),
 )}
 
 #: Studies with commands of their own (``fmnbench scale``, ``fmnbench motion``).
@@ -64,13 +65,16 @@ STUDIES = {e.name: e for e in (
 )}
 
 
-def reproduce(name: str, out, **options) -> dict:
+def reproduce(name: str, out, cache=None, **options) -> dict:
     """Compute figure ``name`` into ``out`` (``options``: config, quick, trials, seed,
-    progress), then draw it from the saved data. Returns the compute result with ``figures``
-    (paths) and ``seconds``."""
+    progress), then draw it from the saved data. ``cache``: the folder of the shared trial
+    sweep (default ``<out>/cache``; figures from one sweep share it when given the same).
+    Returns the compute result with ``figures`` (paths) and ``seconds``."""
     if name not in FIGURES:
         raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}, all")
     entry = FIGURES[name]
+    if entry.sweep:
+        options["cache"] = cache
     t0 = time.perf_counter()
     res = entry.compute_fn()(Path(out), **options)
     plot = entry.plot_fn()

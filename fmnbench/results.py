@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
 import socket
 import subprocess
 import sys
+import tempfile
 import time
+import warnings
+import zipfile
 from importlib import metadata
 from pathlib import Path
 
@@ -17,11 +21,33 @@ import numpy as np
 PACKAGES = ("fmnbench", "taichi", "numpy", "scipy", "networkx", "click", "matplotlib")
 
 
-def results_dir(out: str | os.PathLike | None, name: str) -> Path:
-    """``out`` if given, else ``results/<name>``; created."""
-    path = Path(out) if out is not None else Path("results") / name
-    path.mkdir(parents=True, exist_ok=True)
+def writable_dir(path: str | os.PathLike, option: str = "--out") -> Path:
+    """``path`` as a folder this process can write to (created if needed), checked before any
+    work starts; otherwise a ValueError naming ``option``, the folder and why."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=path, prefix=".write-check.")
+        os.close(fd)
+        os.remove(probe)
+    except OSError as exc:
+        raise ValueError(f"{option} {str(path)!r}: cannot write there "
+                         f"({exc.strerror or exc})") from None
     return path
+
+
+def writable_file(path: str | os.PathLike, option: str) -> Path:
+    """``path`` as a file that can be written (its folder created and checked), before work."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{option} {str(path)!r} is a folder; give a file name")
+    writable_dir(path.parent if str(path.parent) else ".", option)
+    return path
+
+
+def results_dir(out: str | os.PathLike | None, name: str) -> Path:
+    """``out`` if given, else ``results/<name>``; created and checked writable (``--out``)."""
+    return writable_dir(Path(out) if out is not None else Path("results") / name, "--out")
 
 
 def _version() -> str | None:
@@ -111,23 +137,68 @@ def _json_default(obj):
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
-def write_json(path: str | os.PathLike, data) -> Path:
-    """Write JSON atomically (temp file + rename), so an interrupt never leaves half a file."""
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike):
+    """Yield a unique temporary path beside ``path`` (same suffix, so writers that append one,
+    like ``np.savez``, keep it); on success it replaces ``path`` atomically, on error it is
+    removed. Concurrent writers of the same file never see or leave half a file: the last
+    complete one wins."""
     path = Path(path)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=_json_default, sort_keys=False))
-    os.replace(tmp, path)
-    return path
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.",
+                               suffix=f".tmp{path.suffix}")
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+        raise
+
+
+def write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` atomically (:func:`atomic_path`)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
+def save_npz(path: str | os.PathLike, compressed: bool = True, **arrays) -> Path:
+    """``np.savez(_compressed)`` atomically (:func:`atomic_path`)."""
+    with atomic_path(path) as tmp:
+        (np.savez_compressed if compressed else np.savez)(tmp, **arrays)
+    return Path(path)
+
+
+def save_table(path: str | os.PathLike, table, header: str, fmt="%.10g") -> Path:
+    """A numeric table as CSV with one header line (``np.savetxt``), atomically."""
+    with atomic_path(path) as tmp:
+        np.savetxt(tmp, table, delimiter=",", header=header, comments="", fmt=fmt)
+    return Path(path)
+
+
+def write_json(path: str | os.PathLike, data) -> Path:
+    """Write JSON atomically, so an interrupt never leaves half a file."""
+    return write_text(path, json.dumps(data, indent=2, default=_json_default, sort_keys=False))
 
 
 def write_provenance(directory, config=None, seed=None, **extra) -> Path:
     return write_json(Path(directory) / "provenance.json", provenance(config, seed, **extra))
 
 
+#: What reading a damaged ``.npz`` raises (truncated zip, bad header, missing member).
+DAMAGED = (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError)
+
+
 class TrialStore:
     """One ``.npz`` file per finished trial in ``directory/trials``; an interrupted sweep
     finds what it finished and continues. ``key`` (e.g. a hash of the config) guards against
-    mixing trials of different configurations: a store with another key is refused."""
+    mixing trials of different configurations: a store with another key is refused.
+
+    Safe under concurrency and damage: every file is written to a unique temporary name and
+    renamed into place (identical runs on one folder race harmlessly: each trial's bytes are
+    the same), and a trial file that cannot be read is reported with a warning, removed and
+    computed again (:meth:`load` returns None for it)."""
 
     def __init__(self, directory, key: str):
         self.dir = Path(directory) / "trials"
@@ -138,22 +209,32 @@ class TrialStore:
                 f"{self.dir} holds trials of another configuration; use another --out or "
                 "delete that folder"
             )
-        marker.write_text(key)
+        write_text(marker, key)
 
     def path(self, trial: int) -> Path:
         return self.dir / f"trial_{trial:05d}.npz"
 
     def done(self, trial: int) -> bool:
-        return self.path(trial).exists()
+        """Whether trial ``trial`` is saved and readable (a damaged file is removed)."""
+        return self.load(trial) is not None
 
     def save(self, trial: int, **arrays) -> None:
-        tmp = self.dir / f".trial_{trial:05d}.tmp.npz"
-        np.savez(tmp, **arrays)
-        os.replace(tmp, self.path(trial))
+        save_npz(self.path(trial), compressed=False, **arrays)
 
-    def load(self, trial: int) -> dict:
-        with np.load(self.path(trial)) as f:
-            return {k: f[k] for k in f.files}
+    def load(self, trial: int) -> dict | None:
+        """The arrays of trial ``trial``, or None when it is missing or damaged."""
+        path = self.path(trial)
+        if not path.exists():
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                return {k: f[k] for k in f.files}
+        except DAMAGED as exc:
+            warnings.warn(f"trial file {path} is damaged ({type(exc).__name__}: {exc}); "
+                          "computing that trial again", RuntimeWarning, stacklevel=2)
+            with contextlib.suppress(OSError):
+                path.unlink()
+            return None
 
 
 def config_key(config: dict) -> str:

@@ -29,7 +29,8 @@ def invoke(*args):
 def quick_root(tmp_path_factory):
     root = tmp_path_factory.mktemp("quick")
     for fig in ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6"):
-        res = invoke(fig, "--quick", "--no-progress", "--out", str(root / fig))
+        res = invoke(fig, "--quick", "--no-progress", "--out", str(root / fig), "--cache",
+                     str(root / "cache"))
         assert res.exit_code == 0, res.output
     return root
 
@@ -45,7 +46,8 @@ def test_quick_outputs(quick_root, fig):
 
 
 def test_quick_claims_and_publish(quick_root, tmp_path):
-    res = invoke("claims", "--quick", "--no-progress", "--out", str(quick_root / "claims"))
+    res = invoke("claims", "--quick", "--no-progress", "--out", str(quick_root / "claims"),
+                 "--cache", str(quick_root / "cache"))
     assert res.exit_code == 0, res.output
     report = json.loads((quick_root / "claims" / "claims.json").read_text())
     ids = {c["id"] for c in report["claims"]}
@@ -53,7 +55,8 @@ def test_quick_claims_and_publish(quick_root, tmp_path):
             "connected", "tree_precision", "build_cost", "fmm_linear"} <= ids
     assert all(c["verdict"] in ("holds", "holds partly", "does not hold")
                for c in report["claims"])
-    assert len(list(quick_root.glob("sweep_*"))) == 1  # the claims reuse the fig5/fig6 trials
+    # the claims reuse the fig5/fig6 trials, in the one cache folder given
+    assert len(list((quick_root / "cache").glob("sweep_*"))) == 1
     from fmnbench.publish import publish
 
     paths = publish(quick_root, tmp_path / "paper_figures")
@@ -62,7 +65,7 @@ def test_quick_claims_and_publish(quick_root, tmp_path):
 
 
 def test_fig5_fig6_share_one_sweep(quick_root):
-    caches = list(quick_root.glob("sweep_*"))
+    caches = list((quick_root / "cache").glob("sweep_*"))
     assert len(caches) == 1
     a = np.load(quick_root / "fig5" / "sweep.npz")
     b = np.load(quick_root / "fig6" / "sweep.npz")
@@ -75,7 +78,7 @@ def test_resume_gives_identical_numbers(tmp_path):
     cfg = tmp_path / "small.toml"
     cfg.write_text(SMALL_SWEEP)
     fig5.run(tmp_path / "a" / "fig5", config=cfg, progress=False, max_trials=2)
-    cache = next((tmp_path / "a").glob("sweep_*")) / "trials"
+    cache = next((tmp_path / "a" / "fig5" / "cache").glob("sweep_*")) / "trials"
     assert len(list(cache.glob("trial_*.npz"))) == 2
     fig5.run(tmp_path / "a" / "fig5", config=cfg, progress=False)  # resumes
     fig5.run(tmp_path / "b" / "fig5", config=cfg, progress=False)  # uninterrupted

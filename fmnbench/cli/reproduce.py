@@ -7,10 +7,11 @@ from pathlib import Path
 import click
 
 
-def _run_one(name, out, config, quick, trials, seed, progress):
+def _run_one(name, out, config, quick, trials, seed, progress, cache):
     from fmnbench.registry import reproduce as run
 
-    res = run(name, out, config=config, quick=quick, trials=trials, seed=seed, progress=progress)
+    res = run(name, out, cache=cache, config=config, quick=quick, trials=trials, seed=seed,
+              progress=progress)
     click.echo(f"{name}: {res['seconds']:.1f} s -> {out} "
                f"({', '.join(Path(f).name for f in res['figures'])})")
     return res
@@ -26,28 +27,40 @@ def _run_one(name, out, config, quick, trials, seed, progress):
               help="Output folder (default results/FIG; for 'all': the parent, default results).")
 @click.option("--config", type=click.Path(dir_okay=False), default=None,
               help="Config TOML (default configs/FIG.toml; not with 'all').")
+@click.option("--cache", type=click.Path(file_okay=False), default=None,
+              help="Folder of the trial sweep's saved trials, shared by fig5, fig6 and claims "
+                   "(default: OUT/cache; for 'all': OUT/cache, one for every figure).")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar for the trials.")
-def reproduce(figure, trials, seed, quick, out, config, progress):
+def reproduce(figure, trials, seed, quick, out, config, cache, progress):
     """Reproduce FIG: one of fig1 ... fig6, 'claims' (CLAIMS.md / claims.json) or 'all'.
 
     Each run writes PNG + PDF, raw data (CSV/NPZ) and provenance.json into its folder. The
-    trials of fig5/fig6 are saved as they finish, so an interrupted run resumes where it stopped.
+    trials of fig5/fig6/claims are saved as they finish (under --cache), so an interrupted run
+    resumes where it stopped, and identical runs on one folder share them safely.
     """
     from fmnbench.registry import FIGURES
+    from fmnbench.results import writable_dir
 
     if figure not in (*FIGURES, "all"):
         raise ValueError(f"unknown figure {figure!r}; choose one of {', '.join(FIGURES)}, all")
     if trials is not None and trials < 1:
         raise ValueError(f"--trials must be >= 1; got {trials}")
-    if config is not None and not Path(config).exists():
-        raise ValueError(f"config file {config!r} does not exist")
+    if seed is not None and seed < 0:
+        raise ValueError(f"--seed must be >= 0; got {seed}")
+    if config is not None and not Path(config).is_file():
+        raise ValueError(f"--config: config file {config!r} does not exist")
+    # Check where the results go before any work starts.
     if figure == "all":
         if config is not None:
             raise ValueError("--config cannot be used with 'all' (each figure has its own)")
-        root = Path(out) if out is not None else Path("results")
+        root = writable_dir(out if out is not None else "results", "--out")
+        cache = writable_dir(cache if cache is not None else root / "cache", "--cache")
         for name in FIGURES:
-            _run_one(name, root / name, None, quick, trials, seed, progress)
+            _run_one(name, writable_dir(root / name, "--out"), None, quick, trials, seed,
+                     progress, cache)
         return
-    target = Path(out) if out is not None else Path("results") / figure
-    _run_one(figure, target, config, quick, trials, seed, progress)
+    target = writable_dir(out if out is not None else Path("results") / figure, "--out")
+    if cache is not None:
+        cache = writable_dir(cache, "--cache")
+    _run_one(figure, target, config, quick, trials, seed, progress, cache)

@@ -366,8 +366,9 @@ def sensitivity(sw, main_trials, k, leaf_sizes, marginal, progress=True) -> dict
 
 
 # ---- driver -------------------------------------------------------------------------------
-def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
-    from ..results import write_json, write_provenance
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
+        cache=None) -> dict:
+    from ..results import write_json, write_provenance, write_text
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -378,7 +379,7 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
     sweep_cfg = S.load_sweep_config(resolve(cfg["sweep_config"], path), quick, trials, seed)
     sw = sweep_cfg["sweep"]
     t0 = time.perf_counter()
-    main = S.run_sweep(sw, out, progress=progress, desc="claims sweep")
+    main = S.run_sweep(sw, out, progress=progress, desc="claims sweep", cache=cache)
     data = {key: stack(main, key) for key in main[0] if not key.startswith("degree_")}
     claims = sweep_claims(data, cfg["marginal"])
     claims["connected"] = connectivity_study(sw, data["components_paper"],
@@ -401,7 +402,7 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
               "claims": [{"id": k, "quote": QUOTES[k], **v} for k, v in claims.items()],
               "sensitivity": sens, "seconds": time.perf_counter() - t0}
     write_json(out / "claims.json", report)
-    (out / "CLAIMS.md").write_text(render_markdown(report))
+    write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],
                      figure="claims")
     return {"files": [str(out / "CLAIMS.md"), str(out / "claims.json")], "summary": {

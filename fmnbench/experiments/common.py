@@ -97,10 +97,12 @@ def save_instance_base(out: Path, inst: dict) -> dict:
     """Arrays every figure of the instance stores: robots, charges, leaf boxes."""
     tree = inst["tree"]
     kind = inst["charge_kind"]
-    np.savetxt(out / "charges.csv", np.column_stack([inst["charges_xy"], inst["charges_q"], kind]),
-               delimiter=",", header="x,y,q,kind(0=goal;1=obstacle)", comments="", fmt="%.10g")
-    np.savetxt(out / "robots.csv", np.column_stack([inst["robots"], inst["phi"], inst["grad"]]),
-               delimiter=",", header="x,y,phi,dphi_dx,dphi_dy", comments="", fmt="%.10g")
+    from ..results import save_table
+
+    save_table(out / "charges.csv", np.column_stack([inst["charges_xy"], inst["charges_q"], kind]),
+               "x,y,q,kind(0=goal;1=obstacle)")
+    save_table(out / "robots.csv", np.column_stack([inst["robots"], inst["phi"], inst["grad"]]),
+               "x,y,phi,dphi_dx,dphi_dy")
     return {
         "robots": inst["robots"], "charges_xy": inst["charges_xy"], "charges_q": inst["charges_q"],
         "charge_kind": kind, "phi": inst["phi"], "grad": inst["grad"],
@@ -111,8 +113,8 @@ def save_instance_base(out: Path, inst: dict) -> dict:
 
 
 def write_outputs(out: Path, name: str, arrays: dict, cfg: dict, summary: dict, timings: dict):
-    from ..results import write_json, write_provenance
+    from ..results import save_npz, write_json, write_provenance
 
-    np.savez_compressed(out / f"{name}_data.npz", **arrays)
+    save_npz(out / f"{name}_data.npz", **arrays)
     write_json(out / "summary.json", summary)
     write_provenance(out, config=cfg, seed=cfg.get("seed"), figure=name, timings=timings)

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..config import CONFIG_DIR
 from ..graph import Kind
+from ..results import save_table
 from .common import build_instance, load_instance_config, save_instance_base, write_outputs
 
 NAME = "fig2"
@@ -22,8 +23,8 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
     arrays = save_instance_base(out, inst)
     arrays.update(g.to_arrays("fmn"))
     arrays["betweenness"] = inst["betweenness"]
-    np.savetxt(out / "fmn_edges.csv", np.column_stack([g.edges, g.kinds]), delimiter=",",
-               header=f"i,j,{Kind.header()}", comments="", fmt="%d")
+    save_table(out / "fmn_edges.csv", np.column_stack([g.edges, g.kinds]),
+               f"i,j,{Kind.header()}", fmt="%d")
     summary = {"n_nodes": g.n_nodes, "n_edges": g.n_edges, "kind_counts": g.kind_counts(),
                "components_paper_rules": int(g.meta.get("components_paper", 1)),
                "longest_edge": float(g.lengths().max()) if g.n_edges else 0.0,

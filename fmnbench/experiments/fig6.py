@@ -10,5 +10,5 @@ NAME = "fig6"
 
 
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
-        max_trials=None) -> dict:
-    return run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials)
+        max_trials=None, cache=None) -> dict:
+    return run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials, cache)

@@ -81,14 +81,7 @@ def load_scale_config(path=None, **overrides) -> dict:
     from ..config import CONFIG_DIR
 
     path = Path(path) if path is not None else CONFIG_DIR / "scale.toml"
-    cfg = load_config(path, SCHEMA)
-    for k, v in overrides.items():
-        if v is not None:
-            cfg[k] = v
-    # re-validate overridden values through the schema
-    from ..config import validate
-
-    cfg = validate(cfg, SCHEMA, str(path))
+    cfg = load_config(path, SCHEMA, overrides)
     cfg["scenario"] = str(resolve(cfg["scenario"], path))
     cfg["file"] = str(path)
     parse_n(cfg["n"])

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Field, at_least, in_open_unit, load_config, positive, resolve
+from ..results import save_npz, write_text
 from ..trialdata import BANDS, FAMILIES, PER_R, band, degree_matrix, derived, stack
 
 SWEEP_SCHEMA = {
@@ -215,14 +216,19 @@ def _bounds(sw):
     return load_scenario(sw["scenario"]).bounds
 
 
-def cache_dir(out: Path, sw: dict) -> Path:
-    """Where the sweep's trials live: next to the figure folders, shared by fig5 and fig6."""
-    return Path(out).parent / f"sweep_{store_key(sw)}"
+def cache_dir(out: Path, sw: dict, cache=None) -> Path:
+    """Where the sweep's trials live: ``<cache>/sweep_<key>``, with ``cache`` defaulting to
+    ``<out>/cache`` so that all of a run's files stay under its output folder. Figures that
+    share a sweep (fig5, fig6, claims) share its trials when given one ``cache`` (``reproduce
+    all`` does)."""
+    return Path(cache if cache is not None else Path(out) / "cache") / f"sweep_{store_key(sw)}"
 
 
-def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep") -> list[dict]:
-    """Run (or resume) the sweep; returns the trials in order. ``max_trials`` stops after that
-    many NEW trials (for tests of resuming)."""
+def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
+              cache=None) -> list[dict]:
+    """Run (or resume) the sweep; returns the finished trials in order. ``max_trials`` stops
+    after that many NEW trials (for tests of resuming). A trial another process saved in the
+    meantime is not computed again (identical runs on one folder share the work)."""
     from tqdm import tqdm
 
     from ..results import TrialStore
@@ -231,7 +237,7 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep")
     scen = load_scenario(sw["scenario"])
     charges_xy, _ = scen.charges()
     rs = radii(sw)
-    store = TrialStore(cache_dir(out, sw), store_key(sw))
+    store = TrialStore(cache_dir(out, sw, cache), store_key(sw))
     todo = [i for i in range(sw["trials"]) if not store.done(i)]
     new = 0
     with tqdm(total=sw["trials"], initial=sw["trials"] - len(todo), desc=desc,
@@ -239,10 +245,12 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep")
         for i in todo:
             if max_trials is not None and new >= max_trials:
                 break
-            store.save(i, **compute_trial(sw, charges_xy, i, rs))
-            new += 1
+            if not store.path(i).exists():
+                store.save(i, **compute_trial(sw, charges_xy, i, rs))
+                new += 1
             bar.update(1)
-    return [store.load(i) for i in range(sw["trials"]) if store.done(i)]
+    trials = [store.load(i) for i in range(sw["trials"])]
+    return [t for t in trials if t is not None]
 
 
 #: The quantities of the CSV summary, in row order: the saved ones, then the ratios.
@@ -262,16 +270,15 @@ def write_csv(trials: list[dict], path: Path, band_kind: str) -> Path:
             for j, r in enumerate(rs):
                 lines.append(f"{name},{r:.6g},{key},{mean[j]:.10g},{lo[j]:.10g},{hi[j]:.10g},"
                              f"{len(trials)}")
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    return write_text(path, "\n".join(lines) + "\n")
 
 
-def save_npz(trials, path: Path) -> Path:
+def save_stacked(trials, path: Path) -> Path:
+    """The trials stacked into one ``.npz`` (``sweep.npz``; degree counts zero padded)."""
     keys = [k for k in trials[0] if not k.startswith("degree_")]
     arrays = {k: stack(trials, k) for k in keys}
     for name in FAMILIES:
         arrays[f"degree_{name}"] = degree_matrix(trials, name)
-    np.savez_compressed(path, **arrays)
-    return path
+    return save_npz(path, **arrays)
 
 

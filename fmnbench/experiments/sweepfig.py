@@ -34,7 +34,7 @@ def sweep_config_for(name, config=None, quick=False, trials=None, seed=None) -> 
 
 
 def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None, progress=True,
-                     max_trials=None) -> dict:
+                     max_trials=None, cache=None) -> dict:
     from ..results import write_json, write_provenance
 
     out = Path(out)
@@ -42,17 +42,18 @@ def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None
     cfg = sweep_config_for(name, config, quick, trials, seed)
     sw = cfg["sweep"]
     t0 = time.perf_counter()
-    trials_data = S.run_sweep(sw, out, progress=progress, max_trials=max_trials, desc=name)
+    trials_data = S.run_sweep(sw, out, progress=progress, max_trials=max_trials, desc=name,
+                              cache=cache)
     wall = time.perf_counter() - t0
     complete = len(trials_data) == sw["trials"]
-    S.save_npz(trials_data, out / "sweep.npz")
+    S.save_stacked(trials_data, out / "sweep.npz")
     S.write_csv(trials_data, out / f"{name}_summary.csv", cfg["plot"]["band"])
     times = {k[5:]: float(np.sum(S.stack(trials_data, k))) for k in trials_data[0]
              if k.startswith("time_")}
     summary = {"trials_done": len(trials_data), "trials_requested": sw["trials"],
                "complete": complete, "wall_seconds_this_run": wall,
                "compute_seconds_all_trials": times,
-               "sweep_cache": str(S.cache_dir(out, sw)), "radii": S.radii(sw).tolist(),
+               "sweep_cache": str(S.cache_dir(out, sw, cache)), "radii": S.radii(sw).tolist(),
                "band": cfg["plot"]["band"], "degree_max": cfg["plot"].get("degree_max")}
     write_json(out / "summary.json", summary)
     write_provenance(out, config=cfg, seed=sw["seed"], figure=name, timings=summary)
