@@ -55,6 +55,7 @@ import numpy as np
 
 from .config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
 from .config import validate as validate_schema
+from .limits import check_memory
 from .scenario import Scenario, phi_from_sums
 from .validate import as_points
 
@@ -105,6 +106,7 @@ def load_motion_config(path=None, **overrides) -> dict:
     the scenario path (``cfg["scenario_path"]``)."""
     path = Path(path) if path is not None else DEFAULT_CONFIG
     cfg = load_config(path, SCHEMA, overrides)
+    check_memory(cfg["robots"], "robots")
     cfg["scenario_path"] = str(resolve(cfg["scenario"], path))
     return cfg
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import os
 
+from .limits import check_threads
+
 #: Why ``configure`` refuses any ``arch`` but ``"cpu"``.
 CPU_ONLY = (
     "only the CPU backend is supported: the kernels rely on CPU behaviour (flush-to-zero in "
@@ -31,9 +33,8 @@ def configure(arch: str = "cpu", threads: int | None = None) -> None:
     """
     if arch != "cpu":
         raise ValueError(f"{CPU_ONLY}; got arch={arch!r}")
-    if threads is not None and (int(threads) != threads or threads < 1):
-        raise ValueError(f"threads must be a positive integer; got {threads!r}")
-    new = {"arch": arch, "threads": None if threads is None else int(threads)}
+    threads = check_threads(threads)
+    new = {"arch": arch, "threads": threads}
     if _initialised and new != _settings:
         raise RuntimeError(
             f"Taichi already initialised with {_settings}; cannot switch to {new} in one process"
@@ -65,4 +66,9 @@ def ensure_init() -> None:
 
 def _env_threads() -> int | None:
     value = os.environ.get("FMNBENCH_THREADS")
-    return int(value) if value else None
+    if not value:
+        return None
+    try:
+        return check_threads(int(value))
+    except ValueError as exc:
+        raise ValueError(f"FMNBENCH_THREADS={value!r}: {exc}") from None

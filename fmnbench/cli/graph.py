@@ -7,14 +7,17 @@ import click
 FAMILIES = ("fmn", "rfmn", "rgg", "delaunay", "rd", "gabriel", "rg")
 
 
+RADIUS_FAMILIES = ("rgg", "rd", "rg", "rfmn")
+
+
 @click.command()
 @click.argument("points_file", required=False, type=click.Path(dir_okay=False))
-@click.option("--random", "n_random", type=click.IntRange(min=0), default=None,
-              help="Use N uniform random points in [-1,1]^2 instead of a file.")
+@click.option("--random", "n_random", type=str, default=None,
+              help="Use N uniform random points in [-1,1]^2 instead of a file (1000 or 1e3).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Root seed for --random.")
 @click.option("--family", type=click.Choice(FAMILIES), default="fmn", show_default=True)
 @click.option("--r", "radius", type=float, default=None,
-              help="Radius for rgg / rd / rg / rfmn (default: the connectivity threshold).")
+              help="Radius (>= 0) for rgg / rd / rg / rfmn (default: the connectivity threshold).")
 @click.option("--eps", type=float, default=0.5e-3, show_default=True, help="FMM precision.")
 @click.option("--leaf-size", type=int, default=None, help="Leaf size (default: from eps).")
 @click.option("--extra", "extra_file", type=click.Path(dir_okay=False), default=None,
@@ -24,7 +27,7 @@ FAMILIES = ("fmn", "rfmn", "rgg", "delaunay", "rd", "gabriel", "rg")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/graph",
               show_default=True, help="Folder for edges.csv and metrics.json.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
-              help="Draw the graph to this PNG (a PDF is written beside it).")
+              help="Draw the graph to this .png file (a PDF is written beside it).")
 def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_file, connect,
           out_dir, plot_path):
     """Build a graph (FMN, RGG, Delaunay, Gabriel or a restriction) and report its metrics."""
@@ -32,17 +35,42 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
 
     import fmnbench as fb
     from fmnbench.io import load_points
-    from fmnbench.results import results_dir, write_json, write_provenance
+    from fmnbench.limits import check_memory, parse_count
+    from fmnbench.results import (
+        atomic_path,
+        results_dir,
+        writable_file,
+        write_json,
+        write_provenance,
+    )
 
+    # Every option is checked, and the output places too, before any work starts.
     if (points_file is None) == (n_random is None):
         raise click.UsageError("give either a POINTS_FILE or --random N")
+    if radius is not None:
+        if family not in RADIUS_FAMILIES:
+            raise ValueError(f"--r applies to the families {', '.join(RADIUS_FAMILIES)} only; "
+                             f"--family {family} has no radius")
+        if not (np.isfinite(radius) and radius >= 0):
+            raise ValueError(f"--r must be a finite radius >= 0; got {radius}")
+    if seed < 0:
+        raise ValueError(f"--seed must be >= 0; got {seed}")
+    if plot_path is not None:
+        if not plot_path.lower().endswith(".png"):
+            raise ValueError(f"--plot {plot_path!r}: give a .png file name (a PDF is written "
+                             "beside it)")
+        writable_file(plot_path, "--plot")
+    out = results_dir(out_dir, "graph")
     if points_file is not None:
         points = load_points(points_file)
     else:
+        n_random = parse_count(n_random, "--random")
+        check_memory(n_random, "--random")
         rng = np.random.default_rng(np.random.SeedSequence(seed))
         points = rng.uniform(-1.0, 1.0, size=(n_random, 2))
+    check_memory(len(points), "the number of points")
     extra = load_points(extra_file, "extra points") if extra_file else None
-    if radius is None and family in ("rgg", "rd", "rg", "rfmn"):
+    if radius is None and family in RADIUS_FAMILIES:
         radius = fb.connectivity_threshold(points)
     tree = None
     if family in ("fmn", "rfmn"):
@@ -57,10 +85,8 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     if family in ("rd", "rg", "rfmn"):
         g = fb.restrict(g, radius)
 
-    out = results_dir(out_dir, "graph")
-    header = "i,j,length" + (",kind" if g.kinds is not None else "")
-    with open(out / "edges.csv", "w") as fh:
-        fh.write(header + "\n")
+    with atomic_path(out / "edges.csv") as tmp, open(tmp, "w") as fh:
+        fh.write("i,j,length" + (",kind" if g.kinds is not None else "") + "\n")
         names = g.kind_names()
         for idx, ((i, j), length) in enumerate(zip(g.edges.tolist(), g.lengths().tolist())):
             fh.write(f"{i},{j},{length:.17g}" + (f",{names[idx]}" if names else "") + "\n")
@@ -69,6 +95,14 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     if tree is not None:
         metrics["tree"] = tree.summary()
         metrics["components_paper"] = g.meta["components_paper"]
+    notes = []
+    if metrics["efficiency_euclidean"] is None:
+        zero = int(np.count_nonzero(g.lengths() == 0))
+        notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "
+                     "(distance 0, so 1/d is infinite); hop efficiency is reported")
+    metrics["notes"] = notes
+    for note in notes:
+        click.echo(f"note: {note}", err=True)
     write_json(out / "metrics.json", metrics)
     write_provenance(out, config=dict(family=family, r=radius, eps=eps, leaf_size=leaf_size,
                                       connect=connect, points=points_file, random=n_random),
@@ -84,6 +118,6 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         fig, ax = plt.subplots(figsize=(7, 7))
         title = f"{g.name}: N={g.n_nodes}, {g.n_edges} edges"
         draw_graph(ax, g, tree=tree, title=title)
-        stem = plot_path[:-4] if plot_path.lower().endswith(".png") else plot_path
+        stem = plot_path[:-4]
         paths = save_figure(fig, stem)
         click.echo("plot: " + ", ".join(paths))

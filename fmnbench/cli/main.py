@@ -10,22 +10,33 @@ from .. import runtime
 
 
 class FmnbenchGroup(click.Group):
-    """Turns ``ValueError`` raised by the library into a one-line usage error (exit code 2)."""
+    """Turns the library's ``ValueError`` (bad input), an ``OSError`` (a file or folder that
+    cannot be read or written) and a ``MemoryError`` into one line ``Error: ...`` and exit
+    code 2, never a traceback."""
 
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except ValueError as exc:
-            click.echo(f"Error: {exc}", err=True)
-            sys.exit(2)
+            _fail(str(exc))
+        except OSError as exc:
+            where = f" {exc.filename!r}" if exc.filename else ""
+            _fail(f"cannot use{where}: {exc.strerror or exc}")
+        except MemoryError:
+            _fail("out of memory; try fewer points or robots")
+
+
+def _fail(message: str):
+    click.echo(f"Error: {' '.join(message.split())}", err=True)
+    sys.exit(2)
 
 
 @click.group(cls=FmnbenchGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.option("--arch", type=click.Choice(["cpu"]), default="cpu", show_default=True,
               help="Taichi backend: only cpu (the kernels rely on CPU behaviour; no other "
                    "backend is tested).")
-@click.option("--threads", type=click.IntRange(min=1), default=None,
-              help="CPU threads for Taichi (default: all cores).")
+@click.option("--threads", type=int, default=None,
+              help="CPU threads for Taichi, 1 to the CPU count (default: all cores).")
 @click.version_option(package_name="fmnbench")
 def cli(arch, threads):
     """Fast multipole networks: quad-tree, FMM and FMN in Taichi, with baselines,

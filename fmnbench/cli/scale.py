@@ -25,10 +25,12 @@ def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_pro
     """Wall time vs N of tree, FMM, FMN, Delaunay, Gabriel, RGG, direct sum and pyfmmlib."""
     from fmnbench.experiments.scale import load_scale_config
     from fmnbench.registry import STUDIES
+    from fmnbench.results import results_dir
 
     study = STUDIES["scale"]
     cfg = load_scale_config(config_path, n=n_spec, distribution=distribution, repeats=repeats,
                             eps=eps, seed=seed)
+    out_dir = results_dir(out_dir, "scale")  # checked before the work starts
     summary = study.compute_fn()(cfg, out_dir, progress=not no_progress)
     paths = [Path(p) for p in study.plot_fn()(out_dir)]
     for r in summary["results"]:

@@ -47,21 +47,21 @@ LADDER_STEPS = (1, 3)
 
 def parse_n(spec) -> list[int]:
     """'1e5' -> [1000, 3000, 10000, 30000, 100000]; '1000,5000' -> [1000, 5000]."""
-    if isinstance(spec, (int, float)):
-        spec = str(spec)
+    from ..limits import check_memory, parse_count
+
     spec = str(spec).strip()
+    parts = [s for s in spec.split(",") if s.strip()] or [spec]
     try:
-        if "," in spec:
-            out = sorted({int(float(s)) for s in spec.split(",") if s.strip()})
-            if not out or min(out) < 1:
-                raise ValueError
-            return out
-        top = int(float(spec))
-    except ValueError:
-        raise ValueError(f"n must be a number like 1e5 or a comma list like 1000,5000; "
-                         f"got {spec!r}") from None
-    if top < 1:
+        sizes = [parse_count(s, "n") for s in parts]
+    except ValueError as exc:
+        raise ValueError(f"{exc} (n is a number like 1e5 or a comma list like 1000,5000)"
+                         ) from None
+    if min(sizes) < 1:
         raise ValueError(f"n must be >= 1; got {spec!r}")
+    check_memory(max(sizes), "n")
+    if "," in spec:
+        return sorted(set(sizes))
+    top = sizes[0]
     out = []
     k = 3
     while True:

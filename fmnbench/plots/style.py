@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..graph import Kind
+from ..results import atomic_path
 
 #: Family name (as in the sweeps' saved arrays) -> colour.
 FAMILY_COLORS = {"RGG": "black", "RD": "red", "RG": "magenta", "RFMN": "blue",
@@ -28,16 +29,24 @@ def use_agg():
     return plt
 
 
+#: No creation date in the PDFs, so the same data give the same file bytes.
+_METADATA = {".png": None, ".pdf": {"CreationDate": None}}
+
+
 def save_figure(fig, path_stem, dpi: int = 150) -> list[str]:
-    """Save ``fig`` as ``<stem>.png`` and ``<stem>.pdf``, close it, return the paths."""
+    """Save ``fig`` as ``<stem>.png`` and ``<stem>.pdf`` (each written atomically, so identical
+    runs writing the same figure never leave a mixed file), close it, return the paths."""
     import matplotlib.pyplot as plt
 
     stem = Path(path_stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     out = []
-    for ext in (".png", ".pdf"):
-        p = stem.with_suffix(ext)
-        fig.savefig(p, dpi=dpi, bbox_inches="tight")
-        out.append(str(p))
-    plt.close(fig)
+    try:
+        for ext, metadata in _METADATA.items():
+            p = stem.with_suffix(ext)
+            with atomic_path(p) as tmp:
+                fig.savefig(tmp, format=ext[1:], dpi=dpi, bbox_inches="tight", metadata=metadata)
+            out.append(str(p))
+    finally:
+        plt.close(fig)
     return out
