@@ -16,6 +16,7 @@ per-source sums are added in numpy in a fixed order, so results are deterministi
 
 from __future__ import annotations
 
+import math
 import numbers
 import os
 
@@ -315,7 +316,8 @@ def energy_uni(graph: Graph) -> float:
     """Unidirectional energy: ``sum over edges of length^2``."""
     graph = _check_graph(graph)
     l = graph.lengths()
-    return float(np.dot(l, l))
+    # fsum: exactly rounded, so independent of BLAS threads and of the edge order
+    return math.fsum(l * l)
 
 
 def energy_omni(graph: Graph) -> float:
@@ -328,7 +330,7 @@ def energy_omni(graph: Graph) -> float:
     longest = np.zeros(graph.n_nodes)
     np.maximum.at(longest, graph.edges[:, 0], l)
     np.maximum.at(longest, graph.edges[:, 1], l)
-    return float(np.dot(longest, longest))
+    return math.fsum(longest * longest)
 
 
 def efficiency_per_energy(graph: Graph, metric: str = "hop", energy: str = "uni") -> float:

@@ -65,16 +65,17 @@ STUDIES = {e.name: e for e in (
 )}
 
 
-def reproduce(name: str, out, cache=None, **options) -> dict:
+def reproduce(name: str, out, cache=None, executor=None, **options) -> dict:
     """Compute figure ``name`` into ``out`` (``options``: config, quick, trials, seed,
     progress), then draw it from the saved data. ``cache``: the folder of the shared trial
-    sweep (default ``<out>/cache``; figures from one sweep share it when given the same).
+    sweep (default ``<out>/cache``; figures from one sweep share it when given the same);
+    ``executor``: where the sweep's trials run (:class:`fmnbench.executors.ExecutorSpec`).
     Returns the compute result with ``figures`` (paths) and ``seconds``."""
     if name not in FIGURES:
         raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}, all")
     entry = FIGURES[name]
     if entry.sweep:
-        options["cache"] = cache
+        options.update(cache=cache, executor=executor)
     t0 = time.perf_counter()
     res = entry.compute_fn()(Path(out), **options)
     plot = entry.plot_fn()

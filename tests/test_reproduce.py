@@ -146,7 +146,7 @@ def test_sampled_euclidean_is_exact_mean_over_its_sources(tmp_path):
 
     g = delaunay(pts)
     src = np.arange(0, 60, 3).astype(np.int32)
-    est = S._graph_metrics(pts, g.edges, g.lengths(), M, src)["eff_euclidean"]
+    est = S._graph_metrics(pts, g.edges, M, src)["eff_euclidean"]
     h = Graph(pts, g.edges).to_networkx()
     tot = sum(1 / d for s in src for v, d in nx.single_source_dijkstra_path_length(
         h, int(s), weight="length").items() if v != s)

@@ -6,12 +6,14 @@ from pathlib import Path
 
 import click
 
+from .options import executor_options, make_executor
 
-def _run_one(name, out, config, quick, trials, seed, progress, cache):
+
+def _run_one(name, out, config, quick, trials, seed, progress, cache, executor):
     from fmnbench.registry import reproduce as run
 
-    res = run(name, out, cache=cache, config=config, quick=quick, trials=trials, seed=seed,
-              progress=progress)
+    res = run(name, out, cache=cache, executor=executor, config=config, quick=quick,
+              trials=trials, seed=seed, progress=progress)
     click.echo(f"{name}: {res['seconds']:.1f} s -> {out} "
                f"({', '.join(Path(f).name for f in res['figures'])})")
     return res
@@ -32,7 +34,9 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache):
                    "(default: OUT/cache; for 'all': OUT/cache, one for every figure).")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar for the trials.")
-def reproduce(figure, trials, seed, quick, out, config, cache, progress):
+@executor_options
+def reproduce(figure, trials, seed, quick, out, config, cache, progress, executor, workers,
+              scheduler):
     """Reproduce FIG: one of fig1 ... fig6, 'claims' (CLAIMS.md / claims.json) or 'all'.
 
     Each run writes PNG + PDF, raw data (CSV/NPZ) and provenance.json into its folder. The
@@ -50,6 +54,7 @@ def reproduce(figure, trials, seed, quick, out, config, cache, progress):
         raise ValueError(f"--seed must be >= 0; got {seed}")
     if config is not None and not Path(config).is_file():
         raise ValueError(f"--config: config file {config!r} does not exist")
+    spec = make_executor(executor, workers, scheduler)
     # Check where the results go before any work starts.
     if figure == "all":
         if config is not None:
@@ -58,9 +63,9 @@ def reproduce(figure, trials, seed, quick, out, config, cache, progress):
         cache = writable_dir(cache if cache is not None else root / "cache", "--cache")
         for name in FIGURES:
             _run_one(name, writable_dir(root / name, "--out"), None, quick, trials, seed,
-                     progress, cache)
+                     progress, cache, spec)
         return
     target = writable_dir(out if out is not None else Path("results") / figure, "--out")
     if cache is not None:
         cache = writable_dir(cache, "--cache")
-    _run_one(figure, target, config, quick, trials, seed, progress, cache)
+    _run_one(figure, target, config, quick, trials, seed, progress, cache, spec)

@@ -322,52 +322,47 @@ def _ladder(sw, ladder):
     return rows
 
 
-def sensitivity(sw, main_trials, k, leaf_sizes, marginal, progress=True) -> dict:
+def sensitivity(sw, main_trials, k, leaf_sizes, marginal, progress=True, out=None, cache=None,
+                executor=None) -> dict:
     """Claims 1, 2, 4 and the paper-rule connectivity for RFMN variants (leaf size over the eps
-    table; ambient charges in the tree or not) on the first ``k`` trials of the main sweep."""
-    from tqdm import tqdm
-
-    from ..scenario import load_scenario
-
-    xy, _ = load_scenario(sw["scenario"]).charges()
-    rs = S.radii(sw)
+    table; ambient charges in the tree or not) on the first ``k`` trials of the main sweep.
+    Each variant's RFMN rows are a sweep of their own (cached and resumable like the main one,
+    run by ``executor``)."""
     base = main_trials[:k]
     variants = [("leaf_size", int(ls), sw["ambient_in_tree"]) for ls in leaf_sizes]
     variants.append(("ambient_in_tree", 0, not sw["ambient_in_tree"]))
-    out = []
-    with tqdm(total=len(variants) * len(base), desc="sensitivity", disable=not progress) as bar:
-        for kind, ls, amb in variants:
-            v = dict(sw, leaf_size=ls, ambient_in_tree=amb)
-            trials = []
-            for i, t in enumerate(base):
-                new = S.compute_trial(v, xy, i, rs, only_fmn=True)
-                merged = dict(t)
-                merged.update({key: val for key, val in new.items() if key.endswith("_RFMN")
-                               or key == "components_paper"})
-                trials.append(merged)
-                bar.update(1)
-            data = {key: stack(trials, key) for key in trials[0] if not key.startswith(
-                "degree_")}
-            c = sweep_claims(data, marginal)
-            out.append({"variant": kind, "leaf_size": ls or "from eps", "ambient_in_tree": amb,
-                        "trials": len(trials),
-                        "best_hop_per_edge": c["best_hop_per_edge"]["verdict"],
-                        "r_where_RFMN_best": c["best_hop_per_edge"]["measured"][
-                            "r_where_RFMN_best"],
-                        "rfmn_equals_fmn": c["rfmn_equals_fmn"]["verdict"],
-                        "longest_FMN_edge_max": c["rfmn_equals_fmn"]["measured"][
-                            "longest_FMN_edge_max"],
-                        "energy_order": c["energy_order"]["verdict"],
-                        "energy_order_fraction": c["energy_order"]["measured"][
-                            "fraction_of_cases_RD_lt_RFMN_lt_RG"],
-                        "paper_rules_disconnected": int(sum(int(x) > 1 for x in
-                                                            data["components_paper"]))})
-    return {"variants": out}
+    out_rows = []
+    for kind, ls, amb in variants:
+        v = dict(sw, leaf_size=ls, ambient_in_tree=amb, trials=len(base))
+        rows = S.run_sweep(v, out, progress=progress, desc=f"sensitivity {kind}={ls or amb}",
+                           cache=cache, executor=executor, only_fmn=True)
+        trials = []
+        for t, new in zip(base, rows, strict=True):
+            merged = dict(t)
+            merged.update({key: val for key, val in new.items() if key.endswith("_RFMN")
+                           or key == "components_paper"})
+            trials.append(merged)
+        data = {key: stack(trials, key) for key in trials[0] if not key.startswith(
+            "degree_")}
+        c = sweep_claims(data, marginal)
+        best, equal, energy = (c[k] for k in ("best_hop_per_edge", "rfmn_equals_fmn",
+                                              "energy_order"))
+        out_rows.append({
+            "variant": kind, "leaf_size": ls or "from eps", "ambient_in_tree": amb,
+            "trials": len(trials),
+            "best_hop_per_edge": best["verdict"],
+            "r_where_RFMN_best": best["measured"]["r_where_RFMN_best"],
+            "rfmn_equals_fmn": equal["verdict"],
+            "longest_FMN_edge_max": equal["measured"]["longest_FMN_edge_max"],
+            "energy_order": energy["verdict"],
+            "energy_order_fraction": energy["measured"]["fraction_of_cases_RD_lt_RFMN_lt_RG"],
+            "paper_rules_disconnected": int(sum(int(x) > 1 for x in data["components_paper"]))})
+    return {"variants": out_rows}
 
 
 # ---- driver -------------------------------------------------------------------------------
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
-        cache=None) -> dict:
+        cache=None, executor=None) -> dict:
     from ..results import write_json, write_provenance, write_text
 
     out = Path(out)
@@ -379,7 +374,8 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     sweep_cfg = S.load_sweep_config(resolve(cfg["sweep_config"], path), quick, trials, seed)
     sw = sweep_cfg["sweep"]
     t0 = time.perf_counter()
-    main = S.run_sweep(sw, out, progress=progress, desc="claims sweep", cache=cache)
+    main = S.run_sweep(sw, out, progress=progress, desc="claims sweep", cache=cache,
+                       executor=executor)
     data = {key: stack(main, key) for key in main[0] if not key.startswith("degree_")}
     claims = sweep_claims(data, cfg["marginal"])
     claims["connected"] = connectivity_study(sw, data["components_paper"],
@@ -389,7 +385,7 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     claims["build_cost"], claims["fmm_linear"] = cost_study(sw, cfg["scale_ladder"],
                                                             cfg["scale_json"])
     sens = sensitivity(sw, main, min(cfg["sensitivity_trials"], len(main)), cfg["leaf_sizes"],
-                       cfg["marginal"], progress)
+                       cfg["marginal"], progress, out=out, cache=cache, executor=executor)
     for c in claims.values():
         c.setdefault("sensitivity", None)
     for key in ("best_hop_per_edge", "rfmn_equals_fmn", "energy_order"):

@@ -84,7 +84,8 @@ def radii(sw: dict) -> np.ndarray:
 
 
 def store_key(sw: dict) -> str:
-    """Hash of everything that changes a trial's numbers (not the trial count)."""
+    """Hash of everything that changes a trial's numbers (not the trial count, not where the
+    trials run)."""
     from ..results import config_key
 
     k = {key: v for key, v in sw.items() if key != "trials"}
@@ -102,11 +103,10 @@ def _sorted_family(points, edges):
     return g.edges[order], lengths[order]
 
 
-def _graph_metrics(points, edges, lengths, metrics_mod, sources=None):
+def _graph_metrics(points, edges, metrics_mod, sources=None):
     from ..graph import Graph
 
     g = Graph.from_edges(points, edges)
-    n = len(points)
     out = {"edges": len(edges)}
     out["eff_hop"] = metrics_mod.efficiency(g, "hop")
     if sources is None:
@@ -115,12 +115,8 @@ def _graph_metrics(points, edges, lengths, metrics_mod, sources=None):
     else:
         out["eff_euclidean"], out["se_euclidean"] = metrics_mod.efficiency(
             g, "euclidean", sources=sources)
-    out["energy_uni"] = float(np.dot(lengths, lengths))
-    longest = np.zeros(n)
-    if len(edges):
-        np.maximum.at(longest, edges[:, 0], lengths)
-        np.maximum.at(longest, edges[:, 1], lengths)
-    out["energy_omni"] = float(np.dot(longest, longest))
+    out["energy_uni"] = metrics_mod.energy_uni(g)
+    out["energy_omni"] = metrics_mod.energy_omni(g)
     out["components"] = metrics_mod.n_components(g)
     return out
 
@@ -194,7 +190,7 @@ def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
         for i, k in enumerate(ks):
             k = int(k)
             if k not in cache:
-                cache[k] = _graph_metrics(pts, e[:k], l[:k], M, sources)
+                cache[k] = _graph_metrics(pts, e[:k], M, sources)
             for key in PER_R:
                 rows[key][i] = cache[k][key]
         t_eff += time.perf_counter() - t1
@@ -216,39 +212,60 @@ def _bounds(sw):
     return load_scenario(sw["scenario"]).bounds
 
 
-def cache_dir(out: Path, sw: dict, cache=None) -> Path:
-    """Where the sweep's trials live: ``<cache>/sweep_<key>``, with ``cache`` defaulting to
-    ``<out>/cache`` so that all of a run's files stay under its output folder. Figures that
-    share a sweep (fig5, fig6, claims) share its trials when given one ``cache`` (``reproduce
-    all`` does)."""
-    return Path(cache if cache is not None else Path(out) / "cache") / f"sweep_{store_key(sw)}"
+def cache_dir(out: Path, sw: dict, cache=None, only_fmn: bool = False) -> Path:
+    """Where the sweep's trials live: ``<cache>/sweep_<key>`` (``rfmn_<key>`` for the RFMN-only
+    rows of a tree variant), with ``cache`` defaulting to ``<out>/cache`` so that all of a
+    run's files stay under its output folder. Figures that share a sweep (fig5, fig6, claims)
+    share its trials when given one ``cache`` (``reproduce all`` does)."""
+    root = Path(cache if cache is not None else Path(out) / "cache")
+    if only_fmn:
+        return root / f"rfmn_{store_key(dict(sw, only_fmn=True))}"
+    return root / f"sweep_{store_key(sw)}"
+
+
+def _trial(sw: dict, charges_xy: np.ndarray, rs: np.ndarray, only_fmn: bool, trial: int):
+    """One trial as an executor task (a module-level function, so it pickles)."""
+    return compute_trial(sw, charges_xy, trial, rs, only_fmn=only_fmn)
 
 
 def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
-              cache=None) -> list[dict]:
-    """Run (or resume) the sweep; returns the finished trials in order. ``max_trials`` stops
-    after that many NEW trials (for tests of resuming). A trial another process saved in the
-    meantime is not computed again (identical runs on one folder share the work)."""
+              cache=None, executor=None, only_fmn: bool = False) -> list[dict]:
+    """Run (or resume) the sweep; returns the finished trials in order.
+
+    ``executor``: an :class:`fmnbench.executors.ExecutorSpec` (default serial); every finished
+    trial is saved as it arrives. ``max_trials`` stops after that many NEW trials (for tests
+    of resuming). ``only_fmn``: the RFMN rows only (:func:`compute_trial`; a store of its own).
+    A trial another process saved in the meantime is not computed again (serial executor:
+    identical runs on one folder share the work)."""
+    from functools import partial
+
     from tqdm import tqdm
 
+    from ..executors import ExecutorSpec
     from ..results import TrialStore
     from ..scenario import load_scenario
 
+    executor = executor or ExecutorSpec()
     scen = load_scenario(sw["scenario"])
     charges_xy, _ = scen.charges()
     rs = radii(sw)
-    store = TrialStore(cache_dir(out, sw, cache), store_key(sw))
+    folder = cache_dir(out, sw, cache, only_fmn)
+    store = TrialStore(folder, folder.name)
     todo = [i for i in range(sw["trials"]) if not store.done(i)]
-    new = 0
+    if max_trials is not None:
+        todo = todo[:max_trials]
+    task = partial(_trial, sw, charges_xy, rs, only_fmn)
     with tqdm(total=sw["trials"], initial=sw["trials"] - len(todo), desc=desc,
               disable=not progress, unit="trial") as bar:
-        for i in todo:
-            if max_trials is not None and new >= max_trials:
-                break
-            if not store.path(i).exists():
-                store.save(i, **compute_trial(sw, charges_xy, i, rs))
-                new += 1
-            bar.update(1)
+        if executor.kind == "serial":
+            for i in todo:
+                if not store.path(i).exists():
+                    store.save(i, **task(i))
+                bar.update(1)
+        else:
+            for i, result in executor.map(task, todo):
+                store.save(i, **result)
+                bar.update(1)
     trials = [store.load(i) for i in range(sw["trials"])]
     return [t for t in trials if t is not None]
 

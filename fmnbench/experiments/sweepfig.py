@@ -34,7 +34,7 @@ def sweep_config_for(name, config=None, quick=False, trials=None, seed=None) -> 
 
 
 def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None, progress=True,
-                     max_trials=None, cache=None) -> dict:
+                     max_trials=None, cache=None, executor=None) -> dict:
     from ..results import write_json, write_provenance
 
     out = Path(out)
@@ -43,7 +43,7 @@ def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None
     sw = cfg["sweep"]
     t0 = time.perf_counter()
     trials_data = S.run_sweep(sw, out, progress=progress, max_trials=max_trials, desc=name,
-                              cache=cache)
+                              cache=cache, executor=executor)
     wall = time.perf_counter() - t0
     complete = len(trials_data) == sw["trials"]
     S.save_stacked(trials_data, out / "sweep.npz")

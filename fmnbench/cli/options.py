@@ -1,0 +1,38 @@
+"""Options shared by the commands that run trial sweeps: where the trials run."""
+
+from __future__ import annotations
+
+import click
+
+EXECUTOR_CHOICES = ("serial", "processes", "dask")
+
+
+def executor_options(command):
+    """Add ``--executor``, ``--workers`` and ``--scheduler`` to a command."""
+    command = click.option(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="Join a running Dask cluster (e.g. tcp://host:8786); implies --executor dask.")(
+        command)
+    command = click.option(
+        "--workers", type=int, default=None,
+        help="Worker processes for --executor processes / a local Dask cluster "
+             "(default: the CPU count).")(command)
+    command = click.option(
+        "--executor", type=click.Choice(EXECUTOR_CHOICES), default=None,
+        help="Where the trials run: here one by one (serial, the default), in local "
+             "processes, or on Dask (a LocalCluster unless --scheduler is given). Results are "
+             "identical; each worker's Taichi uses --threads threads.")(command)
+    return command
+
+
+def make_executor(executor, workers, scheduler):
+    """The :class:`fmnbench.executors.ExecutorSpec` of the options (ValueError if bad)."""
+    from fmnbench import runtime
+    from fmnbench.executors import ExecutorSpec
+
+    if scheduler is not None and executor not in (None, "dask"):
+        raise ValueError(f"--scheduler needs --executor dask; got --executor {executor}")
+    kind = "dask" if scheduler is not None else (executor or "serial")
+    if workers is not None and kind == "serial":
+        raise ValueError("--workers needs --executor processes or dask")
+    return ExecutorSpec(kind, workers, runtime.settings()["threads"] or 1, scheduler)

@@ -1,0 +1,104 @@
+"""Where the trials of a sweep run: in this process, in a pool of local processes, or on a
+Dask cluster. Every trial is one task; results come back as they finish and the caller (the
+sweep) saves each into its :class:`fmnbench.results.TrialStore` at once, so resuming works the
+same whichever executor ran the trials, and the numbers are identical (each trial draws from
+its own seeded stream, wherever it runs).
+
+* ``serial`` (default): one trial after another, here.
+* ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` (``spawn``: Taichi is never
+  forked), ``workers`` processes.
+* ``dask``: ``dask.distributed`` (``pip install fmnbench[dask]``): a running cluster when
+  ``scheduler`` is given (``tcp://host:8786``), else a ``LocalCluster`` of ``workers``
+  processes. A task lost with its worker is rescheduled by Dask.
+
+In a worker, Taichi initialises once, lazily, with ``threads`` CPU threads.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+
+EXECUTORS = ("serial", "processes", "dask")
+
+
+def _run_task(fn: Callable, threads: int | None, arg):
+    """A trial in a worker: Taichi configured on first use (threads per worker), then ``fn``."""
+    from . import runtime
+
+    if not runtime.settings()["initialised"] and threads != runtime.settings()["threads"]:
+        runtime.configure(threads=threads)
+    return fn(arg)
+
+
+@dataclass(frozen=True)
+class ExecutorSpec:
+    """Which executor runs a sweep's trials (validated in the constructor)."""
+
+    kind: str = "serial"
+    workers: int | None = None  # processes / LocalCluster workers (default: CPU count)
+    threads: int | None = 1  # Taichi threads per worker (serial: the process's own setting)
+    scheduler: str | None = None  # dask: address of a running scheduler
+
+    def __post_init__(self):
+        if self.kind not in EXECUTORS:
+            raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}; "
+                             f"got {self.kind!r}")
+        if self.workers is not None and (isinstance(self.workers, bool)
+                                         or int(self.workers) != self.workers
+                                         or self.workers < 1):
+            raise ValueError(f"workers must be a whole number >= 1; got {self.workers!r}")
+        if self.scheduler is not None and self.kind != "dask":
+            raise ValueError("a scheduler address needs --executor dask")
+        if self.kind == "dask":
+            try:
+                import distributed  # noqa: F401
+            except ImportError:
+                raise ValueError("--executor dask needs dask.distributed: "
+                                 "pip install 'fmnbench[dask]'") from None
+
+    def n_workers(self) -> int:
+        return self.workers or os.cpu_count() or 1
+
+    def map(self, fn: Callable, items: Iterable) -> Iterator[tuple]:
+        """``(item, fn(item))`` for every item, in the order they finish. ``fn`` must be a
+        module-level function (it is pickled to the workers)."""
+        items = list(items)
+        if not items:
+            return
+        if self.kind == "serial":
+            for it in items:
+                yield it, fn(it)
+        elif self.kind == "processes":
+            yield from self._map_processes(fn, items)
+        else:
+            yield from self._map_dask(fn, items)
+
+    def _map_processes(self, fn, items):
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(max_workers=min(self.n_workers(), len(items)),
+                                 mp_context=mp.get_context("spawn")) as pool:
+            futures = {pool.submit(_run_task, fn, self.threads, it): it for it in items}
+            for fut in as_completed(futures):
+                yield futures[fut], fut.result()
+
+    def _map_dask(self, fn, items):
+        from distributed import Client, LocalCluster, as_completed
+
+        with contextlib.ExitStack() as stack:
+            if self.scheduler is not None:
+                client = stack.enter_context(Client(self.scheduler))
+            else:
+                cluster = stack.enter_context(LocalCluster(
+                    n_workers=min(self.n_workers(), len(items)), threads_per_worker=1,
+                    processes=True, dashboard_address=None))
+                client = stack.enter_context(Client(cluster))
+            futures = [client.submit(_run_task, fn, self.threads, it, pure=False)
+                       for it in items]
+            which = {f.key: it for f, it in zip(futures, items)}
+            for fut, result in as_completed(futures, with_results=True):
+                yield which[fut.key], result
