@@ -30,7 +30,8 @@ class Entry:
     compute: str
     plot: str | None
     description: str
-    sweep: bool = False  # computed from the shared trial sweep (takes a ``cache`` folder)
+    #: the optional keywords its compute function takes beyond config/quick/trials/seed/progress
+    takes: frozenset = frozenset()
 
     def compute_fn(self):
         return _load(self.compute)
@@ -39,9 +40,12 @@ class Entry:
         return None if self.plot is None else _load(self.plot)
 
 
-def _fig(n: int, what: str, sweep: bool = False) -> Entry:
+SWEEP_OPTIONS = frozenset({"cache", "executor"})  # figures computed from the trial sweep
+
+
+def _fig(n: int, what: str, takes=()) -> Entry:
     return Entry(f"fig{n}", f"fmnbench.experiments.fig{n}:run", f"fmnbench.plots.fig{n}:plot",
-                 what, sweep)
+                 what, frozenset({"scenario", *takes}))
 
 
 #: Targets of ``fmnbench reproduce`` (in the order ``all`` runs them).
@@ -50,10 +54,10 @@ FIGURES = {e.name: e for e in (
     _fig(2, "the scenario's FMN, nodes by betweenness"),
     _fig(3, "RGG(r) and RD(r) of the scenario"),
     _fig(4, "RG(r) and RFMN(r) of the scenario"),
-    _fig(5, "efficiency and efficiency per edge vs r (trial sweep)", sweep=True),
-    _fig(6, "degrees, energies and efficiency per unit energy vs r (same sweep)", sweep=True),
+    _fig(5, "efficiency and efficiency per edge vs r (trial sweep)", SWEEP_OPTIONS),
+    _fig(6, "degrees, energies and efficiency per unit energy vs r (same sweep)", SWEEP_OPTIONS),
     Entry("claims", "fmnbench.experiments.claims:run", None,
-          "every claim of the paper with numbers and a verdict (CLAIMS.md)", sweep=True),
+          "every claim of the paper with numbers and a verdict (CLAIMS.md)", SWEEP_OPTIONS),
 )}
 
 #: Studies with commands of their own (``fmnbench scale``, ``fmnbench motion``).
@@ -65,17 +69,21 @@ STUDIES = {e.name: e for e in (
 )}
 
 
-def reproduce(name: str, out, cache=None, executor=None, **options) -> dict:
-    """Compute figure ``name`` into ``out`` (``options``: config, quick, trials, seed,
-    progress), then draw it from the saved data. ``cache``: the folder of the shared trial
-    sweep (default ``<out>/cache``; figures from one sweep share it when given the same);
-    ``executor``: where the sweep's trials run (:class:`fmnbench.executors.ExecutorSpec`).
-    Returns the compute result with ``figures`` (paths) and ``seconds``."""
+def reproduce(name: str, out, **options) -> dict:
+    """Compute figure ``name`` into ``out``, then draw it from the saved data. ``options``:
+    config, quick, trials, seed, progress, and where the figure takes them ``cache`` (the
+    folder of the shared trial sweep: default ``<out>/cache``; figures of one sweep share it
+    when given the same), ``executor`` (where the sweep's trials run, an
+    :class:`fmnbench.executors.ExecutorSpec`) and ``scenario`` (a scenario name or TOML).
+    ``cache`` and ``executor`` are ignored by figures without a sweep; a ``scenario`` for a
+    figure that does not take one is an error. Returns the compute result with
+    ``figures`` (paths) and ``seconds``."""
     if name not in FIGURES:
         raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}, all")
     entry = FIGURES[name]
-    if entry.sweep:
-        options.update(cache=cache, executor=executor)
+    for key in sorted({"cache", "executor", "scenario"} - entry.takes):
+        if options.pop(key, None) is not None and key == "scenario":
+            raise ValueError(f"--{key} does not apply to {name}")
     t0 = time.perf_counter()
     res = entry.compute_fn()(Path(out), **options)
     plot = entry.plot_fn()

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import CONFIG_DIR, Field, at_least, in_unit, load_config, positive
+from .config import CONFIG_DIR, Field, at_least, in_unit, positive
 from .seeds import rng
 from .validate import as_charges, as_points
 
@@ -28,8 +28,15 @@ DEFAULT_SCENARIO = CONFIG_DIR / "scenario.toml"
 #: phi per unit of the FMM's kernel sum (the paper's sign and 1/(2 pi)).
 PHI_PER_SUM = -1.0 / (2.0 * math.pi)
 
+#: Scenario names the CLI accepts for ``--scenario`` (else a path to a TOML file).
+NAMED = {"toy": "scenario.toml", "dense": "scenario_dense.toml"}
+
 SCHEMA = {
+    "base": Field("str", "", help="a scenario TOML this one starts from (its keys, then ours)"),
     "name": Field("str", "scenario"),
+    "obstacle_charges": Field("int", 0, at_least(0),
+                              help="0: each obstacle's n; else this many charges in all, "
+                                   "shared out in proportion to the obstacles' n"),
     "bounds": Field("xy", [-1.0, 1.0]),
     "robots": {
         "n": Field("int", 1000, at_least(1)),
@@ -217,10 +224,52 @@ class Scenario:
         return phi_from_sums(pot, grad)
 
 
+def scenario_path(name_or_path) -> Path:
+    """The TOML of a named scenario (:data:`NAMED`: ``toy``, ``dense``) or the path given."""
+    from .config import resolve
+
+    if str(name_or_path) in NAMED:
+        return CONFIG_DIR / NAMED[str(name_or_path)]
+    path = resolve(name_or_path)
+    if not path.is_file():
+        raise ValueError(f"scenario {str(name_or_path)!r} is neither one of "
+                         f"{', '.join(NAMED)} nor an existing TOML file")
+    return path
+
+
+def _read_with_base(path: Path, seen=()) -> dict:
+    """The TOML of ``path`` over the TOML of its ``base`` (top-level keys replace the base's)."""
+    from .config import read_toml, resolve
+
+    data = read_toml(path)
+    base = data.get("base")
+    if not base:
+        return data
+    if not isinstance(base, str):
+        raise ValueError(f"{path}: key 'base': expected a file name; got {base!r}")
+    base_path = resolve(base, path)
+    if base_path.resolve() in seen or base_path.resolve() == path.resolve():
+        raise ValueError(f"{path}: key 'base': {base!r} includes itself")
+    merged = _read_with_base(base_path, (*seen, path.resolve()))
+    merged.update({k: v for k, v in data.items() if k != "base"})
+    return merged
+
+
+def _obstacle_counts(obstacles: list, total: int) -> list[int]:
+    """Each obstacle's number of charges: its ``n``, or ``total`` shared in proportion."""
+    ns = [ob["n"] for ob in obstacles]
+    if total == 0 or not ns:
+        return ns
+    share = np.asarray(ns, dtype=float) / sum(ns) * total
+    return [max(1, int(round(x))) for x in share]
+
+
 def load_scenario(path=None) -> Scenario:
-    """Read a scenario TOML (default the shipped ``scenario.toml``)."""
+    """Read a scenario TOML (default the shipped ``scenario.toml``; ``base`` files first)."""
+    from .config import validate
+
     path = Path(path) if path is not None else DEFAULT_SCENARIO
-    cfg = load_config(path, SCHEMA)
+    cfg = validate(_read_with_base(path), SCHEMA, str(path))
     lo, hi = cfg["bounds"]
     if not lo < hi:
         raise ValueError(f"{path}: key 'bounds': need lower < upper; got {cfg['bounds']}")
@@ -229,8 +278,9 @@ def load_scenario(path=None) -> Scenario:
     gxy = np.array([g["xy"] for g in cfg["goals"]], dtype=np.float64).reshape(-1, 2)
     gq = np.array([g["q"] for g in cfg["goals"]], dtype=np.float64)
     oxy, oq = [], []
-    for ob in cfg["obstacles"]:
-        pts = _obstacle_points(ob)
+    for ob, n in zip(cfg["obstacles"], _obstacle_counts(cfg["obstacles"],
+                                                         cfg["obstacle_charges"]), strict=True):
+        pts = _obstacle_points(dict(ob, n=n))
         oxy.append(pts)
         oq.append(np.full(len(pts), ob["q_total"] / len(pts)))
     oxy = np.concatenate(oxy) if oxy else np.zeros((0, 2))

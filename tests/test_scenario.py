@@ -82,3 +82,40 @@ def test_bad_scenario_file(tmp_path):
     p.write_text("[[goals]]\nxy = [0.0, 0.5]\nq = 1.0\n")
     with pytest.raises(ValueError, match="goals"):
         load_scenario(p)
+
+
+def test_dense_scenario_same_charge_more_points():
+    from fmnbench.scenario import scenario_path
+
+    toy, dense = load_scenario(), load_scenario(scenario_path("dense"))
+    assert dense.name == "dense" and len(dense.obstacles_q) >= 4000
+    assert np.isclose(dense.obstacles_q.sum(), toy.obstacles_q.sum())
+    assert np.array_equal(dense.goals_xy, toy.goals_xy)
+
+
+def test_rule_3_fires_with_dense_charges():
+    """Many charges refine the tree near the walls into leaves holding one robot whose
+    neighbours hold only charges: the paper's rule 3 (red edges) fires there."""
+    from fmnbench.graph import Kind
+    from fmnbench.network import fmn
+    from fmnbench.scenario import scenario_path
+
+    counts = {}
+    for name in ("toy", "dense"):
+        s = load_scenario(scenario_path(name))
+        robots = scenario_robots(s, 20190410, 1000)
+        _, _, res = s.potential_and_gradient(robots, eps=0.5e-3)
+        g = fmn(robots, tree=res.tree)
+        counts[name] = int((g.kinds == Kind.ISOLATED).sum())
+    assert counts["toy"] == 0 and counts["dense"] > 0
+
+
+def test_scenario_base_and_bad_names(tmp_path):
+    from fmnbench.scenario import scenario_path
+
+    with pytest.raises(ValueError, match="neither"):
+        scenario_path("nowhere")
+    p = tmp_path / "loop.toml"
+    p.write_text('base = "loop.toml"\n')
+    with pytest.raises(ValueError, match="itself"):
+        load_scenario(p)

@@ -9,11 +9,11 @@ import click
 from .options import executor_options, make_executor
 
 
-def _run_one(name, out, config, quick, trials, seed, progress, cache, executor):
+def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, scenario):
     from fmnbench.registry import reproduce as run
 
-    res = run(name, out, cache=cache, executor=executor, config=config, quick=quick,
-              trials=trials, seed=seed, progress=progress)
+    res = run(name, out, cache=cache, executor=executor, scenario=scenario, config=config,
+              quick=quick, trials=trials, seed=seed, progress=progress)
     click.echo(f"{name}: {res['seconds']:.1f} s -> {out} "
                f"({', '.join(Path(f).name for f in res['figures'])})")
     return res
@@ -32,11 +32,14 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor):
 @click.option("--cache", type=click.Path(file_okay=False), default=None,
               help="Folder of the trial sweep's saved trials, shared by fig5, fig6 and claims "
                    "(default: OUT/cache; for 'all': OUT/cache, one for every figure).")
+@click.option("--scenario", default=None, metavar="NAME|TOML",
+              help="Scenario of fig1-fig6: toy (default), dense (walls and disc of 5000 "
+                   "charges) or a scenario TOML file.")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar for the trials.")
 @executor_options
-def reproduce(figure, trials, seed, quick, out, config, cache, progress, executor, workers,
-              scheduler):
+def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progress, executor,
+              workers, scheduler):
     """Reproduce FIG: one of fig1 ... fig6, 'claims' (CLAIMS.md / claims.json) or 'all'.
 
     Each run writes PNG + PDF, raw data (CSV/NPZ) and provenance.json into its folder. The
@@ -55,6 +58,13 @@ def reproduce(figure, trials, seed, quick, out, config, cache, progress, executo
     if config is not None and not Path(config).is_file():
         raise ValueError(f"--config: config file {config!r} does not exist")
     spec = make_executor(executor, workers, scheduler)
+    if scenario is not None:
+        from fmnbench.scenario import scenario_path
+
+        scenario_path(scenario)  # a clear error now rather than after other figures ran
+        if figure in ("claims", "all"):
+            raise ValueError(f"--scenario applies to fig1 ... fig6, not to {figure!r} (the "
+                             "claims vary the scenario themselves)")
     # Check where the results go before any work starts.
     if figure == "all":
         if config is not None:
@@ -63,9 +73,9 @@ def reproduce(figure, trials, seed, quick, out, config, cache, progress, executo
         cache = writable_dir(cache if cache is not None else root / "cache", "--cache")
         for name in FIGURES:
             _run_one(name, writable_dir(root / name, "--out"), None, quick, trials, seed,
-                     progress, cache, spec)
+                     progress, cache, spec, None)
         return
     target = writable_dir(out if out is not None else Path("results") / figure, "--out")
     if cache is not None:
         cache = writable_dir(cache, "--cache")
-    _run_one(figure, target, config, quick, trials, seed, progress, cache, spec)
+    _run_one(figure, target, config, quick, trials, seed, progress, cache, spec, scenario)

@@ -29,14 +29,19 @@ INSTANCE_SCHEMA = {
 }
 
 
-def load_instance_config(path, quick=False, seed=None) -> dict:
+def load_instance_config(path, quick=False, seed=None, scenario=None) -> dict:
+    """The figure config ``path`` with the ``[quick]`` profile and the CLI's ``seed`` and
+    ``scenario`` (a name of :data:`fmnbench.scenario.NAMED` or a TOML path) applied."""
+    from ..scenario import scenario_path
+
     path = Path(path)
     cfg = load_config(path, INSTANCE_SCHEMA)
     if quick:
         cfg["n_robots"] = cfg["quick"]["n_robots"]
     if seed is not None:
         cfg["seed"] = int(seed)
-    cfg["scenario"] = str(resolve(cfg["scenario"], path))
+    cfg["scenario"] = str(scenario_path(scenario) if scenario is not None
+                          else resolve(cfg["scenario"], path))
     cfg["file"] = str(path)
     return cfg
 
@@ -109,6 +114,7 @@ def save_instance_base(out: Path, inst: dict) -> dict:
         "leaf_rects": tree.leaf_rectangles(), "threshold": np.float64(inst["threshold"]),
         "r": np.float64(inst["r"]),
         "root": np.array([*tree.root_center, tree.root_side]),
+        "scenario_name": np.str_(inst["scenario"].name),
     }
 
 

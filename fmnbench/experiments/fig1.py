@@ -12,10 +12,11 @@ from .common import build_instance, load_instance_config, save_instance_base, wr
 NAME = "fig1"
 
 
-def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
+        scenario=None) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    cfg = load_instance_config(config or CONFIG_DIR / f"{NAME}.toml", quick, seed)
+    cfg = load_instance_config(config or CONFIG_DIR / f"{NAME}.toml", quick, seed, scenario)
     inst = build_instance(cfg, graphs=())
     tree = inst["tree"]
     arrays = save_instance_base(out, inst)

@@ -7,6 +7,7 @@ from .fig34 import run_pair
 NAME = "fig3"
 
 
-def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
-    summary = run_pair(NAME, ("rgg", "rd"), out, config, quick, seed)
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
+        scenario=None) -> dict:
+    summary = run_pair(NAME, ("rgg", "rd"), out, config, quick, seed, scenario)
     return {"summary": summary}

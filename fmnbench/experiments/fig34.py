@@ -11,12 +11,12 @@ from .common import build_instance, load_instance_config, save_instance_base, wr
 GRAPHS = {"rgg": "rgg", "rd": "delaunay", "rg": "gabriel", "rfmn": "fmn"}
 
 
-def run_pair(name, prefixes, out, config=None, quick=False, seed=None) -> dict:
+def run_pair(name, prefixes, out, config=None, quick=False, seed=None, scenario=None) -> dict:
     from .. import metrics as M
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    cfg = load_instance_config(config or CONFIG_DIR / f"{name}.toml", quick, seed)
+    cfg = load_instance_config(config or CONFIG_DIR / f"{name}.toml", quick, seed, scenario)
     inst = build_instance(cfg, graphs=tuple(GRAPHS[p] for p in prefixes))
     arrays = save_instance_base(out, inst)
     summary = {"r": inst["r"], "connectivity_threshold": inst["threshold"],

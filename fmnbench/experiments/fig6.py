@@ -10,6 +10,6 @@ NAME = "fig6"
 
 
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
-        max_trials=None, cache=None, executor=None) -> dict:
+        max_trials=None, cache=None, executor=None, scenario=None) -> dict:
     return run_sweep_figure(NAME, out, config, quick, trials, seed, progress, max_trials, cache,
-                            executor)
+                            executor, scenario)

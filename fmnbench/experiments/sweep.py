@@ -58,8 +58,11 @@ FIG_SCHEMA = {
 }
 
 
-def load_sweep_config(path, quick=False, trials=None, seed=None) -> dict:
-    """The sweep table of a figure config, with the ``[quick]`` overrides and CLI overrides."""
+def load_sweep_config(path, quick=False, trials=None, seed=None, scenario=None) -> dict:
+    """The sweep table of a figure config, with the ``[quick]`` overrides and CLI overrides
+    (``scenario``: a name of :data:`fmnbench.scenario.NAMED` or a TOML path)."""
+    from ..scenario import scenario_path
+
     path = Path(path)
     cfg = load_config(path, FIG_SCHEMA)
     sw = dict(cfg["sweep"])
@@ -73,7 +76,8 @@ def load_sweep_config(path, quick=False, trials=None, seed=None) -> dict:
         sw["seed"] = int(seed)
     if not sw["r_min"] < sw["r_max"]:
         raise ValueError(f"{path}: key 'sweep.r_min': must be < r_max")
-    sw["scenario"] = str(resolve(sw["scenario"], path))
+    sw["scenario"] = str(scenario_path(scenario) if scenario is not None
+                         else resolve(sw["scenario"], path))
     return {"file": str(path), "sweep": sw, "plot": cfg["plot"], "title": cfg["title"]}
 
 

@@ -22,24 +22,26 @@ FIG6_SCHEMA = {
 }
 
 
-def sweep_config_for(name, config=None, quick=False, trials=None, seed=None) -> dict:
+def sweep_config_for(name, config=None, quick=False, trials=None, seed=None,
+                     scenario=None) -> dict:
     path = Path(config or CONFIG_DIR / f"{name}.toml")
     if name == "fig6":
         c6 = load_config(path, FIG6_SCHEMA)
-        cfg = S.load_sweep_config(resolve(c6["sweep_config"], path), quick, trials, seed)
+        cfg = S.load_sweep_config(resolve(c6["sweep_config"], path), quick, trials, seed,
+                                  scenario)
         cfg["plot"] = c6["plot"]
         cfg["fig6_file"] = str(path)
         return cfg
-    return S.load_sweep_config(path, quick, trials, seed)
+    return S.load_sweep_config(path, quick, trials, seed, scenario)
 
 
 def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None, progress=True,
-                     max_trials=None, cache=None, executor=None) -> dict:
+                     max_trials=None, cache=None, executor=None, scenario=None) -> dict:
     from ..results import write_json, write_provenance
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    cfg = sweep_config_for(name, config, quick, trials, seed)
+    cfg = sweep_config_for(name, config, quick, trials, seed, scenario)
     sw = cfg["sweep"]
     t0 = time.perf_counter()
     trials_data = S.run_sweep(sw, out, progress=progress, max_trials=max_trials, desc=name,
