@@ -20,7 +20,7 @@ def plot(out) -> list[str]:
     fig, ax = plt.subplots(figsize=(9, 8))
     draw_graph(ax, g, tree=SavedTree(d["leaf_rects"], d["root"]), node_values=d["betweenness"],
                node_label="betweenness centrality (normalised)", node_size=9, linewidth=0.6,
-               title=f"FMN of the {d['scenario_name']} scenario: {g.n_nodes} nodes, {g.n_edges} edges "
-                     f"(leaf boxes grey)")
+               title=f"FMN of the {d['scenario_name']} scenario: {g.n_nodes} nodes, "
+                     f"{g.n_edges} edges (leaf boxes grey)")
     fig.tight_layout()
     return save_figure(fig, out / "fig2")
