@@ -79,7 +79,8 @@ class Field:
     """A typed config value.
 
     ``kind`` is one of ``"int"``, ``"float"``, ``"bool"``, ``"str"``, ``"xy"`` (two floats),
-    ``"floats"`` (a list of floats). ``check`` returns an error string or None.
+    ``"floats"`` (a list of floats), ``"strs"`` (a list of strings; with ``choices``, each
+    one of them). ``check`` returns an error string or None.
     """
 
     kind: str
@@ -130,6 +131,10 @@ def _coerce(kind: str, value, where: str):
         if not isinstance(value, str):
             raise bad("a string")
         return value
+    if kind == "strs":
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise bad("a list of strings")
+        return list(value)
     if kind in ("xy", "floats"):
         if not isinstance(value, list):
             raise bad("a list of numbers")
@@ -165,7 +170,8 @@ def validate(data: dict, schema: dict, source: str = "<config>", prefix: str = "
                 out[key] = spec.default
                 continue
             value = _coerce(spec.kind, data[key], where)
-            if spec.choices is not None and value not in spec.choices:
+            values = value if spec.kind == "strs" else [value]
+            if spec.choices is not None and any(v not in spec.choices for v in values):
                 raise ValueError(f"{where}: must be one of {', '.join(map(str, spec.choices))}; "
                                  f"got {value!r}")
             if spec.check is not None:

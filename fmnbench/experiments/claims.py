@@ -17,8 +17,13 @@ from pathlib import Path
 import numpy as np
 
 from ..config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
+from ..seeds import rng
+from ..stats import combine, paired_verdict
 from ..trialdata import FAMILIES, derived, stack
 from . import sweep as S
+from .variants import QUICK_SCHEMA as VARIANT_QUICK
+from .variants import SCHEMA as VARIANT_SCHEMA
+from .variants import variants_table, where_claims_hold
 
 SCHEMA = {
     "title": Field("str", "Claims"),
@@ -27,15 +32,14 @@ SCHEMA = {
     "clusters": Field("int", 8, at_least(1)),
     "cluster_sigma": Field("float", 0.04, positive),
     "tree_trials": Field("int", 10, at_least(1)),
-    "sensitivity_trials": Field("int", 10, at_least(1)),
-    "leaf_sizes": Field("floats", [3, 5, 8, 10, 15, 20, 25, 45]),
+    "variants": VARIANT_SCHEMA,
     "scale_ladder": Field("floats", [1000, 4000, 16000]),
     "scale_json": Field("str", "results/scale/scale.json"),
     "marginal": Field("float", 0.15, positive, help="'marginally': relative gap below this"),
     "quick": {
         "connectivity_trials": Field("int", 5, at_least(1)),
         "tree_trials": Field("int", 2, at_least(1)),
-        "sensitivity_trials": Field("int", 2, at_least(1)),
+        "variants": VARIANT_QUICK,
         "scale_ladder": Field("floats", [500, 1000]),
     },
 }
@@ -68,8 +72,51 @@ def _verdict(frac_all: float, frac_some: float = None) -> str:
 
 
 # ---- claims on the sweep ------------------------------------------------------------------
-def sweep_claims(data: dict, marginal: float) -> dict:
-    """Claims 1-4 from stacked sweep arrays (``data[key]`` of shape (trials, ...))."""
+def _per_trial(values: np.ndarray, sel: np.ndarray) -> np.ndarray:
+    """One number per trial: the mean over the radii ``sel`` of a (trials, r) array."""
+    return values[:, sel].mean(axis=1) if sel.any() else values.mean(axis=1)
+
+
+def paired_claims(data: dict, seed: int) -> dict:
+    """The paired comparisons behind claims 1, 3 and 4: per trial (same points, different
+    families), the mean over r >= the mean connectivity threshold of the difference (claim 1:
+    hop efficiency per edge, RFMN minus each rival; claim 3: efficiency, RGG minus each other
+    family) or of the log ratio (claim 4: efficiency per unit energy, log RFMN/RD and
+    log RG/RFMN); each with a seeded 95 % bootstrap interval and a verdict."""
+    rs = np.asarray(data["radii"])[0]
+    sel = rs >= float(np.mean(data["threshold"]))
+    streams = iter(range(10_000))
+
+    def verdict(diffs, label):
+        return paired_verdict(diffs, rng(seed, "bootstrap", next(streams)), label)
+
+    out = {"best_hop_per_edge": [], "rgg_most_efficient": [], "energy_order": []}
+    rfmn = derived(data, "RFMN", "eff_per_edge_hop")
+    for f in ("RGG", "RD", "RG"):
+        out["best_hop_per_edge"].append(verdict(
+            _per_trial(rfmn - derived(data, f, "eff_per_edge_hop"), sel),
+            f"hop efficiency per edge: RFMN - {f}"))
+    for metric in ("hop", "euclidean"):
+        rgg = derived(data, "RGG", f"eff_{metric}")
+        for f in ("RD", "RG", "RFMN"):
+            out["rgg_most_efficient"].append(verdict(
+                _per_trial(rgg - derived(data, f, f"eff_{metric}"), sel),
+                f"{metric} efficiency: RGG - {f}"))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for metric in ("hop", "euclidean"):
+            for en in ("uni", "omni"):
+                q = f"eff_per_energy_{en}_{metric}"
+                d, f, g = (derived(data, name, q) for name in ("RD", "RFMN", "RG"))
+                for num, den, label in ((f, d, "RFMN / RD"), (g, f, "RG / RFMN")):
+                    out["energy_order"].append(verdict(
+                        _per_trial(np.log(num / den), sel), f"log {label}, {q}"))
+    return out
+
+
+def sweep_claims(data: dict, marginal: float, seed: int = 0) -> dict:
+    """Claims 1-4 from stacked sweep arrays (``data[key]`` of shape (trials, ...)). The
+    verdicts of the comparative claims (1, 3, 4) come from :func:`paired_claims`; the
+    verdicts from means over trials are kept as ``verdict_by_means``."""
     rs = np.asarray(data["radii"])[0]
     thr = float(np.mean(data["threshold"]))
     conn = rs >= thr
@@ -162,6 +209,10 @@ def sweep_claims(data: dict, marginal: float) -> dict:
                      "marginal_threshold": marginal, "by_quantity": ratios},
         "scope": "r >= mean connectivity threshold; 4 quantities (hop/Euclidean x uni/omni)",
     }
+    for key, comparisons in paired_claims(data, seed).items():
+        out[key]["verdict_by_means"] = out[key]["verdict"]
+        out[key]["paired"] = comparisons
+        out[key]["verdict"] = combine(comparisons)
     return out
 
 
@@ -175,7 +226,6 @@ def clustered_points(n, k, sigma, gen):
 def connectivity_study(sw, uniform_components, trials, k, sigma) -> dict:
     from ..network import fmn
     from ..scenario import load_scenario
-    from ..seeds import rng
     from ..tree import quadtree
 
     scen = load_scenario(sw["scenario"])
@@ -209,7 +259,6 @@ def _leaf_set(tree):
 
 def tree_precision_study(sw, trials) -> dict:
     from ..scenario import load_scenario
-    from ..seeds import rng
     from ..tree import LEAF_SIZE_TABLE, leaf_size_for_eps, quadtree
 
     scen = load_scenario(sw["scenario"])
@@ -303,7 +352,6 @@ def _ladder(sw, ladder):
     from ..multipole import fmm
     from ..network import fmn
     from ..scenario import load_scenario
-    from ..seeds import rng
     from ..tree import quadtree
 
     scen = load_scenario(sw["scenario"])
@@ -322,44 +370,6 @@ def _ladder(sw, ladder):
     return rows
 
 
-def sensitivity(sw, main_trials, k, leaf_sizes, marginal, progress=True, out=None, cache=None,
-                executor=None) -> dict:
-    """Claims 1, 2, 4 and the paper-rule connectivity for RFMN variants (leaf size over the eps
-    table; ambient charges in the tree or not) on the first ``k`` trials of the main sweep.
-    Each variant's RFMN rows are a sweep of their own (cached and resumable like the main one,
-    run by ``executor``)."""
-    base = main_trials[:k]
-    variants = [("leaf_size", int(ls), sw["ambient_in_tree"]) for ls in leaf_sizes]
-    variants.append(("ambient_in_tree", 0, not sw["ambient_in_tree"]))
-    out_rows = []
-    for kind, ls, amb in variants:
-        v = dict(sw, leaf_size=ls, ambient_in_tree=amb, trials=len(base))
-        rows = S.run_sweep(v, out, progress=progress, desc=f"sensitivity {kind}={ls or amb}",
-                           cache=cache, executor=executor, only_fmn=True)
-        trials = []
-        for t, new in zip(base, rows, strict=True):
-            merged = dict(t)
-            merged.update({key: val for key, val in new.items() if key.endswith("_RFMN")
-                           or key == "components_paper"})
-            trials.append(merged)
-        data = {key: stack(trials, key) for key in trials[0] if not key.startswith(
-            "degree_")}
-        c = sweep_claims(data, marginal)
-        best, equal, energy = (c[k] for k in ("best_hop_per_edge", "rfmn_equals_fmn",
-                                              "energy_order"))
-        out_rows.append({
-            "variant": kind, "leaf_size": ls or "from eps", "ambient_in_tree": amb,
-            "trials": len(trials),
-            "best_hop_per_edge": best["verdict"],
-            "r_where_RFMN_best": best["measured"]["r_where_RFMN_best"],
-            "rfmn_equals_fmn": equal["verdict"],
-            "longest_FMN_edge_max": equal["measured"]["longest_FMN_edge_max"],
-            "energy_order": energy["verdict"],
-            "energy_order_fraction": energy["measured"]["fraction_of_cases_RD_lt_RFMN_lt_RG"],
-            "paper_rules_disconnected": int(sum(int(x) > 1 for x in data["components_paper"]))})
-    return {"variants": out_rows}
-
-
 # ---- driver -------------------------------------------------------------------------------
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
         cache=None, executor=None) -> dict:
@@ -370,33 +380,36 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     path = Path(config or CONFIG_DIR / "claims.toml")
     cfg = load_config(path, SCHEMA)
     if quick:
-        cfg.update(cfg["quick"])
+        quick_cfg = dict(cfg["quick"])
+        cfg["variants"].update(quick_cfg.pop("variants"))
+        cfg.update(quick_cfg)
     sweep_cfg = S.load_sweep_config(resolve(cfg["sweep_config"], path), quick, trials, seed)
     sw = sweep_cfg["sweep"]
     t0 = time.perf_counter()
     main = S.run_sweep(sw, out, progress=progress, desc="claims sweep", cache=cache,
                        executor=executor)
     data = {key: stack(main, key) for key in main[0] if not key.startswith("degree_")}
-    claims = sweep_claims(data, cfg["marginal"])
+    claims = sweep_claims(data, cfg["marginal"], sw["seed"])
     claims["connected"] = connectivity_study(sw, data["components_paper"],
                                              cfg["connectivity_trials"], cfg["clusters"],
                                              cfg["cluster_sigma"])
     claims["tree_precision"] = tree_precision_study(sw, cfg["tree_trials"])
     claims["build_cost"], claims["fmm_linear"] = cost_study(sw, cfg["scale_ladder"],
                                                             cfg["scale_json"])
-    sens = sensitivity(sw, main, min(cfg["sensitivity_trials"], len(main)), cfg["leaf_sizes"],
-                       cfg["marginal"], progress, out=out, cache=cache, executor=executor)
-    for c in claims.values():
-        c.setdefault("sensitivity", None)
-    for key in ("best_hop_per_edge", "rfmn_equals_fmn", "energy_order"):
-        vs = {v[key] for v in sens["variants"]}
-        claims[key]["sensitivity"] = {
-            "verdicts_over_variants": sorted(vs),
-            "robust": len(vs) == 1 and claims[key]["verdict"] in vs}
+    table = variants_table(sw, main, cfg["variants"], cfg["marginal"], out, progress,
+                           cache=cache, executor=executor)
+    holds_in = where_claims_hold(table)
+    for key, c in claims.items():
+        c["sensitivity"] = None
+        if key in holds_in:
+            vs = {cell[key] for cell in table["cells"]}
+            c["sensitivity"] = {"verdicts_over_variants": sorted(vs),
+                                "robust": vs == {c["verdict"]},
+                                "holds_in": holds_in[key]}
     report = {"trials": len(main), "seed": sw["seed"], "n_points": sw["n_points"],
               "euclidean_sources": sw["euclidean_sources"],
               "claims": [{"id": k, "quote": QUOTES[k], **v} for k, v in claims.items()],
-              "sensitivity": sens, "seconds": time.perf_counter() - t0}
+              "variants": table, "seconds": time.perf_counter() - t0}
     write_json(out / "claims.json", report)
     write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],
@@ -415,6 +428,51 @@ def _fmt(x):
     return str(x)
 
 
+def _readings_summary(report: dict) -> list[str]:
+    """The plain answer at the top: under which reading does each failing claim hold?"""
+    lines = ["**Is there a reading of the paper under which its claims hold, and what does it "
+             "cost?** Each variant changes one choice the paper leaves open (scenario charges, "
+             "the meaning of adjacent leaf boxes, leaf size, leaf cliques); verdicts come from "
+             f"paired per-trial differences with 95 % bootstrap intervals "
+             f"({report['variants']['trials']} trials per variant)."]
+    for c in report["claims"]:
+        s = c.get("sensitivity")
+        if c["verdict"] == "holds" or not s:
+            continue
+        if s["holds_in"]:
+            costs = "; ".join(
+                f"{h['axis']}={h['value']} (edges x{_fmt(h['cost_vs_default']['edges'])}, "
+                f"energy x{_fmt(h['cost_vs_default']['energy_uni'])} vs default)"
+                for h in s["holds_in"])
+            lines.append(f"- `{c['id']}` ({c['verdict']} by default) holds under: {costs}.")
+        else:
+            lines.append(f"- `{c['id']}` ({c['verdict']} by default) holds under none of the "
+                         "variants.")
+    return lines
+
+
+def _variants_markdown(table: dict) -> list[str]:
+    lines = [f"## Variants ({table['trials']} trials each; RFMN recomputed on the same points, "
+             "other families unchanged)", "",
+             "| axis | value | best hop/edge | RFMN = FMN | energy order | longest FMN edge | "
+             "paper rules disconnected | RFMN edges vs default | energy vs default |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in table["cells"]:
+        cost = r["cost_vs_default"]
+        lines.append(f"| {r['axis']} | {r['value']} | {r['best_hop_per_edge']} | "
+                     f"{r['rfmn_equals_fmn']} | {r['energy_order']} | "
+                     f"{r['longest_FMN_edge_max']:.3f} | "
+                     f"{r['paper_rules_disconnected']}/{r['trials']} | "
+                     f"{_fmt(cost['edges'])} | {_fmt(cost['energy_uni'])} |")
+    lines += ["", "Paired intervals per variant (mean difference [95 % interval]):", ""]
+    for r in table["cells"]:
+        parts = [f"{p['comparison']}: {p['mean']:.3g} [{p['ci95'][0]:.3g}, {p['ci95'][1]:.3g}]"
+                 for claim in ("best_hop_per_edge", "energy_order")
+                 for p in r["paired"][claim]]
+        lines.append(f"- {r['axis']}={r['value']}: " + "; ".join(parts))
+    return lines + [""]
+
+
 def render_markdown(report: dict) -> str:
     lines = ["# Claims of the paper vs our measurements", "",
              "Generated by `fmnbench reproduce claims` (do not edit). "
@@ -422,15 +480,31 @@ def render_markdown(report: dict) -> str:
              f"(seed {report['seed']}); Euclidean efficiency "
              + ("exact" if not report["euclidean_sources"] else
                 f"estimated from {report['euclidean_sources']} sources per trial") + ".", "",
-             "| claim | verdict | robust to leaf size / ambient |", "|---|---|---|"]
+             *_readings_summary(report), "",
+             "| claim | verdict | same verdict in every variant | holds in the variants |",
+             "|---|---|---|---|"]
     for c in report["claims"]:
         s = c.get("sensitivity")
         rob = "—" if not s else ("yes" if s["robust"] else
                                  "no: " + ", ".join(s["verdicts_over_variants"]))
-        lines.append(f"| {c['id']} | **{c['verdict']}** | {rob} |")
+        where = "—" if not s else (", ".join(f"{h['axis']}={h['value']}" for h in s["holds_in"])
+                                   or "none")
+        lines.append(f"| {c['id']} | **{c['verdict']}** | {rob} | {where} |")
     lines.append("")
     for c in report["claims"]:
         lines += [f"## {c['id']}: {c['verdict']}", "", f"> {c['quote']}", ""]
+        if c.get("paired"):
+            lines += ["Paired per-trial comparisons (mean over r >= the mean connectivity "
+                      "threshold; 95 % bootstrap interval; verdict `holds` / `does not hold` "
+                      "only when the interval excludes 0):", "",
+                      "| comparison | mean difference | 95 % interval | trials | verdict |",
+                      "|---|---|---|---|---|"]
+            for p in c["paired"]:
+                lines.append(f"| {p['comparison']} | {p['mean']:.4g} | "
+                             f"[{p['ci95'][0]:.4g}, {p['ci95'][1]:.4g}] | {p['trials']} | "
+                             f"{p['verdict']} |")
+            lines += ["", f"- verdict from the means over trials alone: "
+                          f"{c.get('verdict_by_means')}"]
         for k, v in c["measured"].items():
             if k == "table":
                 lines.append("")  # a Markdown table needs a blank line before it
@@ -463,14 +537,5 @@ def render_markdown(report: dict) -> str:
             if c.get(key):
                 lines.append(f"- {key}: {c[key]}")
         lines.append("")
-    lines += ["## Sensitivity (RFMN recomputed; other families unchanged)", "",
-              "| variant | leaf size | ambient in tree | best hop/edge | r where RFMN best | "
-              "RFMN=FMN | longest FMN edge | energy order (fraction) | paper rules "
-              "disconnected |", "|---|---|---|---|---|---|---|---|---|"]
-    for v in report["sensitivity"]["variants"]:
-        lines.append(f"| {v['variant']} | {v['leaf_size']} | {v['ambient_in_tree']} | "
-                     f"{v['best_hop_per_edge']} | {_fmt(v['r_where_RFMN_best'])} | "
-                     f"{v['rfmn_equals_fmn']} | {v['longest_FMN_edge_max']:.3f} | "
-                     f"{v['energy_order']} ({v['energy_order_fraction']:.2f}) | "
-                     f"{v['paper_rules_disconnected']}/{v['trials']} |")
+    lines += _variants_markdown(report["variants"])
     return "\n".join(lines) + "\n"

@@ -29,6 +29,10 @@ from ..config import Field, at_least, in_open_unit, load_config, positive, resol
 from ..results import save_npz, write_text
 from ..trialdata import BANDS, FAMILIES, PER_R, band, degree_matrix, derived, stack
 
+#: The readings of "adjacent leaf boxes" and the leaf-clique variants fmn() knows.
+ADJACENCY_READINGS = ("touching", "edge", "colleague")
+CLIQUE_VARIANTS = ("full", "star", "mst", "gabriel")
+
 SWEEP_SCHEMA = {
     "scenario": Field("str", "scenario.toml"),
     "seed": Field("int", 20190410),
@@ -38,6 +42,10 @@ SWEEP_SCHEMA = {
     "leaf_size": Field("int", 0, at_least(0), help="0: from eps by FMMLIB2D's table"),
     "ambient_in_tree": Field("bool", True),
     "connect": Field("str", "bridge", choices=("bridge", "paper")),
+    "adjacency": Field("str", "touching", choices=ADJACENCY_READINGS,
+                       help="which leaf boxes count as adjacent (fmn's adjacency=)"),
+    "clique": Field("str", "full", choices=CLIQUE_VARIANTS,
+                    help="the edges inside a leaf (fmn's clique=)"),
     "r_min": Field("float", 0.05, positive),
     "r_max": Field("float", 0.36, positive),
     "r_count": Field("int", 24, at_least(2)),
@@ -149,7 +157,7 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
         gen.choice(len(pts), size=m, replace=False)).astype(np.int32)
     tree = quadtree(pts, eps=sw["eps"], leaf_size=sw["leaf_size"] or None,
                     extra_points=charges_xy if sw["ambient_in_tree"] else None)
-    g_fmn = fmn(pts, tree=tree, connect=sw["connect"])
+    g_fmn = fmn(pts, tree=tree, connect=sw["connect"], **_rule_options(sw))
     t["tree_fmn"] = time.perf_counter() - t0
     if only_fmn:
         thr = connectivity_threshold(pts)
@@ -173,6 +181,16 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
              "n_bridge_edges": np.int64(g_fmn.meta.get("n_bridge_edges", 0)),
              "n_leaves": np.int64(int(tree.is_leaf.sum()))}
     return _family_rows(pts, fams, rs, thr, r_top, sources, extra, t)
+
+
+def _rule_options(sw: dict) -> dict:
+    """fmn's keyword arguments for the sweep's reading of the rules (defaults omitted)."""
+    opts = {}
+    if sw.get("adjacency", "touching") != "touching":
+        opts["adjacency"] = sw["adjacency"]
+    if sw.get("clique", "full") != "full":
+        opts["clique"] = sw["clique"]
+    return opts
 
 
 def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
