@@ -8,6 +8,9 @@ import numpy as np
 
 from .style import save_figure, use_agg
 
+#: Drawn length of every force arrow (arrows show the direction, not the speed).
+ARROW = 0.045
+
 
 class SavedTree:
     """The parts of a QuadTree the drawing needs, rebuilt from saved arrays."""
@@ -57,9 +60,13 @@ def plot(out) -> list[str]:
     fig, axes = plt.subplots(1, 2, figsize=(12, 6))
     ax = axes[0]
     draw_charges(ax, d["charges_xy"], d["charges_q"], d["charge_kind"])
-    ax.quiver(robots[:, 0], robots[:, 1], v[:, 0], v[:, 1], color="black", angles="xy",
-              scale_units="xy", scale=1 / 0.045, width=0.0022, headwidth=3.5, zorder=2,
-              label=r"robot, $-\nabla\phi$ (unit length)")
+    arrows = ax.quiver(robots[:, 0], robots[:, 1], v[:, 0], v[:, 1], color="black",
+                       angles="xy", scale_units="xy", scale=1 / ARROW, width=0.0022,
+                       headwidth=3.5, zorder=2)
+    # a key arrow instead of a legend entry (a quiver's legend handle is a plain bar)
+    ax.quiverkey(arrows, 0.045, 0.165, 1.0, r"robot and direction of $-\nabla\phi$ "
+                 "(one length for all: direction only)", labelpos="E", coordinates="axes",
+                 fontproperties={"size": 8})
     ax.set_xlim(-1.02, 1.02)
     ax.set_ylim(-1.02, 1.02)
     ax.set_aspect("equal")

@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 
 from ..trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
-from .style import FAMILY_COLORS, save_figure, use_agg
+from .style import EUCLIDEAN_EFFICIENCY_LABEL, FAMILY_COLORS, R_LABEL, save_figure, use_agg
 
-PANELS = (("eff_hop", "hop efficiency"), ("eff_euclidean", "Euclidean efficiency"),
+PANELS = (("eff_hop", "hop efficiency"), ("eff_euclidean", EUCLIDEAN_EFFICIENCY_LABEL),
           ("eff_per_edge_hop", "hop efficiency per edge"),
-          ("eff_per_edge_euclidean", "Euclidean efficiency per edge"))
+          ("eff_per_edge_euclidean", "Euclidean efficiency per edge (1 / coordinate unit)"))
 
 
 def saved_summary(out: Path) -> dict:
@@ -33,7 +33,7 @@ def draw_panel(ax, data, quantity, ylabel, kind, thr, logy=False, fmn_r=None):
                    label=f"RFMN = FMN beyond {fmn_r:.3f} (90 % of trials)")
     if logy:
         ax.set_yscale("log")
-    ax.set_xlabel("r (range, units of the square [-1, 1]²)")
+    ax.set_xlabel(R_LABEL)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
 

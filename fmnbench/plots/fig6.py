@@ -6,10 +6,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.lines import Line2D
 
 from ..trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
 from .fig5 import saved_summary
-from .style import FAMILY_COLORS, save_figure, use_agg
+from .style import FAMILY_COLORS, R_LABEL, save_figure, use_agg
 
 
 def plot(out) -> list[str]:
@@ -21,50 +22,57 @@ def plot(out) -> list[str]:
     thr = float(data["threshold"].mean())
     rs = data["radii"][0]
     n = len(data["threshold"])
-    fig, axes = plt.subplots(2, 2, figsize=(12, 9))
-    # (top left) degree distributions at r = each trial's own connectivity threshold
-    ax = axes[0, 0]
-    for name in FAMILIES:
+    fig = plt.figure(figsize=(12, 9.5))
+    outer = fig.add_gridspec(2, 2, hspace=0.32, wspace=0.25)
+    # (top left) degree distributions at r = each trial's own threshold: one small panel each
+    inner = outer[0, 0].subgridspec(2, 2, hspace=0.55, wspace=0.3)
+    width = min(degree_max, max(len(data[f"degree_{k}"][0]) for k in FAMILIES))
+    for j, name in enumerate(FAMILIES):
+        ax = fig.add_subplot(inner[j // 2, j % 2])
         m = data[f"degree_{name}"]
-        frac = m / m.sum(axis=1, keepdims=True)
-        mean = frac.mean(axis=0)
-        deg = np.arange(len(mean))
-        ax.plot(deg, mean, marker="o", ms=3, color=FAMILY_COLORS[name], lw=1.2, label=f"{name}(r)")
-    ax.set_xlim(-0.5, min(degree_max, max(len(data[f"degree_{k}"][0]) for k in FAMILIES)))
-    ax.set_xlabel("degree")
-    ax.set_ylabel("fraction of nodes (mean over trials)")
-    ax.set_title("degree distribution at r = connectivity threshold (per trial)", fontsize=10)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+        mean = (m / m.sum(axis=1, keepdims=True)).mean(axis=0)
+        ax.bar(np.arange(len(mean)), mean, width=0.8, color=FAMILY_COLORS[name])
+        ax.set_xlim(-0.5, width)
+        ax.set_title(f"{name}(r): mean degree {np.dot(np.arange(len(mean)), mean):.2f}",
+                     fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3, axis="y")
+        if j >= 2:
+            ax.set_xlabel("degree", fontsize=8)
+        if j % 2 == 0:
+            ax.set_ylabel("fraction of nodes", fontsize=8)
+    style_key = [Line2D([], [], color="0.2", ls="-", label="uni-directional"),
+                 Line2D([], [], color="0.2", ls="--", label="omni-directional"),
+                 Line2D([], [], color="0.4", ls=":", label=f"mean connectivity threshold "
+                                                           f"{thr:.3f}")]
+
+    def finish(ax, ylabel):
+        ax.axvline(thr, color="0.4", ls=":", lw=1.0)
+        ax.set_yscale("log")
+        ax.set_xlabel(R_LABEL)
+        ax.set_ylabel(ylabel)
+        families = [Line2D([], [], color=FAMILY_COLORS[f], label=f"{f}(r)") for f in FAMILIES]
+        ax.legend(handles=families + style_key, fontsize=7, ncol=2)
+        ax.grid(alpha=0.3)
+
     # (top right) energies
-    ax = axes[0, 1]
+    ax = fig.add_subplot(outer[0, 1])
     for name in FAMILIES:
         for en, ls in (("uni", "-"), ("omni", "--")):
             mean, lo, hi = band(derived(data, name, f"energy_{en}"), kind)
-            ax.plot(rs, mean, color=FAMILY_COLORS[name], ls=ls, lw=1.3,
-                    label=name if en == "uni" else None)
+            ax.plot(rs, mean, color=FAMILY_COLORS[name], ls=ls, lw=1.3)
             ax.fill_between(rs, lo, hi, color=FAMILY_COLORS[name], alpha=0.15, lw=0)
-    ax.axvline(thr, color="0.4", ls="--", lw=0.8)
-    ax.set_yscale("log")
-    ax.set_xlabel("r (range, units of the square [-1, 1]²)")
-    ax.set_ylabel("total energy (arbitrary units; — uni, -- omni)")
-    ax.legend(fontsize=7, ncol=2)
-    ax.grid(alpha=0.3)
+    finish(ax, "total energy Σ d² (uni) or Σ max d² (omni)")
     # (bottom right) hop efficiency per unit energy; (bottom left) Euclidean (clockwise order)
-    for ax, m in ((axes[1, 1], "hop"), (axes[1, 0], "euclidean")):
+    for pos, m in ((outer[1, 1], "hop"), (outer[1, 0], "euclidean")):
+        ax = fig.add_subplot(pos)
         for name in FAMILIES:
             for en, ls in (("uni", "-"), ("omni", "--")):
                 mean, lo, hi = band(derived(data, name, f"eff_per_energy_{en}_{m}"), kind)
-                ax.plot(rs, mean, color=FAMILY_COLORS[name], ls=ls, lw=1.3,
-                        label=f"{name}" if en == "uni" else None)
+                ax.plot(rs, mean, color=FAMILY_COLORS[name], ls=ls, lw=1.3)
                 ax.fill_between(rs, lo, hi, color=FAMILY_COLORS[name], alpha=0.12, lw=0)
-        ax.axvline(thr, color="0.4", ls="--", lw=0.8)
-        ax.set_yscale("log")
-        ax.set_xlabel("r (range, units of the square [-1, 1]²)")
-        ax.set_ylabel(f"{m} efficiency per unit energy (— uni, -- omni)")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
-    fig.suptitle(f"Degree and energy over {n} trials (mean and {BAND_LABEL[kind]}); "
-                 f"clockwise from top left", fontsize=11)
-    fig.tight_layout()
+        finish(ax, f"{m} efficiency per unit energy")
+    fig.suptitle(f"Degree and energy over {n} trials (mean and {BAND_LABEL[kind]}); clockwise "
+                 "from top left: degrees at r = each trial's connectivity threshold, energy, "
+                 "hop and Euclidean efficiency per unit energy", fontsize=10)
     return save_figure(fig, out / "fig6")

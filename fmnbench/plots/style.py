@@ -14,6 +14,10 @@ from ..results import atomic_path
 #: Family name (as in the sweeps' saved arrays) -> colour.
 FAMILY_COLORS = {"RGG": "black", "RD": "red", "RG": "magenta", "RFMN": "blue",
                  "D": "red", "G": "magenta", "FMN": "blue"}
+#: The x axis of every plot against the radio range (coordinates are those of the arena).
+R_LABEL = "range r (coordinate units; the arena [-1, 1]² has side 2)"
+#: Euclidean efficiency is a mean of 1 / distance.
+EUCLIDEAN_EFFICIENCY_LABEL = "Euclidean efficiency (1 / coordinate unit)"
 #: FMN rule -> colour.
 KIND_COLORS = {Kind.CLIQUE: "blue", Kind.ADJACENT: "cyan", Kind.ISOLATED: "red",
                Kind.BRIDGE: "orange"}
