@@ -32,6 +32,7 @@ SCHEMA = {
     "clusters": Field("int", 8, at_least(1)),
     "cluster_sigma": Field("float", 0.04, positive),
     "tree_trials": Field("int", 10, at_least(1)),
+    "paper_r_draws": Field("int", 200, at_least(1)),
     "variants": VARIANT_SCHEMA,
     "scale_ladder": Field("floats", [1000, 4000, 16000]),
     "scale_json": Field("str", "results/scale/scale.json"),
@@ -39,6 +40,7 @@ SCHEMA = {
     "quick": {
         "connectivity_trials": Field("int", 5, at_least(1)),
         "tree_trials": Field("int", 2, at_least(1)),
+        "paper_r_draws": Field("int", 5, at_least(1)),
         "variants": VARIANT_QUICK,
         "scale_ladder": Field("floats", [500, 1000]),
     },
@@ -60,6 +62,7 @@ QUOTES = {
     "build_cost": "G(xi) and D(xi) are more computationally expensive to construct than "
                   "FMN(xi), and parallelism does not change this.",
     "fmm_linear": "The FMM ... enables the simulation cost to be reduced to O(N)",
+    "paper_r": "r = 0.135, slightly above the threshold for connectivity.",
 }
 
 
@@ -251,6 +254,32 @@ def connectivity_study(sw, uniform_components, trials, k, sigma) -> dict:
                     "so it is always connected."}
 
 
+def paper_r_study(scenario_file: str, n_robots: int, seed: int, trials: int,
+                  paper_r: float = 0.135) -> dict:
+    """How often a draw of our scenario's robots has its connectivity threshold below the
+    paper's r = 0.135 ("slightly above the threshold for connectivity")."""
+    from ..baselines import connectivity_threshold
+    from ..scenario import load_scenario
+
+    scen = load_scenario(scenario_file)
+    thr = np.array([connectivity_threshold(scen.sample_robots(n_robots,
+                                                              rng(seed, "paper_r", t)))
+                    for t in range(trials)])
+    below = thr < paper_r
+    frac = float(below.mean())
+    return {"verdict": "holds" if frac >= 0.5 else ("holds partly" if frac > 0
+                                                    else "does not hold"),
+            "measured": {"draws": trials, "n_robots": n_robots,
+                         "fraction_of_draws_with_threshold_below_paper_r": frac,
+                         "threshold_mean": float(thr.mean()),
+                         "threshold_q10_q90": np.percentile(thr, [10, 90]).tolist(),
+                         "first_draw_below_paper_r": (int(np.argmax(below)) if below.any()
+                                                      else None)},
+            "note": "Figures 3-4 show both r = 1.05 x the draw's own threshold and the paper's "
+                    "r = 0.135. Our scenario puts 1/5 of the robots in the bottom half, whose "
+                    "sparse points set the threshold."}
+
+
 def _leaf_set(tree):
     lv = tree.leaves
     return set(zip(tree.level[lv].tolist(), tree.ix[lv].tolist(), tree.iy[lv].tolist(),
@@ -394,6 +423,8 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
                                              cfg["connectivity_trials"], cfg["clusters"],
                                              cfg["cluster_sigma"])
     claims["tree_precision"] = tree_precision_study(sw, cfg["tree_trials"])
+    claims["paper_r"] = paper_r_study(sw["scenario"], sw["n_points"], sw["seed"],
+                                      cfg["paper_r_draws"])
     claims["build_cost"], claims["fmm_linear"] = cost_study(sw, cfg["scale_ladder"],
                                                             cfg["scale_json"])
     table = variants_table(sw, main, cfg["variants"], cfg["marginal"], out, progress,
@@ -481,6 +512,11 @@ def render_markdown(report: dict) -> str:
              + ("exact" if not report["euclidean_sources"] else
                 f"estimated from {report['euclidean_sources']} sources per trial") + ".", "",
              *_readings_summary(report), "",
+             "Efficiency follows the paper's words and networkx (`global_efficiency`): the "
+             "mean of 1/d over unordered pairs. The paper's equation (1) as printed, "
+             "C(N,2)^-1 times a sum over ordered pairs j != k, is exactly twice that; every "
+             "comparison here is a ratio or a difference between families, so the factor "
+             "changes no verdict.", "",
              "| claim | verdict | same verdict in every variant | holds in the variants |",
              "|---|---|---|---|"]
     for c in report["claims"]:

@@ -25,6 +25,7 @@ INSTANCE_SCHEMA = {
     "ambient_in_tree": Field("bool", True),
     "r_factor": Field("float", 1.05, positive, help="r = r_factor x connectivity threshold"),
     "r": Field("float", 0.0, at_least(0.0), help="fixed r (0: use r_factor)"),
+    "paper_r": Field("float", 0.135, positive, help="the paper's r for Figures 3-4"),
     "quick": {"n_robots": Field("int", 200, at_least(1))},
 }
 
@@ -89,11 +90,13 @@ def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
         out["rgg"] = rgg(robots, r)
     if "delaunay" in graphs:
         t0 = time.perf_counter()
-        out["rd"] = restrict(delaunay(robots), r)
+        out["delaunay"] = delaunay(robots)
+        out["rd"] = restrict(out["delaunay"], r)
         t["delaunay"] = time.perf_counter() - t0
     if "gabriel" in graphs:
         t0 = time.perf_counter()
-        out["rg"] = restrict(gabriel(robots), r)
+        out["gabriel"] = gabriel(robots)
+        out["rg"] = restrict(out["gabriel"], r)
         t["gabriel"] = time.perf_counter() - t0
     return out
 

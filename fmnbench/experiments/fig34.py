@@ -5,10 +5,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..config import CONFIG_DIR
 from .common import build_instance, load_instance_config, save_instance_base, write_outputs
 
 GRAPHS = {"rgg": "rgg", "rd": "delaunay", "rg": "gabriel", "rfmn": "fmn"}
+
+
+def at_radius(inst: dict, prefix: str, r: float):
+    """The instance's graph of family ``prefix`` restricted to ``r`` (RGG rebuilt at r)."""
+    from ..baselines import restrict, rgg
+
+    if prefix == "rgg":
+        return rgg(inst["robots"], r)
+    return restrict(inst[GRAPHS[prefix]], r)
 
 
 def run_pair(name, prefixes, out, config=None, quick=False, seed=None, scenario=None) -> dict:
@@ -19,13 +30,18 @@ def run_pair(name, prefixes, out, config=None, quick=False, seed=None, scenario=
     cfg = load_instance_config(config or CONFIG_DIR / f"{name}.toml", quick, seed, scenario)
     inst = build_instance(cfg, graphs=tuple(GRAPHS[p] for p in prefixes))
     arrays = save_instance_base(out, inst)
+    paper_r = cfg["paper_r"]
     summary = {"r": inst["r"], "connectivity_threshold": inst["threshold"],
-               "r_over_threshold": inst["r"] / inst["threshold"], "paper_r": 0.135}
+               "r_over_threshold": inst["r"] / inst["threshold"], "paper_r": paper_r,
+               "paper_r_over_threshold": paper_r / inst["threshold"],
+               "paper_r_connects_this_draw": bool(paper_r >= inst["threshold"])}
+    arrays["paper_r"] = np.float64(paper_r)
     for p in prefixes:
-        g = inst[p]
-        arrays.update(g.to_arrays(p))
-        summary[p] = {"n_edges": g.n_edges, "components": M.n_components(g),
-                      "efficiency_hop": M.efficiency(g, "hop"),
-                      "efficiency_euclidean": M.efficiency(g, "euclidean")}
+        for key, g in ((p, inst[p]), (f"{p}_paper", at_radius(inst, p, paper_r))):
+            arrays.update(g.to_arrays(key))
+            arrays[f"{key}_components"] = np.int64(M.n_components(g))
+            summary[key] = {"n_edges": g.n_edges, "components": int(arrays[f"{key}_components"]),
+                            "efficiency_hop": M.efficiency(g, "hop"),
+                            "efficiency_euclidean": M.efficiency(g, "euclidean")}
     write_outputs(out, name, arrays, cfg, summary, inst["timings"])
     return summary
