@@ -42,8 +42,8 @@ def main():
 
     import fmnbench as fb
     from fmnbench.baselines import gabriel
+    from fmnbench.linkstats import churn, edge_keys
     from fmnbench.motion import MotionParams, Simulation
-    from fmnbench.motion_run import churn, edge_keys
     from fmnbench.network import fmn
     from fmnbench.scenario import load_scenario, scenario_robots
 

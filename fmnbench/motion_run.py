@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .linkstats import churn, edge_keys
 from .motion import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepResult, check_steps
 from .results import atomic_path, save_npz
 from .scenario import Scenario
@@ -30,27 +31,6 @@ RECORD_FIELDS = (
     "fmm_s", "tree_s", "fmn_s", "step_s",
     "gabriel_s", "gabriel_edges", "gabriel_kept", "gabriel_jaccard", "gabriel_survival",
 )
-
-
-def edge_keys(edges: np.ndarray, n: int) -> np.ndarray:
-    """Sorted unique int64 keys ``i * n + j`` of canonical (i < j, sorted) edges."""
-    e = np.asarray(edges, dtype=np.int64)
-    if e.size == 0:
-        return np.zeros(0, np.int64)
-    return e[:, 0] * np.int64(n) + e[:, 1]
-
-
-def churn(prev_keys, keys) -> dict:
-    """Edge churn between two edge-key sets: kept, added, removed, Jaccard, survival
-    (kept / previous). NaN-filled when there is no previous set."""
-    if prev_keys is None:
-        nan = float("nan")
-        return dict(kept=nan, added=nan, removed=nan, jaccard=nan, survival=nan)
-    kept = int(np.intersect1d(prev_keys, keys, assume_unique=True).size)
-    union = len(prev_keys) + len(keys) - kept
-    return dict(kept=kept, added=len(keys) - kept, removed=len(prev_keys) - kept,
-                jaccard=kept / union if union else 1.0,
-                survival=kept / len(prev_keys) if len(prev_keys) else 1.0)
 
 
 def min_pair_distance(points) -> float:

@@ -17,7 +17,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fmnbench"
 #: Lowest first; a module belongs to the layer of the longest prefix that names it.
 LAYERS = (
     ("fmnbench.validate", "fmnbench.limits", "fmnbench.runtime", "fmnbench.config",
-     "fmnbench.graph", "fmnbench.csr", "fmnbench.seeds", "fmnbench.stats",
+     "fmnbench.graph", "fmnbench.csr", "fmnbench.seeds", "fmnbench.stats", "fmnbench.linkstats",
      "fmnbench.trialdata", "fmnbench.io", "fmnbench.results", "fmnbench.configs"),
     ("fmnbench.kernels",),
     ("fmnbench.tree",),

@@ -8,8 +8,9 @@ import json
 import numpy as np
 import pytest
 
+from fmnbench.linkstats import churn, edge_keys
 from fmnbench.motion import MotionParams, Simulation, load_motion_config
-from fmnbench.motion_run import churn, edge_keys, read_records_csv, record_steps, run_motion
+from fmnbench.motion_run import read_records_csv, record_steps, run_motion
 from fmnbench.scenario import Scenario
 
 TWO_PI = 2 * np.pi

@@ -1,0 +1,92 @@
+"""How links live in a network that changes every step: survival, lifetimes, predictability.
+
+Edges are int64 keys ``i * n + j`` of canonical edges (:func:`edge_keys`). A
+:class:`LinkTracker` is fed one key set per step; an edge's *lifetime* is the number of
+consecutive steps it is present. Lifetimes still running when the run ends are *censored*
+(only known to be at least that long), so the survival curve is the Kaplan-Meier estimate
+``S(t) = prod_{t_i <= t} (1 - d_i / n_i)`` over the distinct observed lifetimes t_i, with d_i
+the links that ended after exactly t_i steps and n_i those observed at least t_i steps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def edge_keys(edges: np.ndarray, n: int) -> np.ndarray:
+    """Sorted unique int64 keys ``i * n + j`` of canonical (i < j, sorted) edges."""
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    if e.size == 0:
+        return np.zeros(0, np.int64)
+    return e[:, 0] * np.int64(n) + e[:, 1]
+
+
+def jaccard(a: np.ndarray, b: np.ndarray) -> float:
+    """|a ∩ b| / |a ∪ b| of two sorted unique key arrays (1 for two empty sets)."""
+    kept = int(np.intersect1d(a, b, assume_unique=True).size)
+    union = len(a) + len(b) - kept
+    return kept / union if union else 1.0
+
+
+def churn(prev_keys, keys) -> dict:
+    """Edge churn between two edge-key sets: kept, added, removed, Jaccard, survival
+    (kept / previous). NaN-filled when there is no previous set."""
+    if prev_keys is None:
+        nan = float("nan")
+        return dict(kept=nan, added=nan, removed=nan, jaccard=nan, survival=nan)
+    kept = int(np.intersect1d(prev_keys, keys, assume_unique=True).size)
+    union = len(prev_keys) + len(keys) - kept
+    return dict(kept=kept, added=len(keys) - kept, removed=len(prev_keys) - kept,
+                jaccard=kept / union if union else 1.0,
+                survival=kept / len(prev_keys) if len(prev_keys) else 1.0)
+
+
+class LinkTracker:
+    """Birth step of every present link; the lifetimes of the links that ended."""
+
+    def __init__(self):
+        self.keys = np.zeros(0, np.int64)  # present links, sorted
+        self.born = np.zeros(0, np.int64)  # their first step
+        self.ended: list[np.ndarray] = []  # lifetimes of links that disappeared
+        self.step = -1
+
+    def update(self, keys: np.ndarray) -> None:
+        """The links present at the next step (sorted unique keys)."""
+        self.step += 1
+        keys = np.asarray(keys, dtype=np.int64)
+        stay = np.isin(self.keys, keys, assume_unique=True)
+        self.ended.append(self.step - self.born[~stay])
+        # a present link keeps its birth step; a new one is born now (both arrays sorted)
+        pos = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
+        found = (self.keys[pos] == keys) if len(self.keys) else np.zeros(len(keys), bool)
+        born = np.where(found, self.born[pos] if len(self.keys) else 0, self.step)
+        self.keys, self.born = keys, born.astype(np.int64)
+
+    def lifetimes(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(durations, observed)``: every link's lifetime in steps and whether it ended
+        (False: still present at the last step, censored)."""
+        ended = np.concatenate(self.ended) if self.ended else np.zeros(0, np.int64)
+        running = self.step + 1 - self.born
+        return (np.concatenate([ended, running]).astype(np.int64),
+                np.concatenate([np.ones(len(ended), bool), np.zeros(len(running), bool)]))
+
+
+def kaplan_meier(durations, observed) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, S(t))`` at the distinct ended lifetimes (module docstring); S starts at 1."""
+    d = np.asarray(durations, dtype=np.int64)
+    obs = np.asarray(observed, dtype=bool)
+    times = np.unique(d[obs])
+    surv, s = [], 1.0
+    for t in times:
+        at_risk = int(np.count_nonzero(d >= t))
+        deaths = int(np.count_nonzero((d == t) & obs))
+        s *= 1.0 - deaths / at_risk
+        surv.append(s)
+    return times, np.asarray(surv)
+
+
+def median_lifetime(durations, observed) -> float:
+    """The smallest t with S(t) <= 1/2 (inf when more than half the links outlive the run)."""
+    t, s = kaplan_meier(durations, observed)
+    below = np.flatnonzero(s <= 0.5)
+    return float(t[below[0]]) if below.size else float("inf")

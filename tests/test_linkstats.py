@@ -1,0 +1,31 @@
+"""Link lifetimes with censoring, against a hand-made sequence."""
+
+import numpy as np
+
+from fmnbench.linkstats import LinkTracker, jaccard, kaplan_meier, median_lifetime
+
+
+def test_lifetimes_and_censoring_by_hand():
+    # steps: 0: {1,2,3}  1: {1,3,4}  2: {1,4}  3: {1,5}
+    tr = LinkTracker()
+    for keys in ([1, 2, 3], [1, 3, 4], [1, 4], [1, 5]):
+        tr.update(np.array(keys))
+    d, obs = tr.lifetimes()
+    got = sorted(zip(d.tolist(), obs.tolist()))
+    # 2 lived 1 step, 3 lived 2, 4 lived 2 (ended); 1 is 4 steps and 5 is 1 step, censored
+    assert got == sorted([(1, True), (2, True), (2, True), (4, False), (1, False)])
+    t, s = kaplan_meier(d, obs)
+    # at t=1: 5 at risk, 1 ended -> 4/5; at t=2: 3 at risk (lifetimes >= 2), 2 ended -> x 1/3
+    assert np.allclose(t, [1, 2]) and np.allclose(s, [0.8, 0.8 / 3])
+    assert median_lifetime(d, obs) == 2.0
+
+
+def test_all_censored_and_jaccard():
+    tr = LinkTracker()
+    tr.update(np.array([3, 7]))
+    tr.update(np.array([3, 7]))
+    d, obs = tr.lifetimes()
+    assert d.tolist() == [2, 2] and not obs.any()
+    assert median_lifetime(d, obs) == float("inf")
+    assert jaccard(np.array([1, 2]), np.array([2, 3])) == 1 / 3
+    assert jaccard(np.zeros(0, np.int64), np.zeros(0, np.int64)) == 1.0
