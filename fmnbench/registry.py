@@ -56,6 +56,7 @@ FIGURES = {e.name: e for e in (
     _fig(4, "RG(r) and RFMN(r) of the scenario"),
     _fig(5, "efficiency and efficiency per edge vs r (trial sweep)", SWEEP_OPTIONS),
     _fig(6, "degrees, energies and efficiency per unit energy vs r (same sweep)", SWEEP_OPTIONS),
+    _fig(7, "ours: link survival, lifetimes and predictability of each family in motion"),
     Entry("claims", "fmnbench.experiments.claims:run", None,
           "every claim of the paper with numbers and a verdict (CLAIMS.md)", SWEEP_OPTIONS),
 )}

@@ -26,7 +26,7 @@ LAYERS = (
     ("fmnbench.metrics",),
     ("fmnbench",),  # the public API (re-exports of the layers below)
     ("fmnbench.scenario",),
-    ("fmnbench.motion", "fmnbench.motion_run", "fmnbench.motion_report"),
+    ("fmnbench.motion", "fmnbench.motion_run", "fmnbench.motion_report", "fmnbench.dynamics"),
     ("fmnbench.experiments",),
     ("fmnbench.plots",),
     ("fmnbench.registry", "fmnbench.publish"),

@@ -183,3 +183,15 @@ def test_bad_config_key(tmp_path, text, key):
 def test_help():
     res = CliRunner().invoke(cli, ["reproduce", "--help"])
     assert res.exit_code == 0 and "fig1" in res.output and "--quick" in res.output
+
+
+def test_fig7_quick_tracks_every_family(tmp_path):
+    res = invoke("fig7", "--quick", "--no-progress", "--out", str(tmp_path / "f7"))
+    assert res.exit_code == 0, res.output
+    d = np.load(tmp_path / "f7" / "dynamics.npz")
+    summary = json.loads((tmp_path / "f7" / "summary.json").read_text())
+    for f in summary["families"]:
+        surv = d[f"survival_{f}"]
+        assert np.isnan(surv[0]) and ((surv[1:] >= 0) & (surv[1:] <= 1)).all()
+        assert d[f"lifetime_{f}"].sum() > 0 and (np.diff(d[f"km_s_{f}"]) <= 0).all()
+    assert (tmp_path / "f7" / "fig7.png").stat().st_size > 10_000
