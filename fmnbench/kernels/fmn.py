@@ -4,7 +4,9 @@ edge rows with the leaf cliques generated in place.
 
 Vertices are addressed by their position in the Morton-sorted order (``sorted_pts``);
 ``vertex_order`` maps positions back to input ids. Ties in distance go to the pair with the
-smaller (min id, max id), so results do not depend on thread scheduling.
+smaller (min id, max id), so results do not depend on thread scheduling. The searches start
+with no pair (index -1, distance +inf) and the first candidate always replaces it, so an
+overflowing or NaN distance can never leave an index at -1.
 """
 
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
@@ -19,7 +21,8 @@ _CLIQUE = int(Kind.CLIQUE)
 
 @ti.func
 def _better(d: ti.f64, lo: ti.i64, hi: ti.i64, bd: ti.f64, blo: ti.i64, bhi: ti.i64) -> ti.i32:
-    return int(d < bd or (d == bd and (lo < blo or (lo == blo and hi < bhi))))
+    # blo < 0: no pair yet, any candidate is better.
+    return int(blo < 0 or d < bd or (d == bd and (lo < blo or (lo == blo and hi < bhi))))
 
 
 @ti.func
@@ -49,7 +52,7 @@ def closest_pairs(
     """For each pair of boxes (a, b), the closest pair (u in a, v in b)."""
     for t in range(pairs.shape[0]):
         a, b = pairs[t, 0], pairs[t, 1]
-        bd = ti.f64(1e300)
+        bd = ti.f64(ti.math.inf)
         blo = ti.i64(-1)
         bhi = ti.i64(-1)
         other = ti.i64(-1)
@@ -87,7 +90,7 @@ def nearest_vertex(
         p = query_pos[t]
         qx, qy = sorted_pts[p, 0], sorted_pts[p, 1]
         uq = vertex_order[p]
-        bd = ti.f64(1e300)
+        bd = ti.f64(ti.math.inf)
         blo = ti.i64(-1)
         bhi = ti.i64(-1)
         best = ti.i64(-1)
