@@ -26,16 +26,26 @@ location* lies in the closed disk with diameter ``uv`` (a location on the circle
 Copies of ``u`` or ``v`` sit on the circle too; counting them literally would delete every edge at
 a repeated point, so coincident points are treated as one location (the rule above) and the
 zero-length copy edges are kept (their disk is a single point holding only the copies).
+
+Extreme scales
+--------------
+Every function computes in the working frame of :func:`fmnbench.validate.frame_of` (an exact
+power-of-two scaling, plus an exact shift for point sets far from the origin), and Qhull gets
+the points relative to their bounding box corner, scaled to a unit box; so the graphs are
+identical, and lengths exactly scaled, when the points are rescaled by ``2**k`` or translated
+exactly. Returned graphs keep the caller's points; lengths come from those points.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
+import warnings
 
 import numpy as np
 
 from .graph import Graph
-from .validate import as_points, check_radius
+from .validate import PrecisionWarning, as_points, check_instance, check_radius, frame_of
 
 __all__ = [
     "rgg",
@@ -76,8 +86,12 @@ def rgg(points, r) -> Graph:
     if n >= 2:
         from scipy.spatial import cKDTree
 
-        tree = cKDTree(pts)
-        pairs = tree.query_pairs(r * (1 + 1e-9) + 1e-300, output_type="ndarray")
+        frame = frame_of(pts)
+        work = frame.to_work(pts)
+        # The query radius in working units, capped at the box diagonal (every pair).
+        rw = min(frame.length_to_work(r), 2.0 * max(frame.side, 1.0))
+        tree = cKDTree(work)
+        pairs = tree.query_pairs(rw * (1 + 1e-9) + 1e-300, output_type="ndarray")
         pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
         if len(pairs):
             pairs = pairs[_edge_lengths(pts, pairs) <= r]
@@ -124,11 +138,23 @@ def _exactly_collinear(upts: np.ndarray) -> bool:
     return bool(np.all(cross == 0.0))
 
 
+def _unit_box(upts: np.ndarray) -> np.ndarray:
+    """Working points relative to their bounding box corner, scaled by a power of two to a box
+    of side in [1/2, 1): what Qhull gets (identical under rescaling and exact translation)."""
+    if len(upts) == 0:
+        return upts
+    lo = np.array([upts[:, 0].min(), upts[:, 1].min()])
+    d = upts - lo
+    side = float(max(d[:, 0].max(), d[:, 1].max()))
+    return np.ldexp(d, -math.frexp(side)[1]) if side > 0 else d
+
+
 def _path_edges(upts: np.ndarray) -> np.ndarray:
     """The path through (nearly) collinear points, sorted along their principal direction."""
     m = len(upts)
     if m < 2:
         return _EMPTY
+    upts = _unit_box(upts)
     c = upts - upts.mean(axis=0)
     _, _, vt = np.linalg.svd(c, full_matrices=False)
     proj = c @ vt[0]
@@ -137,7 +163,9 @@ def _path_edges(upts: np.ndarray) -> np.ndarray:
 
 
 def _triangulate(upts: np.ndarray):
-    """scipy Delaunay of distinct locations, or None when they are (nearly) collinear."""
+    """scipy Delaunay of distinct locations (working frame, triangulated in :func:`_unit_box`
+    coordinates), or None when they are (nearly) collinear; a :class:`PrecisionWarning` when
+    Qhull refuses points that are not exactly collinear."""
     if len(upts) < 3 or _exactly_collinear(upts):
         return None
     from scipy.spatial import Delaunay
@@ -147,10 +175,15 @@ def _triangulate(upts: np.ndarray):
     except ImportError:  # scipy < 1.11
         from scipy.spatial.qhull import QhullError  # type: ignore
     try:
-        tri = Delaunay(upts)
+        tri = Delaunay(_unit_box(upts))
     except (QhullError, ValueError):
-        return None
-    if len(tri.simplices) == 0:
+        tri = None
+    if tri is None or len(tri.simplices) == 0:
+        warnings.warn(
+            f"Qhull cannot triangulate these {len(upts)} distinct locations: they are collinear "
+            "to within float64 resolution (or span too many scales, e.g. a tight cluster and a "
+            "far point); the Delaunay/Gabriel graph and EMST fall back to the path through "
+            "them", PrecisionWarning, stacklevel=4)
         return None
     return tri
 
@@ -252,17 +285,22 @@ def _lift(edges_unique: np.ndarray, rep: np.ndarray, inverse: np.ndarray) -> np.
     return np.concatenate([e, _copy_edges(rep, inverse)])
 
 
+def _work_unique(pts: np.ndarray):
+    """Distinct locations of ``pts`` in the working frame: ``(upts, rep, inverse)``."""
+    _, rep, inv = _unique(pts)
+    work = frame_of(pts).to_work(pts)
+    return work[rep], rep, inv
+
+
 def delaunay_edges(points) -> np.ndarray:
     """Delaunay edges as an (E, 2) array (not canonicalised); see the module notes."""
-    pts = as_points(points)
-    upts, rep, inv = _unique(pts)
+    upts, rep, inv = _work_unique(as_points(points))
     return _lift(_unique_delaunay_edges(upts), rep, inv)
 
 
 def gabriel_edges(points) -> np.ndarray:
     """Gabriel edges as an (E, 2) array (not canonicalised); see the module notes."""
-    pts = as_points(points)
-    upts, rep, inv = _unique(pts)
+    upts, rep, inv = _work_unique(as_points(points))
     return _lift(_unique_gabriel_edges(upts), rep, inv)
 
 
@@ -292,6 +330,7 @@ def gabriel(points) -> Graph:
 
 def restrict(graph: Graph, r) -> Graph:
     """``graph ∩ RGG(r)``: the edges of length ``<= r``, kinds kept; name ``"R<name>(<r>)"``."""
+    check_instance(graph, Graph, "graph", "fmnbench.Graph")
     r = check_radius(r)
     keep = graph.lengths() <= r
     kinds = None if graph.kinds is None else graph.kinds[keep]
@@ -317,7 +356,7 @@ def emst_edges(points) -> np.ndarray:
     n = len(pts)
     if n < 2:
         return _EMPTY.copy()
-    upts, rep, inv = _unique(pts)
+    upts, rep, inv = _work_unique(pts)
     m = len(upts)
     tree_u = _EMPTY
     if m >= 2:
@@ -346,4 +385,6 @@ def connectivity_threshold(points) -> float:
     e = emst_edges(pts)
     if len(e) == 0:
         return 0.0
-    return float(_edge_lengths(pts, e).max())
+    frame = frame_of(pts, warn=False)
+    # Measured in the working frame (no overflow) and scaled back exactly.
+    return float(frame.length_to_caller(_edge_lengths(frame.to_work(pts), e).max()))

@@ -16,6 +16,13 @@ p2l, l2l, l2p, m2p, p2p (plus ``total``).
 With separate targets the tree is ``quadtree(targets, extra_points=sources)``, i.e. the
 targets are the tree's vertices, so the same tree can be handed to ``fmnbench.network.fmn(targets,
 tree=...)``.
+
+Every stage runs in the tree's working frame (:func:`fmnbench.validate.frame_of`): an exact
+power-of-two scaling ``w = (x - shift) 2**e`` that keeps squared distances and box sides finite
+and normal (the identity for ordinary inputs, e.g. points in [-1, 1]^2). The results are mapped
+back exactly where possible: ``log|w - w_j| = log|x - x_j| + e log 2``, so the potential is
+shifted by ``-e log 2`` times the charge that interacts with each target, and the gradient is
+multiplied by ``2**e`` (exact).
 """
 
 from __future__ import annotations
@@ -28,7 +35,16 @@ import numpy as np
 
 from . import csr, runtime
 from .tree import QuadTree, quadtree
-from .validate import as_charges, as_points, check_eps, check_leaf_size
+from .validate import (
+    Frame,
+    as_charges,
+    as_points,
+    check_count,
+    check_eps,
+    check_instance,
+    check_leaf_size,
+    frame_of,
+)
 
 #: Largest expansion order whose M2L/M2M/L2L kernels are compiled fully unrolled (M2L's compile
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
@@ -90,8 +106,7 @@ def _child_shifts(p: int):
 
 
 def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
-    if not isinstance(tree, QuadTree):
-        raise ValueError(f"tree must be a fmnbench.tree.QuadTree; got {type(tree).__name__}")
+    check_instance(tree, QuadTree, "tree", "fmnbench.QuadTree (or None)")
     if not targets_given:
         if tree.vertices.shape != sources.shape or not np.array_equal(tree.vertices, sources):
             raise ValueError(
@@ -108,9 +123,11 @@ def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
 
 def _prepare(sources, charges, targets, eps, leaf_size):
     sources = as_points(sources, "sources")
+    check_count(len(sources), "sources")
     charges = as_charges(charges, len(sources))
     targets_given = targets is not None
     targets = as_points(targets, "targets") if targets_given else sources
+    check_count(len(targets), "targets")
     eps = check_eps(eps)
     if leaf_size is not None:
         leaf_size = check_leaf_size(leaf_size)
@@ -128,8 +145,31 @@ def _permute_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
     return _pairs(a).take(order).view(np.float64).reshape(-1, 2)
 
 
+def _coincident_charge(sources: np.ndarray, charges: np.ndarray, targets) -> np.ndarray:
+    """For each target (each source when ``targets`` is None), the total charge of the sources
+    at exactly its position: the pairs the kernels skip (distance 0)."""
+    keys, inv = np.unique(_pairs(sources), return_inverse=True)
+    inv = inv.reshape(-1)
+    sums = np.bincount(inv, weights=charges, minlength=len(keys))
+    if targets is None:
+        return sums[inv]
+    t = _pairs(targets)
+    pos = np.minimum(np.searchsorted(keys, t), len(keys) - 1)
+    return np.where(keys[pos] == t, sums[pos], 0.0)
+
+
+def _to_caller(frame: Frame, pot, grad, sources, charges, targets):
+    """Potential and gradient computed in the working ``frame`` -> the caller's units."""
+    if frame.exponent == 0:
+        return pot, grad
+    interacting = math.fsum(charges.tolist()) - _coincident_charge(sources, charges, targets)
+    pot = pot - frame.log_scale * interacting
+    return pot, np.ldexp(grad, frame.exponent)
+
+
 class _Plan:
-    """Box arrays, source/target ranges, sorted points and interaction lists of one tree."""
+    """Box arrays, source/target ranges, sorted points and interaction lists of one tree (in
+    its working frame; ``sources`` only give the count, the tree holds their coordinates)."""
 
     def __init__(self, tree: QuadTree, targets_given: bool, sources, charges, p: int):
         from .kernels import lists as KL
@@ -144,8 +184,8 @@ class _Plan:
         self.children = np.ascontiguousarray(tree.children, np.int32)
         self.skip = np.ascontiguousarray(tree.skip, np.int32)
         self.is_leaf = tree.is_leaf.astype(np.int32)
-        self.center = np.ascontiguousarray(tree.center)
-        self.side = np.ascontiguousarray(tree.side)
+        self.center = np.ascontiguousarray(tree.work_center)
+        self.side = np.ascontiguousarray(tree.work_side)
         self.tstart = np.ascontiguousarray(tree.vertex_start, np.int32)
         self.tend = np.ascontiguousarray(tree.vertex_end, np.int32)
         self.torder = tree.vertex_order
@@ -157,9 +197,10 @@ class _Plan:
             self.sstart, self.send, self.sorder = self.tstart, self.tend, self.torder
         self.nsrc = (self.send - self.sstart).astype(np.int32)
         self.ntrg = (self.tend - self.tstart).astype(np.int32)
-        self.spts = _permute_rows(sources, self.sorder)
+        wsrc = tree.work_extra if targets_given else tree.work_vertices
+        self.spts = _permute_rows(wsrc, self.sorder)
         self.sq = charges.take(self.sorder)
-        self.tpts = _permute_rows(tree.vertices, self.torder) if targets_given else self.spts
+        self.tpts = _permute_rows(tree.work_vertices, self.torder) if targets_given else self.spts
         self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
         self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
         self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)
@@ -324,6 +365,8 @@ def fmm(sources, charges, targets=None, eps: float = 0.5e-6, grad: bool = True,
             plan = _Plan(tree, targets_given, sources, charges, p)
             timings["lists"] = time.perf_counter() - t1
             pot, g = _evaluate(plan, timings)
+            pot, g = _to_caller(tree.frame, pot, g, sources, charges,
+                                targets if targets_given else None)
     timings["total"] = time.perf_counter() - t_start
     return FMMResult(pot, g if grad else None, tree if return_tree else None,
                      timings if return_timings else None, p)
@@ -343,18 +386,24 @@ def plan(sources, charges, targets=None, eps: float = 0.5e-6, leaf_size=None, tr
 
 
 def direct(sources, charges, targets=None, grad: bool = True):
-    """Exact O(N·M) sums (Taichi kernel) with the same zero-distance rule as :func:`fmm`.
+    """Exact O(N·M) sums (Taichi kernel) with the same zero-distance rule as :func:`fmm`, in
+    the working frame of sources and targets (see the module notes).
 
     Returns ``(potential, gradient)``; gradient is None when ``grad`` is False.
     """
     sources = as_points(sources, "sources")
     charges = as_charges(charges, len(sources))
-    targets = sources if targets is None else as_points(targets, "targets")
+    targets_given = targets is not None
+    targets = as_points(targets, "targets") if targets_given else sources
     nt = len(targets)
     pot, g = np.zeros(nt), np.zeros((nt, 2))
     if nt and len(sources):
         runtime.ensure_init()
         from .kernels.direct import direct_sum
 
-        direct_sum(sources, charges, targets, pot, g)
+        frame = frame_of(sources, targets) if targets_given else frame_of(sources)
+        ws = frame.to_work(sources)
+        wt = frame.to_work(targets) if targets_given else ws
+        direct_sum(ws, charges, wt, pot, g)
+        pot, g = _to_caller(frame, pot, g, sources, charges, targets if targets_given else None)
     return pot, (g if grad else None)

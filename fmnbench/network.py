@@ -23,7 +23,7 @@ import numpy as np
 from . import csr, runtime
 from .graph import Graph, Kind, canonical_edges
 from .tree import QuadTree, quadtree
-from .validate import as_points, check_choice
+from .validate import as_points, check_choice, check_instance
 
 #: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
 MAX_EDGES = 200_000_000
@@ -46,6 +46,10 @@ def fmn(
     connect : ``"bridge"`` (default, always connected) or ``"paper"`` (rules 1-3 only).
     tree : a tree already built with these points as vertices (e.g. by the FMM); reused.
 
+    The rules run in the tree's working frame (an exact power-of-two scaling, see
+    :func:`fmnbench.validate.frame_of`), so the edges are identical under rescaling the points
+    by 2**k and under exact translations.
+
     Returns a :class:`Graph` with ``kinds`` and ``meta`` holding the tree, the component count
     after the paper's rules (``components_paper``) and the stage timings.
     """
@@ -54,6 +58,7 @@ def fmn(
     if tree is None:
         tree = quadtree(points, leaf_size=leaf_size, eps=eps, extra_points=extra_points)
     else:
+        check_instance(tree, QuadTree, "tree", "fmnbench.QuadTree (or None)")
         pts = as_points(points, "points")
         if pts.shape != tree.vertices.shape or not np.array_equal(pts, tree.vertices):
             raise ValueError("tree was built on other vertices than points")
@@ -73,7 +78,8 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
 
     n = len(tree.vertices)
     t0 = time.perf_counter()
-    sorted_pts = np.ascontiguousarray(tree.vertices[tree.vertex_order])
+    work = tree.work_vertices
+    sorted_pts = np.ascontiguousarray(work[tree.vertex_order])
     order = tree.vertex_order
     leaves = tree.leaves
     vs, ve = tree.vertex_start, tree.vertex_end
@@ -96,6 +102,7 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     adjacent = np.zeros((len(pairs), 2), np.int64)
     if len(pairs):
         K.closest_pairs(np.ascontiguousarray(pairs), vs, ve, sorted_pts, order, adjacent)
+        _check_found(adjacent, "closest pair")
     t2 = time.perf_counter()
 
     # Rule 3: vertices still without an edge: alone in a leaf with no vertex-holding neighbour.
@@ -106,9 +113,10 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     isolated = np.zeros((0, 2), np.int64)
     if len(lonely):
         nearest = np.zeros(len(lonely), np.int64)
-        K.nearest_vertex(lonely, sorted_pts, order, np.ascontiguousarray(tree.center),
-                         np.ascontiguousarray(tree.side), vs, ve, tree.is_leaf.astype(np.int32),
-                         tree.skip, nearest)
+        K.nearest_vertex(lonely, sorted_pts, order, np.ascontiguousarray(tree.work_center),
+                         np.ascontiguousarray(tree.work_side), vs, ve,
+                         tree.is_leaf.astype(np.int32), tree.skip, nearest)
+        _check_found(nearest, "nearest vertex")
         # Two isolated vertices may pick each other: keep one copy.
         isolated = canonical_edges(np.stack([order[lonely], nearest], axis=1))[0]
     t3 = time.perf_counter()
@@ -118,7 +126,7 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     info = {"components_paper": n_comp, "n_bridge_edges": 0}
     bridges = np.zeros((0, 2), np.int64)
     if connect == "bridge" and n_comp > 1:
-        bridges = bridge_edges(tree.vertices, vertex_label)
+        bridges = bridge_edges(work, vertex_label)
         info["n_bridge_edges"] = len(bridges)
     t4 = time.perf_counter()
 
@@ -132,6 +140,12 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
     return edges, kinds, info
+
+
+def _check_found(ids: np.ndarray, what: str) -> None:
+    """The kernels always find a candidate; an index -1 would be written out of bounds."""
+    if ids.size and int(ids.min()) < 0:
+        raise RuntimeError(f"FMN {what} search found no candidate (internal error)")
 
 
 def _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds):
@@ -186,6 +200,7 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
 def bridge_edges(points: np.ndarray, label: np.ndarray) -> np.ndarray:
     """Shortest edges joining the components (``label`` per point) into one (Kruskal).
 
+    ``points`` are best given in a working frame (lengths are compared as computed).
     Candidates are the Delaunay edges between different components: the shortest edge across
     any cut of the point set is a Gabriel edge, hence a Delaunay edge.
     """

@@ -4,6 +4,11 @@ Rules (FMMLIB2D's, which the paper used):
 
 * the root is the square whose side is the larger extent of the bounding box of all tree
   points (vertices and extra points), centred on that box (side 1 if all points coincide);
+  the tree is built in the working frame of :func:`fmnbench.validate.frame_of` (an exact
+  power-of-two scaling, and a shift for boxes far from the origin), and a point's cell is
+  computed from its offset to the box corner, so trees are identical under rescaling by 2**k
+  and under exact translations; ``root_center``, ``center``, ``side`` are in the caller's
+  coordinates, ``work_*`` in the working frame (the FMM and FMN kernels use those);
 * a box is split into its four children while it holds more than ``leaf_size`` vertices or
   more than ``leaf_size`` extra points (counted separately), up to level 30; children holding
   no point are dropped; a point on a split line goes to the lower/left child;
@@ -22,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import csr, runtime
-from .validate import as_points, check_eps, check_leaf_size
+from .validate import Frame, as_points, check_count, check_eps, check_leaf_size, frame_of
 
 MAX_LEVEL = 30
 
@@ -74,6 +79,18 @@ class QuadTree:
     adjacent_ptr: np.ndarray  # (B+1,) int64 CSR over boxes (non-leaves have empty rows)
     adjacent_idx: np.ndarray  # adjacent leaf ids, ascending within a row
     timings: dict = field(default_factory=dict)
+    frame: Frame = field(default_factory=Frame)  # caller -> working coordinates
+    work_vertices: np.ndarray | None = None  # vertices in the working frame (None: the same)
+    work_extra: np.ndarray | None = None
+    work_root_center: np.ndarray | None = None  # the root in the working frame (None: same)
+    work_root_side: float | None = None
+
+    def __post_init__(self):
+        for name, same in (("work_vertices", self.vertices), ("work_extra", self.extra_points),
+                           ("work_root_center", self.root_center),
+                           ("work_root_side", self.root_side)):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, same)
 
     # ---- derived views -------------------------------------------------------------------
     @property
@@ -89,14 +106,26 @@ class QuadTree:
         return np.flatnonzero(self.is_leaf).astype(np.int32)
 
     @property
+    def work_side(self) -> np.ndarray:
+        """(B,) box sides in the working frame."""
+        return self.work_root_side / np.exp2(self.level.astype(np.float64))
+
+    @property
+    def work_center(self) -> np.ndarray:
+        """(B, 2) box centres in the working frame."""
+        s = self.work_side
+        lo = self.work_root_center - self.work_root_side / 2
+        return np.stack([lo[0] + (self.ix + 0.5) * s, lo[1] + (self.iy + 0.5) * s], axis=1)
+
+    @property
     def side(self) -> np.ndarray:
-        return self.root_side / np.exp2(self.level.astype(np.float64))
+        """(B,) box sides in the caller's units."""
+        return self.frame.length_to_caller(self.work_side)
 
     @property
     def center(self) -> np.ndarray:
-        s = self.side
-        lo = self.root_center - self.root_side / 2
-        return np.stack([lo[0] + (self.ix + 0.5) * s, lo[1] + (self.iy + 0.5) * s], axis=1)
+        """(B, 2) box centres in the caller's coordinates."""
+        return self.frame.to_caller(self.work_center)
 
     @property
     def n_vertices_in(self) -> np.ndarray:
@@ -175,31 +204,37 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     """
     vertices = as_points(points, "points")
     extra = as_points(np.zeros((0, 2)) if extra_points is None else extra_points, "extra_points")
+    check_count(len(vertices), "points")
+    check_count(len(extra), "extra_points")
     leaf_size = leaf_size_for_eps(eps) if leaf_size is None else check_leaf_size(leaf_size)
     runtime.ensure_init()
     from .kernels import tree as K
 
     t0 = time.perf_counter()
-    allpts = np.concatenate([vertices, extra]) if len(extra) else vertices
-    if len(allpts):
+    frame = frame_of(vertices, extra)
+    wv, we = frame.to_work(vertices), frame.to_work(extra)
+    allw = [a for a in (wv, we) if len(a)]
+    if allw:
         # Column-wise reductions: numpy's axis=0 reduction over (N, 2) is ~10x slower.
-        lo = np.array([allpts[:, 0].min(), allpts[:, 1].min()])
-        hi = np.array([allpts[:, 0].max(), allpts[:, 1].max()])
+        lo = np.array([min(a[:, k].min() for a in allw) for k in (0, 1)])
+        hi = np.array([max(a[:, k].max() for a in allw) for k in (0, 1)])
         center = (lo + hi) / 2
-        side = float((hi - lo).max())
+        ext = hi - lo
+        side = float(ext.max())
     else:
-        center, side = np.zeros(2), 1.0
+        lo, center, ext, side = np.zeros(2), np.zeros(2), np.zeros(2), 1.0
     if side <= 0.0:
         side = 1.0  # all points coincide: any square works; the depth cap ends the splitting
-    x0, y0 = center - side / 2
+    pad = (side - ext) / 2  # the root square's corner lies pad below the box corner lo
 
     def keys_of(p):
         keys = np.empty(len(p), dtype=np.uint64)
         if len(p):
-            K.morton_keys(p, float(x0), float(y0), side, keys)
+            K.morton_keys(p, float(lo[0]), float(lo[1]), float(pad[0]), float(pad[1]), side,
+                          keys)
         return keys
 
-    vkeys_raw, ekeys_raw = keys_of(vertices), keys_of(extra)
+    vkeys_raw, ekeys_raw = keys_of(wv), keys_of(we)
     t1 = time.perf_counter()
     vorder = morton_argsort(vkeys_raw)
     eorder = morton_argsort(ekeys_raw)
@@ -281,8 +316,8 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
         vertices=vertices,
         extra_points=extra,
         leaf_size=leaf_size,
-        root_center=np.asarray(center, dtype=np.float64),
-        root_side=side,
+        root_center=np.asarray(frame.to_caller(center), dtype=np.float64),
+        root_side=float(frame.length_to_caller(side)),
         level=level_arr,
         ix=ix,
         iy=iy,
@@ -305,6 +340,11 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
             "adjacency": t5 - t4,
             "total": t5 - t0,
         },
+        frame=frame,
+        work_vertices=wv,
+        work_extra=we,
+        work_root_center=np.asarray(center, dtype=np.float64),
+        work_root_side=side,
     )
 
 

@@ -102,7 +102,9 @@ def test_leaf_size_table():
     for eps, size in LEAF_SIZE_TABLE:
         assert leaf_size_for_eps(eps) == size
     assert leaf_size_for_eps(0.4e-3) == 15
-    assert leaf_size_for_eps(1e-20) == 45
+    assert leaf_size_for_eps(0.5e-15) == 45  # the strictest eps accepted (validate.EPS_MIN)
+    with pytest.raises(ValueError, match=r"eps must be in \[5e-16, 1\)"):
+        leaf_size_for_eps(1e-20)
     assert fb.quadtree(np.zeros((1, 2)), eps=0.5e-6).leaf_size == 15
 
 

@@ -38,10 +38,14 @@ def _cell(t: ti.f64) -> ti.u64:
 
 
 @ti.kernel
-def morton_keys(pts: f64_2d, x0: ti.f64, y0: ti.f64, side: ti.f64, keys: u64_1d):
+def morton_keys(pts: f64_2d, lox: ti.f64, loy: ti.f64, padx: ti.f64, pady: ti.f64,
+                side: ti.f64, keys: u64_1d):
+    """Keys of points in the root square of ``side`` whose lower-left corner lies ``pad`` below
+    the bounding box corner ``lo``. Computed from ``p - lo`` only, so an exact translation of
+    all points (and of ``lo``) gives the same keys."""
     for i in range(pts.shape[0]):
-        cx = _cell((pts[i, 0] - x0) / side)
-        cy = _cell((pts[i, 1] - y0) / side)
+        cx = _cell(((pts[i, 0] - lox) + padx) / side)
+        cy = _cell(((pts[i, 1] - loy) + pady) / side)
         keys[i] = _spread_bits(cx) | (_spread_bits(cy) << ti.u64(1))
 
 
