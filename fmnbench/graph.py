@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .csr import offsets
+from .validate import as_edge_indices, as_points
 
 
 class Kind(enum.IntEnum):
@@ -40,15 +41,19 @@ def canonical_edges(edges, kinds=None):
     """Edges as an (E, 2) int64 array with i < j, unique, sorted lexicographically.
 
     Self-loops are dropped. Where an edge appears twice, the smallest kind code is kept.
-    Returns ``(edges, kinds)`` (kinds None when not given).
+    Returns ``(edges, kinds)`` (kinds None when not given). Non-integer indices (other than
+    integral floats such as 3.0) raise ValueError.
     """
-    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    e = as_edge_indices(edges)
     lo = np.minimum(e[:, 0], e[:, 1])
     hi = np.maximum(e[:, 0], e[:, 1])
     keep = lo != hi
     lo, hi = lo[keep], hi[keep]
     if kinds is not None:
-        k = np.asarray(kinds, dtype=np.int8).reshape(-1)[keep]
+        k = np.asarray(kinds).reshape(-1)
+        if k.shape != (len(e),):
+            raise ValueError(f"kinds must have one code per edge ({len(e)}); got {k.size}")
+        k = k.astype(np.int8)[keep]
         order = np.lexsort((k, hi, lo))
     else:
         k = None
@@ -136,9 +141,11 @@ class Graph:
     @classmethod
     def from_edges(cls, points, edges, kinds=None, name="graph", meta=None):
         """A graph on ``points`` with any edge list: canonicalised by :func:`canonical_edges`
-        (self-loops dropped, duplicates merged keeping the smallest kind code)."""
+        (self-loops dropped, duplicates merged keeping the smallest kind code). Points must be
+        finite (N, 2) coordinates and edges integer vertex indices (ValueError otherwise)."""
+        pts = as_points(points, "points")
         e, k = canonical_edges(edges, kinds)
-        return cls(np.asarray(points, dtype=np.float64), e, k, name, dict(meta or {}))
+        return cls(pts, e, k, name, dict(meta or {}))
 
     def to_arrays(self, prefix: str) -> dict:
         """The saved-array form: ``{prefix_edges}`` plus ``{prefix_kinds}`` when kinds are set."""

@@ -11,25 +11,65 @@ from .validate import as_points
 
 def load_points(path, name: str = "points") -> np.ndarray:
     """(N, 2) points from a ``.npy`` file or a CSV/whitespace text file (an optional header
-    line of non-numeric names is skipped; the first two columns are x, y)."""
+    line of non-numeric names is skipped; the first two columns are x, y).
+
+    Raises a one-line ValueError for a missing, unreadable, binary, empty or header-only file
+    ("no points in <file>")."""
     path = Path(path)
+    label = f"{name} file {str(path)!r}"
     if not path.exists():
-        raise ValueError(f"{name} file {str(path)!r} does not exist")
+        raise ValueError(f"{label} does not exist")
+    if not path.is_file():
+        raise ValueError(f"{label} is not a file")
     if path.suffix == ".npy":
-        arr = np.load(path, allow_pickle=False)
+        try:
+            with open(path, "rb") as fh:
+                magic = fh.read(6)
+        except OSError as exc:
+            raise ValueError(f"{label}: cannot read it: {exc.strerror or exc}") from None
+        if magic != b"\x93NUMPY":
+            raise ValueError(f"{label}: cannot read it: it is not a valid .npy file")
+        try:
+            arr = np.load(path, allow_pickle=False)
+        except ValueError as exc:
+            msg = str(exc)
+            why = ("it holds Python objects (pickled), which are not loaded"
+                   if "allow_pickle" in msg or "pickle" in msg else "it is not a valid .npy file")
+            raise ValueError(f"{label}: cannot read it: {why}") from None
+        except (OSError, EOFError) as exc:
+            raise ValueError(f"{label}: cannot read it as .npy: {exc}") from None
+        if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "iuf":
+            raise ValueError(f"{label}: expected a numeric (N, 2) array; got "
+                             f"{getattr(arr, 'dtype', type(arr).__name__)}")
+        if arr.size == 0:
+            raise ValueError(f"no points in {label}")
     else:
-        text = path.read_text().splitlines()
+        try:
+            raw = path.read_bytes()
+        except OSError as exc:
+            raise ValueError(f"{label}: cannot read it: {exc.strerror or exc}") from None
+        if b"\0" in raw:
+            raise ValueError(f"{label} is not a text or .npy file")
+        try:
+            text = raw.decode("utf-8-sig").splitlines()
+        except UnicodeDecodeError:
+            raise ValueError(f"{label} is not a text or .npy file") from None
         rows = [ln for ln in text if ln.strip() and not ln.lstrip().startswith("#")]
         if rows and not _numeric(rows[0]):
             rows = rows[1:]
-        try:
-            arr = np.array([[float(v) for v in _split(r)[:2]] for r in rows], dtype=np.float64)
-        except ValueError as exc:
-            raise ValueError(f"{name} file {str(path)!r}: {exc}") from None
-        if arr.size == 0:
-            arr = arr.reshape(0, 2)
-        if arr.ndim != 2 or arr.shape[1] != 2:
-            raise ValueError(f"{name} file {str(path)!r} must have two columns x, y")
+        if not rows:
+            raise ValueError(f"no points in {label}")
+        values = []
+        for r in rows:
+            cols = _split(r)[:2]
+            if len(cols) < 2:
+                raise ValueError(f"{label} must have two columns x, y; a row has {len(cols)}: "
+                                 f"{r.strip()[:40]!r}")
+            try:
+                values.append([float(v) for v in cols])
+            except ValueError as exc:
+                raise ValueError(f"{label}: {exc}") from None
+        arr = np.array(values, dtype=np.float64)
     return as_points(arr, f"{name} in {path.name}")
 
 
