@@ -213,11 +213,15 @@ class Frame:
         """Working coordinates (or box centres) -> caller coordinates."""
         if self.is_identity:
             return w
-        return np.ldexp(w, -self.exponent) + np.asarray(self.shift)
+        with np.errstate(over="ignore"):  # a box wider than 1.8e308 has infinite corners
+            return np.ldexp(w, -self.exponent) + np.asarray(self.shift)
 
     def length_to_caller(self, length):
-        """A working length (or array of lengths) in caller units."""
-        return length if self.exponent == 0 else np.ldexp(length, -self.exponent)
+        """A working length (or array of lengths) in caller units (inf beyond 1.8e308)."""
+        if self.exponent == 0:
+            return length
+        with np.errstate(over="ignore"):
+            return np.ldexp(length, -self.exponent)
 
     def length_to_work(self, length: float) -> float:
         """A caller length in working units (inf where it would overflow)."""
