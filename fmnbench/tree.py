@@ -27,7 +27,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import csr, runtime
-from .validate import Frame, as_points, check_count, check_eps, check_leaf_size, frame_of
+from .validate import (
+    Frame,
+    as_points,
+    check_count,
+    check_eps,
+    check_leaf_size,
+    frame_and_box,
+)
 
 MAX_LEVEL = 30
 
@@ -211,13 +218,10 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     from .kernels import tree as K
 
     t0 = time.perf_counter()
-    frame = frame_of(vertices, extra)
+    frame, lo, hi = frame_and_box(vertices, extra)
     wv, we = frame.to_work(vertices), frame.to_work(extra)
-    allw = [a for a in (wv, we) if len(a)]
-    if allw:
-        # Column-wise reductions: numpy's axis=0 reduction over (N, 2) is ~10x slower.
-        lo = np.array([min(a[:, k].min() for a in allw) for k in (0, 1)])
-        hi = np.array([max(a[:, k].max() for a in allw) for k in (0, 1)])
+    if lo is not None:
+        lo, hi = frame.to_work(lo[None])[0], frame.to_work(hi[None])[0]  # the working box
         center = (lo + hi) / 2
         ext = hi - lo
         side = float(ext.max())

@@ -243,10 +243,21 @@ def frame_of(*arrays, warn: bool = True) -> Frame:
     """The working frame of the union of the (N, 2) float64 ``arrays`` (already checked by
     :func:`as_points`); a :class:`PrecisionWarning` when the points' spread is below
     ``RESOLUTION_MIN`` times their distance from the origin (``warn=False``: silent)."""
+    return frame_and_box(*arrays, warn=warn)[0]
+
+
+def frame_and_box(*arrays, warn: bool = True):
+    """``(frame, lo, hi)``: :func:`frame_of` and the bounding box corners in the caller's
+    coordinates (None when there are no points). The map is exact and monotone, so the box
+    of the working points is ``frame.to_work`` of these corners."""
     arrays = [a for a in arrays if len(a)]
     if not arrays:
-        return Frame()
+        return Frame(), None, None
     lo, hi = _minmax(arrays)
+    return _frame(lo, hi, warn), lo, hi
+
+
+def _frame(lo: np.ndarray, hi: np.ndarray, warn: bool) -> Frame:
     with np.errstate(over="ignore"):
         ext = hi - lo  # one rounding; inf only when the box is wider than 1.8e308
     if np.isfinite(ext).all():
