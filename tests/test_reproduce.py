@@ -155,7 +155,7 @@ def test_sampled_euclidean_is_exact_mean_over_its_sources(tmp_path):
 
 
 @pytest.mark.parametrize("args, msg", [
-    (["fig7"], "unknown figure"),
+    (["fig99"], "unknown figure"),
     (["fig5", "--trials", "0"], "trials"),
     (["fig1", "--config", "nonexistent.toml"], "does not exist"),
 ])
