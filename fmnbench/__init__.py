@@ -10,6 +10,7 @@ Public API (re-exports only)::
 """
 
 from .baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
+from .domains import local_domains
 from .graph import KIND_NAMES, Graph, Kind
 from .metrics import (
     betweenness,
@@ -24,6 +25,7 @@ from .metrics import (
 )
 from .multipole import FMMResult, direct, fmm
 from .network import fmn
+from .r3 import r3
 from .runtime import configure
 from .tree import QuadTree, leaf_size_for_eps, quadtree
 
@@ -50,8 +52,10 @@ __all__ = [
     "fmn",
     "gabriel",
     "leaf_size_for_eps",
+    "local_domains",
     "n_components",
     "quadtree",
+    "r3",
     "restrict",
     "rgg",
     "summary",
