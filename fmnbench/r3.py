@@ -33,7 +33,8 @@ import numpy as np
 from .graph import Graph
 
 __all__ = ["R3Plan", "FailureResult", "r3", "min_mlu", "check_demand", "check_capacity",
-           "uniform_demand", "edge_connectivity", "incidence"]
+           "uniform_demand", "edge_connectivity", "incidence", "delivered_without_protection",
+           "failure_sets"]
 
 #: Below this, 1 − p_e(e) means p_e has no path left around e (more than F failures).
 _DEAD = 1e-9
@@ -305,6 +306,38 @@ def r3(graph: Graph, demand, F: int = 1, capacity=1.0) -> R3Plan:
     return R3Plan(graph, d, F, cap, float(res.x[o_mu]), x[:nf].reshape(T, A), dests,
                   x[o_p:o_mu].reshape(A, A), x[o_pi:o_lam], t1 - t0, t2 - t1, nvar,
                   A_eq.shape[0] + A_ub.shape[0])
+
+
+def delivered_without_protection(plan: R3Plan, links) -> float:
+    """Fraction of the demand that still arrives when the links ``links`` (indices) fail and
+    nothing reroutes: each vertex keeps splitting a destination's traffic over its out-arcs in
+    proportion to the base flow, and what enters a failed arc is lost. Per destination t the
+    arrival probability s solves s = P s + e_t (P: the split fractions on the surviving arcs)."""
+    n = plan.graph.n_nodes
+    _, tail, head = incidence(plan.graph.edges, n)
+    alive = np.ones(tail.size, bool)
+    for k in links:
+        alive[2 * k] = alive[2 * k + 1] = False
+    f = plan.base  # (T, A)
+    T = f.shape[0]
+    out = np.zeros((T, n))
+    np.add.at(out, (slice(None), tail), f)
+    P = np.zeros((T, n, n))
+    tt = np.repeat(np.arange(T), tail.size)
+    frac = np.where(out[:, tail] > 0, f / np.where(out[:, tail] > 0, out[:, tail], 1), 0)
+    frac = frac * alive
+    np.add.at(P, (tt, np.tile(tail, T), np.tile(head, T)), frac.ravel())
+    P[np.arange(T), plan.destinations, :] = 0.0
+    b = np.zeros((T, n))
+    b[np.arange(T), plan.destinations] = 1.0
+    M = np.eye(n)[None] - P
+    try:
+        s = np.linalg.solve(M, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:  # a closed loop of flow: take the least-squares arrival
+        s = np.stack([np.linalg.lstsq(M[i], b[i], rcond=None)[0] for i in range(T)])
+    s = np.clip(s, 0.0, 1.0)
+    got = (plan.demand[:, plan.destinations].T * s).sum()
+    return float(got / plan.demand.sum())
 
 
 def min_mlu(graph: Graph, demand, capacity=1.0, failed=()) -> tuple[float, float]:

@@ -62,6 +62,8 @@ STUDIES = {e.name: e for e in (
           "wall time of every stage against N"),
     Entry("motion", "fmnbench.motion_report:run_and_save", "fmnbench.plots.motion:plot",
           "robots descending the potential, the FMN rebuilt every step"),
+    Entry("resilience", "fmnbench.experiments.resilience:run", "fmnbench.plots.resilience:plot",
+          "R3 protection against <= F link failures on the local domains of every family"),
 )}
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 #: Named purposes of the random streams, in spawn-key order (append only).
 PURPOSES = ("scenario_robots", "sweep", "claims_uniform", "claims_scenario", "claims_clustered",
-            "claims_tree", "claims_scale")
+            "claims_tree", "claims_scale", "resilience")
 
 
 def stream(seed: int, purpose: str, trial: int | None = None) -> np.random.SeedSequence:

@@ -243,3 +243,21 @@ def test_same_input_same_plan():
     assert a.mu == b.mu
     np.testing.assert_array_equal(a.base, b.base)
     np.testing.assert_array_equal(a.protection, b.protection)
+
+
+def test_no_protection_loses_what_crossed_the_failed_link():
+    """On a 5-ring with one demand 0 → 2 routed 0→1→2, failing link (1, 2) loses all of it;
+    failing an unused link loses nothing."""
+    g = ring(5)
+    d = np.zeros((5, 5))
+    d[0, 2] = 0.1
+    plan = fb.r3(g, d, F=1)
+    from fmnbench.r3 import delivered_without_protection
+
+    used = [k for k in range(g.n_edges) if plan.base[0, 2 * k] + plan.base[0, 2 * k + 1] > 0]
+    unused = [k for k in range(g.n_edges) if k not in used]
+    frac_through = {k: plan.base[0, 2 * k:2 * k + 2].sum() / 0.1 for k in used}
+    for k in used:
+        assert delivered_without_protection(plan, [k]) == pytest.approx(1 - frac_through[k])
+    for k in unused:
+        assert delivered_without_protection(plan, [k]) == pytest.approx(1.0)

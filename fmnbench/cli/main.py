@@ -49,9 +49,10 @@ def _register():
     from .graph import graph
     from .motion import motion
     from .reproduce import reproduce
+    from .resilience import resilience
     from .scale import scale
 
-    for command in (graph, scale, reproduce, motion):
+    for command in (graph, scale, reproduce, motion, resilience):
         cli.add_command(command)
 
 
