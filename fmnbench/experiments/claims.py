@@ -401,6 +401,9 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
               "euclidean_sources": sw["euclidean_sources"],
               "claims": [{"id": k, "quote": QUOTES[k], **v} for k, v in claims.items()],
               "sensitivity": sens, "seconds": time.perf_counter() - t0}
+    from .claims_resilience import load_summary, resilience_claims  # the Remarks' R3 claims
+
+    report["claims"] += resilience_claims(*load_summary(out=out, progress=progress))
     write_json(out / "claims.json", report)
     write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],

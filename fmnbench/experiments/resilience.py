@@ -53,6 +53,7 @@ _RUN = {
     "timing_sizes": Field("str", "10,25,50,100,200"),
     "timing_F": Field("str", "1,2,3"),
     "lp_max_variables": Field("int", 400000, at_least(1)),
+    "workers": Field("int", 0, at_least(0), help="processes for the domains; 0: CPU count"),
 }
 SCHEMA = {"title": Field("str", ""), "run": _RUN,
           "quick": {k: Field(v.kind, None, v.check) for k, v in _RUN.items()}}
@@ -104,13 +105,17 @@ def load_resilience_config(path=None, quick=False, **overrides) -> dict:
     if max(_ints(run["timing_F"], "timing_F")) > 3:
         raise ValueError("timing_F must list values in 1..3")
     run["scenario"] = str(resolve(run["scenario"], path))
+    if run["workers"] == 0:
+        import os
+
+        run["workers"] = os.cpu_count() or 1
     return {"file": str(path), "title": cfg["title"], "run": run}
 
 
 def store_key(run: dict) -> str:
     from ..results import config_key
 
-    k = {key: v for key, v in run.items() if key != "trials"}
+    k = {key: v for key, v in run.items() if key not in ("trials", "workers")}
     k["scenario"] = Path(run["scenario"]).read_text()
     k["version"] = 1
     return config_key(k)
@@ -172,9 +177,43 @@ def _protect(sub, cap, d, F, run, gen):
     return plan, rows, sampled, len(sets)
 
 
+def _domain_job(task):
+    """R3 on one protected local subgraph, for every capacity model (runs in a worker)."""
+    from ..r3 import uniform_demand
+
+    run, caps, entropy, key, fi, k, augmented, target = task
+    d = uniform_demand(target.n_nodes, run["load"])
+    plan_rows, fail_rows = [], []
+    for ci, model in enumerate(caps):
+        gen = np.random.default_rng(np.random.SeedSequence(entropy, spawn_key=key + (fi, ci, k)))
+        plan, rows, sampled, n_sets = _protect(target, capacities(target, model, run), d,
+                                               run["F"], run, gen)
+        plan_rows.append((fi, ci, k, augmented, target.n_nodes, target.n_edges, plan.mu,
+                          plan.build_seconds, plan.solve_seconds, int(sampled), n_sets))
+        fail_rows += [(fi, ci, k, augmented, *row) for row in rows]
+    return plan_rows, fail_rows
+
+
+def _map(fn, tasks, workers: int, progress=None):
+    """``map(fn, tasks)`` in order, over ``workers`` processes (forked) when > 1."""
+    if workers <= 1 or len(tasks) < 2:
+        for t in tasks:
+            yield fn(t)
+            if progress is not None:
+                progress.update(1)
+        return
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+        for res in pool.map(fn, tasks, chunksize=1):
+            yield res
+            if progress is not None:
+                progress.update(1)
+
+
 def compute_trial(run: dict, trial: int, progress=None) -> dict:
     from ..domains import induced, local_domains
-    from ..r3 import uniform_demand
     from ..scenario import load_scenario
     from ..seeds import rng, stream
     from ..tree import quadtree
@@ -192,8 +231,8 @@ def compute_trial(run: dict, trial: int, progress=None) -> dict:
     K = len(dom)
     out = {"points": pts, "label": dom.label, "rects": dom.rectangles(), "sizes": dom.sizes,
            "radius": np.float64(r)}
-    plan_rows, fail_rows = [], []
     base_ss = stream(run["seed"], "resilience", trial)
+    jobs = []
     for fi, fam in enumerate(families):
         lam = np.zeros(K, np.int64)
         n_aug = np.zeros(K, np.int64)
@@ -205,23 +244,17 @@ def compute_trial(run: dict, trial: int, progress=None) -> dict:
             lam[k], aug, n_aug[k], e_aug[k] = _domain_rows(sub, run, F)
             target = sub if lam[k] >= F + 1 else aug
             if target is not None and target.n_nodes >= 3:
-                d = uniform_demand(target.n_nodes, run["load"])
-                for ci, model in enumerate(caps):
-                    g2 = np.random.default_rng(np.random.SeedSequence(
-                        base_ss.entropy, spawn_key=base_ss.spawn_key + (fi, ci, k)))
-                    plan, rows, sampled, n_sets = _protect(target, capacities(target, model, run),
-                                                           d, F, run, g2)
-                    plan_rows.append((fi, ci, k, int(target is aug), target.n_nodes,
-                                      target.n_edges, plan.mu, plan.build_seconds,
-                                      plan.solve_seconds, int(sampled), n_sets))
-                    fail_rows += [(fi, ci, k, int(target is aug), *row) for row in rows]
-            if progress is not None:
-                progress.update(1)
+                jobs.append((fi, k, int(target is aug), target))
         out[f"lambda_{fam}"] = lam
         out[f"aug_edges_{fam}"] = n_aug
         out[f"aug_energy_{fam}"] = e_aug
         out[f"edges_{fam}"] = np.concatenate(local_e) if local_e else np.zeros((0, 2), np.int64)
         out[f"energy_{fam}"] = np.float64((graphs[fam].lengths() ** 2).sum())
+    tasks = [(run, caps, base_ss.entropy, base_ss.spawn_key, *job) for job in jobs]
+    plan_rows, fail_rows = [], []
+    for p_rows, f_rows in _map(_domain_job, tasks, run["workers"], progress):
+        plan_rows += p_rows
+        fail_rows += f_rows
     out["plans"] = np.array(plan_rows, float).reshape(-1, 11)
     out["failures"] = np.array(fail_rows, float).reshape(-1, 11)
     return out
@@ -358,10 +391,7 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
     store = TrialStore(out / "cache" / f"resilience_{key}", key)
     timing_store = TrialStore(out / "cache" / f"resilience_{key}_timing", key)
     todo = [i for i in range(run_["trials"]) if not store.done(i)]
-    n_fam = len(run_["families"].split(","))
-    timing_steps = len(_ints(run_["timing_sizes"], "")) * len(_ints(run_["timing_F"], ""))
-    with tqdm(total=len(todo) * n_fam * max(1, run_["robots"] // run_["domain_size"])
-              + timing_steps, desc="resilience", disable=not progress, unit="step") as bar:
+    with tqdm(desc="resilience", disable=not progress, unit="domain") as bar:
         for i in todo:
             if not store.path(i).exists():
                 store.save(i, **compute_trial(run_, i, bar))

@@ -1,0 +1,126 @@
+"""The Remarks' claims on resilient routing, checked against a ``fmnbench resilience`` run.
+
+:func:`resilience_claims` reads ``resilience.json`` of a saved run (``results/resilience`` by
+default) or, when there is none, computes a quick one into ``<out>/resilience``; it returns
+claims (``id``, ``quote``, ``verdict``, ``measured``) for ``fmnbench reproduce claims``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+QUOTES = {
+    "r3_lp_50_nodes": "Incorporating resilient routing reconfiguration \\cite{Wang2010,"
+                      "Decleene2019} on $(F+1)$-connected local subgraphs of the FMN can be done "
+                      "with reasonable computational effort (e.g., the key linear program is "
+                      "quickly and easily solved in MATLAB for realistic networks of $\\approx "
+                      "50$ nodes).",
+    "r3_instant_failover": "This enables virtually instantaneous failover and rerouting in the "
+                           "presence of $\\le F$ link failures.",
+    "r3_connected_local_subgraphs": "on $(F+1)$-connected local subgraphs of the FMN",
+}
+
+#: LP seconds (50 nodes, F = 1) up to which "quickly solved" holds; "partly" up to 10x that.
+LP_QUICK_S = 1.0
+#: Reconfiguration seconds up to which failover counts as virtually instantaneous.
+FAILOVER_S = 1e-3
+
+
+def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
+    """The summary of a saved run at ``path`` (a folder or its ``resilience.json``), else of a
+    quick run computed into ``<out>/resilience``. Returns (summary, where it came from)."""
+    p = Path(path) if path is not None else Path("results/resilience")
+    if p.is_dir():
+        p = p / "resilience.json"
+    if p.is_file():
+        return json.loads(p.read_text()), str(p)
+    from .resilience import run
+
+    where = Path(out if out is not None else ".") / "resilience"
+    return run(where, quick=True, progress=progress), f"{where} (quick run)"
+
+
+def _near(timing, size, F):
+    rows = [r for r in timing if r["F"] == F and "lp_s" in r]
+    return min(rows, key=lambda r: abs(r["size"] - size)) if rows else None
+
+
+def resilience_claims(summary: dict, source: str = "") -> list[dict]:
+    fams = summary["families"]
+    timing = summary["timing"]
+    lp = {F: _near(timing, 50, F) for F in (1, 2, 3)}
+    lp_meas = {f"F{F}": (None if r is None else {"robots": r["size"], "links": r["links"],
+                                                  "lp_seconds": r["lp_s"], "mu": r["mu"]})
+               for F, r in lp.items()}
+    domain_lp = {f: fams[f]["uniform"]["lp_seconds_median"] for f in fams if "uniform" in fams[f]}
+    t1 = None if lp[1] is None else lp[1]["lp_s"]
+    if t1 is None:
+        v1 = "not measured"
+    elif t1 <= LP_QUICK_S:
+        v1 = "supported"
+    elif t1 <= 10 * LP_QUICK_S:
+        v1 = "partly supported: seconds, not well under one"
+    else:
+        v1 = "not supported"
+    c1 = {"id": "r3_lp_50_nodes", "quote": QUOTES["r3_lp_50_nodes"], "verdict": v1,
+          "measured": {"lp_seconds_at_about_50_robots": lp_meas,
+                       "median_lp_seconds_per_domain_uniform": domain_lp,
+                       "target_seconds": LP_QUICK_S},
+          "scope": f"scipy HiGHS on one core; source {source}"}
+
+    rec = [r for f in fams.values() for m, r in f.items() if isinstance(r, dict) and "plans" in r]
+    worst = max((r["reconfig_seconds_max"] for r in rec), default=None)
+    med = max((r["reconfig_seconds_median"] for r in rec), default=None)
+    delivered = min((r["r3_delivered_min"] for r in rec), default=None)
+    below = sum(r["r3_below_recompute"] for r in rec)
+    ratio = [r["speedup"] for r in timing if "speedup" in r]
+    noprot = {f: {m: fams[f][m]["noprot_delivered_median"] for m in summary["capacity_models"]
+                  if m in fams[f]} for f in fams}
+    if worst is None:
+        v2 = "not measured"
+    elif worst <= FAILOVER_S and delivered >= 1 - 1e-9 and below == 0:
+        v2 = "supported"
+    elif med <= FAILOVER_S and delivered >= 1 - 1e-9:
+        v2 = "mostly supported: median under 1 ms, some slower"
+    else:
+        v2 = "not supported"
+    c2 = {"id": "r3_instant_failover", "quote": QUOTES["r3_instant_failover"], "verdict": v2,
+          "measured": {"reconfig_seconds_median_worst_family": med,
+                       "reconfig_seconds_max": worst,
+                       "speedup_vs_resolving_min": min(ratio) if ratio else None,
+                       "r3_delivered_fraction_min": delivered,
+                       "r3_mlu_below_optimum_cases": below,
+                       "no_protection_delivered_median": noprot,
+                       "r3_over_optimum_mlu_median": {
+                           f: {m: fams[f][m]["r3_over_recompute_median"]
+                               for m in summary["capacity_models"] if m in fams[f]}
+                           for f in fams}},
+          "scope": f"failures of <= F = {summary['F']} links inside each protected domain"}
+
+    F = summary["F"]
+    conn = {f: {f"F{k}": fams[f][f"fraction_connected_F{k}"] for k in (1, 2, 3)} for f in fams}
+    energy = {f: {"added_links": fams[f]["augment_edges"],
+                  "energy_fraction_of_family": fams[f]["augment_energy_fraction"]}
+              for f in fams}
+    fmn = fams.get("FMN")
+    if fmn is None:
+        v3 = "not measured (FMN not in the run)"
+    else:
+        best = max(conn, key=lambda f: conn[f][f"F{F}"])
+        share = fmn[f"fraction_connected_F{F}"]
+        if share >= 0.95:
+            v3 = "supported"
+        elif share >= 0.5:
+            v3 = f"partly supported: {share:.0%} of FMN domains are {F + 1}-edge-connected"
+        else:
+            v3 = f"not supported: only {share:.0%} of FMN domains are {F + 1}-edge-connected"
+        v3 += f"; most often {best}"
+    c3 = {"id": "r3_connected_local_subgraphs", "quote": QUOTES["r3_connected_local_subgraphs"],
+          "verdict": v3, "measured": {"fraction_of_domains_F_plus_1_connected": conn,
+                                      f"augmentation_to_F{F}_plus_1": energy,
+                                      "domains": fmn["domains"] if fmn else None,
+                                      "domain_sizes": summary["domain_sizes"]},
+          "scope": f"{summary['robots']} scenario robots, domains of <= "
+                   f"{summary['domain_size']}, {summary['trials']} trial(s)"}
+    return [c1, c2, c3]
