@@ -54,28 +54,24 @@ def enumerated_mu(g, d, F, cap):
     def pv(b, a):
         return nf + b * A + a
 
+    def node_row(var, v):  # out - in at vertex v of the flow whose arc variables are var(a)
+        row = {}
+        for a, (u, w) in enumerate(arcs):
+            if u == v:
+                row[var(a)] = 1.0
+            if w == v:
+                row[var(a)] = -1.0
+        return row
+
     eq_rows, eq_rhs = [], []
     for ti, t in enumerate(dests):
         for v in range(n):
-            if v == t:
-                continue
-            row = {}
-            for a, (u, w) in enumerate(arcs):
-                if u == v:
-                    row[fv(ti, a)] = 1.0
-                if w == v:
-                    row[fv(ti, a)] = -1.0
-            eq_rows.append(row)
-            eq_rhs.append(d[v, t])
+            if v != t:
+                eq_rows.append(node_row(lambda a, ti=ti: fv(ti, a), v))
+                eq_rhs.append(d[v, t])
     for b, (s, h) in enumerate(arcs):
         for v in range(n):
-            row = {}
-            for a, (u, w) in enumerate(arcs):
-                if u == v:
-                    row[pv(b, a)] = 1.0
-                if w == v:
-                    row[pv(b, a)] = -1.0
-            eq_rows.append(row)
+            eq_rows.append(node_row(lambda a, b=b: pv(b, a), v))
             eq_rhs.append(1.0 if v == s else -1.0 if v == h else 0.0)
     ub_rows = []
     sets = [s for k in range(F + 1) for s in itertools.combinations(range(L), k)]

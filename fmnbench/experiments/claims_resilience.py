@@ -46,6 +46,12 @@ def _near(timing, size, F):
     return min(rows, key=lambda r: abs(r["size"] - size)) if rows else None
 
 
+def _grade(value, yes: bool, partly: bool, partly_text: str) -> str:
+    if value is None:
+        return "not measured"
+    return "supported" if yes else partly_text if partly else "not supported"
+
+
 def resilience_claims(summary: dict, source: str = "") -> list[dict]:
     fams = summary["families"]
     timing = summary["timing"]
@@ -55,14 +61,9 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                for F, r in lp.items()}
     domain_lp = {f: fams[f]["uniform"]["lp_seconds_median"] for f in fams if "uniform" in fams[f]}
     t1 = None if lp[1] is None else lp[1]["lp_s"]
-    if t1 is None:
-        v1 = "not measured"
-    elif t1 <= LP_QUICK_S:
-        v1 = "supported"
-    elif t1 <= 10 * LP_QUICK_S:
-        v1 = "partly supported: seconds, not well under one"
-    else:
-        v1 = "not supported"
+    v1 = _grade(t1, t1 is not None and t1 <= LP_QUICK_S,
+                t1 is not None and t1 <= 10 * LP_QUICK_S,
+                "partly supported: seconds, not well under one")
     c1 = {"id": "r3_lp_50_nodes", "quote": QUOTES["r3_lp_50_nodes"], "verdict": v1,
           "measured": {"lp_seconds_at_about_50_robots": lp_meas,
                        "median_lp_seconds_per_domain_uniform": domain_lp,
@@ -77,14 +78,9 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
     ratio = [r["speedup"] for r in timing if "speedup" in r]
     noprot = {f: {m: fams[f][m]["noprot_delivered_median"] for m in summary["capacity_models"]
                   if m in fams[f]} for f in fams}
-    if worst is None:
-        v2 = "not measured"
-    elif worst <= FAILOVER_S and delivered >= 1 - 1e-9 and below == 0:
-        v2 = "supported"
-    elif med <= FAILOVER_S and delivered >= 1 - 1e-9:
-        v2 = "mostly supported: median under 1 ms, some slower"
-    else:
-        v2 = "not supported"
+    full = worst is not None and delivered >= 1 - 1e-9
+    v2 = _grade(worst, full and worst <= FAILOVER_S and below == 0,
+                full and med <= FAILOVER_S, "mostly supported: median under 1 ms, some slower")
     c2 = {"id": "r3_instant_failover", "quote": QUOTES["r3_instant_failover"], "verdict": v2,
           "measured": {"reconfig_seconds_median_worst_family": med,
                        "reconfig_seconds_max": worst,

@@ -160,7 +160,13 @@ def _timing(plt, out, summary):
     axes[1].axhline(1.0, color="k", lw=0.7, ls="--")
     axes[1].set_ylabel("after one link failure (ms)")
     skipped = sorted({r["size"] for r in summary["timing"] if "skipped" in r})
+    from matplotlib.ticker import NullLocator
+
+    ticks = sorted({r["size"] for r in rows})
     for ax in axes:
+        if ticks:
+            ax.set_xticks(ticks, [str(t) for t in ticks])
+            ax.xaxis.set_minor_locator(NullLocator())
         ax.set_xlabel("robots in the FMN subgraph")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
