@@ -67,7 +67,8 @@ def test_claims_from_a_run(run_dir):
     claims = resilience_claims(s, str(run_dir))
     assert [c["id"] for c in claims] == ["r3_lp_50_nodes", "r3_instant_failover",
                                          "r3_connected_local_subgraphs"]
-    assert all(c["verdict"] and c["quote"] and c["measured"] for c in claims)
+    assert all(c["verdict"] in ("holds", "holds partly", "does not hold") and c["quote"]
+               and c["measured"] for c in claims)
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -46,10 +46,12 @@ def _near(timing, size, F):
     return min(rows, key=lambda r: abs(r["size"] - size)) if rows else None
 
 
-def _grade(value, yes: bool, partly: bool, partly_text: str) -> str:
+def _grade(value, yes: bool, partly: bool) -> str:
+    """The verdict words of the claims report (``holds``, ``holds partly``, ``does not
+    hold``); a quantity that was not measured does not hold."""
     if value is None:
-        return "not measured"
-    return "supported" if yes else partly_text if partly else "not supported"
+        return "does not hold"
+    return "holds" if yes else "holds partly" if partly else "does not hold"
 
 
 def resilience_claims(summary: dict, source: str = "") -> list[dict]:
@@ -61,14 +63,14 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                for F, r in lp.items()}
     domain_lp = {f: fams[f]["uniform"]["lp_seconds_median"] for f in fams if "uniform" in fams[f]}
     t1 = None if lp[1] is None else lp[1]["lp_s"]
-    v1 = _grade(t1, t1 is not None and t1 <= LP_QUICK_S,
-                t1 is not None and t1 <= 10 * LP_QUICK_S,
-                "partly supported: seconds, not well under one")
+    v1 = _grade(t1, t1 is not None and t1 <= LP_QUICK_S, t1 is not None and t1 <= 10 * LP_QUICK_S)
     c1 = {"id": "r3_lp_50_nodes", "quote": QUOTES["r3_lp_50_nodes"], "verdict": v1,
           "measured": {"lp_seconds_at_about_50_robots": lp_meas,
                        "median_lp_seconds_per_domain_uniform": domain_lp,
                        "target_seconds": LP_QUICK_S},
-          "scope": f"scipy HiGHS on one core; source {source}"}
+          "scope": f"scipy HiGHS on one core; source {source}",
+          "note": f"holds: <= {LP_QUICK_S:g} s for about 50 robots and F = 1; partly: <= "
+                  f"{10 * LP_QUICK_S:g} s"}
 
     rec = [r for f in fams.values() for m, r in f.items() if isinstance(r, dict) and "plans" in r]
     worst = max((r["reconfig_seconds_max"] for r in rec), default=None)
@@ -79,8 +81,7 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
     noprot = {f: {m: fams[f][m]["noprot_delivered_median"] for m in summary["capacity_models"]
                   if m in fams[f]} for f in fams}
     full = worst is not None and delivered >= 1 - 1e-9
-    v2 = _grade(worst, full and worst <= FAILOVER_S and below == 0,
-                full and med <= FAILOVER_S, "mostly supported: median under 1 ms, some slower")
+    v2 = _grade(worst, full and worst <= FAILOVER_S and below == 0, full and med <= FAILOVER_S)
     c2 = {"id": "r3_instant_failover", "quote": QUOTES["r3_instant_failover"], "verdict": v2,
           "measured": {"reconfig_seconds_median_worst_family": med,
                        "reconfig_seconds_max": worst,
@@ -92,7 +93,9 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                            f: {m: fams[f][m]["r3_over_recompute_median"]
                                for m in summary["capacity_models"] if m in fams[f]}
                            for f in fams}},
-          "scope": f"failures of <= F = {summary['F']} links inside each protected domain"}
+          "scope": f"failures of <= F = {summary['F']} links inside each protected domain",
+          "note": f"holds: every reconfiguration <= {FAILOVER_S * 1e3:g} ms, all demand delivered,"
+                  " never below the optimum; partly: the median <= that"}
 
     F = summary["F"]
     conn = {f: {f"F{k}": fams[f][f"fraction_connected_F{k}"] for k in (1, 2, 3)} for f in fams}
@@ -100,23 +103,16 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                   "energy_fraction_of_family": fams[f]["augment_energy_fraction"]}
               for f in fams}
     fmn = fams.get("FMN")
-    if fmn is None:
-        v3 = "not measured (FMN not in the run)"
-    else:
-        best = max(conn, key=lambda f: conn[f][f"F{F}"])
-        share = fmn[f"fraction_connected_F{F}"]
-        if share >= 0.95:
-            v3 = "supported"
-        elif share >= 0.5:
-            v3 = f"partly supported: {share:.0%} of FMN domains are {F + 1}-edge-connected"
-        else:
-            v3 = f"not supported: only {share:.0%} of FMN domains are {F + 1}-edge-connected"
-        v3 += f"; most often {best}"
+    share = None if fmn is None else fmn[f"fraction_connected_F{F}"]
+    v3 = _grade(share, share is not None and share >= 0.95, share is not None and share >= 0.5)
+    best = max(conn, key=lambda f: conn[f][f"F{F}"])
+    note = ("FMN not in the run" if share is None else
+            f"{share:.0%} of FMN domains are {F + 1}-edge-connected; most often {best}")
     c3 = {"id": "r3_connected_local_subgraphs", "quote": QUOTES["r3_connected_local_subgraphs"],
           "verdict": v3, "measured": {"fraction_of_domains_F_plus_1_connected": conn,
                                       f"augmentation_to_F{F}_plus_1": energy,
                                       "domains": fmn["domains"] if fmn else None,
                                       "domain_sizes": summary["domain_sizes"]},
           "scope": f"{summary['robots']} scenario robots, domains of <= "
-                   f"{summary['domain_size']}, {summary['trials']} trial(s)"}
+                   f"{summary['domain_size']}, {summary['trials']} trial(s)", "note": note}
     return [c1, c2, c3]
