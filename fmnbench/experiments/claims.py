@@ -441,9 +441,13 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
               "euclidean_sources": sw["euclidean_sources"],
               "claims": [{"id": k, "quote": QUOTES[k], **v} for k, v in claims.items()],
               "variants": table, "seconds": time.perf_counter() - t0}
+    from .claims_dynamic import dynamic_claims  # the claims on networks in motion (fig7)
+    from .claims_dynamic import load_summary as load_dynamic_summary
     from .claims_resilience import load_summary, resilience_claims  # the Remarks' R3 claims
 
     report["claims"] += resilience_claims(*load_summary(out=out, progress=progress))
+    report["claims"] += dynamic_claims(*load_dynamic_summary(out=out, progress=progress),
+                                       seed=sw["seed"])
     write_json(out / "claims.json", report)
     write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],
@@ -460,6 +464,11 @@ def _fmt(x):
     if isinstance(x, list):
         return "[" + ", ".join(_fmt(v) for v in x) + "]"
     return str(x)
+
+
+SWEEP_PAIRED_NOTE = ("Paired per-trial comparisons (mean over r >= the mean connectivity "
+                     "threshold; 95 % bootstrap interval; verdict `holds` / `does not hold` "
+                     "only when the interval excludes 0):")
 
 
 def _readings_summary(report: dict) -> list[str]:
@@ -533,17 +542,17 @@ def render_markdown(report: dict) -> str:
     for c in report["claims"]:
         lines += [f"## {c['id']}: {c['verdict']}", "", f"> {c['quote']}", ""]
         if c.get("paired"):
-            lines += ["Paired per-trial comparisons (mean over r >= the mean connectivity "
-                      "threshold; 95 % bootstrap interval; verdict `holds` / `does not hold` "
-                      "only when the interval excludes 0):", "",
+            lines += [c.get("paired_note", SWEEP_PAIRED_NOTE), "",
                       "| comparison | mean difference | 95 % interval | trials | verdict |",
                       "|---|---|---|---|---|"]
             for p in c["paired"]:
                 lines.append(f"| {p['comparison']} | {p['mean']:.4g} | "
                              f"[{p['ci95'][0]:.4g}, {p['ci95'][1]:.4g}] | {p['trials']} | "
                              f"{p['verdict']} |")
-            lines += ["", f"- verdict from the means over trials alone: "
-                          f"{c.get('verdict_by_means')}"]
+            lines.append("")
+            if c.get("verdict_by_means"):
+                lines.append(f"- verdict from the means over trials alone: "
+                             f"{c['verdict_by_means']}")
         for k, v in c["measured"].items():
             if k == "table":
                 lines.append("")  # a Markdown table needs a blank line before it
