@@ -18,8 +18,9 @@ from pathlib import Path
 from .registry import FIGURES
 from .results import write_text
 
-# Every figure with a plot, plus the scaling study (`fmnbench scale`) when it was run.
-PUBLISHED = tuple(n for n, e in FIGURES.items() if e.plot is not None) + ("scale",)
+# Every figure with a plot, plus the studies with commands of their own when they were run
+# (`fmnbench scale`, `fmnbench resilience`): every PNG/PDF of their folders.
+PUBLISHED = tuple(n for n, e in FIGURES.items() if e.plot is not None) + ("scale", "resilience")
 
 
 def publish(results_dir, target) -> list[str]:
@@ -31,9 +32,8 @@ def publish(results_dir, target) -> list[str]:
     target.mkdir(parents=True, exist_ok=True)
     written = []
     for fig in PUBLISHED:
-        for ext in (".png", ".pdf"):
-            src = results_dir / fig / f"{fig}{ext}"
-            if src.exists():
+        for src in sorted((results_dir / fig).glob("*.p[nd][gf]")):
+            if src.name.startswith(fig):
                 shutil.copy2(src, target / src.name)
                 written.append(str(target / src.name))
     cj = results_dir / "claims" / "claims.json"

@@ -354,16 +354,37 @@ def cost_study(sw, ladder, scale_json) -> tuple[dict, dict]:
                          "fmn_edges_only_cheaper_than_D": sum(ok_e) / len(rows)},
             "note": "Single-process wall times on this machine (Taichi CPU for tree/FMN, Qhull "
                     "for Delaunay; Gabriel = Delaunay + filter). Parallelism was not studied."}
-    ns = np.array([r["n"] for r in rows], float)
-    tf = np.array([r["fmm"] for r in rows], float)
-    slope = float(np.polyfit(np.log(ns), np.log(tf), 1)[0]) if len(rows) >= 2 else float("nan")
-    fmm = {"verdict": "holds" if slope <= 1.2 else ("holds partly" if slope <= 1.5
-                                                     else "does not hold"),
-           "measured": {"source": source, "loglog_slope_fmm_time_vs_N": slope,
-                        "ns": ns.tolist(), "fmm_seconds": tf.tolist()},
-           "note": "slope of a least-squares fit of log(time) on log(N); small N are dominated "
-                   "by fixed costs, which flattens the slope."}
-    return cost, fmm
+    return cost, fmm_scaling(np.array([r["n"] for r in rows], float),
+                              np.array([r["fmm"] for r in rows], float), source)
+
+
+#: N from which the FMM's time is fitted (below, fixed costs flatten the slope).
+FIT_FROM_N = 1e5
+
+
+def fmm_scaling(ns: np.ndarray, tf: np.ndarray, source) -> dict:
+    """The O(N) claim: the log-log slope of the FMM's time over N >= :data:`FIT_FROM_N` (all N
+    when fewer than two are that large), and how well t = a N and t = a N log N fit there
+    (RMS of the log residuals of a one-parameter fit)."""
+    sel = ns >= FIT_FROM_N
+    if sel.sum() < 2:
+        sel = np.ones_like(ns, bool)
+    x, y = np.log(ns[sel]), np.log(tf[sel])
+    slope = float(np.polyfit(x, y, 1)[0]) if sel.sum() >= 2 else float("nan")
+    rms = {}
+    for model, g in (("a N", x), ("a N log N", x + np.log(x))):
+        resid = y - g
+        rms[model] = float(np.sqrt(np.mean((resid - resid.mean()) ** 2)))
+    verdict = ("holds" if slope <= 1.1 else ("holds partly" if slope <= 1.3
+                                             else "does not hold"))
+    return {"verdict": verdict,
+            "measured": {"source": source, "fit_over_n": ns[sel].tolist(),
+                         "loglog_slope_fmm_time_vs_N": slope,
+                         "rms_log_residual_of_fit": rms,
+                         "better_fit": min(rms, key=rms.get),
+                         "ns": ns.tolist(), "fmm_seconds": tf.tolist()},
+            "note": f"least-squares slope of log(time) on log(N) over N >= {FIT_FROM_N:g} (all N "
+                    "if fewer than two are that large); 'holds' needs a slope <= 1.1."}
 
 
 def _best_of(fn, *args, reps: int = 3, **kwargs):
