@@ -24,7 +24,7 @@ PUBLISHED = tuple(n for n, e in FIGURES.items() if e.plot is not None) + ("scale
 
 
 def publish(results_dir, target) -> list[str]:
-    from .experiments.claims import render_markdown
+    from .experiments.claims_report import render_markdown
 
     results_dir, target = Path(results_dir), Path(target)
     if not results_dir.is_dir():
