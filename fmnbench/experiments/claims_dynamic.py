@@ -8,9 +8,6 @@ computes a quick one into ``<out>/fig7``.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 
 from ..seeds import rng
@@ -30,15 +27,11 @@ QUOTES = {
 
 def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
     """The fig7 summary at ``path`` (a folder or its summary.json), else a quick run's."""
-    p = Path(path) if path is not None else Path("results/fig7")
-    if p.is_dir():
-        p = p / "summary.json"
-    if p.is_file():
-        return json.loads(p.read_text()), str(p)
+    from .common import saved_or_quick
     from .fig7 import run
 
-    where = Path(out if out is not None else ".") / "fig7"
-    return run(where, quick=True, progress=progress)["summary"], f"{where} (quick run)"
+    return saved_or_quick(path, "results/fig7", "summary.json", out,
+                          lambda where: run(where, quick=True, progress=progress)["summary"])
 
 
 def dynamic_claims(summary: dict, source: str, seed: int) -> list[dict]:

@@ -7,9 +7,6 @@ claims (``id``, ``quote``, ``verdict``, ``measured``) for ``fmnbench reproduce c
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 QUOTES = {
     "r3_lp_50_nodes": "Incorporating resilient routing reconfiguration \\cite{Wang2010,"
                       "Decleene2019} on $(F+1)$-connected local subgraphs of the FMN can be done "
@@ -30,15 +27,11 @@ FAILOVER_S = 1e-3
 def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
     """The summary of a saved run at ``path`` (a folder or its ``resilience.json``), else of a
     quick run computed into ``<out>/resilience``. Returns (summary, where it came from)."""
-    p = Path(path) if path is not None else Path("results/resilience")
-    if p.is_dir():
-        p = p / "resilience.json"
-    if p.is_file():
-        return json.loads(p.read_text()), str(p)
+    from .common import saved_or_quick
     from .resilience import run
 
-    where = Path(out if out is not None else ".") / "resilience"
-    return run(where, quick=True, progress=progress), f"{where} (quick run)"
+    return saved_or_quick(path, "results/resilience", "resilience.json", out,
+                          lambda where: run(where, quick=True, progress=progress))
 
 
 def _near(timing, size, F):

@@ -47,6 +47,34 @@ def load_instance_config(path, quick=False, seed=None, scenario=None) -> dict:
     return cfg
 
 
+def start_instance(name: str, out, config, quick, seed, scenario, graphs=(),
+                   betweenness=False) -> tuple[Path, dict, dict, dict]:
+    """What every instance figure starts with: its folder, config, instance and base arrays
+    (``(out, cfg, inst, arrays)``)."""
+    from ..config import CONFIG_DIR
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = load_instance_config(config or CONFIG_DIR / f"{name}.toml", quick, seed, scenario)
+    inst = build_instance(cfg, graphs=graphs, betweenness=betweenness)
+    return out, cfg, inst, save_instance_base(out, inst)
+
+
+def saved_or_quick(path, default: str, file_name: str, out, run_quick) -> tuple[dict, str]:
+    """The JSON summary of a saved run (``path``: a folder or the file; default ``default``),
+    else ``run_quick(folder)``'s, computed into ``<out>/<last part of default>``. Returns
+    (summary, where it came from)."""
+    import json
+
+    p = Path(path) if path is not None else Path(default)
+    if p.is_dir():
+        p = p / file_name
+    if p.is_file():
+        return json.loads(p.read_text()), str(p)
+    where = Path(out if out is not None else ".") / Path(default).name
+    return run_quick(where), f"{where} (quick run)"
+
+
 def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
     """Robots, potential, tree and the requested graphs of the scenario instance.
 

@@ -2,26 +2,20 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from ..config import CONFIG_DIR
 from ..graph import Kind
 from ..results import save_table
-from .common import build_instance, load_instance_config, save_instance_base, write_outputs
+from .common import start_instance, write_outputs
 
 NAME = "fig2"
 
 
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
         scenario=None) -> dict:
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    cfg = load_instance_config(config or CONFIG_DIR / f"{NAME}.toml", quick, seed, scenario)
-    inst = build_instance(cfg, graphs=("fmn",), betweenness=True)
+    out, cfg, inst, arrays = start_instance(NAME, out, config, quick, seed, scenario,
+                                            graphs=("fmn",), betweenness=True)
     g = inst["fmn"]
-    arrays = save_instance_base(out, inst)
     arrays.update(g.to_arrays("fmn"))
     arrays["betweenness"] = inst["betweenness"]
     save_table(out / "fmn_edges.csv", np.column_stack([g.edges, g.kinds]),

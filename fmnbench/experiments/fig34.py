@@ -3,12 +3,9 @@ connectivity threshold (r = r_factor x the longest EMST edge; the paper used r =
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from ..config import CONFIG_DIR
-from .common import build_instance, load_instance_config, save_instance_base, write_outputs
+from .common import start_instance, write_outputs
 
 GRAPHS = {"rgg": "rgg", "rd": "delaunay", "rg": "gabriel", "rfmn": "fmn"}
 
@@ -25,11 +22,8 @@ def at_radius(inst: dict, prefix: str, r: float):
 def run_pair(name, prefixes, out, config=None, quick=False, seed=None, scenario=None) -> dict:
     from .. import metrics as M
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    cfg = load_instance_config(config or CONFIG_DIR / f"{name}.toml", quick, seed, scenario)
-    inst = build_instance(cfg, graphs=tuple(GRAPHS[p] for p in prefixes))
-    arrays = save_instance_base(out, inst)
+    out, cfg, inst, arrays = start_instance(name, out, config, quick, seed, scenario,
+                                            graphs=tuple(GRAPHS[p] for p in prefixes))
     paper_r = cfg["paper_r"]
     summary = {"r": inst["r"], "connectivity_threshold": inst["threshold"],
                "r_over_threshold": inst["r"] / inst["threshold"], "paper_r": paper_r,
