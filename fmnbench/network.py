@@ -3,7 +3,10 @@
 Rules, each edge labelled with the first rule that produces it:
 
 1. ``clique``: every pair of vertices in the same leaf;
-2. ``adjacent``: for every pair of touching leaves that both hold vertices, their closest pair;
+2. ``adjacent``: for every pair of adjacent leaves that both hold vertices, their closest pair;
+   ``adjacency`` says which leaves are adjacent: ``"touching"`` (default: the closed squares
+   touch, corners included, any level), ``"edge"`` (they share a side segment of positive
+   length) or ``"colleague"`` (touching and on the same level);
 3. ``isolated``: every vertex still without an edge gets one to its nearest other vertex;
 4. ``bridge`` (ours; ``connect="bridge"``): while several components remain, the shortest
    edge between two different components (Kruskal over components), so the result is
@@ -25,6 +28,9 @@ from .graph import Graph, Kind, canonical_edges
 from .tree import QuadTree, quadtree
 from .validate import as_points, check_choice, check_instance
 
+#: The readings of "adjacent leaf boxes" (rule 2).
+ADJACENCY_READINGS = ("touching", "edge", "colleague")
+
 #: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
 MAX_EDGES = 200_000_000
 
@@ -36,6 +42,7 @@ def fmn(
     extra_points=None,
     connect: str = "bridge",
     tree: QuadTree | None = None,
+    adjacency: str = "touching",
 ) -> Graph:
     """The fast multipole network of ``points``.
 
@@ -45,6 +52,8 @@ def fmn(
     eps, leaf_size, extra_points : quad-tree parameters (see :func:`fmnbench.quadtree`).
     connect : ``"bridge"`` (default, always connected) or ``"paper"`` (rules 1-3 only).
     tree : a tree already built with these points as vertices (e.g. by the FMM); reused.
+    adjacency : which leaves rule 2 links: ``"touching"`` (default), ``"edge"`` or
+        ``"colleague"`` (see the module notes).
 
     The rules run in the tree's working frame (an exact power-of-two scaling, see
     :func:`fmnbench.validate.frame_of`), so the edges are identical under rescaling the points
@@ -54,6 +63,7 @@ def fmn(
     after the paper's rules (``components_paper``) and the stage timings.
     """
     check_choice(connect, ("bridge", "paper"), "connect")
+    check_choice(adjacency, ADJACENCY_READINGS, "adjacency")
     t0 = time.perf_counter()
     if tree is None:
         tree = quadtree(points, leaf_size=leaf_size, eps=eps, extra_points=extra_points)
@@ -63,15 +73,17 @@ def fmn(
         if pts.shape != tree.vertices.shape or not np.array_equal(pts, tree.vertices):
             raise ValueError("tree was built on other vertices than points")
     t1 = time.perf_counter()
-    edges, kinds, info = fmn_edges(tree, connect=connect)
+    edges, kinds, info = fmn_edges(tree, connect=connect, adjacency=adjacency)
     t2 = time.perf_counter()
     # The stages of fmn_edges go into the same flat dict as the tree and total edge times.
     timings = {"tree": t1 - t0, "edges": t2 - t1, **info.pop("timings")}
     meta = {**info, "timings": timings, "tree": tree, "connect": connect}
+    if adjacency != "touching":
+        meta["adjacency"] = adjacency
     return Graph(tree.vertices, edges, kinds, "FMN", meta)
 
 
-def fmn_edges(tree: QuadTree, connect: str = "bridge"):
+def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touching"):
     """Edge list (E, 2), kind codes (E,) and info for the FMN of ``tree``'s vertices."""
     runtime.ensure_init()
     from .kernels import fmn as K
@@ -95,8 +107,8 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     leaf_of = tree.leaf_of_vertex()
     t1 = time.perf_counter()
 
-    # Rule 2: closest pair of each pair of touching leaves that both hold vertices.
-    pairs = tree.adjacent_leaf_pairs()
+    # Rule 2: closest pair of each pair of adjacent leaves that both hold vertices.
+    pairs = adjacent_pairs(tree, adjacency)
     nvb = ve - vs
     pairs = pairs[(nvb[pairs[:, 0]] > 0) & (nvb[pairs[:, 1]] > 0)].astype(np.int32)
     adjacent = np.zeros((len(pairs), 2), np.int64)
@@ -140,6 +152,31 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge"):
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
     return edges, kinds, info
+
+
+def adjacent_pairs(tree: QuadTree, adjacency: str = "touching") -> np.ndarray:
+    """(P, 2) pairs a < b of leaves adjacent under the reading ``adjacency``, sorted.
+
+    The tree's touching pairs filtered exactly on the integer box coordinates: both boxes are
+    put on the finer level's grid, where box b spans ``[ix * 2**(L - level), (ix + 1) *
+    2**(L - level)]``; leaves never overlap, so touching squares share a side segment of positive
+    length iff their x or their y extents overlap by more than zero.
+    """
+    pairs = tree.adjacent_leaf_pairs()
+    if adjacency == "touching" or len(pairs) == 0:
+        return pairs
+    lev = tree.level.astype(np.int64)
+    la, lb = lev[pairs[:, 0]], lev[pairs[:, 1]]
+    if adjacency == "colleague":
+        return pairs[la == lb]
+    top = np.maximum(la, lb)
+    sa, sb = np.left_shift(1, top - la), np.left_shift(1, top - lb)
+
+    def overlap(c):
+        a0, b0 = c[pairs[:, 0]].astype(np.int64) * sa, c[pairs[:, 1]].astype(np.int64) * sb
+        return np.minimum(a0 + sa, b0 + sb) - np.maximum(a0, b0)
+
+    return pairs[(overlap(tree.ix) > 0) | (overlap(tree.iy) > 0)]
 
 
 def _check_found(ids: np.ndarray, what: str) -> None:

@@ -46,6 +46,51 @@ def test_fmn_equals_oracle(name, pts, extra, leaf, connect):
     assert np.all(np.diff(e[:, 0] * len(pts) + e[:, 1]) > 0)
 
 
+def _reading_cases():
+    rng = np.random.default_rng(np.random.SeedSequence(77))
+    yield "uniform", rng.uniform(-1, 1, (150, 2)), None, 3
+    yield "extra", rng.uniform(-1, 1, (80, 2)) * [1, 0.4], rng.uniform(-1, 1, (120, 2)), 4
+    yield "clusters", np.concatenate([rng.normal((-0.7, -0.6), 0.05, (50, 2)),
+                                      rng.normal((0.6, 0.7), 0.02, (30, 2)),
+                                      rng.uniform(-1, 1, (8, 2))]), None, 3
+    t = rng.uniform(-1, 1, 60)
+    yield "collinear", np.stack([t, 0.5 * t + 0.1], axis=1), None, 2
+    base = rng.uniform(-1, 1, (25, 2))
+    yield "duplicates", base[rng.integers(0, 25, 90)], rng.uniform(-1, 1, (30, 2)), 3
+    g = np.linspace(-1, 1, 9)
+    yield "grid", np.stack(np.meshgrid(g, g), -1).reshape(-1, 2), None, 2
+
+
+READING_CASES = list(_reading_cases())
+
+
+@pytest.mark.parametrize("adjacency", ["touching", "edge", "colleague"])
+@pytest.mark.parametrize("name,pts,extra,leaf", READING_CASES, ids=[c[0] for c in READING_CASES])
+def test_adjacency_readings_equal_oracle(name, pts, extra, leaf, adjacency):
+    ex = [] if extra is None else [tuple(p) for p in extra]
+    for connect in ("paper", "bridge"):
+        g = fb.fmn(pts, leaf_size=leaf, extra_points=extra, connect=connect, adjacency=adjacency)
+        want, comps, _ = oracle_fmn([tuple(p) for p in pts], ex, leaf, connect=connect,
+                                    adjacency=adjacency)
+        assert _as_dict(g) == want
+        assert g.meta["components_paper"] == comps
+
+
+def test_adjacency_readings_nest():
+    pts = np.random.default_rng(8).uniform(-1, 1, (3000, 2))
+    tree = fb.quadtree(pts, leaf_size=5)
+    from fmnbench.network import adjacent_pairs
+
+    sets = {r: {tuple(p) for p in adjacent_pairs(tree, r).tolist()}
+            for r in ("touching", "edge", "colleague")}
+    assert sets["edge"] < sets["touching"] and sets["colleague"] < sets["touching"]
+    assert sets["edge"] - sets["colleague"] and sets["colleague"] - sets["edge"]
+    assert np.array_equal(fb.fmn(pts, tree=tree, adjacency="touching").edges,
+                          fb.fmn(pts, tree=tree).edges)
+    with pytest.raises(ValueError, match="adjacency"):
+        fb.fmn(pts, adjacency="near")
+
+
 def test_isolated_and_bridge_rules_fire():
     # Two far clusters separated by a region holding only extra points.
     rng = np.random.default_rng(5)

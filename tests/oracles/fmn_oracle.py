@@ -58,12 +58,33 @@ def touching(a, b, rel_tol=1e-4):
             and abs(a["cy"] - b["cy"]) <= (a["side"] + b["side"]) / 2 + tol)
 
 
+def shares_side(a, b, rel_tol=1e-4):
+    """The closed squares touch and their x or y extents overlap by a positive length."""
+    tol = rel_tol * min(a["side"], b["side"])
+
+    def overlap(c):
+        lo = max(a[c] - a["side"] / 2, b[c] - b["side"] / 2)
+        hi = min(a[c] + a["side"] / 2, b[c] + b["side"] / 2)
+        return hi - lo
+
+    return touching(a, b, rel_tol) and (overlap("cx") > tol or overlap("cy") > tol)
+
+
+def adjacent(a, b, reading="touching"):
+    """Leaves a and b are adjacent under ``reading`` (touching / edge / colleague)."""
+    if reading == "edge":
+        return shares_side(a, b)
+    if reading == "colleague":
+        return a["level"] == b["level"] and touching(a, b)
+    return touching(a, b)
+
+
 def _d2(p, q):
     dx, dy = p[0] - q[0], p[1] - q[1]
     return dx * dx + dy * dy
 
 
-def oracle_fmn(vertices, extra, leaf_size, connect="bridge"):
+def oracle_fmn(vertices, extra, leaf_size, connect="bridge", adjacency="touching"):
     """Dict (i, j) -> kind name for the FMN rules; plus the component count before bridging."""
     leaves = oracle_tree(vertices, extra, leaf_size)
     edges = {}
@@ -80,7 +101,7 @@ def oracle_fmn(vertices, extra, leaf_size, connect="bridge"):
                 add(vs[a], vs[b], "clique")
     for ia, a in enumerate(leaves):
         for b in leaves[ia + 1:]:
-            if a["vertices"] and b["vertices"] and touching(a, b):
+            if a["vertices"] and b["vertices"] and adjacent(a, b, adjacency):
                 best = min((_d2(vertices[u], vertices[v]), min(u, v), max(u, v))
                             for u in a["vertices"] for v in b["vertices"])
                 add(best[1], best[2], "adjacent")
