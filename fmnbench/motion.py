@@ -82,6 +82,9 @@ PARAMS_SCHEMA = {
     "goal_radius": Field("float", 0.03, _nonneg),
     "max_speed": Field("float", 0.5, positive),
     "leaf_size": Field("int", 0, at_least(0), help="0: from eps by FMMLIB2D's table"),
+    "hysteresis": Field("float", 0.0, _nonneg,
+                        help="0: the paper's FMN each step; h > 0: the stable FMN "
+                             "fmn(previous=last step's, hysteresis=h)"),
 }
 
 #: A motion run's config file: the run's own keys plus the dynamics' parameters.
@@ -129,6 +132,7 @@ class MotionParams:
     goal_radius: float = 0.03
     max_speed: float = 0.5
     leaf_size: int = 0
+    hysteresis: float = 0.0
 
     def __post_init__(self):
         # numpy scalars are accepted as their Python values
@@ -232,7 +236,9 @@ class Simulation:
         res = fmm(self._sources, self._q, targets=self.x, eps=p.eps, grad=True,
                   leaf_size=p.leaf_size or None, return_tree=True, return_timings=True)
         t1 = time.perf_counter()
-        g = fmn(self.x, tree=res.tree)
+        stable = ({"previous": self._last.graph, "hysteresis": p.hysteresis}
+                  if p.hysteresis > 0 and self._last is not None else {})
+        g = fmn(self.x, tree=res.tree, **stable)
         t2 = time.perf_counter()
         tree_s = float(res.timings.get("tree", 0.0))
         timings = {"fmm": (t1 - t0) - tree_s, "tree": tree_s, "fmn": t2 - t1}

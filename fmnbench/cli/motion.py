@@ -16,14 +16,17 @@ import click
 @click.option("--seed", type=int, default=None, help="Root seed.")
 @click.option("--baseline", type=click.Choice(["none", "gabriel"]), default=None,
               help="Also rebuild Delaunay+Gabriel each step (rebuild time, edge survival).")
+@click.option("--stable", "hysteresis", type=float, default=None, metavar="H",
+              help="Rebuild the stable FMN with hysteresis H (e.g. 0.25) instead of the "
+                   "paper's FMN each step (default from the config: 0, off).")
 @click.option("--record-every", type=int, default=None,
               help="Record metrics / trajectory frames every k-th step.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/motion",
               show_default=True, help="Output folder.")
 @click.option("--no-plots", is_flag=True, default=False, help="Skip figures and animation.")
 @click.option("--no-progress", is_flag=True, default=False, help="No progress bar.")
-def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir, no_plots,
-           no_progress):
+def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_every, out_dir,
+           no_plots, no_progress):
     """Move robots along -grad(phi) of the scenario's goals and obstacles (FMM forces), rebuild
     the FMN from the FMM's quad-tree each step, and record network metrics over time.
 
@@ -39,7 +42,8 @@ def motion(config_path, robots, steps, dt, seed, baseline, record_every, out_dir
 
     # One validation path (the motion schema) for the file and the options, before any output.
     cfg = load_motion_config(config_path, robots=robots, steps=steps, dt=dt, seed=seed,
-                             baseline=baseline, record_every=record_every)
+                             baseline=baseline, record_every=record_every,
+                             hysteresis=hysteresis)
     out = results_dir(out_dir, "motion")
     bar = tqdm(total=cfg["steps"] + 1, unit="step", desc=f"motion N={cfg['robots']}",
                disable=no_progress, mininterval=0.5)
