@@ -2,7 +2,12 @@
 
 Rules, each edge labelled with the first rule that produces it:
 
-1. ``clique``: every pair of vertices in the same leaf;
+1. ``clique``: every pair of vertices in the same leaf (``clique="full"``, the paper's); §4's
+   restricted variants keep the leaf connected with fewer edges: ``"star"`` (every vertex to the
+   leaf's vertex nearest the leaf centre, ties to the lowest id), ``"mst"`` (the Euclidean MST
+   of the leaf's vertices, ties broken by (squared length, lower id, higher id)) or
+   ``"gabriel"`` (the Gabriel graph of the leaf's vertices, closed disks, repeated points as in
+   :mod:`fmnbench.baselines`); all labelled ``clique``;
 2. ``adjacent``: for every pair of adjacent leaves that both hold vertices, their closest pair;
    ``adjacency`` says which leaves are adjacent: ``"touching"`` (default: the closed squares
    touch, corners included, any level), ``"edge"`` (they share a side segment of positive
@@ -31,6 +36,13 @@ from .validate import as_points, check_choice, check_instance
 #: The readings of "adjacent leaf boxes" (rule 2).
 ADJACENCY_READINGS = ("touching", "edge", "colleague")
 
+#: The edges inside a leaf (rule 1).
+CLIQUE_VARIANTS = ("full", "star", "mst", "gabriel")
+
+#: Leaves of more vertices than this get their Gabriel graph from
+#: :func:`fmnbench.baselines.gabriel_edges` instead of the brute-force test (cubic in the size).
+GABRIEL_BRUTE_MAX = 48
+
 #: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
 MAX_EDGES = 200_000_000
 
@@ -43,6 +55,7 @@ def fmn(
     connect: str = "bridge",
     tree: QuadTree | None = None,
     adjacency: str = "touching",
+    clique: str = "full",
 ) -> Graph:
     """The fast multipole network of ``points``.
 
@@ -54,6 +67,8 @@ def fmn(
     tree : a tree already built with these points as vertices (e.g. by the FMM); reused.
     adjacency : which leaves rule 2 links: ``"touching"`` (default), ``"edge"`` or
         ``"colleague"`` (see the module notes).
+    clique : the edges inside a leaf: ``"full"`` (default), ``"star"``, ``"mst"`` or
+        ``"gabriel"`` (see the module notes).
 
     The rules run in the tree's working frame (an exact power-of-two scaling, see
     :func:`fmnbench.validate.frame_of`), so the edges are identical under rescaling the points
@@ -64,6 +79,7 @@ def fmn(
     """
     check_choice(connect, ("bridge", "paper"), "connect")
     check_choice(adjacency, ADJACENCY_READINGS, "adjacency")
+    check_choice(clique, CLIQUE_VARIANTS, "clique")
     t0 = time.perf_counter()
     if tree is None:
         tree = quadtree(points, leaf_size=leaf_size, eps=eps, extra_points=extra_points)
@@ -73,17 +89,21 @@ def fmn(
         if pts.shape != tree.vertices.shape or not np.array_equal(pts, tree.vertices):
             raise ValueError("tree was built on other vertices than points")
     t1 = time.perf_counter()
-    edges, kinds, info = fmn_edges(tree, connect=connect, adjacency=adjacency)
+    edges, kinds, info = fmn_edges(tree, connect=connect, adjacency=adjacency,
+                                   clique=clique)
     t2 = time.perf_counter()
     # The stages of fmn_edges go into the same flat dict as the tree and total edge times.
     timings = {"tree": t1 - t0, "edges": t2 - t1, **info.pop("timings")}
     meta = {**info, "timings": timings, "tree": tree, "connect": connect}
     if adjacency != "touching":
         meta["adjacency"] = adjacency
+    if clique != "full":
+        meta["clique"] = clique
     return Graph(tree.vertices, edges, kinds, "FMN", meta)
 
 
-def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touching"):
+def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touching",
+              clique: str = "full"):
     """Edge list (E, 2), kind codes (E,) and info for the FMN of ``tree``'s vertices."""
     runtime.ensure_init()
     from .kernels import fmn as K
@@ -142,9 +162,15 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
         info["n_bridge_edges"] = len(bridges)
     t4 = time.perf_counter()
 
-    # The rules give disjoint edge sets, so the sorted rows need no de-duplication.
-    other = np.concatenate([adjacent, isolated, bridges])
-    other_kinds = np.concatenate([np.full(len(adjacent), Kind.ADJACENT, np.int8),
+    # The rules give disjoint edge sets, so the sorted rows need no de-duplication. A
+    # restricted clique goes in with the other rules' edges and the rows generate none.
+    inner = np.zeros((0, 2), np.int64)
+    if clique != "full":
+        inner = clique_edges(tree, clique, sorted_pts)
+        vs = ve
+    other = np.concatenate([inner, adjacent, isolated, bridges])
+    other_kinds = np.concatenate([np.full(len(inner), Kind.CLIQUE, np.int8),
+                                  np.full(len(adjacent), Kind.ADJACENT, np.int8),
                                   np.full(len(isolated), Kind.ISOLATED, np.int8),
                                   np.full(len(bridges), Kind.BRIDGE, np.int8)])
     edges, kinds = _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds)
@@ -152,6 +178,116 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
     return edges, kinds, info
+
+
+def clique_edges(tree: QuadTree, clique: str, sorted_pts: np.ndarray | None = None) -> np.ndarray:
+    """(E, 2) vertex-id pairs of the restricted leaf cliques (``star``, ``mst``, ``gabriel``).
+
+    Leaves are processed by size class (all leaves of k vertices together, as (L, k) arrays of
+    their vertices sorted by id), in the working frame.
+    """
+    if sorted_pts is None:
+        sorted_pts = np.ascontiguousarray(tree.work_vertices[tree.vertex_order])
+    leaves = tree.leaves
+    vs = tree.vertex_start[leaves].astype(np.int64)
+    k_of = (tree.vertex_end[leaves] - vs).astype(np.int64)
+    centre = tree.work_center[leaves] if clique == "star" else None
+    out = []
+    for k in np.unique(k_of[k_of > 1]).tolist():
+        sel = np.flatnonzero(k_of == k)
+        # A bounded number of pairs per chunk keeps the (L, k, k) arrays small.
+        step = max(1, 2_000_000 // (k * k * (k if clique == "gabriel" else 1)))
+        for c0 in range(0, len(sel), step):
+            rows = sel[c0:c0 + step]
+            pos = vs[rows, None] + np.arange(k)
+            ids = tree.vertex_order[pos]
+            o = np.argsort(ids, axis=1, kind="stable")
+            ids = np.take_along_axis(ids, o, axis=1)
+            p = sorted_pts[np.take_along_axis(pos, o, axis=1)]
+            if clique == "star":
+                out.append(_star(ids, p, centre[rows]))
+            elif clique == "mst":
+                out.append(_prim(ids, p))
+            else:
+                out.append(_gabriel(ids, p))
+    return np.concatenate(out) if out else np.zeros((0, 2), np.int64)
+
+
+def _star(ids, p, centre):
+    """Every vertex to the one nearest ``centre`` (ids sorted per row: argmin takes the lowest
+    id among equally near ones)."""
+    d = p - centre[:, None, :]
+    hub = np.argmin(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1], axis=1)
+    n, k = ids.shape
+    leaf = np.repeat(np.arange(n), k)
+    spoke = np.tile(np.arange(k), n)
+    keep = spoke != hub[leaf]
+    return np.stack([ids[leaf, hub[leaf]], ids[leaf, spoke]], axis=1)[keep]
+
+
+def _d2(p, q):
+    d = p - q
+    return d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
+
+
+def _prim(ids, p):
+    """Prim's algorithm on every row at once. Edges are totally ordered by (squared length,
+    lower id, higher id), so the MST is unique and equals Kruskal's in that order."""
+    n, k = ids.shape
+    r = np.arange(n)
+    inside = np.zeros((n, k), bool)
+    inside[:, 0] = True
+    kd = _d2(p, p[:, :1])
+    par = np.zeros((n, k), np.int64)
+    big = np.iinfo(np.int64).max
+    out = np.empty((n, k - 1, 2), np.int64)
+    for s in range(k - 1):
+        kp = ids[r[:, None], par]
+        lo, hi = np.minimum(ids, kp), np.maximum(ids, kp)
+        d = np.where(inside, np.inf, kd)
+        m = d == d.min(axis=1, keepdims=True)
+        m &= ~inside
+        lo_m = np.where(m, lo, big)
+        m &= lo_m == lo_m.min(axis=1, keepdims=True)
+        hi_m = np.where(m, hi, big)
+        m &= hi_m == hi_m.min(axis=1, keepdims=True)
+        j = np.argmax(m, axis=1)
+        out[:, s, 0], out[:, s, 1] = ids[r, par[r, j]], ids[r, j]
+        inside[r, j] = True
+        nd = _d2(p, p[r, j][:, None, :])
+        nlo, nhi = np.minimum(ids, ids[r, j][:, None]), np.maximum(ids, ids[r, j][:, None])
+        better = (nd < kd) | ((nd == kd) & ((nlo < lo) | ((nlo == lo) & (nhi < hi))))
+        better &= ~inside
+        kd = np.where(better, nd, kd)
+        par = np.where(better, j[:, None], par)
+    return out.reshape(-1, 2)
+
+
+def _gabriel(ids, p):
+    """Gabriel edges of every row: distinct locations represented by their lowest id, a pair
+    of representatives kept iff no other representative w has (u - w)·(v - w) <= 0, every
+    further copy joined to its representative (as :func:`fmnbench.baselines.gabriel_edges`)."""
+    n, k = ids.shape
+    if k > GABRIEL_BRUTE_MAX:
+        from .baselines import gabriel_edges
+
+        return np.concatenate([row[gabriel_edges(q)] for row, q in zip(ids, p)])
+    same = (p[:, :, None, :] == p[:, None, :, :]).all(axis=-1)
+    rep = np.argmax(same, axis=2)  # first (lowest id) location equal to each vertex
+    is_rep = rep == np.arange(k)
+    a = p[:, :, None, None, :] - p[:, None, None, :, :]  # u - w, indexed [u, ., w]
+    b = p[:, None, :, None, :] - p[:, None, None, :, :]  # v - w, indexed [., v, w]
+    dot = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]  # (n, u, v, w)
+    w_counts = is_rep[:, None, None, :] & (dot <= 0)
+    eye = np.eye(k, dtype=bool)
+    w_counts &= ~eye[None, :, None, :] & ~eye[None, None, :, :]
+    ok = ~w_counts.any(axis=3) & is_rep[:, :, None] & is_rep[:, None, :]
+    ok &= np.triu(np.ones((k, k), bool), 1)[None]
+    leaf, u, v = np.nonzero(ok)
+    pairs = np.stack([ids[leaf, u], ids[leaf, v]], axis=1)
+    leaf, c = np.nonzero(~is_rep)
+    copies = np.stack([ids[leaf, rep[leaf, c]], ids[leaf, c]], axis=1)
+    return np.concatenate([pairs, copies])
 
 
 def adjacent_pairs(tree: QuadTree, adjacency: str = "touching") -> np.ndarray:

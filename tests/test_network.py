@@ -76,6 +76,35 @@ def test_adjacency_readings_equal_oracle(name, pts, extra, leaf, adjacency):
         assert g.meta["components_paper"] == comps
 
 
+@pytest.mark.parametrize("clique", ["full", "star", "mst", "gabriel"])
+@pytest.mark.parametrize("name,pts,extra,leaf", READING_CASES + CASES[:3],
+                         ids=[c[0] for c in READING_CASES + CASES[:3]])
+def test_clique_variants_equal_oracle(name, pts, extra, leaf, clique):
+    ex = [] if extra is None else [tuple(p) for p in extra]
+    for leaf_size in (leaf, 12):
+        g = fb.fmn(pts, leaf_size=leaf_size, extra_points=extra, clique=clique)
+        want, comps, _ = oracle_fmn([tuple(p) for p in pts], ex, leaf_size, clique=clique)
+        assert _as_dict(g) == want
+        assert g.meta["components_paper"] == comps
+
+
+def test_clique_variants_nest_and_large_leaves():
+    rng = np.random.default_rng(12)
+    pts = np.concatenate([rng.uniform(-1, 1, (400, 2)), np.repeat([[0.3, 0.3]], 70, axis=0)])
+    full = fb.fmn(pts, leaf_size=80)
+    sets = {c: fb.fmn(pts, leaf_size=80, clique=c) for c in ("star", "mst", "gabriel")}
+    inner = {c: {e for e, k in _as_dict(g).items() if k == "clique"} for c, g in sets.items()}
+    full_inner = {e for e, k in _as_dict(full).items() if k == "clique"}
+    assert inner["mst"] <= inner["gabriel"] <= full_inner and inner["star"] <= full_inner
+    for g in sets.values():
+        assert nx.is_connected(g.to_networkx())
+    # a leaf larger than the brute-force Gabriel bound matches the oracle too
+    want, _, _ = oracle_fmn([tuple(p) for p in pts], [], 80, clique="gabriel")
+    assert _as_dict(sets["gabriel"]) == want
+    with pytest.raises(ValueError, match="clique"):
+        fb.fmn(pts, clique="ring")
+
+
 def test_adjacency_readings_nest():
     pts = np.random.default_rng(8).uniform(-1, 1, (3000, 2))
     tree = fb.quadtree(pts, leaf_size=5)
@@ -172,6 +201,19 @@ def test_bridge_fmn_always_connected(case):
     paper = fb.fmn(pts, leaf_size=leaf, extra_points=extra, connect="paper")
     assert paper.edge_set() <= g.edge_set()
     assert g.kind_counts()["bridge"] == paper.meta["components_paper"] - 1
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(adversarial_points(), st.sampled_from(["star", "mst", "gabriel"]),
+       st.sampled_from(["touching", "edge", "colleague"]))
+def test_clique_variants_always_connected(case, clique, adjacency):
+    pts, extra, leaf = case
+    g = fb.fmn(pts, leaf_size=leaf, extra_points=extra, clique=clique, adjacency=adjacency)
+    assert nx.is_connected(g.to_networkx())
+    full = fb.fmn(pts, leaf_size=leaf, extra_points=extra, adjacency=adjacency)
+    assert g.edge_set() <= full.edge_set() | {tuple(e) for e in g.edges[g.kinds == Kind.BRIDGE]
+                                               .tolist()}
+    assert g.meta["components_paper"] == full.meta["components_paper"]
 
 
 def test_same_edges_across_thread_counts(tmp_path):

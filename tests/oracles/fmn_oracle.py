@@ -84,7 +84,47 @@ def _d2(p, q):
     return dx * dx + dy * dy
 
 
-def oracle_fmn(vertices, extra, leaf_size, connect="bridge", adjacency="touching"):
+def leaf_clique(vertices, leaf, clique="full"):
+    """The pairs rule 1 links inside ``leaf`` under the variant ``clique``."""
+    vs = sorted(leaf["vertices"])
+    pairs = [(a, b) for i, a in enumerate(vs) for b in vs[i + 1:]]
+    if clique == "full" or len(vs) < 2:
+        return pairs
+    if clique == "star":
+        hub = min(vs, key=lambda v: (_d2(vertices[v], (leaf["cx"], leaf["cy"])), v))
+        return [(hub, v) for v in vs if v != hub]
+    if clique == "mst":
+        parent = {v: v for v in vs}
+
+        def find(a):
+            while parent[a] != a:
+                a = parent[a]
+            return a
+
+        out = []
+        for _, a, b in sorted((_d2(vertices[a], vertices[b]), a, b) for a, b in pairs):
+            if find(a) != find(b):
+                parent[find(a)] = find(b)
+                out.append((a, b))
+        return out
+    # gabriel: distinct locations by their lowest id, copies hang off it
+    rep = {}
+    for v in vs:
+        rep.setdefault(tuple(vertices[v]), v)
+    reps = sorted(rep.values())
+    out = [(rep[tuple(vertices[v])], v) for v in vs if rep[tuple(vertices[v])] != v]
+    for i, a in enumerate(reps):
+        for b in reps[i + 1:]:
+            pa, pb = vertices[a], vertices[b]
+            if all((pa[0] - vertices[w][0]) * (pb[0] - vertices[w][0])
+                   + (pa[1] - vertices[w][1]) * (pb[1] - vertices[w][1]) > 0
+                   for w in reps if w not in (a, b)):
+                out.append((a, b))
+    return out
+
+
+def oracle_fmn(vertices, extra, leaf_size, connect="bridge", adjacency="touching",
+               clique="full"):
     """Dict (i, j) -> kind name for the FMN rules; plus the component count before bridging."""
     leaves = oracle_tree(vertices, extra, leaf_size)
     edges = {}
@@ -95,10 +135,8 @@ def oracle_fmn(vertices, extra, leaf_size, connect="bridge", adjacency="touching
             edges[key] = kind
 
     for leaf in leaves:
-        vs = leaf["vertices"]
-        for a in range(len(vs)):
-            for b in range(a + 1, len(vs)):
-                add(vs[a], vs[b], "clique")
+        for a, b in leaf_clique(vertices, leaf, clique):
+            add(a, b, "clique")
     for ia, a in enumerate(leaves):
         for b in leaves[ia + 1:]:
             if a["vertices"] and b["vertices"] and adjacent(a, b, adjacency):
