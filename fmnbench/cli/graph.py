@@ -28,12 +28,16 @@ RADIUS_FAMILIES = ("rgg", "rd", "rg", "rfmn")
               default="touching", show_default=True,
               help="FMN rule 2's reading of adjacent leaf boxes: closed squares touching "
                    "(corners too), sharing a side segment, or same-level colleagues.")
+@click.option("--clique", type=click.Choice(["full", "star", "mst", "gabriel"]), default="full",
+              show_default=True,
+              help="FMN rule 1 inside a leaf: all pairs (the paper), a star on the vertex "
+                   "nearest the leaf centre, the leaf's Euclidean MST or its Gabriel graph.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/graph",
               show_default=True, help="Folder for edges.csv and metrics.json.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
               help="Draw the graph to this .png file (a PDF is written beside it).")
 def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_file, connect,
-          adjacency, out_dir, plot_path):
+          adjacency, clique, out_dir, plot_path):
     """Build a graph (FMN, RGG, Delaunay, Gabriel or a restriction) and report its metrics."""
     import numpy as np
 
@@ -79,7 +83,7 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     tree = None
     if family in ("fmn", "rfmn"):
         g = fb.fmn(points, eps=eps, leaf_size=leaf_size, extra_points=extra, connect=connect,
-                   adjacency=adjacency)
+                   adjacency=adjacency, clique=clique)
         tree = g.meta["tree"]
     elif family == "rgg":
         g = fb.rgg(points, radius)
@@ -110,7 +114,8 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         click.echo(f"note: {note}", err=True)
     write_json(out / "metrics.json", metrics)
     write_provenance(out, config=dict(family=family, r=radius, eps=eps, leaf_size=leaf_size,
-                                      connect=connect, adjacency=adjacency, points=points_file,
+                                      connect=connect, adjacency=adjacency, clique=clique,
+                                      points=points_file,
                                       random=n_random),
                      seed=seed)
     click.echo(f"{g.name}: {g.n_nodes} nodes, {g.n_edges} edges, "

@@ -31,8 +31,11 @@ def _readings_summary(report: dict) -> list[str]:
             continue
         if s["holds_in"]:
             costs = "; ".join(
-                f"{h['axis']}={h['value']} (edges x{_fmt(h['cost_vs_default']['edges'])}, "
-                f"energy x{_fmt(h['cost_vs_default']['energy_uni'])} vs default)"
+                f"{h['axis']}={h['value']} (vs default: edges "
+                f"x{_fmt(h['cost_vs_default']['edges'])}, energy "
+                f"x{_fmt(h['cost_vs_default']['energy_uni'])}, hop efficiency "
+                f"x{_fmt(h['cost_vs_default']['eff_hop'])}, Euclidean efficiency "
+                f"x{_fmt(h['cost_vs_default']['eff_euclidean'])})"
                 for h in s["holds_in"])
             lines.append(f"- `{c['id']}` ({c['verdict']} by default) holds under: {costs}.")
         else:
@@ -45,15 +48,17 @@ def _variants_markdown(table: dict) -> list[str]:
     lines = [f"## Variants ({table['trials']} trials each; RFMN recomputed on the same points, "
              "other families unchanged)", "",
              "| axis | value | best hop/edge | RFMN = FMN | energy order | longest FMN edge | "
-             "paper rules disconnected | RFMN edges vs default | energy vs default |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "paper rules disconnected | RFMN edges vs default | energy vs default | "
+             "hop eff. vs default | Euclidean eff. vs default |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table["cells"]:
         cost = r["cost_vs_default"]
         lines.append(f"| {r['axis']} | {r['value']} | {r['best_hop_per_edge']} | "
                      f"{r['rfmn_equals_fmn']} | {r['energy_order']} | "
                      f"{r['longest_FMN_edge_max']:.3f} | "
                      f"{r['paper_rules_disconnected']}/{r['trials']} | "
-                     f"{_fmt(cost['edges'])} | {_fmt(cost['energy_uni'])} |")
+                     f"{_fmt(cost['edges'])} | {_fmt(cost['energy_uni'])} | "
+                     f"{_fmt(cost['eff_hop'])} | {_fmt(cost['eff_euclidean'])} |")
     lines += ["", "Paired intervals per variant (mean difference [95 % interval]):", ""]
     for r in table["cells"]:
         parts = [f"{p['comparison']}: {p['mean']:.3g} [{p['ci95'][0]:.3g}, {p['ci95'][1]:.3g}]"

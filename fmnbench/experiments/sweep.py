@@ -157,7 +157,8 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
         gen.choice(len(pts), size=m, replace=False)).astype(np.int32)
     tree = quadtree(pts, eps=sw["eps"], leaf_size=sw["leaf_size"] or None,
                     extra_points=charges_xy if sw["ambient_in_tree"] else None)
-    g_fmn = fmn(pts, tree=tree, connect=sw["connect"], **_rule_options(sw))
+    g_fmn = fmn(pts, tree=tree, connect=sw["connect"], adjacency=sw["adjacency"],
+                clique=sw["clique"])
     t["tree_fmn"] = time.perf_counter() - t0
     if only_fmn:
         thr = connectivity_threshold(pts)
@@ -181,16 +182,6 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
              "n_bridge_edges": np.int64(g_fmn.meta.get("n_bridge_edges", 0)),
              "n_leaves": np.int64(int(tree.is_leaf.sum()))}
     return _family_rows(pts, fams, rs, thr, r_top, sources, extra, t)
-
-
-def _rule_options(sw: dict) -> dict:
-    """fmn's keyword arguments for the sweep's reading of the rules (defaults omitted)."""
-    opts = {}
-    if sw.get("adjacency", "touching") != "touching":
-        opts["adjacency"] = sw["adjacency"]
-    if sw.get("clique", "full") != "full":
-        opts["clique"] = sw["clique"]
-    return opts
 
 
 def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):

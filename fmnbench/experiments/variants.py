@@ -77,9 +77,10 @@ def _merged(base: list[dict], rows: list[dict]) -> dict:
 
 
 def _cost(data: dict) -> dict:
-    """What the reading costs at r_max (where RFMN = FMN): mean RFMN edges and energy."""
-    return {"edges": float(derived(data, "RFMN", "edges")[:, -1].mean()),
-            "energy_uni": float(derived(data, "RFMN", "energy_uni")[:, -1].mean())}
+    """What the reading costs at r_max (where RFMN = FMN): mean RFMN edges, energy, and the
+    hop and Euclidean efficiency it keeps."""
+    return {q: float(derived(data, "RFMN", q)[:, -1].mean())
+            for q in ("edges", "energy_uni", "eff_hop", "eff_euclidean")}
 
 
 def variants_table(sw: dict, main_trials: list[dict], cfg: dict, marginal: float, out,
