@@ -3,7 +3,9 @@
     python bench/bench_fmn.py [--sizes 1e4,1e5,1e6] [--repeats 3] [--threads 2]
 
 Reports the first (cold: includes Taichi JIT compilation) call separately from the warm
-median, and the warm ratio Delaunay+Gabriel / FMN for each N.
+median, and the warm ratio Delaunay+Gabriel / FMN for each N; then, at the largest N, the FMN
+on 50 far-apart clusters (several components under the paper's rules, so the bridge rule does
+real work) beside the uniform FMN, and the clique variants' cost at min(N, 1e5).
 """
 
 from __future__ import annotations
@@ -46,6 +48,35 @@ def main():
                      f"{t_gab:.3f}", f"{t_gab / t_fmn:.1f}x"))
     table(rows, ["N", "FMN edges", "tree s", "FMN s", "Delaunay s", "Delaunay+Gabriel s",
                  "ratio"])
+
+    n = sizes[-1]
+    uni, clu = rng.uniform(-1, 1, (n, 2)), clustered(rng, n)
+    t_uni = median_time(fb.fmn, args.repeats, uni)
+    g = fb.fmn(clu)
+    t_clu = median_time(fb.fmn, args.repeats, clu)
+    print(f"\nclustered FMN (N={n}, 50 clusters, {g.meta['components_paper']} components under "
+          f"the paper's rules, bridge {g.meta['timings']['bridge']:.3f} s): {t_clu:.3f} s; "
+          f"uniform FMN: {t_uni:.3f} s; ratio {t_clu / t_uni:.2f}x")
+
+    m = min(n, 10**5)
+    pts = rng.uniform(-1, 1, (m, 2))
+    tree = fb.quadtree(pts)
+    rows = []
+    for clique in ("full", "star", "mst", "gabriel"):
+        g = fb.fmn(pts, tree=tree, clique=clique)
+        rows.append((clique, g.n_edges,
+                     f"{median_time(fb.fmn, args.repeats, pts, tree=tree, clique=clique):.3f}"))
+    print(f"\nclique variants, N={m}, tree given:")
+    table(rows, ["clique", "edges", "FMN s"])
+
+
+def clustered(rng, n, k=50):
+    """``n`` points uniform in ``k`` discs of radius 0.05 on a 10 x 5 grid in [-0.9, 0.9]^2."""
+    grid = np.stack(np.meshgrid(np.linspace(-0.9, 0.9, 10), np.linspace(-0.9, 0.9, 5)), -1)
+    centres = grid.reshape(-1, 2)[:k]
+    r = 0.05 * np.sqrt(rng.uniform(0, 1, n))
+    a = rng.uniform(0, 2 * np.pi, n)
+    return centres[rng.integers(0, k, n)] + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
 
 
 if __name__ == "__main__":

@@ -370,26 +370,67 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
     return int(held.size), box_label[leaf_of]
 
 
-def bridge_edges(points: np.ndarray, label: np.ndarray) -> np.ndarray:
+#: The component-pair route of :func:`bridge_edges` runs for at most this many components
+#: (its lazy heap holds a bound for every pair) and at least this many points.
+PAIRS_MAX_COMPONENTS = 256
+PAIRS_MIN_POINTS = 20_000
+
+
+def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") -> np.ndarray:
     """Shortest edges joining the components (``label`` per point) into one (Kruskal).
 
-    ``points`` are best given in a working frame (lengths are compared as computed).
-    Candidates are the Delaunay edges between different components: the shortest edge across
-    any cut of the point set is a Gabriel edge, hence a Delaunay edge.
-    """
-    from .baselines import delaunay
+    ``points`` are best given in a working frame (lengths are compared as computed). Edges
+    are ordered by (hypot length, lower id, higher id), a strict total order, so the result is
+    the unique minimum spanning tree of the components under it. Two routes give it:
 
+    * ``"delaunay"``: Kruskal over the Delaunay edges between different components (the
+      shortest edge across any cut of the point set is a Gabriel, hence Delaunay, edge);
+    * ``"pairs"``: a lazy Kruskal over pairs of components, needing no global triangulation:
+      every pair enters a heap keyed by the distance of the components' bounding boxes (a
+      lower bound); a popped bound whose components are still apart is replaced by the pair's
+      exact shortest edge (k-d tree queries from the points of the smaller component that lie
+      near the other's box), a popped exact edge joins its components if they are apart.
+
+    ``"auto"`` takes ``"pairs"`` for few components on many points, else ``"delaunay"``.
+    """
+    check_choice(method, ("auto", "delaunay", "pairs"), "method")
     n = len(points)
-    uniq, label = np.unique(label, return_inverse=True)
-    n_comp = len(uniq)
+    label = np.asarray(label, np.int64)
+    if n:  # labels renumbered 0..n_comp-1 in their order (np.unique's inverse, without a sort)
+        present = np.bincount(label - label.min()) > 0
+        label = (np.cumsum(present) - 1)[label - label.min()]
+    n_comp = int(label.max()) + 1 if n else 0
     if n_comp <= 1 or n < 2:
         return np.zeros((0, 2), np.int64)
+    if method == "auto":
+        method = ("pairs" if n_comp <= PAIRS_MAX_COMPONENTS and n >= PAIRS_MIN_POINTS
+                  else "delaunay")
+    if method == "pairs":
+        return _bridge_pairs(points, label, n_comp)
+    from .baselines import delaunay
+
     cand = delaunay(points).edges
     cand = cand[label[cand[:, 0]] != label[cand[:, 1]]]
-    d = points[cand[:, 0]] - points[cand[:, 1]]
-    length = np.hypot(d[:, 0], d[:, 1])
+    length = _lengths(points, cand)
     cand = cand[np.lexsort((cand[:, 1], cand[:, 0], length))]
-    parent = np.arange(n_comp)
+    find, union = _union_find(n_comp)
+    chosen = []
+    for u, v in cand.tolist():
+        if union(label[u], label[v]):
+            chosen.append((u, v))
+            if len(chosen) == n_comp - 1:
+                break
+    return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)
+
+
+def _lengths(points, pairs):
+    d = points[pairs[:, 0]] - points[pairs[:, 1]]
+    return np.hypot(d[:, 0], d[:, 1])
+
+
+def _union_find(n):
+    """``find`` and ``union`` (True when it joined two sets) over ``n`` elements."""
+    parent = np.arange(n)
 
     def find(a):
         while parent[a] != a:
@@ -397,12 +438,82 @@ def bridge_edges(points: np.ndarray, label: np.ndarray) -> np.ndarray:
             a = parent[a]
         return a
 
+    def union(a, b):
+        ra, rb = find(a), find(b)
+        if ra == rb:
+            return False
+        parent[ra] = rb
+        return True
+
+    return find, union
+
+
+def _box_gap(p, lo, hi):
+    """Distance of points ``p`` (M, 2) to the box [lo, hi]."""
+    g = np.maximum(np.maximum(lo - p, p - hi), 0.0)
+    return np.hypot(g[..., 0], g[..., 1])
+
+
+def _bridge_pairs(points: np.ndarray, label: np.ndarray, n_comp: int) -> np.ndarray:
+    """The ``"pairs"`` route of :func:`bridge_edges`."""
+    import heapq
+
+    from scipy.spatial import cKDTree
+
+    # int16 keys: numpy's stable sort is then a radix sort
+    order = np.argsort(label.astype(np.int16 if n_comp < 2**15 else np.int64), kind="stable")
+    starts = np.concatenate([[0], np.cumsum(np.bincount(label, minlength=n_comp))[:-1]])
+    members = np.split(order, starts[1:])
+    grouped = points[order]
+    lo = np.minimum.reduceat(grouped, starts, axis=0)
+    hi = np.maximum.reduceat(grouped, starts, axis=0)
+    trees = {}
+
+    def tree(c):
+        if c not in trees:
+            part = grouped[starts[c]:starts[c] + len(members[c])]
+            trees[c] = cKDTree(part, balanced_tree=False, compact_nodes=False)
+        return trees[c]
+
+    # Relative slack that covers the rounding of hypot, of the box gaps and of the k-d tree's
+    # own distances: bounds are lowered by it, search radii raised.
+    slack = 1e-9
+
+    def exact(c, d):
+        """The shortest edge (length, lower id, higher id) between components c and d."""
+        q, t = (c, d) if len(members[c]) <= len(members[d]) else (d, c)
+        pq = grouped[starts[q]:starts[q] + len(members[q])]
+        gap = _box_gap(pq, lo[t], hi[t])
+        d0, _ = tree(t).query(pq[np.argmin(gap)])
+        reach = d0 * (1 + slack) + 1e-300
+        near = np.flatnonzero(gap <= reach)
+        dist, _ = tree(t).query(pq[near], distance_upper_bound=reach * (1 + slack))
+        best = dist.min()
+        near = near[dist <= best * (1 + slack)]
+        hits = tree(t).query_ball_point(pq[near], best * (1 + 4 * slack) + 1e-300)
+        u = np.repeat(members[q][near], [len(h) for h in hits])
+        v = members[t][np.concatenate([np.asarray(h, np.int64) for h in hits])]
+        e = np.stack([np.minimum(u, v), np.maximum(u, v)], axis=1)
+        length = _lengths(points, e)
+        i = np.lexsort((e[:, 1], e[:, 0], length))[0]
+        return float(length[i]), int(e[i, 0]), int(e[i, 1])
+
+    ci, di = np.triu_indices(n_comp, 1)
+    glo = np.maximum(lo[di] - hi[ci], lo[ci] - hi[di])
+    bound = np.hypot(*np.maximum(glo, 0.0).T) * (1 - slack)
+    # (length, exact?, lower id, higher id, c, d): at equal lengths bounds pop first.
+    heap = [(b, 0, 0, 0, c, d) for b, c, d in zip(bound.tolist(), ci.tolist(), di.tolist())]
+    heapq.heapify(heap)
+    find, union = _union_find(n_comp)
     chosen = []
-    for u, v in cand.tolist():
-        ru, rv = find(label[u]), find(label[v])
-        if ru != rv:
-            parent[ru] = rv
+    while heap and len(chosen) < n_comp - 1:
+        length, is_exact, u, v, c, d = heapq.heappop(heap)
+        if find(c) == find(d):
+            continue
+        if is_exact:
+            union(c, d)
             chosen.append((u, v))
-            if len(chosen) == n_comp - 1:
-                break
+        else:
+            length, u, v = exact(c, d)
+            heapq.heappush(heap, (length, 1, u, v, c, d))
     return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)

@@ -234,3 +234,54 @@ def test_same_edges_across_thread_counts(tmp_path):
                              env=env, check=True, timeout=300)
         digests.add(out.stdout.strip().splitlines()[-1])
     assert len(digests) == 1
+
+
+# ---- bridging without a global Delaunay ------------------------------------------------------
+def _bridge_inputs():
+    rng = np.random.default_rng(np.random.SeedSequence(1313))
+    for _ in range(25):
+        k = int(rng.integers(2, 12))
+        n = int(rng.integers(k, 400))
+        centres = rng.uniform(-1, 1, (k, 2)) * rng.choice([1, 10, 1000])
+        lab = rng.integers(0, k, n)
+        pts = centres[lab] + rng.normal(0, rng.choice([1e-3, 0.05, 0.5]), (n, 2))
+        yield pts, lab
+    g = np.arange(6.0)
+    grid = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)  # many equal lengths: ties
+    yield grid, (grid[:, 0] // 2 + 3 * (grid[:, 1] // 2)).astype(int)
+    yield grid, (grid.sum(axis=1) % 3).astype(int)  # interleaved components
+    t = np.linspace(0, 1, 40)
+    line = np.stack([t, 2 * t], axis=1)
+    yield line, (np.arange(40) // 7) % 3
+    dup = np.repeat(rng.uniform(-1, 1, (12, 2)), 3, axis=0)
+    yield dup, np.repeat(np.arange(12) % 4, 3)
+    ring = np.stack([np.cos(np.arange(24) * np.pi / 12), np.sin(np.arange(24) * np.pi / 12)], 1)
+    yield np.concatenate([ring, [[0, 0]]]), np.r_[np.arange(24) % 2, 2]
+
+
+@pytest.mark.parametrize("case", range(len(list(_bridge_inputs()))))
+def test_bridge_pairs_route_equals_delaunay_route(case):
+    from fmnbench.network import bridge_edges
+
+    pts, lab = list(_bridge_inputs())[case]
+    a = bridge_edges(pts, lab, method="delaunay")
+    b = bridge_edges(pts, lab, method="pairs")
+    assert sorted(map(tuple, a.tolist())) == sorted(map(tuple, b.tolist()))
+    assert len(b) == len(np.unique(lab)) - 1
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(adversarial_points())
+def test_bridge_routes_agree_on_fmn_components(case):
+    from scipy.sparse.csgraph import connected_components
+
+    from fmnbench.network import bridge_edges
+
+    pts, extra, leaf = case
+    g = fb.fmn(pts, leaf_size=leaf, extra_points=extra, connect="paper")
+    tree = g.meta["tree"]
+    labels = connected_components(g.to_scipy(), directed=False)[1]
+    work = tree.work_vertices
+    a = bridge_edges(work, labels, method="delaunay")
+    b = bridge_edges(work, labels, method="pairs")
+    assert sorted(map(tuple, a.tolist())) == sorted(map(tuple, b.tolist()))
