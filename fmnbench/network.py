@@ -56,6 +56,8 @@ def fmn(
     tree: QuadTree | None = None,
     adjacency: str = "touching",
     clique: str = "full",
+    previous: Graph | None = None,
+    hysteresis: float = 0.0,
 ) -> Graph:
     """The fast multipole network of ``points``.
 
@@ -69,6 +71,9 @@ def fmn(
         ``"colleague"`` (see the module notes).
     clique : the edges inside a leaf: ``"full"`` (default), ``"star"``, ``"mst"`` or
         ``"gabriel"`` (see the module notes).
+    previous, hysteresis : the stable FMN (off by default: ``previous=None`` or
+        ``hysteresis=0`` give exactly the plain FMN). ``previous`` is the FMN of the same
+        robots one step earlier; see :func:`stable_fmn_edges` for the rules.
 
     The rules run in the tree's working frame (an exact power-of-two scaling, see
     :func:`fmnbench.validate.frame_of`), so the edges are identical under rescaling the points
@@ -80,6 +85,14 @@ def fmn(
     check_choice(connect, ("bridge", "paper"), "connect")
     check_choice(adjacency, ADJACENCY_READINGS, "adjacency")
     check_choice(clique, CLIQUE_VARIANTS, "clique")
+    hysteresis = float(hysteresis)
+    if not (hysteresis >= 0 and np.isfinite(hysteresis)):
+        raise ValueError(f"hysteresis must be a finite number >= 0; got {hysteresis!r}")
+    stable = previous is not None and hysteresis > 0
+    if stable:
+        check_instance(previous, Graph, "previous", "fmnbench.Graph (or None)")
+        if clique != "full":
+            raise ValueError("the stable FMN (previous=, hysteresis > 0) keeps full cliques")
     t0 = time.perf_counter()
     if tree is None:
         tree = quadtree(points, leaf_size=leaf_size, eps=eps, extra_points=extra_points)
@@ -89,8 +102,12 @@ def fmn(
         if pts.shape != tree.vertices.shape or not np.array_equal(pts, tree.vertices):
             raise ValueError("tree was built on other vertices than points")
     t1 = time.perf_counter()
-    edges, kinds, info = fmn_edges(tree, connect=connect, adjacency=adjacency,
-                                   clique=clique)
+    if stable:
+        edges, kinds, info = stable_fmn_edges(tree, previous, hysteresis, connect=connect,
+                                              adjacency=adjacency)
+    else:
+        edges, kinds, info = fmn_edges(tree, connect=connect, adjacency=adjacency,
+                                       clique=clique)
     t2 = time.perf_counter()
     # The stages of fmn_edges go into the same flat dict as the tree and total edge times.
     timings = {"tree": t1 - t0, "edges": t2 - t1, **info.pop("timings")}
@@ -128,13 +145,8 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     t1 = time.perf_counter()
 
     # Rule 2: closest pair of each pair of adjacent leaves that both hold vertices.
-    pairs = adjacent_pairs(tree, adjacency)
+    pairs, adjacent = _closest_adjacent(K, tree, adjacency, sorted_pts)
     nvb = ve - vs
-    pairs = pairs[(nvb[pairs[:, 0]] > 0) & (nvb[pairs[:, 1]] > 0)].astype(np.int32)
-    adjacent = np.zeros((len(pairs), 2), np.int64)
-    if len(pairs):
-        K.closest_pairs(np.ascontiguousarray(pairs), vs, ve, sorted_pts, order, adjacent)
-        _check_found(adjacent, "closest pair")
     t2 = time.perf_counter()
 
     # Rule 3: vertices still without an edge: alone in a leaf with no vertex-holding neighbour.
@@ -178,6 +190,152 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
     return edges, kinds, info
+
+
+def leaf_keys(level, ix, iy) -> np.ndarray:
+    """One int64 per box (level, ix, iy): boxes of lower levels first, then row-major."""
+    lev = np.asarray(level, np.int64)
+    return (np.left_shift(1, 2 * lev) - 1) // 3 + np.asarray(ix, np.int64) * np.left_shift(
+        1, lev) + np.asarray(iy, np.int64)
+
+
+def membership_of(graph: Graph) -> np.ndarray:
+    """The clique key (:func:`leaf_keys`) of every vertex of an FMN: ``meta["membership"]``
+    for a stable FMN, else the key of the vertex's leaf in ``meta["tree"]``."""
+    if "membership" in graph.meta:
+        return np.asarray(graph.meta["membership"])
+    tree = graph.meta.get("tree")
+    if not isinstance(tree, QuadTree):
+        raise ValueError("previous must be an FMN (its meta holds the tree or membership)")
+    leaf = tree.leaf_of_vertex()
+    return leaf_keys(tree.level[leaf], tree.ix[leaf], tree.iy[leaf])
+
+
+def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge",
+                     adjacency: str = "touching"):
+    """Edges, kinds and info of the stable FMN of ``tree``'s vertices given the FMN
+    ``previous`` of the same robots one step earlier, with hysteresis ``h > 0``:
+
+    1. *sticky membership*: a vertex keeps the clique of its previous clique's leaf box,
+       identified by (level, ix, iy), while that box is a leaf of the new tree and the vertex
+       lies inside it grown by ``h`` times its side on every side; otherwise it joins its
+       leaf's clique. Cliques are full, labelled ``clique``;
+    2. *sticky adjacency*: for each pair of adjacent leaves (the ``adjacency`` reading) that
+       both hold vertices, the shortest previous ``adjacent`` edge between them is kept if
+       its length is within ``(1 + h)`` of the pair's closest pair, else the closest pair
+       is taken (so one edge per leaf pair, as in the plain FMN);
+    3. ``isolated``: vertices still without an edge get one to their nearest other vertex;
+    4. ``bridge`` (``connect="bridge"``): as the plain FMN, over the components of 1-3.
+
+    The result's ``meta["membership"]`` holds each vertex's clique key, for the next step.
+    """
+    runtime.ensure_init()
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from .kernels import fmn as K
+
+    n = len(tree.vertices)
+    if previous.n_nodes != n:
+        raise ValueError(f"previous has {previous.n_nodes} vertices; points have {n}")
+    t0 = time.perf_counter()
+    work = tree.work_vertices
+    order = tree.vertex_order
+    sorted_pts = np.ascontiguousarray(work[order])
+    vs, ve = tree.vertex_start, tree.vertex_end
+    leaves = tree.leaves
+    leaf_of = tree.leaf_of_vertex()
+    key_of_box = leaf_keys(tree.level, tree.ix, tree.iy)
+    own = key_of_box[leaf_of]
+
+    # 1. sticky membership
+    prev_key = membership_of(previous)
+    lkeys = key_of_box[leaves]
+    srt = np.argsort(lkeys)
+    at = np.minimum(np.searchsorted(lkeys, prev_key, sorter=srt), len(lkeys) - 1)
+    box = leaves[srt[at]]
+    exists = lkeys[srt[at]] == prev_key
+    side = tree.work_side[box]
+    lo = tree.work_root_center - tree.work_root_side / 2
+    x0 = lo[0] + tree.ix[box] * side - h * side
+    y0 = lo[1] + tree.iy[box] * side - h * side
+    inside = ((work[:, 0] >= x0) & (work[:, 0] <= x0 + (1 + 2 * h) * side)
+              & (work[:, 1] >= y0) & (work[:, 1] <= y0 + (1 + 2 * h) * side))
+    member = np.where(exists & inside, prev_key, own)
+    cliques = _group_cliques(member)
+    t1 = time.perf_counter()
+
+    # 2. closest pairs of adjacent leaves, or a previous adjacent edge within (1 + h)
+    pairs, adjacent = _closest_adjacent(K, tree, adjacency, sorted_pts)
+    if len(pairs):
+        old = np.asarray(previous.edges)[np.asarray(previous.kinds) == Kind.ADJACENT]
+        if len(old):
+            a, b = leaf_of[old[:, 0]].astype(np.int64), leaf_of[old[:, 1]].astype(np.int64)
+            lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
+            pk = pairs[:, 0].astype(np.int64) * tree.n_boxes + pairs[:, 1]
+            ok = np.argsort(pk)
+            ek = lo_b * tree.n_boxes + hi_b
+            j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
+            hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
+            old, slot = old[hit], ok[j[hit]]
+            length = _lengths(work, old)
+            keep = length <= (1 + h) * _lengths(work, adjacent[slot])
+            old, slot, length = old[keep], slot[keep], length[keep]
+            best = np.lexsort((old[:, 1], old[:, 0], length, slot))
+            first = np.ones(len(best), bool)
+            first[1:] = slot[best][1:] != slot[best][:-1]
+            adjacent[slot[best][first]] = old[best][first]
+    t2 = time.perf_counter()
+
+    # 3. isolated vertices
+    edges, kinds = canonical_edges(
+        np.concatenate([cliques, adjacent]),
+        np.concatenate([np.full(len(cliques), Kind.CLIQUE, np.int8),
+                        np.full(len(adjacent), Kind.ADJACENT, np.int8)]))
+    deg = np.bincount(edges.ravel(), minlength=n)
+    lonely_ids = np.flatnonzero(deg == 0) if n > 1 else np.zeros(0, np.int64)
+    if len(lonely_ids):
+        pos = np.empty(n, np.int32)
+        pos[order] = np.arange(n, dtype=np.int32)
+        nearest = np.zeros(len(lonely_ids), np.int64)
+        K.nearest_vertex(np.ascontiguousarray(pos[lonely_ids]), sorted_pts, order,
+                         np.ascontiguousarray(tree.work_center),
+                         np.ascontiguousarray(tree.work_side), vs, ve,
+                         tree.is_leaf.astype(np.int32), tree.skip, nearest)
+        _check_found(nearest, "nearest vertex")
+        iso = np.stack([lonely_ids, nearest], axis=1)
+        edges, kinds = canonical_edges(np.concatenate([edges, iso]), np.concatenate(
+            [kinds, np.full(len(iso), Kind.ISOLATED, np.int8)]))
+    t3 = time.perf_counter()
+
+    # 4. bridges over the components of rules 1-3
+    m = coo_matrix((np.ones(len(edges), np.int8), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    n_comp, label = connected_components(m, directed=False) if n else (0, np.zeros(0))
+    info = {"components_paper": int(n_comp), "n_bridge_edges": 0, "hysteresis": h,
+            "membership": member, "n_sticky_members": int((member != own).sum())}
+    if connect == "bridge" and n_comp > 1:
+        bridges = bridge_edges(work, label)
+        info["n_bridge_edges"] = len(bridges)
+        edges, kinds = canonical_edges(np.concatenate([edges, bridges]), np.concatenate(
+            [kinds, np.full(len(bridges), Kind.BRIDGE, np.int8)]))
+    t4 = time.perf_counter()
+    info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
+                           assemble=0.0)
+    return edges, kinds, info
+
+
+def _group_cliques(group: np.ndarray) -> np.ndarray:
+    """Every pair of vertices with the same ``group`` value, (E, 2) ids."""
+    order = np.argsort(group, kind="stable")
+    g = group[order]
+    start = np.flatnonzero(np.r_[True, g[1:] != g[:-1]])
+    size = np.diff(np.r_[start, len(g)])
+    out = []
+    for k in np.unique(size[size > 1]).tolist():
+        s = start[size == k]
+        i, j = np.triu_indices(k, 1)
+        out.append(np.stack([order[s[:, None] + i].ravel(), order[s[:, None] + j].ravel()], 1))
+    return np.concatenate(out) if out else np.zeros((0, 2), np.int64)
 
 
 def clique_edges(tree: QuadTree, clique: str, sorted_pts: np.ndarray | None = None) -> np.ndarray:
@@ -313,6 +471,20 @@ def adjacent_pairs(tree: QuadTree, adjacency: str = "touching") -> np.ndarray:
         return np.minimum(a0 + sa, b0 + sb) - np.maximum(a0, b0)
 
     return pairs[(overlap(tree.ix) > 0) | (overlap(tree.iy) > 0)]
+
+
+def _closest_adjacent(K, tree: QuadTree, adjacency: str, sorted_pts: np.ndarray):
+    """Rule 2's leaf pairs (both holding vertices) and the closest pair of each."""
+    vs, ve = tree.vertex_start, tree.vertex_end
+    pairs = adjacent_pairs(tree, adjacency)
+    nvb = ve - vs
+    pairs = pairs[(nvb[pairs[:, 0]] > 0) & (nvb[pairs[:, 1]] > 0)].astype(np.int32)
+    adjacent = np.zeros((len(pairs), 2), np.int64)
+    if len(pairs):
+        K.closest_pairs(np.ascontiguousarray(pairs), vs, ve, sorted_pts, tree.vertex_order,
+                        adjacent)
+        _check_found(adjacent, "closest pair")
+    return pairs, adjacent
 
 
 def _check_found(ids: np.ndarray, what: str) -> None:
