@@ -10,7 +10,9 @@ edge lengths (``metric="euclidean"``); unreachable pairs contribute 0 and ``n < 
 The all-pairs sums run in Taichi kernels (:mod:`fmnbench.kernels.paths`): one BFS or Dijkstra
 per source vertex, sources in parallel, on the graph relabelled along a space-filling curve
 (for memory locality); for the exact Euclidean efficiency the Dijkstras from an independent set
-of vertices are skipped (their distances follow from their neighbours' by symmetry). The
+of vertices are skipped (their distances follow from their neighbours' by symmetry) or, on
+dense graphs, each pair is found once, by the search of its endpoint farther from the centre,
+which stops when all nearer vertices are settled. The
 per-source sums are added in numpy in a fixed order, so results are deterministic.
 """
 
@@ -146,10 +148,10 @@ def source_inverse_sums(
     if metric == "hop":
         indptr, indices, _ = _csr32(graph, weighted=False, labels=labels)
         n_batches = -(-len(src) // paths.BATCH)
-        slots = _n_slots(n_batches, n, 24)
-        vis = np.zeros((slots, n), dtype=np.uint64)
-        front = np.zeros((slots, n), dtype=np.uint64)
-        nxt = np.zeros((slots, n), dtype=np.uint64)
+        slots = _n_slots(n_batches, n, 24 * paths.WORDS)
+        vis = np.zeros((slots, n * paths.WORDS), dtype=np.uint64)
+        front = np.zeros((slots, n * paths.WORDS), dtype=np.uint64)
+        nxt = np.zeros((slots, n * paths.WORDS), dtype=np.uint64)
         paths.msbfs_inverse_sums(indptr, indices, src, vis, front, nxt, res, int(per_source))
     else:
         indptr, indices, w = _csr32(graph, weighted=True, labels=labels)
@@ -160,7 +162,11 @@ def source_inverse_sums(
             )
         dial = _dial_buckets(w)
         if sources is None and not per_source and dial is not None:
-            _dial_total(paths, indptr, indices, w, n, dial, res)
+            if len(indices) >= _HALF_MIN_DEGREE * n:
+                pts = graph.points[np.argsort(labels)]  # in the new labels' order
+                _dial_half_total(paths, indptr, indices, w, n, dial, pts, res)
+            else:
+                _dial_total(paths, indptr, indices, w, n, dial, res)
         else:
             _weighted_sums(paths, indptr, indices, w, src, n, dial, res)
     out = np.empty(len(src), dtype=np.float64)
@@ -188,6 +194,11 @@ def _dial_buckets(w: np.ndarray):
     nb = max(64, 1 << (int(np.ceil(span)) + 2).bit_length())
     return nb, 1.0 / delta
 
+
+#: Mean degree from which :func:`_dial_half_total` replaces :func:`_dial_total` (measured on
+#: 1000 uniform points, one process, interleaved: RGG(0.34), degree 77: 13 % faster; RGG(0.14),
+#: degree 14: equal; Gabriel, degree 3.9: 27 % slower, its skipped independent set is larger).
+_HALF_MIN_DEGREE = 24
 
 #: Most vertices whose Dijkstra :func:`_dial_total` skips (their pairwise table is
 #: ``8 * _SKIP_MAX**2`` bytes).
@@ -227,7 +238,48 @@ def _dial_total(paths, indptr, indices, w, n: int, dial, out: np.ndarray) -> Non
         out[dlist] = np.sum(1.0 / dd, axis=1)  # unreachable pairs: 1 / inf = 0
 
 
-def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray, skip=None):
+def _half_ranks(indptr, indices, points, n: int):
+    """``(rank, need)`` for the half-row mode of :func:`paths.dial_inverse_sums`: ``rank`` orders
+    the vertices by distance from the centre of their bounding box (ties by index), so that
+    the vertices ranked below a source lie in a disc about as wide as its own distance from the
+    centre and its search stops early (measured on uniform points: about 76 % of the vertices
+    settled per source, the fewest of the orders tried); ``need[v]`` counts the vertices of
+    lower rank in ``v``'s component."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim == 2 and p.shape[1] >= 2 and len(p) == n and np.all(np.isfinite(p[:, :2])):
+        c = 0.5 * (p[:, :2].min(axis=0) + p[:, :2].max(axis=0))
+        f = np.hypot(p[:, 0] - c[0], p[:, 1] - c[1])
+        by_rank = np.argsort(f, kind="stable")
+    else:
+        by_rank = np.arange(n)
+    rank = np.empty(n, dtype=np.int32)
+    rank[by_rank] = np.arange(n, dtype=np.int32)
+    adj = csr_matrix((np.ones(len(indices), dtype=np.int8), indices, indptr), shape=(n, n))
+    comp = connected_components(adj, directed=False)[1][by_rank]
+    grouped = np.argsort(comp, kind="stable")  # by component, by rank within one
+    starts = np.flatnonzero(np.r_[True, comp[grouped][1:] != comp[grouped][:-1]])
+    within = np.arange(n) - np.repeat(starts, np.diff(np.r_[starts, n]))
+    need = np.empty(n, dtype=np.int32)
+    need[by_rank[grouped]] = within
+    return rank, need
+
+
+def _dial_half_total(paths, indptr, indices, w, n: int, dial, points, out: np.ndarray) -> None:
+    """All-sources Euclidean sums where only the total matters: every unordered pair once (by
+    its endpoint of higher :func:`_half_ranks` rank, whose search stops when all vertices of
+    lower rank are settled), doubled. Fills ``out`` (shape ``(n,)``) so that its sum is the
+    sum over ordered pairs of ``1 / d``."""
+    rank, need = _half_ranks(indptr, indices, points, n)
+    src = np.arange(n, dtype=np.int32)
+    _weighted_sums(paths, indptr, indices, w, src, n, dial, out, half=(rank, need))
+    out *= 2.0
+
+
+def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray, skip=None,
+                   half=None):
     """Per-source Euclidean sums into ``out``: the Dial kernel when ``dial`` (from
     :func:`_dial_buckets`) is not None, optionally skipping sources (see :func:`_dial_total`),
     else the heap kernel."""
@@ -235,6 +287,8 @@ def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray
         nb, inv_delta = dial
         if skip is None:
             skip = (np.full(n, -1, dtype=np.int32), np.zeros(1, dtype=np.int32), 0, np.zeros(1))
+        if half is None:
+            half = (np.zeros(n, dtype=np.int32), np.full(len(src), -1, dtype=np.int32))
         slots = _n_slots(len(src), n + nb, 16)
         dist = np.empty(slots * n, dtype=np.float64)
         nxt = np.empty(slots * (n + nb), dtype=np.int32)
@@ -242,7 +296,8 @@ def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray
         bits = np.empty(slots * (nb // 64), dtype=np.uint64)
         cand = np.empty(slots * max(1, int(np.diff(indptr).max())), dtype=np.int32)
         paths.dial_inverse_sums(
-            indptr, indices, w, src, dist, nxt, prv, bits, cand, n, nb, inv_delta, *skip, out
+            indptr, indices, w, src, dist, nxt, prv, bits, cand, n, nb, inv_delta, *skip, *half,
+            out
         )
         return
     slots = _n_slots(len(src), n, 24)

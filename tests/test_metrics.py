@@ -324,3 +324,24 @@ def test_totals_only_shape(metric):
     tot = M.source_inverse_sums(g, metric, per_source=False)
     assert tot.shape == (150,)
     assert tot.sum() == pytest.approx(M.source_inverse_sums(g, metric).sum(), rel=1e-12)
+
+
+@pytest.mark.parametrize("name, make", GRAPHS[:6] + WEIGHTED_EXTRA[:3])
+@pytest.mark.parametrize("quantile", [0.0, 0.5, 1.0])
+def test_euclidean_total_half_rows(name, make, quantile, monkeypatch):
+    """The half-row total (each pair once, searches stopped early; forced on every graph, and
+    with wide buckets so that processed vertices are queued again) gives the networkx value."""
+    g = make()
+    monkeypatch.setattr(M, "_HALF_MIN_DEGREE", 0)
+    monkeypatch.setattr(M, "_DIAL_WIDTH_QUANTILE", quantile)
+    assert M.efficiency(g, "euclidean") == pytest.approx(nx_euclidean_efficiency(g), rel=1e-12)
+
+
+def test_half_ranks_need_counts():
+    """``need[v]``: vertices of lower rank in v's component (two components, one isolated)."""
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 3.0], [0.0, -3.0]])
+    g = Graph.from_edges(pts, [(0, 1), (1, 2), (3, 4)])
+    indptr, indices, _ = M._csr32(g, weighted=False)
+    rank, need = M._half_ranks(indptr, indices, pts, g.n_nodes)
+    assert rank.tolist() == [0, 1, 2, 3, 4]
+    assert need.tolist() == [0, 1, 2, 0, 1]

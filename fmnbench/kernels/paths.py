@@ -29,8 +29,11 @@ from .types import f64_1d, i32_1d, u64_1d, u64_2d
 
 #: Outer-loop iterations per scratch row (matches the CPU backend's minimum chunk of 512).
 STRIDE = 512
-#: Sources per bit-parallel BFS batch (bits of a u64 word).
-BATCH = 64
+#: u64 words per vertex in a bit-parallel BFS batch (4: measured fastest on the 1000-vertex
+#: RGG(0.14); each neighbour index read serves 256 sources).
+WORDS = 4
+#: Sources per bit-parallel BFS batch.
+BATCH = 64 * WORDS
 #: Arity of the Dijkstra heap.
 ARITY = 4
 
@@ -47,18 +50,20 @@ def msbfs_inverse_sums(
     out: f64_1d,
     per_source: ti.i32,
 ):
-    """Hop metric: bit-parallel multi-source BFS, 64 sources per batch.
+    """Hop metric: bit-parallel multi-source BFS, ``BATCH = 64 * WORDS`` sources per batch.
 
-    Bit ``j`` of ``vis[t, v]`` says source ``base + j`` has reached ``v``; one BFS level costs
-    one pass over the adjacency lists for all 64 sources of the batch (vertices already reached
-    by every source of the batch are skipped). ``vis``, ``front``, ``nxt``: scratch of shape
-    ``(n_slots, n)``. ``out`` (shape ``(n_src,)``) is overwritten: with ``per_source != 0`` each
-    entry is its source's sum; otherwise only the totals are needed and the whole batch's sum is
-    stored in the entry of its first source (others 0), which is cheaper (popcount per word).
+    Bit ``j`` of word ``w`` of ``vis[t, v * WORDS + w]`` says source ``base + 64 * w + j`` has
+    reached ``v``; one BFS level costs one pass over the adjacency lists for all ``BATCH``
+    sources of the batch (each neighbour index is read once for ``WORDS`` words; vertices
+    already reached by every source of the batch are skipped). ``vis``, ``front``, ``nxt``:
+    scratch of shape ``(n_slots, n * WORDS)``. ``out`` (shape ``(n_src,)``) is overwritten:
+    with ``per_source != 0`` each entry is its source's sum; otherwise only the totals are
+    needed and the whole batch's sum is stored in the entry of its first source (others 0),
+    which is cheaper (popcount per word).
     """
     n_src = sources.shape[0]
     n_slots = vis.shape[0]
-    n = vis.shape[1]
+    n = vis.shape[1] // WORDS
     n_batches = (n_src + BATCH - 1) // BATCH
     one = ti.u64(1)
     zero = ti.u64(0)
@@ -69,17 +74,22 @@ def msbfs_inverse_sums(
             while b < n_batches:
                 base = b * BATCH
                 cnt = ti.min(BATCH, n_src - base)
-                full = ~zero
-                if cnt < BATCH:
-                    full = (one << ti.u64(cnt)) - one
-                for v in range(n):
-                    vis[t, v] = zero
-                    front[t, v] = zero
+                full = ti.Vector([zero] * WORDS, dt=ti.u64)
+                for w in ti.static(range(WORDS)):
+                    c = ti.min(64, ti.max(0, cnt - 64 * w))
+                    if c == 64:
+                        full[w] = ~zero
+                    elif c > 0:
+                        full[w] = (one << ti.u64(c)) - one
+                for q in range(n * WORDS):
+                    vis[t, q] = zero
+                    front[t, q] = zero
                 for j in range(cnt):
                     s = sources[base + j]
-                    bit = one << ti.u64(j)
-                    vis[t, s] = vis[t, s] | bit
-                    front[t, s] = front[t, s] | bit
+                    q = s * WORDS + j // 64
+                    bit = one << ti.u64(j % 64)
+                    vis[t, q] = vis[t, q] | bit
+                    front[t, q] = front[t, q] | bit
                     out[base + j] = 0.0
                 total = 0.0
                 d = 0
@@ -90,28 +100,38 @@ def msbfs_inverse_sums(
                     active = 0
                     level_count = 0
                     for v in range(n):
-                        seen = vis[t, v]
-                        x = zero
-                        if seen != full:
-                            acc = zero
+                        seen = ti.Vector([zero] * WORDS, dt=ti.u64)
+                        done = 1
+                        for w in ti.static(range(WORDS)):
+                            seen[w] = vis[t, v * WORDS + w]
+                            if seen[w] != full[w]:
+                                done = 0
+                        x = ti.Vector([zero] * WORDS, dt=ti.u64)
+                        if done == 0:
+                            acc = ti.Vector([zero] * WORDS, dt=ti.u64)
                             for k in range(indptr[v], indptr[v + 1]):
-                                acc = acc | front[t, indices[k]]
-                            x = acc & ~seen
-                        nxt[t, v] = x
-                        if x != zero:
-                            active = 1
-                            vis[t, v] = seen | x
-                            if per_source != 0:
-                                while x != zero:
-                                    low = x & (~x + one)
-                                    j = 63 - ti.cast(ti.math.clz(low), ti.i32)
-                                    out[base + j] = out[base + j] + inv
-                                    x = x ^ low
-                            else:
-                                level_count += ti.cast(ti.math.popcnt(x), ti.i32)
+                                q = indices[k] * WORDS
+                                for w in ti.static(range(WORDS)):
+                                    acc[w] = acc[w] | front[t, q + w]
+                            for w in ti.static(range(WORDS)):
+                                x[w] = acc[w] & ~seen[w]
+                        for w in ti.static(range(WORDS)):
+                            xw = x[w]
+                            nxt[t, v * WORDS + w] = xw
+                            if xw != zero:
+                                active = 1
+                                vis[t, v * WORDS + w] = seen[w] | xw
+                                if per_source != 0:
+                                    while xw != zero:
+                                        low = xw & (~xw + one)
+                                        j = 64 * w + 63 - ti.cast(ti.math.clz(low), ti.i32)
+                                        out[base + j] = out[base + j] + inv
+                                        xw = xw ^ low
+                                else:
+                                    level_count += ti.cast(ti.math.popcnt(xw), ti.i32)
                     total += level_count * inv
-                    for v in range(n):
-                        front[t, v] = nxt[t, v]
+                    for q in range(n * WORDS):
+                        front[t, q] = nxt[t, q]
                 if per_source == 0:
                     out[base] = total
                 b += n_slots
@@ -231,6 +251,8 @@ def dial_inverse_sums(
     dlist: i32_1d,
     n_d: ti.i32,
     dd: f64_1d,
+    rank: i32_1d,
+    need: i32_1d,
     out: f64_1d,
 ):
     """Positive edge weights: shortest paths from each source with a bucket queue (Dial /
@@ -263,6 +285,14 @@ def dial_inverse_sums(
     depend on the order). All neighbours of a vertex of ``D`` are sources, so on return
     ``dd[j * n_d + k]`` is ``d(dlist[j], dlist[k])`` for ``j != k`` (``inf`` if unreachable;
     ``dd`` must be ``inf`` on entry), which completes the rows of ``D``.
+
+    Half rows (``need[i] >= 0``, with ``n_d == 0``): source ``i`` only sums over the vertices
+    ``v`` with ``rank[v] < rank[s]`` (each unordered pair is then counted once, by the endpoint
+    of higher rank), and its search stops at the first empty bucket after all of them are
+    processed (processed vertices are final once their bucket has emptied: later relaxations
+    start from larger distances; one queued again counts as unprocessed until processed
+    again). ``need[i]`` must be the number of such vertices reachable from ``s``;
+    ``need[i] = -1``: full rows.
     """
     n_src = sources.shape[0]
     n_slots = dist.shape[0] // n
@@ -297,11 +327,14 @@ def dial_inverse_sums(
                 prv[ol + s] = n
                 live = 1  # queued vertices
                 b = ti.i64(0)  # bucket being processed
+                left = need[i]
+                half = left >= 0
+                rs = rank[s]
                 while True:
                     sb = n + ti.cast(b & mask, ti.i32)
                     u = nxt[ol + sb]
                     if u >= n:  # bucket b is empty: find the next non-empty one
-                        if live == 0:
+                        if live == 0 or (half and left == 0):
                             break
                         while u >= n:
                             cur = b + 1
@@ -330,6 +363,8 @@ def dial_inverse_sums(
                     du = dist[o + u]
                     dist[o + u] = -du
                     live -= 1
+                    if half and rank[u] < rs:
+                        left -= 1
                     # relax u's row, then queue the improved neighbours at the back of their
                     # buckets
                     mm = 0
@@ -339,10 +374,14 @@ def dial_inverse_sums(
                         dx = dist[o + x]
                         better = nd < ti.abs(dx)
                         dist[o + x] = ti.select(better, nd, dx)
-                        cand[oc + mm] = x
+                        cand[oc + mm] = ti.select(dx < 0.0, ~x, x)  # ~x: x was processed
                         mm += ti.cast(better, ti.i32)
                     for j in range(mm):
                         x = cand[oc + j]
+                        if x < 0:  # a processed vertex queued again
+                            x = ~x
+                            if half and rank[x] < rs:
+                                left += 1
                         bx = ti.max(ti.cast(dist[o + x] * inv_delta, ti.i64), b)
                         q = ti.cast(bx & mask, ti.i32)
                         a = prv[ol + x]
@@ -360,10 +399,16 @@ def dial_inverse_sums(
                         bits[wq] = bits[wq] | (ti.cast(bx > b, ti.u64) << ti.cast(q & 63, ti.u64))
                 # processed vertices hold -d (< 0 off the source); unreached ones +inf
                 acc = 0.0
-                for v in range(n):
-                    dv = dist[o + v]
-                    if dv < 0.0:
-                        acc -= 1.0 / dv
+                if need[i] < 0:
+                    for v in range(n):
+                        dv = dist[o + v]
+                        if dv < 0.0:
+                            acc -= 1.0 / dv
+                else:
+                    for v in range(n):
+                        dv = dist[o + v]
+                        if dv < 0.0 and rank[v] < rs:
+                            acc -= 1.0 / dv
                 if n_d > 0:
                     for j in range(n_d):
                         dj = dist[o + dlist[j]]
