@@ -7,6 +7,10 @@ Efficiency (Latora-Marchiori) of a graph with n vertices::
 
 with ``d_jk`` the hop count (``metric="hop"``) or the length of a shortest path with Euclidean
 edge lengths (``metric="euclidean"``); unreachable pairs contribute 0 and ``n < 2`` gives 0.0.
+This is what the paper's words and networkx's ``global_efficiency`` define. The paper's
+equation (1) as printed, ``C(n, 2)^-1 * sum_{j != k} 1 / d_jk`` over *ordered* pairs, is exactly
+twice this; we follow the words (ratios and differences between families, hence every verdict,
+are the same either way).
 The all-pairs sums run in Taichi kernels (:mod:`fmnbench.kernels.paths`): one BFS or Dijkstra
 per source vertex, sources in parallel, on the graph relabelled along a space-filling curve
 (for memory locality); for the exact Euclidean efficiency the Dijkstras from an independent set
