@@ -65,6 +65,13 @@ def check_memory(n_points: int, name: str, bytes_per_point: int = BYTES_PER_POIN
                          "available")
 
 
+def estimate_text(n_points: int, bytes_per_point: int = BYTES_PER_POINT) -> str:
+    """A line stating the memory estimate of a run over ``n_points`` and what is available."""
+    have = available_memory()
+    return (f"memory estimate for N = {n_points}: about {_gb(n_points * bytes_per_point)} "
+            f"peak; {_gb(have) if have is not None else 'unknown'} available")
+
+
 def check_threads(threads: int | None) -> int | None:
     """``threads`` within 1 .. the CPU count (None: all cores), else a ValueError."""
     if threads is None:
