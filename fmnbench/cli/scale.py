@@ -33,8 +33,8 @@ def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_pro
     from fmnbench.experiments.scale import parse_n
     from fmnbench.limits import estimate_text
 
-    click.echo(estimate_text(max(parse_n(cfg["n"]))))  # parse_n refused what would not fit
     out_dir = results_dir(out_dir, "scale")  # checked before the work starts
+    click.echo(estimate_text(max(parse_n(cfg["n"]))))  # parse_n refused what would not fit
     summary = study.compute_fn()(cfg, out_dir, progress=not no_progress)
     paths = [Path(p) for p in study.plot_fn()(out_dir)]
     for r in summary["results"]:
