@@ -35,7 +35,7 @@ def count_fill(
     ``run(fill, ptrs, counts, outs)`` calls the kernel: ``ptrs`` and ``counts`` hold one
     array per list, ``outs`` one array per entry of ``outputs``, each given as
     ``(list_index, dtype)`` or ``(list_index, dtype, trailing_shape)``. ``run`` is not called
-    when ``n_rows`` is 0. In the counting pass the pointers and outputs are placeholders.
+    when ``n_rows`` is 0. In the counting pass the pointers and outputs are one-row stand-ins.
 
     Returns ``(ptrs, outs, counts)``: int64 row pointers of length ``n_rows + 1``, the output
     buffers (at least one row each, since Taichi needs non-empty arrays; the entries of list

@@ -12,7 +12,7 @@ LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
 
 
 def plot(out) -> list[str]:
-    """Draw ``out/scale.json`` (written by :func:`fmnbench.experiments.scale.run`) to
+    """Draw ``out/scale.json`` (written by the scaling study, `fmnbench scale`) to
     ``out/scale.png`` and ``.pdf``; returns the paths."""
     import json
 
