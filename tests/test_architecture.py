@@ -18,7 +18,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fmnbench"
 LAYERS = (
     ("fmnbench.validate", "fmnbench.limits", "fmnbench.runtime", "fmnbench.config",
      "fmnbench.graph", "fmnbench.csr", "fmnbench.seeds", "fmnbench.stats", "fmnbench.linkstats",
-     "fmnbench.trialdata", "fmnbench.io", "fmnbench.results", "fmnbench.configs"),
+     "fmnbench.trialdata", "fmnbench.io", "fmnbench.results", "fmnbench.executors",
+     "fmnbench.configs"),
     ("fmnbench.kernels",),
     ("fmnbench.tree",),
     ("fmnbench.baselines",),
@@ -39,7 +40,9 @@ def layer_of(module: str) -> int:
     best, layer = -1, None
     for i, names in enumerate(LAYERS):
         for name in names:
-            if (module == name or module.startswith(name + ".")) and len(name) > best:
+            # the package root names itself only (its submodules each need a layer)
+            prefix = module.startswith(name + ".") and name != "fmnbench"
+            if (module == name or prefix) and len(name) > best:
                 best, layer = len(name), i
     if layer is None:
         raise AssertionError(f"{module} is in no layer of LAYERS: add it (and to ARCHITECTURE.md)")
@@ -122,6 +125,11 @@ def test_plots_and_experiments_do_not_import_each_other():
 def test_import_resolution(source, expected):
     found = [t for _, t in imported_modules("fmnbench.experiments.fig1", False, ast.parse(source))]
     assert found == [expected]
+
+
+def test_a_module_outside_the_table_has_no_layer():
+    with pytest.raises(AssertionError, match="no layer"):
+        layer_of("fmnbench.brand_new_module")
 
 
 def test_the_check_catches_an_upward_import():
