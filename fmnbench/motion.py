@@ -284,12 +284,17 @@ class Simulation:
         r = p.goal_radius
         g = self.scenario.goals_xy
         if len(g) and moving.any():
-            idx = np.flatnonzero(moving)
-            a, b = self.x[idx], new[idx]
-            d = b - a
-            dd = np.einsum("ij,ij->i", d, d)
-            for c in g:
-                ac = c - a
+            moving_idx = np.flatnonzero(moving)
+            a0 = self.x[moving_idx]
+            d0 = new[moving_idx] - a0
+            reach = r + np.hypot(d0[:, 0], d0[:, 1])  # a segment within r of c starts
+            for c in g:                                # within r + its length of c
+                ac0 = c - a0
+                near = np.einsum("ij,ij->i", ac0, ac0) <= (reach * (1 + 1e-9) + 1e-300) ** 2
+                if not near.any():
+                    continue
+                idx, a, d, ac = moving_idx[near], a0[near], d0[near], ac0[near]
+                dd = np.einsum("ij,ij->i", d, d)
                 safe = np.where(dd > 0, dd, 1.0)
                 t = np.where(dd > 0, np.einsum("ij,ij->i", ac, d) / safe, 0.0)
                 t = np.clip(t, 0.0, 1.0)
