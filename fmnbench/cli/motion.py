@@ -37,8 +37,10 @@ def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_ev
     from tqdm import tqdm
 
     from fmnbench.motion import load_motion_config
-    from fmnbench.motion_report import run_and_save
+    from fmnbench.registry import STUDIES
     from fmnbench.results import results_dir
+
+    study = STUDIES["motion"]
 
     # One validation path (the motion schema) for the file and the options, before any output.
     cfg = load_motion_config(config_path, robots=robots, steps=steps, dt=dt, seed=seed,
@@ -48,14 +50,12 @@ def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_ev
     bar = tqdm(total=cfg["steps"] + 1, unit="step", desc=f"motion N={cfg['robots']}",
                disable=no_progress, mininterval=0.5)
     try:
-        summary = run_and_save(cfg, out, progress=bar)
+        summary = study.compute_fn()(cfg, out, progress=bar)
     finally:
         bar.close()
     written = ["trajectories.npz", "metrics.csv", "summary.json", "provenance.json"]
     if not no_plots:
-        from fmnbench.plots.motion import plot
-
-        written += sorted({Path(p).name for p in plot(out)})
+        written += sorted({Path(p).name for p in study.plot_fn()(out)})
     stage = summary["mean_stage_s"]
     click.echo(
         f"motion: N={cfg['robots']}, {cfg['steps']} steps in {summary['wall_s']:.1f} s; first "
