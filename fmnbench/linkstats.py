@@ -21,10 +21,15 @@ def edge_keys(edges: np.ndarray, n: int) -> np.ndarray:
     return e[:, 0] * np.int64(n) + e[:, 1]
 
 
+def _overlap(a: np.ndarray, b: np.ndarray) -> tuple[int, int]:
+    """(|a ∩ b|, |a ∪ b|) of two sorted unique key arrays."""
+    kept = int(np.intersect1d(a, b, assume_unique=True).size)
+    return kept, len(a) + len(b) - kept
+
+
 def jaccard(a: np.ndarray, b: np.ndarray) -> float:
     """|a ∩ b| / |a ∪ b| of two sorted unique key arrays (1 for two empty sets)."""
-    kept = int(np.intersect1d(a, b, assume_unique=True).size)
-    union = len(a) + len(b) - kept
+    kept, union = _overlap(a, b)
     return kept / union if union else 1.0
 
 
@@ -34,8 +39,7 @@ def churn(prev_keys, keys) -> dict:
     if prev_keys is None:
         nan = float("nan")
         return dict(kept=nan, added=nan, removed=nan, jaccard=nan, survival=nan)
-    kept = int(np.intersect1d(prev_keys, keys, assume_unique=True).size)
-    union = len(prev_keys) + len(keys) - kept
+    kept, union = _overlap(prev_keys, keys)
     return dict(kept=kept, added=len(keys) - kept, removed=len(prev_keys) - kept,
                 jaccard=kept / union if union else 1.0,
                 survival=kept / len(prev_keys) if len(prev_keys) else 1.0)
