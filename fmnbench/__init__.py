@@ -25,7 +25,7 @@ from .metrics import (
 )
 from .multipole import FMMResult, direct, fmm
 from .network import fmn
-from .r3 import r3
+from .protection import r3
 from .runtime import configure
 from .tree import QuadTree, leaf_size_for_eps, quadtree
 

@@ -25,7 +25,7 @@ LAYERS = (
     ("fmnbench.baselines",),
     ("fmnbench.multipole", "fmnbench.network"),
     ("fmnbench.metrics",),
-    ("fmnbench.domains", "fmnbench.r3"),  # local domains; R3 protection LP and reconfiguration
+    ("fmnbench.domains", "fmnbench.protection_lp", "fmnbench.protection"),  # domains; R3
     ("fmnbench",),  # the public API (re-exports of the layers below)
     ("fmnbench.scenario",),
     ("fmnbench.motion", "fmnbench.motion_run", "fmnbench.motion_report", "fmnbench.dynamics"),

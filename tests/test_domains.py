@@ -7,7 +7,7 @@ import pytest
 
 import fmnbench as fb
 from fmnbench.domains import augment, induced
-from fmnbench.r3 import edge_connectivity
+from fmnbench.protection import edge_connectivity
 
 
 @pytest.fixture(scope="module")

@@ -1,18 +1,25 @@
-"""R3 (fmnbench.r3) against independent oracles: hand-derived μ of a ring and of a complete
-graph, the robust LP written out with one constraint per failure set (the vertices of
-{y ∈ [0,1]^L : Σy ≤ F} are the 0/1 vectors with at most F ones) for grids and random graphs, and
-the invariants of the reconfigured flows for every failure set of small graphs."""
+"""R3 (fb.r3, in fmnbench.protection) against independent oracles: hand-derived μ of a ring
+and of a complete graph, the robust LP written out with one constraint per failure set (the
+vertices of {y ∈ [0,1]^L : Σy ≤ F} are the 0/1 vectors with at most F ones) for grids and random
+graphs, and the invariants of the reconfigured flows for every failure set of small graphs; the
+reduced forms of the LP (fmnbench.protection_lp) against the LP written verbatim and the
+enumerated one, and the detour max-flow kernel against networkx."""
 
 from __future__ import annotations
 
 import itertools
 
+import networkx as nx
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 import fmnbench as fb
-from fmnbench.r3 import edge_connectivity, failure_sets, min_mlu, uniform_demand
+from fmnbench.domains import augment
+from fmnbench.protection import edge_connectivity, failure_sets, min_mlu, uniform_demand
+from fmnbench.protection_lp import _Detours
 
 
 def ring(n):
@@ -248,7 +255,7 @@ def test_no_protection_loses_what_crossed_the_failed_link():
     d = np.zeros((5, 5))
     d[0, 2] = 0.1
     plan = fb.r3(g, d, F=1)
-    from fmnbench.r3 import delivered_without_protection
+    from fmnbench.protection import delivered_without_protection
 
     used = [k for k in range(g.n_edges) if plan.base[0, 2 * k] + plan.base[0, 2 * k + 1] > 0]
     unused = [k for k in range(g.n_edges) if k not in used]
@@ -257,3 +264,121 @@ def test_no_protection_loses_what_crossed_the_failed_link():
         assert delivered_without_protection(plan, [k]) == pytest.approx(1 - frac_through[k])
     for k in unused:
         assert delivered_without_protection(plan, [k]) == pytest.approx(1.0)
+
+
+# ---- the reduced forms (symmetric demand) and the detour kernel ---------------------------
+def symmetric_demand(n, seed, scale=0.1):
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(0, scale, (n, n))
+    d = d + d.T
+    np.fill_diagonal(d, 0)
+    return d
+
+
+def fmn_domain(n, seed, F):
+    """The FMN of ``n`` uniform points, augmented to F + 1 edge connectivity."""
+    pts = np.random.default_rng(seed).uniform(size=(n, 2))
+    g = fb.fmn(pts, leaf_size=4)
+    if edge_connectivity(g) < F + 1:
+        g, _, _ = augment(g, F + 1)
+    return g
+
+
+@pytest.mark.parametrize("g, F", [(grid(2, 3), 1), (grid(3, 3), 1), (ring(6), 1),
+                                  (complete(5), 1), (complete(5), 2), (complete(5), 3)])
+def test_symmetric_demand_matches_enumerated_robust_lp(g, F):
+    d = symmetric_demand(g.n_nodes, 11)
+    cap = np.random.default_rng(12).uniform(0.5, 2.0, g.n_edges)
+    plan = fb.r3(g, d, F=F, capacity=cap)
+    assert plan.symmetric
+    assert plan.mu == pytest.approx(enumerated_mu(g, d, F, cap), rel=1e-7, abs=1e-9)
+
+
+@pytest.mark.parametrize("n, seed, F", [(12, 0, 1), (16, 1, 1), (20, 2, 1), (12, 3, 2),
+                                        (14, 4, 2)])
+def test_reduced_equals_verbatim_on_fmn_domains(n, seed, F):
+    g = fmn_domain(n, seed, F)
+    d = uniform_demand(g.n_nodes, 0.3)
+    cap = np.random.default_rng(seed).uniform(0.5, 2.0, g.n_edges)
+    fast = fb.r3(g, d, F=F, capacity=cap)
+    slow = fb.r3(g, d, F=F, capacity=cap, reduce=False)
+    assert fast.symmetric and not slow.symmetric
+    assert fast.mu == pytest.approx(slow.mu, rel=1e-7)
+    assert fast.n_variables < slow.n_variables * (0.5 if F == 1 else 0.7)
+
+
+@pytest.mark.parametrize("g, F", [(grid(3, 3), 1), (complete(5), 2), (complete(6), 1)])
+def test_reduced_plans_reconfigure_correctly(g, F):
+    """Every failure set: conservation, nothing on failed links, <= μ cap when μ <= 1, never
+    below the re-solved optimum (the checks of test_r3, on plans of the reduced forms)."""
+    d = symmetric_demand(g.n_nodes, 5, 0.02)
+    cap = np.random.default_rng(6).uniform(1.0, 2.0, g.n_edges)
+    plan = fb.r3(g, d, F=F, capacity=cap)
+    assert plan.symmetric and (plan.mu <= 1 or g.n_nodes == 9)  # K5, K6: the bound is checked
+    sets, _ = failure_sets(g.n_edges, F, limit=10_000)
+    for s in sets:
+        _check_after_failure(plan, g, d, s, cap)
+
+
+def test_cut_plan_protection_is_unit_detours():
+    """Each protection flow of the cutting-plane plan is a unit flow around its own link, and
+    π is the largest load a single link's detour puts on each link."""
+    g = fmn_domain(18, 7, 1)
+    cap = np.random.default_rng(8).uniform(0.5, 2.0, g.n_edges)
+    plan = fb.r3(g, uniform_demand(g.n_nodes, 0.2), F=1, capacity=cap)
+    n, L = g.n_nodes, g.n_edges
+    N = np.zeros((n, 2 * L))
+    for k, (i, j) in enumerate(g.edges.tolist()):
+        N[i, 2 * k], N[j, 2 * k], N[j, 2 * k + 1], N[i, 2 * k + 1] = 1, -1, 1, -1
+    P = plan.protection
+    for b in range(2 * L):
+        want = np.zeros(n)
+        want[np.flatnonzero(N[:, b] == 1)] = 1
+        want[np.flatnonzero(N[:, b] == -1)] = -1
+        np.testing.assert_allclose(N @ P[b], want, atol=1e-9)
+        assert P[b, 2 * (b // 2)] == 0 and P[b, 2 * (b // 2) + 1] == 0
+    per_link = P[0::2][:, 0::2] + P[0::2][:, 1::2]  # [l, k]: detour of l on link k
+    np.testing.assert_allclose(plan.pi[0::2], (per_link * cap[:, None]).max(0), atol=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(6, 14), st.integers(0, 10**6), st.booleans())
+def test_detour_max_flows_match_networkx(n, seed, duplicate_caps):
+    """Max flow around every link (capped at its target) and the min cut it reports, against
+    networkx on random 2-edge-connected graphs; capacities all equal when ``duplicate_caps``."""
+    g = fmn_domain(n, seed, 1)
+    rng = np.random.default_rng(seed)
+    L = g.n_edges
+    capacity = np.full(L, 0.3) if duplicate_caps else rng.uniform(0.0, 1.0, L)
+    target = rng.uniform(0.2, 3.0, L)
+    flow, value, side = _Detours(g.edges, g.n_nodes, target)(capacity)
+    for l, (i, j) in enumerate(g.edges.tolist()):
+        G = nx.Graph()
+        G.add_nodes_from(range(g.n_nodes))
+        for k, (u, v) in enumerate(g.edges.tolist()):
+            if k != l:
+                G.add_edge(u, v, capacity=capacity[k])
+        best = nx.maximum_flow_value(G, i, j)
+        assert value[l] == pytest.approx(min(best, target[l]), rel=1e-9, abs=1e-12)
+        assert abs(flow[l, l]) == 0 and (np.abs(flow[l]) <= capacity * (1 + 1e-12)).all()
+        net = np.zeros(g.n_nodes)  # out - in per vertex: value[l] leaves i, arrives at j
+        np.add.at(net, g.edges[:, 0], flow[l])
+        np.add.at(net, g.edges[:, 1], -flow[l])
+        want = np.zeros(g.n_nodes)
+        want[i], want[j] = value[l], -value[l]
+        np.testing.assert_allclose(net, want, atol=1e-12)
+        if value[l] < target[l] * (1 - 1e-9):  # short: side is the source side of a min cut
+            S = side[l].astype(bool)
+            assert S[i] and not S[j]
+            crossing = [k for k, (u, v) in enumerate(g.edges.tolist())
+                        if k != l and S[u] != S[v]]
+            assert capacity[crossing].sum() == pytest.approx(best, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("F, reduce", [(1, True), (2, True), (1, False), (3, False)])
+def test_lp_variables_counts_what_is_solved(F, reduce):
+    from fmnbench.protection_lp import lp_variables
+
+    g = complete(5)
+    plan = fb.r3(g, uniform_demand(5, 0.2), F=F, reduce=reduce)
+    assert plan.n_variables == lp_variables(5, g.n_edges, F, symmetric=reduce)

@@ -52,7 +52,7 @@ _RUN = {
     "recompute_sets": Field("int", 4, at_least(0)),
     "timing_sizes": Field("str", "10,25,50,100,200"),
     "timing_F": Field("str", "1,2,3"),
-    "lp_max_variables": Field("int", 400000, at_least(1)),
+    "lp_max_variables": Field("int", 150000, at_least(1)),
     "workers": Field("int", 0, at_least(0), help="processes for the domains; 0: CPU count"),
 }
 SCHEMA = {"title": Field("str", ""), "run": _RUN,
@@ -147,7 +147,7 @@ def family_graphs(points, tree, run: dict, families) -> dict:
 def _domain_rows(sub, run, F):
     """λ, connectivity for F = 1..3 and the augmentation (edges, energy) to F+1."""
     from ..domains import augment
-    from ..r3 import edge_connectivity
+    from ..protection import edge_connectivity
 
     lam = edge_connectivity(sub)
     aug = None
@@ -160,7 +160,7 @@ def _domain_rows(sub, run, F):
 
 def _protect(sub, cap, d, F, run, gen):
     """R3 on one local subgraph: plan row and failure rows."""
-    from ..r3 import delivered_without_protection, failure_sets, min_mlu, r3
+    from ..protection import delivered_without_protection, failure_sets, min_mlu, r3
 
     plan = r3(sub, d, F=F, capacity=cap)
     sets, sampled = failure_sets(sub.n_edges, F, run["failure_sets"], gen)
@@ -179,7 +179,7 @@ def _protect(sub, cap, d, F, run, gen):
 
 def _domain_job(task):
     """R3 on one protected local subgraph, for every capacity model (runs in a worker)."""
-    from ..r3 import uniform_demand
+    from ..protection import uniform_demand
 
     run, caps, entropy, key, fi, k, augmented, target = task
     d = uniform_demand(target.n_nodes, run["load"])
@@ -194,22 +194,32 @@ def _domain_job(task):
     return plan_rows, fail_rows
 
 
+def _indexed(job):
+    """``(i, fn(task))`` for ``job = (fn, i, task)``: lets results come back in any order."""
+    fn, i, task = job
+    return i, fn(task)
+
+
 def _map(fn, tasks, workers: int, progress=None):
-    """``map(fn, tasks)`` in order, over ``workers`` processes (forked) when > 1."""
+    """``map(fn, tasks)`` in order, over ``workers`` spawned processes when > 1 (Taichi, which
+    the detour kernel of R3 uses, hangs in a forked child)."""
     if workers <= 1 or len(tasks) < 2:
         for t in tasks:
             yield fn(t)
             if progress is not None:
                 progress.update(1)
         return
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
+    from ..executors import ExecutorSpec
 
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
-        for res in pool.map(fn, tasks, chunksize=1):
-            yield res
-            if progress is not None:
-                progress.update(1)
+    done, nxt = {}, 0
+    spec = ExecutorSpec("processes", workers=min(workers, len(tasks)), threads=1)
+    for _, (i, res) in spec.map(_indexed, [(fn, i, t) for i, t in enumerate(tasks)]):
+        done[i] = res
+        if progress is not None:
+            progress.update(1)
+        while nxt in done:
+            yield done.pop(nxt)
+            nxt += 1
 
 
 def compute_trial(run: dict, trial: int, progress=None) -> dict:
@@ -273,7 +283,8 @@ def timing_study(run: dict, progress=None) -> list[dict]:
     would exceed ``lp_max_variables`` are skipped and reported."""
     from ..domains import augment, induced
     from ..network import fmn
-    from ..r3 import edge_connectivity, min_mlu, r3, uniform_demand
+    from ..protection import edge_connectivity, min_mlu, r3, uniform_demand
+    from ..protection_lp import lp_variables
     from ..scenario import load_scenario
     from ..seeds import rng
 
@@ -292,8 +303,8 @@ def timing_study(run: dict, progress=None) -> list[dict]:
             if lam < F + 1:
                 target, extra, _ = augment(sub, F + 1)
                 added = len(extra)
-            A, L, n = 2 * target.n_edges, target.n_edges, target.n_nodes
-            nvar = n * A + A * A + 1 + A + A * L
+            n = target.n_nodes
+            nvar = lp_variables(n, target.n_edges, F)
             row.update(links=target.n_edges, augmented_edges=added, variables=nvar)
             if nvar > run["lp_max_variables"]:
                 row["skipped"] = f"LP has {nvar} variables > lp_max_variables"

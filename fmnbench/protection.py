@@ -13,8 +13,9 @@ arcs: ``2k`` is i→j and ``2k+1`` is j→i, each with capacity ``cap[k]``. For 
 
 The last two rows are the LP dual of the worst case max Σ_l y_l cap[l] (p[2l, a] + p[2l+1, a])
 over y ∈ [0, 1]^L, Σ y ≤ F (each failed link rerouting up to its capacity both ways), so μ
-bounds the load of every arc under any ≤ F link failures (when μ ≤ 1). The matrices are built
-with :mod:`scipy.sparse` Kronecker products (no loop over variables) and solved by HiGHS.
+bounds the load of every arc under any ≤ F link failures (when μ ≤ 1). The LP, and the reduced
+forms with the same optimum used for a symmetric demand, are built and solved in
+:mod:`fmnbench.protection_lp` (scipy.sparse matrices, HiGHS through highspy).
 
 Online reconfiguration (R3's rule): when arc e fails, every remaining flow x (the base flows
 and the protection flows of the other arcs) becomes x + x(e) ξ_e with x(e) = 0, where
@@ -33,7 +34,7 @@ import numpy as np
 from .graph import Graph
 
 __all__ = ["R3Plan", "FailureResult", "r3", "min_mlu", "check_demand", "check_capacity",
-           "uniform_demand", "edge_connectivity", "incidence", "delivered_without_protection",
+           "uniform_demand", "edge_connectivity", "delivered_without_protection",
            "failure_sets"]
 
 #: Below this, 1 − p_e(e) means p_e has no path left around e (more than F failures).
@@ -106,36 +107,6 @@ def edge_connectivity(graph: Graph) -> int:
     return int(nx.edge_connectivity(g))
 
 
-# ---- LP matrices ----------------------------------------------------------------------------
-def incidence(edges: np.ndarray, n: int):
-    """Node-arc incidence (n × 2E, CSR): +1 at each arc's tail, −1 at its head; and the tails
-    and heads of the arcs (arc 2k = i→j, 2k+1 = j→i)."""
-    import scipy.sparse as sp
-
-    tail = np.empty(2 * len(edges), np.int64)
-    head = np.empty_like(tail)
-    tail[0::2], head[0::2] = edges[:, 0], edges[:, 1]
-    tail[1::2], head[1::2] = edges[:, 1], edges[:, 0]
-    a = np.arange(tail.size)
-    N = sp.csr_matrix((np.r_[np.ones(a.size), -np.ones(a.size)], (np.r_[tail, head], np.r_[a, a])),
-                      shape=(n, a.size))
-    return N, tail, head
-
-
-def _conservation(N, d: np.ndarray, dests: np.ndarray):
-    """Rows of f's conservation (one per destination t and vertex v ≠ t) and their right side."""
-    import scipy.sparse as sp
-
-    n = N.shape[0]
-    T = dests.size
-    keep = np.ones((T, n), bool)
-    keep[np.arange(T), dests] = False
-    rows = np.flatnonzero(keep.ravel())
-    A = sp.kron(sp.identity(T, format="csr"), N, format="csr")[rows]
-    b = d[:, dests].T.ravel()[rows]
-    return A, b
-
-
 @dataclass(frozen=True, eq=False)
 class FailureResult:
     """The routing after ``failed`` links went down and R3 reconfigured.
@@ -143,7 +114,8 @@ class FailureResult:
     ``flows`` (T × 2E): base flow per destination; ``destinations`` (T,); ``arc_load`` (2E,) =
     ``flows.sum(0)``; ``mlu``: max arc load / capacity; ``delivered``: fraction of the demand
     still delivered (1 unless a protection flow had no path left, i.e. more than F failures);
-    ``seconds``: wall time of the reconfiguration."""
+    ``seconds``: wall time of the reconfiguration; ``protection`` (2E × 2E): the protection
+    flows after it (assembled on first use)."""
 
     failed: tuple
     flows: np.ndarray
@@ -151,8 +123,16 @@ class FailureResult:
     arc_load: np.ndarray
     mlu: float
     delivered: float
-    protection: np.ndarray = field(repr=False)
-    seconds: float = 0.0
+    seconds: float
+    _plan_protection: np.ndarray = field(repr=False)
+    _changed: tuple = field(repr=False)  # (protection rows, their new values)
+
+    @property
+    def protection(self) -> np.ndarray:
+        out = self._plan_protection.copy()
+        rows, values = self._changed
+        out[rows] = values
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,6 +154,17 @@ class R3Plan:
     solve_seconds: float
     n_variables: int
     n_constraints: int
+    symmetric: bool = False  # solved in the reduced form for a symmetric demand
+
+    def __post_init__(self):
+        # Failover reads the flows as one matrix (base rows, then protection rows) and looks
+        # links up by their end points; both are built once here, not per failure.
+        stacked = np.vstack([self.base, self.protection])
+        stacked.setflags(write=False)
+        object.__setattr__(self, "_stacked", stacked)
+        object.__setattr__(self, "_arc_capacity", np.repeat(self.capacity, 2))
+        object.__setattr__(self, "_index", {(i, j): k for k, (i, j)
+                                            in enumerate(self.graph.edges.tolist())})
 
     @property
     def arc_capacity(self) -> np.ndarray:
@@ -182,15 +173,13 @@ class R3Plan:
     def links(self, failed) -> list[int]:
         """Link indices of ``failed`` (pairs (i, j) in either order); ValueError for a pair that
         is not a link or is named twice."""
-        edges = self.graph.edges
-        index = {(int(i), int(j)): k for k, (i, j) in enumerate(edges.tolist())}
         out = []
         for pair in failed:
             try:
                 i, j = (int(v) for v in pair)
             except (TypeError, ValueError):
                 raise ValueError(f"a failed link must be a pair (i, j); got {pair!r}") from None
-            k = index.get((min(i, j), max(i, j)))
+            k = self._index.get((min(i, j), max(i, j)))
             if k is None:
                 raise ValueError(f"({i}, {j}) is not a link of the graph")
             if k in out:
@@ -200,50 +189,64 @@ class R3Plan:
 
     def fail(self, failed) -> FailureResult:
         """Fail the links ``failed`` (an iterable of (i, j)) one after another and reconfigure
-        by R3's rule; the plan itself is unchanged."""
+        by R3's rule; the plan itself is unchanged.
+
+        Only the flows that cross a failed arc, and the failed arcs' own protection flows (the
+        ξ's), ever change: a step rewrites only the flows on its arc, so a flow that crosses no
+        failed arc is never touched and never starts to cross one. The update runs on those
+        rows, copied out of the plan."""
         links = self.links(failed)
         t0 = time.perf_counter()
+        S = self._stacked  # rows: T base flows, then 2E protection flows
         T = self.base.shape[0]
-        X = np.vstack([self.base, self.protection])  # rows: T base flows, then 2E protections
-        total = float(self.demand.sum())
+        arcs = np.array([a for k in links for a in (2 * k, 2 * k + 1)], np.int64)
+        touched = S[:, arcs].any(axis=1)
+        touched[T + arcs] = True
+        rows = np.flatnonzero(touched)
+        W = S[rows]
+        n_base = int(np.searchsorted(rows, T))
+        own = np.searchsorted(rows, T + arcs)  # local rows of the failed arcs' protection
         lost = 0.0
-        dead = np.zeros(X.shape[1], bool)
-        for k in links:
-            for e in (2 * k, 2 * k + 1):
-                lost += _reroute(X, T + e, e, T)
-                dead[e] = True
-                X[T + e] = 0.0  # the failed arc's own protection is gone
-        flows = X[:T]
+        for e, row_e in zip(arcs.tolist(), own.tolist()):
+            lost += _reroute(W, row_e, e, n_base)
+            W[row_e] = 0.0  # the failed arc's own protection is gone
+        flows = self.base.copy()
+        flows[rows[:n_base]] = W[:n_base]
         load = flows.sum(0)
+        mlu = float((load / self._arc_capacity).max())
         seconds = time.perf_counter() - t0
+        total = float(self.demand.sum())
         return FailureResult(tuple(map(tuple, self.graph.edges[links].tolist())), flows,
-                             self.destinations, load, float((load / self.arc_capacity).max()),
-                             1.0 - lost / total, X[T:], seconds)
+                             self.destinations, load, mlu, 1.0 - lost / total, seconds,
+                             self.protection, (rows[n_base:] - T, W[n_base:]))
 
 
 def _reroute(X: np.ndarray, row_e: int, e: int, n_base: int) -> float:
     """One R3 step in place: move every row's traffic on arc ``e`` onto ξ_e (row ``row_e`` of
-    ``X``). Returns the base traffic lost when ξ_e does not exist."""
-    xi = X[row_e].copy()
+    ``X``; rows below ``n_base`` are base flows). Returns the base traffic lost when ξ_e does
+    not exist."""
+    col = X[:, e]  # a view: zeroing it takes e out of every flow
+    users = np.flatnonzero(col)
+    xi = X[row_e]
     stay = 1.0 - xi[e]
-    xi[e] = 0.0
-    users = np.flatnonzero(X[:, e] > 0)
-    users = users[users != row_e]
-    amount = X[users, e].copy()
-    X[:, e] = 0.0
+    amount = col[users]
+    col[:] = 0.0
+    keep = users != row_e
+    users, amount = users[keep], amount[keep]
     if stay <= _DEAD:
         return float(amount[users < n_base].sum())
     cols = np.flatnonzero(xi)
-    X[np.ix_(users, cols)] += np.outer(amount, xi[cols] / stay)
+    X[users[:, None], cols] += amount[:, None] * (xi[cols] / stay)
     return 0.0
 
 
-def r3(graph: Graph, demand, F: int = 1, capacity=1.0) -> R3Plan:
+def r3(graph: Graph, demand, F: int = 1, capacity=1.0, *, reduce: bool = True) -> R3Plan:
     """Solve R3's offline LP (module docstring) for ``graph``, ``demand`` (n×n) and ``F`` link
     failures; ``capacity`` per link (scalar or (E,)). Refuses a graph that is not
-    (F+1)-edge-connected (ValueError naming λ and F)."""
-    import scipy.sparse as sp
-
+    (F+1)-edge-connected (ValueError naming λ and F). A symmetric demand is solved in a
+    reduced form with the same optimum (:mod:`fmnbench.protection_lp`: cutting planes for
+    F = 1, the symmetric LP for F >= 2) unless ``reduce`` is False; any other demand in the
+    form written above."""
     graph = _check_graph(graph)
     F = _check_f(F)
     n, L = graph.n_nodes, graph.n_edges
@@ -255,57 +258,26 @@ def r3(graph: Graph, demand, F: int = 1, capacity=1.0) -> R3Plan:
                          f"F + 1 = {F + 1} (F = {F}); R3 cannot protect every set of F link "
                          "failures (augment the graph or lower F)")
 
+    from .protection_lp import lp_full, lp_symmetric, solve_lp, solve_one_failure
+
     t0 = time.perf_counter()
-    A = 2 * L
-    N, tail, head = incidence(graph.edges, n)
+    symmetric = bool(reduce) and bool(np.array_equal(d, d.T))
     dests = np.flatnonzero(d.sum(0) > 0)
-    T = dests.size
-    acap = np.repeat(cap, 2)
-    # Variable blocks: f (T*A) | p (A*A, row b then arc a) | mu | pi (A) | lam (A*L, a then l)
-    nf, np_, nl = T * A, A * A, A * L
-    o_p, o_mu, o_pi, o_lam = nf, nf + np_, nf + np_ + 1, nf + np_ + 1 + A
-    nvar = o_lam + nl
-
-    Af, bf = _conservation(N, d, dests)
-    Ap = sp.kron(sp.identity(A, format="csr"), N, format="csr")
-    bp = np.zeros((A, n))
-    bp[np.arange(A), tail] = 1.0
-    bp[np.arange(A), head] = -1.0
-    A_eq = sp.block_diag([Af, Ap], format="csr")
-    A_eq.resize(A_eq.shape[0], nvar)
-    b_eq = np.r_[bf, bp.ravel()]
-
-    # Arc rows: sum_t f[t,a] + F pi[a] + sum_l lam[a,l] - cap(a) mu <= 0
-    a_idx = np.arange(A)
-    r1 = np.r_[np.tile(a_idx, T), a_idx, a_idx, np.repeat(a_idx, L)]
-    c1 = np.r_[np.arange(nf), np.full(A, o_mu), o_pi + a_idx, o_lam + np.arange(nl)]
-    v1 = np.r_[np.ones(nf), -acap, np.full(A, float(F)), np.ones(nl)]
-    # Link rows (a, l): cap[l] (p[2l,a] + p[2l+1,a]) - pi[a] - lam[a,l] <= 0
-    aa, ll = np.repeat(a_idx, L), np.tile(np.arange(L), A)
-    row2 = A + aa * L + ll
-    r2 = np.r_[row2, row2, row2, row2]
-    c2 = np.r_[o_p + (2 * ll) * A + aa, o_p + (2 * ll + 1) * A + aa, o_pi + aa, o_lam + aa * L + ll]
-    v2 = np.r_[cap[ll], cap[ll], -np.ones(2 * aa.size)]
-    A_ub = sp.csr_matrix((np.r_[v1, v2], (np.r_[r1, r2], np.r_[c1, c2])), shape=(A + A * L, nvar))
-    b_ub = np.zeros(A + A * L)
-
-    c = np.zeros(nvar)
-    c[o_mu] = 1.0
-    ub = np.full(nvar, np.inf)
-    own = (np.arange(A)[:, None] // 2) == (np.arange(A)[None, :] // 2)  # p_b on b's own link
-    ub[o_p:o_mu][own.ravel()] = 0.0
-    t1 = time.perf_counter()
-    from scipy.optimize import linprog
-
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq,
-                  bounds=np.column_stack([np.zeros(nvar), ub]), method="highs")
-    if res.status != 0:
-        raise RuntimeError(f"HiGHS did not solve the R3 LP: {res.message}")
+    if symmetric and F == 1:
+        mu, base, protection, pi, nvar, nrows, _ = solve_one_failure(graph, d, cap)
+        t1 = t0  # the master's matrices are built as part of the method
+    else:
+        lp = lp_symmetric(graph, d, F, cap) if symmetric else lp_full(graph, d, F, cap)
+        c, A_ub, A_eq, b_eq, ub, unpack = lp
+        t1 = time.perf_counter()
+        status, x = solve_lp(c, A_ub, A_eq, b_eq, ub)
+        if status != "Optimal":
+            raise RuntimeError(f"HiGHS did not solve the R3 LP: {status}")
+        mu, base, protection, pi = unpack(np.maximum(x, 0.0))
+        nvar, nrows = c.size, A_eq.shape[0] + A_ub.shape[0]
     t2 = time.perf_counter()
-    x = np.maximum(res.x, 0.0)
-    return R3Plan(graph, d, F, cap, float(res.x[o_mu]), x[:nf].reshape(T, A), dests,
-                  x[o_p:o_mu].reshape(A, A), x[o_pi:o_lam], t1 - t0, t2 - t1, nvar,
-                  A_eq.shape[0] + A_ub.shape[0])
+    return R3Plan(graph, d, F, cap, float(mu), base, dests, protection, pi, t1 - t0, t2 - t1,
+                  nvar, nrows, symmetric)
 
 
 def delivered_without_protection(plan: R3Plan, links) -> float:
@@ -314,6 +286,8 @@ def delivered_without_protection(plan: R3Plan, links) -> float:
     proportion to the base flow, and what enters a failed arc is lost. Per destination t the
     arrival probability s solves s = P s + e_t (P: the split fractions on the surviving arcs)."""
     n = plan.graph.n_nodes
+    from .protection_lp import incidence
+
     _, tail, head = incidence(plan.graph.edges, n)
     alive = np.ones(tail.size, bool)
     for k in links:
@@ -344,8 +318,6 @@ def min_mlu(graph: Graph, demand, capacity=1.0, failed=()) -> tuple[float, float
     """The optimal (minimum) maximum link utilisation of ``demand`` on ``graph`` without the
     links ``failed`` (pairs (i, j)): a destination-aggregated multicommodity flow LP, solved by
     HiGHS. Returns ``(mlu, seconds)`` (``inf`` when some demand can no longer be routed)."""
-    import scipy.sparse as sp
-
     graph = _check_graph(graph)
     n, L = graph.n_nodes, graph.n_edges
     d = check_demand(demand, n)
@@ -359,30 +331,16 @@ def min_mlu(graph: Graph, demand, capacity=1.0, failed=()) -> tuple[float, float
             raise ValueError(f"({i}, {j}) is not a link of the graph")
         down[k] = True
     keep = np.flatnonzero(~down)
-    edges = graph.edges[keep]
-    A = 2 * len(keep)
-    N, _, _ = incidence(edges, n)
-    dests = np.flatnonzero(d.sum(0) > 0)
-    T = dests.size
-    Af, bf = _conservation(N, d, dests)
-    nf = T * A
-    A_eq = sp.hstack([Af, sp.csr_matrix((Af.shape[0], 1))], format="csr")
-    a_idx = np.arange(A)
-    A_ub = sp.csr_matrix((np.r_[np.ones(nf), -np.repeat(cap[keep], 2)],
-                          (np.r_[np.tile(a_idx, T), a_idx], np.r_[np.arange(nf), np.full(A, nf)])),
-                         shape=(A, nf + 1))
-    c = np.zeros(nf + 1)
-    c[-1] = 1.0
-    from scipy.optimize import linprog
+    from .protection_lp import min_mlu_lp, solve_lp
 
-    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(A), A_eq=A_eq, b_eq=bf, bounds=(0, None),
-                  method="highs")
+    c, A_ub, A_eq, bf = min_mlu_lp(graph.edges[keep], n, d, cap[keep])
+    status, x = solve_lp(c, A_ub, A_eq, bf, np.full(c.size, np.inf))
     seconds = time.perf_counter() - t0
-    if res.status == 2:  # infeasible: a destination cut off
+    if status == "Infeasible":  # a destination cut off
         return float("inf"), seconds
-    if res.status != 0:
-        raise RuntimeError(f"HiGHS did not solve the LP: {res.message}")
-    return float(res.x[-1]), seconds
+    if status != "Optimal":
+        raise RuntimeError(f"HiGHS did not solve the LP: {status}")
+    return float(x[-1]), seconds
 
 
 def failure_sets(n_links: int, F: int, limit: int, rng=None) -> tuple[list[tuple], bool]:
