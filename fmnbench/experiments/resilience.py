@@ -293,6 +293,11 @@ def timing_study(run: dict, progress=None) -> list[dict]:
     g = fmn(pts, eps=run["eps"], extra_points=scen.charges()[0])
     centre = np.median(pts, axis=0)
     near = np.argsort(np.hypot(*(pts - centre).T), kind="stable")
+    # The first F = 1 plan in a process compiles the detour kernel: pay it before timing.
+    from ..graph import Graph
+
+    k4 = Graph.from_edges(np.eye(4, 2), [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
+    r3(k4, uniform_demand(4, run["load"]), F=1)
     rows = []
     for size in _ints(run["timing_sizes"], "timing_sizes"):
         sub = induced(g, np.sort(near[:min(size, len(pts))]))

@@ -159,7 +159,11 @@ def _timing(plt, out, summary):
     axes[0].set_ylabel("LP build + solve (s)")
     axes[1].axhline(1.0, color="k", lw=0.7, ls="--")
     axes[1].set_ylabel("after one link failure (ms)")
-    skipped = sorted({r["size"] for r in summary["timing"] if "skipped" in r})
+    skipped_F = {}
+    for r in summary["timing"]:
+        if "skipped" in r:
+            skipped_F.setdefault(r["size"], []).append(str(r["F"]))
+    skipped = [f"{size} (F = {', '.join(Fs)})" for size, Fs in sorted(skipped_F.items())]
     from matplotlib.ticker import NullLocator
 
     ticks = sorted({r["size"] for r in rows})
@@ -172,7 +176,7 @@ def _timing(plt, out, summary):
         ax.legend(fontsize=7)
     title = "R3 offline LP and online failover vs subgraph size"
     if skipped:
-        title += f" (sizes {', '.join(map(str, skipped))} skipped: LP too large)"
+        title += f"\nskipped, LP too large: {'; '.join(skipped)}"
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return save_figure(fig, out / "resilience_timing")
