@@ -1,16 +1,19 @@
-"""Benchmark of fmnbench.multipole against pyfmmlib's lfmm2dparttarg (FMMLIB2D), side by side.
+"""Benchmark of fmnbench.multipole against fmm2d (fmm2dpy) and FMMLIB2D (pyfmmlib), side by
+side, with a roofline-style account of its two heaviest stages.
 
     .venv/bin/python bench/bench_fmm.py [--n 1e6] [--eps 0.5e-6] [--repeats 5]
-        [--pyfmmlib-repeats 1] [--no-pyfmmlib] [--json out.json]
+        [--peer-repeats 3] [--no-peers] [--json out.json]
 
 N uniform sources in [-1, 1]^2 with mixed-sign charges; potential + gradient at the sources.
 Reports the compile (cold) time separately from warm runs, medians over the repeats (per-stage
 medians for the main case), the relative error against the direct sum on a sample of targets,
-the scaling ladder 1e4, 1e5, 1e6 with its fitted log-log slope (of the medians), and peak memory
-(max RSS, measured before pyfmmlib runs). pyfmmlib and our FMM then run alternately, each
-pyfmmlib run followed by one of ours, so that both see the same machine load; the speedup is
-the ratio of their medians. Set FMNBENCH_OFFLINE_CACHE=0 for a compile time without Taichi's
-on-disk kernel cache.
+the scaling ladder 1e4, 1e5, 1e6 (and N) with its fitted log-log slope (of the medians), peak
+memory (max RSS, before the peers run), and P2P / M2L against ceilings measured with the same
+kernels on cache-resident regular work (bench/roofline.py). The peers run in a virtual
+environment of their own (bench/peers.py builds ``.bench-peers/`` once: fmm2dpy needs
+numpy < 2; skipped with a message when it cannot be built); each peer run is followed by one of
+ours, so both see the same machine load, and the speedup is the ratio of their medians. Set
+FMNBENCH_OFFLINE_CACHE=0 for a compile time without Taichi's on-disk kernel cache.
 """
 
 import argparse
@@ -24,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fmnbench import multipole as F
 
 
@@ -31,24 +35,63 @@ def rel(a, b):
     return float(np.linalg.norm(a - b) / np.linalg.norm(b))
 
 
-def pyfmmlib_run(x, q):
-    import pyfmmlib
-
-    n = len(x)
-    t = time.perf_counter()
-    out = pyfmmlib.lfmm2dparttarg(
-        2, np.asfortranarray(x.T), 1, q.astype(complex), 0, np.zeros(n, complex),
-        np.zeros((2, n)), 1, 1, 0, 0, np.zeros((2, 1)), 0, np.zeros(1, complex), 0,
-        np.zeros((2, 1), complex), 0, np.zeros((3, 1), complex))
-    dt = time.perf_counter() - t
-    if out[0] != 0:
-        raise RuntimeError(f"pyfmmlib ier={out[0]}")
-    return dt, out[1].real, out[2].T.real
-
-
 def sample_error(x, q, pot, grad, idx):
     pd, gd = F.direct(x, q, x[idx])
     return rel(pot[idx], pd), rel(grad[idx], gd)
+
+
+def roofline(F, x, q, eps, stages, p, report):
+    """P2P and M2L against the ceilings of bench/roofline.py (same kernels, in cache)."""
+    from roofline import m2l_ceiling, p2p_ceiling, work_of_plan
+
+    work = work_of_plan(F.plan(x, q, eps=eps))
+    pairs_s, trans_s = p2p_ceiling(), m2l_ceiling(p)
+    cmadd = p * p + 2 * p
+    rows = [("p2p", work["p2p_pairs"], "pairs", pairs_s, stages["p2p"]),
+            ("m2l", work["m2l_translations"], "translations", trans_s, stages["m2l"])]
+    print(f"roofline (this CPU, all threads; ceilings = the same kernels on cache-resident "
+          f"regular work): P2P {pairs_s / 1e9:.2f} G pairs/s; M2L {trans_s / 1e6:.2f} M "
+          f"translations/s = {trans_s * cmadd / 1e9:.1f} G complex multiply-adds/s (p = {p})")
+    report["roofline"] = {"p2p_pairs_per_s": pairs_s, "m2l_translations_per_s": trans_s,
+                          "m2l_complex_madds_per_s": trans_s * cmadd, "stages": {}}
+    for name, count, unit, rate, measured in rows:
+        ideal = count / rate
+        report["roofline"]["stages"][name] = {"work": count, "unit": unit, "ceiling_s": ideal,
+                                              "measured_s": measured}
+        print(f"  {name}: {count:.3e} {unit}; at the ceiling {ideal:.3f} s, measured "
+              f"{measured:.3f} s ({measured / ideal:.2f}x the ceiling)")
+    other = sum(v for k, v in stages.items() if k not in ("p2p", "m2l", "total"))
+    print(f"  the other stages (tree, lists, p2m, m2m, p2l, l2l, l2p, m2p): {other:.3f} s")
+
+
+def compare_peers(args, x, q, eps, res, idx, ours_ladder, report):
+    """fmm2d and pyfmmlib in their own venv (bench/peers.py), each run followed by one of
+    ours so that both see the same machine load; speed-ups are ratios of the medians."""
+    from peers import peer_python, run_peer
+
+    py, why = peer_python()
+    if py is None:
+        print(f"peers skipped: {why}")
+        return
+    for which in ("fmm2d", "pyfmmlib"):
+        theirs, ours = [], []
+        for _ in range(max(1, args.peer_repeats)):
+            dt, pp, pg = run_peer(py, which, x, q, eps)
+            theirs.append(dt)
+            t = time.perf_counter()
+            F.fmm(x, q, eps=eps)
+            ours.append(time.perf_counter() - t)
+        dt, ours_again = statistics.median(theirs), statistics.median(ours)
+        e1, e2 = sample_error(x, q, pp, pg, idx)
+        report[which] = {"seconds": dt, "ours_right_after_s": ours_again,
+                         "speedup": dt / ours_again, "speedup_vs_ladder": dt / ours_ladder,
+                         "rel_err": {"potential": e1, "gradient": e2},
+                         "ours_vs_peer": {"potential": rel(res.potential, pp),
+                                          "gradient": rel(res.gradient, pg)}}
+        print(f"{which} (eps {eps:g}): {dt:.2f} s, ours right after each: {ours_again:.2f} s "
+              f"(medians of {len(theirs)}) -> speedup {dt / ours_again:.1f}x "
+              f"({dt / ours_ladder:.1f}x against the ladder median); its rel. error: "
+              f"potential {e1:.2e}, gradient {e2:.2e}")
 
 
 def main():
@@ -56,9 +99,9 @@ def main():
     ap.add_argument("--n", type=float, default=1e6)
     ap.add_argument("--eps", type=float, default=0.5e-6)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--pyfmmlib-repeats", type=int, default=1)
+    ap.add_argument("--peer-repeats", type=int, default=3)
     ap.add_argument("--sample", type=int, default=1000)
-    ap.add_argument("--no-pyfmmlib", action="store_true")
+    ap.add_argument("--no-peers", action="store_true")
     ap.add_argument("--json", type=str, default=None)
     args = ap.parse_args()
     n, eps = int(args.n), args.eps
@@ -113,30 +156,9 @@ def main():
     report["peak_rss_gb_ours"] = rss
     print(f"peak RSS (ours, whole process): {rss:.2f} GB")
 
-    if not args.no_pyfmmlib:
-        try:
-            import pyfmmlib  # noqa: F401
-        except ImportError:
-            print("pyfmmlib not installed: comparison skipped")
-        else:
-            theirs, ours = [], []
-            for _ in range(max(1, args.pyfmmlib_repeats)):
-                dt, pp, pg = pyfmmlib_run(x, q)
-                theirs.append(dt)
-                t = time.perf_counter()
-                F.fmm(x, q, eps=eps)
-                ours.append(time.perf_counter() - t)
-            dt, ours_again = statistics.median(theirs), statistics.median(ours)
-            e1, e2 = sample_error(x, q, pp, pg, idx)
-            report.update(pyfmmlib_s=dt, ours_again_s=ours_again,
-                          pyfmmlib_rel_err={"potential": e1, "gradient": e2},
-                          speedup=dt / ours_again, speedup_vs_ladder=dt / times[n],
-                          ours_vs_pyfmmlib={"potential": rel(res.potential, pp),
-                                            "gradient": rel(res.gradient, pg)})
-            print(f"pyfmmlib iprec=2: {dt:.2f} s, ours right after each: {ours_again:.2f} s"
-                  f" (medians of {len(theirs)}) -> speedup {report['speedup']:.1f}x"
-                  f" ({report['speedup_vs_ladder']:.1f}x against the ladder median)")
-            print(f"pyfmmlib rel. error: potential {e1:.2e}, gradient {e2:.2e}")
+    roofline(F, x, q, eps, stages, res.p, report)
+    if not args.no_peers:
+        compare_peers(args, x, q, eps, res, idx, times[n], report)
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2))
 
