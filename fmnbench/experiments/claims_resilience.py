@@ -61,7 +61,8 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
           "measured": {"lp_seconds_at_about_50_robots": lp_meas,
                        "median_lp_seconds_per_domain_uniform": domain_lp,
                        "target_seconds": LP_QUICK_S},
-          "scope": f"scipy HiGHS on one core; source {source}",
+          "scope": f"HiGHS (highspy) on one core, F = 1 by cutting planes (exact); source "
+                   f"{source}",
           "note": f"holds: <= {LP_QUICK_S:g} s for about 50 robots and F = 1; partly: <= "
                   f"{10 * LP_QUICK_S:g} s"}
 
