@@ -21,6 +21,7 @@ vertices of box b are ``vertex_order[vertex_start[b]:vertex_end[b]]``.
 
 from __future__ import annotations
 
+import numbers
 import time
 from dataclasses import dataclass, field
 
@@ -28,6 +29,7 @@ import numpy as np
 
 from . import csr, runtime
 from .validate import (
+    INT32_MAX,
     Frame,
     as_points,
     check_count,
@@ -91,6 +93,13 @@ class QuadTree:
     work_extra: np.ndarray | None = None
     work_root_center: np.ndarray | None = None  # the root in the working frame (None: same)
     work_root_side: float | None = None
+    #: The key anchor of the root, caller units: ``(lo_x, lo_y, pad_x, pad_y)``; the root
+    #: square's corner lies ``pad`` below ``lo`` (the keys are computed from ``p - lo``).
+    root_anchor: np.ndarray | None = None
+    #: A tree of :func:`stable_quadtree` whose root tracks the previous tree's: the previous
+    #: root as a box ``(level, ix, iy)`` of this tree (``(0, 0, 0)``: the same square, moved);
+    #: None when the root was fitted afresh (or for :func:`quadtree`).
+    previous_root_box: tuple | None = None
 
     def __post_init__(self):
         for name, same in (("work_vertices", self.vertices), ("work_extra", self.extra_points),
@@ -209,17 +218,27 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
 
     ``leaf_size`` defaults to FMMLIB2D's value for ``eps``; see the module docstring.
     """
+    vertices, extra, leaf_size = _tree_inputs(points, extra_points, leaf_size, eps)
+    runtime.ensure_init()
+    t0 = time.perf_counter()
+    frame, lo, hi = frame_and_box(vertices, extra)
+    wv, we = frame.to_work(vertices), frame.to_work(extra)
+    return _build(vertices, extra, leaf_size, frame, wv, we, _fitted_root(frame, lo, hi), None,
+                  None, t0)
+
+
+def _tree_inputs(points, extra_points, leaf_size, eps):
     vertices = as_points(points, "points")
     extra = as_points(np.zeros((0, 2)) if extra_points is None else extra_points, "extra_points")
     check_count(len(vertices), "points")
     check_count(len(extra), "extra_points")
     leaf_size = leaf_size_for_eps(eps) if leaf_size is None else check_leaf_size(leaf_size)
-    runtime.ensure_init()
-    from .kernels import tree as K
+    return vertices, extra, leaf_size
 
-    t0 = time.perf_counter()
-    frame, lo, hi = frame_and_box(vertices, extra)
-    wv, we = frame.to_work(vertices), frame.to_work(extra)
+
+def _fitted_root(frame, lo, hi):
+    """FMMLIB2D's root in the working frame: ``(lo, pad, side, center)``, the square of the
+    larger extent of the box [lo, hi] centred on it, its corner ``pad`` below ``lo``."""
     if lo is not None:
         lo, hi = frame.to_work(lo[None])[0], frame.to_work(hi[None])[0]  # the working box
         center = (lo + hi) / 2
@@ -230,6 +249,17 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     if side <= 0.0:
         side = 1.0  # all points coincide: any square works; the depth cap ends the splitting
     pad = (side - ext) / 2  # the root square's corner lies pad below the box corner lo
+    return lo, pad, side, center
+
+
+def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0):
+    """The tree of the working points ``wv``, ``we`` in the root ``(lo, pad, side, center)``.
+
+    ``thresholds(level, ix, iy)`` (None: ``leaf_size`` everywhere) gives the leaf size of each
+    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root_box`."""
+    from .kernels import tree as K
+
+    lo, pad, side, center = root
 
     def keys_of(p):
         keys = np.empty(len(p), dtype=np.uint64)
@@ -265,7 +295,13 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
         vb = np.zeros((nb, 5), np.int32)
         eb = np.zeros((nb, 5), np.int32)
         split = np.zeros(nb, np.int32)
-        K.split_level(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, leaf_size, vb, eb, split)
+        if thresholds is None:
+            K.split_level(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, leaf_size, vb, eb,
+                          split)
+        else:
+            th = np.ascontiguousarray(thresholds(level, bix[-1], biy[-1]), dtype=np.int32)
+            K.split_level_by(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, th, vb, eb,
+                             split)
         nv = np.diff(vb, axis=1)
         ne = np.diff(eb, axis=1)
         exists = (split[:, None] == 1) & ((nv + ne) > 0)
@@ -349,7 +385,166 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
         work_extra=we,
         work_root_center=np.asarray(center, dtype=np.float64),
         work_root_side=side,
+        root_anchor=np.concatenate([frame.to_caller(np.asarray(lo, np.float64)[None])[0],
+                                    frame.length_to_caller(np.asarray(pad, np.float64))]),
+        previous_root_box=root_box,
     )
+
+
+#: A tracked root (:func:`stable_quadtree`) is fitted afresh once its side exceeds this many
+#: times the larger extent of the points, or when doubling it this many times does not cover
+#: them.
+ROOT_SLACK_MAX = 4.0
+ROOT_DOUBLINGS_MAX = 2
+
+
+def box_keys(level, ix, iy) -> np.ndarray:
+    """One int64 per box (level, ix, iy): boxes of lower levels first, then row-major (the
+    clique keys of :func:`fmnbench.network.leaf_keys`)."""
+    lev = np.asarray(level, np.int64)
+    return (np.left_shift(1, 2 * lev) - 1) // 3 + np.asarray(ix, np.int64) * np.left_shift(
+        1, lev) + np.asarray(iy, np.int64)
+
+
+#: First key of each level 0..MAX_LEVEL + 1.
+_LEVEL_FIRST_KEY = box_keys(np.arange(MAX_LEVEL + 2), 0, 0)
+
+
+def boxes_of_keys(keys):
+    """``(level, ix, iy)`` of :func:`box_keys` values (the inverse map)."""
+    keys = np.asarray(keys, np.int64)
+    level = np.searchsorted(_LEVEL_FIRST_KEY, keys, side="right") - 1
+    r = keys - _LEVEL_FIRST_KEY[level]
+    return level, r >> level, r & (np.left_shift(1, level) - 1)
+
+
+def remap_boxes(level, ix, iy, root_box):
+    """Boxes ``(level, ix, iy)`` of a tree whose root is the box ``root_box = (s, ox, oy)`` of
+    another tree, as boxes of that other tree."""
+    s, ox, oy = root_box
+    level = np.asarray(level, np.int64)
+    return level + s, np.asarray(ix, np.int64) + (int(ox) << level), np.asarray(
+        iy, np.int64) + (int(oy) << level)
+
+
+def check_split_hysteresis(k) -> int:
+    """The split hysteresis of :func:`stable_quadtree`: an integer >= 0."""
+    if isinstance(k, bool) or not isinstance(k, numbers.Integral):
+        if isinstance(k, float) and k.is_integer():
+            k = int(k)
+        else:
+            raise ValueError(f"split_hysteresis must be an integer >= 0; got {k!r}")
+    if k < 0:
+        raise ValueError(f"split_hysteresis must be an integer >= 0; got {k}")
+    return min(int(k), INT32_MAX)
+
+
+def stable_quadtree(points, previous: QuadTree | None = None, split_hysteresis: int = 0,
+                    leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> QuadTree:
+    """The quad-tree of moving ``points`` given the tree ``previous`` of the same points (row
+    i the same robot) one step earlier: :func:`quadtree` with two departures from FMMLIB2D's
+    rules, both meant to keep the boxes still while the points jitter.
+
+    * *tracked root*: the previous root square moves by the mean displacement of the vertices
+      and keeps its side while it holds all points (vertices and extra points); when points
+      leave it, it doubles (the old root becomes the child on the side away from the exit
+      and, where points left on both sides of an axis, the next doubling extends the other; so
+      every old box stays a box of the new grid, see :attr:`QuadTree.previous_root_box`), at
+      most :data:`ROOT_DOUBLINGS_MAX` times. It is fitted afresh (FMMLIB2D's root) when that
+      fails, when its side exceeds :data:`ROOT_SLACK_MAX` times the points' larger extent, or
+      without ``previous``;
+    * *split hysteresis* ``k = split_hysteresis`` (only with a tracked root): a box that was a
+      leaf of ``previous`` splits only while it holds more than ``leaf_size + k`` vertices
+      (or extra points), a box that was split stays split while it holds more than
+      ``max(leaf_size - k, 1)``; other boxes split above ``leaf_size`` as usual.
+
+    With ``previous=None``, or ``k = 0`` and a root that did not move, the tree is
+    :func:`quadtree`'s.
+    """
+    vertices, extra, leaf_size = _tree_inputs(points, extra_points, leaf_size, eps)
+    k = check_split_hysteresis(split_hysteresis)
+    if previous is not None:
+        if not isinstance(previous, QuadTree):
+            raise ValueError(f"previous must be a fmnbench.QuadTree (or None); got "
+                             f"{type(previous).__name__}")
+        if previous.vertices.shape != vertices.shape:
+            raise ValueError(f"previous has {len(previous.vertices)} vertices; points have "
+                             f"{len(vertices)}")
+    runtime.ensure_init()
+    t0 = time.perf_counter()
+    frame, lo, hi = frame_and_box(vertices, extra)
+    wv, we = frame.to_work(vertices), frame.to_work(extra)
+    root, root_box = None, None
+    if previous is not None and lo is not None:
+        root, root_box = _tracked_root(previous, vertices, frame, lo, hi)
+    if root is None:
+        root = _fitted_root(frame, lo, hi)
+    thresholds = None
+    if root_box is not None and k > 0:
+        thresholds = _split_thresholds(previous, root_box, leaf_size, k)
+    return _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0)
+
+
+def _tracked_root(previous: QuadTree, vertices, frame, lo, hi):
+    """The tracked root ``(lo, pad, side, center)`` in the working frame and the previous
+    root's box in it, or ``(None, None)`` where the root must be fitted afresh."""
+    anchor = previous.root_anchor
+    if anchor is None:
+        corner = previous.root_center - previous.root_side / 2
+        anchor = np.concatenate([corner, np.zeros(2)])
+    with np.errstate(all="ignore"):
+        d = (vertices - previous.vertices).mean(axis=0) if len(vertices) else np.zeros(2)
+    if not np.isfinite(d).all():
+        return None, None
+    lo_w = frame.to_work((anchor[:2] + d)[None])[0]
+    pad_w = np.ldexp(np.asarray(anchor[2:], np.float64), frame.exponent)
+    side_w = float(np.ldexp(float(previous.root_side), frame.exponent))
+    blo, bhi = frame.to_work(lo[None])[0], frame.to_work(hi[None])[0]
+    ext = float((bhi - blo).max())
+    if not (np.isfinite(side_w) and side_w > 0 and ext > 0):
+        return None, None
+    s, ox, oy = 0, 0, 0
+    for doubling in range(ROOT_DOUBLINGS_MAX + 1):
+        below = ((blo - lo_w) + pad_w) < 0  # the kernels' cell formula, at the box corners
+        above = ((bhi - lo_w) + pad_w) / side_w > 1
+        if not (below | above).any():
+            break
+        if doubling == ROOT_DOUBLINGS_MAX:
+            return None, None
+        # points left below: the old root becomes the upper child (if they left on both
+        # sides, the next doubling extends the other side)
+        q = below.astype(np.int64)
+        pad_w = pad_w + q * side_w
+        ox, oy = ox + (int(q[0]) << s), oy + (int(q[1]) << s)
+        side_w *= 2
+        s += 1
+    if side_w > ROOT_SLACK_MAX * ext:
+        return None, None
+    center = (lo_w - pad_w) + side_w / 2
+    return (lo_w, pad_w, side_w, center), (s, ox, oy)
+
+
+def _split_thresholds(previous: QuadTree, root_box, leaf_size: int, k: int):
+    """``thresholds(level, ix, iy)`` of :func:`_build` for split hysteresis ``k``."""
+    keys = box_keys(*remap_boxes(previous.level, previous.ix, previous.iy, root_box))
+    leaf = previous.is_leaf
+    was_leaf, was_split = np.sort(keys[leaf]), np.sort(keys[~leaf])
+    big, small = min(leaf_size + k, INT32_MAX), max(leaf_size - k, 1)
+
+    def member(sorted_keys, q):
+        if len(sorted_keys) == 0:
+            return np.zeros(len(q), bool)
+        at = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
+        return sorted_keys[at] == q
+
+    def thresholds(level, ix, iy):
+        q = box_keys(np.full(len(ix), level), ix, iy)
+        out = np.full(len(q), leaf_size, np.int64)
+        out[member(was_leaf, q)] = big
+        out[member(was_split, q)] = small
+        return out
+
+    return thresholds
 
 
 def _adjacency(K, level, ix, iy, children, skip):

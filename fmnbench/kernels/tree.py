@@ -95,6 +95,37 @@ def split_level(
         split[b] = s
 
 
+@ti.kernel
+def split_level_by(
+    vkeys: u64_1d,
+    ekeys: u64_1d,
+    prefix: u64_1d,
+    vrange: i32_2d,
+    erange: i32_2d,
+    level: ti.i32,
+    threshold: i32_1d,
+    vbounds: i32_2d,
+    ebounds: i32_2d,
+    split: i32_1d,
+):
+    """:func:`split_level` with a leaf size per box (``threshold[b]``): the split hysteresis of
+    :func:`fmnbench.tree.stable_quadtree`."""
+    for b in range(prefix.shape[0]):
+        nv = vrange[b, 1] - vrange[b, 0]
+        ne = erange[b, 1] - erange[b, 0]
+        s = 0
+        if (nv > threshold[b] or ne > threshold[b]) and level < MAX_LEVEL:
+            s = 1
+            shift = ti.u64(2 * (MAX_LEVEL - level - 1))
+            for q in ti.static(range(4)):
+                target = (prefix[b] * ti.u64(4) + ti.u64(q)) << shift
+                vbounds[b, q] = _lower_bound(vkeys, vrange[b, 0], vrange[b, 1], target)
+                ebounds[b, q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
+            vbounds[b, 4] = vrange[b, 1]
+            ebounds[b, 4] = erange[b, 1]
+        split[b] = s
+
+
 @ti.func
 def _touch(
     level: ti.template(), ix: ti.template(), iy: ti.template(), a: ti.i32, b: ti.i32
