@@ -30,7 +30,7 @@ import numpy as np
 
 from . import csr, runtime
 from .graph import Graph, Kind, canonical_edges
-from .tree import QuadTree, quadtree
+from .tree import QuadTree, check_split_hysteresis, quadtree, stable_quadtree
 from .validate import as_points, check_choice, check_instance
 
 #: The readings of "adjacent leaf boxes" (rule 2).
@@ -42,6 +42,9 @@ CLIQUE_VARIANTS = ("full", "star", "mst", "gabriel")
 #: Leaves of more vertices than this get their Gabriel graph from
 #: :func:`fmnbench.baselines.gabriel_edges` instead of the brute-force test (cubic in the size).
 GABRIEL_BRUTE_MAX = 48
+
+#: The stable FMN's default split hysteresis (see :func:`fmn`).
+DEFAULT_SPLIT_HYSTERESIS = 2
 
 #: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
 MAX_EDGES = 200_000_000
@@ -58,6 +61,7 @@ def fmn(
     clique: str = "full",
     previous: Graph | None = None,
     hysteresis: float = 0.0,
+    split_hysteresis: int = DEFAULT_SPLIT_HYSTERESIS,
 ) -> Graph:
     """The fast multipole network of ``points``.
 
@@ -73,7 +77,14 @@ def fmn(
         ``"gabriel"`` (see the module notes).
     previous, hysteresis : the stable FMN (off by default: ``previous=None`` or
         ``hysteresis=0`` give exactly the plain FMN). ``previous`` is the FMN of the same
-        robots one step earlier; see :func:`stable_fmn_edges` for the rules.
+        robots one step earlier; see :func:`stable_fmn_edges` for the rules. Unless
+        ``tree`` is given, the stable FMN builds its tree with
+        :func:`fmnbench.tree.stable_quadtree` from the tree of ``previous``: the root tracks
+        the robots' mean displacement, and boxes split with hysteresis
+        ``split_hysteresis`` (an integer >= 0; a previous leaf splits above ``leaf_size +
+        split_hysteresis`` vertices, a previously split box merges at or below ``leaf_size -
+        split_hysteresis``), departures from FMMLIB2D's rules that keep the leaves still.
+        ``split_hysteresis`` is ignored by the plain FMN.
 
     The rules run in the tree's working frame (an exact power-of-two scaling, see
     :func:`fmnbench.validate.frame_of`), so the edges are identical under rescaling the points
@@ -93,8 +104,19 @@ def fmn(
         check_instance(previous, Graph, "previous", "fmnbench.Graph (or None)")
         if clique != "full":
             raise ValueError("the stable FMN (previous=, hysteresis > 0) keeps full cliques")
+    split_hysteresis = check_split_hysteresis(split_hysteresis)
     t0 = time.perf_counter()
-    if tree is None:
+    if tree is None and stable:
+        prev_tree = previous.meta.get("tree") if isinstance(previous.meta, dict) else None
+        prev_tree = prev_tree if isinstance(prev_tree, QuadTree) else None
+        if prev_tree is not None and len(prev_tree.vertices) != previous.n_nodes:
+            prev_tree = None
+        if previous.n_nodes != len(as_points(points, "points")):
+            raise ValueError(f"previous has {previous.n_nodes} vertices; points have "
+                             f"{len(as_points(points, 'points'))}")
+        tree = stable_quadtree(points, prev_tree, split_hysteresis, leaf_size=leaf_size,
+                               eps=eps, extra_points=extra_points)
+    elif tree is None:
         tree = quadtree(points, leaf_size=leaf_size, eps=eps, extra_points=extra_points)
     else:
         check_instance(tree, QuadTree, "tree", "fmnbench.QuadTree (or None)")
@@ -112,6 +134,8 @@ def fmn(
     # The stages of fmn_edges go into the same flat dict as the tree and total edge times.
     timings = {"tree": t1 - t0, "edges": t2 - t1, **info.pop("timings")}
     meta = {**info, "timings": timings, "tree": tree, "connect": connect}
+    if stable:
+        meta["split_hysteresis"] = split_hysteresis
     if adjacency != "touching":
         meta["adjacency"] = adjacency
     if clique != "full":
@@ -214,26 +238,29 @@ def membership_of(graph: Graph) -> np.ndarray:
 def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge",
                      adjacency: str = "touching"):
     """Edges, kinds and info of the stable FMN of ``tree``'s vertices given the FMN
-    ``previous`` of the same robots one step earlier, with hysteresis ``h > 0``:
+    ``previous`` of the same robots one step earlier, with hysteresis ``h > 0``. The rules
+    are the plain FMN's with a vertex's leaf replaced by its *clique*, a leaf of ``tree``:
 
-    1. *sticky membership*: a vertex keeps the clique of its previous clique's leaf box,
-       identified by (level, ix, iy), while that box is a leaf of the new tree and the vertex
-       lies inside it grown by ``h`` times its side on every side; otherwise it joins its
-       leaf's clique. Cliques are full, labelled ``clique``;
-    2. *sticky adjacency*: for each pair of adjacent leaves (the ``adjacency`` reading) that
-       both hold vertices, the shortest previous ``adjacent`` edge between them is kept if
-       its length is within ``(1 + h)`` of the pair's closest pair, else the closest pair
-       is taken (so one edge per leaf pair, as in the plain FMN);
-    3. ``isolated``: vertices still without an edge get one to their nearest other vertex;
+    1. *sticky membership*: a vertex keeps its previous clique's leaf box, identified by
+       (level, ix, iy) (mapped through :attr:`QuadTree.previous_root_box` when the tree's
+       root tracks the previous one), while that box is a leaf of the new tree and the vertex
+       lies inside it grown by ``h`` times its side on every side; otherwise its clique is
+       its leaf. Cliques are full, labelled ``clique``;
+    2. *sticky adjacency*: for each pair of adjacent leaves (the ``adjacency`` reading) whose
+       cliques both hold vertices, one edge between the two cliques: the shortest previous
+       ``adjacent`` edge joining them if its length is within ``(1 + h)`` of the cliques'
+       closest pair, else that closest pair;
+    3. ``isolated``: a vertex alone in its clique with no adjacent edge gets one to its
+       nearest other vertex;
     4. ``bridge`` (``connect="bridge"``): as the plain FMN, over the components of 1-3.
 
-    The result's ``meta["membership"]`` holds each vertex's clique key, for the next step.
+    With every vertex in its own leaf's clique and no previous adjacent edge kept, these are
+    the plain FMN's rules. The result's ``meta["membership"]`` holds each vertex's clique key
+    (:func:`leaf_keys`), for the next step.
     """
     runtime.ensure_init()
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     from .kernels import fmn as K
+    from .tree import boxes_of_keys, remap_boxes
 
     n = len(tree.vertices)
     if previous.n_nodes != n:
@@ -241,36 +268,54 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     t0 = time.perf_counter()
     work = tree.work_vertices
     order = tree.vertex_order
-    sorted_pts = np.ascontiguousarray(work[order])
-    vs, ve = tree.vertex_start, tree.vertex_end
     leaves = tree.leaves
     leaf_of = tree.leaf_of_vertex()
     key_of_box = leaf_keys(tree.level, tree.ix, tree.iy)
-    own = key_of_box[leaf_of]
 
-    # 1. sticky membership
+    # 1. sticky membership: the clique (a leaf of tree) of every vertex
     prev_key = membership_of(previous)
-    lkeys = key_of_box[leaves]
-    srt = np.argsort(lkeys)
-    at = np.minimum(np.searchsorted(lkeys, prev_key, sorter=srt), len(lkeys) - 1)
-    box = leaves[srt[at]]
-    exists = lkeys[srt[at]] == prev_key
-    side = tree.work_side[box]
-    lo = tree.work_root_center - tree.work_root_side / 2
-    x0 = lo[0] + tree.ix[box] * side - h * side
-    y0 = lo[1] + tree.iy[box] * side - h * side
-    inside = ((work[:, 0] >= x0) & (work[:, 0] <= x0 + (1 + 2 * h) * side)
-              & (work[:, 1] >= y0) & (work[:, 1] <= y0 + (1 + 2 * h) * side))
-    member = np.where(exists & inside, prev_key, own)
-    cliques = _group_cliques(member)
+    root_box = tree.previous_root_box
+    if root_box is not None and tuple(root_box) != (0, 0, 0) and n:
+        prev_key = leaf_keys(*remap_boxes(*boxes_of_keys(prev_key), root_box))
+    member_leaf = leaf_of
+    if n:
+        lkeys = key_of_box[leaves]
+        srt = np.argsort(lkeys)
+        at = np.minimum(np.searchsorted(lkeys, prev_key, sorter=srt), len(lkeys) - 1)
+        box = leaves[srt[at]]
+        exists = lkeys[srt[at]] == prev_key
+        side = tree.work_side[box]
+        lo = tree.work_root_center - tree.work_root_side / 2
+        x0 = lo[0] + tree.ix[box] * side - h * side
+        y0 = lo[1] + tree.iy[box] * side - h * side
+        inside = ((work[:, 0] >= x0) & (work[:, 0] <= x0 + (1 + 2 * h) * side)
+                  & (work[:, 1] >= y0) & (work[:, 1] <= y0 + (1 + 2 * h) * side))
+        member_leaf = np.where(exists & inside, box, leaf_of).astype(np.int32)
+    member = key_of_box[member_leaf]
+    # the cliques as ranges of vertices sorted by clique, like a tree's leaves
+    morder = np.argsort(member_leaf, kind="stable").astype(np.int64)
+    count = np.bincount(member_leaf, minlength=tree.n_boxes)
+    mend = np.cumsum(count).astype(np.int32)
+    mstart = (mend - count).astype(np.int32)
+    msorted = np.ascontiguousarray(work[morder])
+    total = int((count * (count - 1) // 2).sum())
+    if total > MAX_EDGES:
+        raise ValueError(
+            f"the cliques would have {total} edges; the input has too many coincident points "
+            "(or a leaf_size far too large) for an FMN")
     t1 = time.perf_counter()
 
-    # 2. closest pairs of adjacent leaves, or a previous adjacent edge within (1 + h)
-    pairs, adjacent = _closest_adjacent(K, tree, adjacency, sorted_pts)
+    # 2. closest pairs of adjacent cliques, or a previous adjacent edge within (1 + h)
+    pairs = adjacent_pairs(tree, adjacency)
+    pairs = pairs[(count[pairs[:, 0]] > 0) & (count[pairs[:, 1]] > 0)].astype(np.int32)
+    adjacent = np.zeros((len(pairs), 2), np.int64)
     if len(pairs):
+        K.closest_pairs(np.ascontiguousarray(pairs), mstart, mend, msorted, morder, adjacent)
+        _check_found(adjacent, "closest pair")
         old = np.asarray(previous.edges)[np.asarray(previous.kinds) == Kind.ADJACENT]
         if len(old):
-            a, b = leaf_of[old[:, 0]].astype(np.int64), leaf_of[old[:, 1]].astype(np.int64)
+            a = member_leaf[old[:, 0]].astype(np.int64)
+            b = member_leaf[old[:, 1]].astype(np.int64)
             lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
             pk = pairs[:, 0].astype(np.int64) * tree.n_boxes + pairs[:, 1]
             ok = np.argsort(pk)
@@ -287,55 +332,64 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
             adjacent[slot[best][first]] = old[best][first]
     t2 = time.perf_counter()
 
-    # 3. isolated vertices
-    edges, kinds = canonical_edges(
-        np.concatenate([cliques, adjacent]),
-        np.concatenate([np.full(len(cliques), Kind.CLIQUE, np.int8),
-                        np.full(len(adjacent), Kind.ADJACENT, np.int8)]))
-    deg = np.bincount(edges.ravel(), minlength=n)
-    lonely_ids = np.flatnonzero(deg == 0) if n > 1 else np.zeros(0, np.int64)
-    if len(lonely_ids):
+    # 3. vertices alone in their clique, whose clique has no adjacent edge
+    linked = np.zeros(tree.n_boxes, bool)
+    linked[pairs.ravel()] = True
+    lonely_leaves = leaves[(count[leaves] == 1) & ~linked[leaves]] if n > 1 else leaves[:0]
+    isolated = np.zeros((0, 2), np.int64)
+    if len(lonely_leaves):
+        lonely_ids = morder[mstart[lonely_leaves]]
         pos = np.empty(n, np.int32)
         pos[order] = np.arange(n, dtype=np.int32)
         nearest = np.zeros(len(lonely_ids), np.int64)
-        K.nearest_vertex(np.ascontiguousarray(pos[lonely_ids]), sorted_pts, order,
+        K.nearest_vertex(np.ascontiguousarray(pos[lonely_ids]),
+                         np.ascontiguousarray(work[order]), order,
                          np.ascontiguousarray(tree.work_center),
-                         np.ascontiguousarray(tree.work_side), vs, ve,
-                         tree.is_leaf.astype(np.int32), tree.skip, nearest)
+                         np.ascontiguousarray(tree.work_side), tree.vertex_start,
+                         tree.vertex_end, tree.is_leaf.astype(np.int32), tree.skip, nearest)
         _check_found(nearest, "nearest vertex")
-        iso = np.stack([lonely_ids, nearest], axis=1)
-        edges, kinds = canonical_edges(np.concatenate([edges, iso]), np.concatenate(
-            [kinds, np.full(len(iso), Kind.ISOLATED, np.int8)]))
+        isolated = canonical_edges(np.stack([lonely_ids, nearest], axis=1))[0]
     t3 = time.perf_counter()
 
-    # 4. bridges over the components of rules 1-3
-    m = coo_matrix((np.ones(len(edges), np.int8), (edges[:, 0], edges[:, 1])), shape=(n, n))
-    n_comp, label = connected_components(m, directed=False) if n else (0, np.zeros(0))
-    info = {"components_paper": int(n_comp), "n_bridge_edges": 0, "hysteresis": h,
-            "membership": member, "n_sticky_members": int((member != own).sum())}
+    # 4. bridges over the components of rules 1-3 (cliques stand for their vertices)
+    n_comp, label = _clique_components(tree, member_leaf, count, pairs, isolated)
+    info = {"components_paper": n_comp, "n_bridge_edges": 0, "hysteresis": h,
+            "membership": member, "n_sticky_members": int((member_leaf != leaf_of).sum())}
+    bridges = np.zeros((0, 2), np.int64)
     if connect == "bridge" and n_comp > 1:
         bridges = bridge_edges(work, label)
         info["n_bridge_edges"] = len(bridges)
-        edges, kinds = canonical_edges(np.concatenate([edges, bridges]), np.concatenate(
-            [kinds, np.full(len(bridges), Kind.BRIDGE, np.int8)]))
     t4 = time.perf_counter()
+
+    # The rules give disjoint edge sets (rule 2 joins different cliques, rule 3 a vertex that
+    # has no other edge, rule 4 different components): the rows need no de-duplication.
+    other = np.concatenate([adjacent, isolated, bridges])
+    other_kinds = np.concatenate([np.full(len(adjacent), Kind.ADJACENT, np.int8),
+                                  np.full(len(isolated), Kind.ISOLATED, np.int8),
+                                  np.full(len(bridges), Kind.BRIDGE, np.int8)])
+    edges, kinds = _assemble(K, n, member_leaf, mstart, mend, morder, other, other_kinds)
+    t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
-                           assemble=0.0)
+                           assemble=t5 - t4)
     return edges, kinds, info
 
 
-def _group_cliques(group: np.ndarray) -> np.ndarray:
-    """Every pair of vertices with the same ``group`` value, (E, 2) ids."""
-    order = np.argsort(group, kind="stable")
-    g = group[order]
-    start = np.flatnonzero(np.r_[True, g[1:] != g[:-1]])
-    size = np.diff(np.r_[start, len(g)])
-    out = []
-    for k in np.unique(size[size > 1]).tolist():
-        s = start[size == k]
-        i, j = np.triu_indices(k, 1)
-        out.append(np.stack([order[s[:, None] + i].ravel(), order[s[:, None] + j].ravel()], 1))
-    return np.concatenate(out) if out else np.zeros((0, 2), np.int64)
+def _clique_components(tree: QuadTree, member_leaf, count, pairs, isolated):
+    """Components of rules 1-3 of the stable FMN on the graph of clique leaves, and a
+    component label per vertex."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if len(member_leaf) == 0:
+        return 0, np.zeros(0, np.int64)
+    e = pairs.astype(np.int64)
+    if len(isolated):
+        e = np.concatenate([e, member_leaf[isolated].astype(np.int64)])
+    b = tree.n_boxes
+    m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
+    _, box_label = connected_components(m, directed=False)
+    held = np.unique(box_label[count > 0])
+    return int(held.size), box_label[member_leaf]
 
 
 def clique_edges(tree: QuadTree, clique: str, sorted_pts: np.ndarray | None = None) -> np.ndarray:

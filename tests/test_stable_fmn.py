@@ -31,61 +31,121 @@ def test_off_by_default_equals_plain():
         fb.fmn(q[:-1], previous=g0, hysteresis=0.25)
 
 
-def _oracle_members(tree, prev_key, h):
-    """Plain-Python sticky membership: the previous key while it is a leaf of ``tree`` and the
-    vertex lies in that box grown by h * side, else the vertex's own leaf key."""
-    leaf_of = tree.leaf_of_vertex()
-    boxes = {int(leaf_keys(tree.level[b], tree.ix[b], tree.iy[b])): b for b in tree.leaves}
-    x0, y0 = tree.work_root_center - tree.work_root_side / 2
-    out = []
-    for u, k in enumerate(prev_key.tolist()):
-        b = boxes.get(k)
-        if b is not None:
-            s = tree.work_root_side / 2 ** int(tree.level[b])
-            lx, ly = x0 + int(tree.ix[b]) * s, y0 + int(tree.iy[b]) * s
-            x, y = tree.work_vertices[u]
-            if lx - h * s <= x <= lx + s + h * s and ly - h * s <= y <= ly + s + h * s:
-                out.append(k)
-                continue
-        b = leaf_of[u]
-        out.append(int(leaf_keys(tree.level[b], tree.ix[b], tree.iy[b])))
-    return out
+def _box_of_key(key):
+    """(level, ix, iy) of a clique key, by the definition of leaf_keys."""
+    level = 0
+    while (4 ** (level + 1) - 1) // 3 <= key:
+        level += 1
+    r = key - (4**level - 1) // 3
+    return level, r >> level, r & ((1 << level) - 1)
 
 
-@pytest.mark.parametrize("seed", range(5))
-def test_sticky_rules_against_oracle(seed):
-    rng = np.random.default_rng(seed)
-    p = rng.uniform(-1, 1, (int(rng.integers(30, 300)), 2))
-    leaf = int(rng.choice([3, 5, 10]))
-    h = float(rng.choice([0.1, 0.25, 0.5]))
-    g0 = fb.fmn(p, leaf_size=leaf)
-    q = _step(p, rng, 0.03)
-    g = fb.fmn(q, leaf_size=leaf, previous=g0, hysteresis=h)
+def _touch(tree, a, b):
+    box = []
+    for c in (a, b):
+        sh = 30 - int(tree.level[c])
+        x, y = int(tree.ix[c]), int(tree.iy[c])
+        box.append((x << sh, (x + 1) << sh, y << sh, (y + 1) << sh))
+    (ax0, ax1, ay0, ay1), (bx0, bx1, by0, by1) = box
+    return ax0 <= bx1 and bx0 <= ax1 and ay0 <= by1 and by0 <= ay1
+
+
+def _oracle_stable(g, g0, h):
+    """Rules 1-3 of the stable FMN in plain Python: (member leaf per vertex, {edge: kind})."""
     tree = g.meta["tree"]
-    member = _oracle_members(tree, membership_of(g0), h)
-    assert g.meta["membership"].tolist() == member
+    w = tree.work_vertices.tolist()
+    n = len(w)
+    leaf_of = tree.leaf_of_vertex().tolist()
+    boxes = {(int(tree.level[b]), int(tree.ix[b]), int(tree.iy[b])): int(b) for b in tree.leaves}
+    x0, y0 = tree.work_root_center - tree.work_root_side / 2
+    s, ox, oy = tree.previous_root_box or (0, 0, 0)
+    member = []
+    for u, key in enumerate(membership_of(g0).tolist()):
+        lev, bx, by = _box_of_key(key)
+        b = boxes.get((lev + s, bx + (ox << lev), by + (oy << lev)))
+        if b is not None:
+            side = tree.work_root_side / 2 ** int(tree.level[b])
+            lx, ly = x0 + int(tree.ix[b]) * side, y0 + int(tree.iy[b]) * side
+            x, y = w[u]
+            if (lx - h * side <= x <= lx + side + h * side
+                    and ly - h * side <= y <= ly + side + h * side):
+                member.append(b)
+                continue
+        member.append(leaf_of[u])
     groups = {}
-    for u, k in enumerate(member):
-        groups.setdefault(k, []).append(u)
-    want = {(a, b) for vs in groups.values() for i, a in enumerate(vs) for b in vs[i + 1:]}
-    d = {tuple(e): Kind(k) for e, k in zip(g.edges.tolist(), g.kinds)}
-    assert {e for e, k in d.items() if k == Kind.CLIQUE} == want
-    # one adjacent edge per adjacent leaf pair holding vertices: the closest pair or a previous
-    # adjacent edge within (1 + h) of it
-    leaf_of = tree.leaf_of_vertex()
-    w = tree.work_vertices
-    old = {tuple(e) for e, k in zip(g0.edges.tolist(), g0.kinds) if k == Kind.ADJACENT}
-    plain = fb.fmn(q, leaf_size=leaf)
-    close = {tuple(sorted((leaf_of[a], leaf_of[b]))): (a, b)
-             for (a, b), k in zip(plain.edges.tolist(), plain.kinds) if k == Kind.ADJACENT}
-    for (a, b), k in d.items():
-        if k == Kind.ADJACENT:
-            pair = tuple(sorted((leaf_of[a], leaf_of[b])))
-            if (a, b) != close[pair]:
-                c = close[pair]
-                assert (a, b) in old
-                assert np.hypot(*(w[a] - w[b])) <= (1 + h) * np.hypot(*(w[c[0]] - w[c[1]]))
-    assert nx.is_connected(g.to_networkx())
+    for u, b in enumerate(member):
+        groups.setdefault(b, []).append(u)
+    edges = {(a, c): Kind.CLIQUE for vs in groups.values() for i, a in enumerate(vs)
+             for c in vs[i + 1:]}
+
+    def d2(u, v):
+        dx, dy = w[u][0] - w[v][0], w[u][1] - w[v][1]
+        return dx * dx + dy * dy
+
+    def length(u, v):
+        return float(np.hypot(w[u][0] - w[v][0], w[u][1] - w[v][1]))
+
+    old = [tuple(e) for e, k in zip(g0.edges.tolist(), g0.kinds) if k == Kind.ADJACENT]
+    held = sorted(groups)
+    for i, a in enumerate(held):
+        for b in held[i + 1:]:
+            if not _touch(tree, a, b):
+                continue
+            close = min((d2(u, v), min(u, v), max(u, v)) for u in groups[a]
+                         for v in groups[b])[1:]
+            kept = [(length(u, v), u, v) for u, v in old
+                    if {member[u], member[v]} == {a, b}
+                    and length(u, v) <= (1 + h) * length(*close)]
+            edges[min(kept)[1:] if kept else close] = Kind.ADJACENT
+    linked = {u for e in edges for u in e}
+    for u in range(n):
+        if u not in linked and n > 1:
+            v = min((d2(u, v), min(u, v), max(u, v)) for v in range(n) if v != u)
+            edges[v[1:]] = Kind.ISOLATED
+    return member, edges
+
+
+@st.composite
+def _motions(draw):
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    n = draw(st.integers(2, 160))
+    p = rng.uniform(-1, 1, (n, 2))
+    if draw(st.booleans()):  # two clusters: empty regions, isolated vertices, bridges
+        p[: n // 2] = p[: n // 2] * 0.1 + 0.6
+    steps = [rng.normal(0, draw(st.sampled_from([0.005, 0.02, 0.1])), (n, 2))
+             + draw(st.sampled_from([0.0, 0.01, 0.3])) for _ in range(3)]
+    return (p, steps, draw(st.sampled_from([1, 3, 5, 10])), draw(st.sampled_from([0.1, 0.25, 0.5])),
+            draw(st.integers(0, 3)), draw(st.sampled_from(["bridge", "paper"])))
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_motions())
+def test_stable_rules_against_oracle(case):
+    p, steps, leaf, h, k, connect = case
+    g0 = fb.fmn(p, leaf_size=leaf, connect=connect)
+    for dp in steps:
+        p = p + dp
+        g = fb.fmn(p, leaf_size=leaf, previous=g0, hysteresis=h, split_hysteresis=k,
+                   connect=connect)
+        member, want = _oracle_stable(g, g0, h)
+        tree = g.meta["tree"]
+        assert g.meta["membership"].tolist() == leaf_keys(tree.level[member], tree.ix[member],
+                                                          tree.iy[member]).tolist()
+        got = {tuple(e): Kind(c) for e, c in zip(g.edges.tolist(), g.kinds)}
+        bridges = {e for e, c in got.items() if c == Kind.BRIDGE}
+        assert {e: c for e, c in got.items() if c != Kind.BRIDGE} == want
+        assert np.array_equal(g.edges, np.unique(g.edges, axis=0))  # canonical, sorted
+        assert (g.edges[:, 0] < g.edges[:, 1]).all() if g.n_edges else True
+        comps = nx.number_connected_components(
+            nx.Graph(list(want)) if want else nx.empty_graph(0)) + len(p) - len(
+                {u for e in want for u in e})
+        assert g.meta["components_paper"] == comps
+        if connect == "bridge":
+            assert len(bridges) == comps - 1
+            assert nx.is_connected(g.to_networkx())
+        else:
+            assert not bridges
+        g0 = g
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -99,3 +159,20 @@ def test_stable_fmn_always_connected(case, h, seed):
         g = fb.fmn(pts, leaf_size=leaf, extra_points=extra, previous=g, hysteresis=h)
         assert nx.is_connected(g.to_networkx())
         assert set(np.unique(g.kinds).tolist()) <= {int(k) for k in Kind}
+
+
+def test_given_tree_and_stable_tree_defaults():
+    rng = np.random.default_rng(4)
+    p = rng.uniform(-1, 1, (500, 2))
+    g0 = fb.fmn(p)
+    q = _step(p, rng)
+    plain_tree = fb.quadtree(q)
+    g = fb.fmn(q, tree=plain_tree, previous=g0, hysteresis=0.25)
+    assert g.meta["tree"] is plain_tree  # a given tree is used as it is
+    g = fb.fmn(q, previous=g0, hysteresis=0.25)
+    assert g.meta["split_hysteresis"] == fb.network.DEFAULT_SPLIT_HYSTERESIS
+    assert g.meta["tree"].previous_root_box is not None  # the root tracked g0's
+    # the stable tree of the default call is stable_quadtree's
+    t = fb.tree.stable_quadtree(q, g0.meta["tree"], fb.network.DEFAULT_SPLIT_HYSTERESIS)
+    assert np.array_equal(t.vertex_start, g.meta["tree"].vertex_start)
+    assert np.array_equal(t.level, g.meta["tree"].level)
