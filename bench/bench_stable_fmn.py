@@ -1,12 +1,13 @@
 """The stable FMN (``fmn(previous=..., hysteresis=h)``) beside the plain FMN, in one run.
 
-    python bench/bench_stable_fmn.py [--n 2000] [--steps 40] [--h 0.25] [--drift 0.01]
-                                     [--noise 0.01] [--seed 0]
+    python bench/bench_stable_fmn.py [--n 2000] [--steps 40] [--h 0.25] [--k K]
+                                     [--drift 0.01] [--noise 0.01] [--seed 0]
 
 Synthetic motion: uniform points in [-1, 1]^2, each step a common drift plus Gaussian noise
 per robot; both FMNs are rebuilt every step on a fresh tree of the moved points. Prints, per
 family, the mean per-step edge survival (share of the previous step's edges still present),
 the mean hop efficiency per edge, and the median build time (tree + FMN), with the ratios.
+``--k`` is the stable FMN's split hysteresis (default: :func:`fmnbench.fmn`'s).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ def main():
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--steps", type=int, default=40)
     ap.add_argument("--h", type=float, default=0.25)
+    ap.add_argument("--k", type=int, default=None, help="split hysteresis (default: fmn's)")
     ap.add_argument("--drift", type=float, default=0.01)
     ap.add_argument("--noise", type=float, default=0.01)
     ap.add_argument("--seed", type=int, default=0)
@@ -39,8 +41,10 @@ def main():
     x = rng.uniform(-1, 1, (args.n, 2))
     drift = args.drift * np.array([1.0, 0.5]) / np.hypot(1.0, 0.5)
     fb.fmn(x)  # compile
+    kw = {} if args.k is None else {"split_hysteresis": args.k}
+    name = f"FMN(h={args.h:g})" if args.k is None else f"FMN(h={args.h:g}, k={args.k})"
     fams = {"FMN": lambda p, prev: fb.fmn(p),
-            f"FMN(h={args.h:g})": lambda p, prev: fb.fmn(p, previous=prev, hysteresis=args.h)}
+            name: lambda p, prev: fb.fmn(p, previous=prev, hysteresis=args.h, **kw)}
     stats = {f: {"survival": [], "eff": [], "time": [], "edges": []} for f in fams}
     prev = dict.fromkeys(fams)
     for _ in range(args.steps + 1):
