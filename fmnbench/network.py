@@ -82,9 +82,10 @@ def fmn(
         :func:`fmnbench.tree.stable_quadtree` from the tree of ``previous``: the root tracks
         the robots' mean displacement, and boxes split with hysteresis
         ``split_hysteresis`` (an integer >= 0; a previous leaf splits above ``leaf_size +
-        split_hysteresis`` vertices, a previously split box merges at or below ``leaf_size -
-        split_hysteresis``), departures from FMMLIB2D's rules that keep the leaves still.
-        ``split_hysteresis`` is ignored by the plain FMN.
+        split_hysteresis`` vertices, a previously split box merges at or below ``max(leaf_size
+        - split_hysteresis, 1)``; default 2), departures from FMMLIB2D's rules that keep the
+        leaves still. ``split_hysteresis`` is validated always and used only by the stable
+        FMN; a non-integer or negative value raises ValueError.
 
     The rules run in the tree's working frame (an exact power-of-two scaling, see
     :func:`fmnbench.validate.frame_of`), so the edges are identical under rescaling the points
@@ -111,9 +112,10 @@ def fmn(
         prev_tree = prev_tree if isinstance(prev_tree, QuadTree) else None
         if prev_tree is not None and len(prev_tree.vertices) != previous.n_nodes:
             prev_tree = None
-        if previous.n_nodes != len(as_points(points, "points")):
+        n_points = len(as_points(points, "points"))
+        if previous.n_nodes != n_points:
             raise ValueError(f"previous has {previous.n_nodes} vertices; points have "
-                             f"{len(as_points(points, 'points'))}")
+                             f"{n_points}")
         tree = stable_quadtree(points, prev_tree, split_hysteresis, leaf_size=leaf_size,
                                eps=eps, extra_points=extra_points)
     elif tree is None:
@@ -260,7 +262,7 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     """
     runtime.ensure_init()
     from .kernels import fmn as K
-    from .tree import boxes_of_keys, remap_boxes
+    from .tree import MAX_LEVEL, boxes_of_keys, remap_boxes
 
     n = len(tree.vertices)
     if previous.n_nodes != n:
@@ -276,7 +278,10 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     prev_key = membership_of(previous)
     root_box = tree.previous_root_box
     if root_box is not None and tuple(root_box) != (0, 0, 0) and n:
-        prev_key = leaf_keys(*remap_boxes(*boxes_of_keys(prev_key), root_box))
+        lev, bx, by = remap_boxes(*boxes_of_keys(prev_key), root_box)
+        # boxes pushed below the depth cap are no leaves of the new tree (key -1: no match)
+        deep = lev > MAX_LEVEL
+        prev_key = np.where(deep, -1, leaf_keys(np.where(deep, 0, lev), bx, by))
     member_leaf = leaf_of
     if n:
         lkeys = key_of_box[leaves]

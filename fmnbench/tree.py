@@ -526,8 +526,10 @@ def _tracked_root(previous: QuadTree, vertices, frame, lo, hi):
 
 def _split_thresholds(previous: QuadTree, root_box, leaf_size: int, k: int):
     """``thresholds(level, ix, iy)`` of :func:`_build` for split hysteresis ``k``."""
-    keys = box_keys(*remap_boxes(previous.level, previous.ix, previous.iy, root_box))
-    leaf = previous.is_leaf
+    lev, bx, by = remap_boxes(previous.level, previous.ix, previous.iy, root_box)
+    fits = lev <= MAX_LEVEL  # boxes pushed below the depth cap have no threshold
+    keys = box_keys(lev[fits], bx[fits], by[fits])
+    leaf = previous.is_leaf[fits]
     was_leaf, was_split = np.sort(keys[leaf]), np.sort(keys[~leaf])
     big, small = min(leaf_size + k, INT32_MAX), max(leaf_size - k, 1)
 

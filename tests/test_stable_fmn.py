@@ -176,3 +176,21 @@ def test_given_tree_and_stable_tree_defaults():
     t = fb.tree.stable_quadtree(q, g0.meta["tree"], fb.network.DEFAULT_SPLIT_HYSTERESIS)
     assert np.array_equal(t.vertex_start, g.meta["tree"].vertex_start)
     assert np.array_equal(t.level, g.meta["tree"].level)
+
+
+def test_depth_capped_leaves_through_a_root_doubling():
+    # coincident robots sit in level-30 leaves; a robot leaving the root doubles it, which
+    # would push those boxes below the depth cap: they are no cliques of the new tree
+    rng = np.random.default_rng(6)
+    p = np.concatenate([np.zeros((6, 2)), rng.uniform(-1, 1, (30, 2))])
+    g0 = fb.fmn(p, leaf_size=2)
+    assert g0.meta["tree"].depth == 30
+    q = p.copy()
+    q[np.argmin(q[:, 0])] -= [0.7, 0.0]
+    q[6:] += rng.normal(0, 1e-3, (30, 2))
+    g = fb.fmn(q, leaf_size=2, previous=g0, hysteresis=0.25, split_hysteresis=1)
+    assert g.meta["tree"].previous_root_box[0] >= 1
+    member, want = _oracle_stable(g, g0, 0.25)
+    got = {tuple(e): Kind(c) for e, c in zip(g.edges.tolist(), g.kinds) if c != Kind.BRIDGE}
+    assert got == want
+    assert nx.is_connected(g.to_networkx())
