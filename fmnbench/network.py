@@ -244,7 +244,7 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     are the plain FMN's with a vertex's leaf replaced by its *clique*, a leaf of ``tree``:
 
     1. *sticky membership*: a vertex keeps its previous clique's leaf box, identified by
-       (level, ix, iy) (mapped through :attr:`QuadTree.previous_root_box` when the tree's
+       (level, ix, iy) (mapped through :attr:`QuadTree.previous_root` when the tree's
        root tracks the previous one), while that box is a leaf of the new tree and the vertex
        lies inside it grown by ``h`` times its side on every side; otherwise its clique is
        its leaf. Cliques are full, labelled ``clique``;
@@ -276,12 +276,13 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
 
     # 1. sticky membership: the clique (a leaf of tree) of every vertex
     prev_key = membership_of(previous)
-    root_box = tree.previous_root_box
+    root_box = tree.previous_root
     if root_box is not None and tuple(root_box) != (0, 0, 0) and n:
-        lev, bx, by = remap_boxes(*boxes_of_keys(prev_key), root_box)
-        # boxes pushed below the depth cap are no leaves of the new tree (key -1: no match)
-        deep = lev > MAX_LEVEL
-        prev_key = np.where(deep, -1, leaf_keys(np.where(deep, 0, lev), bx, by))
+        lev, bx, by, valid = remap_boxes(*boxes_of_keys(prev_key), root_box)
+        # the old root itself (after a centred doubling) and boxes pushed below the depth cap
+        # are no boxes of the new tree (key -1: no match)
+        gone = ~valid | (lev > MAX_LEVEL)
+        prev_key = np.where(gone, -1, leaf_keys(np.where(gone, 0, lev), bx, by))
     member_leaf = leaf_of
     if n:
         lkeys = key_of_box[leaves]

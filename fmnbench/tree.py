@@ -96,10 +96,12 @@ class QuadTree:
     #: The key anchor of the root, caller units: ``(lo_x, lo_y, pad_x, pad_y)``; the root
     #: square's corner lies ``pad`` below ``lo`` (the keys are computed from ``p - lo``).
     root_anchor: np.ndarray | None = None
-    #: A tree of :func:`stable_quadtree` whose root tracks the previous tree's: the previous
-    #: root as a box ``(level, ix, iy)`` of this tree (``(0, 0, 0)``: the same square, moved);
-    #: None when the root was fitted afresh (or for :func:`quadtree`).
-    previous_root_box: tuple | None = None
+    #: A tree of :func:`stable_quadtree` whose root tracks the previous tree's: ``(s, nx,
+    #: ny)``, the previous root is this root shrunk by ``2**s`` with its corner ``(nx, ny) *
+    #: root_side / 2**(s + 1)`` above this root's corner (``(0, 0, 0)``: the same square,
+    #: moved; see :func:`remap_boxes`); None when the root was fitted afresh (or for
+    #: :func:`quadtree`).
+    previous_root: tuple | None = None
 
     def __post_init__(self):
         for name, same in (("work_vertices", self.vertices), ("work_extra", self.extra_points),
@@ -256,7 +258,7 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     """The tree of the working points ``wv``, ``we`` in the root ``(lo, pad, side, center)``.
 
     ``thresholds(level, ix, iy)`` (None: ``leaf_size`` everywhere) gives the leaf size of each
-    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root_box`."""
+    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`."""
     from .kernels import tree as K
 
     lo, pad, side, center = root
@@ -387,7 +389,7 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
         work_root_side=side,
         root_anchor=np.concatenate([frame.to_caller(np.asarray(lo, np.float64)[None])[0],
                                     frame.length_to_caller(np.asarray(pad, np.float64))]),
-        previous_root_box=root_box,
+        previous_root=root_box,
     )
 
 
@@ -418,13 +420,17 @@ def boxes_of_keys(keys):
     return level, r >> level, r & (np.left_shift(1, level) - 1)
 
 
-def remap_boxes(level, ix, iy, root_box):
-    """Boxes ``(level, ix, iy)`` of a tree whose root is the box ``root_box = (s, ox, oy)`` of
-    another tree, as boxes of that other tree."""
-    s, ox, oy = root_box
+def remap_boxes(level, ix, iy, previous_root):
+    """Boxes ``(level, ix, iy)`` of a previous tree as boxes of a tree whose
+    :attr:`QuadTree.previous_root` is ``previous_root = (s, nx, ny)``: ``(level + s, ix +
+    nx * 2**level / 2, iy + ny * 2**level / 2)`` and whether that is a box of the grid (the
+    offsets are integers: always below the previous root)."""
+    s, nx, ny = (int(v) for v in previous_root)
     level = np.asarray(level, np.int64)
-    return level + s, np.asarray(ix, np.int64) + (int(ox) << level), np.asarray(
-        iy, np.int64) + (int(oy) << level)
+    ox, oy = np.left_shift(nx, level), np.left_shift(ny, level)
+    valid = ((ox | oy) & 1) == 0
+    return (level + s, np.asarray(ix, np.int64) + (ox >> 1), np.asarray(iy, np.int64) + (oy >> 1),
+            valid)
 
 
 def check_split_hysteresis(k) -> int:
@@ -447,12 +453,12 @@ def stable_quadtree(points, previous: QuadTree | None = None, split_hysteresis: 
 
     * *tracked root*: the previous root square moves by the mean displacement of the vertices
       and keeps its side while it holds all points (vertices and extra points); when points
-      leave it, it doubles (the old root becomes the child on the side away from the exit
-      and, where points left on both sides of an axis, the next doubling extends the other; so
-      every old box stays a box of the new grid, see :attr:`QuadTree.previous_root_box`), at
-      most :data:`ROOT_DOUBLINGS_MAX` times. It is fitted afresh (FMMLIB2D's root) when that
-      fails, when its side exceeds :data:`ROOT_SLACK_MAX` times the points' larger extent, or
-      without ``previous``;
+      leave it, it doubles around itself: along each axis the old root lies centred in the
+      new one, or, where points left it on one side by more than half its side, at the end
+      away from them; every box below the old root stays a box of the new grid (see
+      :attr:`QuadTree.previous_root`), at most :data:`ROOT_DOUBLINGS_MAX` times. It is
+      fitted afresh (FMMLIB2D's root) when that fails, when its side exceeds
+      :data:`ROOT_SLACK_MAX` times the points' larger extent, or without ``previous``;
     * *split hysteresis* ``k = split_hysteresis`` (only with a tracked root): a box that was a
       leaf of ``previous`` splits only while it holds more than ``leaf_size + k`` vertices
       (or extra points), a box that was split stays split while it holds more than
@@ -503,48 +509,45 @@ def _tracked_root(previous: QuadTree, vertices, frame, lo, hi):
     ext = float((bhi - blo).max())
     if not (np.isfinite(side_w) and side_w > 0 and ext > 0):
         return None, None
-    s, ox, oy = 0, 0, 0
+    s, nx, ny = 0, 0, 0
     for doubling in range(ROOT_DOUBLINGS_MAX + 1):
-        below = ((blo - lo_w) + pad_w) < 0  # the kernels' cell formula, at the box corners
+        under = -((blo - lo_w) + pad_w)  # > 0: how far points lie below the root
+        over = (bhi - lo_w) + pad_w - side_w  # > 0: how far above
+        below = under > 0  # the kernels' cell formula, at the box corners
         above = ((bhi - lo_w) + pad_w) / side_w > 1
         if not (below | above).any():
             break
         if doubling == ROOT_DOUBLINGS_MAX:
             return None, None
-        # points left below: the old root becomes the upper child (if they left on both
-        # sides, the next doubling extends the other side)
-        q = below.astype(np.int64)
-        pad_w = pad_w + q * side_w
-        ox, oy = ox + (int(q[0]) << s), oy + (int(q[1]) << s)
+        # where the old root goes in the new one, in quarters of the new side: centred (1),
+        # at the top (2: points left far below) or at the bottom (0: far above)
+        quarter = np.where((under > side_w / 2) & (over <= side_w / 2), 2,
+                           np.where((over > side_w / 2) & (under <= side_w / 2), 0, 1))
+        pad_w = pad_w + quarter * (side_w / 2)
+        nx, ny = nx + (int(quarter[0]) << s), ny + (int(quarter[1]) << s)
         side_w *= 2
         s += 1
     if side_w > ROOT_SLACK_MAX * ext:
         return None, None
     center = (lo_w - pad_w) + side_w / 2
-    return (lo_w, pad_w, side_w, center), (s, ox, oy)
+    return (lo_w, pad_w, side_w, center), (s, nx, ny)
 
 
 def _split_thresholds(previous: QuadTree, root_box, leaf_size: int, k: int):
     """``thresholds(level, ix, iy)`` of :func:`_build` for split hysteresis ``k``."""
-    lev, bx, by = remap_boxes(previous.level, previous.ix, previous.iy, root_box)
-    fits = lev <= MAX_LEVEL  # boxes pushed below the depth cap have no threshold
+    lev, bx, by, fits = remap_boxes(previous.level, previous.ix, previous.iy, root_box)
+    fits &= lev <= MAX_LEVEL  # boxes pushed below the depth cap have no threshold
     keys = box_keys(lev[fits], bx[fits], by[fits])
-    leaf = previous.is_leaf[fits]
-    was_leaf, was_split = np.sort(keys[leaf]), np.sort(keys[~leaf])
-    big, small = min(leaf_size + k, INT32_MAX), max(leaf_size - k, 1)
-
-    def member(sorted_keys, q):
-        if len(sorted_keys) == 0:
-            return np.zeros(len(q), bool)
-        at = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
-        return sorted_keys[at] == q
+    o = np.argsort(keys)
+    keys = np.append(keys[o], np.iinfo(np.int64).max)  # a sentinel no box key reaches
+    limit = np.where(previous.is_leaf[fits][o], min(leaf_size + k, INT32_MAX),
+                     max(leaf_size - k, 1)).astype(np.int32)
+    limit = np.append(limit, leaf_size)
 
     def thresholds(level, ix, iy):
-        q = box_keys(np.full(len(ix), level), ix, iy)
-        out = np.full(len(q), leaf_size, np.int64)
-        out[member(was_leaf, q)] = big
-        out[member(was_split, q)] = small
-        return out
+        q = ((1 << 2 * level) - 1) // 3 + ix * (1 << level) + iy  # box_keys at one level
+        at = np.searchsorted(keys, q)
+        return np.where(keys[at] == q, limit[at], leaf_size)
 
     return thresholds
 

@@ -58,11 +58,13 @@ def _oracle_stable(g, g0, h):
     leaf_of = tree.leaf_of_vertex().tolist()
     boxes = {(int(tree.level[b]), int(tree.ix[b]), int(tree.iy[b])): int(b) for b in tree.leaves}
     x0, y0 = tree.work_root_center - tree.work_root_side / 2
-    s, ox, oy = tree.previous_root_box or (0, 0, 0)
+    s, ox, oy = tree.previous_root or (0, 0, 0)
     member = []
     for u, key in enumerate(membership_of(g0).tolist()):
         lev, bx, by = _box_of_key(key)
-        b = boxes.get((lev + s, bx + (ox << lev), by + (oy << lev)))
+        b = None
+        if (ox << lev) % 2 == 0 and (oy << lev) % 2 == 0:  # a box of the new grid
+            b = boxes.get((lev + s, bx + (ox << lev) // 2, by + (oy << lev) // 2))
         if b is not None:
             side = tree.work_root_side / 2 ** int(tree.level[b])
             lx, ly = x0 + int(tree.ix[b]) * side, y0 + int(tree.iy[b]) * side
@@ -171,7 +173,7 @@ def test_given_tree_and_stable_tree_defaults():
     assert g.meta["tree"] is plain_tree  # a given tree is used as it is
     g = fb.fmn(q, previous=g0, hysteresis=0.25)
     assert g.meta["split_hysteresis"] == fb.network.DEFAULT_SPLIT_HYSTERESIS
-    assert g.meta["tree"].previous_root_box is not None  # the root tracked g0's
+    assert g.meta["tree"].previous_root is not None  # the root tracked g0's
     # the stable tree of the default call is stable_quadtree's
     t = fb.tree.stable_quadtree(q, g0.meta["tree"], fb.network.DEFAULT_SPLIT_HYSTERESIS)
     assert np.array_equal(t.vertex_start, g.meta["tree"].vertex_start)
@@ -189,7 +191,7 @@ def test_depth_capped_leaves_through_a_root_doubling():
     q[np.argmin(q[:, 0])] -= [0.7, 0.0]
     q[6:] += rng.normal(0, 1e-3, (30, 2))
     g = fb.fmn(q, leaf_size=2, previous=g0, hysteresis=0.25, split_hysteresis=1)
-    assert g.meta["tree"].previous_root_box[0] >= 1
+    assert g.meta["tree"].previous_root[0] >= 1
     member, want = _oracle_stable(g, g0, 0.25)
     got = {tuple(e): Kind(c) for e, c in zip(g.edges.tolist(), g.kinds) if c != Kind.BRIDGE}
     assert got == want

@@ -1,6 +1,8 @@
 """The stable quad-tree (fmnbench.tree.stable_quadtree): tracked root and split hysteresis,
 against plain-Python oracles written from the documented rules."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -33,7 +35,7 @@ def _oracle_root(prev, verts, allpts):
     A point is inside the root when its cell coordinate ((x - lo) + pad) / side, the key
     formula, lies in [0, 1]."""
     anchor = prev.root_anchor
-    d = [float(np.mean(verts[:, a] - prev.vertices[:, a])) for a in range(2)]
+    d = (verts - prev.vertices).mean(axis=0).tolist()  # the mean displacement as computed
     lo = [anchor[a] + d[a] for a in range(2)]
     pad = [anchor[2 + a] for a in range(2)]
     side = prev.root_side
@@ -48,37 +50,60 @@ def _oracle_root(prev, verts, allpts):
         if doubling == ROOT_DOUBLINGS_MAX:
             return None
         for a in range(2):
-            if below[a]:
-                pad[a] += side
-                off[a] += 2**s
+            under = -((pmin[a] - lo[a]) + pad[a])
+            over = (pmax[a] - lo[a]) + pad[a] - side
+            # the old root in the new one, in quarters of the new side: centred unless the
+            # points left on one side only, by more than half the old side
+            quarter = 1
+            if under > side / 2 and over <= side / 2:
+                quarter = 2
+            elif over > side / 2 and under <= side / 2:
+                quarter = 0
+            pad[a] += quarter * side / 2
+            off[a] += quarter * 2**s
         side *= 2
         s += 1
     if side > ROOT_SLACK_MAX * max(pmax[a] - pmin[a] for a in range(2)):
         return None
-    return [lo[a] - pad[a] for a in range(2)], side, (s, off[0], off[1])
+    return lo, pad, side, (s, off[0], off[1])
 
 
-def _oracle_leaves(verts, extra, corner, side, leaf_size, prev, root_box, k):
+def _cells(pts, lo, pad, side):
+    """Level-30 cells of points by the key rule: ceil(t * 2**30) - 1, clamped, with
+    t = ((x - lo) + pad) / side (a point on a split line goes to the lower/left box)."""
+    n = 2**30
+    return [tuple(min(max(math.ceil((((p[a] - lo[a]) + pad[a]) / side) * n) - 1, 0), n - 1)
+                  for a in range(2)) for p in pts]
+
+
+def _oracle_leaves(verts, extra, lo, pad, side, leaf_size, prev, root_box, k):
     """Leaves (level, ix, iy, vertex ids, extra ids) by recursive splitting with the split
     hysteresis thresholds of the previous tree's boxes mapped into this root."""
     kind = {}
     if prev is not None and root_box is not None and k > 0:
-        s, ox, oy = root_box
+        s, nx, ny = root_box
         for b in range(prev.n_boxes):
             lev, bx, by = int(prev.level[b]), int(prev.ix[b]), int(prev.iy[b])
-            kind[(lev + s, bx + ox * 2**lev, by + oy * 2**lev)] = bool(prev.is_leaf[b])
+            # the previous corner is (nx, ny) / 2**(s + 1) root sides above this root's
+            ox, oy = nx * 2**lev / 2, ny * 2**lev / 2
+            if ox == int(ox) and oy == int(oy):
+                kind[(lev + s, bx + int(ox), by + int(oy))] = bool(prev.is_leaf[b])
+    vc, ec = _cells(verts, lo, pad, side), _cells(extra, lo, pad, side)
     out = []
 
     def split(level, ix, iy, vids, eids):
         was = kind.get((level, ix, iy))
         limit = leaf_size if was is None else (leaf_size + k if was else max(leaf_size - k, 1))
         if (len(vids) > limit or len(eids) > limit) and level < 30:
-            s = side / 2 ** (level + 1)
-            mx, my = corner[0] + (2 * ix + 1) * s, corner[1] + (2 * iy + 1) * s
+            sh = 30 - level - 1
             for q in range(4):
                 qx, qy = q & 1, q >> 1
-                cv = [i for i in vids if (verts[i][0] > mx) == qx and (verts[i][1] > my) == qy]
-                ce = [i for i in eids if (extra[i][0] > mx) == qx and (extra[i][1] > my) == qy]
+
+                def inside(c, qx=qx, qy=qy):
+                    return (c[0] >> sh) & 1 == qx and (c[1] >> sh) & 1 == qy
+
+                cv = [i for i in vids if inside(vc[i])]
+                ce = [i for i in eids if inside(ec[i])]
                 if cv or ce:
                     split(level + 1, 2 * ix + qx, 2 * iy + qy, cv, ce)
         else:
@@ -103,9 +128,9 @@ def test_no_previous_or_still_points_give_the_plain_tree():
         _same_tree(stable_quadtree(p, None, k, extra_points=extra), plain)
         # unchanged points: the root does not move; leaves hold <= leaf_size, split boxes more
         same = stable_quadtree(p, plain, k, extra_points=extra)
-        assert same.previous_root_box == (0, 0, 0)
+        assert same.previous_root == (0, 0, 0)
         _same_tree(same, plain)
-    assert plain.previous_root_box is None
+    assert plain.previous_root is None
 
 
 def test_k0_unchanged_root_is_the_plain_tree_of_that_root():
@@ -115,9 +140,9 @@ def test_k0_unchanged_root_is_the_plain_tree_of_that_root():
     prev = fb.quadtree(p, leaf_size=5)
     q = 0.97 * p + rng.normal(0, 0.005, p.shape)  # shrink a little: nothing leaves the root
     t = stable_quadtree(q, prev, 0, leaf_size=5)
-    assert t.root_side == prev.root_side and t.previous_root_box == (0, 0, 0)
-    corner = t.work_root_center - t.work_root_side / 2
-    want = _oracle_leaves(q.tolist(), [], corner, t.work_root_side, 5, prev, (0, 0, 0), 0)
+    assert t.root_side == prev.root_side and t.previous_root == (0, 0, 0)
+    a = t.root_anchor.tolist()
+    want = _oracle_leaves(q.tolist(), [], a[:2], a[2:], t.root_side, 5, prev, (0, 0, 0), 0)
     assert _leaves(t) == want
 
 
@@ -147,16 +172,14 @@ def test_stable_tree_against_oracle(case):
         allpts = q.tolist() + extra.tolist()
         root = _oracle_root(tree, q, allpts)
         if root is None:
-            assert t.previous_root_box is None
+            assert t.previous_root is None
             _same_tree(t, fb.quadtree(q, leaf_size=leaf, extra_points=extra))
         else:
-            corner, side, box = root
-            assert t.previous_root_box == box
+            lo, pad, side, box = root
+            assert t.previous_root == box
             assert t.root_side == side
-            assert np.allclose(t.root_center - t.root_side / 2, corner, rtol=0, atol=1e-12)
-            got_corner = t.work_root_center - t.work_root_side / 2
-            want = _oracle_leaves(q.tolist(), extra.tolist(), got_corner, t.work_root_side,
-                                  leaf, tree, box, k)
+            assert np.allclose(t.root_anchor, lo + pad, rtol=0, atol=1e-12)
+            want = _oracle_leaves(q.tolist(), extra.tolist(), lo, pad, side, leaf, tree, box, k)
             assert _leaves(t) == want
         # every point lies in its leaf (closed box, rounding aside)
         for b in t.leaves:
@@ -174,17 +197,32 @@ def test_doubling_keeps_old_boxes():
     q[np.argmin(q[:, 0])] -= [0.5, 0.0]  # one robot leaves on the left, one near the
     q[np.argmin(np.abs(q[:, 0]))] += [0.5, 0.0]  # centre moves right: no mean displacement
     t = stable_quadtree(q, prev, 0, leaf_size=4)
-    s, ox, oy = t.previous_root_box
-    assert (s, ox, oy) == (1, 1, 0) and t.root_side == 2 * prev.root_side
-    # each old box is, as a box of the new grid, the same square (moved by the mean drift)
+    assert t.previous_root == (1, 1, 1) and t.root_side == 2 * prev.root_side  # centred
     d = (q - p).mean(axis=0)
     assert np.abs(d).max() < 1e-15
-    lev, bx, by = remap_boxes(prev.level, prev.ix, prev.iy, (s, ox, oy))
+    assert np.allclose(t.root_center, prev.root_center, atol=1e-12)
+    # each old box below the root is, as a box of the new grid, the same square
+    lev, bx, by, valid = remap_boxes(prev.level, prev.ix, prev.iy, t.previous_root)
+    assert valid.tolist() == (prev.level > 0).tolist()
     side = t.root_side / 2.0**lev
     lo = t.root_center - t.root_side / 2
     centre = np.stack([lo[0] + (bx + 0.5) * side, lo[1] + (by + 0.5) * side], axis=1)
-    assert np.allclose(centre, prev.center + d, atol=1e-12)
+    assert np.allclose(centre[valid], prev.center[valid], atol=1e-12)
     assert np.allclose(side, prev.side)
+    # a robot far out on one side: the old root goes to the other end
+    q = p.copy()
+    far = np.argmin(q[:, 0])
+    back = np.argsort(np.abs(q[:, 0] + 0.8))[:2]
+    back = back[back != far][0]
+    q[far] -= [1.5, 0.0]
+    q[back] += [1.5, 0.0]  # no mean displacement, and inside
+    t = stable_quadtree(q, prev, 0, leaf_size=4)
+    assert t.previous_root == (1, 2, 1)  # at the top along x, centred along y
+    lev, bx, by, valid = remap_boxes(prev.level, prev.ix, prev.iy, t.previous_root)
+    assert valid.tolist() == (prev.level > 0).tolist()
+    lo = t.root_center - t.root_side / 2
+    centre = np.stack([lo[0] + (bx + 0.5) * side, lo[1] + (by + 0.5) * side], axis=1)
+    assert np.allclose(centre[valid], prev.center[valid], atol=1e-12)
 
 
 def test_box_keys_round_trip():
