@@ -333,9 +333,11 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     erange = np.concatenate(er)
     ix, iy = np.concatenate(bix), np.concatenate(biy)
 
-    # Pre-order: sort by the key prefix padded to level 30, ancestors first.
+    # Pre-order: sort by the key prefix padded to level 30, ancestors first. The boxes come
+    # level by level, so a stable sort by the padded key alone puts an ancestor (same padded
+    # key as its first descendants) before them.
     full = prefix << (2 * (MAX_LEVEL - level_arr)).astype(np.uint64)
-    order = np.lexsort((level_arr, full))
+    order = morton_argsort(full)
     rank = np.empty_like(order)
     rank[order] = np.arange(order.size)
     parent = np.where(parent_bfs[order] >= 0, rank[np.maximum(parent_bfs[order], 0)], -1)
@@ -552,17 +554,43 @@ def _split_thresholds(previous: QuadTree, root_box, leaf_size: int, k: int):
     return thresholds
 
 
+#: Neighbour slots per leaf in the one-pass adjacency (leaves have 7-8 on average and at most
+#: 13 in the scenario and uniform trees up to 1e6 points; a leaf with more is walked again).
+ADJ_SLOTS = 16
+
+
 def _adjacency(K, level, ix, iy, children, skip):
-    """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty)."""
+    """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty).
+
+    One walk per leaf into ``ADJ_SLOTS`` fixed slots, then a second walk only for the leaves
+    with more neighbours than that, instead of a count pass and a fill pass for all."""
     is_leaf = (children < 0).all(axis=1)
     leaves = np.flatnonzero(is_leaf).astype(np.int32)
     is_leaf = is_leaf.astype(np.int32)
-
-    def run(fill, ptrs, counts, outs):
-        K.adjacent_leaves(leaves, level, ix, iy, is_leaf, skip, ptrs[0], fill, counts[0], outs[0])
-
-    (ptr_leaves,), (out,), (counts,) = csr.count_fill(run, len(leaves), [(0, np.int32)])
+    n_leaves = len(leaves)
     row_counts = np.zeros(len(level), np.int64)
-    row_counts[leaves] = counts[: len(leaves)]
+    if n_leaves == 0:
+        return csr.offsets(row_counts), np.zeros(0, np.int32)
+    C = ADJ_SLOTS
+    slots = np.empty((n_leaves, C), np.int32)
+    counts = np.zeros(n_leaves, np.int32)
+    K.adjacent_leaves(leaves, level, ix, iy, is_leaf, skip, C * np.arange(n_leaves + 1), 1, C,
+                      counts, slots.reshape(-1))
+    row_counts[leaves] = counts
     ptr = csr.offsets(row_counts)
-    return ptr, out[: int(ptr[-1])]
+    out = slots[np.arange(C)[None, :] < counts[:, None]]  # row by row, each in box order
+    over = np.flatnonzero(counts > C)
+    if len(over):  # rare: walk those leaves again with room for all their neighbours
+        full = csr.offsets(counts)  # each leaf's row in the final list
+        keep = np.ones(n_leaves, bool)
+        keep[over] = False
+        mask = (np.arange(C)[None, :] < counts[:, None]) & keep[:, None]
+        out = np.empty(int(full[-1]), np.int32)
+        out[(full[:-1, None] + np.arange(C)[None, :])[mask]] = slots[mask]
+        optr = csr.offsets(counts[over])
+        obuf = np.empty(int(optr[-1]), np.int32)
+        K.adjacent_leaves(leaves[over], level, ix, iy, is_leaf, skip, optr, 1,
+                          int(counts[over].max()), np.zeros(len(over), np.int32), obuf)
+        within = np.arange(len(obuf)) - np.repeat(optr[:-1], counts[over])
+        out[np.repeat(full[over], counts[over]) + within] = obuf
+    return ptr, out

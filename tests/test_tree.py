@@ -66,9 +66,18 @@ def test_tree_invariants(name, pts, extra):
         assert np.all(anc == b)
 
 
+@pytest.mark.parametrize("slots", [None, 1, 3])
 @pytest.mark.parametrize("name,pts,extra", list(_inputs()), ids=[x[0] for x in _inputs()])
-def test_adjacency_symmetric_and_brute_force(name, pts, extra):
+def test_adjacency_symmetric_and_brute_force(name, pts, extra, slots, monkeypatch):
+    """Against brute force; ``slots`` shrinks the one-pass adjacency's fixed rows so that
+    most leaves (1) or some (3) overflow them and take the second walk."""
+    if slots is not None:
+        import fmnbench.tree
+
+        monkeypatch.setattr(fmnbench.tree, "ADJ_SLOTS", slots)
     tree = fb.quadtree(pts, leaf_size=3, extra_points=extra)
+    for b in tree.leaves:  # each row in ascending box order
+        assert np.all(np.diff(tree.adjacent(b)) > 0)
     leaves = tree.leaves.tolist()
     info = {b: dict(cx=tree.center[b][0], cy=tree.center[b][1], side=tree.side[b]) for b in leaves}
     want = {(a, b) for a in leaves for b in leaves if a < b and touching(info[a], info[b])}

@@ -154,13 +154,16 @@ def adjacent_leaves(
     skip: i32_1d,
     ptr: i64_1d,
     fill: ti.i32,
+    cap: ti.i32,
     counts: i32_1d,
     out: i32_1d,
 ):
     """Leaves touching each given leaf (itself excluded), by a stackless pre-order walk.
 
-    Pass 1 (``fill == 0``) writes ``counts``; pass 2 writes neighbours at ``out[ptr[t]:]`` in
-    ascending box order (pre-order ids), which keeps the CSR lists deterministic.
+    ``counts[t]`` gets the number of neighbours; with ``fill != 0`` the first ``cap`` of them
+    go to ``out[ptr[t]:]`` in ascending box order (pre-order ids), which keeps the lists
+    deterministic. Two passes (count, then fill with ``cap`` = the count) build a CSR; one
+    pass into fixed-size rows (``ptr[t] = cap t``) does when no leaf has more than ``cap``.
     """
     nboxes = level.shape[0]
     for t in range(leaf_ids.shape[0]):
@@ -171,7 +174,7 @@ def adjacent_leaves(
             if _touch(level, ix, iy, i, b):
                 if is_leaf[i]:
                     if i != b:
-                        if fill:
+                        if fill and cnt < cap:
                             out[ptr[t] + cnt] = i
                         cnt += 1
                     i = skip[i]
