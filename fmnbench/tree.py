@@ -294,9 +294,9 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     level = 0
     while True:
         nb = len(pre[-1])
-        vb = np.zeros((nb, 5), np.int32)
-        eb = np.zeros((nb, 5), np.int32)
-        split = np.zeros(nb, np.int32)
+        vb = np.empty((nb, 5), np.int32)  # rows of boxes that do not split stay unread
+        eb = np.empty((nb, 5), np.int32)
+        split = np.empty(nb, np.int32)
         if thresholds is None:
             K.split_level(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, leaf_size, vb, eb,
                           split)
@@ -304,23 +304,24 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
             th = np.ascontiguousarray(thresholds(level, bix[-1], biy[-1]), dtype=np.int32)
             K.split_level_by(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, th, vb, eb,
                              split)
-        nv = np.diff(vb, axis=1)
-        ne = np.diff(eb, axis=1)
-        exists = (split[:, None] == 1) & ((nv + ne) > 0)
-        ids = np.full((nb, 4), -1, np.int64)
-        n_new = int(exists.sum())
-        ids[exists] = offset + np.arange(n_new)
+        first = np.zeros(nb + 1, np.int64)
+        np.cumsum(split, out=first[1:])
+        n_new = int(first[-1])
+        ids = np.empty((nb, 4), np.int64)
+        new = [np.empty(n_new, np.uint64), np.empty(n_new, np.int64), np.empty(n_new, np.int64),
+               np.empty(n_new, np.int64), np.empty((n_new, 2), np.int32),
+               np.empty((n_new, 2), np.int32)]
+        if n_new:
+            K.emit_children(split, first, vb, eb, pre[-1], bix[-1], biy[-1], offset - nb, offset,
+                            ids, *new)
+        else:
+            ids.fill(-1)
         child_rows.append(ids)
         if n_new == 0:
             break
-        b_idx, q_idx = np.nonzero(exists)
         lv.append(np.full(n_new, level + 1, np.int32))
-        pre.append(pre[-1][b_idx] * np.uint64(4) + q_idx.astype(np.uint64))
-        bix.append(2 * bix[-1][b_idx] + (q_idx & 1))
-        biy.append(2 * biy[-1][b_idx] + (q_idx >> 1))
-        par.append(offset - nb + b_idx)
-        vr.append(np.stack([vb[b_idx, q_idx], vb[b_idx, q_idx + 1]], axis=1).astype(np.int32))
-        er.append(np.stack([eb[b_idx, q_idx], eb[b_idx, q_idx + 1]], axis=1).astype(np.int32))
+        for lst, arr in zip((pre, bix, biy, par, vr, er), new):
+            lst.append(arr)
         offset += n_new
         level += 1
     t3 = time.perf_counter()

@@ -11,7 +11,7 @@ boxes.
 
 import taichi as ti
 
-from .types import f64_2d, i32_1d, i32_2d, i64_1d, u64_1d
+from .types import f64_2d, i32_1d, i32_2d, i64_1d, i64_2d, u64_1d
 
 MAX_LEVEL = 30
 
@@ -78,6 +78,7 @@ def split_level(
 
     ``vbounds[b, q]`` is the first key-sorted vertex of quadrant q (q = xbit + 2*ybit) and
     ``vbounds[b, 4]`` the end of the box's range; likewise ``ebounds`` for extra points.
+    ``split[b]``: the number of non-empty children of a box that splits (>= 1), else 0.
     """
     for b in range(prefix.shape[0]):
         nv = vrange[b, 1] - vrange[b, 0]
@@ -92,6 +93,10 @@ def split_level(
                 ebounds[b, q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
             vbounds[b, 4] = vrange[b, 1]
             ebounds[b, 4] = erange[b, 1]
+            s = 0
+            for q in ti.static(range(4)):
+                if vbounds[b, q + 1] > vbounds[b, q] or ebounds[b, q + 1] > ebounds[b, q]:
+                    s += 1
         split[b] = s
 
 
@@ -123,7 +128,52 @@ def split_level_by(
                 ebounds[b, q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
             vbounds[b, 4] = vrange[b, 1]
             ebounds[b, 4] = erange[b, 1]
+            s = 0
+            for q in ti.static(range(4)):
+                if vbounds[b, q + 1] > vbounds[b, q] or ebounds[b, q + 1] > ebounds[b, q]:
+                    s += 1
         split[b] = s
+
+
+@ti.kernel
+def emit_children(
+    split: i32_1d,
+    first: i64_1d,
+    vbounds: i32_2d,
+    ebounds: i32_2d,
+    prefix: u64_1d,
+    ix: i64_1d,
+    iy: i64_1d,
+    parent_base: ti.i64,
+    id_base: ti.i64,
+    child_id: i64_2d,
+    c_prefix: u64_1d,
+    c_ix: i64_1d,
+    c_iy: i64_1d,
+    c_parent: i64_1d,
+    c_vrange: i32_2d,
+    c_erange: i32_2d,
+):
+    """The next level's boxes from :func:`split_level`'s output: box b's non-empty children,
+    in quadrant order, go to rows ``first[b]`` on (``first``: exclusive prefix sum of
+    ``split``) with their key prefix, cell, parent ``parent_base + b`` and point ranges;
+    ``child_id[b, q]`` gets ``id_base`` + the child's row, or -1."""
+    for b in range(split.shape[0]):
+        k = first[b]
+        for q in ti.static(range(4)):
+            child_id[b, q] = -1
+            if split[b] > 0:
+                if vbounds[b, q + 1] > vbounds[b, q] or ebounds[b, q + 1] > ebounds[b, q]:
+                    child_id[b, q] = id_base + k
+                    c_prefix[k] = prefix[b] * ti.u64(4) + ti.u64(q)
+                    c_ix[k] = 2 * ix[b] + (q & 1)
+                    c_iy[k] = 2 * iy[b] + (q >> 1)
+                    c_parent[k] = parent_base + b
+                    c_vrange[k, 0] = vbounds[b, q]
+                    c_vrange[k, 1] = vbounds[b, q + 1]
+                    c_erange[k, 0] = ebounds[b, q]
+                    c_erange[k, 1] = ebounds[b, q + 1]
+                    k += 1
 
 
 @ti.func
