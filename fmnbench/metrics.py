@@ -11,12 +11,14 @@ This is what the paper's words and networkx's ``global_efficiency`` define. The 
 equation (1) as printed, ``C(n, 2)^-1 * sum_{j != k} 1 / d_jk`` over *ordered* pairs, is exactly
 twice this; we follow the words (ratios and differences between families, hence every verdict,
 are the same either way).
-The all-pairs sums run in Taichi kernels (:mod:`fmnbench.kernels.paths`): one BFS or Dijkstra
-per source vertex, sources in parallel, on the graph relabelled along a space-filling curve
-(for memory locality); for the exact Euclidean efficiency the Dijkstras from an independent set
-of vertices are skipped (their distances follow from their neighbours' by symmetry) or, on
-dense graphs, each pair is found once, by the search of its endpoint farther from the centre,
-which stops when all nearer vertices are settled. The
+The all-pairs sums run in Taichi kernels (:mod:`fmnbench.kernels.paths`) on the graph
+relabelled along a space-filling curve (for memory locality). Hop: bit-parallel BFS, 256
+sources per batch, batches in parallel; for the exact efficiency each unordered pair is
+counted once (by the batch of its lower label) and a batch's BFS stops when the vertices of
+its own and later batches are reached. Euclidean: one bucket-queue search per source, each
+thread taking a spatially compact run of sources, and each search starting from the upper
+bounds ``w(s, x) + d(x, v)`` given by the rows of the source's neighbours searched before it
+in the run, so that only the vertices below those bounds (about half) are searched again. The
 per-source sums are added in numpy in a fixed order, so results are deterministic.
 """
 
@@ -152,6 +154,14 @@ def source_inverse_sums(
     if metric == "hop":
         indptr, indices, _ = _csr32(graph, weighted=False, labels=labels)
         n_batches = -(-len(src) // paths.BATCH)
+        if sources is None and not per_source:
+            slots = _n_slots(n_batches, n, 16 * paths.WORDS + 4)
+            vis = np.empty((slots, 2 * n * paths.WORDS), dtype=np.uint64)
+            state = np.empty((slots, n), dtype=np.int32)
+            paths.msbfs_half_totals(indptr, indices, vis, state, res)
+            out = np.empty(len(src), dtype=np.float64)
+            out[by_label] = res
+            return out
         slots = _n_slots(n_batches, n, 24 * paths.WORDS)
         vis = np.zeros((slots, n * paths.WORDS), dtype=np.uint64)
         front = np.zeros((slots, n * paths.WORDS), dtype=np.uint64)
@@ -164,15 +174,7 @@ def source_inverse_sums(
                 "euclidean efficiency needs positive edge lengths; the graph has zero-length "
                 "edges (coincident points)"
             )
-        dial = _dial_buckets(w)
-        if sources is None and not per_source and dial is not None:
-            if len(indices) >= _HALF_MIN_DEGREE * n:
-                pts = graph.points[np.argsort(labels)]  # in the new labels' order
-                _dial_half_total(paths, indptr, indices, w, n, dial, pts, res)
-            else:
-                _dial_total(paths, indptr, indices, w, n, dial, res)
-        else:
-            _weighted_sums(paths, indptr, indices, w, src, n, dial, res)
+        _weighted_sums(paths, indptr, indices, w, src, n, _dial_buckets(w), res)
     out = np.empty(len(src), dtype=np.float64)
     out[by_label] = res
     return out
@@ -188,8 +190,8 @@ _DIAL_WIDTH_QUANTILE = 0.05
 
 
 def _dial_buckets(w: np.ndarray):
-    """``(nb, inv_delta)`` for :func:`paths.dial_inverse_sums`, or None when the ring would
-    exceed :data:`_DIAL_MAX_BUCKETS` buckets."""
+    """``(nb, inv_delta)`` for :func:`paths.dial_reuse_inverse_sums`, or None when the ring
+    would exceed :data:`_DIAL_MAX_BUCKETS` buckets."""
     k = int(_DIAL_WIDTH_QUANTILE * (len(w) - 1))
     delta = float(np.partition(w, k)[k])
     span = float(w.max()) / delta
@@ -199,110 +201,48 @@ def _dial_buckets(w: np.ndarray):
     return nb, 1.0 / delta
 
 
-#: Mean degree from which :func:`_dial_half_total` replaces :func:`_dial_total` (measured on
-#: 1000 uniform points, one process, interleaved: RGG(0.34), degree 77: 13 % faster; RGG(0.14),
-#: degree 14: equal; Gabriel, degree 3.9: 27 % slower, its skipped independent set is larger).
-_HALF_MIN_DEGREE = 24
-
-#: Most vertices whose Dijkstra :func:`_dial_total` skips (their pairwise table is
-#: ``8 * _SKIP_MAX**2`` bytes).
-_SKIP_MAX = 1024
+#: Bytes of distance rows that :func:`_reuse_sums` keeps for reuse (all slots together).
+_REUSE_ROW_BYTES = 128 * 2**20
+#: Scratch rows per thread for :func:`_reuse_sums` (more slots balance the threads' loads but
+#: cut more neighbours off from the rows of their slot).
+_REUSE_SLOTS_PER_THREAD = 2
 
 
-def _skip_set(paths, indptr, indices, n: int) -> np.ndarray:
-    """An independent set of non-isolated vertices (greedy, lowest degree first), at most
-    :data:`_SKIP_MAX` of them."""
-    deg = np.diff(indptr)
-    order = np.argsort(deg, kind="stable").astype(np.int32)
-    order = np.ascontiguousarray(order[deg[order] > 0])
-    state = np.zeros(n, dtype=np.int32)
-    paths.greedy_independent_set(indptr, indices, order, state)
-    return np.flatnonzero(state == 1)[:_SKIP_MAX].astype(np.int32)
+def _reuse_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray) -> None:
+    """Per-source Euclidean sums into ``out`` with :func:`paths.dial_reuse_inverse_sums`:
+    the sources (in the given order, spatially compact runs) are cut into one contiguous run
+    per slot, and each source's search starts from the rows of its neighbours processed before
+    it in its run."""
+    nb, inv_delta = dial
+    threads = runtime.settings().get("threads") or os.cpu_count() or 1
+    n_src = len(src)
+    slots = int(max(1, min(n_src, _REUSE_SLOTS_PER_THREAD * int(threads))))
+    start = np.linspace(0, n_src, slots + 1).round().astype(np.int32)
+    owner = np.full(n, -1, dtype=np.int32)
+    order = np.zeros(n, dtype=np.int32)
+    for t in range(slots):
+        part = src[start[t]:start[t + 1]]
+        owner[part] = t
+        order[part] = np.arange(len(part), dtype=np.int32)
+    longest = int(np.diff(start).max())
+    n_rows = int(max(1, min(longest, _REUSE_ROW_BYTES // (8 * n * slots))))
+    rows = np.empty(slots * n_rows * n, dtype=np.float64)
+    dist = np.empty(slots * n, dtype=np.float64)
+    nxt = np.empty(slots * (n + nb), dtype=np.int32)
+    prv = np.empty(slots * (n + nb), dtype=np.int32)
+    bits = np.empty(slots * (nb // 64), dtype=np.uint64)
+    cand = np.empty(slots * max(1, int(np.diff(indptr).max())), dtype=np.int32)
+    paths.dial_reuse_inverse_sums(
+        indptr, indices, w, src, start, owner, order, rows, n_rows, dist, nxt, prv, bits, cand,
+        n, nb, inv_delta, out
+    )
 
 
-def _dial_total(paths, indptr, indices, w, n: int, dial, out: np.ndarray) -> None:
-    """All-sources Euclidean sums where only the total matters, with the Dial kernel: the
-    Dijkstras from an independent set ``D`` are skipped (``d`` is symmetric, and a shortest
-    path out of a vertex of ``D`` starts with an edge to a source). Fills ``out`` (shape
-    ``(n,)``) so that its sum is the sum over ordered pairs of ``1 / d``: a source's entry has
-    its row sum plus its sum over ``D``, a vertex of ``D`` its sum over ``D``."""
-    dlist = _skip_set(paths, indptr, indices, n)
-    n_d = len(dlist)
-    dpos = np.full(n, -1, dtype=np.int32)
-    dpos[dlist] = np.arange(n_d, dtype=np.int32)
-    src = np.flatnonzero(dpos < 0).astype(np.int32)
-    dd = np.full(max(1, n_d * n_d), np.inf)
-    res = np.zeros(len(src))
-    _weighted_sums(paths, indptr, indices, w, src, n, dial, res, (dpos, dlist, n_d, dd))
-    out[src] = res
-    out[dlist] = 0.0
-    if n_d > 1:
-        dd = dd.reshape(n_d, n_d)
-        np.fill_diagonal(dd, np.inf)
-        out[dlist] = np.sum(1.0 / dd, axis=1)  # unreachable pairs: 1 / inf = 0
-
-
-def _half_ranks(indptr, indices, points, n: int):
-    """``(rank, need)`` for the half-row mode of :func:`paths.dial_inverse_sums`: ``rank`` orders
-    the vertices by distance from the centre of their bounding box (ties by index), so that
-    the vertices ranked below a source lie in a disc about as wide as its own distance from the
-    centre and its search stops early (measured on uniform points: about 76 % of the vertices
-    settled per source, the fewest of the orders tried); ``need[v]`` counts the vertices of
-    lower rank in ``v``'s component."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    p = np.asarray(points, dtype=np.float64)
-    if p.ndim == 2 and p.shape[1] >= 2 and len(p) == n and np.all(np.isfinite(p[:, :2])):
-        c = 0.5 * (p[:, :2].min(axis=0) + p[:, :2].max(axis=0))
-        f = np.hypot(p[:, 0] - c[0], p[:, 1] - c[1])
-        by_rank = np.argsort(f, kind="stable")
-    else:
-        by_rank = np.arange(n)
-    rank = np.empty(n, dtype=np.int32)
-    rank[by_rank] = np.arange(n, dtype=np.int32)
-    adj = csr_matrix((np.ones(len(indices), dtype=np.int8), indices, indptr), shape=(n, n))
-    comp = connected_components(adj, directed=False)[1][by_rank]
-    grouped = np.argsort(comp, kind="stable")  # by component, by rank within one
-    starts = np.flatnonzero(np.r_[True, comp[grouped][1:] != comp[grouped][:-1]])
-    within = np.arange(n) - np.repeat(starts, np.diff(np.r_[starts, n]))
-    need = np.empty(n, dtype=np.int32)
-    need[by_rank[grouped]] = within
-    return rank, need
-
-
-def _dial_half_total(paths, indptr, indices, w, n: int, dial, points, out: np.ndarray) -> None:
-    """All-sources Euclidean sums where only the total matters: every unordered pair once (by
-    its endpoint of higher :func:`_half_ranks` rank, whose search stops when all vertices of
-    lower rank are settled), doubled. Fills ``out`` (shape ``(n,)``) so that its sum is the
-    sum over ordered pairs of ``1 / d``."""
-    rank, need = _half_ranks(indptr, indices, points, n)
-    src = np.arange(n, dtype=np.int32)
-    _weighted_sums(paths, indptr, indices, w, src, n, dial, out, half=(rank, need))
-    out *= 2.0
-
-
-def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray, skip=None,
-                   half=None):
-    """Per-source Euclidean sums into ``out``: the Dial kernel when ``dial`` (from
-    :func:`_dial_buckets`) is not None, optionally skipping sources (see :func:`_dial_total`),
-    else the heap kernel."""
+def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray) -> None:
+    """Per-source Euclidean sums into ``out``: :func:`_reuse_sums` (bucket queue) when
+    ``dial`` (from :func:`_dial_buckets`) is not None, else the heap kernel."""
     if dial is not None:
-        nb, inv_delta = dial
-        if skip is None:
-            skip = (np.full(n, -1, dtype=np.int32), np.zeros(1, dtype=np.int32), 0, np.zeros(1))
-        if half is None:
-            half = (np.zeros(n, dtype=np.int32), np.full(len(src), -1, dtype=np.int32))
-        slots = _n_slots(len(src), n + nb, 16)
-        dist = np.empty(slots * n, dtype=np.float64)
-        nxt = np.empty(slots * (n + nb), dtype=np.int32)
-        prv = np.empty(slots * (n + nb), dtype=np.int32)
-        bits = np.empty(slots * (nb // 64), dtype=np.uint64)
-        cand = np.empty(slots * max(1, int(np.diff(indptr).max())), dtype=np.int32)
-        paths.dial_inverse_sums(
-            indptr, indices, w, src, dist, nxt, prv, bits, cand, n, nb, inv_delta, *skip, *half,
-            out
-        )
+        _reuse_sums(paths, indptr, indices, w, src, n, dial, out)
         return
     slots = _n_slots(len(src), n, 24)
     dist = np.zeros(slots * n, dtype=np.float64)

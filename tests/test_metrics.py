@@ -252,40 +252,101 @@ def test_dial_bucket_ring(monkeypatch):
     assert nb == 2048 and inv == pytest.approx(1 / 3.0)
 
 
-@pytest.mark.parametrize("name, make", GRAPHS[:6] + WEIGHTED_EXTRA[:3])
-@pytest.mark.parametrize("skip_max", [0, 3, None])
-def test_euclidean_total_with_skipped_sources(name, make, skip_max, monkeypatch):
-    """The exact total skips the Dijkstras of an independent set (all of it, at most 3
-    vertices, or none) and still gives the networkx value."""
-    g = make()
-    if skip_max is not None:
-        monkeypatch.setattr(M, "_SKIP_MAX", skip_max)
-    ref = nx_euclidean_efficiency(g)
-    assert M.efficiency(g, "euclidean") == pytest.approx(ref, rel=1e-12)
+def _adversarial():
+    """Graphs that stress the fast paths: coincident points (hop only: zero-length edges),
+    collinear points, one vertex, no edges, many components, a star, a complete graph."""
+    rng = np.random.default_rng(21)
+    line = np.column_stack([np.sort(rng.uniform(0, 5, 60)), np.zeros(60)])
+    return [
+        ("collinear_rgg", B.rgg(line, 0.4)),
+        ("collinear_path", Graph.from_edges(line, [(i, i + 1) for i in range(59)])),
+        ("single_vertex", Graph.from_edges(np.zeros((1, 2)), [])),
+        ("no_edges", Graph.from_edges(rng.random((7, 2)), [])),
+        ("components", B.rgg(rng.uniform(-1, 1, (300, 2)), 0.07)),
+        ("star", Graph.from_edges(rng.random((40, 2)), [(0, i) for i in range(1, 40)])),
+        ("complete", B.rgg(rng.uniform(-1, 1, (30, 2)), 5.0)),
+        ("two_cliques", Graph.from_edges(
+            np.vstack([rng.random((20, 2)), rng.random((20, 2)) + 5]),
+            [(i, j) for i in range(20) for j in range(i + 1, 20)]
+            + [(20 + i, 20 + j) for i in range(20) for j in range(i + 1, 20)],
+        )),
+        ("big_batches", B.rgg(rng.uniform(-1, 1, (600, 2)), 0.15)),  # 3 BFS batches
+    ]
+
+
+ADVERSARIAL = _adversarial()
+
+
+@pytest.mark.parametrize("name, g", ADVERSARIAL, ids=[a for a, _ in ADVERSARIAL])
+def test_hop_total_half_counting(name, g):
+    """The all-pairs hop total (each pair counted once, batches stopped early) equals the
+    per-source sums and networkx."""
+    import math
+
     n = g.n_nodes
-    total = M.source_inverse_sums(g, "euclidean", per_source=False).sum()
-    assert total / (n * (n - 1)) == pytest.approx(ref, rel=1e-12)
+    tot = M.source_inverse_sums(g, "hop", per_source=False)
+    assert tot.shape == (n,)
+    # exactly rounded oracle (networkx's global_efficiency adds ~1e5 terms in plain floats)
+    lengths = nx.all_pairs_shortest_path_length(g.to_networkx())
+    ref = math.fsum(1.0 / d for _, row in lengths for d in row.values() if d > 0)
+    assert tot.sum() == pytest.approx(ref, rel=1e-13, abs=1e-12)
+    assert tot.sum() == pytest.approx(M.source_inverse_sums(g, "hop").sum(), rel=1e-12, abs=0)
 
 
-@pytest.mark.parametrize("name, make", GRAPHS)
-def test_skip_set_is_independent(name, make):
+def test_hop_total_coincident_points():
+    pts = np.zeros((5, 2))
+    g = Graph.from_edges(pts, [(0, 1), (1, 2), (3, 4)])
+    assert M.efficiency(g, "hop") == pytest.approx(nx.global_efficiency(g.to_networkx()), 1e-12)
+
+
+@pytest.mark.parametrize("name, g", ADVERSARIAL, ids=[a for a, _ in ADVERSARIAL])
+@pytest.mark.parametrize("slots_per_thread", [1, 3])
+@pytest.mark.parametrize("ring_bytes", [1, None])
+def test_euclidean_reuse_exact(name, g, slots_per_thread, ring_bytes, monkeypatch):
+    """Searches started from the neighbours' rows give the networkx per-source sums, with one
+    or several runs per thread and with a ring of a single row (most neighbours' rows gone)."""
+    monkeypatch.setattr(M, "_REUSE_SLOTS_PER_THREAD", slots_per_thread)
+    if ring_bytes is not None:
+        monkeypatch.setattr(M, "_REUSE_ROW_BYTES", ring_bytes)
+    ref = _nx_source_sums(g)
+    np.testing.assert_allclose(M.source_inverse_sums(g, "euclidean"), ref, rtol=1e-12, atol=0)
+    sub = np.arange(0, g.n_nodes, 3)[::-1].copy()  # a subset, in decreasing order
+    np.testing.assert_allclose(
+        M.source_inverse_sums(g, "euclidean", sub), ref[sub], rtol=1e-12, atol=0
+    )
+    if g.n_nodes >= 2:
+        dup = np.array([1, 0, 1, 0, g.n_nodes - 1])  # repeated sources
+        np.testing.assert_allclose(
+            M.source_inverse_sums(g, "euclidean", dup), ref[dup], rtol=1e-12, atol=0
+        )
+
+
+def test_euclidean_reuse_weights_not_lengths():
+    """The reuse kernel does not rely on weights being the points' distances: any positive
+    weights (here random, with a long detour edge) give scipy's per-source sums."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import shortest_path
+
     from fmnbench import runtime
     from fmnbench.kernels import paths
 
-    g = make()
     runtime.ensure_init()
+    g = B.rgg(np.random.default_rng(22).uniform(-1, 1, (120, 2)), 0.25)
     indptr, indices, _ = M._csr32(g, weighted=False)
-    d = M._skip_set(paths, indptr, indices, g.n_nodes)
-    assert len(np.unique(d)) == len(d) <= M._SKIP_MAX
-    assert np.all(g.degrees()[d] > 0)
-    chosen = np.zeros(g.n_nodes, bool)
-    chosen[d] = True
-    assert not np.any(chosen[g.edges[:, 0]] & chosen[g.edges[:, 1]])
-    if g.n_edges:  # greedy: every other non-isolated vertex has a chosen neighbour
-        hit = np.zeros(g.n_nodes, bool)
-        hit[g.edges[chosen[g.edges[:, 0]], 1]] = True
-        hit[g.edges[chosen[g.edges[:, 1]], 0]] = True
-        assert np.all(chosen | hit | (g.degrees() == 0))
+    rng = np.random.default_rng(23)
+    w_und = rng.uniform(0.01, 1.0, g.n_edges)
+    lookup = {}
+    for (i, j), x in zip(g.edges.tolist(), w_und):
+        lookup[(i, j)] = lookup[(j, i)] = x
+    rows = np.repeat(np.arange(g.n_nodes), np.diff(indptr))
+    w = np.array([lookup[(i, j)] for i, j in zip(rows.tolist(), indices.tolist())])
+    d = shortest_path(csr_matrix((w, indices, indptr)), method="D", directed=False)
+    with np.errstate(divide="ignore"):
+        inv = np.where(np.isfinite(d) & (d > 0), 1.0 / d, 0.0)
+    src = np.arange(g.n_nodes, dtype=np.int32)
+    out = np.zeros(g.n_nodes)
+    M._reuse_sums(paths, indptr, indices, w, src, g.n_nodes, M._dial_buckets(w), out)
+    np.testing.assert_allclose(out, inv.sum(axis=1), rtol=1e-12)
 
 
 def test_spatial_labels():
@@ -324,24 +385,3 @@ def test_totals_only_shape(metric):
     tot = M.source_inverse_sums(g, metric, per_source=False)
     assert tot.shape == (150,)
     assert tot.sum() == pytest.approx(M.source_inverse_sums(g, metric).sum(), rel=1e-12)
-
-
-@pytest.mark.parametrize("name, make", GRAPHS[:6] + WEIGHTED_EXTRA[:3])
-@pytest.mark.parametrize("quantile", [0.0, 0.5, 1.0])
-def test_euclidean_total_half_rows(name, make, quantile, monkeypatch):
-    """The half-row total (each pair once, searches stopped early; forced on every graph, and
-    with wide buckets so that processed vertices are queued again) gives the networkx value."""
-    g = make()
-    monkeypatch.setattr(M, "_HALF_MIN_DEGREE", 0)
-    monkeypatch.setattr(M, "_DIAL_WIDTH_QUANTILE", quantile)
-    assert M.efficiency(g, "euclidean") == pytest.approx(nx_euclidean_efficiency(g), rel=1e-12)
-
-
-def test_half_ranks_need_counts():
-    """``need[v]``: vertices of lower rank in v's component (two components, one isolated)."""
-    pts = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 3.0], [0.0, -3.0]])
-    g = Graph.from_edges(pts, [(0, 1), (1, 2), (3, 4)])
-    indptr, indices, _ = M._csr32(g, weighted=False)
-    rank, need = M._half_ranks(indptr, indices, pts, g.n_nodes)
-    assert rank.tolist() == [0, 1, 2, 3, 4]
-    assert need.tolist() == [0, 1, 2, 0, 1]

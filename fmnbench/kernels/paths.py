@@ -16,16 +16,18 @@ iteration (no races whatever the chunking), while the chunking spreads the rows 
 Each per-source sum goes to its own entry of ``out`` (plain stores, no atomics), and the result
 does not depend on how the work is spread.
 
-Positive edge weights use :func:`dial_inverse_sums` (a bucket queue, label correcting, so exact
-for any bucket width) when the ratio of the longest edge to the bucket width keeps the ring of
-buckets small, and :func:`dijkstra_inverse_sums` (4-ary heap) otherwise.
+Positive edge weights use :func:`dial_reuse_inverse_sums` (a bucket queue, label correcting, so
+exact for any bucket width, started from the bounds given by the neighbours' rows) when the
+ratio of the longest edge to the bucket width keeps the ring of buckets small, and
+:func:`dijkstra_inverse_sums` (4-ary heap) otherwise. The hop metric uses bit-parallel BFS:
+:func:`msbfs_half_totals` for the all-pairs total, :func:`msbfs_inverse_sums` per source.
 
 Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init` first.
 """
 
 import taichi as ti
 
-from .types import f64_1d, i32_1d, u64_1d, u64_2d
+from .types import f64_1d, i32_1d, i32_2d, u64_1d, u64_2d
 
 #: Outer-loop iterations per scratch row (matches the CPU backend's minimum chunk of 512).
 STRIDE = 512
@@ -234,11 +236,16 @@ def dijkstra_inverse_sums(
 
 
 @ti.kernel
-def dial_inverse_sums(
+def dial_reuse_inverse_sums(
     indptr: i32_1d,
     indices: i32_1d,
     weights: f64_1d,
     sources: i32_1d,
+    start: i32_1d,
+    owner: i32_1d,
+    order: i32_1d,
+    rows: f64_1d,
+    n_rows: ti.i32,
     dist: f64_1d,
     nxt: i32_1d,
     prv: i32_1d,
@@ -247,55 +254,45 @@ def dial_inverse_sums(
     n: ti.i32,
     nb: ti.i32,
     inv_delta: ti.f64,
-    dpos: i32_1d,
-    dlist: i32_1d,
-    n_d: ti.i32,
-    dd: f64_1d,
-    rank: i32_1d,
-    need: i32_1d,
     out: f64_1d,
 ):
-    """Positive edge weights: shortest paths from each source with a bucket queue (Dial /
-    delta-stepping), exact for any bucket width.
+    """Positive edge weights: shortest paths from each source, reusing the distance rows of
+    the source's neighbours computed before it.
 
-    Bucket ``b`` holds queued vertices with ``floor(dist * inv_delta) == b`` (or ``b`` itself
-    when that is lower: an edge shorter than the width ``delta = 1 / inv_delta`` can land in
-    the bucket being processed). Buckets are processed in increasing order, each first-in
-    first-out until empty; a processed vertex stores ``-dist``, and a relaxation that lowers
-    ``|dist|`` queues the vertex again (label correcting), so the result is exact whatever the
-    width: the width only sets how often that happens (with ``delta`` at most the shortest edge
-    it never does) against how many buckets there are. A relaxation from bucket ``b`` lands at
-    most ``max_weight / delta + 1`` buckets ahead, so the buckets live in a ring of ``nb`` (a
-    power of two above that) circular doubly linked lists: sentinel nodes ``n .. n + nb - 1``
-    in ``nxt`` / ``prv``, an unqueued vertex is a self-loop (unlinking it is a no-op). ``bits``
-    has one bit per bucket telling which may be non-empty; the next bucket is found by scanning
-    it. Rows are scanned without branches (the improved neighbours are compacted into
-    ``cand``, then queued): faster than branching per edge (measured). The sum of ``1 / d`` is
-    taken at the end, in vertex order.
+    Slot ``t`` processes, one after the other, ``sources[start[t]:start[t + 1]]`` and keeps
+    the distance rows of its last ``n_rows`` sources in ``rows`` (a ring; the ``j``-th
+    source's row at ring entry ``j % n_rows``). Vertex ``x`` is the ``order[x]``-th source of
+    slot ``owner[x]`` (``owner = -1``: not a source). For source ``s``, let ``X`` be its
+    neighbours whose rows this slot holds; every ``U(v) = min over x in X of w(s, x) + d(x, v)``
+    is the length of a path, so ``d(s, v) <= U(v)``. The search starts from those upper bounds
+    and queues a vertex only when a relaxation lowers its label below them: if
+    ``d(s, v) < U(v)``, the predecessor ``y`` of ``v`` on a shortest path has ``d(s, y) < U(y)``
+    (as ``U(v) <= U(y) + w(y, v)``), so the vertices below their bounds form a subtree of a
+    shortest-path tree rooted at ``s`` that the search reaches; the others keep ``U = d``.
+    With every neighbour in ``X`` nothing is queued but ``s``; with none this is a plain
+    search. Rounding: every label is a sum of the weights along one path, so it is within a
+    relative ``hops * eps`` of that path's length whatever order the sums were formed in.
 
-    Scratch, per slot ``t``: ``dist`` (f64, ``n``), ``nxt`` / ``prv`` (i32, ``n + nb``),
-    ``bits`` (u64, ``nb / 64``), ``cand`` (i32, at least the maximum degree); all are
-    (re)initialised here. Writes ``out[i]`` for every source ``i``.
+    The queue (Dial / delta-stepping, exact for any bucket width): bucket ``b`` holds queued
+    vertices with ``floor(dist * inv_delta) == b`` (or ``b`` itself when that is lower: an edge
+    shorter than the width ``delta = 1 / inv_delta`` can land in the bucket being processed).
+    Buckets are processed in increasing order, each first-in first-out until empty; a
+    relaxation that lowers a label queues the vertex (again, if it was processed: label
+    correcting), and the search ends when nothing is queued, so the result is exact whatever
+    the width: the width only sets how often a vertex is processed twice against how many
+    buckets there are. A relaxation from bucket ``b`` lands at most ``max_weight / delta + 1``
+    buckets ahead, so the buckets live in a ring of ``nb`` (a power of two >= 64 above that)
+    circular doubly linked lists: sentinel nodes ``n .. n + nb - 1`` in ``nxt`` / ``prv``, an
+    unqueued vertex is a self-loop. ``bits`` has one bit per bucket telling which may be
+    non-empty; the next bucket is found by scanning it. Rows are scanned without branches
+    (the improved neighbours are compacted into ``cand``, then queued).
 
-    Skipped sources (``n_d > 0``): ``dlist[:n_d]`` is an independent set ``D`` of vertices that
-    are not sources, ``dpos[v]`` the index of ``v`` in it (-1 outside). Each source ``t`` then
-    also adds ``sum over s in D of 1 / d(t, s)`` to ``out[i]`` (by symmetry, ``D``'s rows
-    restricted to the sources), and for each neighbour ``s = dlist[j]`` of ``t`` lowers
-    ``dd[j * n_d + k]`` to ``w(t, s) + d(t, dlist[k])`` (``atomic_min``: the result does not
-    depend on the order). All neighbours of a vertex of ``D`` are sources, so on return
-    ``dd[j * n_d + k]`` is ``d(dlist[j], dlist[k])`` for ``j != k`` (``inf`` if unreachable;
-    ``dd`` must be ``inf`` on entry), which completes the rows of ``D``.
-
-    Half rows (``need[i] >= 0``, with ``n_d == 0``): source ``i`` only sums over the vertices
-    ``v`` with ``rank[v] < rank[s]`` (each unordered pair is then counted once, by the endpoint
-    of higher rank), and its search stops at the first empty bucket after all of them are
-    processed (processed vertices are final once their bucket has emptied: later relaxations
-    start from larger distances; one queued again counts as unprocessed until processed
-    again). ``need[i]`` must be the number of such vertices reachable from ``s``;
-    ``need[i] = -1``: full rows.
+    Scratch per slot: ``dist`` (``n``), ``nxt`` / ``prv`` (``n + nb``), ``bits``
+    (``nb / 64``), ``cand`` (at least the maximum degree), ``rows`` (``n_rows * n``, with
+    ``n_rows >= 1``). Writes ``out[i] = sum over reachable v != s of 1 / d(s, v)`` for every
+    source ``i = sources index``.
     """
-    n_src = sources.shape[0]
-    n_slots = dist.shape[0] // n
+    n_slots = start.shape[0] - 1
     nw = nb // 64
     mask = nb - 1
     ccap = cand.shape[0] // n_slots
@@ -308,11 +305,21 @@ def dial_inverse_sums(
             ol = t * (n + nb)
             ob = t * nw
             oc = t * ccap
-            i = t
-            while i < n_src:
+            orow = t * n_rows
+            for i in range(start[t], start[t + 1]):
                 s = sources[i]
+                j_s = i - start[t]
                 for v in range(n):
                     dist[o + v] = ti.math.inf
+                for k in range(indptr[s], indptr[s + 1]):
+                    x = indices[k]
+                    jx = order[x]
+                    if owner[x] == t and jx < j_s and jx >= j_s - n_rows:
+                        wx = weights[k]
+                        ro = (orow + jx % n_rows) * n
+                        for v in range(n):
+                            dist[o + v] = ti.min(dist[o + v], wx + rows[ro + v])
+                for v in range(n):
                     nxt[ol + v] = v
                     prv[ol + v] = v
                 for q in range(nb):
@@ -320,68 +327,52 @@ def dial_inverse_sums(
                     prv[ol + n + q] = n + q
                 for q in range(nw):
                     bits[ob + q] = zero
-                dist[o + s] = 0.0  # the source, alone in bucket 0
+                dist[o + s] = 0.0
                 nxt[ol + n] = s
                 prv[ol + n] = s
                 nxt[ol + s] = n
                 prv[ol + s] = n
-                live = 1  # queued vertices
-                b = ti.i64(0)  # bucket being processed
-                left = need[i]
-                half = left >= 0
-                rs = rank[s]
-                while True:
+                b = ti.i64(0)
+                live = 1
+                while live > 0:
                     sb = n + ti.cast(b & mask, ti.i32)
                     u = nxt[ol + sb]
-                    if u >= n:  # bucket b is empty: find the next non-empty one
-                        if live == 0 or (half and left == 0):
-                            break
-                        while u >= n:
-                            cur = b + 1
-                            k = ti.i64(0)
-                            while True:
-                                p = ti.cast((cur + k) & mask, ti.i32)
-                                off = p & 63
-                                word = bits[ob + (p >> 6)] >> ti.cast(off, ti.u64)
-                                if word != zero:
-                                    low = word & (~word + one)
-                                    k += 63 - ti.cast(ti.math.clz(low), ti.i64)
-                                    break
-                                k += 64 - off
-                            b = cur + k
-                            p = ti.cast(b & mask, ti.i32)
-                            wq = ob + (p >> 6)
-                            bits[wq] = bits[wq] & ~(one << ti.cast(p & 63, ti.u64))
-                            sb = n + p
-                            u = nxt[ol + sb]  # the sentinel again if the bucket emptied
-                    # pop u, the front of bucket b
+                    while u >= n:
+                        cur = b + 1
+                        k = ti.i64(0)
+                        while True:
+                            p = ti.cast((cur + k) & mask, ti.i32)
+                            off = p & 63
+                            word = bits[ob + (p >> 6)] >> ti.cast(off, ti.u64)
+                            if word != zero:
+                                low = word & (~word + one)
+                                k += 63 - ti.cast(ti.math.clz(low), ti.i64)
+                                break
+                            k += 64 - off
+                        b = cur + k
+                        p = ti.cast(b & mask, ti.i32)
+                        wq = ob + (p >> 6)
+                        bits[wq] = bits[wq] & ~(one << ti.cast(p & 63, ti.u64))
+                        sb = n + p
+                        u = nxt[ol + sb]
                     c = nxt[ol + u]
                     nxt[ol + sb] = c
                     prv[ol + c] = sb
                     nxt[ol + u] = u
                     prv[ol + u] = u
-                    du = dist[o + u]
-                    dist[o + u] = -du
                     live -= 1
-                    if half and rank[u] < rs:
-                        left -= 1
-                    # relax u's row, then queue the improved neighbours at the back of their
-                    # buckets
+                    du = dist[o + u]
                     mm = 0
                     for k in range(indptr[u], indptr[u + 1]):
                         x = indices[k]
                         nd = du + weights[k]
                         dx = dist[o + x]
-                        better = nd < ti.abs(dx)
+                        better = nd < dx
                         dist[o + x] = ti.select(better, nd, dx)
-                        cand[oc + mm] = ti.select(dx < 0.0, ~x, x)  # ~x: x was processed
+                        cand[oc + mm] = x
                         mm += ti.cast(better, ti.i32)
-                    for j in range(mm):
-                        x = cand[oc + j]
-                        if x < 0:  # a processed vertex queued again
-                            x = ~x
-                            if half and rank[x] < rs:
-                                left += 1
+                    for jj in range(mm):
+                        x = cand[oc + jj]
                         bx = ti.max(ti.cast(dist[o + x] * inv_delta, ti.i64), b)
                         q = ti.cast(bx & mask, ti.i32)
                         a = prv[ol + x]
@@ -397,47 +388,126 @@ def dial_inverse_sums(
                         prv[ol + sq] = x
                         wq = ob + (q >> 6)
                         bits[wq] = bits[wq] | (ti.cast(bx > b, ti.u64) << ti.cast(q & 63, ti.u64))
-                # processed vertices hold -d (< 0 off the source); unreached ones +inf
                 acc = 0.0
-                if need[i] < 0:
-                    for v in range(n):
-                        dv = dist[o + v]
-                        if dv < 0.0:
-                            acc -= 1.0 / dv
-                else:
-                    for v in range(n):
-                        dv = dist[o + v]
-                        if dv < 0.0 and rank[v] < rs:
-                            acc -= 1.0 / dv
-                if n_d > 0:
-                    for j in range(n_d):
-                        dj = dist[o + dlist[j]]
-                        if dj < 0.0:
-                            acc -= 1.0 / dj
-                    for k in range(indptr[s], indptr[s + 1]):
-                        jx = dpos[indices[k]]
-                        if jx >= 0:
-                            wx = weights[k]
-                            row = jx * n_d
-                            for j in range(n_d):
-                                dj = dist[o + dlist[j]]
-                                if dj < 0.0:
-                                    ti.atomic_min(dd[row + j], wx - dj)
+                ro = (orow + j_s % n_rows) * n
+                for v in range(n):
+                    dv = dist[o + v]
+                    rows[ro + v] = dv
+                    if dv > 0.0 and dv < ti.math.inf:
+                        acc += 1.0 / dv
                 out[i] = acc
-                i += n_slots
 
 
 @ti.kernel
-def greedy_independent_set(indptr: i32_1d, indices: i32_1d, order: i32_1d, state: i32_1d):
-    """Greedy independent set, serial: visits ``order`` and takes every vertex none of whose
-    neighbours was taken. ``state`` (0 on entry) ends 1 for taken vertices, 2 for blocked ones,
-    0 for vertices not in ``order``."""
-    ti.loop_config(serialize=True)
-    for r in range(order.shape[0]):
-        v = order[r]
-        if state[v] == 0:
-            state[v] = 1
-            for k in range(indptr[v], indptr[v + 1]):
-                x = indices[k]
-                if state[x] == 0:
-                    state[x] = 2
+def msbfs_half_totals(
+    indptr: i32_1d,
+    indices: i32_1d,
+    vis: u64_2d,
+    state: i32_2d,
+    out: f64_1d,
+):
+    """Hop metric, all ``n`` vertices as sources, totals only: bit-parallel multi-source BFS
+    counting every unordered pair once.
+
+    Batch ``b`` has the sources ``base = b * BATCH .. base + cnt - 1`` (vertex ids). Its BFS
+    counts the targets ``v >= base`` only: ``v`` in the batch once per ordered pair, later
+    vertices twice (the pair's other order); pairs with earlier vertices are counted by their
+    batches. The BFS stops once every counted target is reached by every source of the batch
+    (or nothing new is reached). ``out[base]`` gets the batch's weighted sum of ``1 / d``, the
+    other entries 0, so ``out.sum()`` is the sum over ordered pairs.
+
+    Level ``L`` computes ``vis_L[v] = vis_{L-1}[v] | OR over neighbours y of vis_{L-1}[y]``
+    (sources that reach a neighbour within ``L - 1`` hops reach ``v`` within ``L``), with the
+    two halves of ``vis`` (shape ``(n_slots, 2 * n * WORDS)``) alternating.
+    ``state[t, v]`` (shape ``(n_slots, n)``): 0 unreached (its buffers hold 0, it is read by no
+    neighbour), 1 reached, 2 reached by every source of the batch in the newest buffer, 3 in
+    both (no longer touched).
+    """
+    n_slots = vis.shape[0]
+    n = vis.shape[1] // (2 * WORDS)
+    nq = n * WORDS
+    n_batches = (n + BATCH - 1) // BATCH
+    one = ti.u64(1)
+    zero = ti.u64(0)
+    for it in range(n_slots * STRIDE):
+        if it % STRIDE == 0:
+            t = it // STRIDE
+            b = t
+            while b < n_batches:
+                base = b * BATCH
+                cnt = ti.min(BATCH, n - base)
+                full = ti.Vector([zero] * WORDS, dt=ti.u64)
+                for w in ti.static(range(WORDS)):
+                    c = ti.min(64, ti.max(0, cnt - 64 * w))
+                    if c == 64:
+                        full[w] = ~zero
+                    elif c > 0:
+                        full[w] = (one << ti.u64(c)) - one
+                for q in range(2 * nq):
+                    vis[t, q] = zero
+                for v in range(n):
+                    state[t, v] = 0
+                for j in range(cnt):
+                    q = (base + j) * WORDS + j // 64
+                    bit = one << ti.u64(j % 64)
+                    vis[t, q] = bit
+                    vis[t, nq + q] = bit
+                    state[t, base + j] = 1
+                remaining = n - base  # counted targets not yet reached by every source
+                if cnt == 1:  # a lone source: reached by all at level 0
+                    state[t, base] = 3
+                    remaining -= 1
+                total = 0.0
+                d = 0
+                active = 1
+                while active != 0 and remaining > 0:
+                    d += 1
+                    inv = 1.0 / d
+                    rd = ((d - 1) % 2) * nq  # buffer of level d - 1
+                    wr = (d % 2) * nq  # buffer of level d
+                    active = 0
+                    level = 0.0
+                    for v in range(n):
+                        st = state[t, v]
+                        if st == 3:
+                            continue
+                        q = v * WORDS
+                        if st == 2:
+                            for w in ti.static(range(WORDS)):
+                                vis[t, wr + q + w] = vis[t, rd + q + w]
+                            state[t, v] = 3
+                            continue
+                        acc = ti.Vector([zero] * WORDS, dt=ti.u64)
+                        old = ti.Vector([zero] * WORDS, dt=ti.u64)
+                        for w in ti.static(range(WORDS)):
+                            old[w] = vis[t, rd + q + w]
+                        for k in range(indptr[v], indptr[v + 1]):
+                            y = indices[k]
+                            if state[t, y] != 0:
+                                p = rd + y * WORDS
+                                for w in ti.static(range(WORDS)):
+                                    acc[w] |= vis[t, p + w]
+                        cntv = 0
+                        done = 1
+                        for w in ti.static(range(WORDS)):
+                            x = acc[w] & ~old[w]
+                            nw_ = old[w] | x
+                            vis[t, wr + q + w] = nw_
+                            cntv += ti.cast(ti.math.popcnt(x), ti.i32)
+                            if nw_ != full[w]:
+                                done = 0
+                        if cntv > 0:
+                            active = 1
+                            if st == 0:
+                                state[t, v] = 1
+                            if v >= base:
+                                level += cntv * (1.0 if v < base + cnt else 2.0)
+                        if done == 1:
+                            state[t, v] = 2
+                            if v >= base:
+                                remaining -= 1
+                    total += level * inv
+                out[base] = total
+                for j in range(1, cnt):
+                    out[base + j] = 0.0
+                b += n_slots
