@@ -155,8 +155,9 @@ def source_inverse_sums(
         indptr, indices, _ = _csr32(graph, weighted=False, labels=labels)
         n_batches = -(-len(src) // paths.BATCH)
         if sources is None and not per_source:
-            slots = _n_slots(n_batches, n, 16 * paths.WORDS + 4)
-            vis = np.empty((slots, 2 * n * paths.WORDS), dtype=np.uint64)
+            h_batches = -(-n // paths.HBATCH)
+            slots = _n_slots(h_batches, n, 16 * paths.HWORDS + 4)
+            vis = np.empty((slots, 2 * n * paths.HWORDS), dtype=np.uint64)
             state = np.empty((slots, n), dtype=np.int32)
             paths.msbfs_half_totals(indptr, indices, vis, state, res)
             out = np.empty(len(src), dtype=np.float64)
@@ -174,7 +175,8 @@ def source_inverse_sums(
                 "euclidean efficiency needs positive edge lengths; the graph has zero-length "
                 "edges (coincident points)"
             )
-        _weighted_sums(paths, indptr, indices, w, src, n, _dial_buckets(w), res)
+        pts = graph.points[np.argsort(labels)]  # in the new labels' order
+        _weighted_sums(paths, indptr, indices, w, src, n, _dial_buckets(w), res, pts)
     out = np.empty(len(src), dtype=np.float64)
     out[by_label] = res
     return out
@@ -208,15 +210,42 @@ _REUSE_ROW_BYTES = 128 * 2**20
 _REUSE_SLOTS_PER_THREAD = 2
 
 
-def _reuse_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray) -> None:
+def _reuse_order(src: np.ndarray, points, slots: int) -> np.ndarray:
+    """Positions into ``src``: ``slots`` runs of (nearly) equal length, each an angular sector
+    about the centre of the points' bounding box, sources within a run by increasing distance
+    from the centre. Searched in that order, a source's neighbours nearer the centre have their
+    rows ready, and the vertices whose shortest paths start with one of the others lie mostly
+    in the cap beyond the source (measured on 1000 uniform points, RGG(0.14), 4 sectors: 21 % of
+    the vertices searched again, against 54 % for runs along the Morton order). Identity when
+    the points are not given or not all finite."""
+    idx = np.arange(len(src))
+    if points is None:
+        return idx
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] < 2 or not np.all(np.isfinite(p[:, :2])):
+        return idx
+    p = p[:, :2]
+    c = 0.5 * (p.min(axis=0) + p.max(axis=0))
+    q = p[src] - c
+    radius = np.hypot(q[:, 0], q[:, 1])
+    by_angle = np.argsort(np.arctan2(q[:, 1], q[:, 0]), kind="stable")
+    run = np.empty(len(src), dtype=np.int64)
+    run[by_angle] = (np.arange(len(src)) * slots) // max(1, len(src))
+    return np.lexsort((idx, radius, run))
+
+
+def _reuse_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray,
+                points=None) -> None:
     """Per-source Euclidean sums into ``out`` with :func:`paths.dial_reuse_inverse_sums`:
-    the sources (in the given order, spatially compact runs) are cut into one contiguous run
-    per slot, and each source's search starts from the rows of its neighbours processed before
-    it in its run."""
+    the sources are cut into one run per slot (:func:`_reuse_order`, with ``points`` the
+    vertices' points), and each source's search starts from the rows of its neighbours
+    processed before it in its run."""
     nb, inv_delta = dial
     threads = runtime.settings().get("threads") or os.cpu_count() or 1
     n_src = len(src)
     slots = int(max(1, min(n_src, _REUSE_SLOTS_PER_THREAD * int(threads))))
+    perm = _reuse_order(src, points, slots)
+    src = np.ascontiguousarray(src[perm], dtype=np.int32)
     start = np.linspace(0, n_src, slots + 1).round().astype(np.int32)
     owner = np.full(n, -1, dtype=np.int32)
     order = np.zeros(n, dtype=np.int32)
@@ -232,17 +261,20 @@ def _reuse_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray) -
     prv = np.empty(slots * (n + nb), dtype=np.int32)
     bits = np.empty(slots * (nb // 64), dtype=np.uint64)
     cand = np.empty(slots * max(1, int(np.diff(indptr).max())), dtype=np.int32)
+    res = np.zeros(n_src, dtype=np.float64)
     paths.dial_reuse_inverse_sums(
         indptr, indices, w, src, start, owner, order, rows, n_rows, dist, nxt, prv, bits, cand,
-        n, nb, inv_delta, out
+        n, nb, inv_delta, res
     )
+    out[perm] = res
 
 
-def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray) -> None:
+def _weighted_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray,
+                   points=None) -> None:
     """Per-source Euclidean sums into ``out``: :func:`_reuse_sums` (bucket queue) when
     ``dial`` (from :func:`_dial_buckets`) is not None, else the heap kernel."""
     if dial is not None:
-        _reuse_sums(paths, indptr, indices, w, src, n, dial, out)
+        _reuse_sums(paths, indptr, indices, w, src, n, dial, out, points)
         return
     slots = _n_slots(len(src), n, 24)
     dist = np.zeros(slots * n, dtype=np.float64)

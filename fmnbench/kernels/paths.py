@@ -36,6 +36,10 @@ STRIDE = 512
 WORDS = 4
 #: Sources per bit-parallel BFS batch.
 BATCH = 64 * WORDS
+#: u64 words per vertex in a batch of :func:`msbfs_half_totals`.
+HWORDS = 4
+#: Sources per batch of :func:`msbfs_half_totals`.
+HBATCH = 64 * HWORDS
 #: Arity of the Dijkstra heap.
 ARITY = 4
 
@@ -306,25 +310,45 @@ def dial_reuse_inverse_sums(
             ob = t * nw
             oc = t * ccap
             orow = t * n_rows
+            # the queue is empty between searches: every node a self-loop
+            for v in range(n + nb):
+                nxt[ol + v] = v
+                prv[ol + v] = v
             for i in range(start[t], start[t + 1]):
                 s = sources[i]
                 j_s = i - start[t]
-                for v in range(n):
-                    dist[o + v] = ti.math.inf
+                # neighbours whose rows this slot holds (their CSR positions, into cand)
+                na = 0
                 for k in range(indptr[s], indptr[s + 1]):
                     x = indices[k]
                     jx = order[x]
                     if owner[x] == t and jx < j_s and jx >= j_s - n_rows:
-                        wx = weights[k]
-                        ro = (orow + jx % n_rows) * n
+                        cand[oc + na] = k
+                        na += 1
+                # dist = min over them of w(s, x) + d(x, .), two rows per pass
+                if na == 0:
+                    for v in range(n):
+                        dist[o + v] = ti.math.inf
+                else:
+                    k0 = cand[oc]
+                    k1 = cand[oc + ti.min(1, na - 1)]
+                    w0 = weights[k0]
+                    w1 = weights[k1]
+                    r0 = (orow + order[indices[k0]] % n_rows) * n
+                    r1 = (orow + order[indices[k1]] % n_rows) * n
+                    for v in range(n):
+                        dist[o + v] = ti.min(w0 + rows[r0 + v], w1 + rows[r1 + v])
+                    for h in range(1, (na + 1) // 2):
+                        k0 = cand[oc + 2 * h]
+                        k1 = cand[oc + ti.min(2 * h + 1, na - 1)]
+                        w0 = weights[k0]
+                        w1 = weights[k1]
+                        r0 = (orow + order[indices[k0]] % n_rows) * n
+                        r1 = (orow + order[indices[k1]] % n_rows) * n
                         for v in range(n):
-                            dist[o + v] = ti.min(dist[o + v], wx + rows[ro + v])
-                for v in range(n):
-                    nxt[ol + v] = v
-                    prv[ol + v] = v
-                for q in range(nb):
-                    nxt[ol + n + q] = n + q
-                    prv[ol + n + q] = n + q
+                            dist[o + v] = ti.min(
+                                dist[o + v], ti.min(w0 + rows[r0 + v], w1 + rows[r1 + v])
+                            )
                 for q in range(nw):
                     bits[ob + q] = zero
                 dist[o + s] = 0.0
@@ -409,7 +433,7 @@ def msbfs_half_totals(
     """Hop metric, all ``n`` vertices as sources, totals only: bit-parallel multi-source BFS
     counting every unordered pair once.
 
-    Batch ``b`` has the sources ``base = b * BATCH .. base + cnt - 1`` (vertex ids). Its BFS
+    Batch ``b`` has the sources ``base = b * HBATCH .. base + cnt - 1`` (vertex ids). Its BFS
     counts the targets ``v >= base`` only: ``v`` in the batch once per ordered pair, later
     vertices twice (the pair's other order); pairs with earlier vertices are counted by their
     batches. The BFS stops once every counted target is reached by every source of the batch
@@ -418,15 +442,15 @@ def msbfs_half_totals(
 
     Level ``L`` computes ``vis_L[v] = vis_{L-1}[v] | OR over neighbours y of vis_{L-1}[y]``
     (sources that reach a neighbour within ``L - 1`` hops reach ``v`` within ``L``), with the
-    two halves of ``vis`` (shape ``(n_slots, 2 * n * WORDS)``) alternating.
+    two halves of ``vis`` (shape ``(n_slots, 2 * n * HWORDS)``) alternating.
     ``state[t, v]`` (shape ``(n_slots, n)``): 0 unreached (its buffers hold 0, it is read by no
     neighbour), 1 reached, 2 reached by every source of the batch in the newest buffer, 3 in
     both (no longer touched).
     """
     n_slots = vis.shape[0]
-    n = vis.shape[1] // (2 * WORDS)
-    nq = n * WORDS
-    n_batches = (n + BATCH - 1) // BATCH
+    n = vis.shape[1] // (2 * HWORDS)
+    nq = n * HWORDS
+    n_batches = (n + HBATCH - 1) // HBATCH
     one = ti.u64(1)
     zero = ti.u64(0)
     for it in range(n_slots * STRIDE):
@@ -434,10 +458,10 @@ def msbfs_half_totals(
             t = it // STRIDE
             b = t
             while b < n_batches:
-                base = b * BATCH
-                cnt = ti.min(BATCH, n - base)
-                full = ti.Vector([zero] * WORDS, dt=ti.u64)
-                for w in ti.static(range(WORDS)):
+                base = b * HBATCH
+                cnt = ti.min(HBATCH, n - base)
+                full = ti.Vector([zero] * HWORDS, dt=ti.u64)
+                for w in ti.static(range(HWORDS)):
                     c = ti.min(64, ti.max(0, cnt - 64 * w))
                     if c == 64:
                         full[w] = ~zero
@@ -448,7 +472,7 @@ def msbfs_half_totals(
                 for v in range(n):
                     state[t, v] = 0
                 for j in range(cnt):
-                    q = (base + j) * WORDS + j // 64
+                    q = (base + j) * HWORDS + j // 64
                     bit = one << ti.u64(j % 64)
                     vis[t, q] = bit
                     vis[t, nq + q] = bit
@@ -471,25 +495,25 @@ def msbfs_half_totals(
                         st = state[t, v]
                         if st == 3:
                             continue
-                        q = v * WORDS
+                        q = v * HWORDS
                         if st == 2:
-                            for w in ti.static(range(WORDS)):
+                            for w in ti.static(range(HWORDS)):
                                 vis[t, wr + q + w] = vis[t, rd + q + w]
                             state[t, v] = 3
                             continue
-                        acc = ti.Vector([zero] * WORDS, dt=ti.u64)
-                        old = ti.Vector([zero] * WORDS, dt=ti.u64)
-                        for w in ti.static(range(WORDS)):
+                        acc = ti.Vector([zero] * HWORDS, dt=ti.u64)
+                        old = ti.Vector([zero] * HWORDS, dt=ti.u64)
+                        for w in ti.static(range(HWORDS)):
                             old[w] = vis[t, rd + q + w]
                         for k in range(indptr[v], indptr[v + 1]):
                             y = indices[k]
                             if state[t, y] != 0:
-                                p = rd + y * WORDS
-                                for w in ti.static(range(WORDS)):
+                                p = rd + y * HWORDS
+                                for w in ti.static(range(HWORDS)):
                                     acc[w] |= vis[t, p + w]
                         cntv = 0
                         done = 1
-                        for w in ti.static(range(WORDS)):
+                        for w in ti.static(range(HWORDS)):
                             x = acc[w] & ~old[w]
                             nw_ = old[w] | x
                             vis[t, wr + q + w] = nw_
