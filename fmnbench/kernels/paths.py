@@ -412,14 +412,23 @@ def dial_reuse_inverse_sums(
                         prv[ol + sq] = x
                         wq = ob + (q >> 6)
                         bits[wq] = bits[wq] | (ti.cast(bx > b, ti.u64) << ti.cast(q & 63, ti.u64))
-                acc = 0.0
+                # the sum without branches: 1 / inf = 0 for unreached vertices and for s (its
+                # label set to inf for the sum); four partial sums in a fixed order
                 ro = (orow + j_s % n_rows) * n
-                for v in range(n):
+                dist[o + s] = ti.math.inf
+                part = ti.Vector([0.0, 0.0, 0.0, 0.0], dt=ti.f64)
+                n4 = n // 4
+                for h in range(n4):
+                    for q in ti.static(range(4)):
+                        dv = dist[o + 4 * h + q]
+                        rows[ro + 4 * h + q] = dv
+                        part[q] += 1.0 / dv
+                for v in range(4 * n4, n):
                     dv = dist[o + v]
                     rows[ro + v] = dv
-                    if dv > 0.0 and dv < ti.math.inf:
-                        acc += 1.0 / dv
-                out[i] = acc
+                    part[0] += 1.0 / dv
+                rows[ro + s] = 0.0
+                out[i] = (part[0] + part[1]) + (part[2] + part[3])
 
 
 @ti.kernel
@@ -443,9 +452,10 @@ def msbfs_half_totals(
     Level ``L`` computes ``vis_L[v] = vis_{L-1}[v] | OR over neighbours y of vis_{L-1}[y]``
     (sources that reach a neighbour within ``L - 1`` hops reach ``v`` within ``L``), with the
     two halves of ``vis`` (shape ``(n_slots, 2 * n * HWORDS)``) alternating.
-    ``state[t, v]`` (shape ``(n_slots, n)``): 0 unreached (its buffers hold 0, it is read by no
-    neighbour), 1 reached, 2 reached by every source of the batch in the newest buffer, 3 in
-    both (no longer touched).
+    ``state[t, v]`` (shape ``(n_slots, n)``): 0 unreached (its buffers hold 0; skipped while no
+    neighbour is reached), 1 reached, 2 reached by every source of the batch in the newest
+    buffer, 3 in both (no longer touched). Neighbours' words are OR-ed without branches
+    (measured faster than skipping the unreached ones).
     """
     n_slots = vis.shape[0]
     n = vis.shape[1] // (2 * HWORDS)
@@ -501,16 +511,20 @@ def msbfs_half_totals(
                                 vis[t, wr + q + w] = vis[t, rd + q + w]
                             state[t, v] = 3
                             continue
+                        if st == 0:  # unreached: is a neighbour reached?
+                            seen = 0
+                            for k in range(indptr[v], indptr[v + 1]):
+                                seen |= state[t, indices[k]]
+                            if seen == 0:
+                                continue
                         acc = ti.Vector([zero] * HWORDS, dt=ti.u64)
                         old = ti.Vector([zero] * HWORDS, dt=ti.u64)
                         for w in ti.static(range(HWORDS)):
                             old[w] = vis[t, rd + q + w]
                         for k in range(indptr[v], indptr[v + 1]):
-                            y = indices[k]
-                            if state[t, y] != 0:
-                                p = rd + y * HWORDS
-                                for w in ti.static(range(HWORDS)):
-                                    acc[w] |= vis[t, p + w]
+                            p = rd + indices[k] * HWORDS
+                            for w in ti.static(range(HWORDS)):
+                                acc[w] |= vis[t, p + w]
                         cntv = 0
                         done = 1
                         for w in ti.static(range(HWORDS)):
