@@ -6,7 +6,8 @@ points drawn with numpy.random.default_rng(SeedSequence(seed)).
 "first" is the first call in this process (for fmnbench it includes Taichi start-up and kernel
 compilation or offline-cache load); "warm" is the median of --repeat further calls (networkx:
 --nx-repeat, scipy: --repeat / 3), the methods of a metric called in turn, round after round, so
-that load from other processes hits them alike. Speed-ups
+that load from other processes hits them alike (the load averages are printed: the
+multi-threaded kernels lose more to other processes than the single-threaded baselines). Speed-ups
 are warm(baseline) / warm(fmnbench). Every method's value is printed so the runs can be checked
 against each other. For the Euclidean metric the 4-ary-heap Dijkstra kernel (the fallback for
 graphs with a very large longest / shortest edge ratio) is timed next to the default Dial
@@ -80,6 +81,15 @@ def taichi_threads():
         return None
 
 
+def _load():
+    """The machine's load averages (other processes slow the multi-threaded kernels more than
+    the single-threaded baselines, so the speed-ups shrink under load)."""
+    try:
+        return tuple(round(x, 2) for x in os.getloadavg())
+    except OSError:
+        return None
+
+
 def networkx_euclidean(G, n):
     import networkx as nx
 
@@ -109,6 +119,7 @@ def main():
     print(f"graph {g.name}: N={g.n_nodes}, E={g.n_edges}, components={metrics.n_components(g)}")
     print(f"taichi settings: {runtime.settings()}, os.cpu_count()={os.cpu_count()}")
 
+    load0 = _load()
     rows = []
     for metric in ("hop", "euclidean"):
         methods = [("fmnbench (taichi)", lambda m=metric: metrics.efficiency(g, m), args.repeat)]
@@ -131,6 +142,7 @@ def main():
             rows.append((metric, name, *res, res[2] / ours))
 
     print()
+    print(f"load average (1, 5, 15 min) at the start: {load0}, at the end: {_load()}")
     env_threads = os.environ.get("FMNBENCH_THREADS")
     print(f"taichi CPU threads: {taichi_threads()} (FMNBENCH_THREADS={env_threads})")
     print(

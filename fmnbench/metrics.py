@@ -243,7 +243,8 @@ def _reuse_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray,
     nb, inv_delta = dial
     threads = runtime.settings().get("threads") or os.cpu_count() or 1
     n_src = len(src)
-    slots = int(max(1, min(n_src, _REUSE_SLOTS_PER_THREAD * int(threads))))
+    slots = int(max(1, min(n_src, _REUSE_SLOTS_PER_THREAD * int(threads),
+                           _SCRATCH_BYTES // (16 * (n + nb)))))
     perm = _reuse_order(src, points, slots)
     src = np.ascontiguousarray(src[perm], dtype=np.int32)
     start = np.linspace(0, n_src, slots + 1).round().astype(np.int32)

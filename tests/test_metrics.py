@@ -271,10 +271,14 @@ def _adversarial():
             + [(20 + i, 20 + j) for i in range(20) for j in range(i + 1, 20)],
         )),
         ("big_batches", B.rgg(rng.uniform(-1, 1, (600, 2)), 0.15)),  # 3 BFS batches
+        ("lone_last_source", Graph.from_edges(  # 257 vertices: a last batch of one source
+            rng.uniform(-1, 1, (257, 2)), [(i, (i * 7 + 3) % 257) for i in range(257)]
+        )),
     ]
 
 
 ADVERSARIAL = _adversarial()
+_NX_SUMS = {}  # networkx per-source sums of the graphs above, by name
 
 
 @pytest.mark.parametrize("name, g", ADVERSARIAL, ids=[a for a, _ in ADVERSARIAL])
@@ -308,7 +312,9 @@ def test_euclidean_reuse_exact(name, g, slots_per_thread, ring_bytes, monkeypatc
     monkeypatch.setattr(M, "_REUSE_SLOTS_PER_THREAD", slots_per_thread)
     if ring_bytes is not None:
         monkeypatch.setattr(M, "_REUSE_ROW_BYTES", ring_bytes)
-    ref = _nx_source_sums(g)
+    if name not in _NX_SUMS:
+        _NX_SUMS[name] = _nx_source_sums(g)
+    ref = _NX_SUMS[name]
     np.testing.assert_allclose(M.source_inverse_sums(g, "euclidean"), ref, rtol=1e-12, atol=0)
     sub = np.arange(0, g.n_nodes, 3)[::-1].copy()  # a subset, in decreasing order
     np.testing.assert_allclose(
