@@ -18,7 +18,8 @@ counted once (by the batch of its lower label) and a batch's BFS stops when the 
 its own and later batches are reached. Euclidean: one bucket-queue search per source, each
 thread taking a spatially compact run of sources, and each search starting from the upper
 bounds ``w(s, x) + d(x, v)`` given by the rows of the source's neighbours searched before it
-in the run, so that only the vertices below those bounds (about half) are searched again. The
+in the run (runs go outward from the centre, so these are the neighbours nearer the centre),
+and only the vertices below those bounds (about a fifth on uniform points) are searched. The
 per-source sums are added in numpy in a fixed order, so results are deterministic.
 """
 
@@ -247,7 +248,8 @@ def _reuse_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray,
                            _SCRATCH_BYTES // (16 * (n + nb)))))
     perm = _reuse_order(src, points, slots)
     src = np.ascontiguousarray(src[perm], dtype=np.int32)
-    start = np.linspace(0, n_src, slots + 1).round().astype(np.int32)
+    # run t: positions ceil(t * n_src / slots) .. (the runs of _reuse_order)
+    start = ((np.arange(slots + 1) * n_src + slots - 1) // slots).astype(np.int32)
     owner = np.full(n, -1, dtype=np.int32)
     order = np.zeros(n, dtype=np.int32)
     for t in range(slots):

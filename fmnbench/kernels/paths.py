@@ -291,10 +291,14 @@ def dial_reuse_inverse_sums(
     non-empty; the next bucket is found by scanning it. Rows are scanned without branches
     (the improved neighbours are compacted into ``cand``, then queued).
 
+    The lists are initialised once per slot (the queue is empty between searches). The sum
+    of ``1 / d`` runs without branches (``1 / inf = 0``; the source's own label is set to inf
+    for it) in four partial sums, in vertex order.
+
     Scratch per slot: ``dist`` (``n``), ``nxt`` / ``prv`` (``n + nb``), ``bits``
     (``nb / 64``), ``cand`` (at least the maximum degree), ``rows`` (``n_rows * n``, with
-    ``n_rows >= 1``). Writes ``out[i] = sum over reachable v != s of 1 / d(s, v)`` for every
-    source ``i = sources index``.
+    ``n_rows >= 1``); none needs initialising. Writes ``out[i] = sum over reachable v != s of
+    1 / d(s, v)``, ``s = sources[i]``, for every position ``i``.
     """
     n_slots = start.shape[0] - 1
     nw = nb // 64
