@@ -57,8 +57,15 @@ def _builder(name: str, scenario: Scenario, params: MotionParams):
     m = _STABLE.match(name)
     if m:
         h = float(m.group(1))
-        return lambda pts, tree, prev: fmn(pts, tree=tree_of(pts, tree), previous=prev,
-                                           hysteresis=h)
+
+        def stable(pts, tree, prev):
+            if prev is None:  # the first step: the FMM's tree, the plain FMN
+                return fmn(pts, tree=tree_of(pts, tree))
+            # later steps: the stable tree (tracked root, split hysteresis) grown from the
+            # previous step's, not the FMM's FMMLIB2D tree
+            return fmn(pts, previous=prev, hysteresis=h, eps=params.eps,
+                       leaf_size=params.leaf_size or None, extra_points=scenario.charges_xy)
+        return stable
     if name == "G":
         return lambda pts, tree, prev: gabriel(pts)
     if name == "D":

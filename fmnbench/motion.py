@@ -233,14 +233,25 @@ class Simulation:
         if p.robots_repel:
             self._sources[len(self.scenario.charges_q):] = self.x
         t0 = time.perf_counter()
+        stable, tree, tree_s = {}, None, 0.0
+        if p.hysteresis > 0 and self._last is not None:
+            # The stable FMN's tree (tracked root, split hysteresis) grown from last step's
+            # serves the FMM too: any quad-tree does for the FMM.
+            from .network import DEFAULT_SPLIT_HYSTERESIS
+            from .tree import stable_quadtree
+
+            stable = {"previous": self._last.graph, "hysteresis": p.hysteresis}
+            tree = stable_quadtree(self.x, self._last.graph.meta["tree"],
+                                   DEFAULT_SPLIT_HYSTERESIS, leaf_size=p.leaf_size or None,
+                                   eps=p.eps, extra_points=self._sources)
+            tree_s = time.perf_counter() - t0
         res = fmm(self._sources, self._q, targets=self.x, eps=p.eps, grad=True,
-                  leaf_size=p.leaf_size or None, return_tree=True, return_timings=True)
+                  leaf_size=p.leaf_size or None, return_tree=True, return_timings=True,
+                  tree=tree)
         t1 = time.perf_counter()
-        stable = ({"previous": self._last.graph, "hysteresis": p.hysteresis}
-                  if p.hysteresis > 0 and self._last is not None else {})
         g = fmn(self.x, tree=res.tree, **stable)
         t2 = time.perf_counter()
-        tree_s = float(res.timings.get("tree", 0.0))
+        tree_s += float(res.timings.get("tree", 0.0))
         timings = {"fmm": (t1 - t0) - tree_s, "tree": tree_s, "fmn": t2 - t1}
         phi, grad_phi = phi_from_sums(res.potential, res.gradient)
         force = -grad_phi

@@ -111,13 +111,15 @@ def test_deterministic_for_a_seed():
             assert ra[k] == rb[k] or (np.isnan(ra[k]) and np.isnan(rb[k])), k
 
 
-@pytest.mark.parametrize("repel", [False, True])
-def test_fmm_forces_match_direct_sum(repel):
+@pytest.mark.parametrize("repel, hysteresis", [(False, 0.0), (True, 0.0), (False, 0.25)])
+def test_fmm_forces_match_direct_sum(repel, hysteresis):
+    """Also with the stable FMN, whose stable tree (tracked root, split hysteresis) the FMM
+    then runs on from the second step."""
     from fmnbench.multipole import direct
     from fmnbench.scenario import load_scenario, scenario_robots
 
     sc = load_scenario()
-    p = MotionParams(eps=1e-6, robots_repel=repel, robot_charge=0.01)
+    p = MotionParams(eps=1e-6, robots_repel=repel, robot_charge=0.01, hysteresis=hysteresis)
     sim = Simulation(sc, scenario_robots(sc, 2, 400), p)
     for _ in range(3):
         res = sim.evaluate()
@@ -135,6 +137,7 @@ def test_fmm_forces_match_direct_sum(repel):
     # the FMN of each step is built on the FMM's own tree
     assert res.graph.meta["tree"] is not None
     assert np.array_equal(res.graph.meta["tree"].vertices, res.positions)
+    assert (res.graph.meta["tree"].previous_root is not None) == (hysteresis > 0)
 
 
 def test_churn_and_records_helpers():
