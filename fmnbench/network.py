@@ -205,13 +205,13 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     inner = np.zeros((0, 2), np.int64)
     if clique != "full":
         inner = clique_edges(tree, clique, sorted_pts)
-        vs = ve
     other = np.concatenate([inner, adjacent, isolated, bridges])
     other_kinds = np.concatenate([np.full(len(inner), Kind.CLIQUE, np.int8),
                                   np.full(len(adjacent), Kind.ADJACENT, np.int8),
                                   np.full(len(isolated), Kind.ISOLATED, np.int8),
                                   np.full(len(bridges), Kind.BRIDGE, np.int8)])
-    edges, kinds = _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds)
+    edges, kinds = _assemble(K, n, leaves, leaf_of, vs, ve, order, other, other_kinds,
+                             cliques=clique == "full")
     t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
@@ -373,7 +373,8 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     other_kinds = np.concatenate([np.full(len(adjacent), Kind.ADJACENT, np.int8),
                                   np.full(len(isolated), Kind.ISOLATED, np.int8),
                                   np.full(len(bridges), Kind.BRIDGE, np.int8)])
-    edges, kinds = _assemble(K, n, member_leaf, mstart, mend, morder, other, other_kinds)
+    edges, kinds = _assemble(K, n, leaves, member_leaf, mstart, mend, morder, other,
+                             other_kinds)
     t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
@@ -553,33 +554,39 @@ def _check_found(ids: np.ndarray, what: str) -> None:
         raise RuntimeError(f"FMN {what} search found no candidate (internal error)")
 
 
-def _assemble(K, n, leaf_of, vs, ve, order, other, other_kinds):
-    """Canonical sorted edges: leaf cliques generated per vertex row, plus ``other`` edges
-    (rules 2-4) scattered to their smaller endpoint. Rows are filled in parallel, each by one
-    thread, so the result does not depend on the thread count."""
+def _assemble(K, n, leaves, leaf_of, vs, ve, order, other, other_kinds, cliques=True):
+    """Canonical sorted edges: leaf cliques (when ``cliques``) generated per vertex row, plus
+    ``other`` edges (rules 2-4) scattered to their smaller endpoint. ``leaves`` are the boxes
+    whose ranges ``vs:ve`` of ``order`` hold the vertices (``leaf_of``: each vertex's box).
+    Rows are filled in parallel, each by one thread (each leaf's id sort by one thread), so
+    the result does not depend on the thread count."""
     from .kernels import edges as KE
 
     other = np.ascontiguousarray(other, dtype=np.int64)
     other_kinds = np.ascontiguousarray(other_kinds, dtype=np.int8)
-
-    def bucket(fill, ptrs, counts, outs):
-        if len(other) == 0:
-            return
-        if fill:
-            KE.scatter_by_first(other, other_kinds, ptrs[0][:-1].copy(), *outs)
-        else:
-            KE.count_first(other, counts[0])
-
-    (ext_ptr,), (ext_second, ext_kind), _ = csr.count_fill(
-        bucket, n, [(0, np.int64), (0, np.int8)], count_dtype=np.int64)
-
-    def rows(fill, ptrs, counts, outs):
-        K.assemble_rows(leaf_of, vs, ve, order, ext_ptr, ext_second, ext_kind, fill, *ptrs,
-                        *counts, *outs)
-
-    (out_ptr,), (edges, kinds), _ = csr.count_fill(
-        rows, n, [(0, np.int64, (2,)), (0, np.int8)], count_dtype=np.int64)
+    n_rows = max(n, 1)
+    ext_count = np.zeros(n_rows, np.int64)
+    if len(other):
+        KE.count_first(other, ext_count)
+    ext_ptr = csr.offsets(ext_count[:n])
+    ext_second = np.empty(max(len(other), 1), np.int64)
+    ext_kind = np.empty(max(len(other), 1), np.int8)
+    if len(other):
+        KE.scatter_by_first(other, other_kinds, ext_ptr[:-1].copy(), ext_second, ext_kind)
+    if n == 0:
+        return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
+    ids_sorted = np.empty(max(len(order), 1), np.int64)
+    id_pos = np.empty(n, np.int32)
+    counts = np.empty(n, np.int64)
+    leaves = np.ascontiguousarray(leaves, dtype=np.int32)
+    if len(leaves):
+        K.leaf_rows(leaves, vs, ve, order, ext_ptr, int(cliques), ids_sorted, id_pos, counts)
+    out_ptr = csr.offsets(counts)
     m = int(out_ptr[-1])
+    edges = np.empty((max(m, 1), 2), np.int64)
+    kinds = np.empty(max(m, 1), np.int8)
+    K.merge_rows(leaf_of, ve, ids_sorted, id_pos, ext_ptr, ext_second, ext_kind, int(cliques),
+                 out_ptr, edges, kinds)
     return edges[:m], kinds[:m]
 
 

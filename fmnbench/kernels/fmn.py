@@ -15,7 +15,7 @@ import taichi as ti
 from ..graph import Kind
 from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
 
-#: Kind code of the leaf-clique edges, a compile-time constant of :func:`assemble_rows`.
+#: Kind code of the leaf-clique edges, a compile-time constant of :func:`merge_rows`.
 _CLIQUE = int(Kind.CLIQUE)
 
 
@@ -49,19 +49,29 @@ def closest_pairs(
     vertex_order: i64_1d,
     out: i64_2d,
 ):
-    """For each pair of boxes (a, b), the closest pair (u in a, v in b)."""
+    """For each pair of boxes (a, b), the closest pair (u in a, v in b).
+
+    A candidate farther than the best so far can never win, so only candidates at distance
+    <= the best (or the first one) look up their ids for the tie rule; the result is the
+    same as testing every candidate with :func:`_better`."""
     for t in range(pairs.shape[0]):
         a, b = pairs[t, 0], pairs[t, 1]
         bd = ti.f64(ti.math.inf)
         blo = ti.i64(-1)
         bhi = ti.i64(-1)
-        other = ti.i64(-1)
+        j0, j1 = vstart[b], vend[b]
         for i in range(vstart[a], vend[a]):
             xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
             ui = vertex_order[i]
-            for j in range(vstart[b], vend[b]):
-                bd, blo, bhi, other = _closer(sorted_pts, vertex_order, xi, yi, ui, j, bd, blo,
-                                              bhi, other)
+            for j in range(j0, j1):
+                dx = sorted_pts[j, 0] - xi
+                dy = sorted_pts[j, 1] - yi
+                d = dx * dx + dy * dy
+                if d <= bd or blo < 0:
+                    uj = vertex_order[j]
+                    lo, hi = ti.min(ui, uj), ti.max(ui, uj)
+                    if _better(d, lo, hi, bd, blo, bhi):
+                        bd, blo, bhi = d, lo, hi
         out[t, 0] = blo
         out[t, 1] = bhi
 
@@ -118,54 +128,88 @@ def nearest_vertex(
 
 
 @ti.kernel
-def assemble_rows(
-    leaf_of: i32_1d,
+def leaf_rows(
+    leaves: i32_1d,
     vstart: i32_1d,
     vend: i32_1d,
     vertex_order: i64_1d,
     ext_ptr: i64_1d,
+    cliques: ti.i32,
+    ids_sorted: i64_1d,
+    id_pos: i32_1d,
+    counts: i64_1d,
+):
+    """Pass 1 of the row assembly, one leaf per item: the leaf's vertex ids sorted ascending
+    into ``ids_sorted[vstart:vend]`` (insertion sort of the leaf's own range), each vertex's
+    position there (``id_pos``) and the length of its row (``counts``): its leaf mates with
+    larger ids (when ``cliques``) plus its bucket of other edges."""
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        s0, s1 = vstart[b], vend[b]
+        for i in range(s0, s1):
+            v = vertex_order[i]
+            j = i - 1
+            while j >= s0 and ids_sorted[j] > v:
+                ids_sorted[j + 1] = ids_sorted[j]
+                j -= 1
+            ids_sorted[j + 1] = v
+        for i in range(s0, s1):
+            u = ids_sorted[i]
+            id_pos[u] = i
+            c = ext_ptr[u + 1] - ext_ptr[u]
+            if cliques:
+                c += s1 - 1 - i
+            counts[u] = c
+
+
+@ti.kernel
+def merge_rows(
+    leaf_of: i32_1d,
+    vend: i32_1d,
+    ids_sorted: i64_1d,
+    id_pos: i32_1d,
+    ext_ptr: i64_1d,
     ext_second: i64_1d,
     ext_kind: i8_1d,
-    fill: ti.i32,
+    cliques: ti.i32,
     out_ptr: i64_1d,
-    counts: i64_1d,
     out: i64_2d,
     out_kind: i8_1d,
 ):
-    """The sorted neighbour row of every vertex u (neighbours v > u), written in place.
-
-    A row holds u's leaf mates with larger ids (clique edges, generated here rather than
-    stored) and the other rules' edges scattered to their smaller endpoint (``ext_*``). The
-    rules give disjoint edge sets, so rows need sorting but no de-duplication. Pass 1
-    (``fill == 0``) counts; pass 2 writes at ``out_ptr[u]`` and insertion-sorts the row.
-    """
+    """Pass 2 of the row assembly: the sorted neighbour row of every vertex u (neighbours
+    v > u) at ``out[out_ptr[u]:]``, merging u's leaf mates with larger ids (clique edges,
+    generated here rather than stored; ``ids_sorted`` after u's position, already ascending)
+    with u's bucket of other edges (``ext_*``, insertion-sorted in place first: the bucket
+    is u's alone). The rules give disjoint edge sets, so the merge meets no equal ids."""
     for u in range(leaf_of.shape[0]):
-        b = leaf_of[u]
-        c = ti.i64(0)
-        base = out_ptr[u]
-        for a in range(vstart[b], vend[b]):
-            v = vertex_order[a]
-            if v > u:
-                if fill:
-                    out[base + c, 0] = u
-                    out[base + c, 1] = v
-                    out_kind[base + c] = ti.i8(_CLIQUE)
-                c += 1
-        for a in range(ti.cast(ext_ptr[u], ti.i32), ti.cast(ext_ptr[u + 1], ti.i32)):
-            if fill:
-                out[base + c, 0] = u
-                out[base + c, 1] = ext_second[a]
-                out_kind[base + c] = ext_kind[a]
-            c += 1
-        counts[u] = c
-        if fill:
-            for i in range(1, ti.cast(c, ti.i32)):
-                v = out[base + i, 1]
-                k = out_kind[base + i]
-                j = i - 1
-                while j >= 0 and out[base + j, 1] > v:
-                    out[base + j + 1, 1] = out[base + j, 1]
-                    out_kind[base + j + 1] = out_kind[base + j]
-                    j -= 1
-                out[base + j + 1, 1] = v
-                out_kind[base + j + 1] = k
+        e0 = ti.cast(ext_ptr[u], ti.i32)
+        e1 = ti.cast(ext_ptr[u + 1], ti.i32)
+        for i in range(e0 + 1, e1):
+            v = ext_second[i]
+            k = ext_kind[i]
+            j = i - 1
+            while j >= e0 and ext_second[j] > v:
+                ext_second[j + 1] = ext_second[j]
+                ext_kind[j + 1] = ext_kind[j]
+                j -= 1
+            ext_second[j + 1] = v
+            ext_kind[j + 1] = k
+        m0 = id_pos[u] + 1
+        m1 = m0
+        if cliques:
+            m1 = vend[leaf_of[u]]
+        pos = out_ptr[u]
+        while m0 < m1 or e0 < e1:
+            take_mate = e0 >= e1
+            if m0 < m1 and e0 < e1:
+                take_mate = ids_sorted[m0] < ext_second[e0]
+            out[pos, 0] = u
+            if take_mate:
+                out[pos, 1] = ids_sorted[m0]
+                out_kind[pos] = ti.i8(_CLIQUE)
+                m0 += 1
+            else:
+                out[pos, 1] = ext_second[e0]
+                out_kind[pos] = ext_kind[e0]
+                e0 += 1
+            pos += 1
