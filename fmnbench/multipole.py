@@ -50,6 +50,10 @@ from .validate import (
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
 UNROLL_MAX_P = 30
 
+#: The top levels of the tree, while they hold at most this many boxes in all, get their
+#: colleague rows in one serial launch rather than one parallel launch per level.
+SERIAL_BOXES = 6000
+
 _STAGES = ("tree", "lists", "p2m", "m2m", "m2l", "p2l", "l2l", "l2p", "m2p", "p2p")
 
 
@@ -210,25 +214,54 @@ class _Plan:
         self.level_bounds = np.searchsorted(self.level[by_level], np.arange(depth + 2))
         self.depth = depth
 
-        # Colleagues (same-level touching boxes), level by level from the root.
-        self.col = np.empty((max(B, 1), 9), np.int32)
+        # Colleagues (same-level touching boxes), the coarser leaves touching each box and
+        # the sizes of lists 2 and 4, level by level from the root.
+        nb = max(B, 1)
+        self.col = np.empty((nb, 9), np.int32)
+        coarse = np.empty((nb, KL.COARSE_MAX), np.int32)
+        cnt2 = np.zeros(nb, np.int32)
+        cnt4 = np.zeros(nb, np.int32)
+        overflow = np.zeros(1, np.int32)
+        args = (self.level, self.ix, self.iy, self.parent, self.children, self.is_leaf,
+                self.nsrc, self.col, coarse, cnt2, cnt4, overflow)
         lb = self.level_bounds
-        for lev in range(depth + 1):
+        top = 0  # the levels above `top` go in one serial launch (a launch costs more)
+        while top <= depth and lb[top + 1] <= SERIAL_BOXES:
+            top += 1
+        if top:
+            KL.colleagues_level(by_level, 0, int(lb[top]), True, *args)
+        for lev in range(top, depth + 1):
             if lb[lev + 1] > lb[lev]:
-                KL.colleagues(by_level, int(lb[lev]), int(lb[lev + 1]), self.parent,
-                              self.children, self.ix, self.iy, self.col)
+                KL.colleagues_level(by_level, int(lb[lev]), int(lb[lev + 1]), False, *args)
+        if overflow[0]:
+            raise RuntimeError("a box touches more coarser leaves than COARSE_MAX (internal "
+                               "error)")
 
-        # Lists 2 and 4 (rows: positions in trg_boxes), list 3 (rows: positions in trg_leaves).
-        args24 = (self.trg_boxes, self.level, self.ix, self.iy, self.parent, self.children,
-                  self.col, self.is_leaf, self.nsrc)
-        (self.ptr2, self.ptr4), (self.idx2, self.idx4), _ = csr.count_fill(
-            lambda fill, ptrs, counts, outs: KL.lists_24(*args24, fill, *ptrs, *counts, *outs),
-            len(self.trg_boxes), [(0, np.int32), (1, np.int32)], n_lists=2)
-        args3 = (self.trg_leaves, self.level, self.ix, self.iy, self.children, self.skip,
-                 self.col, self.is_leaf, self.nsrc)
-        (self.ptr3,), (self.idx3,), _ = csr.count_fill(
-            lambda fill, ptrs, counts, outs: KL.list_3(*args3, fill, *ptrs, *counts, *outs),
-            len(self.trg_leaves), [(0, np.int32)])
+        # Lists 2 and 4 (rows: positions in trg_boxes), filled only for non-empty rows.
+        tb = self.trg_boxes
+        c2, c4 = cnt2[tb], cnt4[tb]
+        self.ptr2, self.ptr4 = csr.offsets(c2), csr.offsets(c4)
+        self.idx2 = np.zeros(max(int(self.ptr2[-1]), 1), np.int32)
+        self.idx4 = np.zeros(max(int(self.ptr4[-1]), 1), np.int32)
+        rows = np.flatnonzero((c2 > 0) | (c4 > 0)).astype(np.int32)
+        if len(rows):
+            KL.fill_24(rows, tb, self.level, self.ix, self.iy, self.parent, self.children,
+                       self.is_leaf, self.nsrc, self.col, coarse, self.ptr2, self.ptr4,
+                       self.idx2, self.idx4)
+
+        # List 3 (rows: positions in trg_leaves): count every row, fill the non-empty ones.
+        tl = self.trg_leaves
+        args3 = (tl, self.level, self.ix, self.iy, self.children, self.skip, self.col,
+                 self.is_leaf, self.nsrc)
+        c3 = np.zeros(max(len(tl), 1), np.int32)
+        if len(tl):
+            KL.list_3_rows(np.arange(len(tl), dtype=np.int32), *args3, 0,
+                           np.zeros(1, np.int64), c3, np.zeros(1, np.int32))
+        self.ptr3 = csr.offsets(c3[:len(tl)])
+        self.idx3 = np.zeros(max(int(self.ptr3[-1]), 1), np.int32)
+        rows = np.flatnonzero(c3[:len(tl)]).astype(np.int32)
+        if len(rows):
+            KL.list_3_rows(rows, *args3, 1, self.ptr3, c3, self.idx3)
         self.adj_ptr = np.ascontiguousarray(tree.adjacent_ptr, np.int64)
         self.adj_idx = (np.ascontiguousarray(tree.adjacent_idx, np.int32)
                         if len(tree.adjacent_idx) else np.zeros(1, np.int32))

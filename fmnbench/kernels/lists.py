@@ -26,6 +26,222 @@ from .tree import _touch
 from .types import i32_1d, i32_2d, i64_1d
 
 
+#: Width of the ``coarse`` table: a box touches at most 8 coarser leaves (they are disjoint,
+#: aligned and outside it, so each holds one of its 8 same-level neighbour cells).
+COARSE_MAX = 8
+
+
+@ti.func
+def _child_offset(s: ti.template(), q: ti.template(), qx: ti.i32, qy: ti.i32):
+    """Offset (dx, dy) from a box b of quadrant (qx, qy) in its parent a to child q of the
+    colleague of a in slot s (exact: no coordinates needed)."""
+    dx = 2 * (s // 3 - 1) + (q & 1) - qx
+    dy = 2 * (s % 3 - 1) + (q >> 1) - qy
+    return dx, dy
+
+
+@ti.func
+def _colleague_row(b: ti.i32, level: ti.template(), ix: ti.template(), iy: ti.template(),
+                   parent: ti.template(), children: ti.template(), is_leaf: ti.template(),
+                   nsrc: ti.template(), col: ti.template(), coarse: ti.template(),
+                   cnt2: ti.template(), cnt4: ti.template(), overflow: ti.template()):
+    """The rows of box b in the tables of :func:`colleagues_level`, from its parent's."""
+    a = parent[b]
+    for s in range(9):
+        col[b, s] = -1
+    for m in range(COARSE_MAX):
+        coarse[b, m] = -1
+    n2 = 0
+    n4 = 0
+    if a < 0:
+        col[b, 4] = b
+    else:
+        qx = ti.cast(ix[b] & 1, ti.i32)
+        qy = ti.cast(iy[b] & 1, ti.i32)
+        for s in ti.static(range(9)):
+            n = col[a, s]
+            if n >= 0:
+                for q in ti.static(range(4)):
+                    c = children[n, q]
+                    if c >= 0:
+                        dx, dy = _child_offset(s, q, qx, qy)
+                        if -1 <= dx <= 1 and -1 <= dy <= 1:
+                            col[b, (dx + 1) * 3 + dy + 1] = c
+                        elif nsrc[c] > 0:
+                            n2 += 1
+        k = 0
+        for s in ti.static(range(9)):
+            if ti.static(s != 4):
+                n = col[a, s]
+                if n >= 0:
+                    if is_leaf[n] and nsrc[n] > 0:
+                        if _touch(level, ix, iy, n, b):
+                            if k < COARSE_MAX:
+                                coarse[b, k] = n
+                            else:
+                                overflow[0] = 1
+                            k += 1
+                        else:
+                            n4 += 1
+        for m in range(COARSE_MAX):
+            n = coarse[a, m]
+            if n >= 0:
+                if _touch(level, ix, iy, n, b):
+                    if k < COARSE_MAX:
+                        coarse[b, k] = n
+                    else:
+                        overflow[0] = 1
+                    k += 1
+                else:
+                    n4 += 1
+    cnt2[b] = n2
+    cnt4[b] = n4
+
+
+@ti.kernel
+def colleagues_level(
+    ids: i32_1d,
+    lo: ti.i32,
+    hi: ti.i32,
+    serial: ti.template(),
+    level: i32_1d,
+    ix: i64_1d,
+    iy: i64_1d,
+    parent: i32_1d,
+    children: i32_2d,
+    is_leaf: i32_1d,
+    nsrc: i32_1d,
+    col: i32_2d,
+    coarse: i32_2d,
+    cnt2: i32_1d,
+    cnt4: i32_1d,
+    overflow: i32_1d,
+):
+    """For the boxes ids[lo:hi], from their parents' rows: the colleague rows ``col``;
+    ``coarse[b]``, the leaves with sources coarser than b that touch b (-1 padded), ordered
+    by level from the finest, then by colleague slot; and the sizes of lists 2 and 4
+    (``cnt2``, ``cnt4`` by box).
+
+    The leaves coarser than b touching parent(b) are parent(b)'s leaf colleagues and
+    ``coarse[parent(b)]``; those touching b go to ``coarse[b]``, the others are list 4 of b
+    (in that order, which is the order of the ancestor walk of :func:`lists_24`).
+
+    With ``serial`` false, ids[lo:hi] is one level and its boxes run in parallel; with
+    ``serial`` true, ids[lo:hi] may span several levels (sorted by level: parents first) and
+    run in order on one thread, so the small top levels share one launch."""
+    if ti.static(serial):
+        ti.loop_config(serialize=True)
+    for t in range(hi - lo):
+        _colleague_row(ids[lo + t], level, ix, iy, parent, children, is_leaf, nsrc, col,
+                       coarse, cnt2, cnt4, overflow)
+
+
+@ti.kernel
+def fill_24(
+    rows: i32_1d,
+    boxes: i32_1d,
+    level: i32_1d,
+    ix: i64_1d,
+    iy: i64_1d,
+    parent: i32_1d,
+    children: i32_2d,
+    is_leaf: i32_1d,
+    nsrc: i32_1d,
+    col: i32_2d,
+    coarse: i32_2d,
+    ptr2: i64_1d,
+    ptr4: i64_1d,
+    out2: i32_1d,
+    out4: i32_1d,
+):
+    """Lists 2 and 4 of the boxes boxes[rows[r]] (rows: positions t in ``boxes``, written
+    at ``out2[ptr2[t]:]`` and ``out4[ptr4[t]:]``), in the order of :func:`lists_24`, from
+    the tables of :func:`colleagues_level`."""
+    for r in range(rows.shape[0]):
+        t = rows[r]
+        b = boxes[t]
+        a = parent[b]
+        if a >= 0:
+            qx = ti.cast(ix[b] & 1, ti.i32)
+            qy = ti.cast(iy[b] & 1, ti.i32)
+            n2 = ptr2[t]
+            for s in ti.static(range(9)):
+                n = col[a, s]
+                if n >= 0:
+                    for q in ti.static(range(4)):
+                        c = children[n, q]
+                        if c >= 0:
+                            dx, dy = _child_offset(s, q, qx, qy)
+                            if dx < -1 or dx > 1 or dy < -1 or dy > 1:
+                                if nsrc[c] > 0:
+                                    out2[n2] = c
+                                    n2 += 1
+            n4 = ptr4[t]
+            for s in ti.static(range(9)):
+                if ti.static(s != 4):
+                    n = col[a, s]
+                    if n >= 0:
+                        if is_leaf[n] and nsrc[n] > 0:
+                            if not _touch(level, ix, iy, n, b):
+                                out4[n4] = n
+                                n4 += 1
+            for m in range(COARSE_MAX):
+                n = coarse[a, m]
+                if n >= 0:
+                    if not _touch(level, ix, iy, n, b):
+                        out4[n4] = n
+                        n4 += 1
+
+
+@ti.kernel
+def list_3_rows(
+    rows: i32_1d,
+    leaves: i32_1d,
+    level: i32_1d,
+    ix: i64_1d,
+    iy: i64_1d,
+    children: i32_2d,
+    skip: i32_1d,
+    col: i32_2d,
+    is_leaf: i32_1d,
+    nsrc: i32_1d,
+    fill: ti.i32,
+    ptr: i64_1d,
+    cnt: i32_1d,
+    out: i32_1d,
+):
+    """:func:`list_3` for the leaves leaves[rows[r]] only (rows: positions t in ``leaves``;
+    the counting pass takes all rows, the filling pass those with a non-empty list)."""
+    for r in range(rows.shape[0]):
+        t = rows[r]
+        b = leaves[t]
+        n = 0
+        for s in range(9):
+            if s != 4:
+                root = col[b, s]
+                if root >= 0:
+                    if is_leaf[root] == 0:
+                        i = root
+                        end = skip[root]
+                        while i < end:
+                            if _touch(level, ix, iy, i, b):
+                                if is_leaf[i]:
+                                    i = skip[i]
+                                else:
+                                    for q in range(4):
+                                        c = children[i, q]
+                                        if c >= 0:
+                                            if nsrc[c] > 0 and _touch(level, ix, iy, c, b) == 0:
+                                                if fill:
+                                                    out[ptr[t] + n] = c
+                                                n += 1
+                                    i += 1
+                            else:
+                                i = skip[i]
+        if not fill:
+            cnt[t] = n
+
+
 @ti.kernel
 def colleagues(
     ids: i32_1d,
