@@ -5,10 +5,15 @@ level whose integer offset from b is (dx, dy) = (s // 3 - 1, s % 3 - 1), or -1 w
 has no such box (``col[b, 4] == b``). It is built level by level (:func:`colleagues`), since
 the colleagues of b are children of the colleagues of parent(b).
 
-The lists are CSR arrays over boxes, built in two passes (``fill == 0`` counts, ``fill == 1``
-writes at ``out[ptr[t]:]``) with a deterministic order (colleague slots, children by quadrant,
-pre-order walks). ``nsrc[b]`` is the number of sources in box b; boxes without sources never
-enter a list, and only boxes with targets get lists.
+The FMM builds them with :func:`colleagues_level` (colleague rows from slot/quadrant arithmetic,
+each box's touching coarser leaves, the sizes of lists 2 and 4) and :func:`fill_24` /
+:func:`list_3_rows` (which fill non-empty rows only); :func:`colleagues`, :func:`lists_24` and
+:func:`list_3` are the direct definitions they are tested against.
+
+The reference lists are CSR arrays over boxes, built in two passes (``fill == 0`` counts,
+``fill == 1`` writes at ``out[ptr[t]:]``) with a deterministic order (colleague slots,
+children by quadrant, pre-order walks). ``nsrc[b]`` is the number of sources in box b; boxes
+without sources never enter a list, and only boxes with targets get lists.
 
 * list 2 of b: same-level children of the colleagues of parent(b) not touching b (M2L);
 * list 3 of a leaf b: boxes c with level(c) > level(b), c not touching b, parent(c) touching b
@@ -24,7 +29,6 @@ import taichi as ti
 
 from .tree import _touch
 from .types import i32_1d, i32_2d, i64_1d
-
 
 #: Width of the ``coarse`` table: a box touches at most 8 coarser leaves (they are disjoint,
 #: aligned and outside it, so each holds one of its 8 same-level neighbour cells).
