@@ -187,7 +187,8 @@ class _Plan:
         self.parent = np.ascontiguousarray(tree.parent, np.int32)
         self.children = np.ascontiguousarray(tree.children, np.int32)
         self.skip = np.ascontiguousarray(tree.skip, np.int32)
-        self.is_leaf = tree.is_leaf.astype(np.int32)
+        c = tree.children  # a leaf has no child: the sign bit set in all four ids
+        self.is_leaf = ((c[:, 0] & c[:, 1] & c[:, 2] & c[:, 3]) < 0).astype(np.int32)
         self.center = np.ascontiguousarray(tree.work_center)
         self.side = np.ascontiguousarray(tree.work_side)
         self.tstart = np.ascontiguousarray(tree.vertex_start, np.int32)
@@ -208,7 +209,8 @@ class _Plan:
         self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
         self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
         self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)
-        by_level = np.argsort(self.level, kind="stable").astype(np.int32)
+        # (int8 levels: numpy's stable sort is then a radix sort; levels are <= 30)
+        by_level = np.argsort(self.level.astype(np.int8), kind="stable").astype(np.int32)
         self.by_level = by_level
         depth = int(self.level.max()) if B else 0
         self.level_bounds = np.searchsorted(self.level[by_level], np.arange(depth + 2))

@@ -154,9 +154,10 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     n = len(tree.vertices)
     t0 = time.perf_counter()
     work = tree.work_vertices
-    sorted_pts = np.ascontiguousarray(work[tree.vertex_order])
     order = tree.vertex_order
-    leaves = tree.leaves
+    sorted_pts = _take_rows(work, order)
+    is_leaf = _leaf_mask(tree)
+    leaves = np.flatnonzero(is_leaf).astype(np.int32)
     vs, ve = tree.vertex_start, tree.vertex_end
 
     # Rule 1 (leaf cliques) is generated while the rows are assembled; check its size now.
@@ -167,7 +168,8 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
             f"the leaf cliques would have {total} edges; the input has too many coincident "
             "points (or a leaf_size far too large) for an FMN"
         )
-    leaf_of = tree.leaf_of_vertex()
+    leaf_of = np.empty(n, dtype=np.int32)
+    leaf_of[order] = np.repeat(leaves, k)  # leaves in pre-order cover the sorted vertices
     t1 = time.perf_counter()
 
     # Rule 2: closest pair of each pair of adjacent leaves that both hold vertices.
@@ -185,14 +187,14 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
         nearest = np.zeros(len(lonely), np.int64)
         K.nearest_vertex(lonely, sorted_pts, order, np.ascontiguousarray(tree.work_center),
                          np.ascontiguousarray(tree.work_side), vs, ve,
-                         tree.is_leaf.astype(np.int32), tree.skip, nearest)
+                         is_leaf.astype(np.int32), tree.skip, nearest)
         _check_found(nearest, "nearest vertex")
         # Two isolated vertices may pick each other: keep one copy.
         isolated = canonical_edges(np.stack([order[lonely], nearest], axis=1))[0]
     t3 = time.perf_counter()
 
     # Components on the leaf graph: a leaf's vertices are one clique, so leaves stand for them.
-    n_comp, vertex_label = _leaf_components(tree, leaf_of, pairs, isolated)
+    n_comp, vertex_label = _leaf_components(tree, leaf_of, pairs, isolated, leaves)
     info = {"components_paper": n_comp, "n_bridge_edges": 0}
     bridges = np.zeros((0, 2), np.int64)
     if connect == "bridge" and n_comp > 1:
@@ -534,18 +536,48 @@ def adjacent_pairs(tree: QuadTree, adjacency: str = "touching") -> np.ndarray:
     return pairs[(overlap(tree.ix) > 0) | (overlap(tree.iy) > 0)]
 
 
+def _held_touching_pairs(tree: QuadTree) -> np.ndarray:
+    """``adjacent_pairs(tree)`` restricted to leaves that both hold vertices, as int32 (the
+    same rows in the same order, built from the adjacency CSR without int64 copies)."""
+    nvb = tree.vertex_end - tree.vertex_start
+    ptr = tree.adjacent_ptr
+    idx = tree.adjacent_idx
+    rows = np.repeat(np.arange(tree.n_boxes, dtype=np.int32), np.diff(ptr))
+    keep = (rows < idx) & (nvb[rows] > 0) & (nvb[idx] > 0)
+    pairs = np.empty((int(keep.sum()), 2), np.int32)
+    pairs[:, 0] = rows[keep]
+    pairs[:, 1] = idx[keep]
+    return pairs
+
+
 def _closest_adjacent(K, tree: QuadTree, adjacency: str, sorted_pts: np.ndarray):
     """Rule 2's leaf pairs (both holding vertices) and the closest pair of each."""
     vs, ve = tree.vertex_start, tree.vertex_end
-    pairs = adjacent_pairs(tree, adjacency)
-    nvb = ve - vs
-    pairs = pairs[(nvb[pairs[:, 0]] > 0) & (nvb[pairs[:, 1]] > 0)].astype(np.int32)
-    adjacent = np.zeros((len(pairs), 2), np.int64)
+    if adjacency == "touching":
+        pairs = _held_touching_pairs(tree)
+    else:
+        pairs = adjacent_pairs(tree, adjacency)
+        nvb = ve - vs
+        pairs = pairs[(nvb[pairs[:, 0]] > 0) & (nvb[pairs[:, 1]] > 0)].astype(np.int32)
+    adjacent = np.empty((len(pairs), 2), np.int64)
     if len(pairs):
         K.closest_pairs(np.ascontiguousarray(pairs), vs, ve, sorted_pts, tree.vertex_order,
                         adjacent)
         _check_found(adjacent, "closest pair")
     return pairs, adjacent
+
+
+def _leaf_mask(tree: QuadTree) -> np.ndarray:
+    """``tree.is_leaf``: no child in any quadrant (the four child ids all negative, i.e. the
+    sign bit set in their bitwise and)."""
+    c = tree.children
+    return (c[:, 0] & c[:, 1] & c[:, 2] & c[:, 3]) < 0
+
+
+def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """``a[order]`` for an (n, 2) float64 array, C-contiguous (rows moved as 16-byte items)."""
+    return (np.ascontiguousarray(a, np.float64).view(np.complex128).reshape(-1).take(order)
+            .view(np.float64).reshape(-1, 2))
 
 
 def _check_found(ids: np.ndarray, what: str) -> None:
@@ -591,7 +623,7 @@ def _assemble(K, n, leaves, leaf_of, vs, ve, order, other, other_kinds, cliques=
 
 
 def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
-                     isolated: np.ndarray):
+                     isolated: np.ndarray, leaves: np.ndarray | None = None):
     """Number of components of the FMN before bridging, and a component label per vertex."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -599,14 +631,15 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
     n = len(tree.vertices)
     if n == 0:
         return 0, np.zeros(0, np.int64)
-    leaves = tree.leaves
+    if leaves is None:
+        leaves = tree.leaves
     counts = tree.vertex_end[leaves] - tree.vertex_start[leaves]
     e = np.concatenate([pairs.astype(np.int64), leaf_of[isolated]]) if len(isolated) else pairs
     b = tree.n_boxes
     m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
     _, box_label = connected_components(m, directed=False)
-    held = np.unique(box_label[leaves[counts > 0]])
-    return int(held.size), box_label[leaf_of]
+    held = np.bincount(box_label[leaves[counts > 0]], minlength=1) > 0
+    return int(held.sum()), box_label[leaf_of]
 
 
 #: The component-pair route of :func:`bridge_edges` runs for at most this many components
