@@ -299,13 +299,13 @@ def _evaluate(plan: _Plan, timings: dict):
         dpow, spow = _child_shifts(p)
         shifts, log_d = _m2l_offsets(p)
 
-        def m2m(lo, hi):
-            K.m2m_unrolled(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc, dpow,
+        def m2m(lo, hi, ids=plan.by_level, serial=False):
+            K.m2m_unrolled(ids, lo, hi, serial, plan.children, plan.is_leaf, plan.nsrc, dpow,
                            spow, p, M)
 
-        def l2l(lo, hi):
-            K.l2l_unrolled(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.ix, plan.iy, dpow,
-                           spow, p, L)
+        def l2l(lo, hi, serial=False):
+            K.l2l_unrolled(plan.by_level, lo, hi, serial, plan.parent, plan.ntrg, plan.ix,
+                           plan.iy, dpow, spow, p, L)
 
         def m2l():
             K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
@@ -328,13 +328,29 @@ def _evaluate(plan: _Plan, timings: dict):
         def m2l():
             K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, work)
 
+    unrolled = p <= UNROLL_MAX_P
+    # The boxes M2M fills (non-leaves holding sources), deepest level first: few when the
+    # sources are few, then one serial launch does them all.
+    up_ids = plan.by_level[(plan.is_leaf[plan.by_level] == 0)
+                           & (plan.nsrc[plan.by_level] > 0)][::-1].copy()
+    # The top levels of L2L, while they hold at most SERIAL_BOXES boxes, in one serial launch.
+    top = 1
+    while unrolled and top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
+        top += 1
+
     def up():
+        if unrolled and len(up_ids) <= SERIAL_BOXES:
+            if len(up_ids):
+                m2m(0, len(up_ids), up_ids, True)
+            return
         for lev in range(plan.depth - 1, -1, -1):
             if lb[lev + 1] > lb[lev]:
                 m2m(int(lb[lev]), int(lb[lev + 1]))
 
     def down():
-        for lev in range(1, plan.depth + 1):
+        if top > 1:
+            l2l(int(lb[1]), int(lb[top]), True)
+        for lev in range(top, plan.depth + 1):
             if lb[lev + 1] > lb[lev]:
                 l2l(int(lb[lev]), int(lb[lev + 1]))
 

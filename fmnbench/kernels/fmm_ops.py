@@ -188,12 +188,19 @@ def m2m(ids: i32_1d, lo: ti.i32, hi: ti.i32, children: i32_2d, is_leaf: i32_1d, 
 
 
 @ti.kernel
-def m2m_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, children: i32_2d, is_leaf: i32_1d,
-                 nsrc: i32_1d, dpow: c_2d, spow: c_2d, p: ti.template(), M: c_2d):
+def m2m_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.template(), children: i32_2d,
+                 is_leaf: i32_1d, nsrc: i32_1d, dpow: c_2d, spow: c_2d, p: ti.template(),
+                 M: c_2d):
     """:func:`m2m` for a compile-time ``p``, unrolled. A child in quadrant q sits at
     d_q = (+-1/4, +-1/4) parent sides from the parent's centre, with half its side, so
     b_l = d_q^l (-a_0 / l + sum_k C(l-1, k-1) (1/(2 d_q))^k A_k) needs only the tables
-    ``dpow[q, l]`` = d_q^l and ``spow[q, k]`` = (1/(2 d_q))^k."""
+    ``dpow[q, l]`` = d_q^l and ``spow[q, k]`` = (1/(2 d_q))^k.
+
+    ``serial``: ids[lo:hi] may span several levels, children before parents, run in order
+    on one thread (one launch for few boxes); otherwise ids[lo:hi] is one level, in
+    parallel."""
+    if ti.static(serial):
+        ti.loop_config(serialize=True)
     for t in range(hi - lo):
         b = ids[lo + t]
         if is_leaf[b] == 0 and nsrc[b] > 0:
@@ -353,10 +360,16 @@ def l2l(ids: i32_1d, lo: ti.i32, hi: ti.i32, parent: i32_1d, ntrg: i32_1d, cente
 
 
 @ti.kernel
-def l2l_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, parent: i32_1d, ntrg: i32_1d, ix: i64_1d,
-                 iy: i64_1d, dpow: c_2d, spow: c_2d, p: ti.template(), L: c_2d):
+def l2l_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.template(), parent: i32_1d,
+                 ntrg: i32_1d, ix: i64_1d, iy: i64_1d, dpow: c_2d, spow: c_2d,
+                 p: ti.template(), L: c_2d):
     """:func:`l2l` for a compile-time ``p``, unrolled, with the tables of :func:`m2m_unrolled`
-    (b in quadrant q of its parent): L_m += (1/(2 d_q))^m sum_{l >= m} C(l, m) d_q^l B_l."""
+    (b in quadrant q of its parent): L_m += (1/(2 d_q))^m sum_{l >= m} C(l, m) d_q^l B_l.
+
+    ``serial``: ids[lo:hi] may span several levels, parents first, run in order on one
+    thread (the small top levels in one launch); otherwise ids[lo:hi] is one level."""
+    if ti.static(serial):
+        ti.loop_config(serialize=True)
     for t in range(hi - lo):
         b = ids[lo + t]
         a = parent[b]
