@@ -6,7 +6,7 @@ the Delaunay + Gabriel rebuild, side by side in one run.
 * compile: the first step (Taichi JIT compilation + run) is reported separately;
 * step: warm median of ``Simulation.evaluate()`` + ``advance()`` (the robots really move, so
   every step builds a new tree and FMN from the FMM's tree); targets: N = 1e4 <= 40 ms,
-  N = 1e5 <= 0.3 s (eps = 0.5e-3);
+  N = 1e5 <= 60 ms, N = 1e6 <= 0.6 s (eps = 0.5e-3);
 * rebuild: on the same configuration, interleaved, the FMN from the FMM's tree
   (``fmn(x, tree=...)``, what a motion step adds), tree + FMN from scratch (``fmn(x)``), and
   ``gabriel(x)`` (scipy Delaunay + Gabriel test); ratio Delaunay+Gabriel / FMN (target >= 10x at
@@ -50,7 +50,7 @@ def main():
     fb.configure(threads=args.threads)
     sc = load_scenario()
     params = MotionParams(eps=args.eps, robots_repel=args.repel)
-    targets = {10**4: 0.040, 10**5: 0.300}
+    targets = {10**4: 0.040, 10**5: 0.060, 10**6: 0.600}
 
     t = time.perf_counter()
     sim = Simulation(sc, scenario_robots(sc, args.seed, 1000), params)
