@@ -212,7 +212,7 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
                                   np.full(len(adjacent), Kind.ADJACENT, np.int8),
                                   np.full(len(isolated), Kind.ISOLATED, np.int8),
                                   np.full(len(bridges), Kind.BRIDGE, np.int8)])
-    edges, kinds = _assemble(K, n, leaves, leaf_of, vs, ve, order, other, other_kinds,
+    edges, kinds = _assemble(K, n, leaves, vs, ve, order, other, other_kinds,
                              cliques=clique == "full")
     t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
@@ -375,8 +375,7 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     other_kinds = np.concatenate([np.full(len(adjacent), Kind.ADJACENT, np.int8),
                                   np.full(len(isolated), Kind.ISOLATED, np.int8),
                                   np.full(len(bridges), Kind.BRIDGE, np.int8)])
-    edges, kinds = _assemble(K, n, leaves, member_leaf, mstart, mend, morder, other,
-                             other_kinds)
+    edges, kinds = _assemble(K, n, leaves, mstart, mend, morder, other, other_kinds)
     t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
@@ -586,10 +585,10 @@ def _check_found(ids: np.ndarray, what: str) -> None:
         raise RuntimeError(f"FMN {what} search found no candidate (internal error)")
 
 
-def _assemble(K, n, leaves, leaf_of, vs, ve, order, other, other_kinds, cliques=True):
+def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
     """Canonical sorted edges: leaf cliques (when ``cliques``) generated per vertex row, plus
     ``other`` edges (rules 2-4) scattered to their smaller endpoint. ``leaves`` are the boxes
-    whose ranges ``vs:ve`` of ``order`` hold the vertices (``leaf_of``: each vertex's box).
+    whose ranges ``vs:ve`` of ``order`` hold the vertices.
     Rows are filled in parallel, each by one thread (each leaf's id sort by one thread), so
     the result does not depend on the thread count."""
     from .kernels import edges as KE
@@ -608,17 +607,15 @@ def _assemble(K, n, leaves, leaf_of, vs, ve, order, other, other_kinds, cliques=
     if n == 0:
         return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
     ids_sorted = np.empty(max(len(order), 1), np.int64)
-    id_pos = np.empty(n, np.int32)
-    counts = np.empty(n, np.int64)
+    rows = np.empty((n, 4), np.int32)  # per vertex: row length, mates' start and end, 0
     leaves = np.ascontiguousarray(leaves, dtype=np.int32)
     if len(leaves):
-        K.leaf_rows(leaves, vs, ve, order, ext_ptr, int(cliques), ids_sorted, id_pos, counts)
-    out_ptr = csr.offsets(counts)
+        K.leaf_rows(leaves, vs, ve, order, ext_ptr, int(cliques), ids_sorted, rows)
+    out_ptr = csr.offsets(rows[:, 0])
     m = int(out_ptr[-1])
     edges = np.empty((max(m, 1), 2), np.int64)
     kinds = np.empty(max(m, 1), np.int8)
-    K.merge_rows(leaf_of, ve, ids_sorted, id_pos, ext_ptr, ext_second, ext_kind, int(cliques),
-                 out_ptr, edges, kinds)
+    K.merge_rows(rows, ids_sorted, ext_ptr, ext_second, ext_kind, out_ptr, edges, kinds)
     return edges[:m], kinds[:m]
 
 

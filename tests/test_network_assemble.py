@@ -46,7 +46,7 @@ def test_assemble_matches_sorted_reference(n, leaf_size, cliques):
     flip = rng.random(len(pairs)) < 0.5
     pairs[flip] = pairs[flip][:, ::-1]
     kinds = rng.integers(1, 4, len(pairs)).astype(np.int8)
-    edges, got_kinds = NW._assemble(K, n, tree.leaves, leaf_of, tree.vertex_start,
+    edges, got_kinds = NW._assemble(K, n, tree.leaves, tree.vertex_start,
                                     tree.vertex_end, tree.vertex_order, pairs.astype(np.int64),
                                     kinds, cliques=cliques)
     want, want_kinds = _reference(tree, pairs.astype(np.int64), kinds, cliques)

@@ -136,13 +136,14 @@ def leaf_rows(
     ext_ptr: i64_1d,
     cliques: ti.i32,
     ids_sorted: i64_1d,
-    id_pos: i32_1d,
-    counts: i64_1d,
+    rows: i32_2d,
 ):
     """Pass 1 of the row assembly, one leaf per item: the leaf's vertex ids sorted ascending
-    into ``ids_sorted[vstart:vend]`` (insertion sort of the leaf's own range), each vertex's
-    position there (``id_pos``) and the length of its row (``counts``): its leaf mates with
-    larger ids (when ``cliques``) plus its bucket of other edges."""
+    into ``ids_sorted[vstart:vend]`` (insertion sort of the leaf's own range), and for each
+    vertex u, ``rows[u] = (length of u's row, start, end of u's leaf mates with larger ids in
+    ids_sorted, 0)``: the row holds those mates (when ``cliques``; else the range is empty)
+    and u's bucket of other edges. One 16-byte record per vertex keeps pass 2's reads
+    sequential."""
     for t in range(leaves.shape[0]):
         b = leaves[t]
         s0, s1 = vstart[b], vend[b]
@@ -155,33 +156,34 @@ def leaf_rows(
             ids_sorted[j + 1] = v
         for i in range(s0, s1):
             u = ids_sorted[i]
-            id_pos[u] = i
-            c = ext_ptr[u + 1] - ext_ptr[u]
+            c = ti.cast(ext_ptr[u + 1] - ext_ptr[u], ti.i32)
+            end = i + 1
             if cliques:
-                c += s1 - 1 - i
-            counts[u] = c
+                end = s1
+            rows[u, 0] = c + end - i - 1
+            rows[u, 1] = i + 1
+            rows[u, 2] = end
+            rows[u, 3] = 0
 
 
 @ti.kernel
 def merge_rows(
-    leaf_of: i32_1d,
-    vend: i32_1d,
+    rows: i32_2d,
     ids_sorted: i64_1d,
-    id_pos: i32_1d,
     ext_ptr: i64_1d,
     ext_second: i64_1d,
     ext_kind: i8_1d,
-    cliques: ti.i32,
     out_ptr: i64_1d,
     out: i64_2d,
     out_kind: i8_1d,
 ):
     """Pass 2 of the row assembly: the sorted neighbour row of every vertex u (neighbours
     v > u) at ``out[out_ptr[u]:]``, merging u's leaf mates with larger ids (clique edges,
-    generated here rather than stored; ``ids_sorted`` after u's position, already ascending)
-    with u's bucket of other edges (``ext_*``, insertion-sorted in place first: the bucket
-    is u's alone). The rules give disjoint edge sets, so the merge meets no equal ids."""
-    for u in range(leaf_of.shape[0]):
+    generated here rather than stored: ``ids_sorted[rows[u, 1]:rows[u, 2]]``, already
+    ascending) with u's bucket of other edges (``ext_*``, insertion-sorted in place first:
+    the bucket is u's alone). The rules give disjoint edge sets, so the merge meets no equal
+    ids."""
+    for u in range(rows.shape[0]):
         e0 = ti.cast(ext_ptr[u], ti.i32)
         e1 = ti.cast(ext_ptr[u + 1], ti.i32)
         for i in range(e0 + 1, e1):
@@ -194,10 +196,8 @@ def merge_rows(
                 j -= 1
             ext_second[j + 1] = v
             ext_kind[j + 1] = k
-        m0 = id_pos[u] + 1
-        m1 = m0
-        if cliques:
-            m1 = vend[leaf_of[u]]
+        m0 = rows[u, 1]
+        m1 = rows[u, 2]
         pos = out_ptr[u]
         while m0 < m1 or e0 < e1:
             take_mate = e0 >= e1
