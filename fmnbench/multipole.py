@@ -50,6 +50,10 @@ from .validate import (
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
 UNROLL_MAX_P = 30
 
+#: The top levels of the tree, while they hold at most this many boxes in all, get their
+#: colleague rows in one serial launch rather than one parallel launch per level.
+SERIAL_BOXES = 6000
+
 _STAGES = ("tree", "lists", "p2m", "m2m", "m2l", "p2l", "l2l", "l2p", "m2p", "p2p")
 
 
@@ -183,7 +187,8 @@ class _Plan:
         self.parent = np.ascontiguousarray(tree.parent, np.int32)
         self.children = np.ascontiguousarray(tree.children, np.int32)
         self.skip = np.ascontiguousarray(tree.skip, np.int32)
-        self.is_leaf = tree.is_leaf.astype(np.int32)
+        c = tree.children  # a leaf has no child: the sign bit set in all four ids
+        self.is_leaf = ((c[:, 0] & c[:, 1] & c[:, 2] & c[:, 3]) < 0).astype(np.int32)
         self.center = np.ascontiguousarray(tree.work_center)
         self.side = np.ascontiguousarray(tree.work_side)
         self.tstart = np.ascontiguousarray(tree.vertex_start, np.int32)
@@ -204,31 +209,61 @@ class _Plan:
         self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
         self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
         self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)
-        by_level = np.argsort(self.level, kind="stable").astype(np.int32)
+        # (int8 levels: numpy's stable sort is then a radix sort; levels are <= 30)
+        by_level = np.argsort(self.level.astype(np.int8), kind="stable").astype(np.int32)
         self.by_level = by_level
         depth = int(self.level.max()) if B else 0
         self.level_bounds = np.searchsorted(self.level[by_level], np.arange(depth + 2))
         self.depth = depth
 
-        # Colleagues (same-level touching boxes), level by level from the root.
-        self.col = np.empty((max(B, 1), 9), np.int32)
+        # Colleagues (same-level touching boxes), the coarser leaves touching each box and
+        # the sizes of lists 2 and 4, level by level from the root.
+        nb = max(B, 1)
+        self.col = np.empty((nb, 9), np.int32)
+        coarse = np.empty((nb, KL.COARSE_MAX), np.int32)
+        cnt2 = np.zeros(nb, np.int32)
+        cnt4 = np.zeros(nb, np.int32)
+        overflow = np.zeros(1, np.int32)
+        args = (self.level, self.ix, self.iy, self.parent, self.children, self.is_leaf,
+                self.nsrc, self.col, coarse, cnt2, cnt4, overflow)
         lb = self.level_bounds
-        for lev in range(depth + 1):
+        top = 0  # the levels above `top` go in one serial launch (a launch costs more)
+        while top <= depth and lb[top + 1] <= SERIAL_BOXES:
+            top += 1
+        if top:
+            KL.colleagues_level(by_level, 0, int(lb[top]), True, *args)
+        for lev in range(top, depth + 1):
             if lb[lev + 1] > lb[lev]:
-                KL.colleagues(by_level, int(lb[lev]), int(lb[lev + 1]), self.parent,
-                              self.children, self.ix, self.iy, self.col)
+                KL.colleagues_level(by_level, int(lb[lev]), int(lb[lev + 1]), False, *args)
+        if overflow[0]:
+            raise RuntimeError("a box touches more coarser leaves than COARSE_MAX (internal "
+                               "error)")
 
-        # Lists 2 and 4 (rows: positions in trg_boxes), list 3 (rows: positions in trg_leaves).
-        args24 = (self.trg_boxes, self.level, self.ix, self.iy, self.parent, self.children,
-                  self.col, self.is_leaf, self.nsrc)
-        (self.ptr2, self.ptr4), (self.idx2, self.idx4), _ = csr.count_fill(
-            lambda fill, ptrs, counts, outs: KL.lists_24(*args24, fill, *ptrs, *counts, *outs),
-            len(self.trg_boxes), [(0, np.int32), (1, np.int32)], n_lists=2)
-        args3 = (self.trg_leaves, self.level, self.ix, self.iy, self.children, self.skip,
-                 self.col, self.is_leaf, self.nsrc)
-        (self.ptr3,), (self.idx3,), _ = csr.count_fill(
-            lambda fill, ptrs, counts, outs: KL.list_3(*args3, fill, *ptrs, *counts, *outs),
-            len(self.trg_leaves), [(0, np.int32)])
+        # Lists 2 and 4 (rows: positions in trg_boxes), filled only for non-empty rows.
+        tb = self.trg_boxes
+        c2, c4 = cnt2[tb], cnt4[tb]
+        self.ptr2, self.ptr4 = csr.offsets(c2), csr.offsets(c4)
+        self.idx2 = np.zeros(max(int(self.ptr2[-1]), 1), np.int32)
+        self.idx4 = np.zeros(max(int(self.ptr4[-1]), 1), np.int32)
+        rows = np.flatnonzero((c2 > 0) | (c4 > 0)).astype(np.int32)
+        if len(rows):
+            KL.fill_24(rows, tb, self.level, self.ix, self.iy, self.parent, self.children,
+                       self.is_leaf, self.nsrc, self.col, coarse, self.ptr2, self.ptr4,
+                       self.idx2, self.idx4)
+
+        # List 3 (rows: positions in trg_leaves): count every row, fill the non-empty ones.
+        tl = self.trg_leaves
+        args3 = (tl, self.level, self.ix, self.iy, self.children, self.skip, self.col,
+                 self.is_leaf, self.nsrc)
+        c3 = np.zeros(max(len(tl), 1), np.int32)
+        if len(tl):
+            KL.list_3_rows(np.arange(len(tl), dtype=np.int32), *args3, 0,
+                           np.zeros(1, np.int64), c3, np.zeros(1, np.int32))
+        self.ptr3 = csr.offsets(c3[:len(tl)])
+        self.idx3 = np.zeros(max(int(self.ptr3[-1]), 1), np.int32)
+        rows = np.flatnonzero(c3[:len(tl)]).astype(np.int32)
+        if len(rows):
+            KL.list_3_rows(rows, *args3, 1, self.ptr3, c3, self.idx3)
         self.adj_ptr = np.ascontiguousarray(tree.adjacent_ptr, np.int64)
         self.adj_idx = (np.ascontiguousarray(tree.adjacent_idx, np.int32)
                         if len(tree.adjacent_idx) else np.zeros(1, np.int32))
@@ -264,13 +299,13 @@ def _evaluate(plan: _Plan, timings: dict):
         dpow, spow = _child_shifts(p)
         shifts, log_d = _m2l_offsets(p)
 
-        def m2m(lo, hi):
-            K.m2m_unrolled(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc, dpow,
+        def m2m(lo, hi, ids=plan.by_level, serial=False):
+            K.m2m_unrolled(ids, lo, hi, serial, plan.children, plan.is_leaf, plan.nsrc, dpow,
                            spow, p, M)
 
-        def l2l(lo, hi):
-            K.l2l_unrolled(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.ix, plan.iy, dpow,
-                           spow, p, L)
+        def l2l(lo, hi, serial=False):
+            K.l2l_unrolled(plan.by_level, lo, hi, serial, plan.parent, plan.ntrg, plan.ix,
+                           plan.iy, dpow, spow, p, L)
 
         def m2l():
             K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
@@ -293,13 +328,29 @@ def _evaluate(plan: _Plan, timings: dict):
         def m2l():
             K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, work)
 
+    unrolled = p <= UNROLL_MAX_P
+    # The boxes M2M fills (non-leaves holding sources), deepest level first: few when the
+    # sources are few, then one serial launch does them all.
+    up_ids = plan.by_level[(plan.is_leaf[plan.by_level] == 0)
+                           & (plan.nsrc[plan.by_level] > 0)][::-1].copy()
+    # The top levels of L2L, while they hold at most SERIAL_BOXES boxes, in one serial launch.
+    top = 1
+    while unrolled and top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
+        top += 1
+
     def up():
+        if unrolled and len(up_ids) <= SERIAL_BOXES:
+            if len(up_ids):
+                m2m(0, len(up_ids), up_ids, True)
+            return
         for lev in range(plan.depth - 1, -1, -1):
             if lb[lev + 1] > lb[lev]:
                 m2m(int(lb[lev]), int(lb[lev + 1]))
 
     def down():
-        for lev in range(1, plan.depth + 1):
+        if top > 1:
+            l2l(int(lb[1]), int(lb[top]), True)
+        for lev in range(top, plan.depth + 1):
             if lb[lev + 1] > lb[lev]:
                 l2l(int(lb[lev]), int(lb[lev + 1]))
 
