@@ -162,13 +162,15 @@ class R3Plan:
         stacked = np.vstack([self.base, self.protection])
         stacked.setflags(write=False)
         object.__setattr__(self, "_stacked", stacked)
-        object.__setattr__(self, "_arc_capacity", np.repeat(self.capacity, 2))
+        arc_capacity = np.repeat(self.capacity, 2)
+        arc_capacity.setflags(write=False)
+        object.__setattr__(self, "_arc_capacity", arc_capacity)
         object.__setattr__(self, "_index", {(i, j): k for k, (i, j)
                                             in enumerate(self.graph.edges.tolist())})
 
     @property
     def arc_capacity(self) -> np.ndarray:
-        return np.repeat(self.capacity, 2)
+        return self._arc_capacity
 
     def links(self, failed) -> list[int]:
         """Link indices of ``failed`` (pairs (i, j) in either order); ValueError for a pair that

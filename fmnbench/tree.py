@@ -297,13 +297,9 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
         vb = np.empty((nb, 5), np.int32)  # rows of boxes that do not split stay unread
         eb = np.empty((nb, 5), np.int32)
         split = np.empty(nb, np.int32)
-        if thresholds is None:
-            K.split_level(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, leaf_size, vb, eb,
-                          split)
-        else:
-            th = np.ascontiguousarray(thresholds(level, bix[-1], biy[-1]), dtype=np.int32)
-            K.split_level_by(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, th, vb, eb,
-                             split)
+        th = (np.full(nb, leaf_size, np.int32) if thresholds is None else
+              np.ascontiguousarray(thresholds(level, bix[-1], biy[-1]), dtype=np.int32))
+        K.split_level(vkeys_k, ekeys_k, pre[-1], vr[-1], er[-1], level, th, vb, eb, split)
         first = np.zeros(nb + 1, np.int64)
         np.cumsum(split, out=first[1:])
         n_new = int(first[-1])

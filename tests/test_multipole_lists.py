@@ -23,7 +23,8 @@ def _points(kind, rng, n):
 
 
 def _reference(plan):
-    """Colleagues level by level and lists 2, 3, 4 by the reference two-pass kernels."""
+    """Colleagues level by level and lists 2, 4 by the reference two-pass kernels, list 3 with
+    every row filled."""
     col = np.empty((max(plan.B, 1), 9), np.int32)
     lb = plan.level_bounds
     for lev in range(plan.depth + 1):
@@ -35,10 +36,12 @@ def _reference(plan):
     (p2, p4), (i2, i4), _ = csr.count_fill(
         lambda fill, ptrs, counts, outs: KL.lists_24(*args24, fill, *ptrs, *counts, *outs),
         len(plan.trg_boxes), [(0, np.int32), (1, np.int32)], n_lists=2)
+    every = np.arange(len(plan.trg_leaves), dtype=np.int32)  # fill all rows, empty or not
     args3 = (plan.trg_leaves, plan.level, plan.ix, plan.iy, plan.children, plan.skip, col,
              plan.is_leaf, plan.nsrc)
     (p3,), (i3,), _ = csr.count_fill(
-        lambda fill, ptrs, counts, outs: KL.list_3(*args3, fill, *ptrs, *counts, *outs),
+        lambda fill, ptrs, counts, outs: KL.list_3_rows(every, *args3, fill, *ptrs, *counts,
+                                                        *outs),
         len(plan.trg_leaves), [(0, np.int32)])
     return col, (p2, i2), (p3, i3), (p4, i4)
 

@@ -7,8 +7,9 @@ the colleagues of b are children of the colleagues of parent(b).
 
 The FMM builds them with :func:`colleagues_level` (colleague rows from slot/quadrant arithmetic,
 each box's touching coarser leaves, the sizes of lists 2 and 4) and :func:`fill_24` /
-:func:`list_3_rows` (which fill non-empty rows only); :func:`colleagues`, :func:`lists_24` and
-:func:`list_3` are the direct definitions they are tested against.
+:func:`list_3_rows` (which fill non-empty rows only); :func:`colleagues` and :func:`lists_24`
+are the direct definitions they are tested against (list 3 has one walk: the tests run
+:func:`list_3_rows` over every row).
 
 The reference lists are CSR arrays over boxes, built in two passes (``fill == 0`` counts,
 ``fill == 1`` writes at ``out[ptr[t]:]``) with a deterministic order (colleague slots,
@@ -214,8 +215,10 @@ def list_3_rows(
     cnt: i32_1d,
     out: i32_1d,
 ):
-    """:func:`list_3` for the leaves leaves[rows[r]] only (rows: positions t in ``leaves``;
-    the counting pass takes all rows, the filling pass those with a non-empty list)."""
+    """List 3 of each leaf b = leaves[rows[r]]: by pre-order walks of the subtrees of b's
+    non-leaf colleagues, the children apart from b of the boxes that touch b. ``rows`` are
+    positions t in ``leaves``: the counting pass takes all rows, the filling pass those with a
+    non-empty list."""
     for r in range(rows.shape[0]):
         t = rows[r]
         b = leaves[t]
@@ -333,50 +336,3 @@ def lists_24(
                 a = parent[a]
         cnt2[t] = n2
         cnt4[t] = n4
-
-
-@ti.kernel
-def list_3(
-    leaves: i32_1d,
-    level: i32_1d,
-    ix: i64_1d,
-    iy: i64_1d,
-    children: i32_2d,
-    skip: i32_1d,
-    col: i32_2d,
-    is_leaf: i32_1d,
-    nsrc: i32_1d,
-    fill: ti.i32,
-    ptr: i64_1d,
-    cnt: i32_1d,
-    out: i32_1d,
-):
-    """List 3 of each leaf b in ``leaves``: by pre-order walks of the subtrees of b's non-leaf
-    colleagues, the children apart from b of the boxes that touch b. Rows are indexed by
-    position t in ``leaves``."""
-    for t in range(leaves.shape[0]):
-        b = leaves[t]
-        n = 0
-        for s in range(9):
-            if s != 4:
-                root = col[b, s]
-                if root >= 0:
-                    if is_leaf[root] == 0:
-                        i = root
-                        end = skip[root]
-                        while i < end:
-                            if _touch(level, ix, iy, i, b):
-                                if is_leaf[i]:
-                                    i = skip[i]
-                                else:
-                                    for q in range(4):
-                                        c = children[i, q]
-                                        if c >= 0:
-                                            if nsrc[c] > 0 and _touch(level, ix, iy, c, b) == 0:
-                                                if fill:
-                                                    out[ptr[t] + n] = c
-                                                n += 1
-                                    i += 1
-                            else:
-                                i = skip[i]
-        cnt[t] = n

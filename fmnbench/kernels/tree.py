@@ -69,12 +69,14 @@ def split_level(
     vrange: i32_2d,
     erange: i32_2d,
     level: ti.i32,
-    leaf_size: ti.i32,
+    threshold: i32_1d,
     vbounds: i32_2d,
     ebounds: i32_2d,
     split: i32_1d,
 ):
-    """For each box of one level: split or not; if split, the child ranges by quadrant.
+    """For each box of one level: split or not (above ``threshold[b]`` vertices or extra
+    points: the leaf size, or the split hysteresis of :func:`fmnbench.tree.stable_quadtree`);
+    if split, the child ranges by quadrant.
 
     ``vbounds[b, q]`` is the first key-sorted vertex of quadrant q (q = xbit + 2*ybit) and
     ``vbounds[b, 4]`` the end of the box's range; likewise ``ebounds`` for extra points.
@@ -84,43 +86,7 @@ def split_level(
         nv = vrange[b, 1] - vrange[b, 0]
         ne = erange[b, 1] - erange[b, 0]
         s = 0
-        if (nv > leaf_size or ne > leaf_size) and level < MAX_LEVEL:
-            s = 1
-            shift = ti.u64(2 * (MAX_LEVEL - level - 1))
-            for q in ti.static(range(4)):
-                target = (prefix[b] * ti.u64(4) + ti.u64(q)) << shift
-                vbounds[b, q] = _lower_bound(vkeys, vrange[b, 0], vrange[b, 1], target)
-                ebounds[b, q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
-            vbounds[b, 4] = vrange[b, 1]
-            ebounds[b, 4] = erange[b, 1]
-            s = 0
-            for q in ti.static(range(4)):
-                if vbounds[b, q + 1] > vbounds[b, q] or ebounds[b, q + 1] > ebounds[b, q]:
-                    s += 1
-        split[b] = s
-
-
-@ti.kernel
-def split_level_by(
-    vkeys: u64_1d,
-    ekeys: u64_1d,
-    prefix: u64_1d,
-    vrange: i32_2d,
-    erange: i32_2d,
-    level: ti.i32,
-    threshold: i32_1d,
-    vbounds: i32_2d,
-    ebounds: i32_2d,
-    split: i32_1d,
-):
-    """:func:`split_level` with a leaf size per box (``threshold[b]``): the split hysteresis of
-    :func:`fmnbench.tree.stable_quadtree`."""
-    for b in range(prefix.shape[0]):
-        nv = vrange[b, 1] - vrange[b, 0]
-        ne = erange[b, 1] - erange[b, 0]
-        s = 0
         if (nv > threshold[b] or ne > threshold[b]) and level < MAX_LEVEL:
-            s = 1
             shift = ti.u64(2 * (MAX_LEVEL - level - 1))
             for q in ti.static(range(4)):
                 target = (prefix[b] * ti.u64(4) + ti.u64(q)) << shift
@@ -128,7 +94,6 @@ def split_level_by(
                 ebounds[b, q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
             vbounds[b, 4] = vrange[b, 1]
             ebounds[b, 4] = erange[b, 1]
-            s = 0
             for q in ti.static(range(4)):
                 if vbounds[b, q + 1] > vbounds[b, q] or ebounds[b, q + 1] > ebounds[b, q]:
                     s += 1
