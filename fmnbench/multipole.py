@@ -354,13 +354,15 @@ def _evaluate(plan: _Plan, timings: dict):
             if lb[lev + 1] > lb[lev]:
                 l2l(int(lb[lev]), int(lb[lev + 1]))
 
+    p2m_kernel = K.p2m_unrolled if unrolled else K.p2m
+    p2l_kernel = K.p2l_unrolled if unrolled else K.p2l
     if len(plan.src_leaves):
-        stage("p2m", lambda: K.p2m(plan.src_leaves, plan.sstart, plan.send, plan.spts, plan.sq,
-                                   plan.center, plan.side, p, M))
+        stage("p2m", lambda: p2m_kernel(plan.src_leaves, plan.sstart, plan.send, plan.spts,
+                                        plan.sq, plan.center, plan.side, p, M))
     stage("m2m", up)
     if len(tb):
         stage("m2l", m2l)
-        stage("p2l", lambda: K.p2l(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
+        stage("p2l", lambda: p2l_kernel(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
                                    plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
                                    plan.tpts, plan.center, plan.side, p, p, L, pot, grad))
     stage("l2l", down)

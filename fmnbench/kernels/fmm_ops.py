@@ -156,6 +156,35 @@ def p2m(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq: f64_1d,
 
 
 @ti.kernel
+def p2m_unrolled(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq: f64_1d,
+                 center: f64_2d, side: f64_1d, p: ti.template(), M: c_2d):
+    """:func:`p2m` for a compile-time ``p``: the expansion stays in registers over the leaf's
+    sources (the loop kernel reads and writes M[b, k] for every source and term)."""
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        r = side[b]
+        cx = center[b, 0]
+        cy = center[b, 1]
+        mr = ti.Vector.zero(ti.f64, p + 1)
+        mi = ti.Vector.zero(ti.f64, p + 1)
+        for j in range(sstart[b], send[b]):
+            zr = (spts[j, 0] - cx) / r
+            zi = (spts[j, 1] - cy) / r
+            q = sq[j]
+            mr[0] += q
+            kr = zr
+            ki = zi
+            for k in ti.static(range(1, p + 1)):
+                if ti.static(k > 1):
+                    kr, ki = kr * zr - ki * zi, kr * zi + ki * zr
+                c = q / k
+                mr[k] -= c * kr
+                mi[k] -= c * ki
+        for k in ti.static(range(p + 1)):
+            M[b, k] = vec2(mr[k], mi[k])
+
+
+@ti.kernel
 def m2m(ids: i32_1d, lo: ti.i32, hi: ti.i32, children: i32_2d, is_leaf: i32_1d, nsrc: i32_1d,
         center: f64_2d, side: f64_1d, binom: f64_2d, p: ti.i32, M: c_2d, work: c_2d):
     """Multipoles of the non-leaf source boxes ids[lo:hi] (one level) from their children."""
@@ -332,6 +361,47 @@ def p2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d
                     q = sq[j]
                     L[b, 0] = L[b, 0] + vec2(q * 0.5 * ti.log(y[0] * y[0] + y[1] * y[1]), 0.0)
                     _sub_log_series(L, b, q, r * cinv(y), p)
+
+
+@ti.kernel
+def p2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d,
+                 send: i32_1d, tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d,
+                 tpts: f64_2d, center: f64_2d, side: f64_1d, p: ti.template(),
+                 direct_max: ti.i32, L: c_2d, pot: f64_1d, grad: f64_2d):
+    """:func:`p2l` for a compile-time ``p``: the local expansion of b stays in registers over
+    all sources of its list 4."""
+    for t in range(boxes.shape[0]):
+        b = boxes[t]
+        r = side[b]
+        cx = center[b, 0]
+        cy = center[b, 1]
+        direct = is_leaf[b] == 1 and (tend[b] - tstart[b]) <= direct_max
+        lr = ti.Vector.zero(ti.f64, p + 1)
+        li = ti.Vector.zero(ti.f64, p + 1)
+        for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
+            c = idx[s]
+            if direct:
+                _p2p_box(pot, grad, tpts, tstart[b], tend[b], spts, sq, sstart[c], send[c])
+            else:
+                for j in range(sstart[c], send[c]):
+                    yr = spts[j, 0] - cx
+                    yi = spts[j, 1] - cy
+                    q = sq[j]
+                    d = yr * yr + yi * yi
+                    lr[0] += q * 0.5 * ti.log(d)
+                    zr = r * (yr / d)  # z = r / y
+                    zi = r * (-yi / d)
+                    kr = zr
+                    ki = zi
+                    for k in ti.static(range(1, p + 1)):
+                        if ti.static(k > 1):
+                            kr, ki = kr * zr - ki * zi, kr * zi + ki * zr
+                        w = q / k
+                        lr[k] -= w * kr
+                        li[k] -= w * ki
+        if not direct and ptr[t + 1] > ptr[t]:
+            for k in ti.static(range(p + 1)):
+                L[b, k] = L[b, k] + vec2(lr[k], li[k])
 
 
 # ---- downward pass ------------------------------------------------------------------------------
