@@ -12,7 +12,9 @@ memory (max RSS, before the peers run), and P2P / M2L against ceilings measured 
 kernels on cache-resident regular work (bench/roofline.py). The peers run in a virtual
 environment of their own (bench/peers.py builds ``.bench-peers/`` once: fmm2dpy needs
 numpy < 2; skipped with a message when it cannot be built); each peer run is followed by one of
-ours, so both see the same machine load, and the speedup is the ratio of their medians. Set
+ours, so both see the same machine load, and the speedup is the ratio of their medians. Ours
+builds its tree with its own leaf size (``fmm_leaf_size``, 40 at eps = 0.5e-6); the peers use
+FMMLIB2D's table (15), so ours is also timed on that leaf size and that ratio printed too. Set
 FMNBENCH_OFFLINE_CACHE=0 for a compile time without Taichi's on-disk kernel cache.
 """
 
@@ -29,6 +31,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fmnbench import multipole as F
+from fmnbench.tree import leaf_size_for_eps
 
 
 def rel(a, b):
@@ -73,18 +76,24 @@ def compare_peers(args, x, q, eps, res, idx, ours_ladder, report):
     if py is None:
         print(f"peers skipped: {why}")
         return
+    table_leaf = leaf_size_for_eps(eps)
     for which in ("fmm2d", "pyfmmlib"):
-        theirs, ours = [], []
+        theirs, ours, ours_table = [], [], []
         for _ in range(max(1, args.peer_repeats)):
             dt, pp, pg = run_peer(py, which, x, q, eps)
             theirs.append(dt)
             t = time.perf_counter()
             F.fmm(x, q, eps=eps)
             ours.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            F.fmm(x, q, eps=eps, leaf_size=table_leaf)
+            ours_table.append(time.perf_counter() - t)
         dt, ours_again = statistics.median(theirs), statistics.median(ours)
+        ours_tab = statistics.median(ours_table)
         e1, e2 = sample_error(x, q, pp, pg, idx)
         report[which] = {"seconds": dt, "ours_right_after_s": ours_again,
                          "speedup": dt / ours_again, "speedup_vs_ladder": dt / ours_ladder,
+                         "ours_table_leaf_s": ours_tab, "speedup_table_leaf": dt / ours_tab,
                          "rel_err": {"potential": e1, "gradient": e2},
                          "ours_vs_peer": {"potential": rel(res.potential, pp),
                                           "gradient": rel(res.gradient, pg)}}
@@ -92,6 +101,9 @@ def compare_peers(args, x, q, eps, res, idx, ours_ladder, report):
               f"(medians of {len(theirs)}) -> speedup {dt / ours_again:.1f}x "
               f"({dt / ours_ladder:.1f}x against the ladder median); its rel. error: "
               f"potential {e1:.2e}, gradient {e2:.2e}")
+        print(f"  {which} against ours on the peers' own leaf size ({table_leaf}, FMMLIB2D's "
+              f"table; ours picks {F.fmm_leaf_size(F.nterms(eps))}): ours {ours_tab:.2f} s -> "
+              f"speedup {dt / ours_tab:.1f}x")
 
 
 def main():
@@ -147,7 +159,7 @@ def main():
     stages = {k: round(statistics.median(r[1][k] for r in runs), 4) for k in runs[0][1]}
     report["stages_s"] = stages
     report["ours_s"] = times[n]
-    print("stages (s, medians):", stages)
+    print(f"stages (s, medians; leaf size {F.fmm_leaf_size(res.p)}):", stages)
     idx = rng.choice(n, min(args.sample, n), replace=False)
     ep, eg = sample_error(x, q, res.potential, res.gradient, idx)
     report["ours_rel_err"] = {"potential": ep, "gradient": eg}

@@ -228,6 +228,7 @@ class Simulation:
         """FMM forces and FMN at the current positions (``x_k``)."""
         from .multipole import fmm
         from .network import fmn
+        from .tree import leaf_size_for_eps
 
         p = self.params
         if p.robots_repel:
@@ -245,9 +246,10 @@ class Simulation:
                                    DEFAULT_SPLIT_HYSTERESIS, leaf_size=p.leaf_size or None,
                                    eps=p.eps, extra_points=self._sources)
             tree_s = time.perf_counter() - t0
+        # The FMN's leaf size (FMMLIB2D's table), not the FMM's own: the tree serves both.
         res = fmm(self._sources, self._q, targets=self.x, eps=p.eps, grad=True,
-                  leaf_size=p.leaf_size or None, return_tree=True, return_timings=True,
-                  tree=tree)
+                  leaf_size=p.leaf_size or leaf_size_for_eps(p.eps), return_tree=True,
+                  return_timings=True, tree=tree)
         t1 = time.perf_counter()
         g = fmn(self.x, tree=res.tree, **stable)
         t2 = time.perf_counter()

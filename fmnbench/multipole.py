@@ -74,6 +74,25 @@ def nterms(eps: float) -> int:
     return p
 
 
+#: The FMM's own leaf size is about this many points per expansion term (see fmm_leaf_size).
+FMM_LEAF_PER_TERM = 2
+FMM_LEAF_MAX = 64
+
+
+def fmm_leaf_size(p: int) -> int:
+    """Leaf size of the tree :func:`fmm` builds for itself at expansion order ``p``:
+    ``min(2 (p + 1), 64)`` (40 at p = 19, eps = 0.5e-6).
+
+    A departure from FMMLIB2D's precision table (15 at eps = 0.5e-6), which the FMN keeps: a
+    leaf of n points splits when its direct sum (about 9 n^2 pairs with its neighbours) costs
+    more than what splitting adds, about 4 x 27 M2L translations of ~p^2 operations each, so
+    the break-even n grows like p; with this machine's kernel rates (bench/roofline.py: one
+    M2L at p = 19 costs ~66 P2P pairs) it is ~2 (p + 1). At N = 1e6 uniform points this makes
+    the FMM ~1.8x faster than with the table's leaf size, at the same accuracy or better (more
+    pairs are summed directly)."""
+    return int(min(FMM_LEAF_PER_TERM * (int(p) + 1), FMM_LEAF_MAX))
+
+
 def _binomials(n: int) -> np.ndarray:
     c = np.zeros((n + 1, n + 1))
     for i in range(n + 1):
@@ -388,14 +407,19 @@ def fmm(sources, charges, targets=None, eps: float = 0.5e-6, grad: bool = True,
     """Potential and gradient of ``sum_j q_j log|x - y_j|`` at the targets (see module doc).
 
     ``targets=None`` evaluates at the sources, self-interaction excluded. ``eps`` in (0, 1)
-    sets the expansion order (:func:`nterms`) and, unless ``leaf_size`` is given, the tree's
-    leaf size. A prebuilt ``tree`` must have the targets (or the sources when targets is None)
-    as vertices and, with separate targets, the sources as extra points.
+    sets the expansion order p (:func:`nterms`). Unless ``leaf_size`` is given, the FMM builds
+    its tree with its own leaf size :func:`fmm_leaf_size` (p), not FMMLIB2D's table: to reuse
+    the returned tree for the paper's FMN pass ``leaf_size=leaf_size_for_eps(eps)`` (as
+    :class:`fmnbench.motion.Simulation` does). A prebuilt ``tree`` must have the targets (or
+    the sources when targets is None) as vertices and, with separate targets, the sources as
+    extra points.
     """
     t_start = time.perf_counter()
     sources, charges, targets, targets_given, eps, leaf_size = _prepare(
         sources, charges, targets, eps, leaf_size)
     p = nterms(eps)
+    if leaf_size is None:
+        leaf_size = fmm_leaf_size(p)
     timings = {s: 0.0 for s in _STAGES}
     nt = len(targets)
     if tree is not None:
@@ -426,10 +450,12 @@ def fmm(sources, charges, targets=None, eps: float = 0.5e-6, grad: bool = True,
 
 
 def plan(sources, charges, targets=None, eps: float = 0.5e-6, leaf_size=None, tree=None):
-    """The tree and interaction lists the FMM would use (for inspection and tests)."""
+    """The tree and interaction lists :func:`fmm` would use (for inspection and tests)."""
     sources, charges, targets, targets_given, eps, leaf_size = _prepare(
         sources, charges, targets, eps, leaf_size)
     runtime.ensure_init()
+    if leaf_size is None:
+        leaf_size = fmm_leaf_size(nterms(eps))
     if tree is None:
         tree = (quadtree(targets, leaf_size=leaf_size, eps=eps, extra_points=sources)
                 if targets_given else quadtree(sources, leaf_size=leaf_size, eps=eps))

@@ -201,9 +201,12 @@ class Scenario:
         (sources = charges, targets = points; ``fmm_result.tree`` is the tree of the points with
         the charges as extra points, ready for :func:`fmnbench.fmn`)."""
         from .multipole import fmm
+        from .tree import leaf_size_for_eps
 
+        # The FMN's leaf size (FMMLIB2D's table), not the FMM's own, so the tree serves both.
         res = fmm(self.charges_xy, self.charges_q, targets=as_points(points, "points"), eps=eps,
-                  grad=True, leaf_size=leaf_size, return_tree=True, return_timings=True)
+                  grad=True, leaf_size=leaf_size or leaf_size_for_eps(eps), return_tree=True,
+                  return_timings=True)
         phi, grad = phi_from_sums(res.potential, res.gradient)
         return phi, grad, res
 

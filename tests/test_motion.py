@@ -243,3 +243,17 @@ def test_cli_small_run_writes_everything(tmp_path):
     assert prov["seed"] == 3 and prov["config"]["steps"] == 5
     cfg = load_motion_config(_cfg(tmp_path), steps=5)
     assert cfg["steps"] == 5 and cfg["robots"] == 40
+
+
+def test_motion_fmn_keeps_the_paper_leaf_size():
+    # the FMM would pick its own (larger) leaf size; the motion tree serves the FMN, so it
+    # keeps FMMLIB2D's table value, the same FMN as one built from scratch
+    from fmnbench.network import fmn
+    from fmnbench.tree import leaf_size_for_eps
+
+    x = _robots(400, seed=5)
+    sim = Simulation(_one_goal(), x, MotionParams(eps=0.5e-6))
+    res = sim.evaluate()
+    assert res.graph.meta["tree"].leaf_size == leaf_size_for_eps(0.5e-6) == 15
+    fresh = fmn(x, eps=0.5e-6, extra_points=_one_goal().charges_xy)
+    assert np.array_equal(res.graph.edges, fresh.edges)

@@ -166,10 +166,15 @@ def test_prebuilt_tree_self_and_mismatch():
     rng = np.random.default_rng(2)
     x = _uniform(rng, 1000)
     q = rng.normal(size=1000)
-    tree = quadtree(x, eps=0.5e-6)
+    tree = quadtree(x, eps=0.5e-6)  # FMMLIB2D's leaf size (15), the FMN's tree
     a = F.fmm(x, q, tree=tree)
-    b = F.fmm(x, q)
+    b = F.fmm(x, q, leaf_size=tree.leaf_size)
     np.testing.assert_allclose(a.potential, b.potential, rtol=1e-13)
+    # by default the FMM builds its own tree with its own leaf size: same sums to eps
+    c = F.fmm(x, q, return_tree=True)
+    assert c.tree.leaf_size == F.fmm_leaf_size(c.p) == 40 != tree.leaf_size
+    pd, _ = F.direct(x, q)
+    assert _rel(c.potential, pd) < 0.5e-6 and _rel(a.potential, pd) < 0.5e-6
     with pytest.raises(ValueError, match="tree"):
         F.fmm(x[:-1], q[:-1], tree=tree)
     with pytest.raises(ValueError, match="tree"):
@@ -309,3 +314,10 @@ def test_warm_calls_do_not_recompile():
         F.fmm(y, rng.normal(size=n))
         F.fmm(y, rng.normal(size=n), targets=_clusters(rng, n // 2))
     assert compiled() == before
+
+
+def test_fmm_leaf_size_rule():
+    # about two points per expansion term, capped: the FMM's own tree, not FMMLIB2D's table
+    assert [F.fmm_leaf_size(p) for p in (2, 10, 19, 31, 40)] == [6, 22, 40, 64, 64]
+    plan = F.plan(np.random.default_rng(0).uniform(-1, 1, (500, 2)), np.ones(500), eps=0.5e-3)
+    assert plan.tree.leaf_size == F.fmm_leaf_size(F.nterms(0.5e-3))
