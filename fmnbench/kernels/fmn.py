@@ -199,12 +199,11 @@ def merge_rows(
         m0 = rows[u, 1]
         m1 = rows[u, 2]
         pos = out_ptr[u]
-        while m0 < m1 or e0 < e1:
-            take_mate = e0 >= e1
-            if m0 < m1 and e0 < e1:
-                take_mate = ids_sorted[m0] < ext_second[e0]
+        # Merge while both lists have ids (buckets are short), then copy the rest of either
+        # in a plain loop: most of a row is the tail of the leaf mates.
+        while m0 < m1 and e0 < e1:
             out[pos, 0] = u
-            if take_mate:
+            if ids_sorted[m0] < ext_second[e0]:
                 out[pos, 1] = ids_sorted[m0]
                 out_kind[pos] = ti.i8(_CLIQUE)
                 m0 += 1
@@ -213,3 +212,12 @@ def merge_rows(
                 out_kind[pos] = ext_kind[e0]
                 e0 += 1
             pos += 1
+        for k in range(m1 - m0):
+            out[pos + k, 0] = u
+            out[pos + k, 1] = ids_sorted[m0 + k]
+            out_kind[pos + k] = ti.i8(_CLIQUE)
+        pos += ti.max(m1 - m0, 0)
+        for k in range(e1 - e0):
+            out[pos + k, 0] = u
+            out[pos + k, 1] = ext_second[e0 + k]
+            out_kind[pos + k] = ext_kind[e0 + k]
