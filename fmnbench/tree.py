@@ -261,21 +261,10 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`."""
     from .kernels import tree as K
 
-    lo, pad, side, center = root
-
-    def keys_of(p):
-        keys = np.empty(len(p), dtype=np.uint64)
-        if len(p):
-            K.morton_keys(p, float(lo[0]), float(lo[1]), float(pad[0]), float(pad[1]), side,
-                          keys)
-        return keys
-
-    vkeys_raw, ekeys_raw = keys_of(wv), keys_of(we)
+    vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
     t1 = time.perf_counter()
-    vorder = morton_argsort(vkeys_raw)
-    eorder = morton_argsort(ekeys_raw)
-    vkeys = np.ascontiguousarray(vkeys_raw[vorder])
-    ekeys = np.ascontiguousarray(ekeys_raw[eorder])
+    vorder, vkeys = _sorted(vkeys_raw)
+    eorder, ekeys = _sorted(ekeys_raw)
     # Taichi needs non-empty buffers; a one-element dummy is never read when ranges are empty.
     vkeys_k = vkeys if len(vkeys) else np.zeros(1, np.uint64)
     ekeys_k = ekeys if len(ekeys) else np.zeros(1, np.uint64)
@@ -353,34 +342,53 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     ix, iy = np.ascontiguousarray(ix[order]), np.ascontiguousarray(iy[order])
     adjacent_ptr, adjacent_idx = _adjacency(K, level_arr, ix, iy, children, skip)
     t5 = time.perf_counter()
+    timings = {"keys": t1 - t0, "sort": t2 - t1, "split": t3 - t2, "order": t4 - t3,
+               "adjacency": t5 - t4, "total": t5 - t0}
+    boxes = {"level": level_arr, "ix": ix, "iy": iy, "parent": parent.astype(np.int32),
+             "children": children, "skip": skip,
+             "vertex_start": np.ascontiguousarray(vrange[order, 0]),
+             "vertex_end": np.ascontiguousarray(vrange[order, 1]),
+             "extra_start": np.ascontiguousarray(erange[order, 0]),
+             "extra_end": np.ascontiguousarray(erange[order, 1]),
+             "adjacent_ptr": adjacent_ptr, "adjacent_idx": adjacent_idx}
+    return _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eorder,
+                 boxes, timings)
+
+
+def _raw_keys(K, wv, we, root):
+    """The Morton keys of the working points ``wv``, ``we`` in ``root``, unsorted."""
+    lo, pad, side, _ = root
+
+    def keys_of(p):
+        keys = np.empty(len(p), dtype=np.uint64)
+        if len(p):
+            K.morton_keys(p, float(lo[0]), float(lo[1]), float(pad[0]), float(pad[1]), side,
+                          keys)
+        return keys
+
+    return keys_of(wv), keys_of(we)
+
+
+def _sorted(keys):
+    """``(order, keys[order])``: the stable Morton order and the sorted keys."""
+    order = morton_argsort(keys)
+    return order, np.ascontiguousarray(keys[order])
+
+
+def _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eorder, boxes,
+          timings) -> QuadTree:
+    """The :class:`QuadTree` of the per-box arrays ``boxes`` (pre-order) in ``root``."""
+    lo, pad, side, center = root
     return QuadTree(
         vertices=vertices,
         extra_points=extra,
         leaf_size=leaf_size,
         root_center=np.asarray(frame.to_caller(center), dtype=np.float64),
         root_side=float(frame.length_to_caller(side)),
-        level=level_arr,
-        ix=ix,
-        iy=iy,
-        parent=parent.astype(np.int32),
-        children=children,
-        skip=skip,
         vertex_order=vorder.astype(np.int64),
         extra_order=eorder.astype(np.int64),
-        vertex_start=np.ascontiguousarray(vrange[order, 0]),
-        vertex_end=np.ascontiguousarray(vrange[order, 1]),
-        extra_start=np.ascontiguousarray(erange[order, 0]),
-        extra_end=np.ascontiguousarray(erange[order, 1]),
-        adjacent_ptr=adjacent_ptr,
-        adjacent_idx=adjacent_idx,
-        timings={
-            "keys": t1 - t0,
-            "sort": t2 - t1,
-            "split": t3 - t2,
-            "order": t4 - t3,
-            "adjacency": t5 - t4,
-            "total": t5 - t0,
-        },
+        **boxes,
+        timings=timings,
         frame=frame,
         work_vertices=wv,
         work_extra=we,
@@ -445,7 +453,8 @@ def check_split_hysteresis(k) -> int:
 
 
 def stable_quadtree(points, previous: QuadTree | None = None, split_hysteresis: int = 0,
-                    leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> QuadTree:
+                    leaf_size=None, eps: float = 0.5e-3, extra_points=None, *,
+                    incremental: bool = True) -> QuadTree:
     """The quad-tree of moving ``points`` given the tree ``previous`` of the same points (row
     i the same robot) one step earlier: :func:`quadtree` with two departures from FMMLIB2D's
     rules, both meant to keep the boxes still while the points jitter.
@@ -465,6 +474,12 @@ def stable_quadtree(points, previous: QuadTree | None = None, split_hysteresis: 
 
     With ``previous=None``, or ``k = 0`` and a root that did not move, the tree is
     :func:`quadtree`'s.
+
+    When the tracked root keeps the previous side (``previous_root == (0, 0, 0)``) and
+    ``incremental`` (default), the tree is rebuilt from ``previous``: boxes whose split
+    decision did not change are kept and only the rest is split and walked afresh
+    (:func:`fmnbench.tree_incremental.rebuild`); the result is the full build's, array for
+    array (``incremental=False`` forces the full build).
     """
     vertices, extra, leaf_size = _tree_inputs(points, extra_points, leaf_size, eps)
     k = check_split_hysteresis(split_hysteresis)
@@ -484,6 +499,11 @@ def stable_quadtree(points, previous: QuadTree | None = None, split_hysteresis: 
         root, root_box = _tracked_root(previous, vertices, frame, lo, hi)
     if root is None:
         root = _fitted_root(frame, lo, hi)
+    if incremental and root_box == (0, 0, 0):
+        from .tree_incremental import rebuild  # the previous grid: rebuild what changed
+
+        return rebuild(previous, vertices, extra, leaf_size, frame, wv, we, root, k, root_box,
+                       t0)
     thresholds = None
     if root_box is not None and k > 0:
         thresholds = _split_thresholds(previous, root_box, leaf_size, k)
@@ -557,24 +577,29 @@ ADJ_SLOTS = 16
 
 
 def _adjacency(K, level, ix, iy, children, skip):
-    """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty).
+    """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty)."""
+    is_leaf = (children < 0).all(axis=1)
+    leaves = np.flatnonzero(is_leaf).astype(np.int32)
+    row_counts = np.zeros(len(level), np.int64)
+    counts, out = leaf_rows(K, leaves, level, ix, iy, is_leaf.astype(np.int32), skip)
+    row_counts[leaves] = counts
+    return csr.offsets(row_counts), out
+
+
+def leaf_rows(K, leaves, level, ix, iy, is_leaf, skip):
+    """``(counts, rows)``: the touching leaves of each of the leaves ``leaves`` (int32 box
+    ids, ``is_leaf`` an int32 flag per box), row after row, each row in box order.
 
     One walk per leaf into ``ADJ_SLOTS`` fixed slots, then a second walk only for the leaves
     with more neighbours than that, instead of a count pass and a fill pass for all."""
-    is_leaf = (children < 0).all(axis=1)
-    leaves = np.flatnonzero(is_leaf).astype(np.int32)
-    is_leaf = is_leaf.astype(np.int32)
     n_leaves = len(leaves)
-    row_counts = np.zeros(len(level), np.int64)
     if n_leaves == 0:
-        return csr.offsets(row_counts), np.zeros(0, np.int32)
+        return np.zeros(0, np.int32), np.zeros(0, np.int32)
     C = ADJ_SLOTS
     slots = np.empty((n_leaves, C), np.int32)
     counts = np.zeros(n_leaves, np.int32)
     K.adjacent_leaves(leaves, level, ix, iy, is_leaf, skip, C * np.arange(n_leaves + 1), 1, C,
                       counts, slots.reshape(-1))
-    row_counts[leaves] = counts
-    ptr = csr.offsets(row_counts)
     out = slots[np.arange(C)[None, :] < counts[:, None]]  # row by row, each in box order
     over = np.flatnonzero(counts > C)
     if len(over):  # rare: walk those leaves again with room for all their neighbours
@@ -590,4 +615,4 @@ def _adjacency(K, level, ix, iy, children, skip):
                           int(counts[over].max()), np.zeros(len(over), np.int32), obuf)
         within = np.arange(len(obuf)) - np.repeat(optr[:-1], counts[over])
         out[np.repeat(full[over], counts[over]) + within] = obuf
-    return ptr, out
+    return counts, out

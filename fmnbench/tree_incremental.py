@@ -1,0 +1,252 @@
+"""The incremental rebuild of a quad-tree on the grid of the previous step's tree.
+
+:func:`fmnbench.tree.stable_quadtree` calls :func:`rebuild` when its tracked root is the
+previous root moved (``previous_root == (0, 0, 0)``: every box ``(level, ix, iy)`` of the
+previous tree is a box of the new grid). The result is the tree the full build
+(:func:`fmnbench.tree._build`) gives on the same root and split thresholds, array for array;
+only the work differs:
+
+* *boxes*: each previous box's new vertex and extra-point ranges by a binary search of its
+  key range in the new sorted keys (all boxes at once, in NumPy), hence its new split
+  decision; a previous box survives while every ancestor splits and it is not empty. Boxes
+  that split gain the non-empty quadrants missing from the previous tree, and only those new
+  boxes are split further, generation by generation (they are not boxes of the previous tree,
+  so their threshold is ``leaf_size``). The new boxes are merged into the surviving ones in
+  pre-order by their keys; ``skip`` is one more binary search (the first box at or past the
+  end of a box's key range).
+* *adjacency*: the touching-leaf rows of the leaves that are new (or were not leaves) and of
+  the kept leaves next to a leaf that appeared or disappeared are walked afresh
+  (:func:`fmnbench.tree.leaf_rows`); every other kept leaf has the same neighbours as before,
+  its previous row renumbered (the renumbering keeps box order, so the rows stay sorted).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import csr
+from .tree import MAX_LEVEL, QuadTree, _raw_keys, _sorted, _tree, leaf_rows
+from .validate import INT32_MAX
+
+
+def _spread(v):
+    """Insert a zero bit between each of the low 32 bits of the uint64 array ``v``."""
+    x = v & np.uint64(0x00000000FFFFFFFF)
+    for s, m in ((16, 0x0000FFFF0000FFFF), (8, 0x00FF00FF00FF00FF), (4, 0x0F0F0F0F0F0F0F0F),
+                 (2, 0x3333333333333333), (1, 0x5555555555555555)):
+        x = (x | (x << np.uint64(s))) & np.uint64(m)
+    return x
+
+
+def _key_range(level, ix, iy):
+    """``(start, width)``: the first level-30 Morton key of boxes ``(level, ix, iy)`` and the
+    number of keys they span (uint64)."""
+    sh = (MAX_LEVEL - np.asarray(level, np.int64)).astype(np.uint64)
+    start = (_spread(np.asarray(ix).astype(np.uint64) << sh)
+             | (_spread(np.asarray(iy).astype(np.uint64) << sh) << np.uint64(1)))
+    return start, np.uint64(1) << (np.uint64(2) * sh)
+
+
+def _ranges(vkeys, ekeys, start, end):
+    """(n, 4) int64: vertex start, end, extra start, end of key ranges ``[start, end)``."""
+    return np.stack([np.searchsorted(vkeys, start), np.searchsorted(vkeys, end),
+                     np.searchsorted(ekeys, start), np.searchsorted(ekeys, end)], axis=1)
+
+
+def _splits(rng, limit, level):
+    return (((rng[:, 1] - rng[:, 0]) > limit) | ((rng[:, 3] - rng[:, 2]) > limit)) & (
+        level < MAX_LEVEL)
+
+
+def _quadrants(vkeys, ekeys, start, width, rng):
+    """(n, 4, 4): the ranges (as :func:`_ranges`) of the four quadrants of boxes with key
+    ranges ``[start, start + width)`` and point ranges ``rng``."""
+    n = len(start)
+    quarter = width >> np.uint64(2)
+    inner = start[:, None] + quarter[:, None] * np.arange(1, 4, dtype=np.uint64)[None, :]
+    bounds = np.empty((n, 5, 2), np.int64)  # quadrant boundaries, vertices and extra points
+    bounds[:, 0] = rng[:, [0, 2]]
+    bounds[:, 4] = rng[:, [1, 3]]
+    bounds[:, 1:4, 0] = np.searchsorted(vkeys, inner.ravel()).reshape(n, 3)
+    bounds[:, 1:4, 1] = np.searchsorted(ekeys, inner.ravel()).reshape(n, 3)
+    out = np.empty((n, 4, 4), np.int64)
+    out[:, :, 0], out[:, :, 1] = bounds[:, :4, 0], bounds[:, 1:, 0]
+    out[:, :, 2], out[:, :, 3] = bounds[:, :4, 1], bounds[:, 1:, 1]
+    return out
+
+
+def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root, k,
+            root_box, t0) -> QuadTree:
+    """The tree of :func:`fmnbench.tree._build` for the points in ``root``, a square of the
+    grid of ``previous``'s (the same boxes ``(level, ix, iy)``), with the split thresholds of
+    :func:`fmnbench.tree.stable_quadtree` for hysteresis ``k`` (0: ``leaf_size`` everywhere)
+    from ``previous``; see the module docstring."""
+    from .kernels import tree as K
+
+    vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
+    t1 = time.perf_counter()
+    vorder, vkeys = _sorted(vkeys_raw)
+    eorder, ekeys = _sorted(ekeys_raw)
+    t2 = time.perf_counter()
+
+    P = previous
+    nP = P.n_boxes
+    p_level = P.level.astype(np.int64)
+    p_leaf = (P.children < 0).all(axis=1)
+    p_start, p_width = _key_range(p_level, P.ix, P.iy)
+    p_rng = _ranges(vkeys, ekeys, p_start, p_start + p_width)
+    if k > 0:
+        limit = np.where(p_leaf, min(leaf_size + k, INT32_MAX), max(leaf_size - k, 1))
+    else:
+        limit = leaf_size
+    p_split = _splits(p_rng, limit, p_level)
+    empty = (p_rng[:, 1] == p_rng[:, 0]) & (p_rng[:, 3] == p_rng[:, 2])
+    empty[0] = False  # the root stays, even without points
+    # Dead: below a box that does not split, or in an empty box (a run of pre-order ids each).
+    cut_from = np.concatenate([np.flatnonzero(~p_split) + 1, np.flatnonzero(empty)])
+    cut_to = np.concatenate([P.skip[~p_split], P.skip[empty]])
+    cover = np.cumsum(np.bincount(cut_from, minlength=nP + 1)[:nP + 1]
+                      - np.bincount(cut_to, minlength=nP + 1)[:nP + 1])[:nP]
+    alive = cover == 0
+    keep = np.flatnonzero(alive)  # previous ids of the kept boxes, in pre-order
+
+    # New boxes: non-empty quadrants of kept splitting boxes that the previous tree lacks,
+    # then their subtrees, generation by generation (ids nP, nP + 1, ... in creation order).
+    front = np.flatnonzero(alive & p_split)
+    quads = _quadrants(vkeys, ekeys, p_start[front], p_width[front], p_rng[front])
+    fresh = ((quads[:, :, 1] > quads[:, :, 0]) | (quads[:, :, 3] > quads[:, :, 2])) & (
+        P.children[front] < 0)
+    fb, fq = np.nonzero(fresh)
+    parent_id = front[fb]
+    q = fq.astype(np.int64)
+    g_level = p_level[parent_id] + 1
+    g_ix = 2 * P.ix[parent_id] + (q & 1)
+    g_iy = 2 * P.iy[parent_id] + (q >> 1)
+    g_rng = quads[fb, fq]
+    new = {"level": [], "ix": [], "iy": [], "parent": [], "rng": []}
+    next_id = nP
+    while len(g_level):
+        n = len(g_level)
+        for name, arr in zip(new, (g_level, g_ix, g_iy, parent_id, g_rng)):
+            new[name].append(arr)
+        ids = next_id + np.arange(n)
+        next_id += n
+        spl = np.flatnonzero(_splits(g_rng, leaf_size, g_level))
+        if len(spl) == 0:
+            break
+        start, width = _key_range(g_level[spl], g_ix[spl], g_iy[spl])
+        quads = _quadrants(vkeys, ekeys, start, width, g_rng[spl])
+        nonempty = (quads[:, :, 1] > quads[:, :, 0]) | (quads[:, :, 3] > quads[:, :, 2])
+        fb, fq = np.nonzero(nonempty)
+        src = spl[fb]
+        q = fq.astype(np.int64)
+        parent_id = ids[src]
+        g_level = g_level[src] + 1
+        g_ix = 2 * g_ix[src] + (q & 1)
+        g_iy = 2 * g_iy[src] + (q >> 1)
+        g_rng = quads[fb, fq]
+    n_new = next_id - nP
+    if n_new:
+        n_level, n_ix, n_iy, n_parent, n_rng = (np.concatenate(new[name]) for name in new)
+    else:
+        n_level = n_ix = n_iy = n_parent = np.zeros(0, np.int64)
+        n_rng = np.zeros((0, 4), np.int64)
+    n_start, n_width = _key_range(n_level, n_ix, n_iy)
+    t3 = time.perf_counter()
+
+    # Pre-order: the kept boxes are in pre-order already; a new box goes after every kept box
+    # with a smaller key or the same key (kept boxes with its first key are its ancestors: a
+    # kept box inside a new box would make the new box a previous box), new boxes among
+    # themselves by key, ancestors first.
+    o = np.lexsort((n_level, n_start))
+    k_start = p_start[keep]
+    pos = np.searchsorted(k_start, n_start[o], side="right")
+    nB = len(keep) + n_new
+    at_new = np.empty(n_new, np.int64)
+    at_new[o] = pos + np.arange(n_new)
+    at_keep = np.arange(len(keep)) + np.searchsorted(pos, np.arange(len(keep)), side="right")
+    final = np.full(nP + n_new, -1, np.int64)  # previous ids, then new ids -> box ids
+    final[keep] = at_keep
+    final[nP:] = at_new
+
+    def merged(kept, added, dtype):
+        out = np.empty((nB,) + kept.shape[1:], dtype)
+        out[at_keep] = kept
+        out[at_new] = added
+        return out
+
+    level = merged(p_level[keep], n_level, np.int32)
+    ix = merged(P.ix[keep], n_ix, np.int64)
+    iy = merged(P.iy[keep], n_iy, np.int64)
+    start = merged(k_start, n_start, np.uint64)
+    width = merged(p_width[keep], n_width, np.uint64)
+    rng = merged(p_rng[keep], n_rng, np.int32)
+    parent = merged(np.where(keep > 0, final[P.parent[keep]], -1), final[n_parent], np.int32)
+    children = np.full((nB, 4), -1, np.int32)
+    quad = (ix[1:] & 1) + 2 * (iy[1:] & 1)
+    children[parent[1:], quad] = np.arange(1, nB, dtype=np.int32)
+    skip = np.searchsorted(start, start + width).astype(np.int32)
+    t4 = time.perf_counter()
+
+    # Adjacency: walk the rows of leaves that changed and of kept leaves next to a change.
+    is_leaf = (children < 0).all(axis=1)
+    kept_leaf = np.zeros(nB, bool)  # a leaf now and a leaf before
+    kept_leaf[at_keep] = p_leaf[keep] & is_leaf[at_keep]
+    new_leaf = is_leaf & ~kept_leaf
+    gone = p_leaf.copy()  # leaves of the previous tree that are not leaves now
+    gone[keep[kept_leaf[at_keep]]] = False
+    gone_rows = _rows_of(P.adjacent_ptr, np.flatnonzero(gone))
+    near_gone = final[P.adjacent_idx[gone_rows]]
+    walk = np.zeros(nB, bool)
+    walk[new_leaf] = True
+    walk[near_gone[near_gone >= 0]] = True
+    walk &= is_leaf
+    is_leaf_i = is_leaf.astype(np.int32)
+    ids1 = np.flatnonzero(walk).astype(np.int32)
+    counts1, rows1 = leaf_rows(K, ids1, level, ix, iy, is_leaf_i, skip)
+    # kept leaves that touch a new leaf (found from the new leaves' rows: touching is mutual)
+    of_new = np.repeat(new_leaf[ids1], counts1)
+    more = np.zeros(nB, bool)
+    more[rows1[of_new]] = True
+    more &= ~walk
+    ids2 = np.flatnonzero(more).astype(np.int32)
+    counts2, rows2 = leaf_rows(K, ids2, level, ix, iy, is_leaf_i, skip)
+    walk |= more
+    copy = kept_leaf & ~walk  # same neighbours as before: the previous row, renumbered
+    copy_prev = keep[copy[at_keep]]
+    row_counts = np.zeros(nB, np.int64)
+    row_counts[ids1] = counts1
+    row_counts[ids2] = counts2
+    row_counts[final[copy_prev]] = np.diff(P.adjacent_ptr)[copy_prev]
+    ptr = csr.offsets(row_counts)
+    idx = np.empty(int(ptr[-1]), np.int32)
+    for ids, counts, rows in ((ids1, counts1, rows1), (ids2, counts2, rows2)):
+        idx[_rows_of(ptr, ids, counts)] = rows
+    src = _rows_of(P.adjacent_ptr, copy_prev)
+    idx[_rows_of(ptr, final[copy_prev])] = final[P.adjacent_idx[src]]
+    t5 = time.perf_counter()
+
+    timings = {"keys": t1 - t0, "sort": t2 - t1, "split": t3 - t2, "order": t4 - t3,
+               "adjacency": t5 - t4, "total": t5 - t0}
+    boxes = {"level": level, "ix": ix, "iy": iy, "parent": parent, "children": children,
+             "skip": skip,
+             "vertex_start": np.ascontiguousarray(rng[:, 0]),
+             "vertex_end": np.ascontiguousarray(rng[:, 1]),
+             "extra_start": np.ascontiguousarray(rng[:, 2]),
+             "extra_end": np.ascontiguousarray(rng[:, 3]),
+             "adjacent_ptr": ptr, "adjacent_idx": idx}
+    return _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eorder,
+                 boxes, timings)
+
+
+def _rows_of(ptr, rows, counts=None):
+    """The positions ``ptr[r] .. ptr[r + 1] - 1`` of the CSR rows ``rows``, row after row."""
+    rows = np.asarray(rows, np.int64)
+    counts = (ptr[rows + 1] - ptr[rows]) if counts is None else np.asarray(counts, np.int64)
+    total = int(counts.sum())
+    if total == 0:
+        return np.zeros(0, np.int64)
+    first = csr.offsets(counts)[:-1]
+    return np.arange(total) + np.repeat(ptr[rows] - first, counts)
