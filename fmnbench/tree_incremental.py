@@ -49,20 +49,14 @@ def _key_range(level, ix, iy):
     return start, np.uint64(1) << (np.uint64(2) * sh)
 
 
-def _ranges(vkeys, ekeys, start, end):
-    """(n, 4) int64: vertex start, end, extra start, end of key ranges ``[start, end)``."""
-    return np.stack([np.searchsorted(vkeys, start), np.searchsorted(vkeys, end),
-                     np.searchsorted(ekeys, start), np.searchsorted(ekeys, end)], axis=1)
-
-
 def _splits(rng, limit, level):
     return (((rng[:, 1] - rng[:, 0]) > limit) | ((rng[:, 3] - rng[:, 2]) > limit)) & (
         level < MAX_LEVEL)
 
 
 def _quadrants(vkeys, ekeys, start, width, rng):
-    """(n, 4, 4): the ranges (as :func:`_ranges`) of the four quadrants of boxes with key
-    ranges ``[start, start + width)`` and point ranges ``rng``."""
+    """(n, 4, 4): the ranges (vertex start, end, extra start, end) of the four quadrants of
+    boxes with key ranges ``[start, start + width)`` and point ranges ``rng`` (as those)."""
     n = len(start)
     quarter = width >> np.uint64(2)
     inner = start[:, None] + quarter[:, None] * np.arange(1, 4, dtype=np.uint64)[None, :]
@@ -94,13 +88,22 @@ def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root,
     P = previous
     nP = P.n_boxes
     p_level = P.level.astype(np.int64)
-    p_leaf = (P.children < 0).all(axis=1)
-    p_start, p_width = _key_range(p_level, P.ix, P.iy)
-    p_rng = _ranges(vkeys, ekeys, p_start, p_start + p_width)
+    p_leaf = P.skip == np.arange(1, nP + 1)
     if k > 0:
         limit = np.where(p_leaf, min(leaf_size + k, INT32_MAX), max(leaf_size - k, 1))
     else:
-        limit = leaf_size
+        limit = np.full(nP, leaf_size)
+    limit = limit.astype(np.int32)
+    # Each previous box's new ranges, searched from its previous ones, and its quadrants'.
+    p_start = np.empty(nP, np.uint64)
+    vb = np.empty((nP, 5), np.int32)
+    eb = np.empty((nP, 5), np.int32)
+    K.box_bounds(vkeys if len(vkeys) else np.zeros(1, np.uint64),
+                 ekeys if len(ekeys) else np.zeros(1, np.uint64), len(vkeys), len(ekeys),
+                 P.level, P.ix, P.iy, P.vertex_start, P.vertex_end, P.extra_start,
+                 P.extra_end, limit, p_start, vb, eb)
+    p_width = np.uint64(1) << (np.uint64(2) * (MAX_LEVEL - p_level).astype(np.uint64))
+    p_rng = np.stack([vb[:, 0], vb[:, 4], eb[:, 0], eb[:, 4]], axis=1)
     p_split = _splits(p_rng, limit, p_level)
     empty = (p_rng[:, 1] == p_rng[:, 0]) & (p_rng[:, 3] == p_rng[:, 2])
     empty[0] = False  # the root stays, even without points
@@ -115,7 +118,7 @@ def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root,
     # New boxes: non-empty quadrants of kept splitting boxes that the previous tree lacks,
     # then their subtrees, generation by generation (ids nP, nP + 1, ... in creation order).
     front = np.flatnonzero(alive & p_split)
-    quads = _quadrants(vkeys, ekeys, p_start[front], p_width[front], p_rng[front])
+    quads = np.stack([vb[front, :4], vb[front, 1:], eb[front, :4], eb[front, 1:]], axis=2)
     fresh = ((quads[:, :, 1] > quads[:, :, 0]) | (quads[:, :, 3] > quads[:, :, 2])) & (
         P.children[front] < 0)
     fb, fq = np.nonzero(fresh)
@@ -191,7 +194,7 @@ def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root,
     t4 = time.perf_counter()
 
     # Adjacency: walk the rows of leaves that changed and of kept leaves next to a change.
-    is_leaf = (children < 0).all(axis=1)
+    is_leaf = skip == np.arange(1, nB + 1)
     kept_leaf = np.zeros(nB, bool)  # a leaf now and a leaf before
     kept_leaf[at_keep] = p_leaf[keep] & is_leaf[at_keep]
     new_leaf = is_leaf & ~kept_leaf

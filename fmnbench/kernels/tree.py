@@ -198,3 +198,81 @@ def adjacent_leaves(
             else:
                 i = skip[i]
         counts[t] = cnt
+
+
+@ti.func
+def _gallop(keys: ti.template(), n: ti.i32, guess: ti.i32, target: ti.u64) -> ti.i32:
+    # The first index with keys[i] >= target (or n), searched outwards from ``guess``: a few
+    # steps when the answer lies near it.
+    g = ti.max(0, ti.min(guess, n))
+    lo, hi = 0, n
+    step = 1
+    if g < n and keys[g] < target:
+        lo = g + 1
+        while True:
+            p = lo + step - 1
+            if p >= n:
+                break
+            if keys[p] < target:
+                lo = p + 1
+                step *= 2
+            else:
+                hi = p
+                break
+    else:
+        hi = g
+        while True:
+            p = hi - step
+            if p < 0:
+                break
+            if keys[p] >= target:
+                hi = p
+                step *= 2
+            else:
+                lo = p + 1
+                break
+    return _lower_bound(keys, lo, hi, target)
+
+
+@ti.kernel
+def box_bounds(
+    vkeys: u64_1d,
+    ekeys: u64_1d,
+    nv: ti.i32,
+    ne: ti.i32,
+    level: i32_1d,
+    ix: i64_1d,
+    iy: i64_1d,
+    vguess: i32_1d,
+    vguess_end: i32_1d,
+    eguess: i32_1d,
+    eguess_end: i32_1d,
+    threshold: i32_1d,
+    start: u64_1d,
+    vbounds: i32_2d,
+    ebounds: i32_2d,
+):
+    """For each box ``(level, ix, iy)``: its first level-30 key ``start[b]`` and, in the
+    sorted keys, the start ``vbounds[b, 0]`` and end ``vbounds[b, 4]`` of its points (likewise
+    ``ebounds``), searched outwards from the guesses (the box's range in an earlier sorting
+    of nearly the same keys); for a box that splits (as in :func:`split_level`) also where
+    its quadrants q = 1..3 begin, ``vbounds[b, q]`` (other boxes' are left unset)."""
+    for b in range(level.shape[0]):
+        sh = ti.u64(MAX_LEVEL - level[b])
+        s = _spread_bits(ti.cast(ix[b], ti.u64) << sh) | (
+            _spread_bits(ti.cast(iy[b], ti.u64) << sh) << ti.u64(1))
+        width = ti.u64(1) << (ti.u64(2) * sh)
+        start[b] = s
+        v0 = _gallop(vkeys, nv, vguess[b], s)
+        v4 = _gallop(vkeys, nv, vguess_end[b], s + width)
+        e0 = _gallop(ekeys, ne, eguess[b], s)
+        e4 = _gallop(ekeys, ne, eguess_end[b], s + width)
+        vbounds[b, 0] = v0
+        vbounds[b, 4] = v4
+        ebounds[b, 0] = e0
+        ebounds[b, 4] = e4
+        if (v4 - v0 > threshold[b] or e4 - e0 > threshold[b]) and level[b] < MAX_LEVEL:
+            quarter = width >> ti.u64(2)
+            for q in ti.static(range(1, 4)):
+                vbounds[b, q] = _lower_bound(vkeys, v0, v4, s + ti.u64(q) * quarter)
+                ebounds[b, q] = _lower_bound(ekeys, e0, e4, s + ti.u64(q) * quarter)
