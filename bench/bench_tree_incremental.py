@@ -3,7 +3,7 @@ build of the same tree (``incremental=False``), in one run, interleaved.
 
     python bench/bench_tree_incremental.py [--sizes 1e5,1e6] [--steps 12] [--noise 0.01]
                                            [--drift 0.01] [--h 0.25] [--seed 0]
-                                           [--motions drift,scenario]
+                                           [--motions drift,scenario] [--repeats 1]
 
 Motions: ``drift``: uniform points in [-1, 1]^2, each step a common drift plus Gaussian noise
 per robot (bench/bench_stable_fmn.py's); ``scenario``: the shipped scenario's robots moving in
@@ -11,7 +11,8 @@ its potential (:class:`fmnbench.motion.Simulation` with ``hysteresis=--h``; the 
 points are the scenario's charges). Each step, on the same points and previous tree, both
 builds run (order alternating), then the FMN on the tree: plain (``fmn(x, tree=t)``) and
 stable (``fmn(x, tree=t, previous=..., hysteresis=h)``); the trees are checked identical.
-Prints per motion and N the medians over the steps (the first step is dropped) of the tree
+Prints per motion and N the medians over the steps (the first step is dropped; ``--repeats``
+runs of both builds per step) of the tree
 time and its stages, tree + plain FMN and tree + stable FMN, fresh and incremental, and the
 share of all steps that took the incremental path (``previous_root == (0, 0, 0)``).
 """
@@ -41,14 +42,14 @@ def _check_same(a, b):
             raise AssertionError(f"incremental tree differs from the full build in {name}")
 
 
-def step(x, prev_tree, prev_graph, extra, k, h, flip, rec):
+def step(x, prev_tree, prev_graph, extra, k, h, flip, rec, repeats=1):
     """Both builds and the FMNs on them, appended to ``rec``; returns the (identical) tree
     and the stable FMN."""
     from fmnbench.network import fmn
     from fmnbench.tree import stable_quadtree
 
     out = {}
-    for inc in ((True, False) if flip else (False, True)):
+    for inc in ((True, False) if flip else (False, True)) * repeats:
         t0 = time.perf_counter()
         t = stable_quadtree(x, prev_tree, k, extra_points=extra, incremental=inc)
         t1 = time.perf_counter()
@@ -79,7 +80,8 @@ def run_drift(n, args, rec):
     tree = g.meta["tree"]
     for i in range(args.steps):
         x = x + drift + rng.normal(0, args.noise, x.shape)
-        tree, g = step(x, tree, g, None, DEFAULT_SPLIT_HYSTERESIS, args.h, i % 2, rec)
+        tree, g = step(x, tree, g, None, DEFAULT_SPLIT_HYSTERESIS, args.h, i % 2, rec,
+                       args.repeats)
 
 
 def run_scenario(n, args, rec):
@@ -94,7 +96,7 @@ def run_scenario(n, args, rec):
     for i in range(args.steps):
         prev = sim._last.graph
         step(sim.x, prev.meta["tree"], prev, sim._sources, DEFAULT_SPLIT_HYSTERESIS, args.h,
-             i % 2, rec)
+             i % 2, rec, args.repeats)
         r = sim.evaluate()
         sim.advance(r.force)
 
@@ -107,6 +109,8 @@ def main():
     ap.add_argument("--drift", type=float, default=0.01)
     ap.add_argument("--noise", type=float, default=0.01)
     ap.add_argument("--h", type=float, default=0.25)
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="runs of both builds per step (alternating)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--motions", default="drift,scenario")
     args = ap.parse_args()
@@ -125,7 +129,8 @@ def main():
                     rec[f"{name}.{s}"] = []
             rec["incremental path"] = []
             runs[motion](n, args, rec)
-            med = {k: statistics.median(v[1:]) for k, v in rec.items()}
+            med = {k: statistics.median(v[args.repeats:])  # the first step's runs dropped
+                   for k, v in rec.items() if k != "incremental path"}
             share = float(np.mean(rec["incremental path"]))
             for s in names:
                 f, i = med[f"fresh.{s}"] * 1e3, med[f"inc.{s}"] * 1e3

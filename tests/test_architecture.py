@@ -21,7 +21,7 @@ LAYERS = (
      "fmnbench.trialdata", "fmnbench.io", "fmnbench.results", "fmnbench.executors",
      "fmnbench.configs"),
     ("fmnbench.kernels",),
-    ("fmnbench.tree",),
+    ("fmnbench.tree", "fmnbench.tree_incremental"),
     ("fmnbench.baselines",),
     ("fmnbench.multipole", "fmnbench.network"),
     ("fmnbench.metrics",),
