@@ -58,7 +58,12 @@ def test_lists_match_reference_walk(kind, separate, leaf_size):
     else:
         plan = F.plan(x, np.ones(len(x)), eps=0.5e-3, leaf_size=leaf_size)
     col, l2, l3, l4 = _reference(plan)
-    assert np.array_equal(plan.col[:plan.B], col[:plan.B])
+    # the FMM keeps the colleagues holding sources only (the lists hold no other boxes)
+    col = col[:plan.B]
+    held = np.where((col >= 0) & (plan.nsrc[np.maximum(col, 0)] > 0), col, -1)
+    assert np.array_equal(plan.col[:plan.B], held)
+    if separate:  # 40 sources, 2500 targets: most rows are empty
+        assert (held < 0).sum() > (col < 0).sum()
     for (ptr, idx), got_ptr, got_idx in ((l2, plan.ptr2, plan.idx2), (l3, plan.ptr3, plan.idx3),
                                          (l4, plan.ptr4, plan.idx4)):
         assert np.array_equal(got_ptr, ptr)

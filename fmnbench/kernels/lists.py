@@ -68,11 +68,11 @@ def _colleague_row(b: ti.i32, level: ti.template(), ix: ti.template(), iy: ti.te
             if n >= 0:
                 for q in ti.static(range(4)):
                     c = children[n, q]
-                    if c >= 0:
+                    if c >= 0 and nsrc[c] > 0:
                         dx, dy = _child_offset(s, q, qx, qy)
                         if -1 <= dx <= 1 and -1 <= dy <= 1:
                             col[b, (dx + 1) * 3 + dy + 1] = c
-                        elif nsrc[c] > 0:
+                        else:
                             n2 += 1
         k = 0
         for s in ti.static(range(9)):
@@ -122,7 +122,11 @@ def colleagues_level(
     cnt4: i32_1d,
     overflow: i32_1d,
 ):
-    """For the boxes ids[lo:hi], from their parents' rows: the colleague rows ``col``;
+    """For the boxes ids[lo:hi], from their parents' rows: the colleague rows ``col``
+    restricted to boxes holding sources (every list holds only such boxes, and they are the
+    children of the parent's colleagues holding sources, so with few sources most rows stay
+    empty and the walks of :func:`list_3_rows` stop at once; the root keeps ``col[0, 4] =
+    0``);
     ``coarse[b]``, the leaves with sources coarser than b that touch b (-1 padded), ordered
     by level from the finest, then by colleague slot; and the sizes of lists 2 and 4
     (``cnt2``, ``cnt4`` by box).
