@@ -281,7 +281,11 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     child_rows = []  # per level: (nb, 4) child index (global BFS id) or -1
     offset = 1
     level = 0
-    while True:
+    finished = False
+    if thresholds is None:
+        level, offset, finished = _split_top(K, vkeys_k, ekeys_k, leaf_size, lv, pre, bix, biy,
+                                             par, vr, er, child_rows)
+    while not finished:
         nb = len(pre[-1])
         vb = np.empty((nb, 5), np.int32)  # rows of boxes that do not split stay unread
         eb = np.empty((nb, 5), np.int32)
@@ -373,6 +377,46 @@ def _sorted(keys):
     """``(order, keys[order])``: the stable Morton order and the sorted keys."""
     order = morton_argsort(keys)
     return order, np.ascontiguousarray(keys[order])
+
+
+#: The split's top levels run in one serial launch (:func:`fmnbench.kernels.tree.split_top`)
+#: while a level holds at most this many boxes and all rows fit in ``TOP_SPLIT_ROWS``: a
+#: launch costs more than the work of a small level.
+TOP_SPLIT_BOXES = 1024
+TOP_SPLIT_ROWS = 8192
+
+
+def _split_top(K, vkeys, ekeys, leaf_size, lv, pre, bix, biy, par, vr, er, child_rows):
+    """Replace the root-only level lists by the top levels split in one launch; returns
+    ``(next level, rows so far, finished)`` for the level loop."""
+    cap = TOP_SPLIT_ROWS
+    if cap < 5 or TOP_SPLIT_BOXES < 1:  # not even the root and its children fit
+        return 0, 1, False
+    prefix = np.zeros(cap, np.uint64)
+    ix = np.zeros(cap, np.int64)
+    iy = np.zeros(cap, np.int64)
+    parent = np.full(cap, -1, np.int64)
+    vrange = np.zeros((cap, 2), np.int32)
+    erange = np.zeros((cap, 2), np.int32)
+    vrange[0], erange[0] = vr[0][0], er[0][0]
+    child = np.empty((cap, 4), np.int64)
+    start = np.zeros(MAX_LEVEL + 3, np.int32)
+    levels = int(K.split_top(vkeys, ekeys, leaf_size, TOP_SPLIT_BOXES, cap, prefix, ix, iy,
+                             parent, vrange, erange, child, start))
+    if levels == 0:  # the root alone is over the limits: the level loop does it all
+        return 0, 1, False
+    for lst in (lv, pre, bix, biy, par, vr, er):
+        lst.clear()
+    last = levels if start[levels + 1] > start[levels] else levels - 1
+    for lev in range(last + 1):
+        a, b = int(start[lev]), int(start[lev + 1])
+        lv.append(np.full(b - a, lev, np.int32))
+        for lst, arr in zip((pre, bix, biy, par, vr, er),
+                            (prefix, ix, iy, parent, vrange, erange)):
+            lst.append(arr[a:b].copy())
+        if lev < levels:
+            child_rows.append(child[a:b].copy())
+    return levels, int(start[levels + 1]), last < levels
 
 
 def _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eorder, boxes,

@@ -157,3 +157,32 @@ def test_morton_argsort_equals_stable_argsort():
     keys[::7] = keys[0]  # many exact ties
     keys[1::5] = keys[1] + np.arange(len(keys[1::5]), dtype=np.uint64)  # equal top bits
     assert np.array_equal(morton_argsort(keys), np.argsort(keys, kind="stable"))
+
+
+@pytest.mark.parametrize("kind", ["uniform", "clusters", "duplicates"])
+@pytest.mark.parametrize("limits", [(0, 8192), (1, 5), (4, 21), (1024, 8192), (64, 300)])
+def test_serial_top_split_equals_the_level_loop(monkeypatch, kind, limits):
+    # the top levels split in one serial launch must give the level loop's tree exactly,
+    # whichever limit (boxes per level, rows) stops it
+    import fmnbench.tree as T
+
+    rng = np.random.default_rng(len(kind))
+    if kind == "uniform":
+        x = rng.uniform(-1, 1, (30_000, 2))
+    elif kind == "clusters":
+        centres = rng.uniform(-1, 1, (5, 2))
+        x = np.concatenate([c + 1e-6 * rng.normal(size=(800, 2)) for c in centres])
+    else:
+        x = np.repeat(rng.uniform(-1, 1, (40, 2)), 30, axis=0)
+    extra = rng.uniform(-1.2, 1.2, (50, 2))
+    monkeypatch.setattr(T, "TOP_SPLIT_BOXES", 0)
+    monkeypatch.setattr(T, "TOP_SPLIT_ROWS", 0)
+    ref = T.quadtree(x, leaf_size=4, extra_points=extra)
+    monkeypatch.setattr(T, "TOP_SPLIT_BOXES", limits[0])
+    monkeypatch.setattr(T, "TOP_SPLIT_ROWS", limits[1])
+    got = T.quadtree(x, leaf_size=4, extra_points=extra)
+    for name in ("level", "ix", "iy", "parent", "children", "skip", "vertex_order",
+                 "vertex_start", "vertex_end", "extra_order", "extra_start", "extra_end",
+                 "adjacent_ptr", "adjacent_idx"):
+        a, b = getattr(ref, name), getattr(got, name)
+        assert a.dtype == b.dtype and np.array_equal(a, b), name

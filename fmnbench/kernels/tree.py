@@ -101,6 +101,64 @@ def split_level(
 
 
 @ti.kernel
+def split_top(vkeys: u64_1d, ekeys: u64_1d, leaf_size: ti.i32, max_boxes: ti.i32, cap: ti.i32,
+              prefix: u64_1d, bix: i64_1d, biy: i64_1d, parent: i64_1d, vrange: i32_2d,
+              erange: i32_2d, child: i64_2d, level_start: i32_1d) -> ti.i32:
+    """The top levels of the split on one thread in one launch: what :func:`split_level` and
+    :func:`emit_children` give level by level with a uniform ``leaf_size``, for the levels
+    that hold at most ``max_boxes`` boxes while the rows stay within ``cap``.
+
+    Row 0 (the root) is set by the caller; rows are boxes in breadth-first order (global
+    ids), ``child[b, q]`` the row of b's child q or -1 for every processed box, and the boxes
+    of level l are rows ``level_start[l]:level_start[l + 1]``. Returns the number of levels
+    processed: their children (the next level, possibly empty) are rows
+    ``level_start[L]:level_start[L + 1]``."""
+    ti.loop_config(serialize=True)
+    done = 0
+    for _ in range(1):
+        lo = 0
+        hi = 1
+        n = 1
+        lev = 0
+        level_start[0] = 0
+        while hi > lo and hi - lo <= max_boxes and n + 4 * (hi - lo) <= cap:
+            for b in range(lo, hi):
+                for q in ti.static(range(4)):
+                    child[b, q] = -1
+                nv = vrange[b, 1] - vrange[b, 0]
+                ne = erange[b, 1] - erange[b, 0]
+                if (nv > leaf_size or ne > leaf_size) and lev < MAX_LEVEL:
+                    shift = ti.u64(2 * (MAX_LEVEL - lev - 1))
+                    vb = ti.Vector([0, 0, 0, 0, 0], dt=ti.i32)
+                    eb = ti.Vector([0, 0, 0, 0, 0], dt=ti.i32)
+                    for q in ti.static(range(4)):
+                        target = (prefix[b] * ti.u64(4) + ti.u64(q)) << shift
+                        vb[q] = _lower_bound(vkeys, vrange[b, 0], vrange[b, 1], target)
+                        eb[q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
+                    vb[4] = vrange[b, 1]
+                    eb[4] = erange[b, 1]
+                    for q in ti.static(range(4)):
+                        if vb[q + 1] > vb[q] or eb[q + 1] > eb[q]:
+                            child[b, q] = n
+                            prefix[n] = prefix[b] * ti.u64(4) + ti.u64(q)
+                            bix[n] = 2 * bix[b] + (q & 1)
+                            biy[n] = 2 * biy[b] + (q >> 1)
+                            parent[n] = b
+                            vrange[n, 0] = vb[q]
+                            vrange[n, 1] = vb[q + 1]
+                            erange[n, 0] = eb[q]
+                            erange[n, 1] = eb[q + 1]
+                            n += 1
+            lev += 1
+            level_start[lev] = hi
+            level_start[lev + 1] = n
+            lo = hi
+            hi = n
+        done = lev
+    return done
+
+
+@ti.kernel
 def emit_children(
     split: i32_1d,
     first: i64_1d,
