@@ -12,15 +12,18 @@ equation (1) as printed, ``C(n, 2)^-1 * sum_{j != k} 1 / d_jk`` over *ordered* p
 twice this; we follow the words (ratios and differences between families, hence every verdict,
 are the same either way).
 The all-pairs sums run in Taichi kernels (:mod:`fmnbench.kernels.paths`) on the graph
-relabelled along a space-filling curve (for memory locality). Hop: bit-parallel BFS, 256
-sources per batch, batches in parallel; for the exact efficiency each unordered pair is
-counted once (by the batch of its lower label) and a batch's BFS stops when the vertices of
-its own and later batches are reached. Euclidean: one bucket-queue search per source, each
-thread taking a spatially compact run of sources, and each search starting from the upper
-bounds ``w(s, x) + d(x, v)`` given by the rows of the source's neighbours searched before it
-in the run (runs go outward from the centre, so these are the neighbours nearer the centre),
-and only the vertices below those bounds (about a fifth on uniform points) are searched. The
-per-source sums are added in numpy in a fixed order, so results are deterministic.
+relabelled along a space-filling curve (for memory locality). Hop: bit-parallel BFS, batches
+of sources in parallel; for the exact efficiency (512 sources per batch) one launch relabels
+the graph, builds its adjacency and runs the BFS, each unordered pair is counted once (by the
+batch of its lower label) and a batch's BFS stops when the vertices of its own and later
+batches are reached (the batch totals are added with ``math.fsum``); per source, 256 sources
+per batch on the graph relabelled and converted in numpy. Euclidean: one bucket-queue search
+per source, each thread taking a spatially compact run of sources, and each search starting
+from the upper bounds ``w(s, x) + d(x, v)`` given by the rows of the source's neighbours
+searched before it in the run (runs go outward from the centre, so these are the neighbours
+nearer the centre), and only the vertices below those bounds (about a fifth on uniform points)
+are searched. The per-source sums are added in numpy in a fixed order, so results are
+deterministic.
 """
 
 from __future__ import annotations
@@ -142,6 +145,11 @@ def source_inverse_sums(
         return np.zeros(len(src))
     if graph.n_edges == 0:
         return np.zeros(len(src), dtype=np.float64)
+    if metric == "hop" and sources is None and not per_source:
+        out = np.zeros(n, dtype=np.float64)
+        totals = _hop_batch_totals(graph)
+        out[: len(totals)] = totals
+        return out
     runtime.ensure_init()
     from .kernels import paths
 
@@ -155,15 +163,6 @@ def source_inverse_sums(
     if metric == "hop":
         indptr, indices, _ = _csr32(graph, weighted=False, labels=labels)
         n_batches = -(-len(src) // paths.BATCH)
-        if sources is None and not per_source:
-            h_batches = -(-n // paths.HBATCH)
-            slots = _n_slots(h_batches, n, 16 * paths.HWORDS + 4)
-            vis = np.empty((slots, 2 * n * paths.HWORDS), dtype=np.uint64)
-            state = np.empty((slots, n), dtype=np.int32)
-            paths.msbfs_half_totals(indptr, indices, vis, state, res)
-            out = np.empty(len(src), dtype=np.float64)
-            out[by_label] = res
-            return out
         slots = _n_slots(n_batches, n, 24 * paths.WORDS)
         vis = np.zeros((slots, n * paths.WORDS), dtype=np.uint64)
         front = np.zeros((slots, n * paths.WORDS), dtype=np.uint64)
@@ -180,6 +179,36 @@ def source_inverse_sums(
         _weighted_sums(paths, indptr, indices, w, src, n, _dial_buckets(w), res, pts)
     out = np.empty(len(src), dtype=np.float64)
     out[by_label] = res
+    return out
+
+
+def _hop_batch_totals(graph: Graph) -> np.ndarray:
+    """The BFS batches' sums of ``1 / d`` (hop) over the pairs they count; their sum is the sum
+    over all ordered pairs. One launch of :func:`paths.hop_half_totals`, which relabels the
+    graph and builds its adjacency itself (a numpy CSR build and relabelling cost more than
+    the BFS on 1000 vertices). Needs ``n >= 1`` and at least one edge."""
+    n, m = graph.n_nodes, graph.n_edges
+    runtime.ensure_init()
+    from .kernels import paths
+
+    p = graph.points
+    if p.dtype != np.float64 or p.ndim != 2 or p.shape[1] != 2:
+        # other shapes: the first two coordinates (none: all keys 0, the identity order)
+        q = np.asarray(p, dtype=np.float64)
+        ok = q.ndim == 2 and q.shape[1] >= 2
+        p = q[:, :2] if ok else np.zeros((n, 2))
+    data = np.empty(2 * n + 2 * m, dtype=np.int64)
+    data[: 2 * n].view(np.float64).reshape(n, 2)[:] = p
+    data[2 * n :].reshape(m, 2)[:] = graph.edges
+    n_batches = -(-n // paths.HBATCH)
+    slots = _n_slots(n_batches, n, 16 * paths.HWORDS + 8)
+    size = paths.hop_work_size(n, m, slots)
+    if size >= 2**31 or 2 * n * slots * paths.HWORDS >= 2**31:
+        raise ValueError("graph too large for the int32-indexed hop kernel")
+    work = np.empty(size, dtype=np.int32)
+    vis = np.empty((slots, 2 * n, paths.HWORDS), dtype=np.uint64)
+    out = np.empty(n_batches, dtype=np.float64)
+    paths.hop_half_totals(data, work, vis, out)
     return out
 
 
@@ -314,6 +343,8 @@ def efficiency(graph: Graph, metric: str = "hop", sources=None, seed=None):
     if sources is None:
         if n < 2:
             return 0.0
+        if metric == "hop" and graph.n_edges > 0:
+            return math.fsum(_hop_batch_totals(graph)) / (n * (n - 1.0))
         sums = source_inverse_sums(graph, metric, per_source=False)
         return float(sums.sum() / (n * (n - 1.0)))
     if isinstance(sources, numbers.Integral) and not isinstance(sources, bool):

@@ -391,3 +391,106 @@ def test_totals_only_shape(metric):
     tot = M.source_inverse_sums(g, metric, per_source=False)
     assert tot.shape == (150,)
     assert tot.sum() == pytest.approx(M.source_inverse_sums(g, metric).sum(), rel=1e-12)
+
+
+def _fsum_hop_oracle(g: Graph) -> float:
+    """Exactly rounded sum of ``1 / d`` over ordered pairs (scipy BFS distances, integers)."""
+    import math
+
+    from scipy.sparse.csgraph import shortest_path
+
+    if g.n_nodes < 2 or g.n_edges == 0:
+        return 0.0
+    d = shortest_path(g.to_scipy(), unweighted=True, directed=False)
+    d = d[np.isfinite(d) & (d > 0)]
+    return math.fsum((1.0 / d).tolist())
+
+
+def _fused_hop_graphs():
+    """Graphs for the one-launch hop total (relabelling + CSR + BFS in one kernel): batch
+    counts around the batch width, lone last sources, isolated vertices, degenerate points."""
+    from fmnbench.kernels import paths
+
+    rng = np.random.default_rng(31)
+    hb = paths.HBATCH
+    pts2 = np.array([[0.0, 0.0], [1.0, 0.0]])
+    nan_pts = rng.uniform(-1, 1, (50, 2))
+    nan_pts[7] = [np.nan, 0.0]
+    inf_pts = rng.uniform(-1, 1, (50, 2))
+    inf_pts[3] = [0.0, np.inf]
+    ring = hb + 1
+    return [
+        ("two_vertices", Graph.from_edges(pts2, [(0, 1)])),
+        ("two_apart_one_edge", Graph.from_edges(np.vstack([pts2, [[5.0, 5.0]]]), [(0, 2)])),
+        ("path3", Graph.from_edges(rng.random((3, 2)), [(0, 1), (1, 2)])),
+        ("isolated_and_pairs", Graph.from_edges(rng.random((11, 2)), [(0, 5), (5, 9), (2, 3)])),
+        ("batch_plus_one", Graph.from_edges(  # a last batch of one source
+            rng.uniform(-1, 1, (ring, 2)), [(i, (i * 7 + 3) % ring) for i in range(ring)]
+        )),
+        ("one_batch_exact", B.rgg(rng.uniform(-1, 1, (hb, 2)), 0.12)),
+        ("batches_and_isolated", B.rgg(  # 2 full batches + 37, components, isolated vertices
+            np.vstack([rng.uniform(-1, 1, (2 * hb + 30, 2)), rng.uniform(5, 9, (7, 2))]), 0.06
+        )),
+        ("coincident", Graph.from_edges(np.zeros((6, 2)), [(0, 1), (1, 2), (3, 4)])),
+        ("collinear_vertical", Graph.from_edges(
+            np.column_stack([np.zeros(40), np.arange(40.0)]), [(i, i + 1) for i in range(39)]
+        )),
+        # Graph() does not check finiteness: the kernel falls back to the identity order
+        ("nan_point", Graph(nan_pts, B.rgg(np.nan_to_num(nan_pts), 0.4).edges)),
+        ("inf_point", Graph(inf_pts, B.rgg(np.nan_to_num(inf_pts, posinf=0.0), 0.4).edges)),
+    ]
+
+
+FUSED_HOP = _fused_hop_graphs()
+
+
+@pytest.mark.parametrize("name, g", FUSED_HOP, ids=[a for a, _ in FUSED_HOP])
+def test_hop_total_one_launch(name, g):
+    """The exact hop efficiency (one kernel: relabelling, adjacency, half-counting BFS) equals
+    an exactly rounded oracle, the per-source sums and networkx."""
+    n = g.n_nodes
+    ref = _fsum_hop_oracle(g)
+    eff = M.efficiency(g, "hop")
+    assert eff == pytest.approx(ref / (n * (n - 1)), rel=1e-13, abs=1e-15)
+    assert eff == pytest.approx(nx.global_efficiency(g.to_networkx()), rel=1e-12)
+    tot = M.source_inverse_sums(g, "hop", per_source=False)
+    assert tot.shape == (n,)
+    assert tot.sum() == pytest.approx(M.source_inverse_sums(g, "hop").sum(), rel=1e-12, abs=0)
+
+
+@pytest.mark.parametrize("name", ["batches_and_isolated", "nan_point", "coincident", "path3"])
+def test_hop_kernel_builds_relabelled_csr(name):
+    """What the one-launch kernel builds before its BFS: a permutation of the vertices
+    (spatially sorted for finite points, the identity otherwise) and the CSR adjacency of the
+    relabelled graph (rows equal to numpy's as sets)."""
+    from fmnbench import runtime
+    from fmnbench.kernels import paths
+
+    g = dict(FUSED_HOP)[name]
+    n, m = g.n_nodes, g.n_edges
+    runtime.ensure_init()
+    data = np.concatenate([np.ascontiguousarray(g.points).view(np.int64).ravel(),
+                           g.edges.ravel()])
+    slots = 1
+    work = np.full(paths.hop_work_size(n, m, slots), -7, dtype=np.int32)
+    vis = np.empty((slots, 2 * n, paths.HWORDS), dtype=np.uint64)
+    out = np.full(n, np.nan)
+    paths.hop_half_totals(data, work, vis, out)
+    lab = work[:n].copy()
+    assert sorted(lab.tolist()) == list(range(n))
+    if not np.all(np.isfinite(g.points)) or np.ptp(g.points) == 0:
+        assert lab.tolist() == list(range(n))
+    else:
+        # Morton order: the same as numpy's 16-bit keys except for points in one 15-bit cell
+        assert np.mean(lab == M._spatial_labels(g.points)) > 0.9
+    p0 = 4 * n + (1 << paths.RADIX_BITS)
+    indptr = work[p0:p0 + n + 1]
+    indices = work[p0 + n + 1:p0 + n + 1 + 2 * m]
+    ref_ptr, ref_idx, _ = M._csr32(g, weighted=False, labels=lab)
+    assert indptr.tolist() == ref_ptr.tolist()
+    for v in range(n):
+        a, b = indptr[v], indptr[v + 1]
+        assert sorted(indices[a:b].tolist()) == sorted(ref_idx[a:b].tolist())
+    n_batches = -(-n // paths.HBATCH)
+    assert np.isnan(out[n_batches:]).all()  # only the batch totals are written
+    assert out[:n_batches].sum() == pytest.approx(_fsum_hop_oracle(g), rel=1e-13, abs=1e-15)

@@ -20,14 +20,15 @@ Positive edge weights use :func:`dial_reuse_inverse_sums` (a bucket queue, label
 exact for any bucket width, started from the bounds given by the neighbours' rows) when the
 ratio of the longest edge to the bucket width keeps the ring of buckets small, and
 :func:`dijkstra_inverse_sums` (4-ary heap) otherwise. The hop metric uses bit-parallel BFS:
-:func:`msbfs_half_totals` for the all-pairs total, :func:`msbfs_inverse_sums` per source.
+:func:`hop_half_totals` for the all-pairs total (it relabels the graph and builds the CSR itself,
+in the same launch), :func:`msbfs_inverse_sums` per source.
 
 Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init` first.
 """
 
 import taichi as ti
 
-from .types import f64_1d, i32_1d, i32_2d, u64_1d, u64_2d
+from .types import f64_1d, i32_1d, i64_1d, u64_1d, u64_2d
 
 #: Outer-loop iterations per scratch row (matches the CPU backend's minimum chunk of 512).
 STRIDE = 512
@@ -36,10 +37,14 @@ STRIDE = 512
 WORDS = 4
 #: Sources per bit-parallel BFS batch.
 BATCH = 64 * WORDS
-#: u64 words per vertex in a batch of :func:`msbfs_half_totals`.
-HWORDS = 4
-#: Sources per batch of :func:`msbfs_half_totals`.
+#: u64 words per vertex in a batch of :func:`hop_half_totals` (8: one 64-byte vector per
+#: vertex; measured on the 1000-vertex RGG(0.14): about 1.8x faster than 4 words, 2 words and
+#: 16 words slower too: fewer, wider batches cut the per-vertex and per-level work).
+HWORDS = 8
+#: Sources per batch of :func:`hop_half_totals`.
 HBATCH = 64 * HWORDS
+#: A vertex's bits in :func:`hop_half_totals`: ``HWORDS`` u64 words in one vector.
+hvec_2d = ti.types.ndarray(dtype=ti.types.vector(HWORDS, ti.u64), ndim=2)
 #: Arity of the Dijkstra heap.
 ARITY = 4
 
@@ -435,41 +440,161 @@ def dial_reuse_inverse_sums(
                 out[i] = (part[0] + part[1]) + (part[2] + part[3])
 
 
-@ti.kernel
-def msbfs_half_totals(
-    indptr: i32_1d,
-    indices: i32_1d,
-    vis: u64_2d,
-    state: i32_2d,
-    out: f64_1d,
-):
-    """Hop metric, all ``n`` vertices as sources, totals only: bit-parallel multi-source BFS
-    counting every unordered pair once.
+#: Bits per coordinate of the Morton keys of :func:`hop_half_totals` (2 * 15 = 30-bit keys, so
+#: they fit a non-negative i32).
+KEY_BITS = 15
+#: Bits per pass of the radix sort of the Morton keys (3 passes cover the 30 bits).
+RADIX_BITS = 10
+#: Never (an activation level above any BFS depth).
+NEVER = 2**30
 
-    Batch ``b`` has the sources ``base = b * HBATCH .. base + cnt - 1`` (vertex ids). Its BFS
-    counts the targets ``v >= base`` only: ``v`` in the batch once per ordered pair, later
+
+def hop_work_size(n: int, m: int, n_slots: int) -> int:
+    """Length of the i32 ``work`` array of :func:`hop_half_totals` for ``n`` vertices, ``m``
+    edges and ``n_slots`` scratch rows (see its layout)."""
+    return 5 * n + 1 + (1 << RADIX_BITS) + 2 * m + 2 * n * n_slots
+
+
+@ti.func
+def _spread15(x):
+    """The low 15 bits of ``x`` (i32) with a zero bit inserted above each (Morton)."""
+    v = x & 0x7FFF
+    v = (v | (v << 8)) & 0x00FF00FF
+    v = (v | (v << 4)) & 0x0F0F0F0F
+    v = (v | (v << 2)) & 0x33333333
+    return (v | (v << 1)) & 0x55555555
+
+
+@ti.kernel
+def hop_half_totals(data: i64_1d, work: i32_1d, vis: hvec_2d, out: f64_1d):
+    """Hop metric, all ``n`` vertices as sources, totals only, from the graph itself: relabels
+    the vertices along a Morton curve, builds the CSR adjacency of the relabelled graph and
+    runs a bit-parallel multi-source BFS that counts every unordered pair once. One launch
+    with four arrays (each ndarray argument costs a launch about 20 us).
+
+    ``data`` (i64, read only): ``2 * n`` words of the points' float64 bits (x0, y0, x1, ...)
+    then ``2 * m`` edge endpoints (i0, j0, i1, ...), old labels. ``vis`` (shape
+    ``(n_slots, 2 * n)``, ``HWORDS`` u64 per entry) and ``work`` (i32, length
+    :func:`hop_work_size`): scratch, no initialisation needed. ``work`` holds, in order:
+    ``lab`` (n: new label of each old vertex), ``key`` and ``ord`` (n each: Morton keys and the
+    radix sort's order), ``tmp`` (n), ``cnt`` (``2 ** RADIX_BITS``), ``indptr`` (n + 1),
+    ``indices`` (2m), ``state`` (``n_slots * 2n``). ``out[b]`` (``b`` below the number of
+    batches) gets batch ``b``'s weighted sum of ``1 / d``; ``out[:n_batches].sum()`` is the
+    sum over ordered pairs. Nothing else of ``out`` is written.
+
+    Relabelling (serial; the result does not depend on it, only the speed: spatially near
+    vertices are near in memory and a batch of sources is spatially compact): the points'
+    bounding box is cut into ``2 ** KEY_BITS`` cells a side, a vertex's key interleaves its
+    cell's coordinates, and a stable LSD radix sort of the keys gives the new order (identity
+    when a coordinate is not finite). The CSR rows are filled by a counting sort (a row's
+    neighbours in increasing old edge order, irrelevant to the BFS).
+
+    BFS: batch ``b`` has the sources ``base = b * HBATCH .. base + cnt - 1`` (new labels). Its
+    BFS counts the targets ``v >= base`` only: ``v`` in the batch once per ordered pair, later
     vertices twice (the pair's other order); pairs with earlier vertices are counted by their
     batches. The BFS stops once every counted target is reached by every source of the batch
-    (or nothing new is reached). ``out[base]`` gets the batch's weighted sum of ``1 / d``, the
-    other entries 0, so ``out.sum()`` is the sum over ordered pairs.
-
-    Level ``L`` computes ``vis_L[v] = vis_{L-1}[v] | OR over neighbours y of vis_{L-1}[y]``
-    (sources that reach a neighbour within ``L - 1`` hops reach ``v`` within ``L``), with the
-    two halves of ``vis`` (shape ``(n_slots, 2 * n * HWORDS)``) alternating.
-    ``state[t, v]`` (shape ``(n_slots, n)``): 0 unreached (its buffers hold 0; skipped while no
-    neighbour is reached), 1 reached, 2 reached by every source of the batch in the newest
-    buffer, 3 in both (no longer touched). Neighbours' words are OR-ed without branches
-    (measured faster than skipping the unreached ones).
+    (or nothing new is reached). Level ``L`` computes
+    ``vis_L[v] = vis_{L-1}[v] | OR over neighbours y of vis_{L-1}[y]`` (sources that reach a
+    neighbour within ``L - 1`` hops reach ``v`` within ``L``), the two halves of ``vis[t]``
+    alternating; one ``HWORDS``-word vector per vertex, so a neighbour costs one index and
+    ``HWORDS`` loads from one address. ``state[t, v]``: 0 unreached (its buffers hold 0),
+    1 reached, 2 reached by every source of the batch in the newest buffer, 3 in both (no
+    longer touched); ``state[t, n + v]``: the first level at which an unreached ``v`` can be
+    reached (one more than the level its first neighbour was reached at; set by that
+    neighbour), so unreached vertices cost nothing until then.
     """
     n_slots = vis.shape[0]
-    n = vis.shape[1] // (2 * HWORDS)
-    nq = n * HWORDS
+    n = vis.shape[1] // 2
+    m = (data.shape[0] - 2 * n) // 2
+    nbk = 1 << RADIX_BITS
+    o_key = n
+    o_ord = 2 * n
+    o_tmp = 3 * n
+    o_cnt = 4 * n
+    o_ptr = o_cnt + nbk
+    o_idx = o_ptr + n + 1
+    o_st = o_idx + 2 * m
+    # ---- relabelling: Morton keys, stable LSD radix sort (serial) ----
+    ti.loop_config(serialize=True)
+    for _ in range(1):
+        finite = 1
+        lo_x = ti.math.inf
+        lo_y = ti.math.inf
+        hi_x = -ti.math.inf
+        hi_y = -ti.math.inf
+        for v in range(n):
+            x = ti.bit_cast(data[2 * v], ti.f64)
+            y = ti.bit_cast(data[2 * v + 1], ti.f64)
+            if not (ti.abs(x) < ti.math.inf and ti.abs(y) < ti.math.inf):  # also NaN
+                finite = 0
+            lo_x = ti.min(lo_x, x)
+            lo_y = ti.min(lo_y, y)
+            hi_x = ti.max(hi_x, x)
+            hi_y = ti.max(hi_y, y)
+        span = ti.max(hi_x - lo_x, hi_y - lo_y)
+        top = ti.cast((1 << KEY_BITS) - 1, ti.f64)
+        scale = 0.0
+        if finite == 1 and span > 0.0:
+            scale = top / span
+        for v in range(n):
+            k = 0
+            if scale > 0.0:
+                qx = ti.cast(ti.min((ti.bit_cast(data[2 * v], ti.f64) - lo_x) * scale, top), ti.i32)
+                qy = ti.cast(
+                    ti.min((ti.bit_cast(data[2 * v + 1], ti.f64) - lo_y) * scale, top), ti.i32
+                )
+                k = _spread15(qx) | (_spread15(qy) << 1)
+            work[o_key + v] = k
+            work[o_ord + v] = v
+        for p in ti.static(range(3)):
+            src_o = o_ord if p % 2 == 0 else o_tmp
+            dst_o = o_tmp if p % 2 == 0 else o_ord
+            shift = p * RADIX_BITS
+            for c in range(nbk):
+                work[o_cnt + c] = 0
+            for i in range(n):
+                c = (work[o_key + work[src_o + i]] >> shift) & (nbk - 1)
+                work[o_cnt + c] += 1
+            run = 0
+            for c in range(nbk):
+                here = work[o_cnt + c]
+                work[o_cnt + c] = run
+                run += here
+            for i in range(n):
+                v = work[src_o + i]
+                c = (work[o_key + v] >> shift) & (nbk - 1)
+                work[dst_o + work[o_cnt + c]] = v
+                work[o_cnt + c] += 1
+        for i in range(n):
+            work[work[o_tmp + i]] = i  # lab[old] = new (3 passes: the order ends in tmp)
+        # ---- CSR of the relabelled graph: counting sort of the 2m directed edges ----
+        for v in range(n + 1):
+            work[o_ptr + v] = 0
+        for e in range(m):
+            a = work[ti.cast(data[2 * n + 2 * e], ti.i32)]
+            b = work[ti.cast(data[2 * n + 2 * e + 1], ti.i32)]
+            work[o_ptr + a + 1] += 1
+            work[o_ptr + b + 1] += 1
+        for v in range(n):
+            work[o_ptr + v + 1] += work[o_ptr + v]
+        for v in range(n):
+            work[o_tmp + v] = work[o_ptr + v]  # fill position of each row
+        for e in range(m):
+            a = work[ti.cast(data[2 * n + 2 * e], ti.i32)]
+            b = work[ti.cast(data[2 * n + 2 * e + 1], ti.i32)]
+            work[o_idx + work[o_tmp + a]] = b
+            work[o_tmp + a] += 1
+            work[o_idx + work[o_tmp + b]] = a
+            work[o_tmp + b] += 1
+    # ---- the BFS batches, one scratch row per slot (see the module docstring) ----
     n_batches = (n + HBATCH - 1) // HBATCH
     one = ti.u64(1)
     zero = ti.u64(0)
+    zv = ti.Vector([zero] * HWORDS, dt=ti.u64)
     for it in range(n_slots * STRIDE):
         if it % STRIDE == 0:
             t = it // STRIDE
+            so = o_st + t * 2 * n  # state[t, .]; activation levels at so + n
             b = t
             while b < n_batches:
                 base = b * HBATCH
@@ -481,19 +606,25 @@ def msbfs_half_totals(
                         full[w] = ~zero
                     elif c > 0:
                         full[w] = (one << ti.u64(c)) - one
-                for q in range(2 * nq):
-                    vis[t, q] = zero
+                for q in range(2 * n):
+                    vis[t, q] = zv
                 for v in range(n):
-                    state[t, v] = 0
+                    work[so + v] = 0
+                    work[so + n + v] = NEVER
                 for j in range(cnt):
-                    q = (base + j) * HWORDS + j // 64
-                    bit = one << ti.u64(j % 64)
-                    vis[t, q] = bit
-                    vis[t, nq + q] = bit
-                    state[t, base + j] = 1
+                    s = base + j
+                    x = zv
+                    x[j // 64] = one << ti.u64(j % 64)
+                    vis[t, s] = x
+                    vis[t, n + s] = x
+                    work[so + s] = 1
+                for j in range(cnt):
+                    s = base + j
+                    for k in range(work[o_ptr + s], work[o_ptr + s + 1]):
+                        work[so + n + work[o_idx + k]] = 1
                 remaining = n - base  # counted targets not yet reached by every source
                 if cnt == 1:  # a lone source: reached by all at level 0
-                    state[t, base] = 3
+                    work[so + base] = 3
                     remaining -= 1
                 total = 0.0
                 d = 0
@@ -501,55 +632,45 @@ def msbfs_half_totals(
                 while active != 0 and remaining > 0:
                     d += 1
                     inv = 1.0 / d
-                    rd = ((d - 1) % 2) * nq  # buffer of level d - 1
-                    wr = (d % 2) * nq  # buffer of level d
+                    rd = ((d - 1) % 2) * n  # buffer of level d - 1
+                    wr = (d % 2) * n  # buffer of level d
                     active = 0
                     level = 0.0
                     for v in range(n):
-                        st = state[t, v]
+                        st = work[so + v]
                         if st == 3:
                             continue
-                        q = v * HWORDS
                         if st == 2:
-                            for w in ti.static(range(HWORDS)):
-                                vis[t, wr + q + w] = vis[t, rd + q + w]
-                            state[t, v] = 3
+                            vis[t, wr + v] = vis[t, rd + v]
+                            work[so + v] = 3
                             continue
-                        if st == 0:  # unreached: is a neighbour reached?
-                            seen = 0
-                            for k in range(indptr[v], indptr[v + 1]):
-                                seen |= state[t, indices[k]]
-                            if seen == 0:
-                                continue
-                        acc = ti.Vector([zero] * HWORDS, dt=ti.u64)
-                        old = ti.Vector([zero] * HWORDS, dt=ti.u64)
-                        for w in ti.static(range(HWORDS)):
-                            old[w] = vis[t, rd + q + w]
-                        for k in range(indptr[v], indptr[v + 1]):
-                            p = rd + indices[k] * HWORDS
-                            for w in ti.static(range(HWORDS)):
-                                acc[w] |= vis[t, p + w]
+                        if st == 0 and work[so + n + v] > d:
+                            continue
+                        old = vis[t, rd + v]
+                        acc = old
+                        for k in range(work[o_ptr + v], work[o_ptr + v + 1]):
+                            acc |= vis[t, rd + work[o_idx + k]]
+                        vis[t, wr + v] = acc
                         cntv = 0
                         done = 1
                         for w in ti.static(range(HWORDS)):
-                            x = acc[w] & ~old[w]
-                            nw_ = old[w] | x
-                            vis[t, wr + q + w] = nw_
-                            cntv += ti.cast(ti.math.popcnt(x), ti.i32)
-                            if nw_ != full[w]:
+                            cntv += ti.cast(ti.math.popcnt(acc[w] ^ old[w]), ti.i32)
+                            if acc[w] != full[w]:
                                 done = 0
                         if cntv > 0:
                             active = 1
-                            if st == 0:
-                                state[t, v] = 1
+                            if st == 0:  # first reached: its neighbours can be next level
+                                work[so + v] = 1
+                                for k in range(work[o_ptr + v], work[o_ptr + v + 1]):
+                                    u = work[o_idx + k]
+                                    if work[so + n + u] == NEVER:
+                                        work[so + n + u] = d + 1
                             if v >= base:
                                 level += cntv * (1.0 if v < base + cnt else 2.0)
                         if done == 1:
-                            state[t, v] = 2
+                            work[so + v] = 2
                             if v >= base:
                                 remaining -= 1
                     total += level * inv
-                out[base] = total
-                for j in range(1, cnt):
-                    out[base + j] = 0.0
+                out[b] = total
                 b += n_slots
