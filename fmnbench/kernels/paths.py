@@ -546,9 +546,9 @@ def hop_half_totals(data: i64_1d, work: i32_1d, vis: hvec_2d, out: f64_1d):
                 k = _spread15(qx) | (_spread15(qy) << 1)
             work[o_key + v] = k
             work[o_ord + v] = v
-        for p in ti.static(range(3)):
-            src_o = o_ord if p % 2 == 0 else o_tmp
-            dst_o = o_tmp if p % 2 == 0 else o_ord
+        for p in range(3):
+            src_o = o_ord + (p % 2) * n
+            dst_o = o_tmp - (p % 2) * n
             shift = p * RADIX_BITS
             for c in range(nbk):
                 work[o_cnt + c] = 0
