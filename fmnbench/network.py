@@ -621,9 +621,10 @@ def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
 
 def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
                      isolated: np.ndarray, leaves: np.ndarray | None = None):
-    """Number of components of the FMN before bridging, and a component label per vertex."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    """Number of components of the FMN before bridging, and a component label per vertex:
+    components of the box graph numbered in order of their smallest box (the numbering of
+    ``scipy.sparse.csgraph.connected_components``), by a union-find kernel."""
+    from .kernels import fmn as K
 
     n = len(tree.vertices)
     if n == 0:
@@ -631,10 +632,15 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
     if leaves is None:
         leaves = tree.leaves
     counts = tree.vertex_end[leaves] - tree.vertex_start[leaves]
-    e = np.concatenate([pairs.astype(np.int64), leaf_of[isolated]]) if len(isolated) else pairs
+    e = np.ascontiguousarray(pairs, dtype=np.int32).reshape(-1, 2)
+    if len(isolated):
+        e = np.concatenate([e, leaf_of[isolated].astype(np.int32)])
     b = tree.n_boxes
-    m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
-    _, box_label = connected_components(m, directed=False)
+    root = np.arange(b, dtype=np.int32)
+    if len(e):
+        K.union_roots(e, root)
+    is_root = root == np.arange(b, dtype=np.int32)
+    box_label = (np.cumsum(is_root) - 1)[root]
     held = np.bincount(box_label[leaves[counts > 0]], minlength=1) > 0
     return int(held.sum()), box_label[leaf_of]
 

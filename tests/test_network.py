@@ -285,3 +285,30 @@ def test_bridge_routes_agree_on_fmn_components(case):
     a = bridge_edges(work, labels, method="delaunay")
     b = bridge_edges(work, labels, method="pairs")
     assert sorted(map(tuple, a.tolist())) == sorted(map(tuple, b.tolist()))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_leaf_components_match_scipy_labels(seed):
+    # the union-find kernel numbers components like scipy's connected_components
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from fmnbench.network import _leaf_components
+
+    rng = np.random.default_rng(seed)
+    x = np.concatenate([rng.uniform(-1, 1, (300, 2)),
+                        0.01 * rng.normal(size=(200, 2)) + rng.uniform(-1, 1, 2)])
+    tree = fb.quadtree(x, leaf_size=3)
+    leaves = tree.leaves
+    leaf_of = tree.leaf_of_vertex().astype(np.int32)
+    # a random subset of the touching pairs, so that there are several components
+    pairs = tree.adjacent_leaf_pairs()
+    pairs = pairs[rng.random(len(pairs)) < 0.3].astype(np.int32)
+    isolated = rng.integers(0, len(x), (5, 2))
+    n_comp, label = _leaf_components(tree, leaf_of, pairs, isolated, leaves)
+    e = np.concatenate([pairs, leaf_of[isolated]])
+    b = tree.n_boxes
+    _, ref = connected_components(coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])),
+                                             shape=(b, b)), directed=False)
+    assert np.array_equal(label, ref[leaf_of])
+    assert n_comp == len(np.unique(ref[leaf_of])) > 1

@@ -221,3 +221,31 @@ def merge_rows(
             out[pos + k, 0] = u
             out[pos + k, 1] = ext_second[e0 + k]
             out_kind[pos + k] = ext_kind[e0 + k]
+
+
+@ti.func
+def _find(parent: ti.template(), a: ti.i32) -> ti.i32:
+    # path halving: every other node on the way up points to its grandparent
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+@ti.kernel
+def union_roots(pairs: i32_2d, parent: i32_1d):
+    """Union-find over the node pairs, on one thread: afterwards every node's ``parent``
+    is the smallest node of its component (a union links the larger root under the smaller
+    one, and the last loop points every node at its root). ``parent`` starts as the identity."""
+    ti.loop_config(serialize=True)
+    for e in range(pairs.shape[0]):
+        a = _find(parent, pairs[e, 0])
+        b = _find(parent, pairs[e, 1])
+        if a < b:
+            parent[b] = a
+        elif b < a:
+            parent[a] = b
+    # nodes in increasing order: a node's parent is smaller, so it is already final
+    ti.loop_config(serialize=True)
+    for i in range(parent.shape[0]):
+        parent[i] = parent[parent[i]]
