@@ -538,14 +538,21 @@ def adjacent_pairs(tree: QuadTree, adjacency: str = "touching") -> np.ndarray:
 def _held_touching_pairs(tree: QuadTree) -> np.ndarray:
     """``adjacent_pairs(tree)`` restricted to leaves that both hold vertices, as int32 (the
     same rows in the same order, built from the adjacency CSR without int64 copies)."""
-    nvb = tree.vertex_end - tree.vertex_start
-    ptr = tree.adjacent_ptr
+    from .kernels import fmn as K
+
+    nvb = np.ascontiguousarray(tree.vertex_end - tree.vertex_start, dtype=np.int32)
+    ptr = np.ascontiguousarray(tree.adjacent_ptr, dtype=np.int64)
     idx = tree.adjacent_idx
-    rows = np.repeat(np.arange(tree.n_boxes, dtype=np.int32), np.diff(ptr))
-    keep = (rows < idx) & (nvb[rows] > 0) & (nvb[idx] > 0)
-    pairs = np.empty((int(keep.sum()), 2), np.int32)
-    pairs[:, 0] = rows[keep]
-    pairs[:, 1] = idx[keep]
+    if len(idx) == 0:
+        return np.zeros((0, 2), np.int32)
+    idx = np.ascontiguousarray(idx, dtype=np.int32)
+    counts = np.empty(tree.n_boxes, np.int64)
+    dummy = np.zeros((1, 2), np.int32)
+    K.held_pairs(ptr, idx, nvb, 0, ptr, counts, dummy)
+    start = csr.offsets(counts)
+    pairs = np.empty((int(start[-1]), 2), np.int32)
+    if len(pairs):
+        K.held_pairs(ptr, idx, nvb, 1, start, counts, pairs)
     return pairs
 
 

@@ -312,3 +312,18 @@ def test_leaf_components_match_scipy_labels(seed):
                                              shape=(b, b)), directed=False)
     assert np.array_equal(label, ref[leaf_of])
     assert n_comp == len(np.unique(ref[leaf_of])) > 1
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_held_touching_pairs_are_adjacent_pairs_of_held_leaves(seed):
+    from fmnbench.network import _held_touching_pairs, adjacent_pairs
+
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-1, 1, (400, 2)) ** 3  # dense centre, empty-ish corners
+    tree = fb.quadtree(x, leaf_size=2, extra_points=rng.uniform(-1, 1, (300, 2)))
+    nvb = tree.vertex_end - tree.vertex_start
+    ref = adjacent_pairs(tree)
+    ref = ref[(nvb[ref[:, 0]] > 0) & (nvb[ref[:, 1]] > 0)]
+    got = _held_touching_pairs(tree)
+    assert got.dtype == np.int32 and np.array_equal(got, ref)
+    assert (nvb[tree.leaves] == 0).any()  # extra points make empty leaves: the filter acts

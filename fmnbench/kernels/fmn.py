@@ -249,3 +249,23 @@ def union_roots(pairs: i32_2d, parent: i32_1d):
     ti.loop_config(serialize=True)
     for i in range(parent.shape[0]):
         parent[i] = parent[parent[i]]
+
+
+@ti.kernel
+def held_pairs(ptr: i64_1d, idx: i32_1d, nvb: i32_1d, fill: ti.i32, start: i64_1d,
+               counts: i64_1d, out: i32_2d):
+    """Rows of the leaf adjacency CSR (``ptr``, ``idx``) as pairs (b, c) with b < c, both
+    leaves holding vertices (``nvb > 0``), in CSR order: ``fill == 0`` counts each row's
+    pairs into ``counts``, ``fill == 1`` writes them at ``out[start[b]:]``."""
+    for b in range(ptr.shape[0] - 1):
+        k = ti.i64(0)
+        if nvb[b] > 0:
+            for r in range(ptr[b], ptr[b + 1]):
+                c = idx[r]
+                if b < c and nvb[c] > 0:
+                    if fill:
+                        out[start[b] + k, 0] = b
+                        out[start[b] + k, 1] = c
+                    k += 1
+        if not fill:
+            counts[b] = k
