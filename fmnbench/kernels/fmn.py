@@ -260,12 +260,14 @@ def held_pairs(ptr: i64_1d, idx: i32_1d, nvb: i32_1d, fill: ti.i32, start: i64_1
     for b in range(ptr.shape[0] - 1):
         k = ti.i64(0)
         if nvb[b] > 0:
-            for r in range(ptr[b], ptr[b + 1]):
+            r = ptr[b]
+            while r < ptr[b + 1]:  # (an i64 range: a for loop would narrow it to i32)
                 c = idx[r]
                 if b < c and nvb[c] > 0:
                     if fill:
                         out[start[b] + k, 0] = b
                         out[start[b] + k, 1] = c
                     k += 1
+                r += 1
         if not fill:
             counts[b] = k
