@@ -9,7 +9,9 @@ Only the CPU backend is accepted (see :data:`CPU_ONLY`).
 
 from __future__ import annotations
 
+import ctypes
 import os
+import sys
 
 from .limits import check_threads
 
@@ -21,6 +23,11 @@ CPU_ONLY = (
 
 _settings = {"arch": "cpu", "threads": None}
 _initialised = False
+_heap_kept = False
+
+#: glibc's mallopt parameters (malloc.h).
+_M_TRIM_THRESHOLD = -1
+_M_MMAP_THRESHOLD = -3
 
 
 def configure(arch: str = "cpu", threads: int | None = None) -> None:
@@ -60,8 +67,37 @@ def ensure_init() -> None:
         kwargs["cpu_max_num_threads"] = threads
     if os.environ.get("FMNBENCH_OFFLINE_CACHE", "1") == "0":
         kwargs["offline_cache"] = False
+    keep_freed_memory()
     ti.init(**kwargs)
     _initialised = True
+
+
+def keep_freed_memory() -> bool:
+    """Ask glibc to serve large arrays from its heap and to keep freed memory there.
+
+    By default glibc maps every allocation above ~32 MB afresh and unmaps it when freed, so
+    each tree, FMM and FMN build page-faults its buffers in again (a fresh 540 MB edge list
+    costs ~60 ms of faults before any work, the same list reused from the heap ~1.5 ms); at
+    N = 1e7 that is a sizeable part of a warm build. Raising the mmap and trim thresholds
+    lets the repeated builds of a sweep, a motion run or a benchmark reuse their memory; the
+    price is that the process keeps its peak heap. Applied once, at Taichi's initialisation;
+    ``FMNBENCH_MALLOC_KEEP=0`` turns it off, and it is skipped where the C library is not
+    glibc. Returns whether it is in effect."""
+    global _heap_kept
+    if _heap_kept:
+        return True
+    if os.environ.get("FMNBENCH_MALLOC_KEEP", "1") == "0" or not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        libc.gnu_get_libc_version.restype = ctypes.c_char_p  # glibc only
+        if not libc.gnu_get_libc_version():
+            return False
+    except (OSError, AttributeError):
+        return False
+    _heap_kept = bool(libc.mallopt(_M_MMAP_THRESHOLD, 1 << 30)
+                      and libc.mallopt(_M_TRIM_THRESHOLD, (1 << 31) - 1))
+    return _heap_kept
 
 
 def _env_threads() -> int | None:

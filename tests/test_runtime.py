@@ -1,5 +1,7 @@
 """The one ti.init: only the CPU backend is accepted."""
 
+import os
+
 import pytest
 from click.testing import CliRunner
 
@@ -26,3 +28,18 @@ def test_cli_arch_is_cpu_only():
     res = CliRunner().invoke(cli, ["--arch", "cpu", "graph", "--help"])
     assert res.exit_code == 0, res.output
     assert "only cpu" in CliRunner().invoke(cli, ["--help"]).output
+
+
+@pytest.mark.parametrize("env, expect", [("1", "True"), ("0", "False")])
+def test_keep_freed_memory_switch(env, expect):
+    import platform
+    import subprocess
+    import sys
+
+    if not sys.platform.startswith("linux") or platform.libc_ver()[0] != "glibc":
+        pytest.skip("mallopt thresholds are a glibc feature")
+    code = "from fmnbench import runtime; print(runtime.keep_freed_memory())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "FMNBENCH_MALLOC_KEEP": env},
+                         check=True)
+    assert out.stdout.strip() == expect
