@@ -200,7 +200,69 @@ class QuadTree:
         }
 
 
+#: Below this many keys :func:`morton_sort` uses NumPy's sorts (as fast there as the radix
+#: kernels, whose launches and passes do not pay off; measured with bench/bench_sort.py).
+RADIX_MIN = 1 << 20
+#: Bits of the first (global) radix pass, at most: it splits the keys into up to
+#: ``2**RADIX_BITS`` buckets of about ``2**BUCKET_LOG2`` keys each, sorted in cache.
+RADIX_BITS = 11
+BUCKET_LOG2 = 12
+#: Buckets and sub-buckets of at most this many keys are insertion-sorted.
+INSERTION_MAX = 48
+#: Keys per chunk of the global pass (at least), and chunks (at most): each chunk counts and
+#: scatters its own keys, so the chunk loop spreads over the CPU threads.
+RADIX_CHUNK = 1 << 16
+RADIX_CHUNKS = 16
+
+
 def morton_argsort(keys: np.ndarray) -> np.ndarray:
+    """``np.argsort(keys, kind="stable")`` (int64) for uint64 keys (see :func:`morton_sort`)."""
+    return morton_sort(keys)[0]
+
+
+def morton_sort(keys: np.ndarray, radix_min: int | None = None):
+    """``(order, keys[order])`` with ``order = np.argsort(keys, kind="stable")`` (int64) for
+    uint64 keys (60-bit Morton keys, box keys).
+
+    From ``radix_min`` keys on (default :data:`RADIX_MIN`) a radix sort in Taichi
+    (:mod:`fmnbench.kernels.sort`) on the bits that differ between keys (``OR ^ AND``): one
+    stable counting pass, parallel over chunks, by the top (at most :data:`RADIX_BITS`) of
+    them splits the keys into buckets of about ``2**BUCKET_LOG2``; then each bucket, on one
+    thread and in cache, is split by its own top 8 differing bits and the pieces are
+    insertion-sorted (up to :data:`INSERTION_MAX` keys) or LSD-sorted by the bits that differ
+    within them (:func:`fmnbench.kernels.sort.sort_buckets`). Every step is stable, so ties
+    keep their input order. Below ``radix_min``: :func:`numpy_argsort`. Scratch besides the
+    two results: two int32 index arrays of ``len(keys)`` (the bucket pass borrows ``order``'s
+    memory for its keys).
+    """
+    keys = np.ascontiguousarray(keys, dtype=np.uint64)
+    n = len(keys)
+    if n < (RADIX_MIN if radix_min is None else max(int(radix_min), 2)):
+        order = numpy_argsort(keys)
+        return order, keys[order]
+    varying = int(np.bitwise_or.reduce(keys) ^ np.bitwise_and.reduce(keys))
+    if varying == 0:
+        return np.arange(n, dtype=np.int64), keys.copy()
+    check_count(n, "keys")
+    runtime.ensure_init()
+    from .kernels import sort as S
+
+    lo, hi = (varying & -varying).bit_length() - 1, varying.bit_length() - 1
+    bits = max(1, min(RADIX_BITS, hi - lo + 1, n.bit_length() - BUCKET_LOG2))
+    chunk = max(RADIX_CHUNK, -(-n // RADIX_CHUNKS))
+    n_chunks = -(-n // chunk)
+    hist = np.empty(max(n_chunks, 512) << bits, np.int32)
+    sorted_keys, order = np.empty(n, np.uint64), np.empty(n, np.int64)
+    idx, tmp_idx = np.empty(n, np.int32), np.empty(n, np.int32)
+    S.radix_pass(keys, order, 1, hi + 1 - bits, bits, chunk, hist, sorted_keys, idx)
+    # after the pass the last chunk's slots are the ends of the buckets
+    ends = hist[(n_chunks - 1) << bits : n_chunks << bits].copy()
+    S.sort_buckets(ends, 8, INSERTION_MAX, sorted_keys, idx, order.view(np.uint64), tmp_idx,
+                   hist, order)
+    return order, sorted_keys
+
+
+def numpy_argsort(keys: np.ndarray) -> np.ndarray:
     """``np.argsort(keys, kind="stable")`` for 60-bit Morton keys, about 3x faster.
 
     Two stable 16-bit radix passes (numpy sorts 16-bit integers by radix) order the keys by
@@ -371,8 +433,7 @@ def _raw_keys(K, wv, we, root):
 
 def _sorted(keys):
     """``(order, keys[order])``: the stable Morton order and the sorted keys."""
-    order = morton_argsort(keys)
-    return order, np.ascontiguousarray(keys[order])
+    return morton_sort(keys)
 
 
 def _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eorder, boxes,

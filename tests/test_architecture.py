@@ -20,7 +20,7 @@ LAYERS = (
      "fmnbench.graph", "fmnbench.csr", "fmnbench.seeds", "fmnbench.stats", "fmnbench.linkstats",
      "fmnbench.trialdata", "fmnbench.io", "fmnbench.results", "fmnbench.executors",
      "fmnbench.configs"),
-    ("fmnbench.kernels",),
+    ("fmnbench.kernels", "fmnbench.kernels.sort"),
     ("fmnbench.tree", "fmnbench.tree_incremental"),
     ("fmnbench.baselines",),
     ("fmnbench.multipole", "fmnbench.network"),
