@@ -200,9 +200,10 @@ class QuadTree:
         }
 
 
-#: Below this many keys :func:`morton_sort` uses NumPy's sorts (as fast there as the radix
-#: kernels, whose launches and passes do not pay off; measured with bench/bench_sort.py).
-RADIX_MIN = 1 << 20
+#: Below this many keys :func:`morton_sort` uses NumPy's sorts: bench/bench_sort.py puts the
+#: crossover near 3e5 point keys (box keys, nearly sorted runs that NumPy's timsort merges
+#: fast, a little higher); from 1e6 on the radix kernels are clearly faster.
+RADIX_MIN = 1 << 19
 #: Bits of the first (global) radix pass, at most: it splits the keys into up to
 #: ``2**RADIX_BITS`` buckets of about ``2**BUCKET_LOG2`` keys each, sorted in cache.
 RADIX_BITS = 11

@@ -34,12 +34,12 @@ def radix_pass(
     dst_keys: u64_1d,
     dst_idx: idx_1d,
 ):
-    """One stable pass by the digit ``(key >> shift) & (2**bits - 1)``: ``dst_keys`` gets
-    ``src_keys`` in digit order, ties in input order, and ``dst_idx`` the matching entries of
+    """One stable pass over n >= 1 keys by the digit ``(key >> shift) & (2**bits - 1)``:
+    ``dst_keys`` gets ``src_keys`` in digit order, ties in input order, ``dst_idx`` the entries of
     ``src_idx`` (with ``first`` != 0, the input positions 0..n-1 instead: ``src_idx`` is not
     read). ``hist`` holds at least ``ceil(n / chunk) * 2**bits`` int32 (scratch)."""
     n = src_keys.shape[0]
-    n_chunks = (n + chunk - 1) // chunk
+    n_chunks = (n - 1) // chunk + 1  # n >= 1; no int32 overflow up to n = 2**31 - 1
     radix = 1 << bits
     mask = ti.cast(radix - 1, ti.u64)
     sh = ti.cast(shift, ti.u64)
@@ -48,7 +48,7 @@ def radix_pass(
         base = c * radix
         for d in range(radix):
             hist[base + d] = 0
-        for i in range(c * chunk, ti.min(c * chunk + chunk, n)):
+        for i in range(c * chunk, c * chunk + ti.min(chunk, n - c * chunk)):
             j = base + ti.cast((src_keys[i] >> sh) & mask, ti.i32)
             hist[j] = hist[j] + 1
     ti.loop_config(serialize=True)
@@ -63,7 +63,7 @@ def radix_pass(
     ti.loop_config(block_dim=1)
     for c in range(n_chunks):
         base = c * radix
-        for i in range(c * chunk, ti.min(c * chunk + chunk, n)):
+        for i in range(c * chunk, c * chunk + ti.min(chunk, n - c * chunk)):
             k = src_keys[i]
             j = base + ti.cast((k >> sh) & mask, ti.i32)
             p = hist[j]
