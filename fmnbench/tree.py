@@ -390,34 +390,27 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     # level by level, so a stable sort by the padded key alone puts an ancestor (same padded
     # key as its first descendants) before them.
     full = prefix << (2 * (MAX_LEVEL - level_arr)).astype(np.uint64)
-    order = morton_argsort(full)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.size)
-    parent = np.where(parent_bfs[order] >= 0, rank[np.maximum(parent_bfs[order], 0)], -1)
-    ch = children_bfs[order]
-    children = np.where(ch >= 0, rank[np.maximum(ch, 0)], -1).astype(np.int32)
-    level_arr = level_arr[order]
-    # Subtree sizes bottom-up, deepest level first.
-    size = np.ones(order.size, np.int64)
-    for lev in range(int(level_arr.max()), 0, -1):
-        sel = np.flatnonzero(level_arr == lev)
-        np.add.at(size, parent[sel], size[sel])
-    skip = (np.arange(order.size) + size).astype(np.int32)
+    order = np.ascontiguousarray(morton_argsort(full), dtype=np.int64)
+    nb = order.size
+    boxes = {"level": np.empty(nb, np.int32), "ix": np.empty(nb, np.int64),
+             "iy": np.empty(nb, np.int64), "parent": np.empty(nb, np.int32),
+             "children": np.empty((nb, 4), np.int32), "skip": np.empty(nb, np.int32),
+             "vertex_start": np.empty(nb, np.int32), "vertex_end": np.empty(nb, np.int32),
+             "extra_start": np.empty(nb, np.int32), "extra_end": np.empty(nb, np.int32)}
+    K.preorder_boxes(order, np.empty(nb, np.int64), np.ascontiguousarray(level_arr, np.int32),
+                     ix, iy, parent_bfs, np.ascontiguousarray(children_bfs, np.int64),
+                     np.ascontiguousarray(vrange), np.ascontiguousarray(erange),
+                     boxes["level"], boxes["ix"], boxes["iy"], boxes["parent"],
+                     boxes["children"], boxes["vertex_start"], boxes["vertex_end"],
+                     boxes["extra_start"], boxes["extra_end"], boxes["skip"])
     t4 = time.perf_counter()
 
-    level_arr = np.ascontiguousarray(level_arr, dtype=np.int32)
-    ix, iy = np.ascontiguousarray(ix[order]), np.ascontiguousarray(iy[order])
-    adjacent_ptr, adjacent_idx = _adjacency(K, level_arr, ix, iy, children, skip)
+    adjacent_ptr, adjacent_idx = _adjacency(K, boxes["level"], boxes["ix"], boxes["iy"],
+                                            boxes["children"], boxes["skip"])
     t5 = time.perf_counter()
     timings = {"keys": t1 - t0, "sort": t2 - t1, "split": t3 - t2, "order": t4 - t3,
                "adjacency": t5 - t4, "total": t5 - t0}
-    boxes = {"level": level_arr, "ix": ix, "iy": iy, "parent": parent.astype(np.int32),
-             "children": children, "skip": skip,
-             "vertex_start": np.ascontiguousarray(vrange[order, 0]),
-             "vertex_end": np.ascontiguousarray(vrange[order, 1]),
-             "extra_start": np.ascontiguousarray(erange[order, 0]),
-             "extra_end": np.ascontiguousarray(erange[order, 1]),
-             "adjacent_ptr": adjacent_ptr, "adjacent_idx": adjacent_idx}
+    boxes["adjacent_ptr"], boxes["adjacent_idx"] = adjacent_ptr, adjacent_idx
     return _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eorder,
                  boxes, timings)
 

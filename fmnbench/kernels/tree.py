@@ -199,6 +199,45 @@ def emit_children(
                     k += 1
 
 
+@ti.kernel
+def preorder_boxes(order: i64_1d, rank: i64_1d, level_bfs: i32_1d, ix_bfs: i64_1d,
+                   iy_bfs: i64_1d, parent_bfs: i64_1d, children_bfs: i64_2d, vrange: i32_2d,
+                   erange: i32_2d, level: i32_1d, ix: i64_1d, iy: i64_1d, parent: i32_1d,
+                   children: i32_2d, vstart: i32_1d, vend: i32_1d, estart: i32_1d,
+                   eend: i32_1d, skip: i32_1d):
+    """The breadth-first boxes renumbered in pre-order (``order[i]``: the breadth-first id
+    of pre-order box i): every per-box array gathered, parent and child ids mapped through
+    ``rank`` (the inverse of ``order``), and ``skip[i]`` = i + the size of i's subtree."""
+    for i in range(order.shape[0]):
+        rank[order[i]] = i
+    for i in range(order.shape[0]):
+        o = order[i]
+        level[i] = level_bfs[o]
+        ix[i] = ix_bfs[o]
+        iy[i] = iy_bfs[o]
+        p = parent_bfs[o]
+        parent[i] = -1
+        if p >= 0:
+            parent[i] = ti.cast(rank[p], ti.i32)
+        for q in ti.static(range(4)):
+            c = children_bfs[o, q]
+            children[i, q] = -1
+            if c >= 0:
+                children[i, q] = ti.cast(rank[c], ti.i32)
+        vstart[i] = vrange[o, 0]
+        vend[i] = vrange[o, 1]
+        estart[i] = erange[o, 0]
+        eend[i] = erange[o, 1]
+        skip[i] = 1
+    # subtree sizes: in reverse pre-order every child comes before its parent
+    ti.loop_config(serialize=True)
+    for k in range(order.shape[0] - 1):
+        i = order.shape[0] - 1 - k
+        skip[parent[i]] += skip[i]
+    for i in range(order.shape[0]):
+        skip[i] += i
+
+
 @ti.func
 def _touch(
     level: ti.template(), ix: ti.template(), iy: ti.template(), a: ti.i32, b: ti.i32
