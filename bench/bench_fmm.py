@@ -13,7 +13,7 @@ kernels on cache-resident regular work (bench/roofline.py). The peers run in a v
 environment of their own (bench/peers.py builds ``.bench-peers/`` once: fmm2dpy needs
 numpy < 2; skipped with a message when it cannot be built); each peer run is followed by one of
 ours, so both see the same machine load, and the speedup is the ratio of their medians. Ours
-builds its tree with its own leaf size (``fmm_leaf_size``, 40 at eps = 0.5e-6); the peers use
+builds its tree with its own leaf size (``fmm_leaf_size``, 32 at eps = 0.5e-6); the peers use
 FMMLIB2D's table (15), so ours is also timed on that leaf size and that ratio printed too. Set
 FMNBENCH_OFFLINE_CACHE=0 for a compile time without Taichi's on-disk kernel cache.
 """

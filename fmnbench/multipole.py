@@ -75,22 +75,23 @@ def nterms(eps: float) -> int:
 
 
 #: The FMM's own leaf size is about this many points per expansion term (see fmm_leaf_size).
-FMM_LEAF_PER_TERM = 2
+FMM_LEAF_PER_TERM = 1.6
 FMM_LEAF_MAX = 64
 
 
 def fmm_leaf_size(p: int) -> int:
     """Leaf size of the tree :func:`fmm` builds for itself at expansion order ``p``:
-    ``min(2 (p + 1), 64)`` (40 at p = 19, eps = 0.5e-6).
+    ``min(round(1.6 (p + 1)), 64)`` (32 at p = 19, eps = 0.5e-6).
 
-    A departure from FMMLIB2D's precision table (15 at eps = 0.5e-6), which the FMN keeps: a
-    leaf of n points splits when its direct sum (about 9 n^2 pairs with its neighbours) costs
-    more than what splitting adds, about 4 x 27 M2L translations of ~p^2 operations each, so
-    the break-even n grows like p; with this machine's kernel rates (bench/roofline.py: one
-    M2L at p = 19 costs ~66 P2P pairs) it is ~2 (p + 1). At N = 1e6 uniform points this makes
-    the FMM ~1.8x faster than with the table's leaf size, at the same accuracy or better (more
-    pairs are summed directly)."""
-    return int(min(FMM_LEAF_PER_TERM * (int(p) + 1), FMM_LEAF_MAX))
+    A departure from FMMLIB2D's precision table (15 at eps = 0.5e-6), which the FMN keeps. A
+    leaf of n points costs about 9 n^2 direct pairs with its neighbours; split, its children
+    cost 9 n^2 / 4 pairs plus about 4 x 27 M2L translations, so splitting pays above
+    n ~ 4 sqrt(c_M2L / c_pair): with this machine's kernel rates (bench/roofline.py: one M2L
+    at p = 19 costs ~66 P2P pairs) that is ~32, and it grows like p because an M2L costs
+    ~p^2. Measured (uniform points, eps 0.5e-6): at N = 1e6 the FMM takes ~2.5x less time
+    than with the table's 15, and at 3e6 and 1e7 leaf sizes 20-40 are within noise of each
+    other; accuracy is the same or better (more pairs are summed directly)."""
+    return int(min(round(FMM_LEAF_PER_TERM * (int(p) + 1)), FMM_LEAF_MAX))
 
 
 def _binomials(n: int) -> np.ndarray:

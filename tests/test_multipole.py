@@ -172,7 +172,7 @@ def test_prebuilt_tree_self_and_mismatch():
     np.testing.assert_allclose(a.potential, b.potential, rtol=1e-13)
     # by default the FMM builds its own tree with its own leaf size: same sums to eps
     c = F.fmm(x, q, return_tree=True)
-    assert c.tree.leaf_size == F.fmm_leaf_size(c.p) == 40 != tree.leaf_size
+    assert c.tree.leaf_size == F.fmm_leaf_size(c.p) == 32 != tree.leaf_size
     pd, _ = F.direct(x, q)
     assert _rel(c.potential, pd) < 0.5e-6 and _rel(a.potential, pd) < 0.5e-6
     with pytest.raises(ValueError, match="tree"):
@@ -317,7 +317,7 @@ def test_warm_calls_do_not_recompile():
 
 
 def test_fmm_leaf_size_rule():
-    # about two points per expansion term, capped: the FMM's own tree, not FMMLIB2D's table
-    assert [F.fmm_leaf_size(p) for p in (2, 10, 19, 31, 40)] == [6, 22, 40, 64, 64]
+    # about 1.6 points per expansion term, capped: the FMM's own tree, not FMMLIB2D's table
+    assert [F.fmm_leaf_size(p) for p in (2, 10, 19, 31, 40)] == [5, 18, 32, 51, 64]
     plan = F.plan(np.random.default_rng(0).uniform(-1, 1, (500, 2)), np.ones(500), eps=0.5e-3)
     assert plan.tree.leaf_size == F.fmm_leaf_size(F.nterms(0.5e-3))
