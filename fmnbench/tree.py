@@ -619,9 +619,64 @@ def _split_thresholds(previous: QuadTree, root_box, leaf_size: int, k: int):
 #: 13 in the scenario and uniform trees up to 1e6 points; a leaf with more is walked again).
 ADJ_SLOTS = 16
 
+#: :func:`_adjacency` runs consecutive levels holding together at most this many non-leaf
+#: boxes in one serial launch (a launch costs more than a small level's work).
+ADJACENCY_SERIAL_BOXES = 4096
+
 
 def _adjacency(K, level, ix, iy, children, skip):
-    """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty)."""
+    """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty), each
+    row in ascending box id, level by level from the colleague rows
+    (:func:`fmnbench.kernels.adjacency.adjacency_level`): a leaf's touching leaves are its
+    leaf colleagues, the coarser leaves touching it and the finer ones in its non-leaf
+    colleagues' subtrees. Rows go to ``ADJ_SLOTS`` fixed slots per box; the few leaves with
+    more neighbours are walked again (from the root, :func:`leaf_rows`' kernel) straight
+    into their final rows. Identical to :func:`_adjacency_walk`."""
+    from .kernels import adjacency as A
+
+    n_boxes = len(level)
+    if n_boxes == 1:
+        return np.zeros(2, np.int64), np.zeros(0, np.int32)
+    is_leaf = skip == np.arange(1, n_boxes + 1, dtype=skip.dtype)  # no box below
+    inner = np.flatnonzero(~is_leaf)
+    inner_level = level[inner].astype(np.uint8)
+    by_level = np.argsort(inner_level, kind="stable")  # a radix sort: parents first
+    ids = np.ascontiguousarray(inner[by_level], dtype=np.int32)
+    bounds = np.searchsorted(inner_level[by_level], np.arange(int(inner_level.max()) + 2))
+    leaves = np.flatnonzero(is_leaf).astype(np.int32)
+    row = np.empty(n_boxes, np.int32)  # a box's row in the tables, or a leaf's slot row
+    row[ids] = np.arange(len(ids), dtype=np.int32)
+    row[leaves] = np.arange(len(leaves), dtype=np.int32)
+    col = np.empty((len(ids), 9), np.int32)
+    coarse = np.empty((len(ids), A.COARSE_MAX), np.int32)
+    col[0], coarse[0] = -1, -1  # the root's: itself alone
+    col[0, 4] = 0
+    C = ADJ_SLOTS
+    counts = np.zeros(n_boxes, np.int32)
+    slots = np.empty(len(leaves) * C, np.int32)
+    lo = 0
+    for lev in range(len(bounds) - 1):
+        hi = int(bounds[lev + 1])
+        if lev + 2 < len(bounds) and int(bounds[lev + 2]) - lo <= ADJACENCY_SERIAL_BOXES:
+            continue  # the next level joins this serial launch
+        if hi > lo:
+            A.adjacency_level(lo, hi, hi - lo <= ADJACENCY_SERIAL_BOXES, level, ix, iy, children,
+                              skip, row, col, coarse, C, counts, slots)
+        lo = hi
+    ptr = csr.offsets(counts)
+    out = np.empty(max(int(ptr[-1]), 1), np.int32)
+    A.compact_rows(leaves, slots, C, counts, ptr, out)
+    over = np.flatnonzero(counts > C).astype(np.int32)
+    if len(over):  # rare: those leaves again, straight into their final rows
+        K.adjacent_leaves(over, level, ix, iy, is_leaf.astype(np.int32), skip,
+                          np.ascontiguousarray(ptr[over]), 1, int(counts[over].max()),
+                          np.zeros(len(over), np.int32), out)
+    return ptr, out[: int(ptr[-1])]
+
+
+def _adjacency_walk(K, level, ix, iy, children, skip):
+    """:func:`_adjacency` by a walk from the root for every leaf (:func:`leaf_rows`): the
+    previous build, the reference it is tested against."""
     is_leaf = (children < 0).all(axis=1)
     leaves = np.flatnonzero(is_leaf).astype(np.int32)
     row_counts = np.zeros(len(level), np.int64)
