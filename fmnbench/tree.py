@@ -644,9 +644,13 @@ def _adjacency(K, level, ix, iy, children, skip):
     ids = np.ascontiguousarray(inner[by_level], dtype=np.int32)
     bounds = np.searchsorted(inner_level[by_level], np.arange(int(inner_level.max()) + 2))
     leaves = np.flatnonzero(is_leaf).astype(np.int32)
+    bits = np.packbits(is_leaf, bitorder="little")
+    leafbits = np.zeros((len(bits) + 3) // 4 * 4, np.uint8)  # bit b of word b // 32: leaf b
+    leafbits[: len(bits)] = bits
+    leafbits = leafbits.view("<i4").astype(np.int32, copy=False)
     row = np.empty(n_boxes, np.int32)  # a box's row in the tables, or a leaf's slot row
-    row[ids] = np.arange(len(ids), dtype=np.int32)
-    row[leaves] = np.arange(len(leaves), dtype=np.int32)
+    A.rank_rows(ids, row)
+    A.rank_rows(leaves, row)
     col = np.empty((len(ids), 9), np.int32)
     coarse = np.empty((len(ids), A.COARSE_MAX), np.int32)
     col[0], coarse[0] = -1, -1  # the root's: itself alone
@@ -661,7 +665,7 @@ def _adjacency(K, level, ix, iy, children, skip):
             continue  # the next level joins this serial launch
         if hi > lo:
             A.adjacency_level(lo, hi, hi - lo <= ADJACENCY_SERIAL_BOXES, level, ix, iy, children,
-                              skip, row, col, coarse, C, counts, slots)
+                              skip, leafbits, row, col, coarse, C, counts, slots)
         lo = hi
     ptr = csr.offsets(counts)
     out = np.empty(max(int(ptr[-1]), 1), np.int32)

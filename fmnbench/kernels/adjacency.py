@@ -36,6 +36,27 @@ def _touches(s: int, q: int) -> bool:
     return s != 4 and sx in (0, 2 * qx - 1) and sy in (0, 2 * qy - 1)
 
 
+#: The 8 neighbour cells (dx, dy) of a box; a sorting network for 8 values (19 exchanges).
+_CELLS = tuple((dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy)
+_SORT8 = ((0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7), (0, 1), (2, 3),
+          (4, 5), (6, 7), (2, 4), (3, 5), (1, 4), (3, 6), (1, 2), (3, 4), (5, 6))
+_BIG = 2**31 - 1
+
+
+def _cell(k: int, q: int):
+    """Neighbour cell k of child q of a box a: its place (gx, gy) on the 6 x 6 grid of the
+    children of a's colleagues and the slot of the colleague holding it (plain Python)."""
+    dx, dy = _CELLS[k]
+    gx, gy = 2 + (q & 1) + dx, 2 + (q >> 1) + dy
+    return gx, gy, (gx // 2) * 3 + gy // 2
+
+
+@ti.func
+def _leaf(leafbits: ti.template(), b: ti.i32) -> ti.i32:
+    # Bit b of the packed leaf flags (a small array that stays in cache, unlike ``skip``).
+    return (leafbits[b >> 5] >> (b & 31)) & 1
+
+
 @ti.func
 def _touch_extent(level: ti.template(), ix: ti.template(), iy: ti.template(), i: ti.i32,
                   x0: ti.i64, x1: ti.i64, y0: ti.i64, y1: ti.i64) -> ti.i32:
@@ -55,6 +76,7 @@ def adjacency_level(
     iy: i64_1d,
     children: i32_2d,
     skip: i32_1d,
+    leafbits: i32_1d,
     row: i32_1d,
     col: i32_2d,
     coarse: i32_2d,
@@ -80,7 +102,8 @@ def adjacency_level(
     for t in range(hi - lo):
         ra = lo + t  # box a's row
         # the children of a's colleagues on a 6 x 6 grid of a's children's level (a's own
-        # children at 2..3), and which colleagues are leaves
+        # children at 2..3; only the cells 1..4 next to those are set and read), and which
+        # colleagues are leaves
         g = ti.Matrix.zero(ti.i32, 6, 6)
         for u in ti.static(range(6)):
             for v in ti.static(range(6)):
@@ -89,13 +112,13 @@ def adjacency_level(
         for s in ti.static(range(9)):
             n = col[ra, s]
             if n >= 0:
-                none = 1
-                for q in ti.static(range(4)):
-                    c = children[n, q]
-                    g[2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1)] = c
-                    if c >= 0:
-                        none = 0
-                leafcol[s] = none
+                if _leaf(leafbits, n):
+                    leafcol[s] = 1
+                else:
+                    for q in ti.static(range(4)):
+                        gx, gy = ti.static(2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1))
+                        if ti.static(1 <= gx <= 4 and 1 <= gy <= 4):  # the cells used
+                            g[gx, gy] = children[n, q]
         for q in ti.static(range(4)):
             c = g[2 + (q & 1), 2 + (q >> 1)]
             if c >= 0:
@@ -105,7 +128,7 @@ def adjacency_level(
                 y0 = iy[c] << sc
                 y1 = (iy[c] + 1) << sc
                 rc = row[c]
-                if skip[c] > c + 1:  # not a leaf: its rows
+                if _leaf(leafbits, c) == 0:  # not a leaf: its rows
                     for dx in ti.static(range(3)):
                         for dy in ti.static(range(3)):
                             col[rc, dx * 3 + dy] = g[1 + (q & 1) + dx, 1 + (q >> 1) + dy]
@@ -125,59 +148,65 @@ def adjacency_level(
                     while k < COARSE_MAX:
                         coarse[rc, k] = -1
                         k += 1
-                else:  # a leaf: the sources of its row (at most 8), then the row
+                else:  # a leaf: its row
+                    # one source per neighbour cell of c (a same-level box, or the coarser
+                    # leaf holding the cell, or none: BIG), sorted; equal ones are one
                     src = ti.Vector.zero(ti.i32, 8)
-                    ns = 0
-                    for dx in ti.static(range(3)):
-                        for dy in ti.static(range(3)):
-                            if ti.static(dx != 1 or dy != 1):
-                                n = g[1 + (q & 1) + dx, 1 + (q >> 1) + dy]
-                                if n >= 0:
-                                    src[ns] = n
-                                    ns += 1
-                    for s in ti.static(range(9)):
-                        if ti.static(_touches(s, q)):
-                            if leafcol[s] and ns < 8:
-                                src[ns] = col[ra, s]
-                                ns += 1
-                    for m in range(COARSE_MAX):
-                        n = coarse[ra, m]
-                        if n < 0:
-                            break
-                        if _touch_extent(level, ix, iy, n, x0, x1, y0, y1) and ns < 8:
-                            src[ns] = n
-                            ns += 1
-                    for k in range(1, ns):  # ascending box id
-                        v = src[k]
-                        j = k
-                        while j > 0:
-                            if src[j - 1] > v:
-                                src[j] = src[j - 1]
-                                j -= 1
-                            else:
+                    for k in ti.static(range(8)):
+                        gx, gy, sl = ti.static(_cell(k, q))
+                        src[k] = g[gx, gy]
+                        if ti.static(sl != 4):
+                            if leafcol[sl]:
+                                src[k] = col[ra, sl]
+                        if src[k] < 0:
+                            src[k] = _BIG
+                    if coarse[ra, 0] >= 0:  # leaves coarser than a: in cells still free
+                        for m in range(COARSE_MAX):
+                            n = coarse[ra, m]
+                            if n < 0:
                                 break
-                        src[j] = v
+                            if _touch_extent(level, ix, iy, n, x0, x1, y0, y1):
+                                done = 0
+                                for k in ti.static(range(8)):
+                                    if done == 0 and src[k] == _BIG:
+                                        src[k] = n
+                                        done = 1
+                    for u, v in ti.static(_SORT8):
+                        lo_, hi_ = ti.min(src[u], src[v]), ti.max(src[u], src[v])
+                        src[u], src[v] = lo_, hi_
                     base = ti.cast(rc, ti.i64) * cap
                     cnt = 0
-                    for k in range(ns):
+                    prev = -1
+                    for k in range(8):
                         n = src[k]
-                        end = skip[n]
-                        if end == n + 1:
-                            if cnt < cap:
-                                slots[base + cnt] = n
-                            cnt += 1
-                        else:  # the leaves touching c in n's subtree, in pre-order
-                            i = n + 1
-                            while i < end:
-                                if _touch_extent(level, ix, iy, i, x0, x1, y0, y1):
-                                    if skip[i] == i + 1:
-                                        if cnt < cap:
-                                            slots[base + cnt] = i
-                                        cnt += 1
-                                    i += 1
-                                else:
-                                    i = skip[i]
+                        if n == _BIG:
+                            break
+                        if n != prev:
+                            prev = n
+                            if _leaf(leafbits, n):
+                                if cnt < cap:
+                                    slots[base + cnt] = n
+                                cnt += 1
+                            else:  # the leaves touching c in n's subtree, in pre-order
+                                i = n + 1
+                                end = skip[n]
+                                while i < end:
+                                    if _touch_extent(level, ix, iy, i, x0, x1, y0, y1):
+                                        if _leaf(leafbits, i):
+                                            if cnt < cap:
+                                                slots[base + cnt] = i
+                                            cnt += 1
+                                        i += 1
+                                    else:
+                                        i = skip[i]
                     counts[c] = cnt
+
+
+@ti.kernel
+def rank_rows(ids: i32_1d, row: i32_1d):
+    """``row[ids[t]] = t``."""
+    for t in range(ids.shape[0]):
+        row[ids[t]] = t
 
 
 @ti.kernel
