@@ -629,9 +629,10 @@ def _adjacency(K, level, ix, iy, children, skip):
     row in ascending box id, level by level from the colleague rows
     (:func:`fmnbench.kernels.adjacency.adjacency_level`): a leaf's touching leaves are its
     leaf colleagues, the coarser leaves touching it and the finer ones in its non-leaf
-    colleagues' subtrees. Rows go to ``ADJ_SLOTS`` fixed slots per box; the few leaves with
-    more neighbours are walked again (from the root, :func:`leaf_rows`' kernel) straight
-    into their final rows. Identical to :func:`_adjacency_walk`."""
+    colleagues' subtrees. The levels holding few non-leaf boxes share serial launches
+    (``ADJACENCY_SERIAL_BOXES``). Rows go to ``ADJ_SLOTS`` fixed slots per leaf; the few
+    leaves with more neighbours are walked again (from the root, :func:`leaf_rows`' kernel)
+    straight into their final rows. Identical to :func:`_adjacency_walk`."""
     from .kernels import adjacency as A
 
     n_boxes = len(level)
@@ -691,7 +692,8 @@ def _adjacency_walk(K, level, ix, iy, children, skip):
 
 def leaf_rows(K, leaves, level, ix, iy, is_leaf, skip):
     """``(counts, rows)``: the touching leaves of each of the leaves ``leaves`` (int32 box
-    ids, ``is_leaf`` an int32 flag per box), row after row, each row in box order.
+    ids, ``is_leaf`` an int32 flag per box), row after row, each row in box order, by a walk
+    from the root per leaf (for a few leaves, as in :mod:`fmnbench.tree_incremental`).
 
     One walk per leaf into ``ADJ_SLOTS`` fixed slots, then a second walk only for the leaves
     with more neighbours than that, instead of a count pass and a fill pass for all."""
