@@ -1,0 +1,223 @@
+"""Taichi kernels of the tree's leaf adjacency from colleague rows (no walk from the root).
+
+The colleague row of a box b (s = (dx + 1) * 3 + dy + 1) holds the box at b's level offset
+by (dx, dy) from b, or -1 (slot 4 is b itself); the colleagues of b's children are children
+of b's colleagues, so :func:`adjacency_level` works level by level from the parents: for
+each non-leaf box a, the children of a's colleagues on a 6 x 6 grid give the colleague rows
+of a's children by slot arithmetic, and the leaves touching each leaf child c of a are,
+exactly:
+
+* c's same-level colleagues that are leaves;
+* the coarser leaves touching c: a leaf colleague of a touching c (decided by slot and
+  quadrant alone), or one of the leaves coarser than a that touch a (a's ``coarse`` row)
+  that touches c;
+* the finer leaves touching c: they lie inside c's non-leaf colleagues, found by pruned
+  pre-order walks of those subtrees only.
+
+These "sources" (at most 8: each holds one of c's 8 same-level neighbour cells) are disjoint
+pre-order ranges, so visiting them in ascending box id gives the row in ascending box id,
+exactly the rows of :func:`fmnbench.kernels.tree.adjacent_leaves` (the walk from the root).
+"""
+
+# No "from __future__ import annotations": Taichi reads the annotations as objects.
+
+import taichi as ti
+
+from .lists import COARSE_MAX
+from .tree import MAX_LEVEL
+from .types import i32_1d, i32_2d, i64_1d
+
+
+def _touches(s: int, q: int) -> bool:
+    """Whether the colleague in slot s != 4 of a box touches the box's child q (plain Python,
+    for ``ti.static``)."""
+    sx, sy = s // 3 - 1, s % 3 - 1
+    qx, qy = q & 1, q >> 1
+    return s != 4 and sx in (0, 2 * qx - 1) and sy in (0, 2 * qy - 1)
+
+
+#: The 8 neighbour cells (dx, dy) of a box; a sorting network for 8 values (19 exchanges).
+_CELLS = tuple((dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy)
+_SORT8 = ((0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7), (0, 1), (2, 3),
+          (4, 5), (6, 7), (2, 4), (3, 5), (1, 4), (3, 6), (1, 2), (3, 4), (5, 6))
+_BIG = 2**31 - 1
+
+
+def _cell(k: int, q: int):
+    """Neighbour cell k of child q of a box a: its place (gx, gy) on the 6 x 6 grid of the
+    children of a's colleagues and the slot of the colleague holding it (plain Python)."""
+    dx, dy = _CELLS[k]
+    gx, gy = 2 + (q & 1) + dx, 2 + (q >> 1) + dy
+    return gx, gy, (gx // 2) * 3 + gy // 2
+
+
+@ti.func
+def _leaf(leafbits: ti.template(), b: ti.i32) -> ti.i32:
+    # Bit b of the packed leaf flags (a small array that stays in cache, unlike ``skip``).
+    return (leafbits[b >> 5] >> (b & 31)) & 1
+
+
+@ti.func
+def _touch_extent(level: ti.template(), ix: ti.template(), iy: ti.template(), i: ti.i32,
+                  x0: ti.i64, x1: ti.i64, y0: ti.i64, y1: ti.i64) -> ti.i32:
+    # Box i touches the closed square [x0, x1] x [y0, y1] (level-30 units): ``_touch``.
+    si = MAX_LEVEL - level[i]
+    return int((ix[i] << si) <= x1 and x0 <= ((ix[i] + 1) << si)
+               and (iy[i] << si) <= y1 and y0 <= ((iy[i] + 1) << si))
+
+
+@ti.kernel
+def adjacency_level(
+    lo: ti.i32,
+    hi: ti.i32,
+    serial: ti.template(),
+    level: i32_1d,
+    ix: i64_1d,
+    iy: i64_1d,
+    children: i32_2d,
+    skip: i32_1d,
+    leafbits: i32_1d,
+    row: i32_1d,
+    col: i32_2d,
+    coarse: i32_2d,
+    cap: ti.i32,
+    counts: i32_1d,
+    slots: i32_1d,
+):
+    """For the non-leaf boxes a of table rows lo..hi-1, whose rows are set: the rows of
+    their non-leaf children, and the touching leaves of their leaf children.
+
+    The tables have a row per non-leaf box, the boxes by level (parents first; the root in
+    row 0), ``row[b]`` the row of box b:
+    ``col[r]``, the box's colleague row; ``coarse[r]``, the leaves coarser than the box that
+    touch it (-1 padded, at most 8: each holds one of its neighbour cells). A leaf c, the
+    ``row[c]``-th leaf, gets ``counts[c]``, the number of leaves touching it, and the first
+    ``cap`` of them, in ascending box id, at ``slots[cap row[c]:]``.
+
+    With ``serial`` false, rows lo..hi-1 are one level, run in parallel; with ``serial`` true
+    they may span several levels, run in order on one thread so that small levels share one
+    launch."""
+    if ti.static(serial):
+        ti.loop_config(serialize=True)
+    for t in range(hi - lo):
+        ra = lo + t  # box a's row
+        # the children of a's colleagues on a 6 x 6 grid of a's children's level (a's own
+        # children at 2..3; only the cells 1..4 next to those are set and read), and which
+        # colleagues are leaves
+        g = ti.Matrix.zero(ti.i32, 6, 6)
+        for u in ti.static(range(6)):
+            for v in ti.static(range(6)):
+                g[u, v] = -1
+        leafcol = ti.Vector.zero(ti.i32, 9)
+        for s in ti.static(range(9)):
+            n = col[ra, s]
+            if n >= 0:
+                if _leaf(leafbits, n):
+                    leafcol[s] = 1
+                else:
+                    for q in ti.static(range(4)):
+                        gx, gy = ti.static(2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1))
+                        if ti.static(1 <= gx <= 4 and 1 <= gy <= 4):  # the cells used
+                            g[gx, gy] = children[n, q]
+        for q in ti.static(range(4)):
+            c = g[2 + (q & 1), 2 + (q >> 1)]
+            if c >= 0:
+                sc = MAX_LEVEL - level[c]
+                x0 = ix[c] << sc
+                x1 = (ix[c] + 1) << sc
+                y0 = iy[c] << sc
+                y1 = (iy[c] + 1) << sc
+                rc = row[c]
+                if _leaf(leafbits, c) == 0:  # not a leaf: its rows
+                    for dx in ti.static(range(3)):
+                        for dy in ti.static(range(3)):
+                            col[rc, dx * 3 + dy] = g[1 + (q & 1) + dx, 1 + (q >> 1) + dy]
+                    k = 0
+                    for s in ti.static(range(9)):
+                        if ti.static(_touches(s, q)):
+                            if leafcol[s]:
+                                coarse[rc, k] = col[ra, s]
+                                k += 1
+                    for m in range(COARSE_MAX):
+                        n = coarse[ra, m]
+                        if n < 0:
+                            break
+                        if _touch_extent(level, ix, iy, n, x0, x1, y0, y1):
+                            coarse[rc, k] = n
+                            k += 1
+                    while k < COARSE_MAX:
+                        coarse[rc, k] = -1
+                        k += 1
+                else:  # a leaf: its row
+                    # one source per neighbour cell of c (a same-level box, or the coarser
+                    # leaf holding the cell, or none: BIG), sorted; equal ones are one
+                    src = ti.Vector.zero(ti.i32, 8)
+                    for k in ti.static(range(8)):
+                        gx, gy, sl = ti.static(_cell(k, q))
+                        src[k] = g[gx, gy]
+                        if ti.static(sl != 4):
+                            if leafcol[sl]:
+                                src[k] = col[ra, sl]
+                        if src[k] < 0:
+                            src[k] = _BIG
+                    if coarse[ra, 0] >= 0:  # leaves coarser than a: in cells still free
+                        for m in range(COARSE_MAX):
+                            n = coarse[ra, m]
+                            if n < 0:
+                                break
+                            if _touch_extent(level, ix, iy, n, x0, x1, y0, y1):
+                                done = 0
+                                for k in ti.static(range(8)):
+                                    if done == 0 and src[k] == _BIG:
+                                        src[k] = n
+                                        done = 1
+                    for u, v in ti.static(_SORT8):
+                        lo_, hi_ = ti.min(src[u], src[v]), ti.max(src[u], src[v])
+                        src[u], src[v] = lo_, hi_
+                    base = ti.cast(rc, ti.i64) * cap
+                    cnt = 0
+                    prev = -1
+                    for k in range(8):
+                        n = src[k]
+                        if n == _BIG:
+                            break
+                        if n != prev:
+                            prev = n
+                            if _leaf(leafbits, n):
+                                if cnt < cap:
+                                    slots[base + cnt] = n
+                                cnt += 1
+                            else:  # the leaves touching c in n's subtree, in pre-order
+                                i = n + 1
+                                end = skip[n]
+                                while i < end:
+                                    if _touch_extent(level, ix, iy, i, x0, x1, y0, y1):
+                                        if _leaf(leafbits, i):
+                                            if cnt < cap:
+                                                slots[base + cnt] = i
+                                            cnt += 1
+                                        i += 1
+                                    else:
+                                        i = skip[i]
+                    counts[c] = cnt
+
+
+@ti.kernel
+def rank_rows(ids: i32_1d, row: i32_1d):
+    """``row[ids[t]] = t``."""
+    for t in range(ids.shape[0]):
+        row[ids[t]] = t
+
+
+@ti.kernel
+def compact_rows(leaves: i32_1d, slots: i32_1d, cap: ti.i32, counts: i32_1d, ptr: i64_1d,
+                 out: i32_1d):
+    """The fixed row ``slots[cap t:]`` of leaf b = leaves[t] (its ``counts[b]`` entries, when
+    they fit) to ``out[ptr[b]:]``."""
+    for t in range(leaves.shape[0]):
+        b = leaves[t]
+        n = counts[b]
+        if n <= cap:
+            base = ti.cast(t, ti.i64) * cap
+            for k in range(n):
+                out[ptr[b] + k] = slots[base + k]
