@@ -15,6 +15,9 @@ import taichi as ti
 from ..graph import Kind
 from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
 
+#: Vertices whose leaf mates :func:`merge_rows` touches ahead of merging their rows.
+PREFETCH = 16
+
 #: Kind code of the leaf-clique edges, a compile-time constant of :func:`merge_rows`.
 _CLIQUE = int(Kind.CLIQUE)
 
@@ -183,44 +186,59 @@ def merge_rows(
     ascending) with u's bucket of other edges (``ext_*``, insertion-sorted in place first:
     the bucket is u's alone). The rules give disjoint edge sets, so the merge meets no equal
     ids."""
-    for u in range(rows.shape[0]):
-        e0 = ti.cast(ext_ptr[u], ti.i32)
-        e1 = ti.cast(ext_ptr[u + 1], ti.i32)
-        for i in range(e0 + 1, e1):
-            v = ext_second[i]
-            k = ext_kind[i]
-            j = i - 1
-            while j >= e0 and ext_second[j] > v:
-                ext_second[j + 1] = ext_second[j]
-                ext_kind[j + 1] = ext_kind[j]
-                j -= 1
-            ext_second[j + 1] = v
-            ext_kind[j + 1] = k
-        m0 = rows[u, 1]
-        m1 = rows[u, 2]
-        pos = out_ptr[u]
-        # Merge while both lists have ids (buckets are short), then copy the rest of either
-        # in a plain loop: most of a row is the tail of the leaf mates.
-        while m0 < m1 and e0 < e1:
-            out[pos, 0] = u
-            if ids_sorted[m0] < ext_second[e0]:
-                out[pos, 1] = ids_sorted[m0]
-                out_kind[pos] = ti.i8(_CLIQUE)
-                m0 += 1
-            else:
-                out[pos, 1] = ext_second[e0]
-                out_kind[pos] = ext_kind[e0]
-                e0 += 1
-            pos += 1
-        for k in range(m1 - m0):
-            out[pos + k, 0] = u
-            out[pos + k, 1] = ids_sorted[m0 + k]
-            out_kind[pos + k] = ti.i8(_CLIQUE)
-        pos += ti.max(m1 - m0, 0)
-        for k in range(e1 - e0):
-            out[pos + k, 0] = u
-            out[pos + k, 1] = ext_second[e0 + k]
-            out_kind[pos + k] = ext_kind[e0 + k]
+    n = rows.shape[0]
+    for blk in range((n + PREFETCH - 1) // PREFETCH):
+        u0 = blk * PREFETCH
+        # The leaf mates lie in Morton order, the rows in id order: touch the next PREFETCH
+        # vertices' mates first, so their cache misses overlap instead of stalling one by one
+        # (the sum is only compared with an impossible value, so the loads are kept).
+        touched = ti.i64(0)
+        for l in ti.static(range(PREFETCH)):
+            u = ti.min(u0 + l, n - 1)
+            touched += ids_sorted[rows[u, 1] - 1]
+        if touched == -1:
+            out_kind[0] = ti.i8(_CLIQUE)
+        for l in range(PREFETCH):
+            u = u0 + l
+            if u >= n:
+                break
+            e0 = ti.cast(ext_ptr[u], ti.i32)
+            e1 = ti.cast(ext_ptr[u + 1], ti.i32)
+            for i in range(e0 + 1, e1):
+                v = ext_second[i]
+                k = ext_kind[i]
+                j = i - 1
+                while j >= e0 and ext_second[j] > v:
+                    ext_second[j + 1] = ext_second[j]
+                    ext_kind[j + 1] = ext_kind[j]
+                    j -= 1
+                ext_second[j + 1] = v
+                ext_kind[j + 1] = k
+            m0 = rows[u, 1]
+            m1 = rows[u, 2]
+            pos = out_ptr[u]
+            # Merge while both lists have ids (buckets are short), then copy the rest of
+            # either in a plain loop: most of a row is the tail of the leaf mates.
+            while m0 < m1 and e0 < e1:
+                out[pos, 0] = u
+                if ids_sorted[m0] < ext_second[e0]:
+                    out[pos, 1] = ids_sorted[m0]
+                    out_kind[pos] = ti.i8(_CLIQUE)
+                    m0 += 1
+                else:
+                    out[pos, 1] = ext_second[e0]
+                    out_kind[pos] = ext_kind[e0]
+                    e0 += 1
+                pos += 1
+            for k in range(m1 - m0):
+                out[pos + k, 0] = u
+                out[pos + k, 1] = ids_sorted[m0 + k]
+                out_kind[pos + k] = ti.i8(_CLIQUE)
+            pos += ti.max(m1 - m0, 0)
+            for k in range(e1 - e0):
+                out[pos + k, 0] = u
+                out[pos + k, 1] = ext_second[e0 + k]
+                out_kind[pos + k] = ext_kind[e0 + k]
 
 
 @ti.func
