@@ -79,21 +79,24 @@ def _check_canonical(points: np.ndarray, edges: np.ndarray, kinds: np.ndarray | 
         )
     if m == 0:
         return
-    lo, hi = int(edges.min()), int(edges.max())
+    i, j = edges[:, 0], edges[:, 1]
+    ordered = bool((i < j).all())
+    # with i < j in every row the smallest endpoint is a first one, the largest a second one
+    lo, hi = (int(i.min()), int(j.max())) if ordered else (int(edges.min()), int(edges.max()))
     if lo < 0 or hi >= n:
         raise ValueError(f"edge endpoints must lie in [0, {n}); got range [{lo}, {hi}]")
     if kinds is not None and (kinds.min() < 0 or kinds.max() >= len(Kind)):
         raise ValueError(f"kinds must be Kind codes 0..{len(Kind) - 1}")
-    i, j = edges[:, 0], edges[:, 1]
-    bad = np.flatnonzero(i >= j)
-    if bad.size:
+    if not ordered:
+        bad = np.flatnonzero(i >= j)
         raise ValueError(
             f"edges must have i < j; row {bad[0]} is {edges[bad[0]].tolist()} "
             "(Graph.from_edges canonicalises)"
         )
-    di, dj = np.diff(i), np.diff(j)
-    bad = np.flatnonzero((di < 0) | ((di == 0) & (dj <= 0)))
-    if bad.size:
+    # 0 <= i < j < n: the key i n + j orders rows lexicographically (n < 2^31, no overflow)
+    key = i * np.int64(n) + j
+    if not bool((key[1:] > key[:-1]).all()):
+        bad = np.flatnonzero(key[1:] <= key[:-1])
         raise ValueError(
             f"edges must be unique and sorted lexicographically; rows {bad[0]} and {bad[0] + 1} "
             f"are {edges[bad[0]].tolist()}, {edges[bad[0] + 1].tolist()} "

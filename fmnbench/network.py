@@ -746,35 +746,38 @@ def _bridge_pairs(points: np.ndarray, label: np.ndarray, n_comp: int) -> np.ndar
     order = np.argsort(label.astype(np.int16 if n_comp < 2**15 else np.int64), kind="stable")
     starts = np.concatenate([[0], np.cumsum(np.bincount(label, minlength=n_comp))[:-1]])
     members = np.split(order, starts[1:])
-    grouped = points[order]
+    grouped = _take_rows(points, order)
     lo = np.minimum.reduceat(grouped, starts, axis=0)
     hi = np.maximum.reduceat(grouped, starts, axis=0)
-    trees = {}
-
-    def tree(c):
-        if c not in trees:
-            part = grouped[starts[c]:starts[c] + len(members[c])]
-            trees[c] = cKDTree(part, balanced_tree=False, compact_nodes=False)
-        return trees[c]
 
     # Relative slack that covers the rounding of hypot, of the box gaps and of the k-d tree's
     # own distances: bounds are lowered by it, search radii raised.
     slack = 1e-9
 
+    def part(c):
+        return grouped[starts[c]:starts[c] + len(members[c])]
+
     def exact(c, d):
-        """The shortest edge (length, lower id, higher id) between components c and d."""
+        """The shortest edge (length, lower id, higher id) between components c and d.
+
+        Only points whose gap to the other component's box is within ``reach`` (the distance
+        of one pair, an upper bound) can be on it: the k-d tree holds only those of the larger
+        component, the queries come only from those of the smaller."""
         q, t = (c, d) if len(members[c]) <= len(members[d]) else (d, c)
-        pq = grouped[starts[q]:starts[q] + len(members[q])]
-        gap = _box_gap(pq, lo[t], hi[t])
-        d0, _ = tree(t).query(pq[np.argmin(gap)])
+        pq, pt = part(q), part(t)
+        gap_q = _box_gap(pq, lo[t], hi[t])
+        a = pq[np.argmin(gap_q)]
+        d0 = float(np.sqrt(np.min((pt[:, 0] - a[0]) ** 2 + (pt[:, 1] - a[1]) ** 2)))
         reach = d0 * (1 + slack) + 1e-300
-        near = np.flatnonzero(gap <= reach)
-        dist, _ = tree(t).query(pq[near], distance_upper_bound=reach * (1 + slack))
+        near_q = np.flatnonzero(gap_q <= reach)
+        near_t = np.flatnonzero(_box_gap(pt, lo[q], hi[q]) <= reach * (1 + slack))
+        tree = cKDTree(pt[near_t], balanced_tree=False, compact_nodes=False)
+        dist, _ = tree.query(pq[near_q], distance_upper_bound=reach * (1 + 2 * slack))
         best = dist.min()
-        near = near[dist <= best * (1 + slack)]
-        hits = tree(t).query_ball_point(pq[near], best * (1 + 4 * slack) + 1e-300)
+        near = near_q[dist <= best * (1 + slack)]
+        hits = tree.query_ball_point(pq[near], best * (1 + 4 * slack) + 1e-300)
         u = np.repeat(members[q][near], [len(h) for h in hits])
-        v = members[t][np.concatenate([np.asarray(h, np.int64) for h in hits])]
+        v = members[t][near_t[np.concatenate([np.asarray(h, np.int64) for h in hits])]]
         e = np.stack([np.minimum(u, v), np.maximum(u, v)], axis=1)
         length = _lengths(points, e)
         i = np.lexsort((e[:, 1], e[:, 0], length))[0]
