@@ -14,10 +14,8 @@ only the work differs:
   so their threshold is ``leaf_size``). The new boxes are merged into the surviving ones in
   pre-order by their keys; ``skip`` is one more binary search (the first box at or past the
   end of a box's key range).
-* *adjacency*: the touching-leaf rows of the leaves that are new (or were not leaves) and of
-  the kept leaves next to a leaf that appeared or disappeared are walked afresh
-  (:func:`fmnbench.tree.leaf_rows`); every other kept leaf has the same neighbours as before,
-  its previous row renumbered (the renumbering keeps box order, so the rows stay sorted).
+* *adjacency*: built afresh by the full build's level-by-level kernels, which are faster
+  than renumbering the previous rows and walking those near a change.
 """
 
 from __future__ import annotations
@@ -27,7 +25,7 @@ import time
 import numpy as np
 
 from . import csr
-from .tree import MAX_LEVEL, QuadTree, _raw_keys, _sorted, _tree, leaf_rows
+from .tree import MAX_LEVEL, QuadTree, _adjacency, _raw_keys, _sorted, _tree
 from .validate import INT32_MAX
 
 
@@ -193,42 +191,10 @@ def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root,
     skip = np.searchsorted(start, start + width).astype(np.int32)
     t4 = time.perf_counter()
 
-    # Adjacency: walk the rows of leaves that changed and of kept leaves next to a change.
-    is_leaf = skip == np.arange(1, nB + 1)
-    kept_leaf = np.zeros(nB, bool)  # a leaf now and a leaf before
-    kept_leaf[at_keep] = p_leaf[keep] & is_leaf[at_keep]
-    new_leaf = is_leaf & ~kept_leaf
-    gone = p_leaf.copy()  # leaves of the previous tree that are not leaves now
-    gone[keep[kept_leaf[at_keep]]] = False
-    gone_rows = _rows_of(P.adjacent_ptr, np.flatnonzero(gone))
-    near_gone = final[P.adjacent_idx[gone_rows]]
-    walk = np.zeros(nB, bool)
-    walk[new_leaf] = True
-    walk[near_gone[near_gone >= 0]] = True
-    walk &= is_leaf
-    is_leaf_i = is_leaf.astype(np.int32)
-    ids1 = np.flatnonzero(walk).astype(np.int32)
-    counts1, rows1 = leaf_rows(K, ids1, level, ix, iy, is_leaf_i, skip)
-    # kept leaves that touch a new leaf (found from the new leaves' rows: touching is mutual)
-    of_new = np.repeat(new_leaf[ids1], counts1)
-    more = np.zeros(nB, bool)
-    more[rows1[of_new]] = True
-    more &= ~walk
-    ids2 = np.flatnonzero(more).astype(np.int32)
-    counts2, rows2 = leaf_rows(K, ids2, level, ix, iy, is_leaf_i, skip)
-    walk |= more
-    copy = kept_leaf & ~walk  # same neighbours as before: the previous row, renumbered
-    copy_prev = keep[copy[at_keep]]
-    row_counts = np.zeros(nB, np.int64)
-    row_counts[ids1] = counts1
-    row_counts[ids2] = counts2
-    row_counts[final[copy_prev]] = np.diff(P.adjacent_ptr)[copy_prev]
-    ptr = csr.offsets(row_counts)
-    idx = np.empty(int(ptr[-1]), np.int32)
-    for ids, counts, rows in ((ids1, counts1, rows1), (ids2, counts2, rows2)):
-        idx[_rows_of(ptr, ids, counts)] = rows
-    src = _rows_of(P.adjacent_ptr, copy_prev)
-    idx[_rows_of(ptr, final[copy_prev])] = final[P.adjacent_idx[src]]
+    # Adjacency: the full build's level-by-level kernels. Renumbering the previous rows and
+    # walking only the rows near a change was measured slower than them (1e5 scenario
+    # robots: 6.2 vs 3.4 ms, 1e6: 38 vs 11 ms) once they stopped walking from the root.
+    ptr, idx = _adjacency(K, np.ascontiguousarray(level, np.int32), ix, iy, children, skip)
     t5 = time.perf_counter()
 
     timings = {"keys": t1 - t0, "sort": t2 - t1, "split": t3 - t2, "order": t4 - t3,
