@@ -235,9 +235,12 @@ def _dial_buckets(w: np.ndarray):
 
 #: Bytes of distance rows that :func:`_reuse_sums` keeps for reuse (all slots together).
 _REUSE_ROW_BYTES = 128 * 2**20
-#: Scratch rows per thread for :func:`_reuse_sums` (more slots balance the threads' loads but
-#: cut more neighbours off from the rows of their slot).
-_REUSE_SLOTS_PER_THREAD = 2
+#: Runs of sources in :func:`_reuse_sums`, whatever the thread count: a distance bounded
+#: through an earlier source's row rounds differently from the search's own sum, so the
+#: results depend on how the sources are cut into runs, and must not depend on the threads
+#: (serial, process and Dask sweeps give identical bits). Four runs keep 2 threads busy; more
+#: runs cut more neighbours off from the rows of their run.
+_REUSE_SLOTS = 4
 
 
 def _reuse_order(src: np.ndarray, points, slots: int) -> np.ndarray:
@@ -271,10 +274,8 @@ def _reuse_sums(paths, indptr, indices, w, src, n: int, dial, out: np.ndarray,
     vertices' points), and each source's search starts from the rows of its neighbours
     processed before it in its run."""
     nb, inv_delta = dial
-    threads = runtime.settings().get("threads") or os.cpu_count() or 1
     n_src = len(src)
-    slots = int(max(1, min(n_src, _REUSE_SLOTS_PER_THREAD * int(threads),
-                           _SCRATCH_BYTES // (16 * (n + nb)))))
+    slots = int(max(1, min(n_src, _REUSE_SLOTS, _SCRATCH_BYTES // (16 * (n + nb)))))
     perm = _reuse_order(src, points, slots)
     src = np.ascontiguousarray(src[perm], dtype=np.int32)
     # run t: positions ceil(t * n_src / slots) .. (the runs of _reuse_order)

@@ -304,12 +304,12 @@ def test_hop_total_coincident_points():
 
 
 @pytest.mark.parametrize("name, g", ADVERSARIAL, ids=[a for a, _ in ADVERSARIAL])
-@pytest.mark.parametrize("slots_per_thread", [1, 3])
+@pytest.mark.parametrize("slots", [1, 4, 7])
 @pytest.mark.parametrize("ring_bytes", [1, None])
-def test_euclidean_reuse_exact(name, g, slots_per_thread, ring_bytes, monkeypatch):
+def test_euclidean_reuse_exact(name, g, slots, ring_bytes, monkeypatch):
     """Searches started from the neighbours' rows give the networkx per-source sums, with one
-    or several runs per thread and with a ring of a single row (most neighbours' rows gone)."""
-    monkeypatch.setattr(M, "_REUSE_SLOTS_PER_THREAD", slots_per_thread)
+    or several runs and with a ring of a single row (most neighbours' rows gone)."""
+    monkeypatch.setattr(M, "_REUSE_SLOTS", slots)
     if ring_bytes is not None:
         monkeypatch.setattr(M, "_REUSE_ROW_BYTES", ring_bytes)
     if name not in _NX_SUMS:
@@ -494,3 +494,20 @@ def test_hop_kernel_builds_relabelled_csr(name):
     n_batches = -(-n // paths.HBATCH)
     assert np.isnan(out[n_batches:]).all()  # only the batch totals are written
     assert out[:n_batches].sum() == pytest.approx(_fsum_hop_oracle(g), rel=1e-13, abs=1e-15)
+
+
+def test_euclidean_sums_do_not_depend_on_the_thread_count(monkeypatch):
+    # the reuse search cuts the sources into runs; the runs (hence every bit of the result)
+    # must be the same for any thread count, or a Dask sweep (1 thread per worker) differs
+    # from a serial run
+    from fmnbench import runtime
+
+    rng = np.random.default_rng(4)
+    g = B.rgg(rng.uniform(-1, 1, (600, 2)), 0.16)
+    real = runtime.settings
+    out = []
+    for threads in (1, 2, 16):
+        monkeypatch.setattr(runtime, "settings",
+                            lambda t=threads: dict(real(), threads=t))
+        out.append(M.source_inverse_sums(g, "euclidean"))
+    assert all(np.array_equal(out[0], o) for o in out[1:])
