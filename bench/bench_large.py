@@ -3,11 +3,12 @@
     python bench/bench_large.py [--sizes 1e5,1e6,1e7] [--repeats 2] [--threads N]
 
 For each N: the first call (Taichi JIT or cache load at the smallest N) is dropped, then the
-warm median of ``--repeats`` calls of ``fb.quadtree(x)`` + ``fb.fmn(x, tree=...)`` (eps 0.5e-3,
-the FMN's defaults) and of ``fb.fmm(x, q, eps=0.5e-6)`` (its own tree), with their stage
-timings; then the log-log slopes over the sizes (least squares on the medians) and the peak
-RSS of the process. Targets (issue 13): at 1e7, tree + FMN <= 4 s, FMM <= 7 s, slopes <= 1.05,
-peak RSS <= 8 GB.
+warm median of ``--repeats`` (default 3) calls of ``fb.quadtree(x)`` + ``fb.fmn(x, tree=...)``
+(eps 0.5e-3, the FMN's defaults) and of ``fb.fmm(x, q, eps=0.5e-6)`` (its own tree), with
+their stage timings and every run's time (at 1e7 the first warm runs are slower: the process's
+heap is still growing, see ``fmnbench.runtime.keep_freed_memory``); then the log-log slopes
+over the sizes (least squares on the medians) and the peak RSS of the process. Targets
+(issue 13): at 1e7, tree + FMN <= 4 s, FMM <= 7 s, slopes <= 1.05, peak RSS <= 8 GB.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", default="1e5,1e6,1e7")
-    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
@@ -70,7 +71,9 @@ def main():
         fmm_t.append(statistics.median(v[0] for v in fmms))
         rows.append((f"{n:.0e}", f"{net_t[-1]:.3f}", f"{tt:.3f}", f"{ft:.3f}", f"{m}",
                      f"{fmm_t[-1]:.3f}"))
-        print(f"N={n:.0e}: tree stages {_fmt(tstages)}")
+        print(f"N={n:.0e}: runs (s): tree+FMN {[round(v[0], 3) for v in nets]}, "
+              f"FMM {[round(v[0], 3) for v in fmms]}")
+        print(f"          tree stages {_fmt(tstages)}")
         print(f"          FMN stages  {_fmt(fstages, skip=('tree', 'edges'))}")
         print(f"          FMM stages  {_fmt(fmms[fmid][1], skip=('total',))}", flush=True)
     print()
