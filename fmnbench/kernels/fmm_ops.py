@@ -138,6 +138,21 @@ def _sub_log_series(E: ti.template(), b: ti.i32, q: ti.f64, z: vec2, p: ti.i32):
         E[b, k] = E[b, k] - (q / k) * zk
 
 
+@ti.func
+def _sub_log_series_regs(er, ei, q: ti.f64, zr: ti.f64, zi: ti.f64, p: ti.template()):
+    """:func:`_sub_log_series` on an expansion held in registers (``er``, ``ei``: its real and
+    imaginary parts, vectors of p + 1), for a compile-time ``p``; returns them updated."""
+    kr = zr
+    ki = zi
+    for k in ti.static(range(1, p + 1)):
+        if ti.static(k > 1):
+            kr, ki = kr * zr - ki * zi, kr * zi + ki * zr
+        c = q / k
+        er[k] -= c * kr
+        ei[k] -= c * ki
+    return er, ei
+
+
 @ti.kernel
 def p2m(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq: f64_1d,
         center: f64_2d, side: f64_1d, p: ti.i32, M: c_2d):
@@ -172,14 +187,7 @@ def p2m_unrolled(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq:
             zi = (spts[j, 1] - cy) / r
             q = sq[j]
             mr[0] += q
-            kr = zr
-            ki = zi
-            for k in ti.static(range(1, p + 1)):
-                if ti.static(k > 1):
-                    kr, ki = kr * zr - ki * zi, kr * zi + ki * zr
-                c = q / k
-                mr[k] -= c * kr
-                mi[k] -= c * ki
+            mr, mi = _sub_log_series_regs(mr, mi, q, zr, zi, p)
         for k in ti.static(range(p + 1)):
             M[b, k] = vec2(mr[k], mi[k])
 
@@ -389,16 +397,8 @@ def p2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstar
                     q = sq[j]
                     d = yr * yr + yi * yi
                     lr[0] += q * 0.5 * ti.log(d)
-                    zr = r * (yr / d)  # z = r / y
-                    zi = r * (-yi / d)
-                    kr = zr
-                    ki = zi
-                    for k in ti.static(range(1, p + 1)):
-                        if ti.static(k > 1):
-                            kr, ki = kr * zr - ki * zi, kr * zi + ki * zr
-                        w = q / k
-                        lr[k] -= w * kr
-                        li[k] -= w * ki
+                    # z = r / y
+                    lr, li = _sub_log_series_regs(lr, li, q, r * (yr / d), r * (-yi / d), p)
         if not direct and ptr[t + 1] > ptr[t]:
             for k in ti.static(range(p + 1)):
                 L[b, k] = L[b, k] + vec2(lr[k], li[k])

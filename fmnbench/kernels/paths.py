@@ -50,6 +50,21 @@ ARITY = 4
 
 
 
+@ti.func
+def _batch_bits(cnt: ti.i32, words: ti.template()):
+    """The bit mask of a batch of ``cnt`` sources over ``words`` 64-bit words (bit s of word
+    w set for source 64 w + s < cnt)."""
+    zero = ti.u64(0)
+    full = ti.Vector([zero] * words, dt=ti.u64)
+    for w in ti.static(range(words)):
+        c = ti.min(64, ti.max(0, cnt - 64 * w))
+        if c == 64:
+            full[w] = ~zero
+        elif c > 0:
+            full[w] = (ti.u64(1) << ti.u64(c)) - ti.u64(1)
+    return full
+
+
 @ti.kernel
 def msbfs_inverse_sums(
     indptr: i32_1d,
@@ -85,13 +100,7 @@ def msbfs_inverse_sums(
             while b < n_batches:
                 base = b * BATCH
                 cnt = ti.min(BATCH, n_src - base)
-                full = ti.Vector([zero] * WORDS, dt=ti.u64)
-                for w in ti.static(range(WORDS)):
-                    c = ti.min(64, ti.max(0, cnt - 64 * w))
-                    if c == 64:
-                        full[w] = ~zero
-                    elif c > 0:
-                        full[w] = (one << ti.u64(c)) - one
+                full = _batch_bits(cnt, WORDS)
                 for q in range(n * WORDS):
                     vis[t, q] = zero
                     front[t, q] = zero
@@ -599,13 +608,7 @@ def hop_half_totals(data: i64_1d, work: i32_1d, vis: hvec_2d, out: f64_1d):
             while b < n_batches:
                 base = b * HBATCH
                 cnt = ti.min(HBATCH, n - base)
-                full = ti.Vector([zero] * HWORDS, dt=ti.u64)
-                for w in ti.static(range(HWORDS)):
-                    c = ti.min(64, ti.max(0, cnt - 64 * w))
-                    if c == 64:
-                        full[w] = ~zero
-                    elif c > 0:
-                        full[w] = (one << ti.u64(c)) - one
+                full = _batch_bits(cnt, HWORDS)
                 for q in range(2 * n):
                     vis[t, q] = zv
                 for v in range(n):
