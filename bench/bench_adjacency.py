@@ -1,4 +1,4 @@
-"""The tree's leaf adjacency from colleague rows (``fmnbench.tree._adjacency``) against the walk
+"""The tree's leaf adjacency from colleague rows (``fmnbench.tree.build._adjacency``) against the walk
 from the root for every leaf (``_adjacency_walk``, the previous build), interleaved in one run.
 
     python bench/bench_adjacency.py [--repeats 7] [--cases scenario1e5,uniform1e6,...]
@@ -25,7 +25,7 @@ from common import table  # noqa: E402
 
 
 def _case(name):
-    from fmnbench.scenario import load_scenario, scenario_robots
+    from fmnbench.motion.scenario import load_scenario, scenario_robots
 
     rng = np.random.default_rng(0)
     if name == "scenario1e5":
@@ -46,7 +46,7 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--cases", default="scenario1e5,uniform1e6,clustered1e6,uniform1e7")
     args = ap.parse_args(argv)
-    import fmnbench.tree as T
+    import fmnbench.tree.build as T
     from fmnbench.kernels import tree as K
 
     new, old = T._adjacency, T._adjacency_walk

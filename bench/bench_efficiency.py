@@ -61,7 +61,7 @@ def scipy_efficiency(graph, weighted):
 
 def heap_kernel_efficiency(graph):
     """Euclidean efficiency with the Dial kernel switched off (heap fallback)."""
-    from fmnbench import metrics
+    from fmnbench.metrics import path_efficiency as metrics
 
     saved = metrics._DIAL_MAX_BUCKETS
     metrics._DIAL_MAX_BUCKETS = 0
@@ -110,7 +110,9 @@ def main():
 
     import networkx as nx
 
-    from fmnbench import baselines, metrics, runtime
+    from fmnbench.core import runtime
+    from fmnbench.graphs import proximity as baselines
+    from fmnbench.metrics import path_efficiency as metrics
 
     rng = np.random.default_rng(np.random.SeedSequence(args.seed))
     pts = rng.uniform(-1.0, 1.0, (args.n, 2))

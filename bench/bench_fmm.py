@@ -30,8 +30,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fmnbench import multipole as F
-from fmnbench.tree import leaf_size_for_eps
+from fmnbench.multipole import driver as F
+from fmnbench.tree.build import leaf_size_for_eps
 
 
 def rel(a, b):

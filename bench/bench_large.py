@@ -6,7 +6,7 @@ For each N: the first call (Taichi JIT or cache load at the smallest N) is dropp
 warm median of ``--repeats`` (default 3) calls of ``fb.quadtree(x)`` + ``fb.fmn(x, tree=...)``
 (eps 0.5e-3, the FMN's defaults) and of ``fb.fmm(x, q, eps=0.5e-6)`` (its own tree), with
 their stage timings and every run's time (at 1e7 the first warm runs are slower: the process's
-heap is still growing, see ``fmnbench.runtime.keep_freed_memory``); then the log-log slopes
+heap is still growing, see ``fmnbench.core.runtime.keep_freed_memory``); then the log-log slopes
 over the sizes (least squares on the medians) and the peak RSS of the process. Targets
 (issue 13): at 1e7, tree + FMN <= 4 s, FMM <= 7 s, slopes <= 1.05, peak RSS <= 8 GB.
 """

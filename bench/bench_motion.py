@@ -41,11 +41,11 @@ def main():
     args = ap.parse_args()
 
     import fmnbench as fb
-    from fmnbench.baselines import gabriel
-    from fmnbench.linkstats import churn, edge_keys
-    from fmnbench.motion import MotionParams, Simulation
-    from fmnbench.network import fmn
-    from fmnbench.scenario import load_scenario, scenario_robots
+    from fmnbench.graphs.fmn_rules import fmn
+    from fmnbench.graphs.proximity import gabriel
+    from fmnbench.motion.linkstats import churn, edge_keys
+    from fmnbench.motion.scenario import load_scenario, scenario_robots
+    from fmnbench.motion.simulation import MotionParams, Simulation
 
     fb.configure(threads=args.threads)
     sc = load_scenario()

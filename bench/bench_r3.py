@@ -28,10 +28,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 from common import table  # noqa: E402
 
 import fmnbench as fb  # noqa: E402
-from fmnbench.config import CONFIG_DIR  # noqa: E402
-from fmnbench.domains import augment, induced  # noqa: E402
-from fmnbench.protection import edge_connectivity, min_mlu, uniform_demand  # noqa: E402
-from fmnbench.scenario import load_scenario  # noqa: E402
+from fmnbench.core.config import CONFIG_DIR  # noqa: E402
+from fmnbench.motion.scenario import load_scenario  # noqa: E402
+from fmnbench.routing.domains import augment, induced  # noqa: E402
+from fmnbench.routing.r3_plan import edge_connectivity, min_mlu, uniform_demand  # noqa: E402
 
 
 def protected(sub, F):

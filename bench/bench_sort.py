@@ -1,5 +1,5 @@
 """The tree's key sort: the radix kernels (:func:`fmnbench.tree.morton_sort`) against the
-NumPy path (:func:`fmnbench.tree.numpy_argsort` + the gather of the sorted keys, the sort of
+NumPy path (:func:`fmnbench.tree.build.numpy_argsort` + the gather of the sorted keys, the sort of
 the tree build before the kernels), in one run, interleaved.
 
     python bench/bench_sort.py [--sizes 1e3,1e4,1e5,1e6,1e7] [--repeats 5] [--seed 0]
@@ -45,10 +45,10 @@ def points(kind: str, n: int, rng) -> np.ndarray:
 
 
 def point_keys(x: np.ndarray) -> np.ndarray:
-    from fmnbench import runtime
+    from fmnbench.core import runtime
+    from fmnbench.core.validate import frame_and_box
     from fmnbench.kernels import tree as K
-    from fmnbench.tree import _fitted_root, _raw_keys
-    from fmnbench.validate import frame_and_box
+    from fmnbench.tree.build import _fitted_root, _raw_keys
 
     runtime.ensure_init()
     frame, lo, hi = frame_and_box(x, np.zeros((0, 2)))
@@ -58,7 +58,7 @@ def point_keys(x: np.ndarray) -> np.ndarray:
 def box_keys_of(tree) -> np.ndarray:
     """The padded box keys the tree build sorts for pre-order (in pre-order here; the build
     sorts them in level order: shuffled back to that order)."""
-    from fmnbench.tree import MAX_LEVEL
+    from fmnbench.tree.build import MAX_LEVEL
 
     lev = tree.level.astype(np.uint64)
     sh = np.uint64(MAX_LEVEL) - lev
@@ -76,14 +76,14 @@ def _spread(v: np.ndarray) -> np.ndarray:
 
 
 def old_sort(keys):
-    from fmnbench.tree import numpy_argsort
+    from fmnbench.tree.build import numpy_argsort
 
     order = numpy_argsort(keys)
     return order, np.ascontiguousarray(keys[order])
 
 
 def new_sort(keys):
-    from fmnbench.tree import morton_sort
+    from fmnbench.tree.build import morton_sort
 
     return morton_sort(keys, radix_min=2)
 
@@ -111,7 +111,7 @@ def main(argv=None):
     ap.add_argument("--tree-repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    import fmnbench.tree as T
+    import fmnbench.tree.build as T
     from fmnbench import quadtree
 
     sizes = [int(float(s)) for s in args.sizes.split(",") if s]

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from common import table  # noqa: E402
 
 import fmnbench as fb  # noqa: E402
-from fmnbench import metrics  # noqa: E402
+from fmnbench.metrics import path_efficiency as metrics  # noqa: E402
 
 
 def main():

@@ -6,7 +6,7 @@ are the points themselves with charges +-1 (potential and gradient at the source
 holds only the points. One warm-up call at N = 2000 first (compile / offline-cache load, printed
 apart), then --repeat calls per N; the medians are printed. Tree stages: keys, sort, split,
 order, adjacency (QuadTree.timings); FMM stages: FMMResult.timings; FMN stages: the graph's
-meta["timings"] (fmnbench.network, not owned by this script's author, timed only).
+meta["timings"] (fmnbench.graphs.fmn_rules, not owned by this script's author, timed only).
 
     python bench/bench_stages.py [--n 1e5,1e6,1e7] [--eps 0.5e-6] [--repeat 1]
 """
@@ -23,9 +23,9 @@ def peak_rss_gb():
 
 
 def one(n, eps, rng):
-    from fmnbench.multipole import fmm
-    from fmnbench.network import fmn
-    from fmnbench.tree import quadtree
+    from fmnbench.graphs.fmn_rules import fmn
+    from fmnbench.multipole.driver import fmm
+    from fmnbench.tree.build import quadtree
 
     pts = rng.uniform(-1.0, 1.0, (n, 2))
     q = rng.choice([-1.0, 1.0], n)

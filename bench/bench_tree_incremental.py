@@ -45,8 +45,8 @@ def _check_same(a, b):
 def step(x, prev_tree, prev_graph, extra, k, h, flip, rec, repeats=1):
     """Both builds and the FMNs on them, appended to ``rec``; returns the (identical) tree
     and the stable FMN."""
-    from fmnbench.network import fmn
-    from fmnbench.tree import stable_quadtree
+    from fmnbench.graphs.fmn_rules import fmn
+    from fmnbench.tree.stable import stable_quadtree
 
     out = {}
     for inc in ((True, False) if flip else (False, True)) * repeats:
@@ -71,7 +71,7 @@ def step(x, prev_tree, prev_graph, extra, k, h, flip, rec, repeats=1):
 
 def run_drift(n, args, rec):
     import fmnbench as fb
-    from fmnbench.network import DEFAULT_SPLIT_HYSTERESIS
+    from fmnbench.graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS
 
     rng = np.random.default_rng(np.random.SeedSequence([args.seed, n]))
     x = rng.uniform(-1, 1, (n, 2))
@@ -85,9 +85,9 @@ def run_drift(n, args, rec):
 
 
 def run_scenario(n, args, rec):
-    from fmnbench.motion import MotionParams, Simulation
-    from fmnbench.network import DEFAULT_SPLIT_HYSTERESIS
-    from fmnbench.scenario import load_scenario, scenario_robots
+    from fmnbench.graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS
+    from fmnbench.motion.scenario import load_scenario, scenario_robots
+    from fmnbench.motion.simulation import MotionParams, Simulation
 
     sc = load_scenario()
     sim = Simulation(sc, scenario_robots(sc, args.seed, n), MotionParams(hysteresis=args.h))

@@ -68,8 +68,8 @@ def m2l_ceiling(p: int, boxes=16384, entries=27, repeats=5) -> float:
     perfectly regular lists."""
     import taichi as ti
 
-    from fmnbench import multipole as F
     from fmnbench.kernels import fmm_ops as K
+    from fmnbench.multipole import driver as F
 
     T = boxes
     shifts, log_d = F._m2l_offsets(p)
@@ -91,7 +91,7 @@ def m2l_ceiling(p: int, boxes=16384, entries=27, repeats=5) -> float:
 
 
 def work_of_plan(plan) -> dict:
-    """P2P pairs and M2L translations of an FMM plan (``fmnbench.multipole.plan``)."""
+    """P2P pairs and M2L translations of an FMM plan (``fmnbench.multipole.driver.plan``)."""
     leaves = plan.trg_leaves
     adj_ptr, adj_idx = plan.adj_ptr, plan.adj_idx
     n_adj = int(adj_ptr[-1])

@@ -9,10 +9,11 @@ Public API (re-exports only)::
     fb.efficiency(fb.restrict(g, 0.14), metric="hop")    # network metrics
 """
 
-from .baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
-from .domains import local_domains
-from .graph import KIND_NAMES, Graph, Kind
-from .metrics import (
+from .core.graph import KIND_NAMES, Graph, Kind
+from .core.runtime import configure
+from .graphs.fmn_rules import fmn
+from .graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
+from .metrics.path_efficiency import (
     betweenness,
     degree_distribution,
     efficiency,
@@ -23,11 +24,10 @@ from .metrics import (
     n_components,
     summary,
 )
-from .multipole import FMMResult, direct, fmm
-from .network import fmn
-from .protection import r3
-from .runtime import configure
-from .tree import QuadTree, leaf_size_for_eps, quadtree
+from .multipole.driver import FMMResult, direct, fmm
+from .routing.domains import local_domains
+from .routing.r3_plan import r3
+from .tree.build import QuadTree, leaf_size_for_eps, quadtree
 
 __version__ = "0.1.0"
 

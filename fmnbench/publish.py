@@ -15,8 +15,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from .core.results import write_text
 from .registry import FIGURES
-from .results import write_text
 
 # Every figure with a plot, plus the studies with commands of their own when they were run
 # (`fmnbench scale`, `fmnbench resilience`): every PNG/PDF of their folders.

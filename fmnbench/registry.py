@@ -65,7 +65,7 @@ FIGURES = {e.name: e for e in (
 STUDIES = {e.name: e for e in (
     Entry("scale", "fmnbench.experiments.scale:run", "fmnbench.plots.scale:plot",
           "wall time of every stage against N"),
-    Entry("motion", "fmnbench.motion_report:run_and_save", "fmnbench.plots.motion:plot",
+    Entry("motion", "fmnbench.motion.report:run_and_save", "fmnbench.plots.motion:plot",
           "robots descending the potential, the FMN rebuilt every step"),
     Entry("resilience", "fmnbench.experiments.resilience:run", "fmnbench.plots.resilience:plot",
           "R3 protection against <= F link failures on the local domains of every family"),
@@ -77,7 +77,7 @@ def reproduce(name: str, out, **options) -> dict:
     config, quick, trials, seed, progress, and where the figure takes them ``cache`` (the
     folder of the shared trial sweep: default ``<out>/cache``; figures of one sweep share it
     when given the same), ``executor`` (where the sweep's trials run, an
-    :class:`fmnbench.executors.ExecutorSpec`) and ``scenario`` (a scenario name or TOML).
+    :class:`fmnbench.core.executors.ExecutorSpec`) and ``scenario`` (a scenario name or TOML).
     ``cache`` and ``executor`` are ignored by figures without a sweep; a ``scenario`` for a
     figure that does not take one is an error. Returns the compute result with
     ``figures`` (paths) and ``seconds``."""

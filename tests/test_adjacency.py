@@ -1,4 +1,4 @@
-"""The tree's leaf adjacency from colleague rows (``fmnbench.tree._adjacency``) against the
+"""The tree's leaf adjacency from colleague rows (``fmnbench.tree.build._adjacency``) against the
 walk from the root for every leaf (``_adjacency_walk``, the previous build): the same CSR,
 entry for entry, on every kind of tree, under every launch grouping and slot width."""
 
@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-import fmnbench.tree as T
+import fmnbench.tree.build as T
 from fmnbench.kernels import tree as K
 
 
@@ -82,12 +82,12 @@ def test_adjacency_stable_trees():
     rng = np.random.default_rng(9)
     p = rng.uniform(-1, 1, (600, 2))
     extra = rng.uniform(-1.2, 1.2, (40, 2))
-    tree = T.stable_quadtree(p, None, 2, leaf_size=3, extra_points=extra)
+    tree = fb.tree.stable_quadtree(p, None, 2, leaf_size=3, extra_points=extra)
     _check(tree)
     for step in range(4):
         q = p + rng.normal(0, 0.02, p.shape) + (0.3 if step == 2 else 0.0)
         for incremental in (False, True):
-            t = T.stable_quadtree(q, tree, 2, leaf_size=3, extra_points=extra,
+            t = fb.tree.stable_quadtree(q, tree, 2, leaf_size=3, extra_points=extra,
                                   incremental=incremental)
             _check(t)
         tree, p = t, q

@@ -1,8 +1,10 @@
-"""The layering of ARCHITECTURE.md, kept true: no module imports from a higher layer.
+"""The layering of ARCHITECTURE.md, kept true: no module imports from a higher layer, and no
+import circle exists between files or between folders.
 
 Every ``import`` and ``from ... import`` in the package (at any depth, lazy imports in
 functions included) is parsed with :mod:`ast` and resolved to a ``fmnbench`` module; its layer
-must not exceed the importing module's.
+must not exceed the importing module's. Each layer is one folder of ``fmnbench/`` (a
+subpackage) or one top-level module, so the folder listing is the stack.
 """
 
 from __future__ import annotations
@@ -16,19 +18,15 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fmnbench"
 
 #: Lowest first; a module belongs to the layer of the longest prefix that names it.
 LAYERS = (
-    ("fmnbench.validate", "fmnbench.limits", "fmnbench.runtime", "fmnbench.config",
-     "fmnbench.graph", "fmnbench.csr", "fmnbench.seeds", "fmnbench.stats", "fmnbench.linkstats",
-     "fmnbench.trialdata", "fmnbench.io", "fmnbench.results", "fmnbench.executors",
-     "fmnbench.configs"),
-    ("fmnbench.kernels", "fmnbench.kernels.sort"),
-    ("fmnbench.tree", "fmnbench.tree_incremental"),
-    ("fmnbench.baselines",),
-    ("fmnbench.multipole", "fmnbench.network"),
-    ("fmnbench.metrics",),
-    ("fmnbench.domains", "fmnbench.protection_lp", "fmnbench.protection"),  # domains; R3
+    ("fmnbench.core", "fmnbench.configs"),  # plain types and services
+    ("fmnbench.kernels",),  # Taichi kernels
+    ("fmnbench.tree",),  # the quad-tree
+    ("fmnbench.graphs",),  # graph families: proximity graphs, the FMN rules
+    ("fmnbench.multipole",),  # the FMM
+    ("fmnbench.metrics",),  # measures of a graph
+    ("fmnbench.routing",),  # local domains, R3
     ("fmnbench",),  # the public API (re-exports of the layers below)
-    ("fmnbench.scenario",),
-    ("fmnbench.motion", "fmnbench.motion_run", "fmnbench.motion_report", "fmnbench.dynamics"),
+    ("fmnbench.motion",),  # scenario, dynamics, runs, link statistics
     ("fmnbench.experiments",),
     ("fmnbench.plots",),
     ("fmnbench.registry", "fmnbench.publish"),
@@ -116,7 +114,7 @@ def test_plots_and_experiments_do_not_import_each_other():
 
 
 @pytest.mark.parametrize("source, expected", [
-    ("from ..graph import Graph", "fmnbench.graph"),
+    ("from ..core.graph import Graph", "fmnbench.core.graph"),
     ("from .. import metrics", "fmnbench.metrics"),
     ("from . import sweep", "fmnbench.experiments.sweep"),
     ("import fmnbench.plots.style", "fmnbench.plots.style"),
@@ -136,3 +134,83 @@ def test_the_check_catches_an_upward_import():
     src = ast.parse("from ..plots.style import save_figure")
     (_, target), = imported_modules("fmnbench.experiments.fig9", False, src)
     assert layer_of(target) > layer_of("fmnbench.experiments.fig9")
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Module -> the fmnbench modules it imports (a package's ``__init__`` is its own node)."""
+    graph = {}
+    for name, is_pkg, path in package_modules():
+        targets = {t for _, t in imported_modules(name, is_pkg, ast.parse(path.read_text()))}
+        graph[name] = {t for t in targets if t != name}
+    return graph
+
+
+def circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one node (Tarjan), each sorted."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def folder_of(module: str) -> str:
+    """``fmnbench.X`` for a module in folder X (or the top-level module X); the root itself."""
+    parts = module.split(".")
+    return ".".join(parts[:2])
+
+
+def test_no_import_circle_between_files():
+    found = circles(import_graph())
+    assert not found, "import circles between files:\n" + "\n".join(map(" <-> ".join, found))
+
+
+def test_no_import_circle_between_folders():
+    folders: dict[str, set[str]] = {}
+    for src, targets in import_graph().items():
+        folders.setdefault(folder_of(src), set()).update(
+            folder_of(t) for t in targets if folder_of(t) != folder_of(src))
+    found = circles(folders)
+    assert not found, "import circles between folders:\n" + "\n".join(
+        map(" <-> ".join, found))
+
+
+def test_the_circle_check_finds_a_circle():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert circles(graph) == [["a", "b", "c"]]
+    assert circles({"a": {"b"}, "b": set()}) == []
+
+
+def test_each_folder_says_what_it_owns_and_may_import():
+    for init in sorted(PACKAGE.glob("*/__init__.py")):
+        doc = ast.get_docstring(ast.parse(init.read_text())) or ""
+        assert "May import" in doc, f"{init.relative_to(PACKAGE.parent)} needs a docstring " \
+            "saying what the folder owns and what it may import"
+
+
+def test_the_top_level_holds_only_layers():
+    """``ls fmnbench/`` shows the layers: folders, plus the API root, registry and publish."""
+    loose = sorted(p.stem for p in PACKAGE.glob("*.py"))
+    assert loose == ["__init__", "publish", "registry"], loose

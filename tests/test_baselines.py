@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fmnbench import baselines as B
-from fmnbench.graph import Graph
+from fmnbench.core.graph import Graph
+from fmnbench.graphs import proximity as B
 
 
 def brute_rgg(p, r):

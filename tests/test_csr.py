@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from fmnbench import csr
+from fmnbench.core import csr
 
 
 def test_offsets():

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import fmnbench as fb
-from fmnbench.domains import augment, induced
-from fmnbench.protection import edge_connectivity
+from fmnbench.routing.domains import augment, induced
+from fmnbench.routing.r3_plan import edge_connectivity
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from fmnbench.executors import ExecutorSpec
+from fmnbench.core.executors import ExecutorSpec
 from fmnbench.experiments import sweep as S
 
 SMALL = """

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import fmnbench as fb
-from fmnbench.graph import KIND_NAMES, Kind
+from fmnbench.core.graph import KIND_NAMES, Kind
 
 
 def test_kind_codes_labels_and_header():

@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 import fmnbench
-from fmnbench import config
+from fmnbench.core import config
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from fmnbench.linkstats import LinkTracker, jaccard, kaplan_meier, median_lifetime
+from fmnbench.motion.linkstats import LinkTracker, jaccard, kaplan_meier, median_lifetime
 
 
 def test_lifetimes_and_censoring_by_hand():

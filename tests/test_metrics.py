@@ -6,9 +6,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fmnbench import baselines as B
-from fmnbench import metrics as M
-from fmnbench.graph import Graph
+from fmnbench.core.graph import Graph
+from fmnbench.graphs import proximity as B
+from fmnbench.metrics import path_efficiency as M
 
 
 def random_graph(seed, n, p_edge):
@@ -333,7 +333,7 @@ def test_euclidean_reuse_weights_not_lengths():
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import shortest_path
 
-    from fmnbench import runtime
+    from fmnbench.core import runtime
     from fmnbench.kernels import paths
 
     runtime.ensure_init()
@@ -463,7 +463,7 @@ def test_hop_kernel_builds_relabelled_csr(name):
     """What the one-launch kernel builds before its BFS: a permutation of the vertices
     (spatially sorted for finite points, the identity otherwise) and the CSR adjacency of the
     relabelled graph (rows equal to numpy's as sets)."""
-    from fmnbench import runtime
+    from fmnbench.core import runtime
     from fmnbench.kernels import paths
 
     g = dict(FUSED_HOP)[name]
@@ -500,7 +500,7 @@ def test_euclidean_sums_do_not_depend_on_the_thread_count(monkeypatch):
     # the reuse search cuts the sources into runs; the runs (hence every bit of the result)
     # must be the same for any thread count, or a Dask sweep (1 thread per worker) differs
     # from a serial run
-    from fmnbench import runtime
+    from fmnbench.core import runtime
 
     rng = np.random.default_rng(4)
     g = B.rgg(rng.uniform(-1, 1, (600, 2)), 0.16)

@@ -8,10 +8,10 @@ import json
 import numpy as np
 import pytest
 
-from fmnbench.linkstats import churn, edge_keys
-from fmnbench.motion import MotionParams, Simulation, load_motion_config
-from fmnbench.motion_run import read_records_csv, record_steps, run_motion
-from fmnbench.scenario import Scenario
+from fmnbench.motion.linkstats import churn, edge_keys
+from fmnbench.motion.recording import read_records_csv, record_steps, run_motion
+from fmnbench.motion.scenario import Scenario
+from fmnbench.motion.simulation import MotionParams, Simulation, load_motion_config
 
 TWO_PI = 2 * np.pi
 
@@ -50,7 +50,7 @@ def test_one_goal_no_obstacles_every_robot_converges(mode):
 
 
 def test_gradient_flow_never_increases_phi():
-    from fmnbench.multipole import direct
+    from fmnbench.multipole.driver import direct
 
     # one goal and one distant obstacle; exact phi (direct sum) along the FMM-driven flow
     pos = np.array([[0.2, -0.1], [-0.6, 0.6]])
@@ -97,7 +97,7 @@ def test_obstacles_and_repulsion_keep_distance():
 
 
 def test_deterministic_for_a_seed():
-    from fmnbench.scenario import load_scenario, scenario_robots
+    from fmnbench.motion.scenario import load_scenario, scenario_robots
 
     sc = load_scenario()
     p = MotionParams(robots_repel=True)
@@ -115,8 +115,8 @@ def test_deterministic_for_a_seed():
 def test_fmm_forces_match_direct_sum(repel, hysteresis):
     """Also with the stable FMN, whose stable tree (tracked root, split hysteresis) the FMM
     then runs on from the second step."""
-    from fmnbench.multipole import direct
-    from fmnbench.scenario import load_scenario, scenario_robots
+    from fmnbench.motion.scenario import load_scenario, scenario_robots
+    from fmnbench.multipole.driver import direct
 
     sc = load_scenario()
     p = MotionParams(eps=1e-6, robots_repel=repel, robot_charge=0.01, hysteresis=hysteresis)
@@ -175,7 +175,7 @@ def test_bad_steps_and_robots():
 
 
 def _cfg(tmp_path, **kw):
-    from fmnbench.config import CONFIG_DIR
+    from fmnbench.core.config import CONFIG_DIR
 
     body = {"scenario": str(CONFIG_DIR / "scenario.toml"), "robots": 40, "steps": 6,
             "animation_frames": 3, **kw}
@@ -248,8 +248,8 @@ def test_cli_small_run_writes_everything(tmp_path):
 def test_motion_fmn_keeps_the_paper_leaf_size():
     # the FMM would pick its own (larger) leaf size; the motion tree serves the FMN, so it
     # keeps FMMLIB2D's table value, the same FMN as one built from scratch
-    from fmnbench.network import fmn
-    from fmnbench.tree import leaf_size_for_eps
+    from fmnbench.graphs.fmn_rules import fmn
+    from fmnbench.tree.build import leaf_size_for_eps
 
     x = _robots(400, seed=5)
     sim = Simulation(_one_goal(), x, MotionParams(eps=0.5e-6))

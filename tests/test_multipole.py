@@ -5,8 +5,8 @@
 import numpy as np
 import pytest
 
-from fmnbench import multipole as F
-from fmnbench.tree import quadtree
+from fmnbench.multipole import driver as F
+from fmnbench.tree.build import quadtree
 
 EPS = (0.5e-3, 0.5e-6, 0.5e-9)
 
@@ -261,7 +261,7 @@ def test_colleagues_are_same_level_touching_boxes():
 def test_vectorisable_log():
     import taichi as ti
 
-    from fmnbench import runtime
+    from fmnbench.core import runtime
     from fmnbench.kernels import fmm_ops
 
     runtime.ensure_init()

@@ -5,9 +5,9 @@ for entry and in the same order (the FMM sums follow that order)."""
 import numpy as np
 import pytest
 
-from fmnbench import csr
-from fmnbench import multipole as F
+from fmnbench.core import csr
 from fmnbench.kernels import lists as KL
+from fmnbench.multipole import driver as F
 
 
 def _points(kind, rng, n):

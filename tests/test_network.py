@@ -5,7 +5,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-from fmnbench.graph import Kind
+from fmnbench.core.graph import Kind
 from tests.oracles.fmn_oracle import oracle_fmn
 
 
@@ -108,7 +108,7 @@ def test_clique_variants_nest_and_large_leaves():
 def test_adjacency_readings_nest():
     pts = np.random.default_rng(8).uniform(-1, 1, (3000, 2))
     tree = fb.quadtree(pts, leaf_size=5)
-    from fmnbench.network import adjacent_pairs
+    from fmnbench.graphs.fmn_rules import adjacent_pairs
 
     sets = {r: {tuple(p) for p in adjacent_pairs(tree, r).tolist()}
             for r in ("touching", "edge", "colleague")}
@@ -261,7 +261,7 @@ def _bridge_inputs():
 
 @pytest.mark.parametrize("case", range(len(list(_bridge_inputs()))))
 def test_bridge_pairs_route_equals_delaunay_route(case):
-    from fmnbench.network import bridge_edges
+    from fmnbench.graphs.fmn_rules import bridge_edges
 
     pts, lab = list(_bridge_inputs())[case]
     a = bridge_edges(pts, lab, method="delaunay")
@@ -275,7 +275,7 @@ def test_bridge_pairs_route_equals_delaunay_route(case):
 def test_bridge_routes_agree_on_fmn_components(case):
     from scipy.sparse.csgraph import connected_components
 
-    from fmnbench.network import bridge_edges
+    from fmnbench.graphs.fmn_rules import bridge_edges
 
     pts, extra, leaf = case
     g = fb.fmn(pts, leaf_size=leaf, extra_points=extra, connect="paper")
@@ -293,7 +293,7 @@ def test_leaf_components_match_scipy_labels(seed):
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    from fmnbench.network import _leaf_components
+    from fmnbench.graphs.fmn_rules import _leaf_components
 
     rng = np.random.default_rng(seed)
     x = np.concatenate([rng.uniform(-1, 1, (300, 2)),
@@ -316,7 +316,7 @@ def test_leaf_components_match_scipy_labels(seed):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_held_touching_pairs_are_adjacent_pairs_of_held_leaves(seed):
-    from fmnbench.network import _held_touching_pairs, adjacent_pairs
+    from fmnbench.graphs.fmn_rules import _held_touching_pairs, adjacent_pairs
 
     rng = np.random.default_rng(seed)
     x = rng.uniform(-1, 1, (400, 2)) ** 3  # dense centre, empty-ish corners

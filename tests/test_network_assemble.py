@@ -4,9 +4,9 @@ other rules' edges) against a plain numpy construction of the same canonical edg
 import numpy as np
 import pytest
 
-from fmnbench import network as NW
-from fmnbench import runtime
-from fmnbench.tree import quadtree
+from fmnbench.core import runtime
+from fmnbench.graphs import fmn_rules as NW
+from fmnbench.tree.build import quadtree
 
 
 def _reference(tree, other, other_kinds, cliques):

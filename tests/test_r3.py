@@ -1,8 +1,8 @@
-"""R3 (fb.r3, in fmnbench.protection) against independent oracles: hand-derived μ of a ring
+"""R3 (fb.r3, in fmnbench.routing.r3_plan) against independent oracles: hand-derived μ of a ring
 and of a complete graph, the robust LP written out with one constraint per failure set (the
 vertices of {y ∈ [0,1]^L : Σy ≤ F} are the 0/1 vectors with at most F ones) for grids and random
 graphs, and the invariants of the reconfigured flows for every failure set of small graphs; the
-reduced forms of the LP (fmnbench.protection_lp) against the LP written verbatim and the
+reduced forms of the LP (fmnbench.routing.r3_lp) against the LP written verbatim and the
 enumerated one, and the detour max-flow kernel against networkx."""
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 import fmnbench as fb
-from fmnbench.domains import augment
-from fmnbench.protection import edge_connectivity, failure_sets, min_mlu, uniform_demand
-from fmnbench.protection_lp import _Detours
+from fmnbench.routing.domains import augment
+from fmnbench.routing.r3_lp import _Detours
+from fmnbench.routing.r3_plan import edge_connectivity, failure_sets, min_mlu, uniform_demand
 
 
 def ring(n):
@@ -255,7 +255,7 @@ def test_no_protection_loses_what_crossed_the_failed_link():
     d = np.zeros((5, 5))
     d[0, 2] = 0.1
     plan = fb.r3(g, d, F=1)
-    from fmnbench.protection import delivered_without_protection
+    from fmnbench.routing.r3_plan import delivered_without_protection
 
     used = [k for k in range(g.n_edges) if plan.base[0, 2 * k] + plan.base[0, 2 * k + 1] > 0]
     unused = [k for k in range(g.n_edges) if k not in used]
@@ -377,7 +377,7 @@ def test_detour_max_flows_match_networkx(n, seed, duplicate_caps):
 
 @pytest.mark.parametrize("F, reduce", [(1, True), (2, True), (1, False), (3, False)])
 def test_lp_variables_counts_what_is_solved(F, reduce):
-    from fmnbench.protection_lp import lp_variables
+    from fmnbench.routing.r3_lp import lp_variables
 
     g = complete(5)
     plan = fb.r3(g, uniform_demand(5, 0.2), F=F, reduce=reduce)

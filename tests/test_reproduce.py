@@ -94,12 +94,12 @@ def test_resume_gives_identical_numbers(tmp_path):
 def test_sweep_efficiency_matches_networkx(tmp_path):
     import networkx as nx
 
+    from fmnbench.core.graph import Graph
+    from fmnbench.core.seeds import rng
     from fmnbench.experiments import sweep as S
-    from fmnbench.graph import Graph
-    from fmnbench.network import fmn
-    from fmnbench.scenario import load_scenario
-    from fmnbench.seeds import rng
-    from fmnbench.tree import quadtree
+    from fmnbench.graphs.fmn_rules import fmn
+    from fmnbench.motion.scenario import load_scenario
+    from fmnbench.tree.build import quadtree
 
     cfg = tmp_path / "small.toml"
     cfg.write_text(SMALL_SWEEP)
@@ -108,7 +108,7 @@ def test_sweep_efficiency_matches_networkx(tmp_path):
     rs = S.radii(sw)
     t = S.compute_trial(sw, xy, 1, rs)
     pts = rng(sw["seed"], "sweep", 1).uniform(-1, 1, (sw["n_points"], 2))
-    from fmnbench.baselines import delaunay, rgg
+    from fmnbench.graphs.proximity import delaunay, rgg
 
     g_fmn = fmn(pts, tree=quadtree(pts, eps=sw["eps"], extra_points=xy))
     full = {"RFMN": g_fmn, "RD": delaunay(pts)}
@@ -132,17 +132,17 @@ def test_sweep_efficiency_matches_networkx(tmp_path):
 def test_sampled_euclidean_is_exact_mean_over_its_sources(tmp_path):
     import networkx as nx
 
+    from fmnbench.core.graph import Graph
     from fmnbench.experiments import sweep as S
-    from fmnbench.graph import Graph
 
     cfg = tmp_path / "s.toml"
     cfg.write_text(SMALL_SWEEP.replace("euclidean_sources = 0", "euclidean_sources = 20"))
     sw = S.load_sweep_config(cfg)["sweep"]
-    from fmnbench import metrics as M
+    from fmnbench.metrics import path_efficiency as M
 
     rs = np.random.default_rng(0)
     pts = rs.uniform(-1, 1, (60, 2))
-    from fmnbench.baselines import delaunay
+    from fmnbench.graphs.proximity import delaunay
 
     g = delaunay(pts)
     src = np.arange(0, 60, 3).astype(np.int32)

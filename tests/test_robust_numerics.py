@@ -24,9 +24,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-from fmnbench import validate
-from fmnbench.baselines import emst_edges
-from fmnbench.validate import PrecisionWarning, frame_of
+from fmnbench.core import validate
+from fmnbench.core.validate import PrecisionWarning, frame_of
+from fmnbench.graphs.proximity import emst_edges
 
 GRID = 2.0**-20  # the points' grid: exact under 2**k (|k| <= 1000) and grid translations
 
@@ -304,7 +304,7 @@ def test_eps_below_float64_refused(eps):
 
 def test_eps_lower_bound_is_accepted():
     assert fb.leaf_size_for_eps(validate.EPS_MIN) == 45
-    from fmnbench.multipole import nterms
+    from fmnbench.multipole.driver import nterms
 
     assert nterms(validate.EPS_MIN) < 60
 
@@ -354,7 +354,7 @@ def test_complex_charges_refused(charges):
     ("one_column.csv", b"1,2\n3\n", "two columns"),
 ])
 def test_load_points_refuses_bad_files(tmp_path, name, content, match):
-    from fmnbench.io import load_points
+    from fmnbench.core.io import load_points
 
     f = tmp_path / name
     f.write_bytes(content)
@@ -364,7 +364,7 @@ def test_load_points_refuses_bad_files(tmp_path, name, content, match):
 
 
 def test_load_points_npy_cases(tmp_path):
-    from fmnbench.io import load_points
+    from fmnbench.core.io import load_points
 
     np.save(tmp_path / "obj.npy", np.array([{"a": 1}], dtype=object), allow_pickle=True)
     np.save(tmp_path / "empty.npy", np.zeros((0, 2)))

@@ -5,8 +5,8 @@ import os
 import pytest
 from click.testing import CliRunner
 
-from fmnbench import runtime
 from fmnbench.cli.main import cli
+from fmnbench.core import runtime
 
 
 @pytest.mark.parametrize("arch", ["cuda", "vulkan", "gpu", "metal"])

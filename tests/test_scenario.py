@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from fmnbench.config import Field, load_config
-from fmnbench.scenario import Scenario, load_scenario, scenario_robots
-from fmnbench.seeds import rng, stream
+from fmnbench.core.config import Field, load_config
+from fmnbench.core.seeds import rng, stream
+from fmnbench.motion.scenario import Scenario, load_scenario, scenario_robots
 
 
 def test_load_scenario_signs_and_counts():
@@ -85,7 +85,7 @@ def test_bad_scenario_file(tmp_path):
 
 
 def test_dense_scenario_same_charge_more_points():
-    from fmnbench.scenario import scenario_path
+    from fmnbench.motion.scenario import scenario_path
 
     toy, dense = load_scenario(), load_scenario(scenario_path("dense"))
     assert dense.name == "dense" and len(dense.obstacles_q) >= 4000
@@ -96,9 +96,9 @@ def test_dense_scenario_same_charge_more_points():
 def test_rule_3_fires_with_dense_charges():
     """Many charges refine the tree near the walls into leaves holding one robot whose
     neighbours hold only charges: the paper's rule 3 (red edges) fires there."""
-    from fmnbench.graph import Kind
-    from fmnbench.network import fmn
-    from fmnbench.scenario import scenario_path
+    from fmnbench.core.graph import Kind
+    from fmnbench.graphs.fmn_rules import fmn
+    from fmnbench.motion.scenario import scenario_path
 
     counts = {}
     for name in ("toy", "dense"):
@@ -111,7 +111,7 @@ def test_rule_3_fires_with_dense_charges():
 
 
 def test_scenario_base_and_bad_names(tmp_path):
-    from fmnbench.scenario import scenario_path
+    from fmnbench.motion.scenario import scenario_path
 
     with pytest.raises(ValueError, match="neither"):
         scenario_path("nowhere")

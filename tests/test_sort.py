@@ -9,8 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-import fmnbench.tree as T
-from fmnbench.tree import morton_argsort, morton_sort, numpy_argsort
+import fmnbench.tree.build as T
+from fmnbench.tree.build import morton_argsort, morton_sort, numpy_argsort
 
 TREE_ARRAYS = ("level", "ix", "iy", "parent", "children", "skip", "vertex_order",
                "extra_order", "vertex_start", "vertex_end", "extra_start", "extra_end",
@@ -78,7 +78,7 @@ def test_morton_keys_of_clusters():
     rng = np.random.default_rng(2)
     x = np.concatenate([rng.normal(0.3, 1e-6, (60000, 2)), rng.normal(0.7, 1e-3, (30000, 2)),
                         rng.random((10000, 2))])
-    from fmnbench import runtime
+    from fmnbench.core import runtime
     from fmnbench.kernels import tree as K
 
     runtime.ensure_init()

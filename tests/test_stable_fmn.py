@@ -5,8 +5,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-from fmnbench.graph import Kind
-from fmnbench.network import leaf_keys, membership_of
+from fmnbench.core.graph import Kind
+from fmnbench.graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS, leaf_keys, membership_of
 from tests.test_network import adversarial_points
 
 
@@ -172,10 +172,10 @@ def test_given_tree_and_stable_tree_defaults():
     g = fb.fmn(q, tree=plain_tree, previous=g0, hysteresis=0.25)
     assert g.meta["tree"] is plain_tree  # a given tree is used as it is
     g = fb.fmn(q, previous=g0, hysteresis=0.25)
-    assert g.meta["split_hysteresis"] == fb.network.DEFAULT_SPLIT_HYSTERESIS
+    assert g.meta["split_hysteresis"] == DEFAULT_SPLIT_HYSTERESIS
     assert g.meta["tree"].previous_root is not None  # the root tracked g0's
     # the stable tree of the default call is stable_quadtree's
-    t = fb.tree.stable_quadtree(q, g0.meta["tree"], fb.network.DEFAULT_SPLIT_HYSTERESIS)
+    t = fb.tree.stable_quadtree(q, g0.meta["tree"], DEFAULT_SPLIT_HYSTERESIS)
     assert np.array_equal(t.vertex_start, g.meta["tree"].vertex_start)
     assert np.array_equal(t.level, g.meta["tree"].level)
 

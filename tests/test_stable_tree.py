@@ -9,15 +9,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-from fmnbench.network import leaf_keys
-from fmnbench.tree import (
-    ROOT_DOUBLINGS_MAX,
-    ROOT_SLACK_MAX,
-    box_keys,
-    boxes_of_keys,
-    remap_boxes,
-    stable_quadtree,
-)
+from fmnbench.graphs.fmn_rules import leaf_keys
+from fmnbench.tree.build import box_keys, boxes_of_keys, remap_boxes
+from fmnbench.tree.stable import ROOT_DOUBLINGS_MAX, ROOT_SLACK_MAX, stable_quadtree
 
 TREE_ARRAYS = ("level", "ix", "iy", "parent", "children", "skip", "vertex_order", "extra_order",
                "vertex_start", "vertex_end", "extra_start", "extra_end", "adjacent_ptr",

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fmnbench.stats import FAILS, HOLDS, TIE, bootstrap_mean_ci, combine, paired_verdict
+from fmnbench.core.stats import FAILS, HOLDS, TIE, bootstrap_mean_ci, combine, paired_verdict
 
 
 def gen(seed=0):

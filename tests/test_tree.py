@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import fmnbench as fb
-from fmnbench.tree import LEAF_SIZE_TABLE, MAX_LEVEL, leaf_size_for_eps
+from fmnbench.tree.build import LEAF_SIZE_TABLE, MAX_LEVEL, leaf_size_for_eps
 from tests.oracles.fmn_oracle import oracle_tree, touching
 
 
@@ -72,9 +72,9 @@ def test_adjacency_symmetric_and_brute_force(name, pts, extra, slots, monkeypatc
     """Against brute force; ``slots`` shrinks the one-pass adjacency's fixed rows so that
     most leaves (1) or some (3) overflow them and take the second walk."""
     if slots is not None:
-        import fmnbench.tree
+        import fmnbench.tree.build as tree_build
 
-        monkeypatch.setattr(fmnbench.tree, "ADJ_SLOTS", slots)
+        monkeypatch.setattr(tree_build, "ADJ_SLOTS", slots)
     tree = fb.quadtree(pts, leaf_size=3, extra_points=extra)
     for b in tree.leaves:  # each row in ascending box order
         assert np.all(np.diff(tree.adjacent(b)) > 0)
@@ -150,7 +150,7 @@ def test_bad_eps(eps):
 
 
 def test_morton_argsort_equals_stable_argsort():
-    from fmnbench.tree import morton_argsort
+    from fmnbench.tree.build import morton_argsort
 
     rng = np.random.default_rng(0)
     keys = rng.integers(0, 2**60, 20000, dtype=np.uint64)
@@ -164,7 +164,7 @@ def test_morton_argsort_equals_stable_argsort():
 def test_serial_top_split_equals_the_level_loop(monkeypatch, kind, limits):
     # the top levels split in one serial launch must give the level loop's tree exactly,
     # whichever limit (boxes per level, rows) stops it
-    import fmnbench.tree as T
+    import fmnbench.tree.build as T
 
     rng = np.random.default_rng(len(kind))
     if kind == "uniform":

@@ -1,4 +1,4 @@
-"""The incremental rebuild of the stable tree (fmnbench.tree_incremental): on the previous
+"""The incremental rebuild of the stable tree (fmnbench.tree.incremental): on the previous
 grid it must give the full build's tree array for array (hence the same FMN), over motions
 of every kind; elsewhere stable_quadtree must fall back to the full build."""
 
@@ -8,9 +8,9 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import fmnbench as fb
-import fmnbench.tree as tree_mod
-import fmnbench.tree_incremental as inc_mod
-from fmnbench.tree import stable_quadtree
+import fmnbench.tree.incremental as inc_mod
+import fmnbench.tree.stable as tree_mod
+from fmnbench.tree.stable import stable_quadtree
 
 ARRAYS = ("level", "ix", "iy", "parent", "children", "skip", "vertex_order", "extra_order",
           "vertex_start", "vertex_end", "extra_start", "extra_end", "adjacent_ptr",
@@ -199,8 +199,8 @@ def test_falls_back_when_the_grid_changed(monkeypatch):
 
 
 def test_motion_results_unchanged(monkeypatch):
-    from fmnbench.motion import MotionParams, Simulation
-    from fmnbench.scenario import load_scenario, scenario_robots
+    from fmnbench.motion.scenario import load_scenario, scenario_robots
+    from fmnbench.motion.simulation import MotionParams, Simulation
 
     sc = load_scenario()
     params = MotionParams(hysteresis=0.25, robots_repel=True)

@@ -42,9 +42,9 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     import numpy as np
 
     import fmnbench as fb
-    from fmnbench.io import load_points
-    from fmnbench.limits import check_memory, parse_count
-    from fmnbench.results import (
+    from fmnbench.core.io import load_points
+    from fmnbench.core.limits import check_memory, parse_count
+    from fmnbench.core.results import (
         atomic_path,
         results_dir,
         writable_file,

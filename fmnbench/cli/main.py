@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from .. import runtime
+from ..core import runtime
 
 
 class FmnbenchGroup(click.Group):

@@ -36,9 +36,9 @@ def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_ev
     """
     from tqdm import tqdm
 
-    from fmnbench.motion import load_motion_config
+    from fmnbench.core.results import results_dir
+    from fmnbench.motion.simulation import load_motion_config
     from fmnbench.registry import STUDIES
-    from fmnbench.results import results_dir
 
     study = STUDIES["motion"]
 

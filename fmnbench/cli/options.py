@@ -26,9 +26,9 @@ def executor_options(command):
 
 
 def make_executor(executor, workers, scheduler):
-    """The :class:`fmnbench.executors.ExecutorSpec` of the options (ValueError if bad)."""
-    from fmnbench import runtime
-    from fmnbench.executors import ExecutorSpec
+    """The :class:`fmnbench.core.executors.ExecutorSpec` of the options (ValueError if bad)."""
+    from fmnbench.core import runtime
+    from fmnbench.core.executors import ExecutorSpec
 
     if scheduler is not None and executor not in (None, "dask"):
         raise ValueError(f"--scheduler needs --executor dask; got --executor {executor}")

@@ -46,8 +46,8 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progres
     trials of fig5/fig6/claims are saved as they finish (under --cache), so an interrupted run
     resumes where it stopped, and identical runs on one folder share them safely.
     """
+    from fmnbench.core.results import writable_dir
     from fmnbench.registry import FIGURES
-    from fmnbench.results import writable_dir
 
     if figure not in (*FIGURES, "all"):
         raise ValueError(f"unknown figure {figure!r}; choose one of {', '.join(FIGURES)}, all")
@@ -59,7 +59,7 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progres
         raise ValueError(f"--config: config file {config!r} does not exist")
     spec = make_executor(executor, workers, scheduler)
     if scenario is not None:
-        from fmnbench.scenario import scenario_path
+        from fmnbench.motion.scenario import scenario_path
 
         scenario_path(scenario)  # a clear error now rather than after other figures ran
         if figure in ("claims", "all"):

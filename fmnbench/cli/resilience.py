@@ -24,10 +24,10 @@ def resilience(config_path, robots, F, domain_size, families, trials, seed, quic
                no_progress):
     """R3 (resilient routing reconfiguration) on (F+1)-connected local subgraphs: domains,
     edge connectivity, post-failure MLU, failover and LP times; CSV/JSON, figures, provenance."""
+    from fmnbench.core.limits import parse_count
+    from fmnbench.core.results import results_dir
     from fmnbench.experiments.resilience import load_resilience_config
-    from fmnbench.limits import parse_count
     from fmnbench.registry import STUDIES
-    from fmnbench.results import results_dir
 
     if seed is not None and seed < 0:
         raise ValueError(f"--seed must be >= 0; got {seed}")

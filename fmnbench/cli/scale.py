@@ -23,15 +23,15 @@ import click
 @click.option("--no-progress", is_flag=True, help="Hide the progress bar.")
 def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_progress):
     """Wall time vs N of tree, FMM, FMN, Delaunay, Gabriel, RGG, direct sum and pyfmmlib."""
+    from fmnbench.core.results import results_dir
     from fmnbench.experiments.scale import load_scale_config
     from fmnbench.registry import STUDIES
-    from fmnbench.results import results_dir
 
     study = STUDIES["scale"]
     cfg = load_scale_config(config_path, n=n_spec, distribution=distribution, repeats=repeats,
                             eps=eps, seed=seed)
+    from fmnbench.core.limits import estimate_text
     from fmnbench.experiments.scale import parse_n
-    from fmnbench.limits import estimate_text
 
     out_dir = results_dir(out_dir, "scale")  # checked before the work starts
     click.echo(estimate_text(max(parse_n(cfg["n"]))))  # parse_n refused what would not fit

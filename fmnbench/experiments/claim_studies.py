@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..seeds import rng
+from ..core.seeds import rng
 
 
 def verdict_from_fractions(frac_all: float, frac_some: float = None) -> str:
@@ -28,9 +28,9 @@ def clustered_points(n, k, sigma, gen):
 
 
 def connectivity_study(sw, uniform_components, trials, k, sigma) -> dict:
-    from ..network import fmn
-    from ..scenario import load_scenario
-    from ..tree import quadtree
+    from ..graphs.fmn_rules import fmn
+    from ..motion.scenario import load_scenario
+    from ..tree.build import quadtree
 
     scen = load_scenario(sw["scenario"])
     xy, _ = scen.charges()
@@ -59,8 +59,8 @@ def paper_r_study(scenario_file: str, n_robots: int, seed: int, trials: int,
                   paper_r: float = 0.135) -> dict:
     """How often a draw of our scenario's robots has its connectivity threshold below the
     paper's r = 0.135 ("slightly above the threshold for connectivity")."""
-    from ..baselines import connectivity_threshold
-    from ..scenario import load_scenario
+    from ..graphs.proximity import connectivity_threshold
+    from ..motion.scenario import load_scenario
 
     scen = load_scenario(scenario_file)
     thr = np.array([connectivity_threshold(scen.sample_robots(n_robots,
@@ -88,8 +88,8 @@ def _leaf_set(tree):
 
 
 def tree_precision_study(sw, trials) -> dict:
-    from ..scenario import load_scenario
-    from ..tree import LEAF_SIZE_TABLE, leaf_size_for_eps, quadtree
+    from ..motion.scenario import load_scenario
+    from ..tree.build import LEAF_SIZE_TABLE, leaf_size_for_eps, quadtree
 
     scen = load_scenario(sw["scenario"])
     xy, _ = scen.charges()
@@ -199,11 +199,11 @@ def _best_of(fn, *args, reps: int = 3, **kwargs):
 
 
 def _ladder(sw, ladder):
-    from ..baselines import delaunay, gabriel
-    from ..multipole import fmm
-    from ..network import fmn
-    from ..scenario import load_scenario
-    from ..tree import quadtree
+    from ..graphs.fmn_rules import fmn
+    from ..graphs.proximity import delaunay, gabriel
+    from ..motion.scenario import load_scenario
+    from ..multipole.driver import fmm
+    from ..tree.build import quadtree
 
     scen = load_scenario(sw["scenario"])
     xy, q = scen.charges()

@@ -1,7 +1,7 @@
 """The paper's dynamic claims, checked against the seeded motion runs of Figure 7.
 
 Every comparison is paired per run (same robots, same motion, different families) with a
-seeded 95 % bootstrap interval (:mod:`fmnbench.stats`). :func:`load_summary` reads the
+seeded 95 % bootstrap interval (:mod:`fmnbench.core.stats`). :func:`load_summary` reads the
 ``summary.json`` of a saved ``fmnbench reproduce fig7`` run (``results/fig7`` by default) or
 computes a quick one into ``<out>/fig7``.
 """
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..seeds import rng
-from ..stats import combine, paired_verdict
+from ..core.seeds import rng
+from ..core.stats import combine, paired_verdict
 
 QUOTES = {
     "easily_updated": "as robots use the FMM to efficiently compute their motion according to a "

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import Field, at_least, in_open_unit, load_config, positive, resolve
 
 INSTANCE_SCHEMA = {
     "title": Field("str", ""),
@@ -32,8 +32,8 @@ INSTANCE_SCHEMA = {
 
 def load_instance_config(path, quick=False, seed=None, scenario=None) -> dict:
     """The figure config ``path`` with the ``[quick]`` profile and the CLI's ``seed`` and
-    ``scenario`` (a name of :data:`fmnbench.scenario.NAMED` or a TOML path) applied."""
-    from ..scenario import scenario_path
+    ``scenario`` (a name of :data:`fmnbench.motion.scenario.NAMED` or a TOML path) applied."""
+    from ..motion.scenario import scenario_path
 
     path = Path(path)
     cfg = load_config(path, INSTANCE_SCHEMA)
@@ -51,7 +51,7 @@ def start_instance(name: str, out, config, quick, seed, scenario, graphs=(),
                    betweenness=False) -> tuple[Path, dict, dict, dict]:
     """What every instance figure starts with: its folder, config, instance and base arrays
     (``(out, cfg, inst, arrays)``)."""
-    from ..config import CONFIG_DIR
+    from ..core.config import CONFIG_DIR
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -81,10 +81,10 @@ def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
     ``graphs`` is a subset of ``fmn``, ``rgg``, ``delaunay``, ``gabriel``; RGG and the
     restrictions use r = ``cfg["r"]`` or ``r_factor`` x the robots' connectivity threshold.
     """
-    from ..baselines import connectivity_threshold, delaunay, gabriel, restrict, rgg
-    from ..network import fmn
-    from ..scenario import load_scenario, scenario_robots
-    from ..tree import quadtree
+    from ..graphs.fmn_rules import fmn
+    from ..graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
+    from ..motion.scenario import load_scenario, scenario_robots
+    from ..tree.build import quadtree
 
     t = {}
     scen = load_scenario(cfg["scenario"])
@@ -108,7 +108,7 @@ def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:
         out["fmn"] = fmn(robots, tree=tree)
         t["fmn"] = time.perf_counter() - t0
         if betweenness:
-            from ..metrics import betweenness as bc
+            from ..metrics.path_efficiency import betweenness as bc
 
             t0 = time.perf_counter()
             out["betweenness"] = bc(out["fmn"])
@@ -133,7 +133,7 @@ def save_instance_base(out: Path, inst: dict) -> dict:
     """Arrays every figure of the instance stores: robots, charges, leaf boxes."""
     tree = inst["tree"]
     kind = inst["charge_kind"]
-    from ..results import save_table
+    from ..core.results import save_table
 
     save_table(out / "charges.csv", np.column_stack([inst["charges_xy"], inst["charges_q"], kind]),
                "x,y,q,kind(0=goal;1=obstacle)")
@@ -150,7 +150,7 @@ def save_instance_base(out: Path, inst: dict) -> dict:
 
 
 def write_outputs(out: Path, name: str, arrays: dict, cfg: dict, summary: dict, timings: dict):
-    from ..results import save_npz, write_json, write_provenance
+    from ..core.results import save_npz, write_json, write_provenance
 
     save_npz(out / f"{name}_data.npz", **arrays)
     write_json(out / "summary.json", summary)

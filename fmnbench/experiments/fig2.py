@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..graph import Kind
-from ..results import save_table
+from ..core.graph import Kind
+from ..core.results import save_table
 from .common import start_instance, write_outputs
 
 NAME = "fig2"

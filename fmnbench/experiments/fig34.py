@@ -12,7 +12,7 @@ GRAPHS = {"rgg": "rgg", "rd": "delaunay", "rg": "gabriel", "rfmn": "fmn"}
 
 def at_radius(inst: dict, prefix: str, r: float):
     """The instance's graph of family ``prefix`` restricted to ``r`` (RGG rebuilt at r)."""
-    from ..baselines import restrict, rgg
+    from ..graphs.proximity import restrict, rgg
 
     if prefix == "rgg":
         return rgg(inst["robots"], r)
@@ -20,7 +20,7 @@ def at_radius(inst: dict, prefix: str, r: float):
 
 
 def run_pair(name, prefixes, out, config=None, quick=False, seed=None, scenario=None) -> dict:
-    from .. import metrics as M
+    from ..metrics import path_efficiency as M
 
     out, cfg, inst, arrays = start_instance(name, out, config, quick, seed, scenario,
                                             graphs=tuple(GRAPHS[p] for p in prefixes))

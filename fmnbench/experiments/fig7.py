@@ -1,6 +1,6 @@
 """Figure 7 (ours): link survival, lifetimes, range violations and predictability of the FMN,
 the stable FMN (several hystereses), Gabriel and Delaunay in motion, over seeded runs of the
-toy scenario (:mod:`fmnbench.dynamics`). Each run is cached (resumable); the figure shows the
+toy scenario (:mod:`fmnbench.motion.link_dynamics`). Each run is cached (resumable); the figure shows the
 first run's curves and the summary has every run's per-family means for the dynamic claims."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
 
 NAME = "fig7"
 SCHEMA = {
@@ -29,7 +29,7 @@ SCHEMA = {
 
 
 def load_fig7_config(path=None, quick=False, seed=None, scenario=None) -> dict:
-    from ..scenario import scenario_path
+    from ..motion.scenario import scenario_path
 
     path = Path(path or CONFIG_DIR / f"{NAME}.toml")
     cfg = load_config(path, SCHEMA)
@@ -43,10 +43,10 @@ def load_fig7_config(path=None, quick=False, seed=None, scenario=None) -> dict:
 
 
 def _run(cfg: dict, families, run: int) -> dict:
-    from ..dynamics import track
-    from ..motion import MotionParams
-    from ..scenario import load_scenario
-    from ..seeds import rng
+    from ..core.seeds import rng
+    from ..motion.link_dynamics import track
+    from ..motion.scenario import load_scenario
+    from ..motion.simulation import MotionParams
 
     scen = load_scenario(cfg["scenario"])
     robots = scen.sample_robots(cfg["robots"], rng(cfg["seed"], "motion_runs", run))
@@ -57,7 +57,7 @@ def _run(cfg: dict, families, run: int) -> dict:
 def run_means(data: dict, families) -> dict:
     """One number per family and quantity for a run: the means over its steps, the median
     lifetime, and the build time relative to the FMN's."""
-    from ..dynamics import PER_STEP
+    from ..motion.link_dynamics import PER_STEP
 
     out = {}
     for f in families:
@@ -71,8 +71,8 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
         scenario=None) -> dict:
     from tqdm import tqdm
 
-    from ..dynamics import family_names
-    from ..results import TrialStore, config_key, save_npz, write_json, write_provenance
+    from ..core.results import TrialStore, config_key, save_npz, write_json, write_provenance
+    from ..motion.link_dynamics import family_names
 
     out = Path(out)
     cfg = load_fig7_config(config, quick, seed, scenario)

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
+from ..core.config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
 
 ALL_FAMILIES = ("FMN", "RD", "RG", "D", "G")
 CAPACITY_MODELS = ("uniform", "shannon")
@@ -96,7 +96,7 @@ def load_resilience_config(path=None, quick=False, **overrides) -> dict:
             raise ValueError(f"{key} must be an integer >= {lo}; got {run[key]!r}")
     if run["F"] > 3:
         raise ValueError(f"F must be 1, 2 or 3; got {run['F']}")
-    from ..limits import check_memory
+    from ..core.limits import check_memory
 
     check_memory(run["robots"], "robots")
     run["families"] = ",".join(_names(run["families"], ALL_FAMILIES, "families"))
@@ -113,7 +113,7 @@ def load_resilience_config(path=None, quick=False, **overrides) -> dict:
 
 
 def store_key(run: dict) -> str:
-    from ..results import config_key
+    from ..core.results import config_key
 
     k = {key: v for key, v in run.items() if key not in ("trials", "workers")}
     k["scenario"] = Path(run["scenario"]).read_text()
@@ -130,8 +130,8 @@ def capacities(graph, model: str, run: dict) -> np.ndarray:
 
 
 def family_graphs(points, tree, run: dict, families) -> dict:
-    from ..baselines import connectivity_threshold, delaunay, gabriel, restrict
-    from ..network import fmn
+    from ..graphs.fmn_rules import fmn
+    from ..graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict
 
     r = run["radius"] or connectivity_threshold(points)
     out = {}
@@ -146,8 +146,8 @@ def family_graphs(points, tree, run: dict, families) -> dict:
 
 def _domain_rows(sub, run, F):
     """λ, connectivity for F = 1..3 and the augmentation (edges, energy) to F+1."""
-    from ..domains import augment
-    from ..protection import edge_connectivity
+    from ..routing.domains import augment
+    from ..routing.r3_plan import edge_connectivity
 
     lam = edge_connectivity(sub)
     aug = None
@@ -160,7 +160,7 @@ def _domain_rows(sub, run, F):
 
 def _protect(sub, cap, d, F, run, gen):
     """R3 on one local subgraph: plan row and failure rows."""
-    from ..protection import delivered_without_protection, failure_sets, min_mlu, r3
+    from ..routing.r3_plan import delivered_without_protection, failure_sets, min_mlu, r3
 
     plan = r3(sub, d, F=F, capacity=cap)
     sets, sampled = failure_sets(sub.n_edges, F, run["failure_sets"], gen)
@@ -179,7 +179,7 @@ def _protect(sub, cap, d, F, run, gen):
 
 def _domain_job(task):
     """R3 on one protected local subgraph, for every capacity model (runs in a worker)."""
-    from ..protection import uniform_demand
+    from ..routing.r3_plan import uniform_demand
 
     run, caps, entropy, key, fi, k, augmented, target = task
     d = uniform_demand(target.n_nodes, run["load"])
@@ -209,7 +209,7 @@ def _map(fn, tasks, workers: int, progress=None):
             if progress is not None:
                 progress.update(1)
         return
-    from ..executors import ExecutorSpec
+    from ..core.executors import ExecutorSpec
 
     done, nxt = {}, 0
     spec = ExecutorSpec("processes", workers=min(workers, len(tasks)), threads=1)
@@ -223,10 +223,10 @@ def _map(fn, tasks, workers: int, progress=None):
 
 
 def compute_trial(run: dict, trial: int, progress=None) -> dict:
-    from ..domains import induced, local_domains
-    from ..scenario import load_scenario
-    from ..seeds import rng, stream
-    from ..tree import quadtree
+    from ..core.seeds import rng, stream
+    from ..motion.scenario import load_scenario
+    from ..routing.domains import induced, local_domains
+    from ..tree.build import quadtree
 
     scen = load_scenario(run["scenario"])
     gen = rng(run["seed"], "resilience", trial)
@@ -281,12 +281,12 @@ def timing_study(run: dict, progress=None) -> list[dict]:
     """LP build+solve and reconfiguration time on FMN subgraphs of the robots nearest the
     centre of the robots, for each size and F (augmented to F+1 where needed); sizes whose LP
     would exceed ``lp_max_variables`` are skipped and reported."""
-    from ..domains import augment, induced
-    from ..network import fmn
-    from ..protection import edge_connectivity, min_mlu, r3, uniform_demand
-    from ..protection_lp import lp_variables
-    from ..scenario import load_scenario
-    from ..seeds import rng
+    from ..core.seeds import rng
+    from ..graphs.fmn_rules import fmn
+    from ..motion.scenario import load_scenario
+    from ..routing.domains import augment, induced
+    from ..routing.r3_lp import lp_variables
+    from ..routing.r3_plan import edge_connectivity, min_mlu, r3, uniform_demand
 
     scen = load_scenario(run["scenario"])
     pts = scen.sample_robots(run["robots"], rng(run["seed"], "resilience", 0))
@@ -294,7 +294,7 @@ def timing_study(run: dict, progress=None) -> list[dict]:
     centre = np.median(pts, axis=0)
     near = np.argsort(np.hypot(*(pts - centre).T), kind="stable")
     # The first F = 1 plan in a process compiles the detour kernel: pay it before timing.
-    from ..graph import Graph
+    from ..core.graph import Graph
 
     k4 = Graph.from_edges(np.eye(4, 2), [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
     r3(k4, uniform_demand(4, run["load"]), F=1)
@@ -395,7 +395,7 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
     ``plans.csv``, ``failures.csv``, ``timing.csv``, ``resilience.npz`` and provenance."""
     from tqdm import tqdm
 
-    from ..results import TrialStore, save_npz, write_json, write_provenance, write_text
+    from ..core.results import TrialStore, save_npz, write_json, write_provenance, write_text
 
     if cfg is None:
         cfg = load_resilience_config(config, quick, trials=trials, seed=seed)

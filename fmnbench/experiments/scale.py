@@ -7,7 +7,7 @@ Per N (a ladder 1e3, 3e3, 1e4, ... or an explicit list) and per repeat:
 * ``fmm``: the FMM on that tree (uniform/clusters: N-body with N(0,1) charges at the points,
   self excluded; scenario: the ambient charges evaluated at the robots);
 * ``fmn``: the FMN assembled on the same tree; ``delaunay`` (scipy), ``gabriel``
-  (:func:`fmnbench.baselines.gabriel`), ``rgg`` at r = L sqrt(c log N / N);
+  (:func:`fmnbench.graphs.proximity.gabriel`), ``rgg`` at r = L sqrt(c log N / N);
 * ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed).
 
 Median wall times are reported; compile times (the first call of each Taichi stage, on a small
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import Field, at_least, in_open_unit, load_config, positive, resolve
 
 SCHEMA = {
     "title": Field("str", ""),
@@ -47,7 +47,7 @@ LADDER_STEPS = (1, 3)
 
 def parse_n(spec) -> list[int]:
     """'1e5' -> [1000, 3000, 10000, 30000, 100000]; '1000,5000' -> [1000, 5000]."""
-    from ..limits import check_memory, parse_count
+    from ..core.limits import check_memory, parse_count
 
     spec = str(spec).strip()
     parts = [s for s in spec.split(",") if s.strip()] or [spec]
@@ -78,7 +78,7 @@ def parse_n(spec) -> list[int]:
 
 
 def load_scale_config(path=None, **overrides) -> dict:
-    from ..config import CONFIG_DIR
+    from ..core.config import CONFIG_DIR
 
     path = Path(path) if path is not None else CONFIG_DIR / "scale.toml"
     cfg = load_config(path, SCHEMA, overrides)
@@ -101,7 +101,7 @@ def _problem(cfg, n, rng):
         sigma = 10.0 ** rng.uniform(-3, -1, k)
         pts = np.clip(centres[which] + rng.normal(size=(n, 2)) * sigma[which, None], -1, 1)
         return pts, pts, rng.normal(size=n), None, 2.0
-    from ..scenario import load_scenario
+    from ..motion.scenario import load_scenario
 
     scen = load_scenario(cfg["scenario"])
     robots = scen.sample_robots(n, rng)
@@ -139,10 +139,10 @@ def _pyfmmlib(sources, charges, targets):
 def _stage_fns(cfg, pts, src, q, trg, side, n):
     from scipy.spatial import Delaunay
 
-    from .. import baselines
-    from ..multipole import direct, fmm
-    from ..network import fmn
-    from ..tree import quadtree
+    from ..graphs import proximity as baselines
+    from ..graphs.fmn_rules import fmn
+    from ..multipole.driver import direct, fmm
+    from ..tree.build import quadtree
 
     eps = cfg["eps"]
     state = {}
@@ -171,7 +171,7 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
 
 
 def _fmm_error(cfg, state, src, q, trg, rng):
-    from ..multipole import direct
+    from ..multipole.driver import direct
 
     res = state["fmm"]
     targets = src if trg is None else trg
@@ -195,7 +195,7 @@ def _peak_rss_gb() -> float:
 def run(cfg: dict, out_dir, progress=True) -> dict:
     """Run the scaling study of ``cfg``; write scale.csv, scale.json, provenance; return the
     JSON-ready summary."""
-    from .. import runtime
+    from ..core import runtime
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -277,7 +277,7 @@ def fit_slopes(per_n) -> dict:
 
 
 def _write(out_dir, summary, cfg):
-    from ..results import provenance, write_json
+    from ..core.results import provenance, write_json
 
     summary["provenance"] = provenance(config=cfg, seed=cfg["seed"])
     write_json(out_dir / "scale.json", summary)

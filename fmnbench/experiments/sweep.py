@@ -13,7 +13,7 @@ number of components; plus the degree distribution at r = the trial's own connec
 threshold (the longest EMST edge of that trial's points), the FMN's longest edge (the smallest
 r with RFMN(r) = FMN) and the number of components left by the paper's three rules alone.
 
-Trials are saved one ``.npz`` each as they finish (:class:`fmnbench.results.TrialStore`, keyed
+Trials are saved one ``.npz`` each as they finish (:class:`fmnbench.core.results.TrialStore`, keyed
 by a hash of the config without the trial count), so an interrupted sweep resumes, and a rerun
 with the same seed gives identical numbers.
 """
@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Field, at_least, in_open_unit, load_config, positive, resolve
-from ..results import save_npz, write_text
-from ..trialdata import BANDS, FAMILIES, PER_R, band, degree_matrix, derived, stack
+from ..core.config import Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.results import save_npz, write_text
+from ..core.trialdata import BANDS, FAMILIES, PER_R, band, degree_matrix, derived, stack
 
 #: The readings of "adjacent leaf boxes" and the leaf-clique variants fmn() knows.
 ADJACENCY_READINGS = ("touching", "edge", "colleague")
@@ -68,8 +68,8 @@ FIG_SCHEMA = {
 
 def load_sweep_config(path, quick=False, trials=None, seed=None, scenario=None) -> dict:
     """The sweep table of a figure config, with the ``[quick]`` overrides and CLI overrides
-    (``scenario``: a name of :data:`fmnbench.scenario.NAMED` or a TOML path)."""
-    from ..scenario import scenario_path
+    (``scenario``: a name of :data:`fmnbench.motion.scenario.NAMED` or a TOML path)."""
+    from ..motion.scenario import scenario_path
 
     path = Path(path)
     cfg = load_config(path, FIG_SCHEMA)
@@ -98,7 +98,7 @@ def radii(sw: dict) -> np.ndarray:
 def store_key(sw: dict) -> str:
     """Hash of everything that changes a trial's numbers (not the trial count, not where the
     trials run)."""
-    from ..results import config_key
+    from ..core.results import config_key
 
     k = {key: v for key, v in sw.items() if key != "trials"}
     k["scenario"] = Path(sw["scenario"]).read_text()  # content, not path
@@ -107,7 +107,7 @@ def store_key(sw: dict) -> str:
 
 
 def _sorted_family(points, edges):
-    from ..graph import Graph
+    from ..core.graph import Graph
 
     g = Graph.from_edges(points, edges)
     lengths = g.lengths()
@@ -116,7 +116,7 @@ def _sorted_family(points, edges):
 
 
 def _graph_metrics(points, edges, metrics_mod, sources=None):
-    from ..graph import Graph
+    from ..core.graph import Graph
 
     g = Graph.from_edges(points, edges)
     out = {"edges": len(edges)}
@@ -141,10 +141,10 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
     other families do not depend on the tree)."""
     from scipy.spatial import cKDTree
 
-    from ..baselines import connectivity_threshold, delaunay, gabriel
-    from ..network import fmn
-    from ..seeds import rng
-    from ..tree import quadtree
+    from ..core.seeds import rng
+    from ..graphs.fmn_rules import fmn
+    from ..graphs.proximity import connectivity_threshold, delaunay, gabriel
+    from ..tree.build import quadtree
 
     t = {}
     t0 = time.perf_counter()
@@ -185,7 +185,7 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
 
 
 def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
-    from .. import metrics as M
+    from ..metrics import path_efficiency as M
 
     out = {"radii": rs, "threshold": np.float64(thr), **extra}
     t_eff = 0.0
@@ -220,7 +220,7 @@ def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
 
 
 def _bounds(sw):
-    from ..scenario import load_scenario
+    from ..motion.scenario import load_scenario
 
     return load_scenario(sw["scenario"]).bounds
 
@@ -245,7 +245,7 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
               cache=None, executor=None, only_fmn: bool = False) -> list[dict]:
     """Run (or resume) the sweep; returns the finished trials in order.
 
-    ``executor``: an :class:`fmnbench.executors.ExecutorSpec` (default serial); every finished
+    ``executor``: an :class:`fmnbench.core.executors.ExecutorSpec` (default serial); every finished
     trial is saved as it arrives. ``max_trials`` stops after that many NEW trials (for tests
     of resuming). ``only_fmn``: the RFMN rows only (:func:`compute_trial`; a store of its own).
     A trial another process saved in the meantime is not computed again (serial executor:
@@ -254,9 +254,9 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
 
     from tqdm import tqdm
 
-    from ..executors import ExecutorSpec
-    from ..results import TrialStore
-    from ..scenario import load_scenario
+    from ..core.executors import ExecutorSpec
+    from ..core.results import TrialStore
+    from ..motion.scenario import load_scenario
 
     executor = executor or ExecutorSpec()
     scen = load_scenario(sw["scenario"])

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import CONFIG_DIR, Field, load_config, resolve
-from ..trialdata import BANDS
+from ..core.config import CONFIG_DIR, Field, load_config, resolve
+from ..core.trialdata import BANDS
 from . import sweep as S
 
 FIG6_SCHEMA = {
@@ -37,7 +37,7 @@ def sweep_config_for(name, config=None, quick=False, trials=None, seed=None,
 
 def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None, progress=True,
                      max_trials=None, cache=None, executor=None, scenario=None) -> dict:
-    from ..results import write_json, write_provenance
+    from ..core.results import write_json, write_provenance
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

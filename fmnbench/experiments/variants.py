@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import Field, at_least
-from ..trialdata import derived, stack
+from ..core.config import Field, at_least
+from ..core.trialdata import derived, stack
 from . import sweep as S
+from .claims_sweep import sweep_claims
 
 AXES = ("scenario", "adjacency", "leaf_size", "clique")
 
@@ -42,7 +43,7 @@ CLAIMS = ("best_hop_per_edge", "rfmn_equals_fmn", "energy_order")
 
 def cells(cfg: dict, sw: dict) -> list[dict]:
     """The default cell, then every one-axis change of it, as ``{axis, value, overrides}``."""
-    from ..scenario import scenario_path
+    from ..motion.scenario import scenario_path
 
     out = [{"axis": "default", "value": "default", "overrides": {}}]
     for name in cfg["scenarios"]:
@@ -86,8 +87,6 @@ def _cost(data: dict) -> dict:
 def variants_table(sw: dict, main_trials: list[dict], cfg: dict, marginal: float, out,
                    progress=True, cache=None, executor=None) -> dict:
     """Every cell's verdicts (with the paired intervals) and cost; see the module docstring."""
-    from .claims import sweep_claims
-
     base = main_trials[: min(cfg["trials"], len(main_trials))]
     rows_out = []
     for cell in cells(cfg, sw):

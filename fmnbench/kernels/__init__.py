@@ -1,0 +1,5 @@
+"""Layer 1, Taichi kernels: ``@ti.kernel``/``@ti.func`` over ndarrays fed from NumPy (f64,
+outermost loop parallel, no globals), driven by the layers above.
+
+May import: ``core`` (and ``taichi``).
+"""

@@ -10,7 +10,7 @@ graph: when the value falls short of the target they are the source side of a mi
 
 The graph comes as a vertex CSR of (neighbour, link) pairs. Each link's search is one iteration
 of the outer (parallel) loop and owns its rows of the scratch arrays, so nothing races whatever
-the chunking. Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init`.
+the chunking. Nothing here calls ``ti.init``: callers run :func:`fmnbench.core.runtime.ensure_init`.
 """
 
 import taichi as ti

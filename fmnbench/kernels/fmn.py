@@ -12,7 +12,7 @@ overflowing or NaN distance can never leave an index at -1.
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
-from ..graph import Kind
+from ..core.graph import Kind
 from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
 
 #: Vertices whose leaf mates :func:`merge_rows` touches ahead of merging their rows.

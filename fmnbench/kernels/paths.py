@@ -23,7 +23,7 @@ ratio of the longest edge to the bucket width keeps the ring of buckets small, a
 :func:`hop_half_totals` for the all-pairs total (it relabels the graph and builds the CSR itself,
 in the same launch), :func:`msbfs_inverse_sums` per source.
 
-Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init` first.
+Nothing here calls ``ti.init``: callers run :func:`fmnbench.core.runtime.ensure_init` first.
 """
 
 import taichi as ti

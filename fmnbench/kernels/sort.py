@@ -9,7 +9,7 @@ chunks again). Chunks are contiguous and scanned in order, so equal digits keep 
 order: the pass is stable, and LSD passes from the lowest digit up sort by the full key.
 
 The driver (:func:`fmnbench.tree.morton_sort`) picks the digits and the ping-pong buffers.
-Nothing here calls ``ti.init``: callers run :func:`fmnbench.runtime.ensure_init` first.
+Nothing here calls ``ti.init``: callers run :func:`fmnbench.core.runtime.ensure_init` first.
 """
 
 # No "from __future__ import annotations": Taichi reads the annotations as objects.

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..graph import Kind
+from ..core.graph import Kind
 from .style import KIND_COLORS
 
 

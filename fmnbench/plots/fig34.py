@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..graph import Graph
-from ..trialdata import load_npz
+from ..core.graph import Graph
+from ..core.trialdata import load_npz
 from .drawing import draw_graph
 from .style import FAMILY_COLORS, save_figure, use_agg
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
+from ..core.trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
 from .style import EUCLIDEAN_EFFICIENCY_LABEL, FAMILY_COLORS, R_LABEL, save_figure, use_agg
 
 PANELS = (("eff_hop", "hop efficiency"), ("eff_euclidean", EUCLIDEAN_EFFICIENCY_LABEL),

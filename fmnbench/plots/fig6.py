@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.lines import Line2D
 
-from ..trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
+from ..core.trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
 from .fig5 import saved_summary
 from .style import FAMILY_COLORS, R_LABEL, save_figure, use_agg
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..trialdata import load_npz
+from ..core.trialdata import load_npz
 from .style import FAMILY_COLORS, save_figure, use_agg
 
 PANELS = (("survival", "links kept from the previous step"),

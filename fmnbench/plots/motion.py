@@ -1,4 +1,4 @@
-"""Figures of a motion run, from the files :func:`fmnbench.motion_report.run_and_save` wrote:
+"""Figures of a motion run, from the files :func:`fmnbench.motion.report.run_and_save` wrote:
 metrics over time (``metrics.csv``), the final frame (``final_graph.npz``, ``scene.npz``) and
 an animation (``trajectories.npz``, ``frames.npz``, ``scene.npz``)."""
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..graph import Kind
+from ..core.graph import Kind
 from .style import KIND_COLORS, save_figure, use_agg
 
 
@@ -29,7 +29,7 @@ def plot_metrics(out, title=None) -> list[str]:
     """Six panels over time from ``metrics.csv``: edges & components, hop efficiency (± 2 SE),
     edge churn (Jaccard / survival; Gabriel too when present), edge lengths, robots at goals and
     the smallest robot–robot distance, stage times (FMM, tree, FMN, Gabriel)."""
-    from ..motion_run import read_records_csv
+    from ..motion.recording import read_records_csv
 
     plt = use_agg()
     out = Path(out)

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..graph import Kind
-from ..results import atomic_path
+from ..core.graph import Kind
+from ..core.results import atomic_path
 
 #: Family name (as in the sweeps' saved arrays) -> colour.
 FAMILY_COLORS = {"RGG": "black", "RD": "red", "RG": "magenta", "RFMN": "blue",

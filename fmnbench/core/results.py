@@ -62,7 +62,7 @@ def commit_info() -> dict:
     fmnbench version and the folder it was imported from. ``id``, ``branch`` and ``dirty`` are
     None outside a git checkout (e.g. installed in site-packages, where git is not run at all)
     or where git fails."""
-    package = Path(__file__).resolve().parent
+    package = Path(__file__).resolve().parents[1]
     root = package.parent
     in_checkout = (root / ".git").exists()  # a folder, or a file in a git worktree
 

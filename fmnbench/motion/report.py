@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .motion import MotionParams
-from .motion_run import animation_steps, record_steps, run_motion, write_records_csv
-from .results import save_npz, write_json, write_provenance
+from ..core.results import save_npz, write_json, write_provenance
+from .recording import animation_steps, record_steps, run_motion, write_records_csv
 from .scenario import Scenario, load_scenario, scenario_robots
+from .simulation import MotionParams
 
 #: Above this many robots the animation shows no edges (and none are kept for it).
 ANIMATION_EDGES_MAX = 5000
@@ -27,7 +27,7 @@ GRID_POINTS = 160
 
 
 def run_summary(run, cfg: dict, wall: float) -> dict:
-    """The JSON summary of a finished :class:`fmnbench.motion_run.MotionRun`."""
+    """The JSON summary of a finished :class:`fmnbench.motion.recording.MotionRun`."""
     totals = dict(run.totals)
     n_eval = max(totals["steps"], 1)
     last = run.records[-1]

@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.results import atomic_path, save_npz
 from .linkstats import churn, edge_keys
-from .motion import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepResult, check_steps
-from .results import atomic_path, save_npz
 from .scenario import Scenario
+from .simulation import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepResult, check_steps
 
 # ---- per-step records --------------------------------------------------------------------------
 
@@ -155,7 +155,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
     configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws).
     ``progress``: a tqdm-like object (``update``, ``set_postfix``). ``on_record(record,
     step_result)``: callback."""
-    from . import metrics
+    from ..metrics import path_efficiency as metrics
 
     steps = check_steps(steps)
     record_every = check_steps(record_every, "record_every")
@@ -184,7 +184,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
             prev_keys = keys
             gab = None
             if baseline == "gabriel":
-                from .baselines import gabriel
+                from ..graphs.proximity import gabriel
 
                 tg = time.perf_counter()
                 gg = gabriel(res.positions)
@@ -234,7 +234,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
 def _save_frame_graphs(path: Path, graphs: dict) -> Path:
     """The FMN of each animated configuration as one CSR-like record: ``steps`` (F,),
     ``edge_ptr`` (F+1,), ``edges`` (E, 2) int32 and ``kinds`` (E,) int8 concatenated."""
-    from .csr import offsets
+    from ..core.csr import offsets
 
     steps = np.array(sorted(graphs), dtype=np.int64)
     counts = np.array([len(graphs[k][0]) for k in steps], dtype=np.int64)

@@ -1,6 +1,6 @@
-"""The linear programs behind R3 (:mod:`fmnbench.protection`) and how they are solved.
+"""The linear programs behind R3 (:mod:`fmnbench.routing.r3_plan`) and how they are solved.
 
-Three forms of the same offline LP (see :mod:`fmnbench.protection` for its statement):
+Three forms of the same offline LP (see :mod:`fmnbench.routing.r3_plan` for its statement):
 
 * :func:`lp_full`: written exactly as stated (any demand);
 * :func:`lp_symmetric`: for a symmetric demand, with the same optimum and a third of the size
@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .graph import Graph
+from ..core.graph import Graph
 
 __all__ = ["solve_lp", "incidence", "conservation", "lp_full", "lp_symmetric",
            "solve_one_failure", "min_mlu_lp", "lp_variables"]
@@ -288,7 +288,7 @@ class _Detours:
     """Scratch and inputs of :func:`fmnbench.kernels.flows.detour_max_flows` for one graph."""
 
     def __init__(self, edges: np.ndarray, n: int, target: np.ndarray):
-        from .runtime import ensure_init
+        from ..core.runtime import ensure_init
 
         ensure_init()
         L = len(edges)
@@ -301,7 +301,7 @@ class _Detours:
         self.scratch = [np.zeros((L, n), np.int32) for _ in range(3)]
 
     def __call__(self, capacity: np.ndarray):
-        from .kernels.flows import detour_max_flows
+        from ..kernels.flows import detour_max_flows
 
         cap = np.ascontiguousarray(capacity, np.float64)
         floor = 1e-13 * max(float(cap.max()), 1e-300)

@@ -1,7 +1,7 @@
 """Robots moving in the artificial potential of goals and obstacles, with the FMN rebuilt each step.
 
-Potential: the ambient charges of a :class:`fmnbench.scenario.Scenario` (its module holds the
-paper's sign convention, :func:`fmnbench.scenario.phi_from_sums`); the force is ``-grad phi``.
+Potential: the ambient charges of a :class:`fmnbench.motion.scenario.Scenario` (its module holds the
+paper's sign convention, :func:`fmnbench.motion.scenario.phi_from_sums`); the force is ``-grad phi``.
 
 Dynamics (``mode``):
 
@@ -36,7 +36,7 @@ below the goals' total ``|q|`` (default 0.002 for N = 1000 against 16 in the toy
 the robots' own field pushes the swarm away from the goals.
 
 Per step the FMM's quad-tree is reused for the FMN (``fmn(robots, tree=result.tree)``), so the
-network costs only its edge rules on top of the FMM. :func:`fmnbench.motion_run.run_motion`
+network costs only its edge rules on top of the FMM. :func:`fmnbench.motion.recording.run_motion`
 records, on every ``record_every``-th configuration (and the last), the metrics listed in its
 ``RECORD_FIELDS``.
 Hop efficiency is exact up to ``efficiency_exact_max`` robots; above that it is the unbiased
@@ -53,11 +53,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
-from .config import validate as validate_schema
-from .limits import check_memory
+from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import validate as validate_schema
+from ..core.limits import check_memory
+from ..core.validate import as_points
 from .scenario import Scenario, phi_from_sums
-from .validate import as_points
 
 MODES = ("damped", "gradient")
 BASELINES = ("none", "gabriel")
@@ -171,7 +171,7 @@ class StepResult:
 
 
 class Simulation:
-    """State ``(x, v, frozen)`` of N robots in a :class:`fmnbench.scenario.Scenario`'s potential.
+    """State ``(x, v, frozen)`` of N robots in a :class:`fmnbench.motion.scenario.Scenario`'s potential.
 
     :meth:`evaluate` runs one FMM at the current positions (tree reused for the FMN);
     :meth:`advance` moves the robots one ``dt`` with the forces of the last evaluation.
@@ -180,7 +180,7 @@ class Simulation:
     def __init__(self, scenario: Scenario, robots, params: MotionParams | None = None,
                  velocities=None):
         if not isinstance(scenario, Scenario):
-            raise ValueError(f"scenario must be a fmnbench.scenario.Scenario (use "
+            raise ValueError(f"scenario must be a fmnbench.motion.scenario.Scenario (use "
                              f"Scenario.from_charges for plain charges); got "
                              f"{type(scenario).__name__}")
         self.scenario = scenario
@@ -226,9 +226,9 @@ class Simulation:
 
     def evaluate(self) -> StepResult:
         """FMM forces and FMN at the current positions (``x_k``)."""
-        from .multipole import fmm
-        from .network import fmn
-        from .tree import leaf_size_for_eps
+        from ..graphs.fmn_rules import fmn
+        from ..multipole.driver import fmm
+        from ..tree.build import leaf_size_for_eps
 
         p = self.params
         if p.robots_repel:
@@ -238,8 +238,8 @@ class Simulation:
         if p.hysteresis > 0 and self._last is not None:
             # The stable FMN's tree (tracked root, split hysteresis) grown from last step's
             # serves the FMM too: any quad-tree does for the FMM.
-            from .network import DEFAULT_SPLIT_HYSTERESIS
-            from .tree import stable_quadtree
+            from ..graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS
+            from ..tree.stable import stable_quadtree
 
             stable = {"previous": self._last.graph, "hysteresis": p.hysteresis}
             tree = stable_quadtree(self.x, self._last.graph.meta["tree"],

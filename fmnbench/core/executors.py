@@ -1,6 +1,6 @@
 """Where the trials of a sweep run: in this process, in a pool of local processes, or on a
 Dask cluster. Every trial is one task; results come back as they finish and the caller (the
-sweep) saves each into its :class:`fmnbench.results.TrialStore` at once, so resuming works the
+sweep) saves each into its :class:`fmnbench.core.results.TrialStore` at once, so resuming works the
 same whichever executor ran the trials, and the numbers are identical (each trial draws from
 its own seeded stream, wherever it runs).
 

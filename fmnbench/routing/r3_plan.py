@@ -15,7 +15,7 @@ The last two rows are the LP dual of the worst case max Σ_l y_l cap[l] (p[2l, a
 over y ∈ [0, 1]^L, Σ y ≤ F (each failed link rerouting up to its capacity both ways), so μ
 bounds the load of every arc under any ≤ F link failures (when μ ≤ 1). The LP, and the reduced
 forms with the same optimum used for a symmetric demand, are built and solved in
-:mod:`fmnbench.protection_lp` (scipy.sparse matrices, HiGHS through highspy).
+:mod:`fmnbench.routing.r3_lp` (scipy.sparse matrices, HiGHS through highspy).
 
 Online reconfiguration (R3's rule): when arc e fails, every remaining flow x (the base flows
 and the protection flows of the other arcs) becomes x + x(e) ξ_e with x(e) = 0, where
@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .graph import Graph
+from ..core.graph import Graph
 
 __all__ = ["R3Plan", "FailureResult", "r3", "min_mlu", "check_demand", "check_capacity",
            "uniform_demand", "edge_connectivity", "delivered_without_protection",
@@ -246,7 +246,7 @@ def r3(graph: Graph, demand, F: int = 1, capacity=1.0, *, reduce: bool = True) -
     """Solve R3's offline LP (module docstring) for ``graph``, ``demand`` (n×n) and ``F`` link
     failures; ``capacity`` per link (scalar or (E,)). Refuses a graph that is not
     (F+1)-edge-connected (ValueError naming λ and F). A symmetric demand is solved in a
-    reduced form with the same optimum (:mod:`fmnbench.protection_lp`: cutting planes for
+    reduced form with the same optimum (:mod:`fmnbench.routing.r3_lp`: cutting planes for
     F = 1, the symmetric LP for F >= 2) unless ``reduce`` is False; any other demand in the
     form written above."""
     graph = _check_graph(graph)
@@ -260,7 +260,7 @@ def r3(graph: Graph, demand, F: int = 1, capacity=1.0, *, reduce: bool = True) -
                          f"F + 1 = {F + 1} (F = {F}); R3 cannot protect every set of F link "
                          "failures (augment the graph or lower F)")
 
-    from .protection_lp import lp_full, lp_symmetric, solve_lp, solve_one_failure
+    from .r3_lp import lp_full, lp_symmetric, solve_lp, solve_one_failure
 
     t0 = time.perf_counter()
     symmetric = bool(reduce) and bool(np.array_equal(d, d.T))
@@ -288,7 +288,7 @@ def delivered_without_protection(plan: R3Plan, links) -> float:
     proportion to the base flow, and what enters a failed arc is lost. Per destination t the
     arrival probability s solves s = P s + e_t (P: the split fractions on the surviving arcs)."""
     n = plan.graph.n_nodes
-    from .protection_lp import incidence
+    from .r3_lp import incidence
 
     _, tail, head = incidence(plan.graph.edges, n)
     alive = np.ones(tail.size, bool)
@@ -333,7 +333,7 @@ def min_mlu(graph: Graph, demand, capacity=1.0, failed=()) -> tuple[float, float
             raise ValueError(f"({i}, {j}) is not a link of the graph")
         down[k] = True
     keep = np.flatnonzero(~down)
-    from .protection_lp import min_mlu_lp, solve_lp
+    from .r3_lp import min_mlu_lp, solve_lp
 
     c, A_ub, A_eq, bf = min_mlu_lp(graph.edges[keep], n, d, cap[keep])
     status, x = solve_lp(c, A_ub, A_eq, bf, np.full(c.size, np.inf))

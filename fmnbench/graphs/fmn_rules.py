@@ -7,7 +7,7 @@ Rules, each edge labelled with the first rule that produces it:
    leaf's vertex nearest the leaf centre, ties to the lowest id), ``"mst"`` (the Euclidean MST
    of the leaf's vertices, ties broken by (squared length, lower id, higher id)) or
    ``"gabriel"`` (the Gabriel graph of the leaf's vertices, closed disks, repeated points as in
-   :mod:`fmnbench.baselines`); all labelled ``clique``;
+   :mod:`fmnbench.graphs.proximity`); all labelled ``clique``;
 2. ``adjacent``: for every pair of adjacent leaves that both hold vertices, their closest pair;
    ``adjacency`` says which leaves are adjacent: ``"touching"`` (default: the closed squares
    touch, corners included, any level), ``"edge"`` (they share a side segment of positive
@@ -28,10 +28,11 @@ import time
 
 import numpy as np
 
-from . import csr, runtime
-from .graph import Graph, Kind, canonical_edges
-from .tree import QuadTree, check_split_hysteresis, quadtree, stable_quadtree
-from .validate import as_points, check_choice, check_instance
+from ..core import csr, runtime
+from ..core.graph import Graph, Kind, canonical_edges
+from ..core.validate import as_points, check_choice, check_instance
+from ..tree.build import QuadTree, quadtree
+from ..tree.stable import check_split_hysteresis, stable_quadtree
 
 #: The readings of "adjacent leaf boxes" (rule 2).
 ADJACENCY_READINGS = ("touching", "edge", "colleague")
@@ -40,7 +41,7 @@ ADJACENCY_READINGS = ("touching", "edge", "colleague")
 CLIQUE_VARIANTS = ("full", "star", "mst", "gabriel")
 
 #: Leaves of more vertices than this get their Gabriel graph from
-#: :func:`fmnbench.baselines.gabriel_edges` instead of the brute-force test (cubic in the size).
+#: :func:`fmnbench.graphs.proximity.gabriel_edges` instead of the brute-force test (cubic in the size).
 GABRIEL_BRUTE_MAX = 48
 
 #: The stable FMN's default split hysteresis (see :func:`fmn`).
@@ -88,7 +89,7 @@ def fmn(
         FMN; a non-integer or negative value raises ValueError.
 
     The rules run in the tree's working frame (an exact power-of-two scaling, see
-    :func:`fmnbench.validate.frame_of`), so the edges are identical under rescaling the points
+    :func:`fmnbench.core.validate.frame_of`), so the edges are identical under rescaling the points
     by 2**k and under exact translations.
 
     Returns a :class:`Graph` with ``kinds`` and ``meta`` holding the tree, the component count
@@ -149,7 +150,7 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
               clique: str = "full"):
     """Edge list (E, 2), kind codes (E,) and info for the FMN of ``tree``'s vertices."""
     runtime.ensure_init()
-    from .kernels import fmn as K
+    from ..kernels import fmn as K
 
     n = len(tree.vertices)
     t0 = time.perf_counter()
@@ -263,8 +264,8 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     (:func:`leaf_keys`), for the next step.
     """
     runtime.ensure_init()
-    from .kernels import fmn as K
-    from .tree import MAX_LEVEL, boxes_of_keys, remap_boxes
+    from ..kernels import fmn as K
+    from ..tree.build import MAX_LEVEL, boxes_of_keys, remap_boxes
 
     n = len(tree.vertices)
     if previous.n_nodes != n:
@@ -486,10 +487,10 @@ def _prim(ids, p):
 def _gabriel(ids, p):
     """Gabriel edges of every row: distinct locations represented by their lowest id, a pair
     of representatives kept iff no other representative w has (u - w)·(v - w) <= 0, every
-    further copy joined to its representative (as :func:`fmnbench.baselines.gabriel_edges`)."""
+    further copy joined to its representative (as :func:`fmnbench.graphs.proximity.gabriel_edges`)."""
     n, k = ids.shape
     if k > GABRIEL_BRUTE_MAX:
-        from .baselines import gabriel_edges
+        from .proximity import gabriel_edges
 
         return np.concatenate([row[gabriel_edges(q)] for row, q in zip(ids, p)])
     same = (p[:, :, None, :] == p[:, None, :, :]).all(axis=-1)
@@ -538,7 +539,7 @@ def adjacent_pairs(tree: QuadTree, adjacency: str = "touching") -> np.ndarray:
 def _held_touching_pairs(tree: QuadTree) -> np.ndarray:
     """``adjacent_pairs(tree)`` restricted to leaves that both hold vertices, as int32 (the
     same rows in the same order, built from the adjacency CSR without int64 copies)."""
-    from .kernels import fmn as K
+    from ..kernels import fmn as K
 
     nvb = np.ascontiguousarray(tree.vertex_end - tree.vertex_start, dtype=np.int32)
     ptr = np.ascontiguousarray(tree.adjacent_ptr, dtype=np.int64)
@@ -598,7 +599,7 @@ def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
     whose ranges ``vs:ve`` of ``order`` hold the vertices.
     Rows are filled in parallel, each by one thread (each leaf's id sort by one thread), so
     the result does not depend on the thread count."""
-    from .kernels import edges as KE
+    from ..kernels import edges as KE
 
     other = np.ascontiguousarray(other, dtype=np.int64)
     other_kinds = np.ascontiguousarray(other_kinds, dtype=np.int8)
@@ -631,7 +632,7 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
     """Number of components of the FMN before bridging, and a component label per vertex:
     components of the box graph numbered in order of their smallest box (the numbering of
     ``scipy.sparse.csgraph.connected_components``), by a union-find kernel."""
-    from .kernels import fmn as K
+    from ..kernels import fmn as K
 
     n = len(tree.vertices)
     if n == 0:
@@ -689,7 +690,7 @@ def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") ->
                   else "delaunay")
     if method == "pairs":
         return _bridge_pairs(points, label, n_comp)
-    from .baselines import delaunay
+    from .proximity import delaunay
 
     cand = delaunay(points).edges
     cand = cand[label[cand[:, 0]] != label[cand[:, 1]]]

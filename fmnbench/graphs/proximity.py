@@ -29,7 +29,7 @@ zero-length copy edges are kept (their disk is a single point holding only the c
 
 Extreme scales
 --------------
-Every function computes in the working frame of :func:`fmnbench.validate.frame_of` (an exact
+Every function computes in the working frame of :func:`fmnbench.core.validate.frame_of` (an exact
 power-of-two scaling, plus an exact shift for point sets far from the origin), and Qhull gets
 the points relative to their bounding box corner, scaled to a unit box; so the graphs are
 identical, and lengths exactly scaled, when the points are rescaled by ``2**k`` or translated
@@ -44,8 +44,8 @@ import warnings
 
 import numpy as np
 
-from .graph import Graph
-from .validate import PrecisionWarning, as_points, check_instance, check_radius, frame_of
+from ..core.graph import Graph
+from ..core.validate import PrecisionWarning, as_points, check_instance, check_radius, frame_of
 
 __all__ = [
     "rgg",

@@ -13,7 +13,7 @@ ahead (``x + dt v``: what a network built now could anticipate), and per step we
 * ``build_s``: the family's build time (FMN variants: from the FMM's tree, which the motion
   needs anyway; Gabriel and Delaunay: from the points).
 
-Link lifetimes go through :class:`fmnbench.linkstats.LinkTracker` (Kaplan-Meier curves with
+Link lifetimes go through :class:`fmnbench.motion.linkstats.LinkTracker` (Kaplan-Meier curves with
 censoring). Families: ``FMN`` (the paper's, rebuilt from the FMM's tree), ``FMN(h=…)`` (the
 stable FMN with hysteresis h: ``fmn(previous=..., hysteresis=h)``), ``G`` (Gabriel), ``D``
 (Delaunay).
@@ -27,8 +27,8 @@ import time
 import numpy as np
 
 from .linkstats import LinkTracker, churn, edge_keys, jaccard, kaplan_meier, median_lifetime
-from .motion import MotionParams, Simulation
 from .scenario import Scenario
+from .simulation import MotionParams, Simulation
 
 PER_STEP = ("edges", "survival", "jaccard", "range_violation", "predictability",
             "eff_per_edge", "build_s")
@@ -42,9 +42,9 @@ def family_names(hystereses=()) -> tuple[str, ...]:
 def _builder(name: str, scenario: Scenario, params: MotionParams):
     """``build(points, tree, previous) -> Graph`` of a family (``tree``: the FMM's tree of
     ``points``, or None to build one)."""
-    from .baselines import delaunay, gabriel
-    from .network import fmn
-    from .tree import quadtree
+    from ..graphs.fmn_rules import fmn
+    from ..graphs.proximity import delaunay, gabriel
+    from ..tree.build import quadtree
 
     def tree_of(points, tree):
         if tree is not None:
@@ -79,7 +79,7 @@ def track(scenario: Scenario, robots, params: MotionParams, steps: int, families
     values; survival/jaccard NaN at step 0, predictability NaN at the last step), each
     family's lifetimes (``lifetime_<family>``, ``observed_<family>``) and Kaplan-Meier curve
     (``km_t_<family>``, ``km_s_<family>``)."""
-    from . import metrics
+    from ..metrics import path_efficiency as metrics
 
     sim = Simulation(scenario, robots, params)
     n = sim.n

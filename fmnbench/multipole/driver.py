@@ -14,10 +14,10 @@ Stages run in this order, each timed in ``FMMResult.timings``: tree, lists, p2m,
 p2l, l2l, l2p, m2p, p2p (plus ``total``).
 
 With separate targets the tree is ``quadtree(targets, extra_points=sources)``, i.e. the
-targets are the tree's vertices, so the same tree can be handed to ``fmnbench.network.fmn(targets,
+targets are the tree's vertices, so the same tree can be handed to ``fmnbench.graphs.fmn_rules.fmn(targets,
 tree=...)``.
 
-Every stage runs in the tree's working frame (:func:`fmnbench.validate.frame_of`): an exact
+Every stage runs in the tree's working frame (:func:`fmnbench.core.validate.frame_of`): an exact
 power-of-two scaling ``w = (x - shift) 2**e`` that keeps squared distances and box sides finite
 and normal (the identity for ordinary inputs, e.g. points in [-1, 1]^2). The results are mapped
 back exactly where possible: ``log|w - w_j| = log|x - x_j| + e log 2``, so the potential is
@@ -33,9 +33,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import csr, runtime
-from .tree import QuadTree, quadtree
-from .validate import (
+from ..core import csr, runtime
+from ..core.validate import (
     Frame,
     as_charges,
     as_points,
@@ -45,6 +44,7 @@ from .validate import (
     check_leaf_size,
     frame_of,
 )
+from ..tree.build import QuadTree, quadtree
 
 #: Largest expansion order whose M2L/M2M/L2L kernels are compiled fully unrolled (M2L's compile
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
@@ -196,7 +196,7 @@ class _Plan:
     its working frame; ``sources`` only give the count, the tree holds their coordinates)."""
 
     def __init__(self, tree: QuadTree, targets_given: bool, sources, charges, p: int):
-        from .kernels import lists as KL
+        from ..kernels import lists as KL
 
         self.tree = tree
         B = tree.n_boxes
@@ -297,7 +297,7 @@ class _Plan:
 def _evaluate(plan: _Plan, timings: dict):
     import taichi as ti
 
-    from .kernels import fmm_ops as K
+    from ..kernels import fmm_ops as K
 
     p, B = plan.p, plan.B
     nt = len(plan.tpts)
@@ -479,7 +479,7 @@ def direct(sources, charges, targets=None, grad: bool = True):
     pot, g = np.zeros(nt), np.zeros((nt, 2))
     if nt and len(sources):
         runtime.ensure_init()
-        from .kernels.direct import direct_sum
+        from ..kernels.direct import direct_sum
 
         frame = frame_of(sources, targets) if targets_given else frame_of(sources)
         ws = frame.to_work(sources)

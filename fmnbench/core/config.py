@@ -32,7 +32,7 @@ REQUIRED = object()
 def _checkout_root() -> Path | None:
     """The repository root when this package is imported from a source checkout (an editable
     install, or the source tree on ``PYTHONPATH``), else None."""
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     if (root / "pyproject.toml").is_file() and (root / "configs").is_dir():
         return root
     return None
@@ -65,7 +65,7 @@ def _config_dir() -> Path:
     installed = _installed_config_dir()
     if installed is not None:
         return installed
-    return Path(__file__).resolve().parent / "configs"  # missing: errors name this path
+    return Path(__file__).resolve().parents[1] / "configs"  # missing: errors name this path
 
 
 #: The folder holding the shipped configs: ``configs/`` at the repository root in a source

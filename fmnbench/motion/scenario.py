@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import CONFIG_DIR, Field, at_least, in_unit, positive
-from .seeds import rng
-from .validate import as_charges, as_points
+from ..core.config import CONFIG_DIR, Field, at_least, in_unit, positive
+from ..core.seeds import rng
+from ..core.validate import as_charges, as_points
 
 DEFAULT_SCENARIO = CONFIG_DIR / "scenario.toml"
 #: phi per unit of the FMM's kernel sum (the paper's sign and 1/(2 pi)).
@@ -200,8 +200,8 @@ class Scenario:
         """``(phi, grad_phi, fmm_result)`` at ``points`` from the ambient charges, via the FMM
         (sources = charges, targets = points; ``fmm_result.tree`` is the tree of the points with
         the charges as extra points, ready for :func:`fmnbench.fmn`)."""
-        from .multipole import fmm
-        from .tree import leaf_size_for_eps
+        from ..multipole.driver import fmm
+        from ..tree.build import leaf_size_for_eps
 
         # The FMN's leaf size (FMMLIB2D's table), not the FMM's own, so the tree serves both.
         res = fmm(self.charges_xy, self.charges_q, targets=as_points(points, "points"), eps=eps,
@@ -212,7 +212,7 @@ class Scenario:
 
     def phi(self, points, eps: float = 0.5e-6) -> np.ndarray:
         """``phi`` of the ambient charges at ``points`` (FMM, no gradient)."""
-        from .multipole import fmm
+        from ..multipole.driver import fmm
 
         res = fmm(self.charges_xy, self.charges_q, targets=as_points(points, "points"), eps=eps,
                   grad=False)
@@ -220,7 +220,7 @@ class Scenario:
 
     def potential_direct(self, points):
         """``(phi, grad_phi)`` by direct summation (the exact oracle)."""
-        from .multipole import direct
+        from ..multipole.driver import direct
 
         pot, grad = direct(self.charges_xy, self.charges_q,
                            targets=as_points(points, "points"), grad=True)
@@ -229,7 +229,7 @@ class Scenario:
 
 def scenario_path(name_or_path) -> Path:
     """The TOML of a named scenario (:data:`NAMED`: ``toy``, ``dense``) or the path given."""
-    from .config import resolve
+    from ..core.config import resolve
 
     if str(name_or_path) in NAMED:
         return CONFIG_DIR / NAMED[str(name_or_path)]
@@ -242,7 +242,7 @@ def scenario_path(name_or_path) -> Path:
 
 def _read_with_base(path: Path, seen=()) -> dict:
     """The TOML of ``path`` over the TOML of its ``base`` (top-level keys replace the base's)."""
-    from .config import read_toml, resolve
+    from ..core.config import read_toml, resolve
 
     data = read_toml(path)
     base = data.get("base")
@@ -269,7 +269,7 @@ def _obstacle_counts(obstacles: list, total: int) -> list[int]:
 
 def load_scenario(path=None) -> Scenario:
     """Read a scenario TOML (default the shipped ``scenario.toml``; ``base`` files first)."""
-    from .config import validate
+    from ..core.config import validate
 
     path = Path(path) if path is not None else DEFAULT_SCENARIO
     cfg = validate(_read_with_base(path), SCHEMA, str(path))

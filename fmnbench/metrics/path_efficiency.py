@@ -34,9 +34,9 @@ import os
 
 import numpy as np
 
-from . import csr, runtime
-from .graph import Graph
-from .validate import check_choice
+from ..core import csr, runtime
+from ..core.graph import Graph
+from ..core.validate import check_choice
 
 __all__ = [
     "efficiency",
@@ -60,7 +60,7 @@ _SCRATCH_BYTES = 256 * 2**20
 
 def _check_graph(graph) -> Graph:
     if not isinstance(graph, Graph):
-        raise ValueError(f"expected a fmnbench.graph.Graph; got {type(graph).__name__}")
+        raise ValueError(f"expected a fmnbench.core.graph.Graph; got {type(graph).__name__}")
     return graph
 
 
@@ -151,7 +151,7 @@ def source_inverse_sums(
         out[: len(totals)] = totals
         return out
     runtime.ensure_init()
-    from .kernels import paths
+    from ..kernels import paths
 
     # the kernels run on the spatially relabelled graph, sources in increasing new label (so
     # that a BFS batch or a slot's run of sources is spatially compact); out is mapped back
@@ -189,7 +189,7 @@ def _hop_batch_totals(graph: Graph) -> np.ndarray:
     the BFS on 1000 vertices). Needs ``n >= 1`` and at least one edge."""
     n, m = graph.n_nodes, graph.n_edges
     runtime.ensure_init()
-    from .kernels import paths
+    from ..kernels import paths
 
     p = graph.points
     if p.dtype != np.float64 or p.ndim != 2 or p.shape[1] != 2:

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .graph import Graph
-from .tree import QuadTree
+from ..core.graph import Graph
+from ..tree.build import QuadTree
 
 __all__ = ["Domains", "local_domains", "induced", "augment"]
 
@@ -53,7 +53,7 @@ def local_domains(graph_or_tree, size: int = 50) -> Domains:
     elif isinstance(graph_or_tree, Graph):
         tree = graph_or_tree.meta.get("tree")
         if tree is None:
-            from .tree import quadtree
+            from ..tree.build import quadtree
 
             tree = quadtree(graph_or_tree.points)
     else:

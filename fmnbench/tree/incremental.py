@@ -3,7 +3,7 @@
 :func:`fmnbench.tree.stable_quadtree` calls :func:`rebuild` when its tracked root is the
 previous root moved (``previous_root == (0, 0, 0)``: every box ``(level, ix, iy)`` of the
 previous tree is a box of the new grid). The result is the tree the full build
-(:func:`fmnbench.tree._build`) gives on the same root and split thresholds, array for array;
+(:func:`fmnbench.tree.build._build`) gives on the same root and split thresholds, array for array;
 only the work differs:
 
 * *boxes*: each previous box's new vertex and extra-point ranges by a binary search of its
@@ -24,9 +24,9 @@ import time
 
 import numpy as np
 
-from . import csr
-from .tree import MAX_LEVEL, QuadTree, _adjacency, _raw_keys, _sorted, _tree
-from .validate import INT32_MAX
+from ..core import csr
+from ..core.validate import INT32_MAX
+from .build import MAX_LEVEL, QuadTree, _adjacency, _raw_keys, _sorted, _tree
 
 
 def _spread(v):
@@ -71,11 +71,11 @@ def _quadrants(vkeys, ekeys, start, width, rng):
 
 def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root, k,
             root_box, t0) -> QuadTree:
-    """The tree of :func:`fmnbench.tree._build` for the points in ``root``, a square of the
+    """The tree of :func:`fmnbench.tree.build._build` for the points in ``root``, a square of the
     grid of ``previous``'s (the same boxes ``(level, ix, iy)``), with the split thresholds of
     :func:`fmnbench.tree.stable_quadtree` for hysteresis ``k`` (0: ``leaf_size`` everywhere)
     from ``previous``; see the module docstring."""
-    from .kernels import tree as K
+    from ..kernels import tree as K
 
     vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
     t1 = time.perf_counter()

@@ -1,0 +1,16 @@
+"""Layer 8, robots in motion.
+
+Owns the one ``Scenario`` (``scenario``: goals, obstacles, arena and the potential phi), the
+dynamics (``simulation``: ``MotionParams``, ``Simulation``), a recorded run and its saved
+arrays (``recording``, ``report``), link statistics (``linkstats``: survival, churn,
+Kaplan-Meier lifetimes) and the families' link dynamics in motion (``link_dynamics``).
+Trajectory input and connectivity control get modules here.
+
+May import: every layer below, and the public API ``fmnbench``.
+"""
+
+from .scenario import Scenario, load_scenario, scenario_robots
+from .simulation import MotionParams, Simulation, StepResult, load_motion_config
+
+__all__ = ["MotionParams", "Scenario", "Simulation", "StepResult", "load_motion_config",
+           "load_scenario", "scenario_robots"]
