@@ -136,7 +136,7 @@ def _new_venv(where: Path) -> tuple[Path, Path]:
 
 
 @pytest.mark.slow
-def test_wheel_runs_fig1_outside_the_source_tree(tmp_path):
+def test_wheel_runs_fig1_motion_and_resilience_outside_the_source_tree(tmp_path):
     """Build a wheel, install it (without dependencies) into a new virtual environment that
     borrows the running environment's packages, and run ``fmnbench reproduce fig1 --quick``
     from a folder outside the source tree, with no PYTHONPATH."""
@@ -168,12 +168,22 @@ def test_wheel_runs_fig1_outside_the_source_tree(tmp_path):
     assert info["version"] == fmnbench.__version__
     assert Path(info["location"]).resolve() == where.parent
 
+    # the motion run and the R3 study, from the installed package too
+    moved = tmp_path / "motion"
+    _run([bindir / "fmnbench", "motion", "--robots", "200", "--steps", "3", "--no-plots",
+          "--no-progress", "--out", moved], cwd=work)
+    assert json.loads((moved / "summary.json").read_text())["steps"] == 3
+    res = tmp_path / "resilience"
+    _run([bindir / "fmnbench", "resilience", "--quick", "--no-progress", "--out", res],
+         cwd=work)
+    assert (res / "provenance.json").is_file()
+
 
 #: Run by the new environment's python: where fmnbench and its configs come from.
 PROBE = """
 import importlib.resources, json
 import fmnbench
-from fmnbench import config
+from fmnbench.core import config
 names = sorted(p.name for p in importlib.resources.files("fmnbench.configs").iterdir()
                if p.name.endswith(".toml"))
 print(json.dumps({"file": fmnbench.__file__, "configs": names,

@@ -38,7 +38,7 @@ def test_keep_freed_memory_switch(env, expect):
 
     if not sys.platform.startswith("linux") or platform.libc_ver()[0] != "glibc":
         pytest.skip("mallopt thresholds are a glibc feature")
-    code = "from fmnbench import runtime; print(runtime.keep_freed_memory())"
+    code = "from fmnbench.core import runtime; print(runtime.keep_freed_memory())"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env={**os.environ, "FMNBENCH_MALLOC_KEEP": env},
                          check=True)

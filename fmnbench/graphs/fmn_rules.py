@@ -41,7 +41,8 @@ ADJACENCY_READINGS = ("touching", "edge", "colleague")
 CLIQUE_VARIANTS = ("full", "star", "mst", "gabriel")
 
 #: Leaves of more vertices than this get their Gabriel graph from
-#: :func:`fmnbench.graphs.proximity.gabriel_edges` instead of the brute-force test (cubic in the size).
+#: :func:`fmnbench.graphs.proximity.gabriel_edges` instead of the brute-force test (cubic in
+#: the size).
 GABRIEL_BRUTE_MAX = 48
 
 #: The stable FMN's default split hysteresis (see :func:`fmn`).
@@ -487,7 +488,8 @@ def _prim(ids, p):
 def _gabriel(ids, p):
     """Gabriel edges of every row: distinct locations represented by their lowest id, a pair
     of representatives kept iff no other representative w has (u - w)·(v - w) <= 0, every
-    further copy joined to its representative (as :func:`fmnbench.graphs.proximity.gabriel_edges`)."""
+    further copy joined to its representative (as
+    :func:`fmnbench.graphs.proximity.gabriel_edges`)."""
     n, k = ids.shape
     if k > GABRIEL_BRUTE_MAX:
         from .proximity import gabriel_edges

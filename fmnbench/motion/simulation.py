@@ -1,7 +1,8 @@
 """Robots moving in the artificial potential of goals and obstacles, with the FMN rebuilt each step.
 
-Potential: the ambient charges of a :class:`fmnbench.motion.scenario.Scenario` (its module holds the
-paper's sign convention, :func:`fmnbench.motion.scenario.phi_from_sums`); the force is ``-grad phi``.
+Potential: the ambient charges of a :class:`fmnbench.motion.scenario.Scenario` (its module
+holds the paper's sign convention, :func:`fmnbench.motion.scenario.phi_from_sums`); the force
+is ``-grad phi``.
 
 Dynamics (``mode``):
 
@@ -171,7 +172,8 @@ class StepResult:
 
 
 class Simulation:
-    """State ``(x, v, frozen)`` of N robots in a :class:`fmnbench.motion.scenario.Scenario`'s potential.
+    """State ``(x, v, frozen)`` of N robots in the potential of a
+    :class:`fmnbench.motion.scenario.Scenario`.
 
     :meth:`evaluate` runs one FMM at the current positions (tree reused for the FMN);
     :meth:`advance` moves the robots one ``dt`` with the forces of the last evaluation.

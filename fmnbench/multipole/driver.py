@@ -14,7 +14,7 @@ Stages run in this order, each timed in ``FMMResult.timings``: tree, lists, p2m,
 p2l, l2l, l2p, m2p, p2p (plus ``total``).
 
 With separate targets the tree is ``quadtree(targets, extra_points=sources)``, i.e. the
-targets are the tree's vertices, so the same tree can be handed to ``fmnbench.graphs.fmn_rules.fmn(targets,
+targets are the tree's vertices, so the same tree can be handed to ``fmnbench.fmn(targets,
 tree=...)``.
 
 Every stage runs in the tree's working frame (:func:`fmnbench.core.validate.frame_of`): an exact
