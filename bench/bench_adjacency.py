@@ -1,5 +1,6 @@
 """The tree's leaf adjacency from colleague rows (``fmnbench.tree.build._adjacency``) against
-the walk from the root for every leaf (``_adjacency_walk``, the previous build), interleaved in one run.
+the walk from the root for every leaf (``_adjacency_walk``, the previous build), interleaved in
+one run.
 
     python bench/bench_adjacency.py [--repeats 7] [--cases scenario1e5,uniform1e6,...]
 

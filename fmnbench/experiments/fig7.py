@@ -1,7 +1,8 @@
 """Figure 7 (ours): link survival, lifetimes, range violations and predictability of the FMN,
 the stable FMN (several hystereses), Gabriel and Delaunay in motion, over seeded runs of the
 toy scenario (:mod:`fmnbench.motion.link_dynamics`). Each run is cached (resumable); the
-figure shows the first run's curves and the summary has every run's per-family means for the dynamic claims."""
+figure shows the first run's curves and the summary has every run's per-family means for the
+dynamic claims."""
 
 from __future__ import annotations
 
