@@ -13,6 +13,14 @@ from .core.graph import KIND_NAMES, Graph, Kind
 from .core.runtime import configure
 from .graphs.fmn_rules import fmn
 from .graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
+from .metrics.field_measures import (
+    crossings,
+    interference,
+    interference_summary,
+    physical_degree,
+    power_cost,
+    transmission_radii,
+)
 from .metrics.path_efficiency import (
     betweenness,
     degree_distribution,
@@ -24,6 +32,7 @@ from .metrics.path_efficiency import (
     n_components,
     summary,
 )
+from .metrics.path_stretch import stretch
 from .multipole.driver import FMMResult, direct, fmm
 from .routing.domains import local_domains
 from .routing.r3_plan import r3
@@ -60,3 +69,6 @@ __all__ = [
     "rgg",
     "summary",
 ]
+# the topology-control field's measures (issue 20)
+__all__ += ["crossings", "interference", "interference_summary", "physical_degree", "power_cost",
+            "stretch", "transmission_radii"]

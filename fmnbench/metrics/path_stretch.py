@@ -1,0 +1,155 @@
+"""Stretch of a graph against a reference graph on the same points (topology control's
+spanner measure): over the pairs ``(s, t)`` connected in the reference, ``d_g(s, t) /
+d_ref(s, t)``, with ``d`` a shortest-path distance under one of three link weights:
+
+* ``"length"``: Euclidean link lengths (distance stretch);
+* ``"power"``: ``length ** alpha`` (power stretch; a path's cost is its transmit energy);
+* ``"hop"``: every link 1 (hop stretch).
+
+Reference
+---------
+``reference`` is a :class:`Graph` on the same points, or a radius ``r`` (the unit-disk graph
+``UDG(r) = fmnbench.rgg(points, r)``), or None: then the radius ``g.meta["r"]`` that restricted
+and radio-range families record (``rgg``, ``restrict``); a graph without one (e.g. a Delaunay
+graph) needs an explicit ``reference``, since its UDG radius would be a guess.
+
+Pairs and sources
+-----------------
+``sources=None`` is exact (every unordered pair) up to :data:`EXACT_MAX` nodes and otherwise
+draws :data:`DEFAULT_SOURCES` sources; an int draws that many distinct sources; an array gives
+them. Draws use ``numpy.random.default_rng(seed)`` (``seed=None`` means 0, so the same call
+gives the same answer). With sources, the pairs are ``(s, t)``, ``t != s``.
+
+Pairs at reference distance 0 (coincident points joined by zero-length links) have stretch 1
+when ``g`` also joins them at distance 0, and are infinite otherwise. Pairs that ``g``
+disconnects have infinite stretch: ``max`` and ``mean`` are then ``inf`` and ``disconnected``
+counts them, while ``max_connected`` and ``mean_connected`` cover the pairs ``g`` connects.
+Shortest paths: ``scipy.sparse.csgraph.dijkstra`` in the working frame (lengths normalised by
+a power of two, so the ratios are those of the caller's units and nothing overflows).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+from ..core.graph import Graph
+from ..core.validate import check_choice, check_instance, frame_of
+from .field_measures import _check_alpha
+
+__all__ = ["stretch", "EXACT_MAX", "DEFAULT_SOURCES"]
+
+WEIGHTS = ("length", "power", "hop")
+#: Largest graph whose stretch ``sources=None`` computes over every pair.
+EXACT_MAX = 2000
+#: Sources drawn by ``sources=None`` above :data:`EXACT_MAX` nodes.
+DEFAULT_SOURCES = 32
+#: Distance rows (float64 entries) held at once, both graphs together.
+_ROW_ENTRIES = 2**24
+
+
+def _reference(g: Graph, reference) -> Graph:
+    from ..graphs.proximity import rgg
+
+    if reference is None:
+        r = g.meta.get("r")
+        if r is None:
+            raise ValueError(f"stretch of {g.name!r}: the graph records no radio range "
+                             "(meta['r']); pass reference= (a Graph or a radius r for UDG(r))")
+        return rgg(g.points, r)
+    if isinstance(reference, numbers.Real) and not isinstance(reference, bool):
+        return rgg(g.points, reference)
+    ref = check_instance(reference, Graph, "reference", "fmnbench.Graph or a radius")
+    if ref.points.shape != g.points.shape or not np.array_equal(ref.points, g.points):
+        raise ValueError(f"reference {ref.name!r} must be a graph on the same points as "
+                         f"{g.name!r} ({g.n_nodes} nodes)")
+    return ref
+
+
+def _sources(n: int, sources, seed):
+    """``(sources, exact)``."""
+    if sources is None:
+        if n <= EXACT_MAX:
+            return np.arange(n, dtype=np.int64), True
+        sources = DEFAULT_SOURCES
+    if isinstance(sources, numbers.Integral) and not isinstance(sources, bool):
+        m = int(sources)
+        if m < 1:
+            raise ValueError(f"sources must be >= 1 when given as a count; got {m}")
+        rng = np.random.default_rng(0 if seed is None else seed)
+        return np.sort(rng.choice(n, size=min(m, n), replace=False)).astype(np.int64), False
+    arr = np.asarray(sources)
+    if arr.ndim != 1 or (arr.size and not np.issubdtype(arr.dtype, np.integer)):
+        raise ValueError(f"sources must be a count or a 1-D array of node indices; got {arr!r:.60}")
+    if arr.size and (arr.min() < 0 or arr.max() >= n):
+        raise ValueError(f"sources must lie in [0, {n}); got range [{arr.min()}, {arr.max()}]")
+    if len(np.unique(arr)) != len(arr):
+        raise ValueError("sources must be distinct node indices")
+    return arr.astype(np.int64), False
+
+
+def _matrix(g: Graph, w: np.ndarray, weight: str, alpha: float, unit_exp: int):
+    """Symmetric CSR matrix of ``g`` (explicit zeros kept: csgraph reads them as links)."""
+    import scipy.sparse as sp
+
+    indptr, indices, _ = g.csr()
+    if weight == "hop":
+        data = np.ones(len(indices))
+    else:
+        src = np.repeat(np.arange(g.n_nodes), np.diff(indptr))
+        d = w[src] - w[indices]
+        length = np.ldexp(np.hypot(d[:, 0], d[:, 1]), -unit_exp)
+        data = length if weight == "length" else length ** alpha
+    return sp.csr_matrix((data, indices, indptr), shape=(g.n_nodes, g.n_nodes))
+
+
+def stretch(g: Graph, reference=None, weight: str = "length", alpha=2.0, sources=None,
+            seed=None) -> dict:
+    """Stretch of ``g`` against ``reference`` (module notes): a dict with ``max``, ``mean``,
+    ``max_connected``, ``mean_connected``, ``pairs`` (pairs connected in the reference),
+    ``disconnected``, ``sources``, ``exact``, ``weight``."""
+    from scipy.sparse.csgraph import dijkstra
+
+    g = check_instance(g, Graph, "g", "fmnbench.Graph")
+    check_choice(weight, WEIGHTS, "weight")
+    alpha = _check_alpha(alpha)
+    ref = _reference(g, reference)
+    n = g.n_nodes
+    src, exact = _sources(n, sources, seed)
+    frame = frame_of(g.points, warn=False)
+    w = frame.to_work(g.points)
+    longest = max([float(x.lengths().max()) for x in (g, ref) if x.n_edges] + [0.0])
+    unit_exp = math.frexp(frame.length_to_work(longest))[1] if longest > 0 else 0
+    a_g = _matrix(g, w, weight, alpha, unit_exp)
+    a_ref = _matrix(ref, w, weight, alpha, unit_exp)
+    unweighted = weight == "hop"
+    pairs, broken, top = 0, 0, 0.0
+    chunk = max(1, _ROW_ENTRIES // max(1, 2 * n))
+    sums = []
+    for lo in range(0, len(src), chunk):
+        s = src[lo:lo + chunk]
+        d_ref = dijkstra(a_ref, indices=s, unweighted=unweighted)
+        d_g = dijkstra(a_g, indices=s, unweighted=unweighted)
+        keep = np.isfinite(d_ref)
+        keep[np.arange(len(s)), s] = False
+        if exact:
+            keep &= np.arange(n)[None, :] > s[:, None]
+        dr, dg = d_ref[keep], d_g[keep]
+        pairs += int(dr.size)
+        gone = ~np.isfinite(dg)
+        broken += int(gone.sum()) + int(np.count_nonzero((dr == 0) & (dg > 0) & ~gone))
+        ok = ~gone & ~((dr == 0) & (dg > 0))
+        ratio = np.ones(int(ok.sum()))
+        pos = dr[ok] > 0
+        ratio[pos] = dg[ok][pos] / dr[ok][pos]
+        if ratio.size:
+            top = max(top, float(ratio.max()))
+            sums.append(math.fsum(ratio))
+    connected = pairs - broken
+    mean_c = math.fsum(sums) / connected if connected else 0.0
+    worst = math.inf if broken else top
+    return {"weight": weight, "max": worst, "mean": math.inf if broken else mean_c,
+            "max_connected": top, "mean_connected": mean_c, "pairs": pairs,
+            "disconnected": broken, "sources": int(len(src)), "exact": exact}
