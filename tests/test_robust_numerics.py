@@ -245,11 +245,14 @@ def test_ordinary_inputs_get_the_identity_frame(unit):
     np.testing.assert_array_equal(tree.center, tree.work_center)
 
 
-def test_mixed_scales_warn():
+def test_mixed_scales_triangulated_exactly():
+    # Qhull refuses the mix; the exact triangulation (tests/test_exact_delaunay.py) takes over
     rng = np.random.default_rng(1)
     pts = np.concatenate([rng.normal(0, 1e-9, (100, 2)), [[1e9, 0]]])
-    with pytest.warns(PrecisionWarning, match="Qhull cannot triangulate"):
-        fb.delaunay(pts)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PrecisionWarning)
+        d = fb.delaunay(pts)
+    assert d.n_edges > 2 * len(pts) and fb.crossings(d) == 0
     g = fb.fmn(pts)  # the FMN itself is fine at any mix of scales
     assert nx_connected(g)
 

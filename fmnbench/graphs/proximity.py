@@ -162,12 +162,8 @@ def _path_edges(upts: np.ndarray) -> np.ndarray:
     return np.stack([order[:-1], order[1:]], axis=1)
 
 
-def _triangulate(upts: np.ndarray):
-    """scipy Delaunay of distinct locations (working frame, triangulated in :func:`_unit_box`
-    coordinates), or None when they are (nearly) collinear; a :class:`PrecisionWarning` when
-    Qhull refuses points that are not exactly collinear."""
-    if len(upts) < 3 or _exactly_collinear(upts):
-        return None
+def _qhull(q: np.ndarray):
+    """scipy's Delaunay of ``q`` in its unit box, or None when Qhull refuses it."""
     from scipy.spatial import Delaunay
 
     try:
@@ -175,17 +171,56 @@ def _triangulate(upts: np.ndarray):
     except ImportError:  # scipy < 1.11
         from scipy.spatial.qhull import QhullError  # type: ignore
     try:
-        tri = Delaunay(_unit_box(upts))
+        tri = Delaunay(_unit_box(q))
     except (QhullError, ValueError):
-        tri = None
-    if tri is None or len(tri.simplices) == 0:
-        warnings.warn(
-            f"Qhull cannot triangulate these {len(upts)} distinct locations: they are collinear "
-            "to within float64 resolution (or span too many scales, e.g. a tight cluster and a "
-            "far point); the Delaunay/Gabriel graph and EMST fall back to the path through "
-            "them", PrecisionWarning, stacklevel=4)
         return None
-    return tri
+    return tri if len(tri.simplices) else None
+
+
+#: Largest sine of the turn between consecutive links of the path through Qhull-refused points
+#: for which they count as collinear (rounded onto a line): the path is then their graph.
+_COLLINEAR_SINE = 1e-9
+
+
+def _nearly_collinear(upts: np.ndarray) -> bool:
+    """Whether the path through the points turns by at most :data:`_COLLINEAR_SINE` at every
+    point: true for collinear points rounded to f64 (the turns are rounding noise), false for
+    points spanning many scales (a tight cluster is two-dimensional at its own scale)."""
+    q = _unit_box(upts)
+    e = _path_edges(upts)
+    order = np.concatenate([e[:, 0], e[-1:, 1]])
+    d = np.diff(q[order], axis=0)
+    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+    norms = np.hypot(d[:-1, 0], d[:-1, 1]) * np.hypot(d[1:, 0], d[1:, 1])
+    return bool(np.all(np.abs(cross) <= _COLLINEAR_SINE * norms))
+
+
+def _triangulate(upts: np.ndarray):
+    """Delaunay triangulation of distinct locations (working frame): scipy's (triangulated in
+    :func:`_unit_box` coordinates), or None when they are (nearly) collinear, with a
+    :class:`PrecisionWarning` when Qhull refuses points that are not exactly collinear. Points
+    Qhull refuses that are not nearly collinear (many scales: a tight cluster and far points)
+    get the exact triangulation of :mod:`.exact_delaunay` (or a clear error if too many), and
+    so do the points Qhull leaves out of its triangulation (near-coincident or far smaller
+    than the box: "coplanar"), inserted exactly into Qhull's triangles (up to
+    ``EXACT_MAX`` of them; beyond, each is joined to its nearest vertex, a limitation)."""
+    if len(upts) < 3 or _exactly_collinear(upts):
+        return None
+    from .exact_delaunay import EXACT_MAX, exact_triangles, unit_scaled
+
+    tri = _qhull(upts)
+    if tri is not None and (len(tri.coplanar) == 0 or len(tri.coplanar) > EXACT_MAX):
+        return tri
+    if tri is not None or not _nearly_collinear(upts):
+        from types import SimpleNamespace
+
+        simplices = exact_triangles(unit_scaled(upts), _qhull, first=tri)
+        return SimpleNamespace(simplices=simplices, coplanar=np.zeros((0, 3), dtype=np.int64))
+    warnings.warn(
+        f"Qhull cannot triangulate these {len(upts)} distinct locations: they are collinear "
+        "to within float64 resolution; the Delaunay/Gabriel graph and EMST fall back to the "
+        "path through them", PrecisionWarning, stacklevel=4)
+    return None
 
 
 def _coplanar_edges(tri) -> np.ndarray:
