@@ -142,7 +142,8 @@ def _seed_triangle(p: np.ndarray, order: np.ndarray):
 
 def exact_triangles(p: np.ndarray, qhull, first=None):
     """Delaunay triangles (ccw, (T, 3) int64) of distinct, not exactly collinear points ``p``
-    (working coordinates, scaled by :func:`unit_scaled`), ``qhull(points)`` giving a scipy triangulation or None.
+    (working coordinates, scaled by :func:`unit_scaled`), ``qhull(points)`` giving a scipy
+    triangulation or None.
     ``first``: Qhull's triangulation of all of ``p`` that left some points out ("coplanar"):
     its triangles are the core and the points left out are inserted. Raises ValueError when
     more than :data:`EXACT_MAX` points would be inserted exactly."""
