@@ -104,7 +104,7 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     if tree is not None:
         metrics["tree"] = tree.summary()
         metrics["components_paper"] = g.meta["components_paper"]
-    notes = []
+    notes = _field_measures(g, family, radius, seed, metrics)
     if metrics["efficiency_euclidean"] is None:
         zero = int(np.count_nonzero(g.lengths() == 0))
         notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "
@@ -132,3 +132,17 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         stem = plot_path[:-4]
         paths = save_figure(fig, stem)
         click.echo("plot: " + ", ".join(paths))
+
+
+def _field_measures(g, family, radius, seed, metrics) -> list[str]:
+    """Add the topology-control measures to ``metrics`` (stretch against UDG(r) for the radius
+    families, whose links all lie in it) and mend energies beyond the f64 range; the notes."""
+    from fmnbench.metrics.field_report import energy_range_notes, field_summary
+
+    notes = energy_range_notes(metrics, g)
+    reference = radius if family in RADIUS_FAMILIES else None
+    metrics["field"] = field_summary(g, reference=reference, seed=seed)
+    if metrics["field"]["power_cost"] is None:
+        notes.append("field.power_cost lies outside the float64 range: reported as null, its "
+                     "log10 in field.power_cost_log10")
+    return notes

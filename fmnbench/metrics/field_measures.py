@@ -43,7 +43,7 @@ from ..core.validate import check_choice, check_instance, frame_of
 from .box_tree import point_tree, segment_tree
 
 __all__ = ["transmission_radii", "physical_degree", "interference", "interference_summary",
-           "power_cost", "power_sum_log2", "crossings"]
+           "power_cost", "power_sum_log2", "energy_log10", "crossings"]
 
 INTERFERENCE_KINDS = ("sender", "receiver")
 
@@ -143,6 +143,18 @@ def _check_alpha(alpha) -> float:
     return float(alpha)
 
 
+def _sum_log2(x2: np.ndarray, alpha: float, exponent: int):
+    """``(m, k)`` with ``sum sqrt(x2) ** alpha = m * 2**k`` for squared working lengths ``x2``
+    of a frame with this ``exponent`` (caller lengths = working lengths * 2**-exponent)."""
+    top = float(x2.max()) if len(x2) else 0.0
+    if top == 0.0:
+        return 0.0, 0.0
+    # sqrt(x2) = 2**e * s with s <= 1: the terms s**alpha cannot overflow
+    e = math.frexp(math.sqrt(top))[1]
+    s = np.ldexp(np.sqrt(x2), -e)
+    return math.fsum(s ** alpha), alpha * (e - exponent)
+
+
 def power_sum_log2(g: Graph, alpha=2.0):
     """``(m, k)`` with ``power_cost(g, alpha) = m * 2**k`` and ``m`` a finite f64 (0 for no
     links), so that costs beyond the f64 range (points at 1e160) can still be reported."""
@@ -150,13 +162,22 @@ def power_sum_log2(g: Graph, alpha=2.0):
     alpha = _check_alpha(alpha)
     frame, w = _work_points(g)
     r2, _ = _radii2(g, w)
-    top = float(r2.max()) if len(r2) else 0.0
-    if top == 0.0:
-        return 0.0, 0.0
-    # r_u = sqrt(r2_u) = 2**e * s_u with s_u <= 1: the terms s_u**alpha cannot overflow
-    e = math.frexp(math.sqrt(top))[1]
-    s = np.ldexp(np.sqrt(r2), -e)
-    return math.fsum(s ** alpha), alpha * (e - frame.exponent)
+    return _sum_log2(r2, alpha, frame.exponent)
+
+
+def energy_log10(g: Graph, energy: str = "omni"):
+    """``log10`` of the unidirectional (``"uni"``, sum of squared link lengths) or the
+    omnidirectional (``"omni"``) energy, finite even where the energy itself overflows or
+    underflows f64 (points at 1e160 or 1e-170); None when it is 0 (no links)."""
+    g = _graph(g)
+    check_choice(energy, ("uni", "omni"), "energy")
+    frame, w = _work_points(g)
+    if energy == "omni":
+        x2 = _radii2(g, w)[0]
+    else:
+        x2 = _sq(w, g.edges[:, 0], g.edges[:, 1])
+    m, k = _sum_log2(x2, 2.0, frame.exponent)
+    return None if m == 0.0 else math.log10(m) + k * math.log10(2.0)
 
 
 def power_cost(g: Graph, alpha=2.0) -> float:

@@ -382,8 +382,10 @@ def energy_uni(graph: Graph) -> float:
     """Unidirectional energy: ``sum over edges of length^2``."""
     graph = _check_graph(graph)
     l = graph.lengths()
-    # fsum: exactly rounded, so independent of BLAS threads and of the edge order
-    return math.fsum(l * l)
+    # fsum: exactly rounded, so independent of BLAS threads and of the edge order; inf or 0
+    # only where the energy itself leaves the f64 range (field_measures.energy_log10 gives it)
+    with np.errstate(over="ignore", under="ignore"):
+        return math.fsum(l * l)
 
 
 def energy_omni(graph: Graph) -> float:
@@ -396,7 +398,8 @@ def energy_omni(graph: Graph) -> float:
     longest = np.zeros(graph.n_nodes)
     np.maximum.at(longest, graph.edges[:, 0], l)
     np.maximum.at(longest, graph.edges[:, 1], l)
-    return math.fsum(longest * longest)
+    with np.errstate(over="ignore", under="ignore"):  # as in energy_uni
+        return math.fsum(longest * longest)
 
 
 def efficiency_per_energy(graph: Graph, metric: str = "hop", energy: str = "uni") -> float:
