@@ -8,7 +8,10 @@ Per N (a ladder 1e3, 3e3, 1e4, ... or an explicit list) and per repeat:
   self excluded; scenario: the ambient charges evaluated at the robots);
 * ``fmn``: the FMN assembled on the same tree; ``delaunay`` (scipy), ``gabriel``
   (:func:`fmnbench.graphs.proximity.gabriel`), ``rgg`` at r = L sqrt(c log N / N);
-* ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed).
+* ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed);
+* the topology-control measures on that Gabriel graph (``field = true``): ``physical_degree``,
+  ``interference`` (sender and receiver), ``crossings``, and ``stretch`` of the Gabriel graph
+  restricted to the RGG's radius against that RGG, from ``stretch_sources`` sampled sources.
 
 Median wall times are reported; compile times (the first call of each Taichi stage, on a small
 warm-up problem) are reported separately; peak memory is the process's max RSS after each N;
@@ -39,9 +42,12 @@ SCHEMA = {
     "error_sample": Field("int", 1000, at_least(1)),
     "pyfmmlib": Field("bool", True),
     "scenario": Field("str", "scenario.toml"),
+    "field": Field("bool", True),
+    "stretch_sources": Field("int", 8, at_least(1)),
 }
 
-STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib")
+STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib",
+          "physical_degree", "interference", "crossings", "stretch")
 LADDER_STEPS = (1, 3)
 
 
@@ -160,14 +166,37 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
         "fmm": run_fmm,
         "fmn": lambda: fmn(pts, tree=state["tree"]),
         "delaunay": lambda: Delaunay(pts) if n >= 3 else None,
-        "gabriel": lambda: baselines.gabriel(pts),
-        "rgg": lambda: baselines.rgg(pts, side * np.sqrt(cfg["rgg_c"] * np.log(max(n, 2)) / n)),
+        "gabriel": lambda: state.__setitem__("gabriel", baselines.gabriel(pts)),
+        "rgg": lambda: state.__setitem__("rgg", baselines.rgg(
+            pts, side * np.sqrt(cfg["rgg_c"] * np.log(max(n, 2)) / n))),
     }
+    if cfg["field"]:
+        fns.update(_field_stage_fns(cfg, state))
     if n <= cfg["direct_max"]:
         fns["direct"] = lambda: state.__setitem__("direct", direct(src, q, trg))
     if cfg["pyfmmlib"] and _pyfmmlib_available():
         fns["pyfmmlib"] = lambda: _pyfmmlib(src, q, trg)
     return fns, state
+
+
+def _field_stage_fns(cfg, state) -> dict:
+    """The field's measures on the Gabriel graph of the ``gabriel`` stage (run after it)."""
+    from ..graphs.proximity import restrict
+    from ..metrics import field_measures as fm
+    from ..metrics.path_stretch import stretch
+
+    def run_stretch():
+        udg = state["rgg"]
+        stretch(restrict(state["gabriel"], udg.meta["r"]), udg,
+                sources=cfg["stretch_sources"], seed=cfg["seed"])
+
+    return {
+        "physical_degree": lambda: fm.physical_degree(state["gabriel"]),
+        "interference": lambda: (fm.interference(state["gabriel"], "sender"),
+                                 fm.interference(state["gabriel"], "receiver")),
+        "crossings": lambda: fm.crossings(state["gabriel"]),
+        "stretch": run_stretch,
+    }
 
 
 def _fmm_error(cfg, state, src, q, trg, rng):

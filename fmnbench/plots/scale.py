@@ -8,7 +8,12 @@ from .style import save_figure, use_agg
 
 LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
           "delaunay": "Delaunay (scipy)", "gabriel": "Gabriel", "rgg": "RGG",
-          "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM"}
+          "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM",
+          "physical_degree": "physical degree (Gabriel)",
+          "interference": "interference, both kinds (Gabriel)",
+          "crossings": "crossings (Gabriel)", "stretch": "stretch, sampled sources (RG vs RGG)"}
+
+FIELD_STAGES = ("physical_degree", "interference", "crossings", "stretch")
 
 
 def plot(out) -> list[str]:
@@ -31,7 +36,8 @@ def plot(out) -> list[str]:
         label = LABELS.get(stage, stage)
         if stage in slopes:
             label += f" (slope {slopes[stage]:.2f})"
-        ax.loglog(n, t, "o-", label=label, ms=4)
+        # the field's measures dashed: more stages than the colour cycle has colours
+        ax.loglog(n, t, "s--" if stage in FIELD_STAGES else "o-", label=label, ms=4)
     ax.set_xlabel("N")
     ax.set_ylabel("median wall time (s)")
     dist = summary.get("config", {}).get("distribution", "")
