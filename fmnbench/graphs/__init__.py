@@ -2,7 +2,8 @@
 
 Owns the proximity families of the paper (``proximity``: RGG, Delaunay, Gabriel, the EMST,
 ``restrict`` to a radio range, the connectivity threshold) and the FMN's rules
-(``fmn_rules``: ``fmn``, its clique variants, bridges and the stable FMN). A new group of
+(``fmn_rules``: ``fmn``, its clique variants, bridges and the stable FMN); the exact Delaunay
+triangulation of points Qhull refuses (``exact_delaunay``: many scales). A new group of
 families (e.g. topology control) gets a module of its own here.
 
 May import: ``core``, ``kernels``, ``tree``.
