@@ -93,15 +93,24 @@ def test_degenerate_crossings():
         assert fb.crossings(g) == want == oracle.crossings(pts, g.edges), edges
 
 
-def test_near_degenerate_crossing_decided_exactly():
-    # c lies 1 ulp off the line ab: the f64 filter cannot tell, the exact path must
+def test_near_degenerate_crossing_decided_exactly(monkeypatch):
+    # c lies 1 ulp off the line ab (or on it): the f64 filter cannot tell, the exact path must
+    from fmnbench.metrics import field_measures
+
+    calls = []
+    exact = field_measures._exact_crossings
+    monkeypatch.setattr(field_measures, "_exact_crossings",
+                        lambda *a: calls.append(len(a[2])) or exact(*a))
     a, b = np.array([0.1, 0.1]), np.array([0.7, 0.7])
-    c = np.array([0.3, np.nextafter(0.3, 1.0)])
     d = np.array([0.3, -1.0])
-    for cy in (c[1], 0.3, np.nextafter(0.3, 0.0)):
+    got = []
+    for cy in (np.nextafter(0.3, 1.0), 0.3, np.nextafter(0.3, 0.0)):
         pts = np.array([a, b, [0.3, cy], d])
         g = Graph.from_edges(pts, [[0, 1], [2, 3]])
-        assert fb.crossings(g) == oracle.crossings(pts, g.edges)
+        got.append(fb.crossings(g))
+        assert got[-1] == oracle.crossings(pts, g.edges)
+    assert calls == [1, 1, 1]  # each decided by rational arithmetic
+    assert got == [1, 0, 0]  # above the line: crossing; on it: a T-junction; below: apart
 
 
 def test_power_cost_is_the_omnidirectional_energy():

@@ -140,8 +140,12 @@ def _field_measures(g, family, radius, seed, metrics) -> list[str]:
     from fmnbench.metrics.field_report import energy_range_notes, field_summary
 
     notes = energy_range_notes(metrics, g)
+    from fmnbench.metrics.path_stretch import EXACT_MAX
+
     reference = radius if family in RADIUS_FAMILIES else None
-    metrics["field"] = field_summary(g, reference=reference, seed=seed)
+    # above EXACT_MAX nodes: 8 sampled sources (2 x 8 Dijkstra runs, ~1 min at 1e6 loaded)
+    sources = None if g.n_nodes <= EXACT_MAX else 8
+    metrics["field"] = field_summary(g, reference=reference, stretch_sources=sources, seed=seed)
     if metrics["field"]["power_cost"] is None:
         notes.append("field.power_cost lies outside the float64 range: reported as null, its "
                      "log10 in field.power_cost_log10")
