@@ -88,6 +88,30 @@ def test_many_scales_against_exact_oracle(far):
     _check_delaunay(_unit(upts), np.asarray(tri.simplices))
 
 
+@pytest.mark.parametrize("e, seed", [(3, 0), (3, 1), (3, 2), (7, 0), (7, 1)])
+def test_qhull_answers_verified_on_small_many_scale_inputs(e, seed):
+    # Qhull accepts a 1e-3 cluster with points at 1e3 (e = 3) but some of its triangles hold
+    # other points in their circumcircles; the exact check replaces them
+    rng = np.random.default_rng(seed)
+    p = np.concatenate([rng.uniform(0, 10.0**-e, (40, 2)), rng.uniform(-1, 1, (2, 2)) * 10.0**e])
+    upts, _, _ = _work_unique(p)
+    q = _unit(upts)
+    tris = exact_delaunay._ccw(q, np.asarray(_triangulate(upts).simplices))
+    _check_delaunay(q, tris)
+    assert exact_delaunay.is_delaunay(q, tris)
+
+
+def test_is_delaunay_rejects_a_flipped_edge():
+    q = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.1, 0.9]])
+    good = exact_delaunay.exact_triangles(q, lambda pts: None)
+    assert exact_delaunay.is_delaunay(q, good)
+    diag = {tuple(sorted(set(a) & set(b))) for a in good.tolist() for b in good.tolist()
+            if len(set(a) & set(b)) == 2}.pop()
+    others = [k for k in range(4) if k not in diag]
+    flipped = np.array([[others[0], others[1], diag[0]], [others[0], others[1], diag[1]]])
+    assert not exact_delaunay.is_delaunay(q, flipped)
+
+
 def _unit(upts):
     return exact_delaunay.unit_scaled(upts)
 

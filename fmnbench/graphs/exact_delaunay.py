@@ -19,7 +19,7 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["EXACT_MAX", "exact_triangles", "unit_scaled"]
+__all__ = ["EXACT_MAX", "exact_triangles", "is_delaunay", "unit_scaled"]
 
 #: Most points inserted exactly (O(N^2) in all).
 EXACT_MAX = 3000
@@ -106,6 +106,53 @@ def _insert(p: np.ndarray, tris: np.ndarray, f: int) -> np.ndarray:
     return np.concatenate([tris[~conflict], new])
 
 
+def _incircle_many(p: np.ndarray, tris: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """:func:`_incircle` with one query point per triangle."""
+    ad, bd, cd = (p[tris[:, k]] - p[d] for k in range(3))
+    al, bl, cl = ((x ** 2).sum(axis=1) for x in (ad, bd, cd))
+    m_a = bd[:, 0] * cd[:, 1] - cd[:, 0] * bd[:, 1]
+    m_b = cd[:, 0] * ad[:, 1] - ad[:, 0] * cd[:, 1]
+    m_c = ad[:, 0] * bd[:, 1] - bd[:, 0] * ad[:, 1]
+    det = al * m_a + bl * m_b + cl * m_c
+    perm = (al * (np.abs(bd[:, 0] * cd[:, 1]) + np.abs(cd[:, 0] * bd[:, 1]))
+            + bl * (np.abs(cd[:, 0] * ad[:, 1]) + np.abs(ad[:, 0] * cd[:, 1]))
+            + cl * (np.abs(ad[:, 0] * bd[:, 1]) + np.abs(bd[:, 0] * ad[:, 1])))
+    s = np.sign(det).astype(np.int64)
+    for k in np.flatnonzero(np.abs(det) <= _ICC * perm).tolist():
+        s[k] = _incircle(p, tris[k:k + 1], int(d[k]))[0]
+    return s
+
+
+def is_delaunay(p: np.ndarray, tris: np.ndarray) -> bool:
+    """Whether the triangles (any orientation) form a locally Delaunay triangulation, in exact
+    predicates: every triangle non-degenerate, and across every interior edge the two apexes
+    lie on opposite sides and neither lies strictly inside the other triangle's circumcircle
+    (locally Delaunay everywhere implies Delaunay)."""
+    tris = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+    if len(tris) == 0:
+        return False
+    if np.any(_orient(p, tris[:, 0], tris[:, 1], tris[:, 2]) == 0):
+        return False
+    t = _ccw(p, tris)
+    n = len(p)
+    src, dst = t.reshape(-1), t[:, [1, 2, 0]].reshape(-1)
+    apex = t[:, [2, 0, 1]].reshape(-1)
+    key = src * n + dst
+    order = np.argsort(key)
+    twin = dst * n + src
+    pos = np.minimum(np.searchsorted(key[order], twin), len(key) - 1)
+    has = key[order][pos] == twin
+    if len(np.unique(key)) != len(key):
+        return False  # a directed edge used twice: overlapping triangles
+    i = np.flatnonzero(has)
+    other = apex[order][pos[i]]
+    a, b, c = src[i], dst[i], apex[i]
+    # the twin's apex lies right of a -> b (its triangle is b, a, other, ccw)
+    if np.any(_orient(p, a, b, other) >= 0):
+        return False
+    return not np.any(_incircle_many(p, np.stack([a, b, c], axis=1), other) > 0)
+
+
 def _ccw(p: np.ndarray, tris: np.ndarray) -> np.ndarray:
     tris = np.asarray(tris, dtype=np.int64).reshape(-1, 3).copy()
     flip = _orient(p, tris[:, 0], tris[:, 1], tris[:, 2]) < 0
@@ -159,6 +206,8 @@ def exact_triangles(p: np.ndarray, qhull, first=None):
         m = n - int(left_out.sum())
     else:
         tris, m = _core(p, order, qhull)
+    if tris is not None and not is_delaunay(p, tris):
+        tris = None  # Qhull's core is not Delaunay in exact arithmetic: insert every point
     if tris is None:
         tris, order = _seed_triangle(p, order)
         m = 3

@@ -195,6 +195,26 @@ def _nearly_collinear(upts: np.ndarray) -> bool:
     return bool(np.all(np.abs(cross) <= _COLLINEAR_SINE * norms))
 
 
+#: Ratio of the box side to the shortest triangle edge above which a small input (at most
+#: ``exact_delaunay.EXACT_MAX`` points) spans "many scales" and Qhull's answer is verified in
+#: exact arithmetic (Qhull accepted a 1e-3 cluster with points at 1e3 and returned triangles
+#: whose circumcircles held other points). Larger inputs are not verified: the check costs
+#: about as much as the triangulation.
+_SCALES_CHECKED = 1e6
+
+
+def _check_exactly(upts: np.ndarray, tri) -> bool:
+    from .exact_delaunay import EXACT_MAX
+
+    if len(upts) > EXACT_MAX:
+        return False
+    s = np.asarray(tri.simplices, dtype=np.int64)
+    q = _unit_box(upts)
+    d = q[s] - q[s[:, [1, 2, 0]]]
+    shortest = float(np.hypot(d[..., 0], d[..., 1]).min())
+    return shortest * _SCALES_CHECKED < 1.0  # the unit box has side in [1/2, 1)
+
+
 def _triangulate(upts: np.ndarray):
     """Delaunay triangulation of distinct locations (working frame): scipy's (triangulated in
     :func:`_unit_box` coordinates), or None when they are (nearly) collinear, with a
@@ -203,14 +223,20 @@ def _triangulate(upts: np.ndarray):
     get the exact triangulation of :mod:`.exact_delaunay` (or a clear error if too many), and
     so do the points Qhull leaves out of its triangulation (near-coincident or far smaller
     than the box: "coplanar"), inserted exactly into Qhull's triangles (up to
-    ``EXACT_MAX`` of them; beyond, each is joined to its nearest vertex, a limitation)."""
+    ``EXACT_MAX`` of them; beyond, each is joined to its nearest vertex, a limitation).
+    Qhull's triangles of a small input spanning many scales are verified exactly
+    (:data:`_SCALES_CHECKED`) and replaced by the exact triangulation when wrong."""
     if len(upts) < 3 or _exactly_collinear(upts):
         return None
-    from .exact_delaunay import EXACT_MAX, exact_triangles, unit_scaled
+    from .exact_delaunay import EXACT_MAX, exact_triangles, is_delaunay, unit_scaled
 
     tri = _qhull(upts)
-    if tri is not None and (len(tri.coplanar) == 0 or len(tri.coplanar) > EXACT_MAX):
+    if tri is not None and len(tri.coplanar) > EXACT_MAX:
         return tri
+    if tri is not None and len(tri.coplanar) == 0:
+        if not _check_exactly(upts, tri) or is_delaunay(unit_scaled(upts), tri.simplices):
+            return tri
+        tri = None  # Qhull's answer is not Delaunay in exact arithmetic: triangulate exactly
     if tri is not None or not _nearly_collinear(upts):
         from types import SimpleNamespace
 
