@@ -49,11 +49,20 @@ def _orient(p: np.ndarray, a, b, c) -> np.ndarray:
     return s
 
 
-def _incircle(p: np.ndarray, tris: np.ndarray, f: int) -> np.ndarray:
-    """Exact signs of incircle(a, b, c, f) for counter-clockwise triangles (1 = strictly
-    inside the circumcircle)."""
-    d = p[f]
-    ad, bd, cd = (p[tris[:, k]] - d for k in range(3))
+def _incircle_exact(p: np.ndarray, tri, f: int) -> int:
+    """Exact sign of incircle(a, b, c, f) in rational arithmetic."""
+    dx, dy = map(Fraction, p[f].tolist())
+    rows = [(Fraction(x) - dx, Fraction(y) - dy) for x, y in p[list(tri)].tolist()]
+    (ax, ay), (bx, by), (cx, cy) = rows
+    e = ((ax * ax + ay * ay) * (bx * cy - cx * by) + (bx * bx + by * by) * (cx * ay - ax * cy)
+         + (cx * cx + cy * cy) * (ax * by - bx * ay))
+    return (e > 0) - (e < 0)
+
+
+def _incircle_many(p: np.ndarray, tris: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Exact signs of incircle(a, b, c, d) for counter-clockwise triangles ``tris`` and one
+    query point ``d[k]`` per triangle (1 = strictly inside the circumcircle)."""
+    ad, bd, cd = (p[tris[:, k]] - p[d] for k in range(3))
     al, bl, cl = ((x ** 2).sum(axis=1) for x in (ad, bd, cd))
     m_a = bd[:, 0] * cd[:, 1] - cd[:, 0] * bd[:, 1]
     m_b = cd[:, 0] * ad[:, 1] - ad[:, 0] * cd[:, 1]
@@ -63,14 +72,14 @@ def _incircle(p: np.ndarray, tris: np.ndarray, f: int) -> np.ndarray:
             + bl * (np.abs(cd[:, 0] * ad[:, 1]) + np.abs(ad[:, 0] * cd[:, 1]))
             + cl * (np.abs(ad[:, 0] * bd[:, 1]) + np.abs(bd[:, 0] * ad[:, 1])))
     s = np.sign(det).astype(np.int64)
-    dx, dy = map(Fraction, d.tolist())
-    for k in np.flatnonzero(np.abs(det) <= _ICC * perm):
-        rows = [[Fraction(x) - dx, Fraction(y) - dy] for x, y in p[tris[k]].tolist()]
-        (ax, ay), (bx, by), (cx, cy) = rows
-        e = ((ax * ax + ay * ay) * (bx * cy - cx * by) + (bx * bx + by * by) * (cx * ay - ax * cy)
-             + (cx * cx + cy * cy) * (ax * by - bx * ay))
-        s[k] = (e > 0) - (e < 0)
+    for k in np.flatnonzero(np.abs(det) <= _ICC * perm).tolist():
+        s[k] = _incircle_exact(p, tris[k].tolist(), int(d[k]))
     return s
+
+
+def _incircle(p: np.ndarray, tris: np.ndarray, f: int) -> np.ndarray:
+    """:func:`_incircle_many` with the one query point ``f``."""
+    return _incircle_many(p, tris, np.full(len(tris), f, dtype=np.int64))
 
 
 def _insert(p: np.ndarray, tris: np.ndarray, f: int) -> np.ndarray:
@@ -104,23 +113,6 @@ def _insert(p: np.ndarray, tris: np.ndarray, f: int) -> np.ndarray:
     if len(new):
         new = new[_orient(p, new[:, 0], new[:, 1], new[:, 2]) != 0]  # f on a hull segment
     return np.concatenate([tris[~conflict], new])
-
-
-def _incircle_many(p: np.ndarray, tris: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """:func:`_incircle` with one query point per triangle."""
-    ad, bd, cd = (p[tris[:, k]] - p[d] for k in range(3))
-    al, bl, cl = ((x ** 2).sum(axis=1) for x in (ad, bd, cd))
-    m_a = bd[:, 0] * cd[:, 1] - cd[:, 0] * bd[:, 1]
-    m_b = cd[:, 0] * ad[:, 1] - ad[:, 0] * cd[:, 1]
-    m_c = ad[:, 0] * bd[:, 1] - bd[:, 0] * ad[:, 1]
-    det = al * m_a + bl * m_b + cl * m_c
-    perm = (al * (np.abs(bd[:, 0] * cd[:, 1]) + np.abs(cd[:, 0] * bd[:, 1]))
-            + bl * (np.abs(cd[:, 0] * ad[:, 1]) + np.abs(ad[:, 0] * cd[:, 1]))
-            + cl * (np.abs(ad[:, 0] * bd[:, 1]) + np.abs(bd[:, 0] * ad[:, 1])))
-    s = np.sign(det).astype(np.int64)
-    for k in np.flatnonzero(np.abs(det) <= _ICC * perm).tolist():
-        s[k] = _incircle(p, tris[k:k + 1], int(d[k]))[0]
-    return s
 
 
 def is_delaunay(p: np.ndarray, tris: np.ndarray) -> bool:
