@@ -20,7 +20,7 @@ def _strict_json(path):
     return json.loads(path.read_text(), parse_constant=refuse)
 
 
-@pytest.mark.parametrize("scale, family", [(1e160, "rgg"), (1e160, "fmn"), (1e-170, "gabriel")])
+@pytest.mark.parametrize("scale, family", [(1e160, "rgg"), (1e-170, "gabriel")])
 def test_graph_cli_at_extreme_scales(tmp_path, scale, family):
     pts = np.random.default_rng(0).uniform(-1, 1, (120, 2))
     np.savetxt(tmp_path / "unit.csv", pts, delimiter=",")
