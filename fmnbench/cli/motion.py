@@ -20,13 +20,23 @@ import click
               help="Rebuild the stable FMN with hysteresis H (e.g. 0.25) instead of the "
                    "paper's FMN each step (default from the config: 0, off).")
 @click.option("--record-every", type=int, default=None,
-              help="Record metrics / trajectory frames every k-th step.")
+              help="Record metrics / trajectory frames every k-th step (default 1). A recorded "
+                   "step adds edge lengths, churn and the closest pair (about 0.1-0.3 of a "
+                   "step) and a frame written to disk.")
+@click.option("--efficiency-sources", type=int, default=None, metavar="M",
+              help="Above efficiency_exact_max (5000) robots, the hop efficiency is estimated "
+                   "from M fixed sources (default 48), one BFS of the FMN each: about 1/16 of "
+                   "a step per source on 2 threads.")
+@click.option("--efficiency-every", type=int, default=None, metavar="K",
+              help="Estimate it on every K-th recorded step and the last (default 16; the "
+                   "others get NaN): the defaults add about 3 sources, 0.2 of a step, per "
+                   "step. The exact efficiency (up to 5000 robots) is on every recorded step.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/motion",
               show_default=True, help="Output folder.")
 @click.option("--no-plots", is_flag=True, default=False, help="Skip figures and animation.")
 @click.option("--no-progress", is_flag=True, default=False, help="No progress bar.")
-def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_every, out_dir,
-           no_plots, no_progress):
+def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_every,
+           efficiency_sources, efficiency_every, out_dir, no_plots, no_progress):
     """Move robots along -grad(phi) of the scenario's goals and obstacles (FMM forces), rebuild
     the FMN from the FMM's quad-tree each step, and record network metrics over time.
 
@@ -45,7 +55,8 @@ def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_ev
     # One validation path (the motion schema) for the file and the options, before any output.
     cfg = load_motion_config(config_path, robots=robots, steps=steps, dt=dt, seed=seed,
                              baseline=baseline, record_every=record_every,
-                             hysteresis=hysteresis)
+                             efficiency_sources=efficiency_sources,
+                             efficiency_every=efficiency_every, hysteresis=hysteresis)
     out = results_dir(out_dir, "motion")
     bar = tqdm(total=cfg["steps"] + 1, unit="step", desc=f"motion N={cfg['robots']}",
                disable=no_progress, mininterval=0.5)

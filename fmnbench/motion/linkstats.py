@@ -21,9 +21,19 @@ def edge_keys(edges: np.ndarray, n: int) -> np.ndarray:
     return e[:, 0] * np.int64(n) + e[:, 1]
 
 
+#: Key sets at least this long are intersected by the parallel kernel
+#: (:func:`fmnbench.metrics.step_sampling.shared_edge_count`), shorter ones by numpy.
+_KERNEL_MIN_KEYS = 50_000
+
+
 def _overlap(a: np.ndarray, b: np.ndarray) -> tuple[int, int]:
     """(|a ∩ b|, |a ∪ b|) of two sorted unique key arrays."""
-    kept = int(np.intersect1d(a, b, assume_unique=True).size)
+    if min(len(a), len(b)) >= _KERNEL_MIN_KEYS:
+        from ..metrics.step_sampling import shared_edge_count
+
+        kept = shared_edge_count(a, b)
+    else:
+        kept = int(np.intersect1d(a, b, assume_unique=True).size)
     return kept, len(a) + len(b) - kept
 
 

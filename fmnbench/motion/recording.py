@@ -33,16 +33,6 @@ RECORD_FIELDS = (
 )
 
 
-def min_pair_distance(points) -> float:
-    """Smallest distance between two robots (cKDTree); inf for fewer than two."""
-    from scipy.spatial import cKDTree
-
-    if len(points) < 2:
-        return float("inf")
-    d, _ = cKDTree(points).query(points, k=2)
-    return float(d[:, 1].min())
-
-
 def efficiency_sample(n: int, m: int, seed: int) -> np.ndarray:
     """The run's fixed source sample for the efficiency estimate (module docstring)."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF, _SAMPLE_TAG]))
@@ -147,18 +137,22 @@ def animation_steps(recorded: list[int], max_frames: int) -> np.ndarray:
 def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
                steps: int = 200, record_every: int = 1, seed: int = 0, baseline: str = "none",
                efficiency_exact_max: int = 5000, efficiency_sources: int = 200,
-               trajectory_dir=None, progress=None, on_record=None,
+               efficiency_every: int = 1, trajectory_dir=None, progress=None, on_record=None,
                graph_steps=()) -> MotionRun:
     """Run ``steps`` steps; evaluate configurations ``x_0 .. x_steps`` (FMM + tree + FMN each);
     record metrics on :func:`record_steps`. ``trajectory_dir``: write frames there
     (:class:`TrajectoryWriter`, consolidated into ``trajectories.npz``); the FMNs of the
     configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws).
+    The sampled hop efficiency (above ``efficiency_exact_max`` robots) is computed on every
+    ``efficiency_every``-th recorded configuration and the last (NaN on the others); the exact
+    one on every recorded configuration.
     ``progress``: a tqdm-like object (``update``, ``set_postfix``). ``on_record(record,
     step_result)``: callback."""
     from ..metrics import path_efficiency as metrics
 
     steps = check_steps(steps)
     record_every = check_steps(record_every, "record_every")
+    efficiency_every = check_steps(efficiency_every, "efficiency_every")
     if baseline not in BASELINES:
         raise ValueError(f"baseline must be one of {', '.join(BASELINES)}; got {baseline!r}")
     sim = Simulation(scenario, robots, params)
@@ -199,7 +193,9 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
             totals["steps"] += 1
             step_seconds.append(res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"])
             if k in rec_at:
-                rec = _record(k, k * sim.params.dt, res, ch, gab, sim, sample, metrics)
+                due = k == steps or len(records) % efficiency_every == 0
+                rec = _record(k, k * sim.params.dt, res, ch, gab, sim,
+                              sample if due or sample is None else False, metrics)
                 records.append(rec)
                 if writer is not None:
                     writer.write(k, res.positions, sim.frozen)
@@ -244,17 +240,30 @@ def _save_frame_graphs(path: Path, graphs: dict) -> Path:
 
 
 def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) -> dict:
+    """The metrics of configuration ``k``; ``sample``: None (exact efficiency), the source
+    sample, or False (efficiency not due: NaN). The sampled efficiency, components, edge
+    lengths and closest pair come from the kernels of :mod:`fmnbench.metrics.step_sampling`
+    (one CSR build for the searches)."""
+    from ..metrics.step_sampling import (
+        HopSampler,
+        component_count,
+        edge_length_array,
+        min_pair_distance,
+    )
+
     g = res.graph
     n = sim.n
+    nan = float("nan")
     if sample is None:
         eff, se, m = metrics.efficiency(g, "hop"), 0.0, n
+    elif sample is False:
+        eff, se, m = nan, nan, 0
     else:
-        eff, se = metrics.efficiency(g, "hop", sources=sample)
+        eff, se = HopSampler(g).efficiency(sample)
         m = len(sample)
-    lengths = g.lengths()
-    nan = float("nan")
+    lengths = edge_length_array(g)
     rec = dict(
-        step=k, time=t, n_robots=n, n_edges=g.n_edges, n_components=metrics.n_components(g),
+        step=k, time=t, n_robots=n, n_edges=g.n_edges, n_components=component_count(g),
         components_paper=int(g.meta.get("components_paper", -1)),
         n_bridge_edges=int(g.meta.get("n_bridge_edges", 0)),
         efficiency_hop=float(eff), efficiency_hop_se=float(se), efficiency_sources=m,
@@ -263,7 +272,8 @@ def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) ->
         edge_mean=float(lengths.mean()) if len(lengths) else nan,
         edge_max=float(lengths.max()) if len(lengths) else nan,
         at_goal_fraction=float(sim.frozen.mean()),
-        min_robot_distance=min_pair_distance(res.positions),
+        min_robot_distance=min_pair_distance(res.positions,
+                                             float(lengths.min()) if len(lengths) else None),
         phi_mean=float(res.phi.mean()),
         fmm_s=res.timings["fmm"], tree_s=res.timings["tree"], fmn_s=res.timings["fmn"],
         step_s=res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"],

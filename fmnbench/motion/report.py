@@ -90,7 +90,8 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
     run = run_motion(scenario, x0, params, steps=cfg["steps"], record_every=cfg["record_every"],
                      seed=cfg["seed"], baseline=cfg["baseline"],
                      efficiency_exact_max=cfg["efficiency_exact_max"],
-                     efficiency_sources=cfg["efficiency_sources"], trajectory_dir=out,
+                     efficiency_sources=cfg["efficiency_sources"],
+                     efficiency_every=cfg["efficiency_every"], trajectory_dir=out,
                      progress=progress,
                      graph_steps=frames if cfg["robots"] <= ANIMATION_EDGES_MAX else ())
     wall = time.perf_counter() - t0

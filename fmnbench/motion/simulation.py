@@ -43,7 +43,12 @@ records, on every ``record_every``-th configuration (and the last), the metrics 
 Hop efficiency is exact up to ``efficiency_exact_max`` robots; above that it is the unbiased
 estimate of :func:`fmnbench.metrics.efficiency` from ``efficiency_sources`` source vertices drawn
 once per run (the same sample every step, from ``SeedSequence([seed, 0x6d6f74696f6e])``: common
-random numbers, so changes over time are not sampling noise) with its standard error.
+random numbers, so changes over time are not sampling noise) with its standard error, on every
+``efficiency_every``-th recorded configuration and the last. Each source costs one BFS of the
+FMN (:mod:`fmnbench.metrics.step_sampling`), about 1/16 of a simulation step on 2 threads, so
+the defaults (48 sources every 16th recorded step) add about 3 sources' BFS, 0.2 of a step, per
+step; ``efficiency_every = 1`` with 200 sources (the defaults before) costs about 12 steps per
+recorded step.
 """
 
 from __future__ import annotations
@@ -98,7 +103,8 @@ SCHEMA = {
     "record_every": Field("int", 1, at_least(1)),
     "baseline": Field("str", "none", choices=BASELINES),
     "efficiency_exact_max": Field("int", 5000, at_least(0)),
-    "efficiency_sources": Field("int", 200, at_least(2)),
+    "efficiency_sources": Field("int", 48, at_least(2)),
+    "efficiency_every": Field("int", 16, at_least(1)),
     "animation_frames": Field("int", 100, at_least(0)),
     **PARAMS_SCHEMA,
 }

@@ -51,16 +51,19 @@ def plot_metrics(out, title=None) -> list[str]:
     ax.set_title("size and connectivity", fontsize=10)
 
     ax = axes[0, 1]
-    e, se = c["efficiency_hop"], c["efficiency_hop_se"]
-    ax.plot(t, e, color="C0")
+    # the sampled estimate is on every efficiency_every-th recorded step only (NaN between)
+    ok = np.isfinite(c["efficiency_hop"])
+    te, e, se = t[ok], c["efficiency_hop"][ok], c["efficiency_hop_se"][ok]
+    ax.plot(te, e, color="C0", marker="." if ok.sum() < len(ok) else None)
     if np.any(se > 0):
-        ax.fill_between(t, e - 2 * se, e + 2 * se, color="C0", alpha=0.25, label="± 2 SE")
+        ax.fill_between(te, e - 2 * se, e + 2 * se, color="C0", alpha=0.25, label="± 2 SE")
         ax.legend(fontsize=7)
     ax.set_ylabel("hop efficiency")
     exact = bool(np.all(se == 0))
+    where = "" if ok.all() else f", on {int(ok.sum())} of {len(ok)} steps"
     ax.set_title("hop efficiency" + (" (exact)" if exact else
-                                     f" (estimate, {int(c['efficiency_sources'][0])} sources)"),
-                 fontsize=10)
+                                     f" (estimate, {int(c['efficiency_sources'][0])} sources"
+                                     f"{where})"), fontsize=10)
 
     ax = axes[0, 2]
     ax.plot(t, c["edge_jaccard"], color="C0", label="FMN Jaccard")

@@ -1,0 +1,211 @@
+"""Taichi kernels of a motion run's per-step network metrics: the graph's CSR adjacency in a
+given vertex order, one breadth-first search per sampled source (hop sums), the number of
+connected components, and the edges two sorted key sets share.
+
+Per-source BFS rather than the bit-parallel BFS of :mod:`fmnbench.kernels.paths`: a batch of
+bit-parallel sources costs one pass over the still-active vertices per level, so ``n * D``
+vertex visits for a hop diameter ``D``, and the FMN's ``D`` grows like ``sqrt(n)`` (about 400
+levels at 1e5 robots), while ``m`` queue searches cost ``m * (n + 2|E|)`` and run in parallel
+over the sources. A search adds ``1 / d`` once per vertex it discovers, in discovery (level)
+order, exactly the additions of :func:`fmnbench.kernels.paths.msbfs_inverse_sums`, so the sums
+are the same bits.
+
+Parallelism as in :mod:`fmnbench.kernels.paths` (``n_slots`` scratch rows, an outer loop of
+``n_slots * STRIDE`` iterations of which every ``STRIDE``-th works). Nothing here calls
+``ti.init``.
+"""
+
+import taichi as ti
+
+from .paths import STRIDE
+from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d, u64_2d
+
+
+@ti.kernel
+def csr_count(edges: i64_2d, labels: i32_1d, indptr: i32_1d):
+    """Degrees of the relabelled graph into ``indptr[1:]`` (``indptr`` zeroed by the caller;
+    vertex ``v`` is named ``labels[v]``)."""
+    for e in range(edges.shape[0]):
+        ti.atomic_add(indptr[labels[ti.cast(edges[e, 0], ti.i32)] + 1], 1)
+        ti.atomic_add(indptr[labels[ti.cast(edges[e, 1], ti.i32)] + 1], 1)
+
+
+@ti.kernel
+def csr_fill(edges: i64_2d, labels: i32_1d, cursor: i32_1d, indices: i32_1d):
+    """Rows of the relabelled graph: ``cursor`` holds each row's start (a copy of ``indptr``)
+    and ends at its end. The order within a row depends on the threads; nothing computed from
+    these rows here depends on it."""
+    for e in range(edges.shape[0]):
+        a = labels[ti.cast(edges[e, 0], ti.i32)]
+        b = labels[ti.cast(edges[e, 1], ti.i32)]
+        indices[ti.atomic_add(cursor[a], 1)] = b
+        indices[ti.atomic_add(cursor[b], 1)] = a
+
+
+@ti.kernel
+def bfs_inverse_sums(indptr: i32_1d, indices: i32_1d, sources: i32_1d, seen: u64_2d,
+                     queue: i32_2d, out: f64_1d):
+    """``out[i] = sum over vertices v != sources[i] reachable from it of 1 / hops``: one queue
+    BFS per source, slot ``t`` searching sources ``t, t + n_slots, ...``, level by level (a
+    level is a run of the queue), the vertices seen in a bitmap (``n / 8`` bytes: it stays in
+    cache). ``seen`` (shape ``(n_slots, ceil(n / 64))``) must be 0 on entry and is left so;
+    ``queue``: i32 scratch of shape ``(n_slots, n)``."""
+    n_src = sources.shape[0]
+    n_slots = seen.shape[0]
+    one = ti.u64(1)
+    for it in range(n_slots * STRIDE):
+        if it % STRIDE == 0:
+            t = it // STRIDE
+            i = t
+            while i < n_src:
+                s = sources[i]
+                seen[t, s >> 6] |= one << ti.cast(s & 63, ti.u64)
+                queue[t, 0] = s
+                head = 0
+                tail = 1
+                total = 0.0
+                d = 0
+                while head < tail:
+                    d += 1
+                    inv = 1.0 / d
+                    end = tail  # the vertices at d - 1 hops
+                    while head < end:
+                        u = queue[t, head]
+                        head += 1
+                        for k in range(indptr[u], indptr[u + 1]):
+                            x = indices[k]
+                            bit = one << ti.cast(x & 63, ti.u64)
+                            w = seen[t, x >> 6]
+                            if w & bit == ti.u64(0):
+                                seen[t, x >> 6] = w | bit
+                                queue[t, tail] = x
+                                tail += 1
+                                total += inv
+                out[i] = total
+                for q in range(tail):
+                    seen[t, queue[t, q] >> 6] = ti.u64(0)
+                i += n_slots
+
+
+@ti.kernel
+def component_count(indptr: i32_1d, indices: i32_1d, seen: i32_1d, queue: i32_1d) -> ti.i32:
+    """Number of connected components (isolated vertices count), by serial BFS. ``seen`` must
+    be 0 everywhere on entry; ``queue``: scratch of length n."""
+    n = seen.shape[0]
+    count = 0
+    ti.loop_config(serialize=True)
+    for r in range(n):
+        if seen[r] == 0:
+            count += 1
+            seen[r] = 1
+            queue[0] = r
+            head = 0
+            tail = 1
+            while head < tail:
+                u = queue[head]
+                head += 1
+                for k in range(indptr[u], indptr[u + 1]):
+                    x = indices[k]
+                    if seen[x] == 0:
+                        seen[x] = 1
+                        queue[tail] = x
+                        tail += 1
+    return count
+
+
+#: Keys of ``b`` per chunk of :func:`shared_keys` (each chunk merges against ``a`` serially).
+MERGE_CHUNK = 4096
+
+
+@ti.kernel
+def shared_keys(a: i64_1d, b: i64_1d) -> ti.i64:
+    """How many keys of ``b`` are in ``a`` (both sorted ascending, unique): chunks of
+    ``MERGE_CHUNK`` keys of ``b`` in parallel, each finding its start in ``a`` by binary
+    search and then merging (sequential reads)."""
+    na = a.shape[0]
+    nb = b.shape[0]
+    found = ti.i64(0)
+    for c in range((nb + MERGE_CHUNK - 1) // MERGE_CHUNK):
+        i = c * MERGE_CHUNK
+        stop = ti.min(i + MERGE_CHUNK, nb)
+        lo = 0
+        hi = na
+        key = b[i]
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if a[mid] < key:
+                lo = mid + 1
+            else:
+                hi = mid
+        j = lo
+        here = ti.i64(0)
+        while i < stop and j < na:
+            x = a[j]
+            y = b[i]
+            if x == y:
+                here += 1
+            i += ti.cast(x >= y, ti.i32)
+            j += ti.cast(x <= y, ti.i32)
+        found += here
+    return found
+
+
+@ti.kernel
+def edge_lengths(points: f64_2d, edges: i64_2d, out: f64_1d):
+    """``out[e] = sqrt(dx^2 + dy^2)`` of edge ``e``."""
+    for e in range(edges.shape[0]):
+        i = edges[e, 0]
+        j = edges[e, 1]
+        dx = points[i, 0] - points[j, 0]
+        dy = points[i, 1] - points[j, 1]
+        out[e] = ti.sqrt(dx * dx + dy * dy)
+
+
+@ti.kernel
+def grid_count(points: f64_2d, lo_x: ti.f64, lo_y: ti.f64, inv_c: ti.f64, nx: ti.i32,
+               ny: ti.i32, cell: i32_1d, ptr: i32_1d):
+    """Cell ``cell[p]`` of each point on the ``nx * ny`` grid of side ``1 / inv_c`` from
+    ``(lo_x, lo_y)``, and the cells' counts into ``ptr[1:]`` (zeroed by the caller)."""
+    for p in range(points.shape[0]):
+        cx = ti.min(ti.cast((points[p, 0] - lo_x) * inv_c, ti.i32), nx - 1)
+        cy = ti.min(ti.cast((points[p, 1] - lo_y) * inv_c, ti.i32), ny - 1)
+        c = cx * ny + cy
+        cell[p] = c
+        ti.atomic_add(ptr[c + 1], 1)
+
+
+@ti.kernel
+def grid_fill(points: f64_2d, cell: i32_1d, cursor: i32_1d, sorted_xy: f64_2d,
+              sorted_cell: i32_1d):
+    """The points grouped by cell: cell ``c``'s points at ``cursor[c] ..`` (a copy of the
+    cells' starts) of ``sorted_xy``, with their cell in ``sorted_cell``."""
+    for p in range(cell.shape[0]):
+        c = cell[p]
+        k = ti.atomic_add(cursor[c], 1)
+        sorted_xy[k, 0] = points[p, 0]
+        sorted_xy[k, 1] = points[p, 1]
+        sorted_cell[k] = c
+
+
+@ti.kernel
+def grid_nearest_sq(sorted_xy: f64_2d, sorted_cell: i32_1d, ptr: i32_1d, nx: ti.i32,
+                    ny: ti.i32, out: f64_1d):
+    """``out[k]``: the smallest squared distance from the ``k``-th point of ``sorted_xy`` (as
+    :func:`grid_fill` leaves it) to another point in its own or one of the 8 surrounding cells
+    (inf when there is none). Cell by cell, so neighbouring points are read together."""
+    for k in range(sorted_xy.shape[0]):
+        c = sorted_cell[k]
+        cx = c // ny
+        cy = c % ny
+        px = sorted_xy[k, 0]
+        py = sorted_xy[k, 1]
+        best = ti.math.inf
+        for a in range(ti.max(cx - 1, 0), ti.min(cx + 2, nx)):
+            lo = ptr[a * ny + ti.max(cy - 1, 0)]
+            hi = ptr[a * ny + ti.min(cy + 2, ny)]  # the column's 3 cells are one run
+            for q in range(lo, hi):
+                if q != k:
+                    dx = px - sorted_xy[q, 0]
+                    dy = py - sorted_xy[q, 1]
+                    best = ti.min(best, dx * dx + dy * dy)
+        out[k] = best

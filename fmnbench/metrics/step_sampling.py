@@ -1,0 +1,191 @@
+"""The per-step network metrics of a motion run, from one CSR adjacency built in Taichi:
+the sampled hop efficiency (one BFS per source, in parallel), the number of components, and
+the edges two steps share.
+
+:class:`HopSampler` gives the same estimate, bit for bit, as
+``efficiency(graph, "hop", sources=...)`` (:mod:`fmnbench.metrics.path_efficiency`), whose
+bit-parallel BFS costs a pass over the active vertices per level: on the FMN (hop diameter
+growing like ``sqrt(n)``) the per-source searches are several times cheaper, and parallel.
+
+Cost (measured with ``bench/bench_recording.py``): one source costs about one BFS over the
+graph, ``n + 2|E|`` steps; the FMN of n robots has about 3n edges, so a recorded step with
+``m`` sources costs about ``7 m n`` memory steps, shared among the threads.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..core import runtime
+from ..core.graph import Graph
+
+__all__ = ["HopSampler", "vertex_labels", "shared_edge_count", "sample_estimate",
+           "component_count", "edge_length_array", "min_pair_distance"]
+
+
+def vertex_labels(graph: Graph) -> np.ndarray:
+    """int32 new label of each vertex, spatially coherent for memory locality: the Morton order
+    of the quad-tree the graph was built from (``graph.meta["tree"]``, an FMN), else the
+    Morton order of the points. The metrics do not depend on the labels."""
+    tree = graph.meta.get("tree") if isinstance(graph.meta, dict) else None
+    order = getattr(tree, "vertex_order", None)
+    n = graph.n_nodes
+    if order is not None and len(order) == n:
+        labels = np.empty(n, dtype=np.int32)
+        labels[np.asarray(order)] = np.arange(n, dtype=np.int32)
+        return labels
+    from .path_efficiency import _spatial_labels
+
+    return _spatial_labels(graph.points)
+
+
+def sample_estimate(vals: np.ndarray, n: int) -> tuple[float, float]:
+    """``(mean, standard error)`` of per-source values ``sum_v 1/d(s, v) / (n - 1)`` from
+    ``m = len(vals)`` distinct sources, the standard error with the finite-population
+    correction (0 when every vertex is a source, NaN for one source out of more)."""
+    m = len(vals)
+    mean = float(vals.mean())
+    if m < 2:
+        return mean, float("nan") if m < n else 0.0
+    fpc = (n - m) / (n - 1.0)
+    return mean, float(np.sqrt(vals.var(ddof=1) / m * fpc))
+
+
+class HopSampler:
+    """The graph's symmetric CSR adjacency in :func:`vertex_labels` order (built by a parallel
+    counting sort), with the searches that use it."""
+
+    def __init__(self, graph: Graph):
+        if not isinstance(graph, Graph):
+            raise ValueError(f"expected a fmnbench.core.graph.Graph; got {type(graph).__name__}")
+        n, m = graph.n_nodes, graph.n_edges
+        if 2 * m >= 2**31 or n >= 2**31:
+            raise ValueError("graph too large for the int32 kernels (>= 2^31 directed edges)")
+        runtime.ensure_init()
+        from ..kernels import step_metrics as K
+
+        self._k = K
+        self.n = n
+        self.labels = vertex_labels(graph)
+        self.indptr = np.zeros(n + 1, dtype=np.int32)
+        self.indices = np.empty(2 * m, dtype=np.int32)
+        if m:
+            edges = np.ascontiguousarray(graph.edges, dtype=np.int64)
+            K.csr_count(edges, self.labels, self.indptr)
+            np.cumsum(self.indptr, out=self.indptr)
+            K.csr_fill(edges, self.labels, self.indptr[:-1].copy(), self.indices)
+
+    def source_sums(self, sources) -> np.ndarray:
+        """``sum_{v != s reachable} 1 / hops(s, v)`` per source (old vertex ids, any order)."""
+        src = np.asarray(sources)
+        if src.ndim != 1 or (src.size and not np.issubdtype(src.dtype, np.integer)):
+            raise ValueError(f"sources must be a 1-D array of vertex indices; got {src!r}")
+        if src.size and (src.min() < 0 or src.max() >= self.n):
+            raise ValueError(f"sources must lie in [0, {self.n}); got range "
+                             f"[{src.min()}, {src.max()}]")
+        out = np.zeros(len(src), dtype=np.float64)
+        if len(src) == 0 or len(self.indices) == 0:
+            return out
+        threads = runtime.settings().get("threads") or os.cpu_count() or 1
+        slots = int(max(1, min(len(src), 4 * threads)))
+        seen = np.zeros((slots, (self.n + 63) // 64), dtype=np.uint64)
+        queue = np.empty((slots, self.n), dtype=np.int32)
+        self._k.bfs_inverse_sums(self.indptr, self.indices,
+                                 np.ascontiguousarray(self.labels[src], dtype=np.int32),
+                                 seen, queue, out)
+        return out
+
+    def efficiency(self, sources) -> tuple[float, float]:
+        """``(estimate, standard error)`` of the hop efficiency from distinct ``sources``, as
+        :func:`fmnbench.metrics.efficiency` with those sources."""
+        if self.n < 2 or len(sources) == 0:
+            return 0.0, 0.0
+        return sample_estimate(self.source_sums(sources) / (self.n - 1.0), self.n)
+
+    def n_components(self) -> int:
+        """Connected components (isolated vertices count; 0 for no vertices)."""
+        if self.n == 0:
+            return 0
+        return int(self._k.component_count(self.indptr, self.indices,
+                                           np.zeros(self.n, dtype=np.int32),
+                                           np.empty(self.n, dtype=np.int32)))
+
+
+def component_count(graph: Graph) -> int:
+    """Connected components of ``graph`` (isolated vertices count). For an FMN the build's own
+    count (``meta``: ``components_paper`` after rules 1-3 on the leaf graph, less one per
+    bridge edge, each of which joins two components), otherwise a BFS
+    (:meth:`HopSampler.n_components`)."""
+    meta = graph.meta if isinstance(graph.meta, dict) else {}
+    if meta.get("connect") in ("bridge", "paper") and "components_paper" in meta:
+        return int(meta["components_paper"]) - int(meta.get("n_bridge_edges", 0))
+    return HopSampler(graph).n_components()
+
+
+def shared_edge_count(a: np.ndarray, b: np.ndarray) -> int:
+    """``|a ∩ b|`` of two sorted unique int64 key arrays (a parallel binary search)."""
+    if len(a) == 0 or len(b) == 0:
+        return 0
+    runtime.ensure_init()
+    from ..kernels import step_metrics as K
+
+    return int(K.shared_keys(np.ascontiguousarray(a, dtype=np.int64),
+                             np.ascontiguousarray(b, dtype=np.int64)))
+
+
+def edge_length_array(graph: Graph) -> np.ndarray:
+    """Euclidean length of each edge, ``sqrt(dx^2 + dy^2)`` in a parallel kernel (``Graph.lengths``
+    uses ``numpy.hypot``: the two agree to about one unit in the last place)."""
+    if graph.n_edges == 0:
+        return np.zeros(0)
+    runtime.ensure_init()
+    from ..kernels import step_metrics as K
+
+    out = np.empty(graph.n_edges, dtype=np.float64)
+    K.edge_lengths(np.ascontiguousarray(graph.points, dtype=np.float64),
+                   np.ascontiguousarray(graph.edges, dtype=np.int64), out)
+    return out
+
+
+def min_pair_distance(points, upper: float | None = None) -> float:
+    """Smallest distance between two of the points (inf for fewer than two), exact.
+
+    ``upper``: any distance between two of the points (e.g. the shortest edge of a graph on
+    them). Then every closer pair lies in the same or adjacent cells of a grid of side
+    ``c >= upper``, so one pass over each point's 3 x 3 cells finds the closest pair; ``c`` is
+    at least the mean spacing, so the grid has at most about ``3 n`` cells. Without ``upper``
+    (or with points that are not finite) it is scipy's cKDTree."""
+    p = np.ascontiguousarray(points, dtype=np.float64)
+    n = len(p)
+    if n < 2:
+        return float("inf")
+    if upper is None or not np.isfinite(upper) or not np.all(np.isfinite(p)):
+        from scipy.spatial import cKDTree
+
+        d, _ = cKDTree(p).query(p, k=2)
+        return float(d[:, 1].min())
+    if upper <= 0.0:
+        return 0.0
+    lo = p.min(axis=0)
+    wx, wy = p.max(axis=0) - lo
+    if wx == 0.0 and wy == 0.0:
+        return 0.0
+    c_min = max(np.sqrt(wx * wy / n), max(wx, wy) / n)
+    c = max(float(upper) * (1.0 + 1e-9), c_min)  # margin: rounding of the cell indices
+    nx, ny = int(wx / c) + 1, int(wy / c) + 1
+    runtime.ensure_init()
+    from ..kernels import step_metrics as K
+
+    cell = np.empty(n, dtype=np.int32)
+    ptr = np.zeros(nx * ny + 1, dtype=np.int32)
+    inv_c = 1.0 / c
+    K.grid_count(p, float(lo[0]), float(lo[1]), inv_c, nx, ny, cell, ptr)
+    np.cumsum(ptr, out=ptr)
+    sorted_xy = np.empty((n, 2), dtype=np.float64)
+    sorted_cell = np.empty(n, dtype=np.int32)
+    K.grid_fill(p, cell, ptr[:-1].copy(), sorted_xy, sorted_cell)
+    best = np.empty(n, dtype=np.float64)
+    K.grid_nearest_sq(sorted_xy, sorted_cell, ptr, nx, ny, best)
+    return float(np.sqrt(best.min()))
