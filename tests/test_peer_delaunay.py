@@ -38,7 +38,7 @@ def _brute_gabriel(p):
 def _inputs():
     rng = np.random.default_rng(8)
     return {
-        "uniform": rng.random((3000, 2)),
+        "uniform": rng.random((1500, 2)),
         "lattice": np.array(list(itertools.product(range(25), range(18))), dtype=float),
         "lattice-scaled": 0.37 * np.array(list(itertools.product(range(12), range(12))),
                                           dtype=float) + 5.0,

@@ -40,6 +40,12 @@ def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_pro
     for r in summary["results"]:
         med = ", ".join(f"{k} {v:.3g}" for k, v in r["median_s"].items())
         click.echo(f"N={r['n']}: {med} s; FMM rel. err {r['fmm_rel_err']['gradient']:.1e}")
+    for f in summary["fastest_peer"]:
+        if f["gabriel_stage"] is not None:
+            click.echo(f"N={f['n']}: fastest Delaunay {f['delaunay_stage']} "
+                       f"{f['delaunay_s']:.3g} s, fastest Delaunay + Gabriel "
+                       f"{f['gabriel_stage']} {f['gabriel_s']:.3g} s = "
+                       f"{f['gabriel_over_tree_fmn']:.1f}x tree + FMN")
     click.echo("slopes: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["slopes"].items()))
     for note in summary["notes"]:
         click.echo(f"note: {note}")

@@ -136,25 +136,32 @@ def cost_study(sw, ladder, scale_json) -> tuple[dict, dict]:
             js = json.loads(p.read_text())
             for r in js["results"]:
                 m = r["median_s"]
-                rows.append({"n": r["n"], "tree": m.get("tree"), "fmn": m.get("fmn"),
-                             "fmm": m.get("fmm"), "delaunay": m.get("delaunay"),
-                             "gabriel": m.get("gabriel")})
+                rows.append(_with_fastest(
+                    {"n": r["n"], "tree": m.get("tree"), "fmn": m.get("fmn"),
+                     "fmm": m.get("fmm"), "delaunay": m.get("delaunay"),
+                     "gabriel": m.get("gabriel")}, m))
             source = str(p)
         except (ValueError, KeyError, TypeError):
             rows = []
     if not rows:
         rows = _ladder(sw, ladder)
         source = f"own ladder N = {[int(n) for n in ladder]} (no {scale_json})"
-    ok_d = [r["tree"] + r["fmn"] < r["delaunay"] for r in rows]
-    ok_g = [r["tree"] + r["fmn"] < r["gabriel"] for r in rows]
-    ok_e = [r["fmn"] < r["delaunay"] for r in rows]
+    # the verdict follows the fastest peer timed (Qhull, Triangle; Gabriel by either filter)
+    ok_d = [r["tree"] + r["fmn"] < r["fastest_delaunay"] for r in rows]
+    ok_g = [r["tree"] + r["fmn"] < r["fastest_gabriel"] for r in rows]
+    ok_e = [r["fmn"] < r["fastest_delaunay"] for r in rows]
     frac = (sum(ok_d) + sum(ok_g)) / (2 * len(rows))
     cost = {"verdict": verdict_from_fractions(frac, frac),
             "measured": {"source": source, "rows_seconds": rows,
                          "fraction_tree_plus_fmn_cheaper_than_D_and_G": frac,
-                         "fmn_edges_only_cheaper_than_D": sum(ok_e) / len(rows)},
-            "note": "Single-process wall times on this machine (Taichi CPU for tree/FMN, Qhull "
-                    "for Delaunay; Gabriel = Delaunay + filter). Parallelism was not studied."}
+                         "fmn_edges_only_cheaper_than_D": sum(ok_e) / len(rows),
+                         "fastest_gabriel_over_tree_plus_fmn_at_largest_n":
+                             rows[-1]["fastest_gabriel"] / (rows[-1]["tree"] + rows[-1]["fmn"])},
+            "note": "Single-process wall times on this machine (Taichi CPU for tree/FMN). "
+                    "Delaunay, Gabriel: Qhull (scipy, the baseline) and Gabriel = Delaunay + "
+                    "the numpy filter; the fastest peer columns take the fastest of those, Qhull "
+                    "+ the Gabriel kernel and, when installed, Triangle (+ the kernel), and the "
+                    "verdict uses them. Parallelism was not studied."}
     return cost, fmm_scaling(np.array([r["n"] for r in rows], float),
                               np.array([r["fmm"] for r in rows], float), source)
 
@@ -188,6 +195,16 @@ def fmm_scaling(ns: np.ndarray, tf: np.ndarray, source) -> dict:
                     "if fewer than two are that large); 'holds' needs a slope <= 1.1."}
 
 
+def _with_fastest(row: dict, median_s: dict) -> dict:
+    """``row`` with the fastest Delaunay and Delaunay + Gabriel among the timed stages
+    (:func:`fmnbench.experiments.scale.fastest_peer`)."""
+    from .scale import fastest_peer
+
+    f = fastest_peer(median_s)
+    return {**row, "fastest_delaunay": f["delaunay_s"], "fastest_delaunay_by": f["delaunay_stage"],
+            "fastest_gabriel": f["gabriel_s"], "fastest_gabriel_by": f["gabriel_stage"]}
+
+
 def _best_of(fn, *args, reps: int = 3, **kwargs):
     """(shortest wall time over ``reps`` calls of ``fn(*args, **kwargs)``, the last result)."""
     ts = []
@@ -199,6 +216,7 @@ def _best_of(fn, *args, reps: int = 3, **kwargs):
 
 
 def _ladder(sw, ladder):
+    from ..graphs import peer_delaunay as peers
     from ..graphs.fmn_rules import fmn
     from ..graphs.proximity import delaunay, gabriel
     from ..motion.scenario import load_scenario
@@ -217,5 +235,9 @@ def _ladder(sw, ladder):
         rec["fmm"], _ = _best_of(fmm, xy, q, targets=pts, eps=sw["eps"], tree=tr)
         rec["delaunay"], _ = _best_of(delaunay, pts)
         rec["gabriel"], _ = _best_of(gabriel, pts)
-        rows.append(rec)
+        timed = dict(rec, gabriel_kernel=_best_of(peers.gabriel_by, pts, "qhull")[0])
+        if "triangle" in peers.available_engines():
+            timed["delaunay_triangle"] = _best_of(peers.delaunay_by, pts, "triangle")[0]
+            timed["gabriel_triangle"] = _best_of(peers.gabriel_by, pts, "triangle")[0]
+        rows.append(_with_fastest(rec, timed))
     return rows

@@ -3,6 +3,12 @@
 from __future__ import annotations
 
 
+def _fastest_cell(row: dict, kind: str) -> str:
+    """``"0.123 (gabriel_triangle)"``: a build-cost row's fastest peer and its stage."""
+    t = row.get(f"fastest_{kind}")
+    return "" if t is None else f"{_fmt(t)} ({row.get(f'fastest_{kind}_by')})"
+
+
 def _fmt(x):
     if isinstance(x, float):
         return f"{x:.4g}"
@@ -118,11 +124,14 @@ def render_markdown(report: dict) -> str:
                 lines.append("")
             elif k == "rows_seconds":
                 lines.append("")
-                lines.append("| N | tree | FMN edges | FMM | Delaunay | Gabriel |")
-                lines.append("|---|---|---|---|---|---|")
+                lines.append("| N | tree | FMN edges | FMM | Delaunay | Gabriel | "
+                             "fastest Delaunay | fastest Delaunay + Gabriel |")
+                lines.append("|---|---|---|---|---|---|---|---|")
                 for r in v:
                     lines.append("| " + " | ".join(_fmt(r.get(x)) for x in (
-                        "n", "tree", "fmn", "fmm", "delaunay", "gabriel")) + " |")
+                        "n", "tree", "fmn", "fmm", "delaunay", "gabriel")) + " | "
+                        + _fastest_cell(r, "delaunay") + " | " + _fastest_cell(r, "gabriel")
+                        + " |")
                 lines.append("")
             elif isinstance(v, dict):
                 lines.append(f"- {k}:")

@@ -8,7 +8,12 @@ Per N (a ladder 1e3, 3e3, 1e4, ... or an explicit list) and per repeat:
   self excluded; scenario: the ambient charges evaluated at the robots);
 * ``fmn``: the FMN assembled on the same tree; ``delaunay`` (scipy), ``gabriel``
   (:func:`fmnbench.graphs.proximity.gabriel`), ``rgg`` at r = L sqrt(c log N / N);
-* ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed).
+* ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed);
+* the fastest peers (:mod:`fmnbench.graphs.peer_delaunay`): ``gabriel_kernel`` (Qhull + the
+  Gabriel kernel) and, when the optional ``triangle`` is installed, ``delaunay_triangle``
+  (Triangle's triangulation) and ``gabriel_triangle`` (Triangle + the kernel). The summary's
+  ``fastest_peer`` names, per N, the fastest Delaunay and the fastest Delaunay + Gabriel and
+  their ratio to tree + FMN.
 
 Median wall times are reported; compile times (the first call of each Taichi stage, on a small
 warm-up problem) are reported separately; peak memory is the process's max RSS after each N;
@@ -41,8 +46,26 @@ SCHEMA = {
     "scenario": Field("str", "scenario.toml"),
 }
 
-STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib")
+STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib",
+          "gabriel_kernel", "delaunay_triangle", "gabriel_triangle")
+#: The stages that build a Delaunay triangulation / a Gabriel graph (the peers of tree + FMN).
+DELAUNAY_STAGES = ("delaunay", "delaunay_triangle")
+GABRIEL_STAGES = ("gabriel", "gabriel_kernel", "gabriel_triangle")
 LADDER_STEPS = (1, 3)
+
+
+def fastest_peer(median_s: dict) -> dict:
+    """The fastest Delaunay and Delaunay + Gabriel stages among those timed (names and
+    seconds) and how many times tree + FMN each takes (None where a stage is missing)."""
+    out = {}
+    build = (median_s["tree"] + median_s["fmn"]) if {"tree", "fmn"} <= median_s.keys() else None
+    for kind, stages in (("delaunay", DELAUNAY_STAGES), ("gabriel", GABRIEL_STAGES)):
+        timed = {k: median_s[k] for k in stages if median_s.get(k) is not None}
+        best = min(timed, key=timed.get) if timed else None
+        out[f"{kind}_stage"] = best
+        out[f"{kind}_s"] = timed[best] if best else None
+        out[f"{kind}_over_tree_fmn"] = (timed[best] / build if best and build else None)
+    return out
 
 
 def parse_n(spec) -> list[int]:
@@ -163,6 +186,12 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
         "gabriel": lambda: baselines.gabriel(pts),
         "rgg": lambda: baselines.rgg(pts, side * np.sqrt(cfg["rgg_c"] * np.log(max(n, 2)) / n)),
     }
+    from ..graphs import peer_delaunay as peers
+
+    fns["gabriel_kernel"] = lambda: peers.gabriel_by(pts, "qhull")
+    if "triangle" in peers.available_engines():
+        fns["delaunay_triangle"] = lambda: peers.triangulation(pts, "triangle")
+        fns["gabriel_triangle"] = lambda: peers.gabriel_by(pts, "triangle")
     if n <= cfg["direct_max"]:
         fns["direct"] = lambda: state.__setitem__("direct", direct(src, q, trg))
     if cfg["pyfmmlib"] and _pyfmmlib_available():
@@ -256,7 +285,8 @@ def run(cfg: dict, out_dir, progress=True) -> dict:
     slopes = fit_slopes(per_n)
     summary = {"config": cfg, "ns": ns, "stages": [s for s in STAGES if any(
         s in r["median_s"] for r in per_n)], "compile_s": compile_s, "results": per_n,
-        "slopes": slopes, "notes": notes}
+        "slopes": slopes, "fastest_peer": [fastest_peer(r["median_s"]) | {"n": r["n"]}
+                                           for r in per_n], "notes": notes}
     with open(out_dir / "scale.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["n"])
         w.writeheader()

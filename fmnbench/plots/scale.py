@@ -8,7 +8,10 @@ from .style import save_figure, use_agg
 
 LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
           "delaunay": "Delaunay (scipy)", "gabriel": "Gabriel", "rgg": "RGG",
-          "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM"}
+          "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM",
+          "gabriel_kernel": "Gabriel (Qhull + kernel)",
+          "delaunay_triangle": "Delaunay (Triangle)",
+          "gabriel_triangle": "Gabriel (Triangle + kernel)"}
 
 
 def plot(out) -> list[str]:
