@@ -1,6 +1,10 @@
 """What recording a motion step costs, against the step itself, in one run.
 
-    python bench/bench_recording.py [--sizes 1e5,1e6] [--steps 6] [--sources 200]
+    python bench/bench_recording.py [--sizes 1e5,1e6] [--steps 6] [--run-steps 32]
+                                    [--sources 200] [--no-old] [--no-run]
+
+On a loaded machine wall times mean little; the CPU-time columns (process CPU seconds, all
+threads) give the same ratios where the parallel parts scale alike.
 
 Part 1, per recorded metric (interleaved with the steps, medians over the warm steps): the
 simulation step (FMM + tree + FMN, ``step_s``), the CSR build, the sampled hop efficiency per
@@ -8,8 +12,8 @@ source (this branch's per-source BFS, and the bit-parallel ``efficiency(graph, s
 for the old cost at ``--sources``), components, edge lengths, the closest pair, churn.
 
 Part 2, the run a user gets: ``run_motion`` with the motion config's defaults (trajectory
-written to a temporary folder, like ``fmnbench motion``); the marginal wall time per step,
-``(wall - first configuration) / steps``, against the median warm ``step_s``; target <= 1.5x.
+written to a temporary folder, like ``fmnbench motion``), wall and CPU time per configuration,
+against the median ``step_s`` of a bare loop over the same configurations; target <= 1.5x.
 """
 
 from __future__ import annotations
@@ -21,10 +25,15 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).parent))
 from common import table, timed  # noqa: E402
+
+
+def _cpu(fn, *args):
+    """(result, process CPU seconds of the call)."""
+    c = time.process_time()
+    out = fn(*args)
+    return out, time.process_time() - c
 
 
 def parts(n: int, steps: int, sources: int, old: bool):
@@ -40,11 +49,12 @@ def parts(n: int, steps: int, sources: int, old: bool):
     sample = efficiency_sample(n, sources, 0)
     few = sample[: max(2, sources // 10)]
     rows = {k: [] for k in ("step", "csr", "bfs/src", "old/src", "components", "lengths",
-                            "closest", "churn")}
+                            "closest", "churn", "cpu step", "cpu record", "cpu bfs/src")}
     prev = None
     for k in range(steps + 1):
-        res, dt = timed(sim.evaluate)
+        (res, dt), c_step = _cpu(timed, sim.evaluate)
         g = res.graph
+        c0 = time.process_time()
         h, t_csr = timed(HopSampler, g)
         _, t_few = timed(h.efficiency, few)
         _, t_cc = timed(h.n_components)
@@ -53,6 +63,8 @@ def parts(n: int, steps: int, sources: int, old: bool):
         keys = edge_keys(g.edges, n)
         _, t_ch = timed(churn, prev, keys)
         prev = keys
+        c_rec = time.process_time() - c0
+        _, c_src = _cpu(h.source_sums, few)
         t_old = float("nan")
         if old and k == steps:
             _, t_old = timed(M.efficiency, g, "hop", sources=sample)
@@ -60,40 +72,52 @@ def parts(n: int, steps: int, sources: int, old: bool):
         if k == 0:
             continue  # compilation
         for key, v in zip(rows, (dt, t_csr, t_few / len(few), t_old / len(sample), t_cc, t_len,
-                                 t_cp, t_ch)):
+                                 t_cp, t_ch, c_step, c_rec, c_src / len(few))):
             rows[key].append(v)
     med = {k: statistics.median(v) if k != "old/src" else v[-1] for k, v in rows.items()}
     return med
 
 
 def user_run(n: int, steps: int):
+    """Wall and CPU seconds per configuration of ``run_motion`` with the config's defaults
+    (trajectory written, as the CLI does) and of the bare loop (evaluate + advance) over the
+    same configurations, with the median ``step_s`` (evaluate alone) of the bare loop."""
     from fmnbench.motion.recording import run_motion
     from fmnbench.motion.scenario import load_scenario, scenario_robots
-    from fmnbench.motion.simulation import MotionParams, load_motion_config
+    from fmnbench.motion.simulation import MotionParams, Simulation, load_motion_config
 
     cfg = load_motion_config(robots=n, steps=steps)
     sc = load_scenario(cfg["scenario_path"])
+    params = MotionParams.from_config(cfg)
+    x0 = scenario_robots(sc, cfg["seed"], n)
+    sim = Simulation(sc, x0, params)
+    step_w, step_c = [], []
+    w0, c0 = time.perf_counter(), time.process_time()
+    for k in range(steps + 1):
+        (res, w), c = _cpu(timed, sim.evaluate)
+        step_w.append(w)
+        step_c.append(c)
+        if k < steps:
+            sim.advance(res.force)
+    bare = ((time.perf_counter() - w0) / (steps + 1), (time.process_time() - c0) / (steps + 1))
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        first = []
-        run = run_motion(sc, scenario_robots(sc, cfg["seed"], n), MotionParams.from_config(cfg),
-                         steps=steps, record_every=cfg["record_every"], seed=cfg["seed"],
-                         efficiency_exact_max=cfg["efficiency_exact_max"],
-                         efficiency_sources=cfg["efficiency_sources"],
-                         efficiency_every=cfg["efficiency_every"], trajectory_dir=tmp,
-                         on_record=lambda r, s: first.append(time.perf_counter())
-                         if not first else None)
-        wall = time.perf_counter() - t0
-    step_med = float(np.median(run.step_seconds[1:]))
-    marginal = (wall - (first[0] - t0)) / steps
-    return cfg, step_med, marginal
+        w0, c0 = time.perf_counter(), time.process_time()
+        run_motion(sc, x0, params, steps=steps, record_every=cfg["record_every"],
+                   seed=cfg["seed"], efficiency_exact_max=cfg["efficiency_exact_max"],
+                   efficiency_sources=cfg["efficiency_sources"],
+                   efficiency_every=cfg["efficiency_every"], trajectory_dir=tmp)
+        rec = ((time.perf_counter() - w0) / (steps + 1), (time.process_time() - c0) / (steps + 1))
+    return cfg, (statistics.median(step_w), statistics.median(step_c)), bare, rec
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", default="1e5,1e6")
-    ap.add_argument("--steps", type=int, default=6)
+    ap.add_argument("--steps", type=int, default=6, help="steps of part 1")
+    ap.add_argument("--run-steps", type=int, default=32,
+                    help="steps of part 2 (the last configuration always gets the estimate, "
+                         "so short runs overstate the per-step cost)")
     ap.add_argument("--sources", type=int, default=200)
     ap.add_argument("--no-old", action="store_true", help="skip the bit-parallel BFS timing")
     ap.add_argument("--no-run", action="store_true", help="skip part 2")
@@ -110,21 +134,25 @@ def main():
         rows.append([f"{n:.0e}"] + [f"{med[k] * 1e3:.2f}" for k in med]
                     + [f"{med['bfs/src'] / step:.4f}"])
     print("per recorded step, ms (medians over warm steps; old/src: bit-parallel BFS, "
-          f"{args.sources} sources, one call)")
+          f"{args.sources} sources, one call; cpu: process CPU ms, cpu record: csr + "
+          f"{max(2, args.sources // 10)} sources + components + lengths + closest + churn)")
     table(rows, ["N", "step", "csr", "bfs/src", "old/src", "components", "lengths", "closest",
-                 "churn", "bfs/src / step"])
+                 "churn", "cpu step", "cpu record", "cpu bfs/src", "bfs/src / step"])
     if args.no_run:
         return
     out = []
     for n in sizes:
-        cfg, step_med, marginal = user_run(n, args.steps)
-        out.append([f"{n:.0e}", cfg["efficiency_sources"], cfg["efficiency_every"],
-                    f"{step_med * 1e3:.1f}", f"{marginal * 1e3:.1f}",
-                    f"{marginal / step_med:.2f}"])
-    print("\nrun_motion with the config's defaults (marginal = (wall - first configuration) / "
-          "steps; target <= 1.5x step)")
-    table(out, ["N", "sources", "every", "step_s ms", "marginal ms", "ratio"])
-
+        cfg, step, bare, rec = user_run(n, args.run_steps)
+        out.append([f"{n:.0e}", cfg["efficiency_sources"], cfg["efficiency_every"]]
+                   + [f"{x * 1e3:.1f}" for x in (step[0], bare[0], rec[0])]
+                   + [f"{rec[0] / step[0]:.2f}"]
+                   + [f"{x * 1e3:.1f}" for x in (step[1], bare[1], rec[1])]
+                   + [f"{rec[1] / step[1]:.2f}"])
+    print(f"\nrun_motion, {args.run_steps} steps, the config's defaults: wall / CPU ms per "
+          "configuration; step: median step_s (evaluate); bare: evaluate + advance; recorded: "
+          "the whole run; ratio recorded / step (target <= 1.5)")
+    table(out, ["N", "sources", "every", "step", "bare", "recorded", "ratio", "cpu step",
+                "cpu bare", "cpu recorded", "cpu ratio"])
 
 if __name__ == "__main__":
     main()

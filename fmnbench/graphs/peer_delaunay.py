@@ -95,10 +95,13 @@ def triangulation(upts: np.ndarray, engine: str = "qhull"):
     return tri, _neighbors(tri)
 
 
-def _triangle_edges(tri: np.ndarray) -> np.ndarray:
-    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]).astype(np.int64)
-    e.sort(axis=1)
-    return np.unique(e, axis=0)
+def _triangle_edges(tri: np.ndarray, nbr: np.ndarray) -> np.ndarray:
+    """Each edge of the triangulation once: the one opposite corner ``k`` of triangle ``t``
+    when ``t`` is the lower of its triangles or it is on the hull (no sort needed)."""
+    t = np.arange(len(tri))[:, None]
+    own = (nbr < 0) | (t < nbr)
+    tt, k = np.nonzero(own)
+    return np.stack([tri[tt, (k + 1) % 3], tri[tt, (k + 2) % 3]], axis=1).astype(np.int64)
 
 
 def gabriel_from_triangulation(upts: np.ndarray, tri: np.ndarray, nbr: np.ndarray) -> np.ndarray:
@@ -120,7 +123,7 @@ def delaunay_edges_by(points, engine: str = "qhull") -> np.ndarray:
     tt = triangulation(upts, engine)
     if tt is None:
         return P._lift(P._unique_delaunay_edges(upts), rep, inv)
-    return P._lift(_triangle_edges(tt[0]), rep, inv)
+    return P._lift(_triangle_edges(*tt), rep, inv)
 
 
 def gabriel_edges_by(points, engine: str = "qhull") -> np.ndarray:

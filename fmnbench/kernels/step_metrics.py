@@ -209,3 +209,14 @@ def grid_nearest_sq(sorted_xy: f64_2d, sorted_cell: i32_1d, ptr: i32_1d, nx: ti.
                     dy = py - sorted_xy[q, 1]
                     best = ti.min(best, dx * dx + dy * dy)
         out[k] = best
+
+
+@ti.kernel
+def bounding_box(points: f64_2d, box: f64_1d):
+    """``box = (min x, min y, max x, max y)`` (``box`` set to (inf, inf, -inf, -inf) by the
+    caller; min and max are exact, so the result does not depend on the threads)."""
+    for p in range(points.shape[0]):
+        ti.atomic_min(box[0], points[p, 0])
+        ti.atomic_min(box[1], points[p, 1])
+        ti.atomic_max(box[2], points[p, 0])
+        ti.atomic_max(box[3], points[p, 1])

@@ -168,15 +168,18 @@ def min_pair_distance(points, upper: float | None = None) -> float:
         return float(d[:, 1].min())
     if upper <= 0.0:
         return 0.0
-    lo = p.min(axis=0)
-    wx, wy = p.max(axis=0) - lo
+    runtime.ensure_init()
+    from ..kernels import step_metrics as K
+
+    box = np.array([np.inf, np.inf, -np.inf, -np.inf])
+    K.bounding_box(p, box)
+    lo = box[:2]
+    wx, wy = box[2] - box[0], box[3] - box[1]
     if wx == 0.0 and wy == 0.0:
         return 0.0
     c_min = max(np.sqrt(wx * wy / n), max(wx, wy) / n)
     c = max(float(upper) * (1.0 + 1e-9), c_min)  # margin: rounding of the cell indices
     nx, ny = int(wx / c) + 1, int(wy / c) + 1
-    runtime.ensure_init()
-    from ..kernels import step_metrics as K
 
     cell = np.empty(n, dtype=np.int32)
     ptr = np.zeros(nx * ny + 1, dtype=np.int32)
