@@ -46,7 +46,8 @@ def run_summary(run, cfg: dict, wall: float) -> dict:
         "final_efficiency_hop": last["efficiency_hop"],
         "final_efficiency_hop_se": last["efficiency_hop_se"],
         "efficiency": ("exact" if run.sample is None else
-                       f"estimate from a fixed sample of {len(run.sample)} sources"),
+                       f"estimate from a fixed sample of {len(run.sample)} sources on every "
+                       f"{cfg['efficiency_every']}-th recorded step and the last"),
         "min_robot_distance_over_run": min(r["min_robot_distance"] for r in run.records),
         "totals_s": totals,
     }
