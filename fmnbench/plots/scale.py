@@ -14,6 +14,9 @@ LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
           "gabriel_triangle": "Gabriel (Triangle + kernel)"}
 
 
+PEER_STAGES = ("gabriel_kernel", "delaunay_triangle", "gabriel_triangle")
+
+
 def plot(out) -> list[str]:
     """Draw ``out/scale.json`` (written by the scaling study, `fmnbench scale`) to
     ``out/scale.png`` and ``.pdf``; returns the paths."""
@@ -34,7 +37,8 @@ def plot(out) -> list[str]:
         label = LABELS.get(stage, stage)
         if stage in slopes:
             label += f" (slope {slopes[stage]:.2f})"
-        ax.loglog(n, t, "o-", label=label, ms=4)
+        # the optional peers dashed (with pyfmmlib the colour cycle repeats)
+        ax.loglog(n, t, "o--" if stage in PEER_STAGES else "o-", label=label, ms=4)
     ax.set_xlabel("N")
     ax.set_ylabel("median wall time (s)")
     dist = summary.get("config", {}).get("distribution", "")
