@@ -49,6 +49,7 @@ def test_cost_verdict_follows_the_fastest_peer(tmp_path):
     assert cost["verdict"] != "holds"
 
 
+@pytest.mark.slow
 def test_scale_times_the_peers(tmp_path):
     cfg = load_scale_config(n="500", repeats=1, pyfmmlib=False)
     summary = run_scale(cfg, tmp_path, progress=False)
