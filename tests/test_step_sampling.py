@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.spatial import cKDTree
 
 from fmnbench.core.graph import Graph
 from fmnbench.graphs.fmn_rules import fmn
@@ -164,3 +165,15 @@ def test_fmn_component_count_is_the_bfs_count(connect, hysteresis):
     assert (bfs == 1) == (connect == "bridge")
     bare = Graph.from_edges(g.points, g.edges)  # no FMN meta: the BFS
     assert component_count(bare) == bfs
+
+
+def test_min_pair_distance_on_crowded_rings():
+    """Robots stopped on goal circles: the hashed fine grid (crowded mean-spacing cells)."""
+    rng = np.random.default_rng(12)
+    ang = rng.random(3000) * 2 * np.pi
+    ring = 0.03 * np.column_stack([np.cos(ang), np.sin(ang)])
+    p = np.vstack([rng.uniform(-1, 1, (1000, 2)), ring + [0.5, 0.5], ring[:1500] - [0.4, 0.2]])
+    want = float(cKDTree(p).query(p, k=2)[0][:, 1].min())
+    upper = float(fmn(p).lengths().min())
+    assert min_pair_distance(p, upper) == pytest.approx(want, rel=1e-15, abs=0)
+    assert min_pair_distance(p, 4 * upper) == pytest.approx(want, rel=1e-15, abs=0)

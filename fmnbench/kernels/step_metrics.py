@@ -220,3 +220,39 @@ def bounding_box(points: f64_2d, box: f64_1d):
         ti.atomic_min(box[1], points[p, 1])
         ti.atomic_max(box[2], points[p, 0])
         ti.atomic_max(box[3], points[p, 1])
+
+
+@ti.func
+def _first_at_least(keys: ti.template(), target: ti.i64) -> ti.i32:
+    """The first index of the sorted ``keys`` holding a key >= ``target``."""
+    lo = 0
+    hi = keys.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if keys[mid] < target:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@ti.kernel
+def hashed_nearest_sq(sorted_xy: f64_2d, sorted_keys: i64_1d, column: ti.i64, out: f64_1d):
+    """As :func:`grid_nearest_sq` on a grid too fine to allocate: cell ``(cx, cy)`` is the key
+    ``cx * column + cy`` (``cy`` offset so that its neighbours' keys stay in the column), the
+    points sorted by key, a column's 3 cells found by two binary searches."""
+    for k in range(sorted_xy.shape[0]):
+        key = sorted_keys[k]
+        px = sorted_xy[k, 0]
+        py = sorted_xy[k, 1]
+        best = ti.math.inf
+        for dx in range(-1, 2):
+            base = key + dx * column
+            lo = _first_at_least(sorted_keys, base - 1)
+            hi = _first_at_least(sorted_keys, base + 2)
+            for q in range(lo, hi):
+                if q != k:
+                    ex = px - sorted_xy[q, 0]
+                    ey = py - sorted_xy[q, 1]
+                    best = ti.min(best, ex * ex + ey * ey)
+        out[k] = best

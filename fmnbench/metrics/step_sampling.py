@@ -149,13 +149,37 @@ def edge_length_array(graph: Graph) -> np.ndarray:
     return out
 
 
+#: Points in a cell of the mean-spacing grid above which :func:`min_pair_distance` switches
+#: to the hashed grid of side ``upper``.
+_DENSE_CELL = 32
+
+
+def _hashed_min(K, p: np.ndarray, lo: np.ndarray, c: float, wx: float, wy: float) -> float:
+    """:func:`min_pair_distance` on the hashed grid of side ``c`` (module kernels ``K``)."""
+    if max(wx, wy) / c >= 2.0**30:  # keys would overflow int64
+        from scipy.spatial import cKDTree
+
+        d, _ = cKDTree(p).query(p, k=2)
+        return float(d[:, 1].min())
+    ix = np.floor((p[:, 0] - lo[0]) / c).astype(np.int64)
+    iy = np.floor((p[:, 1] - lo[1]) / c).astype(np.int64) + 1
+    column = int(iy.max()) + 2
+    keys = ix * column + iy
+    order = np.argsort(keys, kind="stable")
+    best = np.empty(len(p), dtype=np.float64)
+    K.hashed_nearest_sq(np.ascontiguousarray(p[order]), np.ascontiguousarray(keys[order]),
+                        column, best)
+    return float(np.sqrt(best.min()))
+
+
 def min_pair_distance(points, upper: float | None = None) -> float:
     """Smallest distance between two of the points (inf for fewer than two), exact.
 
     ``upper``: any distance between two of the points (e.g. the shortest edge of a graph on
     them). Then every closer pair lies in the same or adjacent cells of a grid of side
     ``c >= upper``, so one pass over each point's 3 x 3 cells finds the closest pair; ``c`` is
-    at least the mean spacing, so the grid has at most about ``3 n`` cells. Without ``upper``
+    at least the mean spacing, so the grid has at most about ``3 n`` cells; where that grid
+    crowds (clusters), cells of side ``upper`` on a hashed grid (sorted keys). Without ``upper``
     (or with points that are not finite) it is scipy's cKDTree."""
     p = np.ascontiguousarray(points, dtype=np.float64)
     n = len(p)
@@ -185,6 +209,10 @@ def min_pair_distance(points, upper: float | None = None) -> float:
     ptr = np.zeros(nx * ny + 1, dtype=np.int32)
     inv_c = 1.0 / c
     K.grid_count(p, float(lo[0]), float(lo[1]), inv_c, nx, ny, cell, ptr)
+    if c > upper * (1.0 + 2e-9) and int(ptr.max()) > _DENSE_CELL:
+        # clustered points (robots stopped at goals): the mean spacing's cells are crowded, so
+        # cells of side ``upper`` (a few points each) on a hashed grid
+        return _hashed_min(K, p, lo, float(upper) * (1.0 + 1e-9), wx, wy)
     np.cumsum(ptr, out=ptr)
     sorted_xy = np.empty((n, 2), dtype=np.float64)
     sorted_cell = np.empty(n, dtype=np.int32)
