@@ -113,6 +113,20 @@ def component_count(indptr: i32_1d, indices: i32_1d, seen: i32_1d, queue: i32_1d
     return count
 
 
+@ti.func
+def _first_at_least(keys: ti.template(), target: ti.i64) -> ti.i32:
+    """The first index of the sorted ``keys`` holding a key >= ``target``."""
+    lo = 0
+    hi = keys.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if keys[mid] < target:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
 #: Keys of ``b`` per chunk of :func:`shared_keys` (each chunk merges against ``a`` serially).
 MERGE_CHUNK = 4096
 
@@ -128,16 +142,7 @@ def shared_keys(a: i64_1d, b: i64_1d) -> ti.i64:
     for c in range((nb + MERGE_CHUNK - 1) // MERGE_CHUNK):
         i = c * MERGE_CHUNK
         stop = ti.min(i + MERGE_CHUNK, nb)
-        lo = 0
-        hi = na
-        key = b[i]
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if a[mid] < key:
-                lo = mid + 1
-            else:
-                hi = mid
-        j = lo
+        j = _first_at_least(a, b[i])
         here = ti.i64(0)
         while i < stop and j < na:
             x = a[j]
@@ -220,20 +225,6 @@ def bounding_box(points: f64_2d, box: f64_1d):
         ti.atomic_min(box[1], points[p, 1])
         ti.atomic_max(box[2], points[p, 0])
         ti.atomic_max(box[3], points[p, 1])
-
-
-@ti.func
-def _first_at_least(keys: ti.template(), target: ti.i64) -> ti.i32:
-    """The first index of the sorted ``keys`` holding a key >= ``target``."""
-    lo = 0
-    hi = keys.shape[0]
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if keys[mid] < target:
-            lo = mid + 1
-        else:
-            hi = mid
-    return lo
 
 
 @ti.kernel
