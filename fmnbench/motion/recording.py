@@ -136,8 +136,8 @@ def animation_steps(recorded: list[int], max_frames: int) -> np.ndarray:
 
 def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
                steps: int = 200, record_every: int = 1, seed: int = 0, baseline: str = "none",
-               efficiency_exact_max: int = 5000, efficiency_sources: int = 200,
-               efficiency_every: int = 1, trajectory_dir=None, progress=None, on_record=None,
+               efficiency_exact_max: int = 5000, efficiency_sources: int = 48,
+               efficiency_every: int = 16, trajectory_dir=None, progress=None, on_record=None,
                graph_steps=()) -> MotionRun:
     """Run ``steps`` steps; evaluate configurations ``x_0 .. x_steps`` (FMM + tree + FMN each);
     record metrics on :func:`record_steps`. ``trajectory_dir``: write frames there
@@ -145,7 +145,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
     configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws).
     The sampled hop efficiency (above ``efficiency_exact_max`` robots) is computed on every
     ``efficiency_every``-th recorded configuration and the last (NaN on the others); the exact
-    one on every recorded configuration.
+    one on every recorded configuration (defaults as ``configs/motion.toml``).
     ``progress``: a tqdm-like object (``update``, ``set_postfix``). ``on_record(record,
     step_result)``: callback."""
     from ..metrics import path_efficiency as metrics
