@@ -46,7 +46,8 @@ def run_summary(run, cfg: dict, wall: float) -> dict:
         "final_efficiency_hop": last["efficiency_hop"],
         "final_efficiency_hop_se": last["efficiency_hop_se"],
         "efficiency": ("exact" if run.sample is None else
-                       f"estimate from a fixed sample of {len(run.sample)} sources"),
+                       f"estimate from a fixed sample of {len(run.sample)} sources on every "
+                       f"{cfg['efficiency_every']}-th recorded step and the last"),
         "min_robot_distance_over_run": min(r["min_robot_distance"] for r in run.records),
         "totals_s": totals,
     }
@@ -90,7 +91,8 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
     run = run_motion(scenario, x0, params, steps=cfg["steps"], record_every=cfg["record_every"],
                      seed=cfg["seed"], baseline=cfg["baseline"],
                      efficiency_exact_max=cfg["efficiency_exact_max"],
-                     efficiency_sources=cfg["efficiency_sources"], trajectory_dir=out,
+                     efficiency_sources=cfg["efficiency_sources"],
+                     efficiency_every=cfg["efficiency_every"], trajectory_dir=out,
                      progress=progress,
                      graph_steps=frames if cfg["robots"] <= ANIMATION_EDGES_MAX else ())
     wall = time.perf_counter() - t0

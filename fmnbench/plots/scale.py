@@ -9,11 +9,16 @@ from .style import save_figure, use_agg
 LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
           "delaunay": "Delaunay (scipy)", "gabriel": "Gabriel", "rgg": "RGG",
           "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM",
+          "gabriel_kernel": "Gabriel (Qhull + kernel)",
+          "delaunay_triangle": "Delaunay (Triangle)",
+          "gabriel_triangle": "Gabriel (Triangle + kernel)",
           "physical_degree": "physical degree (Gabriel)",
           "interference": "interference, both kinds (Gabriel)",
           "crossings": "crossings (Gabriel)", "stretch": "stretch, sampled sources (RG vs RGG)"}
 
 FIELD_STAGES = ("physical_degree", "interference", "crossings", "stretch")
+
+PEER_STAGES = ("gabriel_kernel", "delaunay_triangle", "gabriel_triangle")
 
 
 def plot(out) -> list[str]:
@@ -36,8 +41,10 @@ def plot(out) -> list[str]:
         label = LABELS.get(stage, stage)
         if stage in slopes:
             label += f" (slope {slopes[stage]:.2f})"
-        # the field's measures dashed: more stages than the colour cycle has colours
-        ax.loglog(n, t, "s--" if stage in FIELD_STAGES else "o-", label=label, ms=4)
+        # the optional peers and the field's measures dashed: more stages than the colour
+        # cycle has colours
+        style = "s--" if stage in FIELD_STAGES else "o--" if stage in PEER_STAGES else "o-"
+        ax.loglog(n, t, style, label=label, ms=4)
     ax.set_xlabel("N")
     ax.set_ylabel("median wall time (s)")
     dist = summary.get("config", {}).get("distribution", "")
