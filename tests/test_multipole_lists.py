@@ -83,7 +83,7 @@ def test_coarse_table_holds_the_touching_coarser_leaves():
     col = np.empty((B, 9), np.int32)
     coarse = np.empty((B, KL.COARSE_MAX), np.int32)
     c2, c4, ovf = (np.zeros(B, np.int32), np.zeros(B, np.int32), np.zeros(1, np.int32))
-    KL.colleagues_level(plan.by_level, 0, B, True, plan.level, plan.ix, plan.iy, plan.parent,
+    KL.colleagues_level(plan.by_level, 0, B, 1, plan.level, plan.ix, plan.iy, plan.parent,
                         plan.children, plan.is_leaf, plan.nsrc, col, coarse, c2, c4, ovf)
     assert ovf[0] == 0
     lev = plan.level.astype(np.int64)

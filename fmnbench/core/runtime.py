@@ -13,6 +13,7 @@ import ctypes
 import os
 import sys
 
+from .frontend import install as install_frontend_memos
 from .limits import check_threads
 
 #: Why ``configure`` refuses any ``arch`` but ``"cpu"``.
@@ -68,6 +69,7 @@ def ensure_init() -> None:
     if os.environ.get("FMNBENCH_OFFLINE_CACHE", "1") == "0":
         kwargs["offline_cache"] = False
     keep_freed_memory()
+    install_frontend_memos()
     ti.init(**kwargs)
     _initialised = True
 

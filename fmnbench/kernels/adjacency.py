@@ -70,7 +70,7 @@ def _touch_extent(level: ti.template(), ix: ti.template(), iy: ti.template(), i:
 def adjacency_level(
     lo: ti.i32,
     hi: ti.i32,
-    serial: ti.template(),
+    serial: ti.i32,
     level: i32_1d,
     ix: i64_1d,
     iy: i64_1d,
@@ -94,112 +94,112 @@ def adjacency_level(
     ``row[c]``-th leaf, gets ``counts[c]``, the number of leaves touching it, and the first
     ``cap`` of them, in ascending box id, at ``slots[cap row[c]:]``.
 
-    With ``serial`` false, rows lo..hi-1 are one level, run in parallel; with ``serial`` true
-    they may span several levels, run in order on one thread so that small levels share one
-    launch."""
-    if ti.static(serial):
-        ti.loop_config(serialize=True)
-    for t in range(hi - lo):
-        ra = lo + t  # box a's row
-        # the children of a's colleagues on a 6 x 6 grid of a's children's level (a's own
-        # children at 2..3; only the cells 1..4 next to those are set and read), and which
-        # colleagues are leaves
-        g = ti.Matrix.zero(ti.i32, 6, 6)
-        for u in ti.static(range(6)):
-            for v in ti.static(range(6)):
-                g[u, v] = -1
-        leafcol = ti.Vector.zero(ti.i32, 9)
-        for s in ti.static(range(9)):
-            n = col[ra, s]
-            if n >= 0:
-                if _leaf(leafbits, n):
-                    leafcol[s] = 1
-                else:
-                    for q in ti.static(range(4)):
-                        gx, gy = ti.static(2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1))
-                        if ti.static(1 <= gx <= 4 and 1 <= gy <= 4):  # the cells used
-                            g[gx, gy] = children[n, q]
-        for q in ti.static(range(4)):
-            c = g[2 + (q & 1), 2 + (q >> 1)]
-            if c >= 0:
-                sc = MAX_LEVEL - level[c]
-                x0 = ix[c] << sc
-                x1 = (ix[c] + 1) << sc
-                y0 = iy[c] << sc
-                y1 = (iy[c] + 1) << sc
-                rc = row[c]
-                if _leaf(leafbits, c) == 0:  # not a leaf: its rows
-                    for dx in ti.static(range(3)):
-                        for dy in ti.static(range(3)):
-                            col[rc, dx * 3 + dy] = g[1 + (q & 1) + dx, 1 + (q >> 1) + dy]
-                    k = 0
-                    for s in ti.static(range(9)):
-                        if ti.static(_touches(s, q)):
-                            if leafcol[s]:
-                                coarse[rc, k] = col[ra, s]
-                                k += 1
-                    for m in range(COARSE_MAX):
-                        n = coarse[ra, m]
-                        if n < 0:
-                            break
-                        if _touch_extent(level, ix, iy, n, x0, x1, y0, y1):
-                            coarse[rc, k] = n
-                            k += 1
-                    while k < COARSE_MAX:
-                        coarse[rc, k] = -1
-                        k += 1
-                else:  # a leaf: its row
-                    # one source per neighbour cell of c (a same-level box, or the coarser
-                    # leaf holding the cell, or none: BIG), sorted; equal ones are one
-                    src = ti.Vector.zero(ti.i32, 8)
-                    for k in ti.static(range(8)):
-                        gx, gy, sl = ti.static(_cell(k, q))
-                        src[k] = g[gx, gy]
-                        if ti.static(sl != 4):
-                            if leafcol[sl]:
-                                src[k] = col[ra, sl]
-                        if src[k] < 0:
-                            src[k] = _BIG
-                    if coarse[ra, 0] >= 0:  # leaves coarser than a: in cells still free
+    With ``serial`` 0, rows lo..hi-1 are one level, run in parallel; with ``serial`` 1 they may
+    span several levels, run in order on one thread so that small levels share one launch.
+    ``serial`` is a runtime flag, not a template, so one compiled kernel serves both (each
+    instance costs a process its front-end transform and its JIT)."""
+    for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
+        for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
+            ra = lo + t  # box a's row
+            # the children of a's colleagues on a 6 x 6 grid of a's children's level (a's own
+            # children at 2..3; only the cells 1..4 next to those are set and read), and which
+            # colleagues are leaves
+            g = ti.Matrix.zero(ti.i32, 6, 6)
+            for u in ti.static(range(6)):
+                for v in ti.static(range(6)):
+                    g[u, v] = -1
+            leafcol = ti.Vector.zero(ti.i32, 9)
+            for s in ti.static(range(9)):
+                n = col[ra, s]
+                if n >= 0:
+                    if _leaf(leafbits, n):
+                        leafcol[s] = 1
+                    else:
+                        for q in ti.static(range(4)):
+                            gx, gy = ti.static(2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1))
+                            if ti.static(1 <= gx <= 4 and 1 <= gy <= 4):  # the cells used
+                                g[gx, gy] = children[n, q]
+            for q in ti.static(range(4)):
+                c = g[2 + (q & 1), 2 + (q >> 1)]
+                if c >= 0:
+                    sc = MAX_LEVEL - level[c]
+                    x0 = ix[c] << sc
+                    x1 = (ix[c] + 1) << sc
+                    y0 = iy[c] << sc
+                    y1 = (iy[c] + 1) << sc
+                    rc = row[c]
+                    if _leaf(leafbits, c) == 0:  # not a leaf: its rows
+                        for dx in ti.static(range(3)):
+                            for dy in ti.static(range(3)):
+                                col[rc, dx * 3 + dy] = g[1 + (q & 1) + dx, 1 + (q >> 1) + dy]
+                        k = 0
+                        for s in ti.static(range(9)):
+                            if ti.static(_touches(s, q)):
+                                if leafcol[s]:
+                                    coarse[rc, k] = col[ra, s]
+                                    k += 1
                         for m in range(COARSE_MAX):
                             n = coarse[ra, m]
                             if n < 0:
                                 break
                             if _touch_extent(level, ix, iy, n, x0, x1, y0, y1):
-                                done = 0
-                                for k in ti.static(range(8)):
-                                    if done == 0 and src[k] == _BIG:
-                                        src[k] = n
-                                        done = 1
-                    for u, v in ti.static(_SORT8):
-                        lo_, hi_ = ti.min(src[u], src[v]), ti.max(src[u], src[v])
-                        src[u], src[v] = lo_, hi_
-                    base = ti.cast(rc, ti.i64) * cap
-                    cnt = 0
-                    prev = -1
-                    for k in range(8):
-                        n = src[k]
-                        if n == _BIG:
-                            break
-                        if n != prev:
-                            prev = n
-                            if _leaf(leafbits, n):
-                                if cnt < cap:
-                                    slots[base + cnt] = n
-                                cnt += 1
-                            else:  # the leaves touching c in n's subtree, in pre-order
-                                i = n + 1
-                                end = skip[n]
-                                while i < end:
-                                    if _touch_extent(level, ix, iy, i, x0, x1, y0, y1):
-                                        if _leaf(leafbits, i):
-                                            if cnt < cap:
-                                                slots[base + cnt] = i
-                                            cnt += 1
-                                        i += 1
-                                    else:
-                                        i = skip[i]
-                    counts[c] = cnt
+                                coarse[rc, k] = n
+                                k += 1
+                        while k < COARSE_MAX:
+                            coarse[rc, k] = -1
+                            k += 1
+                    else:  # a leaf: its row
+                        # one source per neighbour cell of c (a same-level box, or the coarser
+                        # leaf holding the cell, or none: BIG), sorted; equal ones are one
+                        src = ti.Vector.zero(ti.i32, 8)
+                        for k in ti.static(range(8)):
+                            gx, gy, sl = ti.static(_cell(k, q))
+                            src[k] = g[gx, gy]
+                            if ti.static(sl != 4):
+                                if leafcol[sl]:
+                                    src[k] = col[ra, sl]
+                            if src[k] < 0:
+                                src[k] = _BIG
+                        if coarse[ra, 0] >= 0:  # leaves coarser than a: in cells still free
+                            for m in range(COARSE_MAX):
+                                n = coarse[ra, m]
+                                if n < 0:
+                                    break
+                                if _touch_extent(level, ix, iy, n, x0, x1, y0, y1):
+                                    done = 0
+                                    for k in ti.static(range(8)):
+                                        if done == 0 and src[k] == _BIG:
+                                            src[k] = n
+                                            done = 1
+                        for u, v in ti.static(_SORT8):
+                            lo_, hi_ = ti.min(src[u], src[v]), ti.max(src[u], src[v])
+                            src[u], src[v] = lo_, hi_
+                        base = ti.cast(rc, ti.i64) * cap
+                        cnt = 0
+                        prev = -1
+                        for k in range(8):
+                            n = src[k]
+                            if n == _BIG:
+                                break
+                            if n != prev:
+                                prev = n
+                                if _leaf(leafbits, n):
+                                    if cnt < cap:
+                                        slots[base + cnt] = n
+                                    cnt += 1
+                                else:  # the leaves touching c in n's subtree, in pre-order
+                                    i = n + 1
+                                    end = skip[n]
+                                    while i < end:
+                                        if _touch_extent(level, ix, iy, i, x0, x1, y0, y1):
+                                            if _leaf(leafbits, i):
+                                                if cnt < cap:
+                                                    slots[base + cnt] = i
+                                                cnt += 1
+                                            i += 1
+                                        else:
+                                            i = skip[i]
+                        counts[c] = cnt
 
 
 @ti.kernel

@@ -225,7 +225,7 @@ def m2m(ids: i32_1d, lo: ti.i32, hi: ti.i32, children: i32_2d, is_leaf: i32_1d, 
 
 
 @ti.kernel
-def m2m_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.template(), children: i32_2d,
+def m2m_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, children: i32_2d,
                  is_leaf: i32_1d, nsrc: i32_1d, dpow: c_2d, spow: c_2d, p: ti.template(),
                  M: c_2d):
     """:func:`m2m` for a compile-time ``p``, unrolled. A child in quadrant q sits at
@@ -233,41 +233,41 @@ def m2m_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.template(), chi
     b_l = d_q^l (-a_0 / l + sum_k C(l-1, k-1) (1/(2 d_q))^k A_k) needs only the tables
     ``dpow[q, l]`` = d_q^l and ``spow[q, k]`` = (1/(2 d_q))^k.
 
-    ``serial``: ids[lo:hi] may span several levels, children before parents, run in order
-    on one thread (one launch for few boxes); otherwise ids[lo:hi] is one level, in
-    parallel."""
-    if ti.static(serial):
-        ti.loop_config(serialize=True)
-    for t in range(hi - lo):
-        b = ids[lo + t]
-        if is_leaf[b] == 0 and nsrc[b] > 0:
-            mr = ti.Vector.zero(ti.f64, p + 1)
-            mi = ti.Vector.zero(ti.f64, p + 1)
-            for q in range(4):
-                c = children[b, q]
-                if c >= 0:
-                    if nsrc[c] > 0:
-                        a0 = M[c, 0][0]
-                        ur = ti.Vector.zero(ti.f64, p + 1)
-                        ui = ti.Vector.zero(ti.f64, p + 1)
-                        for k in ti.static(range(1, p + 1)):
-                            m = M[c, k]
-                            y = spow[q, k]
-                            ur[k] = m[0] * y[0] - m[1] * y[1]
-                            ui[k] = m[0] * y[1] + m[1] * y[0]
-                        mr[0] += a0
-                        for l in ti.static(range(1, p + 1)):
-                            vr = -a0 / l
-                            vi = 0.0
-                            for k in ti.static(range(1, l + 1)):
-                                h = ti.static(float(math.comb(l - 1, k - 1)))
-                                vr += h * ur[k]
-                                vi += h * ui[k]
-                            y = dpow[q, l]
-                            mr[l] += vr * y[0] - vi * y[1]
-                            mi[l] += vr * y[1] + vi * y[0]
-            for l in ti.static(range(p + 1)):
-                M[b, l] = vec2(mr[l], mi[l])
+    ``serial``: ids[lo:hi] may span several levels, children before parents, run in order on one
+    thread (one launch for few boxes); otherwise ids[lo:hi] is one level, in parallel.
+    ``serial`` is a runtime flag, not a template, so one compiled kernel serves both (each
+    instance costs a process its front-end transform and its JIT)."""
+    for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
+        for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
+            b = ids[lo + t]
+            if is_leaf[b] == 0 and nsrc[b] > 0:
+                mr = ti.Vector.zero(ti.f64, p + 1)
+                mi = ti.Vector.zero(ti.f64, p + 1)
+                for q in range(4):
+                    c = children[b, q]
+                    if c >= 0:
+                        if nsrc[c] > 0:
+                            a0 = M[c, 0][0]
+                            ur = ti.Vector.zero(ti.f64, p + 1)
+                            ui = ti.Vector.zero(ti.f64, p + 1)
+                            for k in ti.static(range(1, p + 1)):
+                                m = M[c, k]
+                                y = spow[q, k]
+                                ur[k] = m[0] * y[0] - m[1] * y[1]
+                                ui[k] = m[0] * y[1] + m[1] * y[0]
+                            mr[0] += a0
+                            for l in ti.static(range(1, p + 1)):
+                                vr = -a0 / l
+                                vi = 0.0
+                                for k in ti.static(range(1, l + 1)):
+                                    h = ti.static(float(math.comb(l - 1, k - 1)))
+                                    vr += h * ur[k]
+                                    vi += h * ui[k]
+                                y = dpow[q, l]
+                                mr[l] += vr * y[0] - vi * y[1]
+                                mi[l] += vr * y[1] + vi * y[0]
+                for l in ti.static(range(p + 1)):
+                    M[b, l] = vec2(mr[l], mi[l])
 
 
 # ---- translations to local expansions -----------------------------------------------------------
@@ -430,37 +430,38 @@ def l2l(ids: i32_1d, lo: ti.i32, hi: ti.i32, parent: i32_1d, ntrg: i32_1d, cente
 
 
 @ti.kernel
-def l2l_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.template(), parent: i32_1d,
+def l2l_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, parent: i32_1d,
                  ntrg: i32_1d, ix: i64_1d, iy: i64_1d, dpow: c_2d, spow: c_2d,
                  p: ti.template(), L: c_2d):
     """:func:`l2l` for a compile-time ``p``, unrolled, with the tables of :func:`m2m_unrolled`
     (b in quadrant q of its parent): L_m += (1/(2 d_q))^m sum_{l >= m} C(l, m) d_q^l B_l.
 
-    ``serial``: ids[lo:hi] may span several levels, parents first, run in order on one
-    thread (the small top levels in one launch); otherwise ids[lo:hi] is one level."""
-    if ti.static(serial):
-        ti.loop_config(serialize=True)
-    for t in range(hi - lo):
-        b = ids[lo + t]
-        a = parent[b]
-        if a >= 0 and ntrg[b] > 0:
-            q = ti.cast((ix[b] & 1) + 2 * (iy[b] & 1), ti.i32)
-            ur = ti.Vector.zero(ti.f64, p + 1)
-            ui = ti.Vector.zero(ti.f64, p + 1)
-            for l in ti.static(range(p + 1)):
-                m = L[a, l]
-                y = dpow[q, l]
-                ur[l] = m[0] * y[0] - m[1] * y[1]
-                ui[l] = m[0] * y[1] + m[1] * y[0]
-            for m in ti.static(range(p + 1)):
-                vr = 0.0
-                vi = 0.0
-                for l in ti.static(range(m, p + 1)):
-                    h = ti.static(float(math.comb(l, m)))
-                    vr += h * ur[l]
-                    vi += h * ui[l]
-                y = spow[q, m]
-                L[b, m] = L[b, m] + vec2(vr * y[0] - vi * y[1], vr * y[1] + vi * y[0])
+    ``serial``: ids[lo:hi] may span several levels, parents first, run in order on one thread
+    (the small top levels in one launch); otherwise ids[lo:hi] is one level. ``serial`` is a
+    runtime flag, not a template, so one compiled kernel serves both (each instance costs a
+    process its front-end transform and its JIT)."""
+    for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
+        for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
+            b = ids[lo + t]
+            a = parent[b]
+            if a >= 0 and ntrg[b] > 0:
+                q = ti.cast((ix[b] & 1) + 2 * (iy[b] & 1), ti.i32)
+                ur = ti.Vector.zero(ti.f64, p + 1)
+                ui = ti.Vector.zero(ti.f64, p + 1)
+                for l in ti.static(range(p + 1)):
+                    m = L[a, l]
+                    y = dpow[q, l]
+                    ur[l] = m[0] * y[0] - m[1] * y[1]
+                    ui[l] = m[0] * y[1] + m[1] * y[0]
+                for m in ti.static(range(p + 1)):
+                    vr = 0.0
+                    vi = 0.0
+                    for l in ti.static(range(m, p + 1)):
+                        h = ti.static(float(math.comb(l, m)))
+                        vr += h * ur[l]
+                        vi += h * ui[l]
+                    y = spow[q, m]
+                    L[b, m] = L[b, m] + vec2(vr * y[0] - vi * y[1], vr * y[1] + vi * y[0])
 
 
 # ---- evaluation at targets ----------------------------------------------------------------------

@@ -108,7 +108,7 @@ def colleagues_level(
     ids: i32_1d,
     lo: ti.i32,
     hi: ti.i32,
-    serial: ti.template(),
+    serial: ti.i32,
     level: i32_1d,
     ix: i64_1d,
     iy: i64_1d,
@@ -135,14 +135,15 @@ def colleagues_level(
     ``coarse[parent(b)]``; those touching b go to ``coarse[b]``, the others are list 4 of b
     (in that order, which is the order of the ancestor walk of :func:`lists_24`).
 
-    With ``serial`` false, ids[lo:hi] is one level and its boxes run in parallel; with
-    ``serial`` true, ids[lo:hi] may span several levels (sorted by level: parents first) and
-    run in order on one thread, so the small top levels share one launch."""
-    if ti.static(serial):
-        ti.loop_config(serialize=True)
-    for t in range(hi - lo):
-        _colleague_row(ids[lo + t], level, ix, iy, parent, children, is_leaf, nsrc, col,
-                       coarse, cnt2, cnt4, overflow)
+    With ``serial`` 0, ids[lo:hi] is one level and its boxes run in parallel; with ``serial`` 1,
+    ids[lo:hi] may span several levels (sorted by level: parents first) and run in order on one
+    thread, so the small top levels share one launch. ``serial`` is a runtime flag, not a
+    template, so one compiled kernel serves both (each instance costs a process its front-end
+    transform and its JIT)."""
+    for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
+        for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
+            _colleague_row(ids[lo + t], level, ix, iy, parent, children, is_leaf, nsrc, col,
+                           coarse, cnt2, cnt4, overflow)
 
 
 @ti.kernel

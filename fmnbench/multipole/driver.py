@@ -251,10 +251,10 @@ class _Plan:
         while top <= depth and lb[top + 1] <= SERIAL_BOXES:
             top += 1
         if top:
-            KL.colleagues_level(by_level, 0, int(lb[top]), True, *args)
+            KL.colleagues_level(by_level, 0, int(lb[top]), 1, *args)
         for lev in range(top, depth + 1):
             if lb[lev + 1] > lb[lev]:
-                KL.colleagues_level(by_level, int(lb[lev]), int(lb[lev + 1]), False, *args)
+                KL.colleagues_level(by_level, int(lb[lev]), int(lb[lev + 1]), 0, *args)
         if overflow[0]:
             raise RuntimeError("a box touches more coarser leaves than COARSE_MAX (internal "
                                "error)")
@@ -320,11 +320,11 @@ def _evaluate(plan: _Plan, timings: dict):
         shifts, log_d = _m2l_offsets(p)
 
         def m2m(lo, hi, ids=plan.by_level, serial=False):
-            K.m2m_unrolled(ids, lo, hi, serial, plan.children, plan.is_leaf, plan.nsrc, dpow,
+            K.m2m_unrolled(ids, lo, hi, int(serial), plan.children, plan.is_leaf, plan.nsrc, dpow,
                            spow, p, M)
 
         def l2l(lo, hi, serial=False):
-            K.l2l_unrolled(plan.by_level, lo, hi, serial, plan.parent, plan.ntrg, plan.ix,
+            K.l2l_unrolled(plan.by_level, lo, hi, int(serial), plan.parent, plan.ntrg, plan.ix,
                            plan.iy, dpow, spow, p, L)
 
         def m2l():

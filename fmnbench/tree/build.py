@@ -580,8 +580,9 @@ def _adjacency(K, level, ix, iy, children, skip):
         if lev + 2 < len(bounds) and int(bounds[lev + 2]) - lo <= ADJACENCY_SERIAL_BOXES:
             continue  # the next level joins this serial launch
         if hi > lo:
-            A.adjacency_level(lo, hi, hi - lo <= ADJACENCY_SERIAL_BOXES, level, ix, iy, children,
-                              skip, leafbits, row, col, coarse, C, counts, slots)
+            serial = int(hi - lo <= ADJACENCY_SERIAL_BOXES)
+            A.adjacency_level(lo, hi, serial, level, ix, iy, children, skip, leafbits, row, col,
+                              coarse, C, counts, slots)
         lo = hi
     ptr = csr.offsets(counts)
     out = np.empty(max(int(ptr[-1]), 1), np.int32)

@@ -1,0 +1,96 @@
+"""Memos for Taichi's Python front end, which redoes the same work at every unrolled copy.
+
+Taichi turns a kernel's Python AST into its IR in every process (the offline cache is keyed
+by that IR, so it cannot skip the transform). Two parts of that transform are pure functions
+of the source but are recomputed for each visit of a node:
+
+* the position text of every AST node (file, line, the source line with a caret hint,
+  re-wrapped by ``textwrap``), built eagerly for every node although it is only read by
+  error messages and the IR's debug info. A ``ti.static`` loop visits its body once per
+  unrolled copy, so the same node's text is rebuilt up to hundreds of times;
+* the source of a ``ti.func``, fetched with ``inspect`` (a scan of ``sys.modules`` per
+  call) each time the function is inlined, i.e. at every call site of every unrolled copy.
+
+:func:`install` wraps both with memos keyed by what their results depend on, so the IR, the
+debug text and the compiled kernels are exactly the same (the offline cache keeps hitting
+the same entries); only the repeated Python work goes. In fmnbench's kernels this halves
+Taichi's front-end time or better. It applies to the Taichi versions it was checked
+against (:data:`CHECKED`), installs once, and ``FMNBENCH_FRONTEND_MEMO=0`` leaves Taichi as
+it is.
+"""
+
+from __future__ import annotations
+
+import os
+
+#: Taichi versions (major, minor) whose front end has the functions wrapped here.
+CHECKED = ((1, 7),)
+
+_state = {"installed": False}
+
+
+def installed() -> bool:
+    """Whether the memos are in effect in this process."""
+    return _state["installed"]
+
+
+def install() -> bool:
+    """Wrap Taichi's position-text and source look-ups with memos (once per process).
+
+    Returns whether they are in effect: False when ``FMNBENCH_FRONTEND_MEMO=0`` or when the
+    installed Taichi is not a version in :data:`CHECKED` (then Taichi runs unchanged)."""
+    if _state["installed"]:
+        return True
+    if os.environ.get("FMNBENCH_FRONTEND_MEMO", "1") == "0":
+        return False
+    import taichi as ti
+    from taichi.lang import kernel_impl
+    from taichi.lang.ast import ast_transformer_utils
+
+    if tuple(ti.__version__[:2]) not in CHECKED:
+        return False
+    context = ast_transformer_utils.ASTTransformerContext
+    if not all(hasattr(obj, name) for obj, name in (
+            (context, "get_pos_info"), (kernel_impl, "getsourcelines"),
+            (kernel_impl, "getsourcefile"))):
+        return False
+    context.get_pos_info = _memo_pos_info(context.get_pos_info)
+    kernel_impl.getsourcelines = _memo_by_function(kernel_impl.getsourcelines)
+    kernel_impl.getsourcefile = _memo_by_function(kernel_impl.getsourcefile)
+    _state["installed"] = True
+    return True
+
+
+def _memo_pos_info(get_pos_info):
+    """``get_pos_info(ctx, node)`` memoised on what its text is made of: the file, the
+    function (its name and first line), the indent and the node's kind and span."""
+    memo: dict = {}
+
+    def memo_get_pos_info(ctx, node):
+        body = getattr(node, "body", None)  # a statement list (For, If, ...) or an expr
+        key = (ctx.file, ctx.func.func.__name__, ctx.lineno_offset, ctx.indent,
+               type(node), node.lineno, node.end_lineno, node.col_offset, node.end_col_offset,
+               body[0].lineno if isinstance(body, list) and body else None)
+        text = memo.get(key)
+        if text is None:
+            text = memo[key] = get_pos_info(ctx, node)
+        return text
+
+    memo_get_pos_info.__wrapped__ = get_pos_info
+    return memo_get_pos_info
+
+
+def _memo_by_function(lookup):
+    """``lookup(func)`` memoised per function object (a function's source does not change
+    while the process runs; Taichi already reads it once per kernel compile)."""
+    memo: dict = {}
+
+    def memo_lookup(func):
+        key = id(func)
+        hit = memo.get(key)
+        if hit is None or hit[0] is not func:
+            hit = memo[key] = (func, lookup(func))
+        return hit[1]
+
+    memo_lookup.__wrapped__ = lookup
+    return memo_lookup
