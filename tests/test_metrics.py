@@ -511,3 +511,20 @@ def test_euclidean_sums_do_not_depend_on_the_thread_count(monkeypatch):
                             lambda t=threads: dict(real(), threads=t))
         out.append(M.source_inverse_sums(g, "euclidean"))
     assert all(np.array_equal(out[0], o) for o in out[1:])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_components_by_union_find_match_networkx_and_scipy(seed):
+    """Sparse random graphs with many components and isolated vertices, edges in any order
+    and direction (the union-find kernel against two independent counts)."""
+    from scipy.sparse.csgraph import connected_components
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 400))
+    m = int(rng.integers(0, n))
+    pairs = rng.integers(0, n, (m, 2))
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    g = Graph.from_edges(rng.uniform(-1, 1, (n, 2)), pairs)
+    G = g.to_networkx()
+    assert M.n_components(g) == nx.number_connected_components(G)
+    assert M.n_components(g) == connected_components(g.to_scipy(), directed=False)[0]

@@ -427,13 +427,19 @@ def betweenness(graph: Graph) -> np.ndarray:
 
 
 def n_components(graph: Graph) -> int:
-    """Number of connected components (isolated vertices count; 0 for an empty graph)."""
+    """Number of connected components (isolated vertices count; 0 for an empty graph), by
+    the union-find kernel of the FMN's components (importing ``scipy.sparse.csgraph`` would
+    cost a fresh process more than the count)."""
     graph = _check_graph(graph)
-    if graph.n_nodes == 0:
+    n = graph.n_nodes
+    if n == 0:
         return 0
-    from scipy.sparse.csgraph import connected_components
+    from ..kernels import fmn as K
 
-    return int(connected_components(graph.to_scipy(), directed=False)[0])
+    root = np.arange(n, dtype=np.int32)
+    if graph.n_edges:
+        K.union_roots(np.ascontiguousarray(graph.edges, dtype=np.int32), root)
+    return int(np.count_nonzero(root == np.arange(n, dtype=np.int32)))
 
 
 def summary(graph: Graph) -> dict:
