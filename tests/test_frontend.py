@@ -90,7 +90,7 @@ def test_error_in_unrolled_copy_names_its_line():
     def calls_broken(a: ti.types.ndarray(dtype=ti.f64, ndim=1)):
         for i in range(a.shape[0]):
             for k in ti.static(range(3)):
-                a[i] = broken(a[i])
+                a[i] = broken(a[i]) + k
 
     with pytest.raises(Exception) as info:
         calls_broken(np.zeros(3))
