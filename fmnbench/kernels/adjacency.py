@@ -43,12 +43,8 @@ _SORT8 = ((0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7), (0, 1)
 _BIG = 2**31 - 1
 
 
-def _cell(k: int, q: int):
-    """Neighbour cell k of child q of a box a: its place (gx, gy) on the 6 x 6 grid of the
-    children of a's colleagues and the slot of the colleague holding it (plain Python)."""
-    dx, dy = _CELLS[k]
-    gx, gy = 2 + (q & 1) + dx, 2 + (q >> 1) + dy
-    return gx, gy, (gx // 2) * 3 + gy // 2
+#: Bit q of ``_TOUCH_MASK[s]``: whether the colleague in slot s touches child q.
+_TOUCH_MASK = tuple(sum(1 << q for q in range(4) if _touches(s, q)) for s in range(9))
 
 
 @ti.func
@@ -119,8 +115,10 @@ def adjacency_level(
                             gx, gy = ti.static(2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1))
                             if ti.static(1 <= gx <= 4 and 1 <= gy <= 4):  # the cells used
                                 g[gx, gy] = children[n, q]
-            for q in ti.static(range(4)):
-                c = g[2 + (q & 1), 2 + (q >> 1)]
+            for q in range(4):  # a runtime loop: one copy of the body, not four
+                qx = q & 1
+                qy = q >> 1
+                c = g[2 + qx, 2 + qy]
                 if c >= 0:
                     sc = MAX_LEVEL - level[c]
                     x0 = ix[c] << sc
@@ -131,10 +129,10 @@ def adjacency_level(
                     if _leaf(leafbits, c) == 0:  # not a leaf: its rows
                         for dx in ti.static(range(3)):
                             for dy in ti.static(range(3)):
-                                col[rc, dx * 3 + dy] = g[1 + (q & 1) + dx, 1 + (q >> 1) + dy]
+                                col[rc, dx * 3 + dy] = g[1 + qx + dx, 1 + qy + dy]
                         k = 0
                         for s in ti.static(range(9)):
-                            if ti.static(_touches(s, q)):
+                            if (ti.static(_TOUCH_MASK[s]) >> q) & 1:
                                 if leafcol[s]:
                                     coarse[rc, k] = col[ra, s]
                                     k += 1
@@ -153,9 +151,13 @@ def adjacency_level(
                         # leaf holding the cell, or none: BIG), sorted; equal ones are one
                         src = ti.Vector.zero(ti.i32, 8)
                         for k in ti.static(range(8)):
-                            gx, gy, sl = ti.static(_cell(k, q))
+                            # neighbour cell k of c: its place on the 6 x 6 grid
+                            dx, dy = ti.static(_CELLS[k])
+                            gx = 2 + qx + dx
+                            gy = 2 + qy + dy
+                            sl = (gx // 2) * 3 + gy // 2  # the slot of the colleague holding it
                             src[k] = g[gx, gy]
-                            if ti.static(sl != 4):
+                            if sl != 4:
                                 if leafcol[sl]:
                                     src[k] = col[ra, sl]
                             if src[k] < 0:
