@@ -66,3 +66,20 @@ def test_cli(tmp_path):
     rows = (out / "scale.csv").read_text().splitlines()
     assert rows[0].startswith("n,stage,median_s")
     assert np.isfinite(json.loads((out / "scale.json").read_text())["results"][0]["peak_rss_gb"])
+
+
+def test_cold_and_warm_reported_apart(tmp_path):
+    cfg = S.load_scale_config(n="300", distribution="uniform", repeats=3)
+    cfg["pyfmmlib"] = False
+    summary = S.run(cfg, tmp_path, progress=False)
+    assert summary["warm_up_n"] == S.WARM_UP_N
+    for k in ("tree", "fmm", "fmn"):
+        cold, warm = summary["cold_s"][k], summary["warm_up_warm_s"][k]
+        assert cold > 0 and warm > 0
+        assert summary["compile_s"][k] == pytest.approx(max(0.0, cold - warm))
+    rec = summary["results"][0]
+    assert rec["warm_s"]["fmm"] is not None and rec["first_s"]["fmm"] > 0
+    rows = (tmp_path / "scale.csv").read_text().splitlines()
+    assert "first_s" in rows[0] and "warm_s" in rows[0]
+    single = S.run(dict(cfg, repeats=1), tmp_path / "one", progress=False)
+    assert single["results"][0]["warm_s"]["fmm"] is None

@@ -37,6 +37,9 @@ def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_pro
     click.echo(estimate_text(max(parse_n(cfg["n"]))))  # parse_n refused what would not fit
     summary = study.compute_fn()(cfg, out_dir, progress=not no_progress)
     paths = [Path(p) for p in study.plot_fn()(out_dir)]
+    cold = ", ".join(f"{k} {v:.3g} (warm {summary['warm_up_warm_s'][k]:.3g})"
+                     for k, v in summary["cold_s"].items())
+    click.echo(f"first call in this process (N={summary['warm_up_n']}): {cold} s")
     for r in summary["results"]:
         med = ", ".join(f"{k} {v:.3g}" for k, v in r["median_s"].items())
         click.echo(f"N={r['n']}: {med} s; FMM rel. err {r['fmm_rel_err']['gradient']:.1e}")

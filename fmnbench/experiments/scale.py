@@ -10,10 +10,20 @@ Per N (a ladder 1e3, 3e3, 1e4, ... or an explicit list) and per repeat:
   (:func:`fmnbench.graphs.proximity.gabriel`), ``rgg`` at r = L sqrt(c log N / N);
 * ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed).
 
-Median wall times are reported; compile times (the first call of each Taichi stage, on a small
-warm-up problem) are reported separately; peak memory is the process's max RSS after each N;
-the FMM error is the relative L2 error vs the direct sum (on a sample of targets above
-direct_max).
+Median wall times are reported; peak memory is the process's max RSS after each N; the FMM
+error is the relative L2 error vs the direct sum (on a sample of targets above direct_max).
+
+Cold and warm are reported apart, because a user of one command waits for the cold one:
+
+* ``cold_s``: each stage's first call in the process, on a warm-up problem of
+  ``WARM_UP_N`` points (Taichi's front-end transform and JIT of the stage's kernels, first
+  imports, first-touched memory, and the work), with ``warm_up_warm_s`` its second call and
+  ``compile_s`` the difference; ``cold_fresh`` says whether Taichi started in this run (when
+  an earlier call in the process had already prepared kernels, cold is not a fresh
+  process's). The stages run in the order of ``STAGES``, so a stage's cold time leaves out
+  the kernels an earlier stage prepared (the FMN's leaves out the tree's);
+* per N, ``first_s``: the first call at that N (new sizes, new kernel instances, first-touched
+  buffers), and ``warm_s``: the median of the later repeats (None with one repeat).
 """
 
 from __future__ import annotations
@@ -42,6 +52,8 @@ SCHEMA = {
 }
 
 STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib")
+#: The size of the warm-up problem whose first calls give ``cold_s``.
+WARM_UP_N = 2000
 LADDER_STEPS = (1, 3)
 
 
@@ -200,22 +212,24 @@ def run(cfg: dict, out_dir, progress=True) -> dict:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     ns = parse_n(cfg["n"])
+    cold_fresh = not runtime.settings()["initialised"]
     runtime.ensure_init()
     rng = np.random.default_rng(np.random.SeedSequence(cfg["seed"]))
     notes = []
     if cfg["pyfmmlib"] and not _pyfmmlib_available():
         notes.append("pyfmmlib not installed: its column is empty")
 
-    # compile times: the first call of every stage on a small warm-up problem, minus a warm call
-    compile_s = {}
-    wpts, wsrc, wq, wtrg, wside = _problem(cfg, 2000, rng)
-    fns, _ = _stage_fns(cfg, wpts, wsrc, wq, wtrg, wside, 2000)
+    # cold: the first call of every stage on a small warm-up problem; compile: minus a warm call
+    cold_s, warm_up_warm_s, compile_s = {}, {}, {}
+    wpts, wsrc, wq, wtrg, wside = _problem(cfg, WARM_UP_N, rng)
+    fns, _ = _stage_fns(cfg, wpts, wsrc, wq, wtrg, wside, WARM_UP_N)
     for name, fn in fns.items():
         t0 = time.perf_counter()
         fn()
         t1 = time.perf_counter()
         fn()
         t2 = time.perf_counter()
+        cold_s[name], warm_up_warm_s[name] = t1 - t0, t2 - t1
         compile_s[name] = max(0.0, (t1 - t0) - (t2 - t1))
 
     rows, per_n = [], []
@@ -241,6 +255,9 @@ def run(cfg: dict, out_dir, progress=True) -> dict:
         rec = {"n": n, "median_s": {k: float(np.median(v)) for k, v in times.items()},
                "min_s": {k: float(np.min(v)) for k, v in times.items()},
                "runs": {k: len(v) for k, v in times.items()},
+               "first_s": {k: float(v[0]) for k, v in times.items()},
+               "warm_s": {k: float(np.median(v[1:])) if len(v) > 1 else None
+                          for k, v in times.items()},
                "fmm_rel_err": {"potential": errors[0], "gradient": errors[1],
                                "sampled": n > cfg["direct_max"]},
                "fmm_stages_s": fmm_stages, "peak_rss_gb": _peak_rss_gb()}
@@ -249,13 +266,16 @@ def run(cfg: dict, out_dir, progress=True) -> dict:
             if k in times:
                 rows.append({"n": n, "stage": k, "median_s": rec["median_s"][k],
                              "min_s": rec["min_s"][k], "runs": rec["runs"][k],
+                             "first_s": rec["first_s"][k], "warm_s": rec["warm_s"][k],
                              "fmm_rel_err_potential": errors[0],
                              "fmm_rel_err_gradient": errors[1],
                              "peak_rss_gb": rec["peak_rss_gb"]})
     bar.close()
     slopes = fit_slopes(per_n)
     summary = {"config": cfg, "ns": ns, "stages": [s for s in STAGES if any(
-        s in r["median_s"] for r in per_n)], "compile_s": compile_s, "results": per_n,
+        s in r["median_s"] for r in per_n)], "warm_up_n": WARM_UP_N, "cold_s": cold_s,
+        "warm_up_warm_s": warm_up_warm_s, "cold_fresh": cold_fresh, "compile_s": compile_s,
+        "results": per_n,
         "slopes": slopes, "notes": notes}
     with open(out_dir / "scale.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["n"])

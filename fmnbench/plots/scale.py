@@ -20,7 +20,7 @@ def plot(out) -> list[str]:
     summary = json.loads((out / "scale.json").read_text())
     plt = use_agg()
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.6), width_ratios=(3, 2))
     slopes = summary.get("slopes", {})
     for stage in summary["stages"]:
         pts = [(r["n"], r["median_s"][stage]) for r in summary["results"]
@@ -35,8 +35,35 @@ def plot(out) -> list[str]:
     ax.set_xlabel("N")
     ax.set_ylabel("median wall time (s)")
     dist = summary.get("config", {}).get("distribution", "")
-    ax.set_title(f"Scaling, {dist} points" if dist else "Scaling")
+    runs = summary.get("config", {}).get("repeats", "")
+    ax.set_title(f"Scaling, {dist} points (median of {runs} runs per N)" if dist else "Scaling")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
+    _cold_panel(bx, summary)
     fig.tight_layout()
     return save_figure(fig, out / "scale")
+
+
+def _cold_panel(ax, summary):
+    """Each stage's first call in the process against its second, on the warm-up problem."""
+    import numpy as np
+
+    cold, warm = summary.get("cold_s", {}), summary.get("warm_up_warm_s", {})
+    stages = [s for s in summary["stages"] if cold.get(s, 0) > 0 and warm.get(s, 0) > 0]
+    if not stages:
+        ax.set_axis_off()
+        return
+    y = np.arange(len(stages))
+    ax.barh(y + 0.2, [cold[s] for s in stages], 0.4, label="first call (cold)",
+            color="tab:red")
+    ax.barh(y - 0.2, [warm[s] for s in stages], 0.4, label="second call (warm)",
+            color="tab:blue")
+    ax.set_yticks(y, [LABELS.get(s, s) for s in stages], fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time (s)")
+    fresh = "" if summary.get("cold_fresh", True) else " (Taichi started earlier)"
+    ax.set_title(f"First call in the process, N = {summary.get('warm_up_n', '?')}{fresh}",
+                 fontsize=10)
+    ax.grid(True, axis="x", which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
