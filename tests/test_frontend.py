@@ -103,3 +103,29 @@ def test_switch_off_leaves_taichi_unchanged(monkeypatch):
     monkeypatch.setitem(frontend._state, "installed", False)
     monkeypatch.setenv("FMNBENCH_FRONTEND_MEMO", "0")
     assert frontend.install() is False
+
+
+def test_class_kernels_still_found_inside_their_class():
+    """The decorators' class check (read from the source line): a kernel in a
+    ``ti.data_oriented`` class binds to its instance, a module-level one does not."""
+    ensure_init()
+    from taichi.lang import kernel_impl
+
+    if frontend.installed():
+        assert kernel_impl._inside_class.__wrapped__ is not None
+
+    @ti.data_oriented
+    class Scaler:
+        def __init__(self, k):
+            self.k = k
+
+        @ti.kernel
+        def apply(self, a: ti.types.ndarray(dtype=ti.f64, ndim=1)):
+            for i in range(a.shape[0]):
+                a[i] *= self.k
+
+    a = np.arange(5.0)
+    Scaler(3.0).apply(a)
+    np.testing.assert_array_equal(a, 3.0 * np.arange(5.0))
+    assert _unrolled_sum._is_classkernel is False
+    assert Scaler.apply._is_classkernel is True

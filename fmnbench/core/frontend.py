@@ -11,6 +11,14 @@ of the source but are recomputed for each visit of a node:
 * the source of a ``ti.func``, fetched with ``inspect`` (a scan of ``sys.modules`` per
   call) each time the function is inlined, i.e. at every call site of every unrolled copy.
 
+A third cost comes earlier, at import: every ``@ti.kernel`` and ``@ti.func`` decorator asks
+whether it sits in a class body by reading its caller's source line through
+``inspect.getframeinfo``, which also scans ``sys.modules`` (fmnbench's ~170 decorated
+functions paid ~0.3 s of a fresh process for it). :func:`install` reads that one line
+straight from ``linecache`` (the cache ``inspect`` itself reads) and tests it with
+Taichi's own patterns, falling back to Taichi's check where the line is not there. Install
+before the kernel modules are imported (``fmnbench.kernels`` does, on import).
+
 :func:`install` wraps both with memos keyed by what their results depend on, so the IR, the
 debug text and the compiled kernels are exactly the same (the offline cache keeps hitting
 the same entries); only the repeated Python work goes. In fmnbench's kernels this halves
@@ -54,11 +62,37 @@ def install() -> bool:
             (context, "get_pos_info"), (kernel_impl, "getsourcelines"),
             (kernel_impl, "getsourcefile"))):
         return False
+    if hasattr(kernel_impl, "_inside_class") and hasattr(
+            kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
+        kernel_impl._inside_class = _line_inside_class(kernel_impl)
     context.get_pos_info = _memo_pos_info(context.get_pos_info)
     kernel_impl.getsourcelines = _memo_by_function(kernel_impl.getsourcelines)
     kernel_impl.getsourcefile = _memo_by_function(kernel_impl.getsourcefile)
     _state["installed"] = True
     return True
+
+
+def _line_inside_class(kernel_impl):
+    """Taichi's ``_inside_class(level)``: whether the frame ``level`` up from the check
+    starts with a class statement or ``@ti.data_oriented``, from its one source line."""
+    import linecache
+    import sys
+
+    taichi_check = kernel_impl._inside_class
+    patterns = kernel_impl._KERNEL_CLASS_STACKFRAME_STMT_RES
+
+    def inside_class(level_of_class_stackframe):
+        try:
+            frame = sys._getframe(level_of_class_stackframe)
+        except ValueError:
+            return False
+        line = linecache.getline(frame.f_code.co_filename, frame.f_lineno).strip()
+        if not line:  # no source file (an interactive shell, a notebook): Taichi's way
+            return taichi_check(level_of_class_stackframe + 1)
+        return any(p.match(line) for p in patterns)
+
+    inside_class.__wrapped__ = taichi_check
+    return inside_class
 
 
 def _memo_pos_info(get_pos_info):

@@ -3,3 +3,7 @@ outermost loop parallel, no globals), driven by the layers above.
 
 May import: ``core`` (and ``taichi``).
 """
+
+from ..core.frontend import install as _install_frontend_memos
+
+_install_frontend_memos()  # before the kernel modules' decorators run
