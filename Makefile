@@ -35,6 +35,7 @@ bench: install  ## Run the side-by-side benchmarks in bench/
 	$(BIN)/python bench/bench_efficiency.py
 	$(BIN)/python bench/bench_fmm.py
 	$(BIN)/python bench/bench_motion.py
+	$(BIN)/python bench/bench_cold.py
 
 lint: install  ## Lint with ruff
 	$(BIN)/ruff check fmnbench tests bench

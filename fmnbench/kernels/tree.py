@@ -123,7 +123,7 @@ def split_top(vkeys: u64_1d, ekeys: u64_1d, leaf_size: ti.i32, max_boxes: ti.i32
         level_start[0] = 0
         while hi > lo and hi - lo <= max_boxes and n + 4 * (hi - lo) <= cap:
             for b in range(lo, hi):
-                for q in ti.static(range(4)):
+                for q in range(4):  # run-time loops here: one inlined _lower_bound pair
                     child[b, q] = -1
                 nv = vrange[b, 1] - vrange[b, 0]
                 ne = erange[b, 1] - erange[b, 0]
@@ -131,13 +131,13 @@ def split_top(vkeys: u64_1d, ekeys: u64_1d, leaf_size: ti.i32, max_boxes: ti.i32
                     shift = ti.u64(2 * (MAX_LEVEL - lev - 1))
                     vb = ti.Vector([0, 0, 0, 0, 0], dt=ti.i32)
                     eb = ti.Vector([0, 0, 0, 0, 0], dt=ti.i32)
-                    for q in ti.static(range(4)):
+                    for q in range(4):
                         target = (prefix[b] * ti.u64(4) + ti.u64(q)) << shift
                         vb[q] = _lower_bound(vkeys, vrange[b, 0], vrange[b, 1], target)
                         eb[q] = _lower_bound(ekeys, erange[b, 0], erange[b, 1], target)
                     vb[4] = vrange[b, 1]
                     eb[4] = erange[b, 1]
-                    for q in ti.static(range(4)):
+                    for q in range(4):
                         if vb[q + 1] > vb[q] or eb[q + 1] > eb[q]:
                             child[b, q] = n
                             prefix[n] = prefix[b] * ti.u64(4) + ti.u64(q)
