@@ -15,8 +15,12 @@ FMN of 1000 points, and ``fmnbench graph --random 1000``.
 
     python bench/bench_cold.py [--sizes 1e3,1e5,1e6] [--stages tree,fmn,fmm,efficiency]
                                [--points uniform,clustered] [--warm 3] [--json out.json]
+                               [--baseline /path/to/another/checkout]
 
-Numbers on a loaded machine swing; the cold/warm ratio of one process is the robust figure.
+``--baseline`` runs every case and command a second time right after, with that checkout's
+``fmnbench`` first on ``PYTHONPATH`` (e.g. ``git worktree add /tmp/old main``), so both see
+the same load. Numbers on a loaded machine swing; the cold/warm ratio of one process and the
+process's CPU time (user + sys, ``cpu s``) are the robust figures.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -86,10 +91,22 @@ def child(stage: str, n: int, kind: str, warm: int) -> dict:
                 warm_s=statistics.median(times) if times else None, warm_all=times)
 
 
-def _fresh(args: list[str]) -> tuple[float, str]:
+def _fresh(args: list[str], tree: str | None = None) -> tuple[float, float, str]:
+    """(wall s, CPU s of the process, stdout); ``tree``: a checkout put first on the path."""
+    import resource
+
+    env = dict(os.environ)
+    if tree:
+        env["PYTHONPATH"] = tree + os.pathsep + env.get("PYTHONPATH", "")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    out = subprocess.run(args, capture_output=True, text=True, check=True)
-    return time.perf_counter() - t, out.stdout
+    # from a neutral folder: ``python -c`` puts the working folder first on the path
+    out = subprocess.run(args, capture_output=True, text=True, check=True, env=env,
+                         cwd=tempfile.gettempdir())
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, out.stdout
 
 
 def _fmnbench_command() -> list[str]:
@@ -111,6 +128,8 @@ def main():
     ap.add_argument("--commands", type=int, default=3,
                     help="fresh runs of each user command (0: skip them)")
     ap.add_argument("--json", default=None, help="also write the rows to this JSON file")
+    ap.add_argument("--baseline", default=None,
+                    help="another checkout to time right after each case (see above)")
     ap.add_argument("--child", nargs=3, metavar=("STAGE", "N", "POINTS"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
@@ -126,20 +145,25 @@ def main():
             raise SystemExit(f"--points: unknown points {k!r} (choose from {', '.join(POINTS)})")
     sizes = [_count(x) for x in a.sizes.split(",") if x]
     print(f"load average at start: {os.getloadavg()}; CPUs: {os.cpu_count()}")
+    trees = {"this": None} if not a.baseline else {"this": None, "baseline": a.baseline}
     rows = []
-    print(f"{'stage':>10} {'N':>8} {'points':>9} {'import s':>8} {'init s':>7} {'cold s':>8} "
-          f"{'warm s':>8} {'cold/warm':>9}")
+    print(f"{'tree':>8} {'stage':>10} {'N':>8} {'points':>9} {'import s':>8} {'init s':>7} "
+          f"{'cold s':>8} {'warm s':>8} {'cold/warm':>9} {'cpu s':>7}")
     for stage in stages:
         for n in sizes:
             for kind in kinds:
-                _, out = _fresh([sys.executable, __file__, "--warm", str(a.warm),
-                                 "--child", stage, str(n), kind])
-                r = json.loads(out.strip().splitlines()[-1])
-                rows.append(r)
-                ratio = r["cold_s"] / r["warm_s"] if r["warm_s"] else float("nan")
-                print(f"{stage:>10} {n:>8} {kind:>9} {r['import_s']:8.3f} {r['init_s']:7.3f} "
-                      f"{r['cold_s']:8.3f} {r['warm_s'] or float('nan'):8.4f} {ratio:9.1f}",
-                      flush=True)
+                for name, tree in trees.items():
+                    _, cpu, out = _fresh([sys.executable, str(Path(__file__).resolve()),
+                                          "--warm", str(a.warm), "--child", stage, str(n),
+                                          kind], tree)
+                    r = json.loads(out.strip().splitlines()[-1])
+                    r.update(tree=name, cpu_s=cpu)
+                    rows.append(r)
+                    ratio = r["cold_s"] / r["warm_s"] if r["warm_s"] else float("nan")
+                    print(f"{name:>8} {stage:>10} {n:>8} {kind:>9} {r['import_s']:8.3f} "
+                          f"{r['init_s']:7.3f} {r['cold_s']:8.3f} "
+                          f"{r['warm_s'] or float('nan'):8.4f} {ratio:9.1f} {cpu:7.2f}",
+                          flush=True)
     commands = {
         "python -c 'fb.fmn(1000 points)'": [
             sys.executable, "-c",
@@ -151,12 +175,18 @@ def main():
     }
     walls = {}
     if a.commands:
-        print("\nwhole process, wall s (fresh processes, one after the other):")
+        print("\nwhole process (fresh processes, one after the other; trees alternate):")
         for name, cmd in commands.items():
-            walls[name] = [_fresh(cmd)[0] for _ in range(a.commands)]
-            w = walls[name]
-            print(f"  {name:36s} median {statistics.median(w):.2f}  "
-                  f"(runs: {', '.join(f'{x:.2f}' for x in w)})", flush=True)
+            runs = {t: [] for t in trees}
+            for _ in range(a.commands):
+                for t, tree in trees.items():
+                    runs[t].append(_fresh(cmd, tree)[:2])
+            for t, rs in runs.items():
+                walls[f"{t}: {name}"] = rs
+                w, c = [x[0] for x in rs], [x[1] for x in rs]
+                print(f"  {t:>8} {name:34s} wall median {statistics.median(w):.2f} s "
+                      f"(runs {', '.join(f'{x:.2f}' for x in w)}), CPU median "
+                      f"{statistics.median(c):.2f} s", flush=True)
     print(f"load average at end: {os.getloadavg()}")
     if a.json:
         Path(a.json).write_text(json.dumps(dict(rows=rows, commands=walls), indent=1))
