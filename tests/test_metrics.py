@@ -528,3 +528,16 @@ def test_components_by_union_find_match_networkx_and_scipy(seed):
     G = g.to_networkx()
     assert M.n_components(g) == nx.number_connected_components(G)
     assert M.n_components(g) == connected_components(g.to_scipy(), directed=False)[0]
+
+
+def test_components_first_in_a_fresh_process():
+    """n_components as the first kernel call of a process (Taichi not started yet)."""
+    import subprocess
+    import sys
+
+    code = ("import numpy as np, fmnbench as fb; "
+            "g = fb.Graph.from_edges(np.zeros((5, 2)), [[0, 1], [3, 4]]); "
+            "print(fb.n_components(g))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip().splitlines()[-1] == "3"

@@ -438,6 +438,7 @@ def n_components(graph: Graph) -> int:
 
     root = np.arange(n, dtype=np.int32)
     if graph.n_edges:
+        runtime.ensure_init()
         K.union_roots(np.ascontiguousarray(graph.edges, dtype=np.int32), root)
     return int(np.count_nonzero(root == np.arange(n, dtype=np.int32)))
 
