@@ -26,6 +26,9 @@ from .metrics.path_efficiency import (
 )
 from .multipole.driver import FMMResult, direct, fmm
 from .routing.domains import local_domains
+from .routing.flat import flat_routing
+from .routing.geographic import gpsr
+from .routing.hierarchical import wide_area
 from .routing.r3_plan import r3
 from .tree.build import QuadTree, leaf_size_for_eps, quadtree
 
@@ -59,4 +62,7 @@ __all__ = [
     "restrict",
     "rgg",
     "summary",
+    "wide_area",
+    "flat_routing",
+    "gpsr",
 ]

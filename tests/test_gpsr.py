@@ -1,4 +1,4 @@
-"""GPSR (fmnbench.routing.gpsr) against brute-force face traversal and on connected RGGs."""
+"""GPSR (fmnbench.routing.geographic) against brute-force face traversal and on connected RGGs."""
 
 import itertools
 
@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 import fmnbench as fb
 from fmnbench.core.graph import Graph
-from fmnbench.routing.gpsr import face_walk, gpsr, planar_subgraph
+from fmnbench.routing.geographic import face_walk, gpsr, planar_subgraph
 
 
 def _geometric_embedding(graph):

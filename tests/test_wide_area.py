@@ -1,4 +1,4 @@
-"""Hierarchical routing over the local domains (fmnbench.routing.wide_area) and flat routing."""
+"""Hierarchical routing over the local domains (fmnbench.routing.hierarchical) and flat routing."""
 
 import networkx as nx
 import numpy as np
@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 import fmnbench as fb
 from fmnbench.core.graph import Graph
 from fmnbench.routing.flat import flat_routing
-from fmnbench.routing.wide_area import cut_loops, wide_area
+from fmnbench.routing.hierarchical import cut_loops, wide_area
 
 
 def _check_route(path, s, t, graph, failed=()):
@@ -162,3 +162,25 @@ def test_flat_routing_against_networkx_after_failures():
                 assert len(path) - 1 == ref[s][t]
                 _check_route(path, s, t, g, failed)
     assert flat.recompute_seconds >= 0
+
+
+def test_r3_refuses_a_whole_swarm_fast():
+    """The issue's new user: R3 on a whole 1000-robot FMN must refuse at once, naming the fix."""
+    import time
+
+    from fmnbench.routing.r3_plan import uniform_demand
+
+    pts = np.random.default_rng(0).random((1000, 2))
+    g = fb.restrict(fb.fmn(pts), 0.3)
+    d = uniform_demand(1000, 0.2)
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="R3 LP too large.*local_domains.*wide_area") as err:
+        fb.r3(g, d, F=1, capacity=1.0)
+    assert time.perf_counter() - t0 < 5.0
+    assert "\n" not in str(err.value)
+    small = Graph.from_edges(np.eye(4, 2), [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
+    with pytest.raises(ValueError, match="R3 LP too large"):
+        fb.r3(small, uniform_demand(4), F=1, max_variables=10)
+    assert fb.r3(small, uniform_demand(4), F=1, max_variables=None).mu > 0
+    with pytest.raises(ValueError, match="max_variables must be"):
+        fb.r3(small, uniform_demand(4), F=1, max_variables=0)

@@ -33,12 +33,18 @@ import numpy as np
 
 from ..core.graph import Graph
 
-__all__ = ["R3Plan", "FailureResult", "r3", "min_mlu", "check_demand", "check_capacity",
-           "uniform_demand", "edge_connectivity", "delivered_without_protection",
-           "failure_sets"]
+__all__ = ["R3Plan", "FailureResult", "r3", "check_lp_size", "MAX_VARIABLES", "min_mlu",
+           "check_demand", "check_capacity", "uniform_demand", "edge_connectivity",
+           "delivered_without_protection", "failure_sets"]
 
 #: Below this, 1 − p_e(e) means p_e has no path left around e (more than F failures).
 _DEAD = 1e-9
+#: Default bound on the LP's variables (``fmnbench.routing.r3_lp.lp_variables``) beyond which
+#: ``r3`` refuses. R3 is a local-domain method: the densest 50-robot FMN domain's LPs have
+#: 1.7e4 (F = 1, 0.5 s) to 7.4e4 (F = 2, 2 s) variables; the LP grows as destinations × links
+#: (a whole 1000-robot FMN at F = 1: ~1e7 variables, beyond 10 minutes and 4 GB), so 3e5 keeps
+#: a solve within about a minute.
+MAX_VARIABLES = 300_000
 
 
 # ---- input checks ---------------------------------------------------------------------------
@@ -242,18 +248,42 @@ def _reroute(X: np.ndarray, row_e: int, e: int, n_base: int) -> float:
     return 0.0
 
 
-def r3(graph: Graph, demand, F: int = 1, capacity=1.0, *, reduce: bool = True) -> R3Plan:
+def check_lp_size(n_dest: int, n_links: int, F: int, symmetric: bool,
+                  max_variables) -> int:
+    """The LP's variable count; ValueError (one line, pointing to the local domains and the
+    wide-area layer) when it exceeds ``max_variables`` (None: no bound)."""
+    from .r3_lp import lp_variables
+
+    nvar = lp_variables(n_dest, n_links, F, symmetric)
+    if max_variables is not None and nvar > max_variables:
+        raise ValueError(
+            f"R3 LP too large: {nvar:,} variables ({n_dest} destinations x {2 * n_links} arcs, "
+            f"F = {F}) > max_variables = {max_variables:,}; R3 protects one local domain: "
+            "split the graph with fb.local_domains(graph, size=50) and route between domains "
+            "with fb.wide_area(graph, F=F), or pass max_variables=None to solve it anyway")
+    return nvar
+
+
+def r3(graph: Graph, demand, F: int = 1, capacity=1.0, *, reduce: bool = True,
+       max_variables: int | None = MAX_VARIABLES) -> R3Plan:
     """Solve R3's offline LP (module docstring) for ``graph``, ``demand`` (n×n) and ``F`` link
     failures; ``capacity`` per link (scalar or (E,)). Refuses a graph that is not
     (F+1)-edge-connected (ValueError naming λ and F). A symmetric demand is solved in a
     reduced form with the same optimum (:mod:`fmnbench.routing.r3_lp`: cutting planes for
     F = 1, the symmetric LP for F >= 2) unless ``reduce`` is False; any other demand in the
-    form written above."""
+    form written above. An LP of more than ``max_variables`` variables (default
+    :data:`MAX_VARIABLES`; None: no bound) is refused before anything is built."""
     graph = _check_graph(graph)
     F = _check_f(F)
     n, L = graph.n_nodes, graph.n_edges
     d = check_demand(demand, n)
     cap = check_capacity(capacity, L)
+    if max_variables is not None and (isinstance(max_variables, bool) or not isinstance(
+            max_variables, (int, np.integer)) or max_variables < 1):
+        raise ValueError(f"max_variables must be an integer >= 1 or None; got "
+                         f"{max_variables!r}")
+    check_lp_size(int((d.sum(0) > 0).sum()), L, F,
+                  bool(reduce) and bool(np.array_equal(d, d.T)), max_variables)
     lam = edge_connectivity(graph)
     if lam < F + 1:
         raise ValueError(f"graph is not (F+1)-edge-connected: edge connectivity λ = {lam} < "
