@@ -57,6 +57,7 @@ class DomainTables:
     nbrs: tuple
     plan: R3Plan | None
     lam: int  # edge connectivity of the routed (augmented) subgraph
+    refused: bool = False  # the domain's R3 LP exceeded max_variables: no plan
 
 
 def cut_loops(walk: list) -> list:
@@ -146,7 +147,8 @@ class WideArea:
     :func:`wide_area`, then ``state(failed)`` reconfigures after link failures."""
 
     def __init__(self, graph: Graph, domains: Domains, F: int, capacity: float, load: float,
-                 augment_links: bool = True, protect: bool = True):
+                 augment_links: bool = True, protect: bool = True,
+                 max_variables: int | None = None):
         t0 = time.perf_counter()
         self.original, self.domains, self.F = graph, domains, int(F)
         label, members = _labels(domains, graph.n_nodes)
@@ -177,10 +179,18 @@ class WideArea:
         for m in members:
             sub = induced(self.graph, m)
             lam = edge_connectivity(sub) if m.size >= 2 else 0
-            plan = None
+            plan, refused = None, False
             if protect and m.size >= 3 and lam >= self.F + 1:
-                plan = r3(sub, uniform_demand(m.size, load), F=self.F, capacity=capacity)
-            tables.append(DomainTables(m, sub, _hops(sub), _neighbours(sub), plan, lam))
+                try:
+                    plan = r3(sub, uniform_demand(m.size, load), F=self.F, capacity=capacity,
+                              **({} if max_variables is None else
+                                 {"max_variables": max_variables}))
+                except ValueError as err:
+                    if "R3 LP too large" not in str(err):
+                        raise
+                    refused = True
+            tables.append(DomainTables(m, sub, _hops(sub), _neighbours(sub), plan, lam,
+                                       refused))
         self.tables = tuple(tables)
         self.plan_seconds = time.perf_counter() - t1
         self.local = np.empty(graph.n_nodes, np.int64)  # a robot's index inside its domain
@@ -201,6 +211,10 @@ class WideArea:
         """(N,) entries each robot holds: |its domain| - 1 robots plus K - 1 domains."""
         sizes = np.array([t.ids.size for t in self.tables])
         return sizes[self.label] - 1 + len(self.tables) - 1
+
+    def protected(self) -> np.ndarray:
+        """(K,) whether each domain has an R3 plan (so survives any <= F failures in it)."""
+        return np.array([t.plan is not None for t in self.tables], bool)
 
     def protection_entries(self) -> np.ndarray:
         """(N,) R3 split ratios each robot holds: the (protected arc, own out-arc) pairs with
@@ -416,12 +430,13 @@ def _next_domains(K: int, links: dict, centroid: np.ndarray) -> np.ndarray:
 
 def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity=1.0,
               load: float = 0.2, *, size: int = 50, augment_links: bool = True,
-              protect: bool = True) -> WideArea:
+              protect: bool = True, max_variables: int | None = None) -> WideArea:
     """Hierarchical routing of ``graph`` over ``domains`` (default
     ``fb.local_domains(graph, size)``; or (N,) domain labels), protected by R3 against ``F``
     link failures per domain (``capacity`` per link, each domain's plan for a uniform demand
     of ``load``). With ``augment_links`` the domains and the domain pairs short of F+1 links
-    are augmented (``added_intra``, ``added_inter``, ``energy_*``, ``short_pairs``)."""
+    are augmented (``added_intra``, ``added_inter``, ``energy_*``, ``short_pairs``). A domain
+    whose LP exceeds ``max_variables`` (default: ``fb.r3``'s) gets no plan (``refused``)."""
     from .domains import local_domains
 
     if not isinstance(graph, Graph):
@@ -430,4 +445,5 @@ def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity
         raise ValueError(f"F must be an integer >= 1; got {F!r}")
     if domains is None:
         domains = local_domains(graph, size)
-    return WideArea(graph, domains, int(F), capacity, load, augment_links, protect)
+    return WideArea(graph, domains, int(F), capacity, load, augment_links, protect,
+                    max_variables)

@@ -260,7 +260,7 @@ def check_lp_size(n_dest: int, n_links: int, F: int, symmetric: bool,
             f"R3 LP too large: {nvar:,} variables ({n_dest} destinations x {2 * n_links} arcs, "
             f"F = {F}) > max_variables = {max_variables:,}; R3 protects one local domain: "
             "split the graph with fb.local_domains(graph, size=50) and route between domains "
-            "with fb.wide_area(graph, F=F), or pass max_variables=None to solve it anyway")
+            f"with fb.wide_area(graph, F={F}), or pass max_variables=None to solve it anyway")
     return nvar
 
 
