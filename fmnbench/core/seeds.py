@@ -17,6 +17,7 @@ import numpy as np
 PURPOSES = ("scenario_robots", "sweep", "claims_uniform", "claims_scenario", "claims_clustered",
             "claims_tree", "claims_scale", "bootstrap", "paper_r",
             "motion_runs", "resilience")
+PURPOSES += ("wide_area", "wide_area_pairs")  # fmnbench routing (issue 23)
 
 
 def stream(seed: int, purpose: str, trial: int | None = None) -> np.random.SeedSequence:
