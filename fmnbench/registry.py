@@ -69,6 +69,9 @@ STUDIES = {e.name: e for e in (
           "robots descending the potential, the FMN rebuilt every step"),
     Entry("resilience", "fmnbench.experiments.resilience:run", "fmnbench.plots.resilience:plot",
           "R3 protection against <= F link failures on the local domains of every family"),
+    Entry("wide_area", "fmnbench.experiments.wide_area_study:run",
+          "fmnbench.plots.wide_area_study:plot",
+          "end-to-end routing: hierarchical + R3 vs flat recompute vs GPSR, with failures"),
 )}
 
 

@@ -54,6 +54,9 @@ def _register():
 
     for command in (graph, scale, reproduce, motion, resilience):
         cli.add_command(command)
+    from .routing import routing  # issue 23
+
+    cli.add_command(routing)
 
 
 _register()

@@ -124,7 +124,8 @@ def family_graphs(points, tree, run: dict, families) -> tuple[dict, float]:
 
 
 def draw_failures(wa, F: int, gen) -> list:
-    """F links in every R3-protected domain and F links of every adjacent domain pair."""
+    """F links in every R3-protected domain and F links of every adjacent domain pair joined by
+    at least F+1 links (after augmentation, all but pairs of tiny domains)."""
     out = []
     for t in wa.tables:
         if t.plan is not None and t.graph.n_edges >= F:
@@ -135,8 +136,9 @@ def draw_failures(wa, F: int, gen) -> list:
     key = np.minimum(la, lb) * len(wa) + np.maximum(la, lb)
     for k in np.unique(key):
         rows = np.flatnonzero(key == k)
-        for i in gen.choice(rows, min(F, rows.size), replace=False):
-            out.append((int(e[i, 0]), int(e[i, 1])))
+        if rows.size >= F + 1:  # a pair that cannot have F+1 links is not protected
+            for i in gen.choice(rows, F, replace=False):
+                out.append((int(e[i, 0]), int(e[i, 1])))
     return out
 
 
@@ -177,7 +179,7 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
     idx_wa, idx_g = _index(wa.graph), _index(graph)
     g_edges = graph.edge_set()
     rows = {k: [] for k in ("h_ok", "h_hops", "h_walk", "h_len", "f_hops", "f_len", "g_ok",
-                            "g_hops", "g_len", "gf_hops", "gf_len")}
+                            "g_hops", "g_len", "gf_hops", "gf_len", "local_all")}
     scal = {k: [] for k in ("local_s", "local_s_median", "domain_s", "flat_s", "mlu_h",
                             "mlu_f", "mlu_g", "n_failed")}
     src = np.unique(pairs[:, 0])
@@ -202,7 +204,8 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
                      ("h_walk", np.array([r[1] for r in routes], float)), ("h_len", length),
                      ("f_hops", flat.hops[pairs[:, 0], pairs[:, 1]]), ("f_len", ref_len),
                      ("g_ok", g_ok), ("g_hops", g_hops), ("g_len", g_len),
-                     ("gf_hops", g_flat.hops[pairs[:, 0], pairs[:, 1]]), ("gf_len", g_ref_len)):
+                     ("gf_hops", g_flat.hops[pairs[:, 0], pairs[:, 1]]), ("gf_len", g_ref_len),
+                     ("local_all", state.local_seconds)):
             rows[k].append(v)
         busy = state.local_seconds[state.local_seconds > 0]
         for k, v in (("local_s", float(state.local_seconds.max())),
@@ -294,6 +297,18 @@ def _ratio(num, den, ok):
     return num[m] / den[m]
 
 
+def _local_times(local: np.ndarray) -> dict:
+    """Median, 95th percentile and max of the reconfiguration time of every domain that had
+    work to do (a failed link in it or on one of its exits), over the failure sets."""
+    busy = local[local > 0]
+    if not busy.size:
+        return {"reconfig_local_s_median": None, "reconfig_local_s_p95": None,
+                "reconfig_local_s_max": None, "reconfig_local_count": 0}
+    return {"reconfig_local_s_median": float(np.median(busy)),
+            "reconfig_local_s_p95": float(np.percentile(busy, 95)),
+            "reconfig_local_s_max": float(busy.max()), "reconfig_local_count": int(busy.size)}
+
+
 def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
     """The summary row of one family and F (from one trial's saved arrays)."""
     g = {k[len(f"{prefix}{fam}_F{F}_"):]: v for k, v in t.items()
@@ -331,9 +346,7 @@ def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
         "protection_state_mean": float(g["protection"].mean()),
         "flat_state": int(len(entries) - 1),
         "gpsr_state_mean": float(g["gpsr_entries"].mean()),
-        "reconfig_local_s_max": float(g["local_s"][fail].max()) if len(ok) > 1 else None,
-        "reconfig_local_s_median": float(np.median(g["local_s_median"][fail]))
-        if len(ok) > 1 else None,
+        **_local_times(g["local_all"][fail]),
         "reconfig_domain_s_median": float(np.median(g["domain_s"])),
         "flat_recompute_s_median": float(np.median(g["flat_s"])),
         "gpsr_delivered": g_deliv,
@@ -384,7 +397,8 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
     write_json(out / "wide_area.json", summary)
     cols = ("trial", "snapshot", "family", "F", "delivered_min_after_failures",
             "hop_stretch_mean", "length_stretch_mean", "walk_hop_stretch_mean", "state_mean",
-            "state_max", "flat_state", "reconfig_local_s_max", "flat_recompute_s_median",
+            "state_max", "flat_state", "reconfig_local_s_median", "reconfig_local_s_p95",
+            "reconfig_local_s_max", "flat_recompute_s_median",
             "gpsr_delivered_min", "gpsr_hop_stretch_mean", "added_intra", "energy_intra",
             "added_inter", "energy_inter", "short_pairs")
     lines = [",".join(cols)]

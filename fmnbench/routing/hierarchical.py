@@ -277,6 +277,13 @@ class WideAreaState:
             i, j = int(e[k, 0]), int(e[k, 1])
             for u, v in ((i, j), (j, i)):
                 links.setdefault((int(wa.label[u]), int(wa.label[v])), []).append((u, v))
+        # Only the domain pairs that lost a link reconfigure; the others' exits are as before
+        # (computed here too, untimed, since a state is built from scratch).
+        hit = set()
+        for k in failed.tolist():
+            a, b = int(wa.label[e[k, 0]]), int(wa.label[e[k, 1]])
+            if a != b:
+                hit.update({(a, b), (b, a)})
         self.exit_hops, self.exit_link = {}, {}
         for (a, nb), uv in links.items():
             t0 = time.perf_counter()
@@ -288,7 +295,8 @@ class WideAreaState:
             xs = np.array(sorted(best), np.int64)
             self.exit_hops[a, nb] = wa.tables[a].hops[:, wa.local[xs]].min(axis=1)
             self.exit_link[a, nb] = best
-            self.local_seconds[a] += time.perf_counter() - t0
+            if (a, nb) in hit:
+                self.local_seconds[a] += time.perf_counter() - t0
         t0 = time.perf_counter()
         self.next_domain = _next_domains(K, links, wa.centroid)
         self.domain_seconds = time.perf_counter() - t0

@@ -1,0 +1,148 @@
+"""Figures of ``fmnbench routing`` from its saved files (``wide_area.npz``, ``.json``):
+
+(a) ``wide_area_delivery``: per F, the CDF over source robots (every failure set pooled) of
+    the fraction of their pairs delivered: hierarchical + R3 (solid) and GPSR (dashed), per
+    family;
+(b) ``wide_area_stretch``: CDFs of the hop and length stretch of delivered pairs against flat
+    shortest paths on the same surviving graph (all failure sets, first F);
+(c) ``wide_area_state``: routing entries per robot (hierarchical, + R3's split ratios, flat,
+    GPSR) and the reconfiguration time after a failure set (each domain's local update: median
+    and 95th percentile over the domains with work; the flat all-pairs recompute: median).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .style import FAMILY_COLORS, save_figure, use_agg
+
+_EXTRA = {"FMN-star": "tab:cyan"}
+
+
+def _color(fam: str) -> str:
+    return FAMILY_COLORS.get(fam, _EXTRA.get(fam, "0.4"))
+
+
+def plot(out) -> list[str]:
+    out = Path(out)
+    summary = json.loads((out / "wide_area.json").read_text())
+    with np.load(out / "wide_area.npz") as f:
+        data = {k: f[k] for k in f.files}
+    plt = use_agg()
+    fams = [str(f) for f in data["families"]]
+    Fs = [int(F) for F in data["F"]]
+    files = []
+    files += _delivery(plt, out, data, fams, Fs)
+    files += _stretch(plt, out, data, fams, Fs[0])
+    files += _state(plt, out, summary, data, fams, Fs)
+    return files
+
+
+def _cdf(ax, values, **kw):
+    v = np.sort(np.asarray(values, float))
+    v = v[np.isfinite(v)]
+    if v.size:
+        ax.step(np.r_[v[0], v], np.r_[0.0, np.arange(1, v.size + 1) / v.size], where="post",
+                **kw)
+
+
+def _per_source(ok, reach, pairs):
+    """Fraction of each source's reachable pairs delivered, pooled over the failure sets."""
+    src = np.tile(pairs[:, 0], ok.shape[0])
+    ok, reach = ok.ravel().astype(float), reach.ravel()
+    got = np.bincount(src[reach], weights=ok[reach])
+    tot = np.bincount(src[reach])
+    keep = tot > 0
+    return got[keep] / tot[keep]
+
+
+def _delivery(plt, out, data, fams, Fs):
+    fig, axes = plt.subplots(1, len(Fs), figsize=(4.6 * len(Fs), 3.6), squeeze=False)
+    pairs = data["pairs"]
+    for ax, F in zip(axes[0], Fs):
+        for fam in fams:
+            p = f"{fam}_F{F}_"
+            _cdf(ax, _per_source(data[p + "h_ok"], np.isfinite(data[p + "f_hops"]), pairs),
+                 color=_color(fam), lw=1.6, label=f"{fam} hierarchical + R3")
+            _cdf(ax, _per_source(data[p + "g_ok"], np.isfinite(data[p + "gf_hops"]), pairs),
+                 color=_color(fam), lw=1.0, ls="--", label=f"{fam} GPSR")
+        n_sets = data[f"{fams[0]}_F{F}_h_ok"].shape[0] - 1
+        ax.set_title(f"F = {F}: no failure + {n_sets} sets of F failures per domain and pair",
+                     fontsize=8)
+        ax.set_xlabel("fraction of a source's pairs delivered")
+        ax.set_ylabel("fraction of sources (CDF)")
+        ax.set_xlim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    axes[0][-1].legend(fontsize=6, loc="upper left")
+    fig.suptitle("End-to-end delivery: hierarchical routing with R3 in each domain vs GPSR",
+                 fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, out / "wide_area_delivery")
+
+
+def _stretch(plt, out, data, fams, F):
+    fig, axes = plt.subplots(1, 2, figsize=(9.2, 3.6))
+    for fam in fams:
+        p = f"{fam}_F{F}_"
+        ok, gok = data[p + "h_ok"].astype(bool), data[p + "g_ok"].astype(bool)
+        for ax, (num, den, gnum, gden) in zip(axes, (("h_hops", "f_hops", "g_hops", "gf_hops"),
+                                                      ("h_len", "f_len", "g_len", "gf_len"))):
+            _cdf(ax, (data[p + num] / data[p + den])[ok], color=_color(fam), lw=1.6,
+                 label=f"{fam} hierarchical + R3")
+            _cdf(ax, (data[p + gnum] / data[p + gden])[gok], color=_color(fam), lw=1.0,
+                 ls="--", label=f"{fam} GPSR")
+    for ax, what in zip(axes, ("hop", "length")):
+        ax.set_xscale("log")
+        ax.set_xlabel(f"{what} stretch (route / flat shortest {what}s on the same graph)")
+        ax.set_ylabel("fraction of delivered pairs (CDF)")
+        ax.grid(alpha=0.3, which="both")
+    axes[1].legend(fontsize=6, loc="lower right")
+    fig.suptitle(f"Stretch against flat shortest paths (F = {F}, every failure set)",
+                 fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, out / "wide_area_stretch")
+
+
+def _state(plt, out, summary, data, fams, Fs):
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    x = np.arange(len(fams))
+    w = 0.2
+    F = Fs[0]
+    ent = [data[f"{f}_F{F}_entries"] for f in fams]
+    prot = [data[f"{f}_F{F}_protection"] for f in fams]
+    n = len(data["points"])
+    ax = axes[0]
+    ax.bar(x - 1.5 * w, [e.mean() for e in ent], w, color="tab:blue",
+           label="hierarchical: |domain| - 1 + K - 1")
+    ax.bar(x - 0.5 * w, [(e + p).mean() for e, p in zip(ent, prot)], w, color="tab:cyan",
+           label=f"+ R3 split ratios (F = {F})")
+    ax.bar(x + 0.5 * w, [n - 1] * len(fams), w, color="0.5", label="flat: N - 1")
+    ax.bar(x + 1.5 * w, [data[f"{f}_F{F}_gpsr_entries"].mean() for f in fams], w,
+           color="tab:orange", label="GPSR: neighbours")
+    ax.set_yscale("log")
+    ax.set_xticks(x, fams)
+    ax.set_ylabel("entries per robot (mean)")
+    ax.set_title(f"Routing state, {n} robots", fontsize=9)
+    ax.legend(fontsize=6)
+    ax = axes[1]
+    for i, F in enumerate(Fs):
+        rows = [summary["families"][f][f"F{F}"][0] for f in fams]
+        off = (i - (len(Fs) - 1) / 2) * 0.35
+        med = np.array([r["reconfig_local_s_median"] for r in rows], float) * 1e3
+        p95 = np.array([r["reconfig_local_s_p95"] for r in rows], float) * 1e3
+        ax.bar(x + off - 0.08, med, 0.16, yerr=[np.zeros_like(med), p95 - med],
+               color="tab:green", alpha=1 - 0.35 * i, capsize=2,
+               label=f"local per domain (median, bar to p95), F = {F}")
+        ax.bar(x + off + 0.08, [r["flat_recompute_s_median"] * 1e3 for r in rows], 0.16,
+               color="0.4", alpha=1 - 0.35 * i, label=f"flat all-pairs recompute, F = {F}")
+    ax.axhline(1.0, color="r", lw=0.8, ls=":", label="1 ms")
+    ax.set_yscale("log")
+    ax.set_xticks(x, fams)
+    ax.set_ylabel("reconfiguration after a failure set (ms)")
+    ax.set_title("Reconfiguration time (loaded machine)", fontsize=9)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    return save_figure(fig, out / "wide_area_state")

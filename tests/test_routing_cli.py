@@ -1,0 +1,72 @@
+"""``fmnbench routing``: a small run end to end, resumed from its cache to the same numbers,
+the design's guarantees in its summary, and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from fmnbench.cli.main import cli
+
+SMALL = ["routing", "--quick", "--robots", "60", "--domain-size", "15", "--families",
+         "FMN,RGG", "--pairs", "40", "--no-progress"]
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("routing")
+    res = CliRunner().invoke(cli, SMALL + ["--out", str(out)])
+    assert res.exit_code == 0, res.output
+    return out, res.output
+
+
+def test_writes_data_figures_and_provenance(run_dir):
+    out, text = run_dir
+    for name in ("wide_area.json", "wide_area.csv", "wide_area.npz", "provenance.json"):
+        assert (out / name).is_file(), name
+    for fig in ("delivery", "stretch", "state"):
+        for ext in ("png", "pdf"):
+            assert (out / f"wide_area_{fig}.{ext}").is_file()
+    assert "FMN F1: delivered" in text
+
+
+def test_summary_keeps_the_guarantees(run_dir):
+    out, _ = run_dir
+    s = json.loads((out / "wide_area.json").read_text())
+    assert set(s["families"]) == {"FMN", "RGG"}
+    for fam, per_f in s["families"].items():
+        r = per_f["F1"][0]
+        assert r["delivered_no_failure"] == 1.0
+        # failures are drawn only in protected domains and on pairs with >= F+1 links
+        assert r["delivered_min_after_failures"] == 1.0
+        assert r["state_bound_ok"]
+        assert r["hop_stretch_mean"] >= 1.0
+    # GPSR delivers every pair of the static connected range-limited graph
+    assert s["families"]["RGG"]["F1"][0]["gpsr_delivered"][0] == 1.0
+
+
+def test_resume_gives_the_same_arrays(run_dir, tmp_path):
+    out, _ = run_dir
+    before = dict(np.load(out / "wide_area.npz"))
+    res = CliRunner().invoke(cli, SMALL + ["--out", str(out)])
+    assert res.exit_code == 0, res.output
+    after = dict(np.load(out / "wide_area.npz"))
+    assert before.keys() == after.keys()
+    for k in before:
+        if not k.endswith(("_s", "_s_median", "_local_all", "_info")):
+            np.testing.assert_array_equal(before[k], after[k], err_msg=k)
+
+
+@pytest.mark.parametrize("args, msg", [
+    (["--F", "4"], "F must list values in 1..3"),
+    (["--families", "FMN,XYZ"], "families must be a comma list"),
+    (["--pairs", "0"], "pairs must be an integer >= 1"),
+])
+def test_bad_input_is_one_line(args, msg, tmp_path):
+    res = CliRunner().invoke(cli, ["routing", "--quick", "--out", str(tmp_path)] + args)
+    assert res.exit_code != 0
+    assert msg in res.output
+    assert "Traceback" not in res.output
