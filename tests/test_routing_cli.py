@@ -37,7 +37,7 @@ def test_summary_keeps_the_guarantees(run_dir):
     out, _ = run_dir
     s = json.loads((out / "wide_area.json").read_text())
     assert set(s["families"]) == {"FMN", "RGG"}
-    for fam, per_f in s["families"].items():
+    for per_f in s["families"].values():
         r = per_f["F1"][0]
         assert r["delivered_no_failure"] == 1.0
         # failures are drawn only in protected domains and on pairs with >= F+1 links
