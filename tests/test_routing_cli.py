@@ -70,3 +70,24 @@ def test_bad_input_is_one_line(args, msg, tmp_path):
     assert res.exit_code != 0
     assert msg in res.output
     assert "Traceback" not in res.output
+
+
+def _row(delivered, gpsr, mlu, flat):
+    return {"delivered": delivered, "gpsr_delivered": gpsr, "mlu": mlu, "mlu_flat": flat}
+
+
+def test_wide_area_claim_grades_integrity_and_mlu():
+    from fmnbench.experiments.claims_wide_area import wide_area_claims
+
+    base = {"robots": 10, "pairs": 5, "F": [1], "domain_size": 5, "snapshots": {}}
+    good = dict(base, families={"FMN": {"F1": [_row([1, 1, 1, 1], [1, .5, .6, .7],
+                                                     [1, 1.2, 1.1, 1.3], [1, 1, 1, 1])]}})
+    c = wide_area_claims(good)[0]
+    assert c["verdict"] == "holds"
+    assert c["paired"][0]["verdict"] == "holds"  # beats GPSR on every set
+    lossy = dict(base, families={"FMN": {"F1": [_row([1, 1, .9, 1], [1, 1, 1, 1],
+                                                      [1, 1.2, 1.1, 1.3], [1, 1, 1, 1])]}})
+    assert wide_area_claims(lossy)[0]["verdict"] == "holds partly"
+    hot = dict(base, families={"FMN": {"F1": [_row([1, .8, .9, .7], [1, 1, 1, 1],
+                                                    [1, 3, 4, 5], [1, 1, 1, 1])]}})
+    assert wide_area_claims(hot)[0]["verdict"] == "does not hold"

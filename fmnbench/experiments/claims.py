@@ -117,6 +117,11 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     report["claims"] += resilience_claims(*load_summary(out=out, progress=progress))
     report["claims"] += dynamic_claims(*load_dynamic_summary(out=out, progress=progress),
                                        seed=sw["seed"])
+    from .claims_wide_area import load_summary as load_wide_area_summary  # issue 23
+    from .claims_wide_area import wide_area_claims
+
+    report["claims"] += wide_area_claims(*load_wide_area_summary(out=out, progress=progress),
+                                         seed=sw["seed"])
     write_json(out / "claims.json", report)
     write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],
