@@ -184,3 +184,22 @@ def test_r3_refuses_a_whole_swarm_fast():
     assert fb.r3(small, uniform_demand(4), F=1, max_variables=None).mu > 0
     with pytest.raises(ValueError, match="max_variables must be"):
         fb.r3(small, uniform_demand(4), F=1, max_variables=0)
+
+
+def test_study_evaluation_is_reproducible():
+    """Same seed, same routes and metrics (timings aside)."""
+    from fmnbench.experiments.wide_area_study import evaluate
+
+    pts = np.random.default_rng(5).random((60, 2))
+    g = fb.fmn(pts)
+    dom = fb.local_domains(g, 15)
+    pairs = np.random.default_rng(1).integers(0, 60, (30, 2))
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    run = {"load": 0.2, "lp_max_variables": 50000}
+    a = evaluate(g, dom, 1, pairs, 2, run, np.random.default_rng(7))
+    b = evaluate(g, dom, 1, pairs, 2, run, np.random.default_rng(7))
+    timed = {"local_s", "local_s_median", "domain_s", "flat_s", "local_all", "info"}
+    for k in a:
+        if k not in timed:
+            np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert a["h_ok"][np.isfinite(a["f_hops"])].all()
