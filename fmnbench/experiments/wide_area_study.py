@@ -50,6 +50,7 @@ _RUN = {
     "snapshots": Field("str", "60,120", help="motion steps at which to repeat (empty: none)"),
     "snapshot_F": Field("int", 1, at_least(1)),
     "snapshot_sets": Field("int", 2, at_least(0)),
+    "workers": Field("int", 0, at_least(0), help="processes for the evaluations; 0: CPU count"),
 }
 SCHEMA = {"title": Field("str", ""), "run": _RUN,
           "quick": {k: Field(v.kind, None, v.check) for k, v in _RUN.items()}}
@@ -99,15 +100,19 @@ def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
 
     check_memory(run["robots"], "robots")
     run["scenario"] = str(resolve(run["scenario"], path))
+    if run["workers"] == 0:
+        import os
+
+        run["workers"] = os.cpu_count() or 1
     return {"file": str(path), "title": cfg["title"], "run": run}
 
 
 def store_key(run: dict) -> str:
     from ..core.results import config_key
 
-    k = {key: v for key, v in run.items() if key != "trials"}
+    k = {key: v for key, v in run.items() if key not in ("trials", "workers")}
     k["scenario"] = Path(run["scenario"]).read_text()
-    k["version"] = 1
+    k["version"] = 2
     return config_key(k)
 
 
@@ -254,41 +259,65 @@ def _positions(run: dict, trial: int):
     return scen, pts, snaps
 
 
-def _one_configuration(pts, scen, run, gen, Fs, n_sets, families, prefix, progress):
+def _domains(pts, scen, run):
+    """The quad-tree of the robots (the scenario's charges as extra points) and its domains."""
     from ..routing.domains import local_domains
     from ..tree.build import quadtree
 
     tree = quadtree(pts, eps=run["eps"], extra_points=scen.charges()[0])
-    dom = local_domains(tree, run["domain_size"])
-    graphs, r = family_graphs(pts, tree, run, families)
-    pairs = gen.integers(0, len(pts), (run["pairs"], 2))
+    return tree, local_domains(tree, run["domain_size"])
+
+
+def _pairs(n: int, run: dict, gen) -> np.ndarray:
+    """``pairs`` source-target pairs drawn uniformly, source != target."""
+    pairs = gen.integers(0, n, (run["pairs"], 2))
     same = pairs[:, 0] == pairs[:, 1]
-    pairs[same, 1] = (pairs[same, 1] + 1 + gen.integers(0, len(pts) - 1, same.sum())) \
-        % len(pts)
-    out = {f"{prefix}points": pts, f"{prefix}pairs": pairs, f"{prefix}radius": np.float64(r),
-           f"{prefix}rects": dom.rectangles(), f"{prefix}label": dom.label}
-    for fam in families:
-        for F in Fs:
-            res = evaluate(graphs[fam], dom, F, pairs, n_sets, run, gen)
-            out.update({f"{prefix}{fam}_F{F}_{k}": v for k, v in res.items()})
-            if progress is not None:
-                progress.update(1)
-    return out
+    pairs[same, 1] = (pairs[same, 1] + 1 + gen.integers(0, n - 1, same.sum())) % n
+    return pairs
+
+
+def _job(task):
+    """One (positions, family, F) evaluation, with its own random stream (runs in a worker)."""
+    run, pts, pairs, fam, F, n_sets, entropy, key = task
+    from ..motion.scenario import load_scenario
+
+    tree, dom = _domains(pts, load_scenario(run["scenario"]), run)
+    graphs, _ = family_graphs(pts, tree, run, [fam])
+    gen = np.random.default_rng(np.random.SeedSequence(entropy, spawn_key=key))
+    return evaluate(graphs[fam], dom, F, pairs, n_sets, run, gen)
 
 
 def compute_trial(run: dict, trial: int, progress=None) -> dict:
-    from ..core.seeds import rng
+    from ..core.seeds import stream
 
     families = run["families"].split(",")
     Fs = _ints(run["F"], "F")
     scen, pts, snaps = _positions(run, trial)
-    gen = rng(run["seed"], "wide_area_pairs", trial)
-    out = _one_configuration(pts, scen, run, gen, Fs, run["failure_sets"], families, "",
-                             progress)
-    out["snapshot_steps"] = np.array([k for k, _ in snaps], np.int64)
-    for k, x in snaps:
-        out.update(_one_configuration(x, scen, run, gen, [run["snapshot_F"]],
-                                      run["snapshot_sets"], families, f"s{k}_", progress))
+    ss = stream(run["seed"], "wide_area_pairs", trial)
+    out = {"snapshot_steps": np.array([k for k, _ in snaps], np.int64)}
+    tasks, names = [], []
+    configs = [("", pts, Fs, run["failure_sets"])] + [
+        (f"s{k}_", x, [run["snapshot_F"]], run["snapshot_sets"]) for k, x in snaps]
+    for ci, (prefix, x, fs, n_sets) in enumerate(configs):
+        gen = np.random.default_rng(np.random.SeedSequence(ss.entropy,
+                                                           spawn_key=ss.spawn_key + (ci,)))
+        from ..graphs.proximity import connectivity_threshold
+
+        _, dom = _domains(x, scen, run)
+        pairs = _pairs(len(x), run, gen)
+        r = run["radius"] or connectivity_threshold(x)
+        out.update({f"{prefix}points": x, f"{prefix}pairs": pairs,
+                    f"{prefix}radius": np.float64(r), f"{prefix}rects": dom.rectangles(),
+                    f"{prefix}label": dom.label})
+        for fi, fam in enumerate(families):
+            for F in fs:
+                key = ss.spawn_key + (ci, 1 + fi, F)
+                tasks.append((run, x, pairs, fam, F, n_sets, ss.entropy, key))
+                names.append(f"{prefix}{fam}_F{F}_")
+    from .resilience import _map
+
+    for name, res in zip(names, _map(_job, tasks, run["workers"], progress)):
+        out.update({name + k: v for k, v in res.items()})
     return out
 
 
