@@ -57,7 +57,7 @@ def test_resume_gives_the_same_arrays(run_dir, tmp_path):
     assert before.keys() == after.keys()
     for k in before:
         if not k.endswith(("_s", "_s_median", "_local_all", "_info")):
-            np.testing.assert_array_equal(before[k], after[k], err_msg=k)
+            np.testing.assert_array_equal(before[k], after[k], err_msg=k)  # NaN == NaN here
 
 
 @pytest.mark.parametrize("args, msg", [
@@ -91,3 +91,19 @@ def test_wide_area_claim_grades_integrity_and_mlu():
     hot = dict(base, families={"FMN": {"F1": [_row([1, .8, .9, .7], [1, 1, 1, 1],
                                                     [1, 3, 4, 5], [1, 1, 1, 1])]}})
     assert wide_area_claims(hot)[0]["verdict"] == "does not hold"
+
+
+@pytest.mark.slow
+def test_worker_processes_give_the_serial_arrays(tmp_path):
+    from fmnbench.experiments.wide_area_study import load_wide_area_config, run
+
+    got = {}
+    for w in (1, 2):
+        cfg = load_wide_area_config(None, True, robots=40, families="FMN", pairs=20,
+                                    snapshots="", workers=w)
+        run(tmp_path / str(w), cfg=cfg, progress=False)
+        got[w] = dict(np.load(tmp_path / str(w) / "wide_area.npz"))
+    assert got[1].keys() == got[2].keys()
+    for k in got[1]:
+        if not k.endswith(("_s", "_s_median", "_local_all", "_info")):
+            np.testing.assert_array_equal(got[1][k], got[2][k], err_msg=k)
