@@ -69,6 +69,11 @@ def _delivery(plt, out, data, fams, Fs):
                  color=_color(fam), lw=1.6, label=f"{fam} hierarchical + R3")
             _cdf(ax, _per_source(data[p + "g_ok"], np.isfinite(data[p + "gf_hops"]), pairs),
                  color=_color(fam), lw=1.0, ls="--", label=f"{fam} GPSR")
+        full = all(_per_source(data[f"{f}_F{F}_h_ok"], np.isfinite(data[f"{f}_F{F}_f_hops"]),
+                               pairs).min() == 1.0 for f in fams)
+        if full:
+            ax.text(0.97, 0.5, "hierarchical + R3:\nevery source at 100 %\n(solid curves overlap)",
+                    ha="right", va="center", fontsize=7, transform=ax.transAxes)
         n_sets = data[f"{fams[0]}_F{F}_h_ok"].shape[0] - 1
         ax.set_title(f"F = {F}: no failure + {n_sets} sets of F failures per domain and pair",
                      fontsize=8)
