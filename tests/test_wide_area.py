@@ -33,10 +33,10 @@ def _random_case(seed, n, k):
 
 @settings(max_examples=25, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), n=st.integers(4, 30), k=st.integers(1, 5),
-       fail=st.booleans())
-def test_routes_loop_free_and_reach_target(seed, n, k, fail):
+       fail=st.booleans(), metric=st.sampled_from(["hops", "centroid"]))
+def test_routes_loop_free_and_reach_target(seed, n, k, fail, metric):
     g, label, rng = _random_case(seed, n, k)
-    wa = wide_area(g, label, F=1, protect=fail)
+    wa = wide_area(g, label, F=1, protect=fail, domain_metric=metric)
     failed = []
     if fail:  # one link per domain and one per domain pair at most
         seen = set()
@@ -134,6 +134,8 @@ def test_domain_labels_checked():
         wide_area(g, np.array([0, 0, 0, 0, 2, 2, 2, 2]))
     with pytest.raises(ValueError, match="integer labels"):
         wide_area(g, np.zeros(3, np.int64))
+    with pytest.raises(ValueError, match="domain_metric"):
+        wide_area(g, np.zeros(8, np.int64), domain_metric="euclid")
     with pytest.raises(ValueError, match="F must be"):
         wide_area(g, np.zeros(8, np.int64), F=0)
     with pytest.raises(ValueError, match="not a link"):

@@ -112,7 +112,7 @@ def store_key(run: dict) -> str:
 
     k = {key: v for key, v in run.items() if key not in ("trials", "workers")}
     k["scenario"] = Path(run["scenario"]).read_text()
-    k["version"] = 2
+    k["version"] = 3  # 3: the domain graph's paths in domain hops
     return config_key(k)
 
 

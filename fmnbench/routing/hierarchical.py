@@ -5,7 +5,10 @@ protocol to handle wide-area network traffic". This module is that protocol:
 
 * **domains** are :func:`fmnbench.local_domains`'s boxes; a *border robot* has a link into
   another domain; the *domain graph* H has one node per domain and one edge per pair of domains
-  joined by at least one live link, weighted by the distance between the domains' centroids.
+  joined by at least one live link; its paths are fewest domain hops (``domain_metric="hops"``,
+  ties in scipy's search order) or shortest in centroid distance (``"centroid"``). Measured on
+  1000 scenario robots, domains of <= 50 (no failures): mean hop stretch D 1.32 vs 1.54, FMN
+  1.22 vs 1.22, G 1.25 vs 1.26 (hops vs centroid), hence the default.
 * **augmentation**: a domain whose induced subgraph is not (F+1)-edge-connected gets the
   shortest non-links that make it so (:func:`fmnbench.routing.domains.augment`; a domain of
   n <= F+1 robots can only become complete, k = n-1); a pair of adjacent domains joined by fewer
@@ -148,7 +151,11 @@ class WideArea:
 
     def __init__(self, graph: Graph, domains: Domains, F: int, capacity: float, load: float,
                  augment_links: bool = True, protect: bool = True,
-                 max_variables: int | None = None):
+                 max_variables: int | None = None, domain_metric: str = "hops"):
+        if domain_metric not in ("hops", "centroid"):
+            raise ValueError(f"domain_metric must be 'hops' or 'centroid'; got "
+                             f"{domain_metric!r}")
+        self.domain_metric = domain_metric
         t0 = time.perf_counter()
         self.original, self.domains, self.F = graph, domains, int(F)
         label, members = _labels(domains, graph.n_nodes)
@@ -298,7 +305,7 @@ class WideAreaState:
             if (a, nb) in hit:
                 self.local_seconds[a] += time.perf_counter() - t0
         t0 = time.perf_counter()
-        self.next_domain = _next_domains(K, links, wa.centroid)
+        self.next_domain = _next_domains(K, links, wa.centroid, wa.domain_metric)
         self.domain_seconds = time.perf_counter() - t0
 
     def route(self, s: int, t: int) -> tuple[list | None, int]:
@@ -415,9 +422,11 @@ def _support_path(graph: Graph, xi, u: int, w: int, link: int) -> list | None:
     return path[::-1]
 
 
-def _next_domains(K: int, links: dict, centroid: np.ndarray) -> np.ndarray:
-    """(K, K): the next domain from A towards T on H's shortest path (centroid distances;
-    -1 when T cannot be reached, A itself on the diagonal)."""
+def _next_domains(K: int, links: dict, centroid: np.ndarray,
+                  metric: str = "hops") -> np.ndarray:
+    """(K, K): the next domain from A towards T on H's shortest path (``metric``: ``hops``,
+    every domain pair 1, or ``centroid``, the distance between the domains' centroids; -1 when
+    T cannot be reached, A itself on the diagonal)."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import shortest_path
 
@@ -426,8 +435,10 @@ def _next_domains(K: int, links: dict, centroid: np.ndarray) -> np.ndarray:
         nd = np.full((K, K), -1, np.int64)
         np.fill_diagonal(nd, np.arange(K))
         return nd
-    w = np.hypot(*(centroid[pairs[:, 0]] - centroid[pairs[:, 1]]).T)
-    w = np.maximum(w, 1e-12)
+    if metric == "hops":
+        w = np.ones(len(pairs))
+    else:
+        w = np.maximum(np.hypot(*(centroid[pairs[:, 0]] - centroid[pairs[:, 1]]).T), 1e-12)
     H = sp.coo_matrix((w, (pairs[:, 0], pairs[:, 1])), shape=(K, K)).tocsr()
     _, pred = shortest_path(H, directed=False, return_predecessors=True)
     nd = pred.T.astype(np.int64)  # pred[T, A]: A's neighbour towards T in T's tree
@@ -438,13 +449,15 @@ def _next_domains(K: int, links: dict, centroid: np.ndarray) -> np.ndarray:
 
 def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity=1.0,
               load: float = 0.2, *, size: int = 50, augment_links: bool = True,
-              protect: bool = True, max_variables: int | None = None) -> WideArea:
+              protect: bool = True, max_variables: int | None = None,
+              domain_metric: str = "hops") -> WideArea:
     """Hierarchical routing of ``graph`` over ``domains`` (default
     ``fb.local_domains(graph, size)``; or (N,) domain labels), protected by R3 against ``F``
     link failures per domain (``capacity`` per link, each domain's plan for a uniform demand
     of ``load``). With ``augment_links`` the domains and the domain pairs short of F+1 links
     are augmented (``added_intra``, ``added_inter``, ``energy_*``, ``short_pairs``). A domain
-    whose LP exceeds ``max_variables`` (default: ``fb.r3``'s) gets no plan (``refused``)."""
+    whose LP exceeds ``max_variables`` (default: ``fb.r3``'s) gets no plan (``refused``).
+    ``domain_metric`` weighs the domain graph: ``hops`` (default) or ``centroid``."""
     from .domains import local_domains
 
     if not isinstance(graph, Graph):
@@ -454,4 +467,4 @@ def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity
     if domains is None:
         domains = local_domains(graph, size)
     return WideArea(graph, domains, int(F), capacity, load, augment_links, protect,
-                    max_variables)
+                    max_variables, domain_metric)
