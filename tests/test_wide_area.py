@@ -27,6 +27,7 @@ def _random_case(seed, n, k):
     pts = rng.random((n, 2))
     r = fb.connectivity_threshold(pts) * (1.0 + rng.random())
     g = fb.rgg(pts, r)
+    k = min(k, n)
     label = np.r_[np.arange(k), rng.integers(0, k, n - k)]
     return g, rng.permutation(label), rng
 
