@@ -35,6 +35,9 @@ from .metrics.path_efficiency import (
 from .metrics.path_stretch import stretch
 from .multipole.driver import FMMResult, direct, fmm
 from .routing.domains import local_domains
+from .routing.flat import flat_routing
+from .routing.geographic import gpsr
+from .routing.hierarchical import wide_area
 from .routing.r3_plan import r3
 from .tree.build import QuadTree, leaf_size_for_eps, quadtree
 
@@ -68,6 +71,9 @@ __all__ = [
     "restrict",
     "rgg",
     "summary",
+    "wide_area",
+    "flat_routing",
+    "gpsr",
 ]
 # the topology-control field's measures (issue 20)
 __all__ += ["crossings", "interference", "interference_summary", "physical_degree", "power_cost",
