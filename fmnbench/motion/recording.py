@@ -22,6 +22,15 @@ from .simulation import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepRe
 
 # ---- per-step records --------------------------------------------------------------------------
 
+#: Radio-range columns (``keep`` given to :func:`run_motion`; NaN otherwise): UDG(R) connected,
+#: components, robots cut off, lambda_2, RFMN(R) connected, the protected links, robots the
+#: guard held back on the step into this configuration, connectivity-keeping seconds, and the
+#: robots' mean path length so far.
+RANGE_FIELDS = (
+    "range", "udg_connected", "udg_components", "udg_cut_off", "lambda2", "rfmn_connected",
+    "udg_links", "protected_links", "guard_held", "keep_s", "path_length_mean",
+)
+
 #: Columns of the per-step metrics (CSV), in order.
 RECORD_FIELDS = (
     "step", "time", "n_robots", "n_edges", "n_components", "components_paper", "n_bridge_edges",
@@ -30,6 +39,7 @@ RECORD_FIELDS = (
     "edge_mean", "edge_max", "at_goal_fraction", "min_robot_distance", "phi_mean",
     "fmm_s", "tree_s", "fmn_s", "step_s",
     "gabriel_s", "gabriel_edges", "gabriel_kept", "gabriel_jaccard", "gabriel_survival",
+    *RANGE_FIELDS,
 )
 
 
@@ -148,13 +158,15 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
                steps: int = 200, record_every: int = 1, seed: int = 0, baseline: str = "none",
                efficiency_exact_max: int = 5000, efficiency_sources: int = 200,
                trajectory_dir=None, progress=None, on_record=None,
-               graph_steps=()) -> MotionRun:
+               graph_steps=(), keep=None) -> MotionRun:
     """Run ``steps`` steps; evaluate configurations ``x_0 .. x_steps`` (FMM + tree + FMN each);
     record metrics on :func:`record_steps`. ``trajectory_dir``: write frames there
     (:class:`TrajectoryWriter`, consolidated into ``trajectories.npz``); the FMNs of the
     configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws).
     ``progress``: a tqdm-like object (``update``, ``set_postfix``). ``on_record(record,
-    step_result)``: callback."""
+    step_result)``: callback. ``keep``: a :class:`fmnbench.motion.keep_connected.KeepParams`
+    (radio range measures of :mod:`fmnbench.motion.connectivity` on every record, and its
+    connectivity-keeping method)."""
     from ..metrics import path_efficiency as metrics
 
     steps = check_steps(steps)
@@ -162,6 +174,11 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
     if baseline not in BASELINES:
         raise ValueError(f"baseline must be one of {', '.join(BASELINES)}; got {baseline!r}")
     sim = Simulation(scenario, robots, params)
+    keeper = range_state = None
+    if keep is not None:
+        from .keep_connected import Keeper
+
+        keeper, range_state = Keeper(keep), {"v": None, "path": np.zeros(sim.n), "held": 0}
     graph_steps = {int(k) for k in graph_steps}
     frame_graphs = {}
     n = sim.n
@@ -178,7 +195,13 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
     try:
         for k in range(steps + 1):
             t0 = time.perf_counter()
+            if keeper is not None:
+                keeper.prepare(sim, last.graph if last is not None else None)
             res = sim.evaluate()
+            if keeper is not None:
+                extra = keeper.extra_force(sim.x)
+                if extra is not None:
+                    res.force = res.force + extra
             keys = edge_keys(res.graph.edges, n)
             ch = churn(prev_keys, keys)
             prev_keys = keys
@@ -197,9 +220,13 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
             for s in ("fmm", "tree", "fmn"):
                 totals[s] += res.timings[s]
             totals["steps"] += 1
-            step_seconds.append(res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"])
+            keep_s = 0.0 if keeper is None else keeper.seconds
+            step_seconds.append(res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"]
+                                + keep_s)
             if k in rec_at:
                 rec = _record(k, k * sim.params.dt, res, ch, gab, sim, sample, metrics)
+                if keeper is not None:
+                    rec.update(_range_record(res, keeper, range_state, keep_s))
                 records.append(rec)
                 if writer is not None:
                     writer.write(k, res.positions, sim.frozen)
@@ -210,7 +237,13 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
             last = res
             if k < steps:
                 ta = time.perf_counter()
+                x_old, frozen_old = sim.x, sim.frozen.copy()
                 sim.advance(res.force)
+                if keeper is not None:
+                    keeper.seconds = 0.0
+                    range_state["held"] = keeper.guard(sim, x_old, frozen_old)
+                    d = sim.x - x_old
+                    range_state["path"] += np.hypot(d[:, 0], d[:, 1])
                 totals["advance"] += time.perf_counter() - ta
             if progress is not None:
                 progress.update(1)
@@ -268,12 +301,26 @@ def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) ->
         fmm_s=res.timings["fmm"], tree_s=res.timings["tree"], fmn_s=res.timings["fmn"],
         step_s=res.timings["fmm"] + res.timings["tree"] + res.timings["fmn"],
         gabriel_s=nan, gabriel_edges=nan, gabriel_kept=nan, gabriel_jaccard=nan,
-        gabriel_survival=nan,
+        gabriel_survival=nan, **dict.fromkeys(RANGE_FIELDS, nan),
     )
     if gab is not None:
         rec.update(gabriel_s=gab["s"], gabriel_edges=gab["edges"], gabriel_kept=gab["kept"],
                    gabriel_jaccard=gab["jaccard"], gabriel_survival=gab["survival"])
     return rec
+
+
+def _range_record(res: StepResult, keeper, state: dict, keep_s: float) -> dict:
+    """The radio-range columns (:data:`RANGE_FIELDS`) of one recorded configuration."""
+    from .connectivity import range_measures
+
+    m = range_measures(res.positions, keeper.p.range, res.graph, state["v"])
+    state["v"] = m.fiedler
+    return dict(range=keeper.p.range, udg_connected=int(m.connected),
+                udg_components=m.n_components, udg_cut_off=m.cut_off, lambda2=m.lambda2,
+                rfmn_connected=int(m.rfmn_connected), udg_links=m.n_links,
+                protected_links=0 if keeper.links is None else len(keeper.links),
+                guard_held=state["held"], keep_s=keep_s,
+                path_length_mean=float(state["path"].mean()))
 
 
 def write_records_csv(path, records) -> Path:

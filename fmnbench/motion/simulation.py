@@ -205,6 +205,9 @@ class Simulation:
         self._freeze_inside()
         self.step_index = 0
         self._last: StepResult | None = None
+        #: (xy, q) of extra FMM sources for the next evaluate only (the tether's link charges,
+        #: :mod:`fmnbench.motion.keep_connected`), in the FMM's raw kernel units; then None.
+        self.extra_charges = None
         if self.params.robots_repel:
             self._sources = np.concatenate([scenario.charges_xy, self.x])
             self._q = np.concatenate([scenario.charges_q,
@@ -235,6 +238,11 @@ class Simulation:
         p = self.params
         if p.robots_repel:
             self._sources[len(self.scenario.charges_q):] = self.x
+        sources, q = self._sources, self._q
+        if self.extra_charges is not None:
+            sources = np.concatenate([sources, self.extra_charges[0]])
+            q = np.concatenate([q, self.extra_charges[1]])
+            self.extra_charges = None
         t0 = time.perf_counter()
         stable, tree, tree_s = {}, None, 0.0
         if p.hysteresis > 0 and self._last is not None:
@@ -246,10 +254,10 @@ class Simulation:
             stable = {"previous": self._last.graph, "hysteresis": p.hysteresis}
             tree = stable_quadtree(self.x, self._last.graph.meta["tree"],
                                    DEFAULT_SPLIT_HYSTERESIS, leaf_size=p.leaf_size or None,
-                                   eps=p.eps, extra_points=self._sources)
+                                   eps=p.eps, extra_points=sources)
             tree_s = time.perf_counter() - t0
         # The FMN's leaf size (FMMLIB2D's table), not the FMM's own: the tree serves both.
-        res = fmm(self._sources, self._q, targets=self.x, eps=p.eps, grad=True,
+        res = fmm(sources, q, targets=self.x, eps=p.eps, grad=True,
                   leaf_size=p.leaf_size or leaf_size_for_eps(p.eps), return_tree=True,
                   return_timings=True, tree=tree)
         t1 = time.perf_counter()
