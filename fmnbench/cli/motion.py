@@ -19,14 +19,20 @@ import click
 @click.option("--stable", "hysteresis", type=float, default=None, metavar="H",
               help="Rebuild the stable FMN with hysteresis H (e.g. 0.25) instead of the "
                    "paper's FMN each step (default from the config: 0, off).")
+@click.option("--range", "radio_range", type=float, default=None, metavar="R",
+              help="Radio range R: record UDG(R) connectivity, lambda_2, robots cut off and "
+                   "RFMN(R) connectivity each recorded step (default from the config: 0, off).")
+@click.option("--keep-connected", type=click.Choice(["none", "tether", "ji-egerstedt", "lambda2"]),
+              default=None, help="Connectivity keeping (needs --range): tether (harmonic link "
+                                 "charges in the FMM), ji-egerstedt, lambda2 (centralised), none.")
 @click.option("--record-every", type=int, default=None,
               help="Record metrics / trajectory frames every k-th step.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/motion",
               show_default=True, help="Output folder.")
 @click.option("--no-plots", is_flag=True, default=False, help="Skip figures and animation.")
 @click.option("--no-progress", is_flag=True, default=False, help="No progress bar.")
-def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_every, out_dir,
-           no_plots, no_progress):
+def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, radio_range,
+           keep_connected, record_every, out_dir, no_plots, no_progress):
     """Move robots along -grad(phi) of the scenario's goals and obstacles (FMM forces), rebuild
     the FMN from the FMM's quad-tree each step, and record network metrics over time.
 
@@ -45,7 +51,8 @@ def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_ev
     # One validation path (the motion schema) for the file and the options, before any output.
     cfg = load_motion_config(config_path, robots=robots, steps=steps, dt=dt, seed=seed,
                              baseline=baseline, record_every=record_every,
-                             hysteresis=hysteresis)
+                             hysteresis=hysteresis, range=radio_range,
+                             keep_connected=keep_connected)
     out = results_dir(out_dir, "motion")
     bar = tqdm(total=cfg["steps"] + 1, unit="step", desc=f"motion N={cfg['robots']}",
                disable=no_progress, mininterval=0.5)
@@ -66,5 +73,10 @@ def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, record_ev
            if cfg["baseline"] == "gabriel" else "")
         + (f"; warm medians: step {summary['median_warm_step_s'] * 1e3:.1f} ms"
            if summary["median_warm_step_s"] is not None else "")
-        + f"; {summary['final_at_goal_fraction']:.1%} at goals; wrote {out}: "
+        + f"; {summary['final_at_goal_fraction']:.1%} at goals"
+        + (f"; UDG({cfg['range']:g}) connected at "
+           f"{summary['range']['udg_connected_fraction']:.0%} of recorded steps "
+           f"({cfg['keep_connected']}), at most {summary['range']['max_cut_off']} cut off"
+           if "range" in summary else "")
+        + f"; wrote {out}: "
         + ", ".join(written))

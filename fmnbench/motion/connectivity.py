@@ -9,9 +9,9 @@ every step). Its weighted Laplacian has weights
 with ``sigma`` set by a weight of :data:`EDGE_WEIGHT_AT_RANGE` (0.2) at ``d = R``:
 ``sigma^2 = R^2 / (2 ln 5)``. Its algebraic connectivity ``lambda_2`` (second smallest
 eigenvalue; 0 exactly when UDG(R) is disconnected) and Fiedler vector come from
-:func:`fiedler`: LOBPCG on the sparse Laplacian, deflated against the constant vector and
-warm-started from the previous step's Fiedler vector (the swarm changes little per step), with
-a dense ``eigh`` for small graphs and as the fallback when LOBPCG does not converge. These are
+:func:`fiedler`: inverse iteration on the sparse Laplacian, deflated against the constant
+vector and warm-started from the previous step's Fiedler vector (the swarm changes little per
+step), ARPACK shift-invert when cold, a dense ``eigh`` for small graphs. These are
 *centralised* quantities: one process sees every robot.
 
 :func:`range_measures` is what a motion run records per step: connected or not, number of
@@ -88,34 +88,48 @@ def components(n: int, pairs) -> tuple[int, np.ndarray]:
     return int(k), lab
 
 
-def fiedler(lap, v0=None, tol: float = 1e-6, maxiter: int = 200) -> tuple[float, np.ndarray]:
+def fiedler(lap, v0=None, tol: float = 1e-6, max_iter: int = 25) -> tuple[float, np.ndarray]:
     """``(lambda_2, v)``: the Laplacian's second smallest eigenvalue and a unit eigenvector
-    orthogonal to the constant vector. ``v0``: a warm start (the previous Fiedler vector)."""
+    orthogonal to the constant vector. ``v0``: a warm start (the previous Fiedler vector).
+
+    Warm: inverse iteration with ``L + delta I`` (one sparse LU, ``delta`` = 1e-3 of the
+    largest degree) deflated against the constant vector, until the residual
+    ``|L v - lambda v|`` is below ``tol`` times the largest degree; a few iterations when the
+    graph moved little. Cold, or not converged: ARPACK in shift-invert mode around ``-delta``
+    (``eigsh``, k = 2: the zero eigenvalue and lambda_2). Up to :data:`DENSE_MAX` vertices: a
+    dense ``eigh``."""
     n = lap.shape[0]
     if n < 2:
         return 0.0, np.zeros(n)
     if n <= DENSE_MAX:
         return _dense_fiedler(lap)
-    from scipy.sparse.linalg import lobpcg
+    import scipy.sparse as sp
 
-    ones = np.ones((n, 1)) / math.sqrt(n)
-    if v0 is None or len(v0) != n or not np.isfinite(v0).all() or not np.any(v0):
-        rng = np.random.default_rng(0x46494544)  # a fixed start: same input, same output
-        v0 = rng.standard_normal(n)
-    x = np.asarray(v0, dtype=np.float64).reshape(n, 1).copy()
-    x -= ones * (ones.T @ x)
-    import warnings
+    scale = max(float(lap.diagonal().max()), 1e-300)
+    delta = 1e-3 * scale
+    if v0 is not None and len(v0) == n and np.isfinite(v0).all():
+        from scipy.sparse.linalg import splu
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        lam, vec = lobpcg(lap, x, Y=ones, largest=False, tol=tol, maxiter=maxiter)
-    v = vec[:, 0]
-    lam2 = float(lam[0])
-    resid = np.linalg.norm(lap @ v - lam2 * v)
-    scale = max(float(np.abs(lap.diagonal()).max()), 1e-300)
-    if not np.isfinite(resid) or resid > 1e3 * tol * scale:
-        return _dense_fiedler(lap)
-    return max(lam2, 0.0), v / np.linalg.norm(v)
+        y = np.asarray(v0, dtype=np.float64) - np.mean(v0)
+        norm = np.linalg.norm(y)
+        if norm > 0:
+            lu = splu((lap + delta * sp.identity(n, format="csc")).tocsc())
+            y /= norm
+            for _ in range(max_iter):
+                y = lu.solve(y)
+                y -= y.mean()
+                y /= np.linalg.norm(y)
+                ly = lap @ y
+                lam2 = float(y @ ly)
+                if np.linalg.norm(ly - lam2 * y) <= tol * scale:
+                    return max(lam2, 0.0), y
+    from scipy.sparse.linalg import eigsh
+
+    start = np.ones(n) if v0 is None or len(v0) != n else np.asarray(v0) + 1.0 / math.sqrt(n)
+    w, vec = eigsh(lap.tocsc(), k=2, sigma=-delta, which="LM", v0=start, tol=tol)
+    order = np.argsort(w)
+    v = vec[:, order[1]]
+    return max(float(w[order[1]]), 0.0), v / np.linalg.norm(v)
 
 
 def _dense_fiedler(lap) -> tuple[float, np.ndarray]:

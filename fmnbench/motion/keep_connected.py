@@ -58,6 +58,7 @@ import numpy as np
 from ..core.config import Field, positive
 from .connectivity import (
     check_range,
+    components,
     edge_weights,
     fiedler,
     laplacian,
@@ -124,11 +125,18 @@ def midpoint_charges(points, links, r: float, gain: float):
 def lambda2_forces(points, r: float, gain: float, eps: float, v0=None):
     """The lambda_2 gradient law (module docstring) and ``(lambda_2, v)`` it used."""
     n = len(points)
+    f = np.zeros_like(points)
     pairs = udg_pairs(points, r)
+    k, lab = components(n, pairs)
+    if k > 1:
+        # Disconnected (lambda_2 = 0): the law keeps what is left, the largest component.
+        big = lab == np.argmax(np.bincount(lab))
+        idx = np.flatnonzero(big)
+        f[idx] = lambda2_forces(points[idx], r, gain, eps, None)[0]
+        return f, 0.0, None
     d = pair_lengths(points, pairs)
     a = edge_weights(d, r)
     lam2, v = fiedler(laplacian(n, pairs, a), v0)
-    f = np.zeros_like(points)
     if lam2 <= 0 or len(pairs) == 0:
         return f, lam2, v
     x = max(lam2 - eps, 1e-3 * eps)  # below eps the barrier is at its (finite) cap

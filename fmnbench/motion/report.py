@@ -50,6 +50,8 @@ def run_summary(run, cfg: dict, wall: float) -> dict:
         "min_robot_distance_over_run": min(r["min_robot_distance"] for r in run.records),
         "totals_s": totals,
     }
+    if cfg.get("range", 0) > 0:
+        summary["range"] = range_summary(run.records, cfg["keep_connected"])
     if cfg["baseline"] == "gabriel":
         rebuild = totals["tree"] + totals["fmn"]
         summary["gabriel_over_fmn_rebuild"] = (totals["gabriel"] / totals["fmn"]
@@ -57,6 +59,19 @@ def run_summary(run, cfg: dict, wall: float) -> dict:
         summary["gabriel_over_tree_plus_fmn_rebuild"] = (totals["gabriel"] / rebuild
                                                          if rebuild > 0 else None)
     return summary
+
+
+def range_summary(records, method: str) -> dict:
+    """Radio-range summary of a run's records: fraction of recorded configurations with UDG(R)
+    connected, worst cut-off count, lambda_2 at the start, minimum and end."""
+    conn = [r["udg_connected"] for r in records]
+    lam = [r["lambda2"] for r in records]
+    return {"keep_connected": method, "udg_connected_fraction": float(np.mean(conn)),
+            "max_cut_off": int(max(r["udg_cut_off"] for r in records)),
+            "rfmn_connected_fraction": float(np.mean([r["rfmn_connected"] for r in records])),
+            "lambda2_first": lam[0], "lambda2_min": float(min(lam)), "lambda2_last": lam[-1],
+            "mean_keep_s": float(np.mean([r["keep_s"] for r in records])),
+            "path_length_mean": records[-1]["path_length_mean"]}
 
 
 def save_scene(path: Path, scenario: Scenario, positions, eps: float) -> Path:
@@ -86,13 +101,19 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
     x0 = scenario_robots(scenario, cfg["seed"], cfg["robots"])
     frames = animation_steps(record_steps(cfg["steps"], cfg["record_every"]),
                              cfg["animation_frames"])
+    keep = None
+    if cfg.get("range", 0) > 0:
+        from .keep_connected import KeepParams
+
+        keep = KeepParams.from_config(cfg)
     t0 = time.perf_counter()
     run = run_motion(scenario, x0, params, steps=cfg["steps"], record_every=cfg["record_every"],
                      seed=cfg["seed"], baseline=cfg["baseline"],
                      efficiency_exact_max=cfg["efficiency_exact_max"],
                      efficiency_sources=cfg["efficiency_sources"], trajectory_dir=out,
                      progress=progress,
-                     graph_steps=frames if cfg["robots"] <= ANIMATION_EDGES_MAX else ())
+                     graph_steps=frames if cfg["robots"] <= ANIMATION_EDGES_MAX else (),
+                     keep=keep)
     wall = time.perf_counter() - t0
     write_records_csv(out / "metrics.csv", run.records)
     # the final configuration's graph, for the final frame

@@ -58,6 +58,7 @@ from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config
 from ..core.config import validate as validate_schema
 from ..core.limits import check_memory
 from ..core.validate import as_points
+from .keep_connected import KEEP_SCHEMA
 from .scenario import Scenario, phi_from_sums
 
 MODES = ("damped", "gradient")
@@ -101,6 +102,7 @@ SCHEMA = {
     "efficiency_sources": Field("int", 200, at_least(2)),
     "animation_frames": Field("int", 100, at_least(0)),
     **PARAMS_SCHEMA,
+    **KEEP_SCHEMA,
 }
 
 
@@ -111,6 +113,9 @@ def load_motion_config(path=None, **overrides) -> dict:
     path = Path(path) if path is not None else DEFAULT_CONFIG
     cfg = load_config(path, SCHEMA, overrides)
     check_memory(cfg["robots"], "robots")
+    if cfg["keep_connected"] != "none" and cfg["range"] <= 0:
+        raise ValueError(f"keep_connected = {cfg['keep_connected']!r} needs a radio range "
+                         "range > 0 (--range R)")
     cfg["scenario_path"] = str(resolve(cfg["scenario"], path))
     return cfg
 
