@@ -39,7 +39,7 @@ SCHEMA = {
     "lambda2_eps": Field("float", 0.01, positive),
     "gif_scenario": Field("int", 1, at_least(0)),
     "quick": {"robots": Field("int", 100, at_least(2)), "steps": Field("int", 12, at_least(2)),
-              "runs": Field("int", 2, at_least(1)), "range": Field("float", 0.35, positive)},
+              "runs": Field("int", 2, at_least(1)), "range": Field("float", 0.5, positive)},
 }
 
 
@@ -81,7 +81,9 @@ def _run(cfg: dict, run: int, s: int) -> dict:
     out = {"robots0": robots}
     for m in cfg["methods"]:
         frames = []
+        # hop efficiency is not used here: the smallest source sample keeps it cheap
         res = run_motion(scen, robots, params, steps=cfg["steps"], keep=_keep(cfg, m),
+                         efficiency_exact_max=0, efficiency_sources=2,
                          on_record=_frame_keeper(frames) if keep_frames else None)
         for q in SERIES:
             out[f"{q}__{m}"] = np.array([r[q] for r in res.records], dtype=np.float64)

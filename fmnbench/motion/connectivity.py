@@ -10,8 +10,9 @@ with ``sigma`` set by a weight of :data:`EDGE_WEIGHT_AT_RANGE` (0.2) at ``d = R`
 ``sigma^2 = R^2 / (2 ln 5)``. Its algebraic connectivity ``lambda_2`` (second smallest
 eigenvalue; 0 exactly when UDG(R) is disconnected) and Fiedler vector come from
 :func:`fiedler`: inverse iteration on the sparse Laplacian, deflated against the constant
-vector and warm-started from the previous step's Fiedler vector (the swarm changes little per
-step), ARPACK shift-invert when cold, a dense ``eigh`` for small graphs. These are
+vector, warm-started from the previous step's Fiedler vector and preconditioned by an earlier
+step's factorisation (the swarm changes little per step), ARPACK shift-invert when cold, a
+dense ``eigh`` for small graphs. These are
 *centralised* quantities: one process sees every robot.
 
 :func:`range_measures` is what a motion run records per step: connected or not, number of
@@ -88,16 +89,20 @@ def components(n: int, pairs) -> tuple[int, np.ndarray]:
     return int(k), lab
 
 
-def fiedler(lap, v0=None, tol: float = 1e-6, max_iter: int = 25) -> tuple[float, np.ndarray]:
+def fiedler(lap, v0=None, tol: float = 1e-6, max_iter: int = 25,
+            state: dict | None = None) -> tuple[float, np.ndarray]:
     """``(lambda_2, v)``: the Laplacian's second smallest eigenvalue and a unit eigenvector
     orthogonal to the constant vector. ``v0``: a warm start (the previous Fiedler vector).
 
-    Warm: inverse iteration with ``L + delta I`` (one sparse LU, ``delta`` = 1e-3 of the
-    largest degree) deflated against the constant vector, until the residual
-    ``|L v - lambda v|`` is below ``tol`` times the largest degree; a few iterations when the
-    graph moved little. Cold, or not converged: ARPACK in shift-invert mode around ``-delta``
-    (``eigsh``, k = 2: the zero eigenvalue and lambda_2). Up to :data:`DENSE_MAX` vertices: a
-    dense ``eigh``."""
+    Warm: preconditioned inverse iteration (PINVIT) ``y <- y - M (L y - rho(y) y)``, deflated
+    against the constant vector, with ``M`` the sparse LU of ``L' + delta I`` (``delta`` = 1e-3
+    of the largest degree) for the Laplacian ``L'`` of an earlier step kept in ``state``: the
+    swarm changes little per step, so a stale factorisation is a good preconditioner and most
+    steps need no new one. When ``M`` is fresh (``L' = L``) this is plain inverse iteration.
+    Refactorised when the stale one does not reach the residual ``tol`` (times the largest
+    degree) in 8 iterations. Cold, or not converged: ARPACK in shift-invert mode around
+    ``-delta`` (``eigsh``, k = 2: the zero eigenvalue and lambda_2). Up to :data:`DENSE_MAX`
+    vertices: a dense ``eigh``."""
     n = lap.shape[0]
     if n < 2:
         return 0.0, np.zeros(n)
@@ -107,22 +112,22 @@ def fiedler(lap, v0=None, tol: float = 1e-6, max_iter: int = 25) -> tuple[float,
 
     scale = max(float(lap.diagonal().max()), 1e-300)
     delta = 1e-3 * scale
-    if v0 is not None and len(v0) == n and np.isfinite(v0).all():
+    state = {} if state is None else state
+    if v0 is not None and len(v0) == n and np.isfinite(v0).all() and np.any(v0):
         from scipy.sparse.linalg import splu
 
-        y = np.asarray(v0, dtype=np.float64) - np.mean(v0)
-        norm = np.linalg.norm(y)
-        if norm > 0:
-            lu = splu((lap + delta * sp.identity(n, format="csc")).tocsc())
-            y /= norm
-            for _ in range(max_iter):
-                y = lu.solve(y)
-                y -= y.mean()
-                y /= np.linalg.norm(y)
-                ly = lap @ y
-                lam2 = float(y @ ly)
-                if np.linalg.norm(ly - lam2 * y) <= tol * scale:
-                    return max(lam2, 0.0), y
+        y0 = np.asarray(v0, dtype=np.float64) - np.mean(v0)
+        y0 /= np.linalg.norm(y0)
+        stale = state.get("n") == n and "lu" in state
+        for fresh in ((False, True) if stale else (True,)):
+            if fresh:
+                state["lu"] = splu((lap + delta * sp.identity(n, format="csc")).tocsc(),
+                                   permc_spec="MMD_AT_PLUS_A")
+                state["n"] = n
+                state["factorisations"] = state.get("factorisations", 0) + 1
+            got = _pinvit(lap, state["lu"], y0, tol * scale, max_iter if fresh else 8)
+            if got is not None:
+                return got
     from scipy.sparse.linalg import eigsh
 
     start = np.ones(n) if v0 is None or len(v0) != n else np.asarray(v0) + 1.0 / math.sqrt(n)
@@ -130,6 +135,21 @@ def fiedler(lap, v0=None, tol: float = 1e-6, max_iter: int = 25) -> tuple[float,
     order = np.argsort(w)
     v = vec[:, order[1]]
     return max(float(w[order[1]]), 0.0), v / np.linalg.norm(v)
+
+
+def _pinvit(lap, lu, y, tol: float, iters: int):
+    y = y.copy()
+    ly = lap @ y
+    rho = float(y @ ly)
+    for _ in range(iters):
+        y = y - lu.solve(ly - rho * y)
+        y -= y.mean()
+        y /= np.linalg.norm(y)
+        ly = lap @ y
+        rho = float(y @ ly)
+        if np.linalg.norm(ly - rho * y) <= tol:
+            return max(rho, 0.0), y
+    return None
 
 
 def _dense_fiedler(lap) -> tuple[float, np.ndarray]:
@@ -150,15 +170,18 @@ class RangeMeasures:
     n_links: int
 
 
-def range_measures(points, r: float, fmn_graph=None, v0=None) -> RangeMeasures:
-    """UDG(R) connectivity, lambda_2 (warm-started from ``v0``) and RFMN(R) connectivity."""
+def range_measures(points, r: float, fmn_graph=None, v0=None,
+                   state: dict | None = None) -> RangeMeasures:
+    """UDG(R) connectivity, lambda_2 (warm-started from ``v0``, the solver's ``state`` kept
+    between calls: :func:`fiedler`) and RFMN(R) connectivity."""
     pts = np.asarray(points, dtype=np.float64)
     n = len(pts)
     pairs = udg_pairs(pts, r)
     k, lab = components(n, pairs)
     largest = int(np.bincount(lab).max()) if n else 0
     if k == 1 and n >= 2:
-        lam2, v = fiedler(laplacian(n, pairs, edge_weights(pair_lengths(pts, pairs), r)), v0)
+        lam2, v = fiedler(laplacian(n, pairs, edge_weights(pair_lengths(pts, pairs), r)), v0,
+                          state=state)
     else:
         lam2, v = 0.0, (np.zeros(n) if v0 is None else np.asarray(v0))
     rfmn = True

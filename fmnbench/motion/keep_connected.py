@@ -122,8 +122,9 @@ def midpoint_charges(points, links, r: float, gain: float):
     return mid, q
 
 
-def lambda2_forces(points, r: float, gain: float, eps: float, v0=None):
-    """The lambda_2 gradient law (module docstring) and ``(lambda_2, v)`` it used."""
+def lambda2_forces(points, r: float, gain: float, eps: float, v0=None, state=None):
+    """The lambda_2 gradient law (module docstring) and ``(lambda_2, v)`` it used (``v0``,
+    ``state``: :func:`fmnbench.motion.connectivity.fiedler`'s warm start)."""
     n = len(points)
     f = np.zeros_like(points)
     pairs = udg_pairs(points, r)
@@ -136,7 +137,7 @@ def lambda2_forces(points, r: float, gain: float, eps: float, v0=None):
         return f, 0.0, None
     d = pair_lengths(points, pairs)
     a = edge_weights(d, r)
-    lam2, v = fiedler(laplacian(n, pairs, a), v0)
+    lam2, v = fiedler(laplacian(n, pairs, a), v0, state=state)
     if lam2 <= 0 or len(pairs) == 0:
         return f, lam2, v
     x = max(lam2 - eps, 1e-3 * eps)  # below eps the barrier is at its (finite) cap
@@ -238,6 +239,7 @@ class Keeper:
         self.links = None  # protected links (F, 2) or None before the first step
         self.fiedler = None  # last lambda_2 method's Fiedler vector (warm start)
         self.lambda2 = float("nan")
+        self.solver = {}  # the Fiedler solver's kept factorisation (warm start)
         self.seconds = 0.0
         self.guard_hits = 0  # robots whose step the guard scaled back, summed over steps
         self._step = 0
@@ -291,7 +293,8 @@ class Keeper:
             f = tension_pair_forces(x, self.links, self.p.range, self.p.gain)
         else:
             f, self.lambda2, self.fiedler = lambda2_forces(x, self.p.range, self.p.gain,
-                                                          self.p.lambda2_eps, self.fiedler)
+                                                          self.p.lambda2_eps, self.fiedler,
+                                                          self.solver)
         self.seconds += time.perf_counter() - t0
         return f
 

@@ -178,7 +178,8 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
     if keep is not None:
         from .keep_connected import Keeper
 
-        keeper, range_state = Keeper(keep), {"v": None, "path": np.zeros(sim.n), "held": 0}
+        keeper = Keeper(keep)
+        range_state = {"v": None, "path": np.zeros(sim.n), "held": 0, "solver": {}}
     graph_steps = {int(k) for k in graph_steps}
     frame_graphs = {}
     n = sim.n
@@ -313,7 +314,7 @@ def _range_record(res: StepResult, keeper, state: dict, keep_s: float) -> dict:
     """The radio-range columns (:data:`RANGE_FIELDS`) of one recorded configuration."""
     from .connectivity import range_measures
 
-    m = range_measures(res.positions, keeper.p.range, res.graph, state["v"])
+    m = range_measures(res.positions, keeper.p.range, res.graph, state["v"], state["solver"])
     state["v"] = m.fiedler
     return dict(range=keeper.p.range, udg_connected=int(m.connected),
                 udg_components=m.n_components, udg_cut_off=m.cut_off, lambda2=m.lambda2,
