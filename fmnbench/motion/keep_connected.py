@@ -178,9 +178,11 @@ def _strength_lengths(points, links, r: float) -> np.ndarray:
     return np.minimum(pair_lengths(points, links), r * (1.0 - 1e-3))
 
 
-def _unique_links(links) -> np.ndarray:
-    s = np.sort(links, axis=1)
-    return np.unique(s, axis=0) if len(s) else s.reshape(0, 2).astype(np.int64)
+def _unique_links(links, n: int) -> np.ndarray:
+    """Distinct links with i < j, sorted (one int64 key per link: far cheaper than a row sort)."""
+    s = np.sort(np.asarray(links, dtype=np.int64).reshape(-1, 2), axis=1)
+    key = np.unique(s[:, 0] * n + s[:, 1])
+    return np.stack([key // n, key % n], axis=1)
 
 
 @dataclass(frozen=True)
@@ -280,7 +282,7 @@ class Keeper:
         new = new[pair_lengths(x, new) <= self.p.entry_range] if len(new) else new
         old = self.links[pair_lengths(x, self.links) <= self.p.range] if len(self.links) else \
             self.links
-        cand = _unique_links(np.concatenate([old, new.astype(np.int64)]))
+        cand = _unique_links(np.concatenate([old, new.astype(np.int64)]), len(x))
         return msf_links(len(x), cand, pair_lengths(x, cand))
 
     def extra_force(self, x) -> np.ndarray | None:
