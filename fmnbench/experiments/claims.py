@@ -117,6 +117,12 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     report["claims"] += resilience_claims(*load_summary(out=out, progress=progress))
     report["claims"] += dynamic_claims(*load_dynamic_summary(out=out, progress=progress),
                                        seed=sw["seed"])
+    # the Remarks' connectivity-keeping potentials (fig8)
+    from .claims_connectivity import connectivity_claims
+    from .claims_connectivity import load_summary as load_connectivity_summary
+
+    report["claims"] += connectivity_claims(
+        *load_connectivity_summary(out=out, progress=progress), seed=sw["seed"])
     write_json(out / "claims.json", report)
     write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],
