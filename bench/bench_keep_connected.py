@@ -62,7 +62,7 @@ def bench_steps(n: int, steps: int, seed: int) -> list:
                 "tether (rfmn)": ("tether", "rfmn", 1),
                 "tether (rfmn, refresh 5)": ("tether", "rfmn", 5),
                 "ji-egerstedt (rfmn)": ("ji-egerstedt", "rfmn", 1)}
-    steppers = {k: _stepper(scen, x0, *v[:2], r, v[2]) for k, v in variants.items()}
+    steppers = {k: _stepper(scen, x0, v[0], r, v[1], v[2]) for k, v in variants.items()}
     times = {k: [] for k in variants}
     for k in variants:  # first step of each: JIT / cache loading, not counted
         steppers[k]()

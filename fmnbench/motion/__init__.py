@@ -4,7 +4,9 @@ Owns the one ``Scenario`` (``scenario``: goals, obstacles, arena and the potenti
 dynamics (``simulation``: ``MotionParams``, ``Simulation``), a recorded run and its saved
 arrays (``recording``, ``report``), link statistics (``linkstats``: survival, churn,
 Kaplan-Meier lifetimes) and the families' link dynamics in motion (``link_dynamics``).
-Trajectory input and connectivity control get modules here.
+The radio-range network (``connectivity``: UDG(R), its weighted Laplacian, lambda_2) and
+connectivity-keeping navigation (``keep_connected``: tether, ji-egerstedt, lambda2) live here
+too; trajectory input gets a module here.
 
 May import: every layer below, and the public API ``fmnbench``.
 """
