@@ -85,6 +85,7 @@ def animate(out: Path, fps: int = 8, max_frames: int = 60) -> list[str]:
     fig, axes = plt.subplots(1, len(methods), figsize=(4 * len(methods), 4.4), squeeze=False)
     axes = axes[0]
     goals = a["charges_xy"][a["is_goal"]]
+    obstacles = a["charges_xy"][~a["is_goal"]]
 
     def draw(k):
         step = frames[k]
@@ -95,6 +96,7 @@ def animate(out: Path, fps: int = 8, max_frames: int = 60) -> list[str]:
             big = lab == np.argmax(np.bincount(lab))
             ax.scatter(x[big, 0], x[big, 1], s=3, c="tab:blue")
             ax.scatter(x[~big, 0], x[~big, 1], s=5, c="tab:red")
+            ax.scatter(obstacles[:, 0], obstacles[:, 1], marker="x", s=8, c="0.6", lw=0.8)
             ax.scatter(goals[:, 0], goals[:, 1], marker="*", s=120, c="gold", edgecolors="k")
             ax.set_xlim(lo, hi)
             ax.set_ylim(lo, hi)
@@ -104,7 +106,8 @@ def animate(out: Path, fps: int = 8, max_frames: int = 60) -> list[str]:
             ax.set_title(f"{m}: {n_c} component{'s' if n_c > 1 else ''}, "
                          f"{int((~big).sum())} cut off", fontsize=9)
         fig.suptitle(f"{summary['scenarios'][summary.get('gif_scenario', 1)]}, first run, "
-                     f"step {step}: UDG({r:g}) largest component blue, cut off red",
+                     f"step {step}: UDG({r:g}) largest component blue, cut off red; goals "
+                     f"gold stars, obstacle charges grey crosses",
                      fontsize=10)
 
     anim = animation.FuncAnimation(fig, draw, frames=len(frames), blit=False)
