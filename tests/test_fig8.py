@@ -68,4 +68,6 @@ def test_connectivity_claim_verdicts():
     assert partly["verdict"] == "holds partly"
     fails = connectivity_claims(_summary(np.linspace(0.1, 0.3, 10), [1.0] * 10), "x", 1)[0]
     assert fails["verdict"] == "does not hold"
+    tie = connectivity_claims(_summary([1.0] * 10, [1.0] * 10), "x", 1)[0]
+    assert tie["verdict"] == "does not hold"  # not shown better than the plain motion
     json.dumps(holds)  # serialisable for claims.json

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.seeds import rng
-from ..core.stats import HOLDS, combine, paired_verdict
+from ..core.stats import FAILS, HOLDS, combine, paired_verdict
 
 QUOTE = ("Combining this local approach with a separate (perhaps similar) routing protocol to "
          "handle wide-area network traffic and obstacle potentials that prevent deterioration "
@@ -64,7 +64,8 @@ def connectivity_claims(summary: dict, source: str, seed: int) -> list[dict]:
         beside.append(verdict(col("tether", "final_at_goal") - col(m, "final_at_goal"),
                               f"price: robots at a goal at the end, tether - {m}"))
     always = {m: int(col(m, "always_connected").sum()) for m in methods}
-    verdict_all = combine(deciding)
+    # the report's three words: a tie (not shown better than none) does not hold
+    verdict_all = HOLDS if combine(deciding) == HOLDS else FAILS
     if verdict_all == HOLDS and always["tether"] < len(runs):
         verdict_all = "holds partly"  # better than none, but some run lost connectivity
     means = {m: {k: float(np.mean(col(m, k))) for k in
