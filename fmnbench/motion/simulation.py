@@ -63,6 +63,7 @@ from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config
 from ..core.config import validate as validate_schema
 from ..core.limits import check_memory
 from ..core.validate import as_points
+from .keep_connected import KEEP_SCHEMA
 from .scenario import Scenario, phi_from_sums
 
 MODES = ("damped", "gradient")
@@ -107,6 +108,7 @@ SCHEMA = {
     "efficiency_every": Field("int", 16, at_least(1)),
     "animation_frames": Field("int", 100, at_least(0)),
     **PARAMS_SCHEMA,
+    **KEEP_SCHEMA,
 }
 
 
@@ -117,6 +119,9 @@ def load_motion_config(path=None, **overrides) -> dict:
     path = Path(path) if path is not None else DEFAULT_CONFIG
     cfg = load_config(path, SCHEMA, overrides)
     check_memory(cfg["robots"], "robots")
+    if cfg["keep_connected"] != "none" and cfg["range"] <= 0:
+        raise ValueError(f"keep_connected = {cfg['keep_connected']!r} needs a radio range "
+                         "range > 0 (--range R)")
     cfg["scenario_path"] = str(resolve(cfg["scenario"], path))
     return cfg
 
@@ -211,6 +216,9 @@ class Simulation:
         self._freeze_inside()
         self.step_index = 0
         self._last: StepResult | None = None
+        #: (xy, q) of extra FMM sources for the next evaluate only (the tether's link charges,
+        #: :mod:`fmnbench.motion.keep_connected`), in the FMM's raw kernel units; then None.
+        self.extra_charges = None
         if self.params.robots_repel:
             self._sources = np.concatenate([scenario.charges_xy, self.x])
             self._q = np.concatenate([scenario.charges_q,
@@ -241,6 +249,11 @@ class Simulation:
         p = self.params
         if p.robots_repel:
             self._sources[len(self.scenario.charges_q):] = self.x
+        sources, q = self._sources, self._q
+        if self.extra_charges is not None:
+            sources = np.concatenate([sources, self.extra_charges[0]])
+            q = np.concatenate([q, self.extra_charges[1]])
+            self.extra_charges = None
         t0 = time.perf_counter()
         stable, tree, tree_s = {}, None, 0.0
         if p.hysteresis > 0 and self._last is not None:
@@ -252,10 +265,10 @@ class Simulation:
             stable = {"previous": self._last.graph, "hysteresis": p.hysteresis}
             tree = stable_quadtree(self.x, self._last.graph.meta["tree"],
                                    DEFAULT_SPLIT_HYSTERESIS, leaf_size=p.leaf_size or None,
-                                   eps=p.eps, extra_points=self._sources)
+                                   eps=p.eps, extra_points=sources)
             tree_s = time.perf_counter() - t0
         # The FMN's leaf size (FMMLIB2D's table), not the FMM's own: the tree serves both.
-        res = fmm(self._sources, self._q, targets=self.x, eps=p.eps, grad=True,
+        res = fmm(sources, q, targets=self.x, eps=p.eps, grad=True,
                   leaf_size=p.leaf_size or leaf_size_for_eps(p.eps), return_tree=True,
                   return_timings=True, tree=tree)
         t1 = time.perf_counter()
