@@ -54,6 +54,9 @@ def _register():
 
     for command in (graph, scale, reproduce, motion, resilience):
         cli.add_command(command)
+    from .track import track  # issue 21: recorded trajectories
+
+    cli.add_command(track)
 
 
 _register()

@@ -17,8 +17,9 @@ import click
 @click.option("--baseline", type=click.Choice(["none", "gabriel"]), default=None,
               help="Also rebuild Delaunay+Gabriel each step (rebuild time, edge survival).")
 @click.option("--stable", "hysteresis", type=float, default=None, metavar="H",
-              help="Rebuild the stable FMN with hysteresis H (e.g. 0.25) instead of the "
-                   "paper's FMN each step (default from the config: 0, off).")
+              help="Rebuild the stable FMN with hysteresis H, from 0 to 1 (0.25 is the tuned "
+                   "value), instead of the paper's FMN each step (default from the config: "
+                   "0, off).")
 @click.option("--record-every", type=int, default=None,
               help="Record metrics / trajectory frames every k-th step.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/motion",

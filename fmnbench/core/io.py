@@ -10,8 +10,10 @@ from .validate import as_points
 
 
 def load_points(path, name: str = "points") -> np.ndarray:
-    """(N, 2) points from a ``.npy`` file or a CSV/whitespace text file (an optional header
-    line of non-numeric names is skipped; the first two columns are x, y).
+    """(N, 2) points from a ``.npy`` file or a CSV/whitespace text file. Without a header the
+    first two columns are x, y; a header (a first row of names) that names ``x`` and ``y``
+    picks those columns, and one that does not is refused when the rows have more than two
+    columns (``id,x,y`` must not put the ids in x).
 
     Raises a one-line ValueError for a missing, unreadable, binary, empty or header-only file
     ("no points in <file>")."""
@@ -55,22 +57,51 @@ def load_points(path, name: str = "points") -> np.ndarray:
         except UnicodeDecodeError:
             raise ValueError(f"{label} is not a text or .npy file") from None
         rows = [ln for ln in text if ln.strip() and not ln.lstrip().startswith("#")]
+        pick = (0, 1)
         if rows and not _numeric(rows[0]):
+            names = _split(rows[0])
             rows = rows[1:]
+            if rows:
+                found = header_columns(names, ("x", "y"), label, required=len(names) > 2)
+                pick = (found["x"], found["y"]) if found else (0, 1)
         if not rows:
             raise ValueError(f"no points in {label}")
         values = []
         for r in rows:
-            cols = _split(r)[:2]
-            if len(cols) < 2:
-                raise ValueError(f"{label} must have two columns x, y; a row has {len(cols)}: "
+            fields = _split(r)
+            if len(fields) <= max(pick):
+                raise ValueError(f"{label} must have columns x, y; a row has {len(fields)}: "
                                  f"{r.strip()[:40]!r}")
+            cols = [fields[i] for i in pick]
             try:
                 values.append([float(v) for v in cols])
             except ValueError as exc:
                 raise ValueError(f"{label}: {exc}") from None
         arr = np.array(values, dtype=np.float64)
     return as_points(arr, f"{name} in {path.name}")
+
+
+def header_columns(names, wanted, label: str, required: bool = True) -> dict | None:
+    """The column index of each name in ``wanted`` within a header row ``names`` (matched
+    case-insensitively, surrounding quotes and spaces ignored), shared by the point reader and
+    the trajectory reader (:mod:`fmnbench.motion.trajectories`). A header lacking some of them
+    is a ValueError when ``required``, else None; a name given twice is a ValueError."""
+    clean = [str(n).strip().strip("\"'").strip().lower() for n in names]
+    missing = [w for w in wanted if w not in clean]
+    if missing:
+        if not required:
+            return None
+        raise ValueError(f"{label}: the header {','.join(clean)!r} does not name the column(s) "
+                         f"{', '.join(missing)}; name them ({','.join(wanted)}) in the header")
+    for w in wanted:
+        if clean.count(w) > 1:
+            raise ValueError(f"{label}: the header names the column {w!r} twice")
+    return {w: clean.index(w) for w in wanted}
+
+
+def split_fields(line: str) -> list[str]:
+    """The fields of a comma- or whitespace-separated line."""
+    return _split(line)
 
 
 def _split(line: str):

@@ -48,6 +48,11 @@ GABRIEL_BRUTE_MAX = 48
 #: The stable FMN's default split hysteresis (see :func:`fmn`).
 DEFAULT_SPLIT_HYSTERESIS = 2
 
+#: The largest stable-FMN hysteresis h: a vertex keeps its clique while it lies in the box grown
+#: by h times its side on every side, so h = 1 already lets it stray a whole side away (a box
+#: three sides wide); larger h would keep cliques of vertices that are no longer neighbours.
+HYSTERESIS_MAX = 1.0
+
 #: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
 MAX_EDGES = 200_000_000
 
@@ -78,12 +83,13 @@ def fmn(
     clique : the edges inside a leaf: ``"full"`` (default), ``"star"``, ``"mst"`` or
         ``"gabriel"`` (see the module notes).
     previous, hysteresis : the stable FMN (off by default: ``previous=None`` or
-        ``hysteresis=0`` give exactly the plain FMN). ``previous`` is the FMN of the same
+        ``hysteresis=0`` give exactly the plain FMN; ``hysteresis`` lies in ``[0,
+        HYSTERESIS_MAX]``, i.e. [0, 1]). ``previous`` is the FMN of the same
         robots one step earlier; see :func:`stable_fmn_edges` for the rules. Unless
         ``tree`` is given, the stable FMN builds its tree with
         :func:`fmnbench.tree.stable_quadtree` from the tree of ``previous``: the root tracks
         the robots' mean displacement, and boxes split with hysteresis
-        ``split_hysteresis`` (an integer >= 0; a previous leaf splits above ``leaf_size +
+        ``split_hysteresis`` (an integer from 0 to 64; a previous leaf splits above ``leaf_size +
         split_hysteresis`` vertices, a previously split box merges at or below ``max(leaf_size
         - split_hysteresis, 1)``; default 2), departures from FMMLIB2D's rules that keep the
         leaves still. ``split_hysteresis`` is validated always and used only by the stable
@@ -99,9 +105,7 @@ def fmn(
     check_choice(connect, ("bridge", "paper"), "connect")
     check_choice(adjacency, ADJACENCY_READINGS, "adjacency")
     check_choice(clique, CLIQUE_VARIANTS, "clique")
-    hysteresis = float(hysteresis)
-    if not (hysteresis >= 0 and np.isfinite(hysteresis)):
-        raise ValueError(f"hysteresis must be a finite number >= 0; got {hysteresis!r}")
+    hysteresis = check_hysteresis(hysteresis)
     stable = previous is not None and hysteresis > 0
     if stable:
         check_instance(previous, Graph, "previous", "fmnbench.Graph (or None)")
@@ -145,6 +149,19 @@ def fmn(
     if clique != "full":
         meta["clique"] = clique
     return Graph(tree.vertices, edges, kinds, "FMN", meta)
+
+
+def check_hysteresis(h, name: str = "hysteresis") -> float:
+    """The stable FMN's hysteresis as a float in ``[0, HYSTERESIS_MAX]`` (0: off), or a
+    one-line ValueError naming ``name``."""
+    try:
+        value = float(h)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if isinstance(h, bool) or not 0 <= value <= HYSTERESIS_MAX:
+        raise ValueError(f"{name} must be a number from 0 to {HYSTERESIS_MAX:g} (0: off; the "
+                         f"stable FMN is tuned at 0.25); got {h!r}")
+    return value
 
 
 def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touching",
@@ -251,7 +268,8 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
        (level, ix, iy) (mapped through :attr:`QuadTree.previous_root` when the tree's
        root tracks the previous one), while that box is a leaf of the new tree and the vertex
        lies inside it grown by ``h`` times its side on every side; otherwise its clique is
-       its leaf. Cliques are full, labelled ``clique``;
+       its leaf (also when its previous key is -1: no previous clique). Cliques are full,
+       labelled ``clique``;
     2. *sticky adjacency*: for each pair of adjacent leaves (the ``adjacency`` reading) whose
        cliques both hold vertices, one edge between the two cliques: the shortest previous
        ``adjacent`` edge joining them if its length is within ``(1 + h)`` of the cliques'
@@ -282,10 +300,11 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     prev_key = membership_of(previous)
     root_box = tree.previous_root
     if root_box is not None and tuple(root_box) != (0, 0, 0) and n:
-        lev, bx, by, valid = remap_boxes(*boxes_of_keys(prev_key), root_box)
+        none = prev_key < 0  # a vertex without a previous clique (e.g. it just appeared)
+        lev, bx, by, valid = remap_boxes(*boxes_of_keys(np.where(none, 0, prev_key)), root_box)
         # the old root itself (after a centred doubling) and boxes pushed below the depth cap
         # are no boxes of the new tree (key -1: no match)
-        gone = ~valid | (lev > MAX_LEVEL)
+        gone = ~valid | (lev > MAX_LEVEL) | none
         prev_key = np.where(gone, -1, leaf_keys(np.where(gone, 0, lev), bx, by))
     member_leaf = leaf_of
     if n:

@@ -52,14 +52,21 @@ class LinkTracker:
         self.keys = np.zeros(0, np.int64)  # present links, sorted
         self.born = np.zeros(0, np.int64)  # their first step
         self.ended: list[np.ndarray] = []  # lifetimes of links that disappeared
+        self.cut: list[np.ndarray] = []  # lifetimes of links censored before the end
         self.step = -1
 
-    def update(self, keys: np.ndarray) -> None:
-        """The links present at the next step (sorted unique keys)."""
+    def update(self, keys: np.ndarray, censored=None) -> None:
+        """The links present at the next step (sorted unique keys). Present links missing now
+        whose keys are in ``censored`` (e.g. an endpoint left the data) are censored: only
+        known to have lived at least this long."""
         self.step += 1
         keys = np.asarray(keys, dtype=np.int64)
-        stay = np.isin(self.keys, keys, assume_unique=True)
-        self.ended.append(self.step - self.born[~stay])
+        missing = ~np.isin(self.keys, keys, assume_unique=True)
+        cut = np.zeros(len(self.keys), bool)
+        if censored is not None and len(censored):
+            cut = missing & np.isin(self.keys, censored)
+            self.cut.append(self.step - self.born[cut])
+        self.ended.append(self.step - self.born[missing & ~cut])
         # a present link keeps its birth step; a new one is born now (both arrays sorted)
         pos = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
         found = (self.keys[pos] == keys) if len(self.keys) else np.zeros(len(keys), bool)
@@ -70,9 +77,11 @@ class LinkTracker:
         """``(durations, observed)``: every link's lifetime in steps and whether it ended
         (False: still present at the last step, censored)."""
         ended = np.concatenate(self.ended) if self.ended else np.zeros(0, np.int64)
+        cut = np.concatenate(self.cut) if self.cut else np.zeros(0, np.int64)
         running = self.step + 1 - self.born
-        return (np.concatenate([ended, running]).astype(np.int64),
-                np.concatenate([np.ones(len(ended), bool), np.zeros(len(running), bool)]))
+        return (np.concatenate([ended, cut, running]).astype(np.int64),
+                np.concatenate([np.ones(len(ended), bool), np.zeros(len(cut) + len(running),
+                                                                    bool)]))
 
 
 def kaplan_meier(durations, observed) -> tuple[np.ndarray, np.ndarray]:

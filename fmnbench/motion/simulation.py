@@ -71,6 +71,13 @@ def _nonneg(x):
     return None if x >= 0 else f"must be >= 0; got {x}"
 
 
+def _hysteresis(x):
+    from ..graphs.fmn_rules import HYSTERESIS_MAX
+
+    return (None if 0 <= x <= HYSTERESIS_MAX
+            else f"must be from 0 to {HYSTERESIS_MAX:g} (0: off; 0.25 is the tuned value); got {x}")
+
+
 #: The dynamics' parameters (:class:`MotionParams`); validated by this schema and nowhere else.
 PARAMS_SCHEMA = {
     "dt": Field("float", 0.02, positive),
@@ -83,8 +90,8 @@ PARAMS_SCHEMA = {
     "goal_radius": Field("float", 0.03, _nonneg),
     "max_speed": Field("float", 0.5, positive),
     "leaf_size": Field("int", 0, at_least(0), help="0: from eps by FMMLIB2D's table"),
-    "hysteresis": Field("float", 0.0, _nonneg,
-                        help="0: the paper's FMN each step; h > 0: the stable FMN "
+    "hysteresis": Field("float", 0.0, _hysteresis,
+                        help="0: the paper's FMN each step; 0 < h <= 1: the stable FMN "
                              "fmn(previous=last step's, hysteresis=h)"),
 }
 

@@ -28,17 +28,24 @@ from .build import (
 ROOT_SLACK_MAX = 4.0
 ROOT_DOUBLINGS_MAX = 2
 
+#: The largest split hysteresis: a leaf may then hold up to ``leaf_size + 64`` vertices, whose
+#: clique is already ~30 times the edges of a leaf of 10; beyond that the "hysteresis" is a
+#: different (much coarser) tree, not a damping of the splits.
+SPLIT_HYSTERESIS_MAX = 64
+
 
 def check_split_hysteresis(k) -> int:
-    """The split hysteresis of :func:`stable_quadtree`: an integer >= 0."""
+    """The split hysteresis of :func:`stable_quadtree`: an integer in
+    ``[0, SPLIT_HYSTERESIS_MAX]``."""
+    what = f"split_hysteresis must be an integer from 0 to {SPLIT_HYSTERESIS_MAX}"
     if isinstance(k, bool) or not isinstance(k, numbers.Integral):
         if isinstance(k, float) and k.is_integer():
             k = int(k)
         else:
-            raise ValueError(f"split_hysteresis must be an integer >= 0; got {k!r}")
-    if k < 0:
-        raise ValueError(f"split_hysteresis must be an integer >= 0; got {k}")
-    return min(int(k), INT32_MAX)
+            raise ValueError(f"{what}; got {k!r}")
+    if not 0 <= k <= SPLIT_HYSTERESIS_MAX:
+        raise ValueError(f"{what}; got {k}")
+    return int(k)
 
 
 def stable_quadtree(points, previous: QuadTree | None = None, split_hysteresis: int = 0,

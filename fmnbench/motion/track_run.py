@@ -1,0 +1,290 @@
+"""Networks on recorded motion (``fmnbench track``): every chosen family built on each frame's
+agents, links followed by agent id.
+
+Each processed frame (:mod:`fmnbench.motion.trajectories`) gives the present agents, sorted by
+id; each family's graph is built on them. A link is the pair of its endpoints' agent ids
+(as int64 keys of dense agent numbers, :class:`AgentIndex`), so between two processed frames
+
+* ``survival`` = kept / (previous links whose both endpoints are present now),
+* ``jaccard`` = kept / (union of both frames' links among the agents present in both),
+
+and agents entering or leaving change neither. Lifetimes (Kaplan-Meier,
+:mod:`fmnbench.motion.linkstats`) count processed frames; a link ended by an endpoint leaving
+is censored, not a death.
+
+Families (:data:`FAMILIES`): ``fmn`` (the paper's rules with bridges), its variants
+``fmn-paper`` (rules 1-3 only), ``fmn-star`` / ``fmn-mst`` / ``fmn-gabriel`` (clique rule),
+``fmn-edge`` / ``fmn-colleague`` (adjacency reading); ``gabriel``, ``delaunay``; with a range
+R: ``rgg`` (radius R) and the restrictions ``rfmn``, ``rd``, ``rg`` (links longer than R
+dropped); and ``fmn(h=H)``, the stable FMN (:func:`fmnbench.fmn` with ``previous=`` the last
+frame's stable FMN, mapped to this frame's agents by id: a leaving agent's links and clique
+are dropped, an entering one starts in its own leaf; when the agents are the same the previous
+tree is followed, else the stable tree is grown from the previous one mapped likewise, without
+the incremental rebuild).
+
+Per frame and family: agents, edges, kept, survival, jaccard, range_violation (share of
+links longer than R; NaN without a range), components, efficiency (hop, exact), eff_per_edge
+and build_s (the family's build time).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import time
+
+import numpy as np
+
+from .linkstats import LinkTracker, kaplan_meier, median_lifetime
+
+FAMILIES = ("fmn", "fmn-paper", "fmn-star", "fmn-mst", "fmn-gabriel", "fmn-edge",
+            "fmn-colleague", "gabriel", "delaunay", "rgg", "rfmn", "rd", "rg")
+RANGE_FAMILIES = ("rgg", "rfmn", "rd", "rg")
+STABLE = re.compile(r"^fmn\(h=([0-9.eE+-]+)\)$")
+FIELDS = ("frame", "family", "agents", "edges", "kept", "survival", "jaccard",
+          "range_violation", "components", "efficiency", "eff_per_edge", "build_s")
+#: Agent ids become dense numbers below this; a link's key is ``a * KEY_BASE + b``.
+KEY_BASE = np.int64(2**31)
+
+
+def stable_name(h: float) -> str:
+    return f"fmn(h={h:g})"
+
+
+def check_families(names, range_r=None, stable=None) -> tuple[str, ...]:
+    """The families to run, in order, each known; the stable FMN appended for ``stable``."""
+    from ..graphs.fmn_rules import check_hysteresis
+
+    out = []
+    for name in names:
+        name = name.strip().lower()
+        if not name:
+            continue
+        if name not in FAMILIES and not STABLE.match(name):
+            raise ValueError(f"--families: unknown family {name!r}; choose from "
+                             f"{', '.join(FAMILIES)} (and --stable H for the stable FMN)")
+        m = STABLE.match(name)
+        if m:
+            name = stable_name(check_hysteresis(m.group(1), "the stable FMN's h"))
+        if name in RANGE_FAMILIES and range_r is None:
+            raise ValueError(f"--families {name} needs --range R")
+        if name not in out:
+            out.append(name)
+    if stable is not None:
+        h = check_hysteresis(stable, "--stable")
+        if h == 0:
+            raise ValueError("--stable must be > 0 (0 would be the plain fmn family)")
+        if stable_name(h) not in out:
+            out.append(stable_name(h))
+    if not out:
+        raise ValueError("--families: give at least one family")
+    return tuple(out)
+
+
+class AgentIndex:
+    """Dense numbers 0, 1, 2, ... of the agent ids in order of first appearance."""
+
+    def __init__(self):
+        self._ids = np.zeros(0, np.int64)  # sorted
+        self._num = np.zeros(0, np.int64)
+
+    def __len__(self) -> int:
+        return len(self._num)
+
+    def __call__(self, ids: np.ndarray) -> np.ndarray:
+        pos = np.searchsorted(self._ids, ids)
+        known = np.zeros(len(ids), bool)
+        inside = pos < len(self._ids)
+        known[inside] = self._ids[pos[inside]] == ids[inside]
+        if not known.all():
+            new = ids[~known]
+            self._ids = np.concatenate([self._ids, new])
+            self._num = np.concatenate([self._num, np.arange(len(new)) + len(self._num)])
+            o = np.argsort(self._ids, kind="stable")
+            self._ids, self._num = self._ids[o], self._num[o]
+            pos = np.searchsorted(self._ids, ids)
+        if len(self._num) >= KEY_BASE:  # pragma: no cover (2**31 agents)
+            raise ValueError("more than 2**31 distinct agents")
+        return self._num[pos]
+
+
+def link_keys(edges: np.ndarray, dense: np.ndarray) -> np.ndarray:
+    """Sorted unique keys of the links (rows of vertex numbers) by the agents' dense ids."""
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    a, b = dense[e[:, 0]], dense[e[:, 1]]
+    return np.unique(np.minimum(a, b) * KEY_BASE + np.maximum(a, b))
+
+
+def _endpoints_in(keys: np.ndarray, present: np.ndarray) -> np.ndarray:
+    """Mask of the links whose both endpoints are in the sorted dense id array ``present``."""
+    a, b = keys // KEY_BASE, keys % KEY_BASE
+
+    def isin(v):
+        pos = np.minimum(np.searchsorted(present, v), max(len(present) - 1, 0))
+        return present[pos] == v if len(present) else np.zeros(len(v), bool)
+
+    return isin(a) & isin(b)
+
+
+def _builder(name: str, range_r, eps: float, leaf_size, extra):
+    from ..graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS, fmn
+    from ..graphs.proximity import delaunay, gabriel, restrict, rgg
+
+    kw = dict(eps=eps, leaf_size=leaf_size, extra_points=extra)
+    variants = {"fmn": {}, "fmn-paper": dict(connect="paper"), "fmn-star": dict(clique="star"),
+                "fmn-mst": dict(clique="mst"), "fmn-gabriel": dict(clique="gabriel"),
+                "fmn-edge": dict(adjacency="edge"), "fmn-colleague": dict(adjacency="colleague"),
+                "rfmn": {}}
+    if name in variants:
+        opts = {**kw, **variants[name]}
+        if name == "rfmn":
+            return lambda x, prev: restrict(fmn(x, **opts), range_r)
+        return lambda x, prev: fmn(x, **opts)
+    m = STABLE.match(name)
+    if m:
+        h = float(m.group(1))
+
+        def stable(x, prev):
+            if prev is None:
+                return fmn(x, **kw)
+            graph, same = prev
+            if same:
+                return fmn(x, previous=graph, hysteresis=h, **kw)
+            from ..tree.stable import stable_quadtree
+
+            tree = stable_quadtree(x, graph.meta["tree"], DEFAULT_SPLIT_HYSTERESIS,
+                                   leaf_size=leaf_size, eps=eps, extra_points=extra,
+                                   incremental=False)
+            return fmn(x, tree=tree, previous=graph, hysteresis=h)
+        return stable
+    if name == "gabriel":
+        return lambda x, prev: gabriel(x)
+    if name == "delaunay":
+        return lambda x, prev: delaunay(x)
+    if name == "rgg":
+        return lambda x, prev: rgg(x, range_r)
+    if name == "rd":
+        return lambda x, prev: restrict(delaunay(x), range_r)
+    if name == "rg":
+        return lambda x, prev: restrict(gabriel(x), range_r)
+    raise ValueError(f"unknown family {name!r}")  # pragma: no cover (check_families)
+
+
+def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray):
+    """The stable FMN ``graph`` of the agents ``old_ids`` as the previous graph of the agents
+    ``new_ids`` at positions ``x`` (module docstring): ``(graph, same agents?)``."""
+    from ..core.graph import Graph
+    from ..graphs.fmn_rules import membership_of
+
+    if len(old_ids) == len(new_ids) and np.array_equal(old_ids, new_ids):
+        return graph, True
+    pos = np.searchsorted(new_ids, old_ids)
+    pos = np.minimum(pos, len(new_ids) - 1)
+    stays = new_ids[pos] == old_ids  # old vertex -> is it present now
+    new_of_old = np.where(stays, pos, -1)
+    e = np.asarray(graph.edges, dtype=np.int64)
+    keep = stays[e[:, 0]] & stays[e[:, 1]] if len(e) else np.zeros(0, bool)
+    edges = np.sort(new_of_old[e[keep]], axis=1) if keep.any() else np.zeros((0, 2), np.int64)
+    kinds = np.asarray(graph.kinds)[keep] if graph.kinds is not None else None
+    membership = np.full(len(new_ids), -1, np.int64)
+    membership[new_of_old[stays]] = membership_of(graph)[stays]
+    # the previous tree with the present agents' previous positions (new agents: where they
+    # are now), so the tracked root moves by the mean displacement of those who stayed
+    tree = graph.meta["tree"]
+    prev_x = x.copy()
+    prev_x[new_of_old[stays]] = np.asarray(tree.vertices)[stays]
+    tree = dataclasses.replace(tree, vertices=prev_x)
+    meta = {"membership": membership, "tree": tree}
+    return Graph(x, edges, kinds, graph.name, meta), False
+
+
+def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=None,
+              extra=None, on_frame=None) -> dict:
+    """Run ``families`` over the :class:`fmnbench.motion.trajectories.Frame` iterable
+    ``frames``; returns per-frame rows (:data:`FIELDS`) and each family's lifetimes and
+    Kaplan-Meier curve. ``on_frame(index, frame, graphs)`` is called after each frame with
+    the family -> Graph dict (progress, animation frames)."""
+    from ..metrics import path_efficiency as metrics
+
+    build = {f: _builder(f, range_r, eps, leaf_size, extra) for f in families}
+    index = AgentIndex()
+    trackers = {f: LinkTracker() for f in families}
+    prev = dict.fromkeys(families)  # (graph, ids) of the last frame
+    prev_keys = dict.fromkeys(families)
+    prev_present = None
+    rows = []
+    n_frames = 0
+    for k, fr in enumerate(frames):
+        dense = index(fr.ids)
+        present = np.sort(dense)
+        graphs = {}
+        for f in families:
+            t0 = time.perf_counter()
+            p = prev[f]
+            arg = (map_previous(p[0], p[1], fr.ids, fr.xy)
+                   if p is not None and STABLE.match(f) else None)
+            g = build[f](fr.xy, arg)
+            build_s = time.perf_counter() - t0
+            keys = link_keys(g.edges, dense)
+            row = dict(frame=fr.frame, family=f, agents=len(fr.ids), edges=len(keys))
+            nan = float("nan")
+            gone = None
+            if prev_keys[f] is None:
+                row.update(kept=nan, survival=nan, jaccard=nan)
+            else:
+                old = prev_keys[f]
+                shared_old = old[_endpoints_in(old, present)]
+                shared_new = keys[_endpoints_in(keys, prev_present)]
+                kept = int(np.intersect1d(shared_old, shared_new, assume_unique=True).size)
+                union = len(shared_old) + len(shared_new) - kept
+                row.update(kept=kept,
+                           survival=kept / len(shared_old) if len(shared_old) else nan,
+                           jaccard=kept / union if union else nan)
+                gone = np.setdiff1d(old, shared_old, assume_unique=True)
+            lengths = g.lengths()
+            row["range_violation"] = (float(np.mean(lengths > range_r)) if range_r is not None
+                                      and len(lengths) else (0.0 if range_r is not None else nan))
+            row["components"] = metrics.n_components(g)
+            eff = float(metrics.efficiency(g, "hop"))
+            row.update(efficiency=eff, eff_per_edge=eff / len(keys) if len(keys) else 0.0,
+                       build_s=build_s)
+            rows.append(row)
+            trackers[f].update(keys, censored=gone)
+            prev[f], prev_keys[f] = (g, fr.ids), keys
+            graphs[f] = g
+        prev_present = present
+        n_frames += 1
+        if on_frame is not None:
+            on_frame(k, fr, graphs)
+    if n_frames == 0:
+        raise ValueError("no frame to process: every frame was outside --frames, skipped by "
+                         "--every or held fewer than 2 agents")
+    out = {"rows": rows, "frames": n_frames, "agents_seen": len(index), "lifetimes": {}}
+    for f in families:
+        d, obs = trackers[f].lifetimes()
+        t, s = kaplan_meier(d, obs)
+        out["lifetimes"][f] = dict(durations=d, observed=obs, km_t=t, km_s=s,
+                                   median=median_lifetime(d, obs))
+    return out
+
+
+def summarize(result: dict, families) -> dict:
+    """Per family: survival_mean, jaccard_mean (means over transitions), median_lifetime_frames
+    (Kaplan-Meier, censored; None when more than half the links outlive the data),
+    range_violation_mean, edges_mean, eff_per_edge_mean, build_s_median."""
+    out = {}
+    for f in families:
+        rows = [r for r in result["rows"] if r["family"] == f]
+
+        def mean(q, rows=rows):
+            v = np.array([r[q] for r in rows], dtype=np.float64)
+            v = v[np.isfinite(v)]
+            return float(v.mean()) if v.size else None
+
+        med = result["lifetimes"][f]["median"]
+        out[f] = dict(survival_mean=mean("survival"), jaccard_mean=mean("jaccard"),
+                      median_lifetime_frames=med if np.isfinite(med) else None,
+                      range_violation_mean=mean("range_violation"), edges_mean=mean("edges"),
+                      eff_per_edge_mean=mean("eff_per_edge"),
+                      build_s_median=float(np.median([r["build_s"] for r in rows])))
+    return out
