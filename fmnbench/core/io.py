@@ -70,7 +70,7 @@ def load_points(path, name: str = "points") -> np.ndarray:
         for r in rows:
             fields = _split(r)
             if len(fields) <= max(pick):
-                raise ValueError(f"{label} must have columns x, y; a row has {len(fields)}: "
+                raise ValueError(f"{label} must have two columns x, y; a row has {len(fields)}: "
                                  f"{r.strip()[:40]!r}")
             cols = [fields[i] for i in pick]
             try:

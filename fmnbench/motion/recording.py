@@ -55,21 +55,23 @@ def efficiency_sample(n: int, m: int, seed: int) -> np.ndarray:
 class TrajectoryWriter:
     """Frames written to disk as the run goes, memory bounded.
 
-    ``positions.npy`` (R, N, 2) float32 and ``frozen.npy`` (R, N) bool are ``np.memmap`` files
-    preallocated for the R recorded configurations and flushed every ``flush_every`` frames;
-    ``progress`` counts the frames written. :meth:`close` consolidates them, with the record
-    steps, the final float64 state and the ambient charges, into ``trajectories.npz``
-    (uncompressed ``np.savez``, which streams the memmaps in 16 MiB chunks) and removes the
-    memmaps. An interrupted run leaves the memmaps and ``trajectory_progress.txt``.
+    ``positions.npy`` (R, N, 2) float32 (or ``dtype``) and ``frozen.npy`` (R, N) bool are
+    ``np.memmap`` files preallocated for the R recorded configurations and flushed every
+    ``flush_every`` frames; ``progress`` counts the frames written. :meth:`close`
+    consolidates them, with the record steps, the final float64 state and the ambient
+    charges, into ``trajectories.npz`` (uncompressed ``np.savez``, which streams the memmaps
+    in 16 MiB chunks) and removes the memmaps. An interrupted run leaves the memmaps and
+    ``trajectory_progress.txt``.
     """
 
-    def __init__(self, directory, n_frames: int, n: int, flush_every: int = 10):
+    def __init__(self, directory, n_frames: int, n: int, flush_every: int = 10,
+                 dtype=np.float32):
         from numpy.lib.format import open_memmap
 
         self.dir = Path(directory)
         self.dir.mkdir(parents=True, exist_ok=True)
         self.n_frames = int(n_frames)
-        self.pos = open_memmap(self.dir / "positions.npy", mode="w+", dtype=np.float32,
+        self.pos = open_memmap(self.dir / "positions.npy", mode="w+", dtype=dtype,
                                shape=(self.n_frames, n, 2))
         self.frz = open_memmap(self.dir / "frozen.npy", mode="w+", dtype=np.bool_,
                                shape=(self.n_frames, n))
@@ -148,11 +150,12 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
                steps: int = 200, record_every: int = 1, seed: int = 0, baseline: str = "none",
                efficiency_exact_max: int = 5000, efficiency_sources: int = 200,
                trajectory_dir=None, progress=None, on_record=None,
-               graph_steps=()) -> MotionRun:
+               graph_steps=(), trajectory_dtype="float32") -> MotionRun:
     """Run ``steps`` steps; evaluate configurations ``x_0 .. x_steps`` (FMM + tree + FMN each);
     record metrics on :func:`record_steps`. ``trajectory_dir``: write frames there
     (:class:`TrajectoryWriter`, consolidated into ``trajectories.npz``); the FMNs of the
-    configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws).
+    configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws);
+    ``trajectory_dtype`` ("float32" or "float64") is the positions' type.
     ``progress``: a tqdm-like object (``update``, ``set_postfix``). ``on_record(record,
     step_result)``: callback."""
     from ..metrics import path_efficiency as metrics
@@ -167,8 +170,8 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
     n = sim.n
     rec_at = set(record_steps(steps, record_every))
     sample = None if n <= efficiency_exact_max else efficiency_sample(n, efficiency_sources, seed)
-    writer = (TrajectoryWriter(trajectory_dir, len(rec_at), n) if trajectory_dir is not None
-              else None)
+    writer = (TrajectoryWriter(trajectory_dir, len(rec_at), n, dtype=np.dtype(trajectory_dtype))
+              if trajectory_dir is not None else None)
     records = []
     totals = {"fmm": 0.0, "tree": 0.0, "fmn": 0.0, "advance": 0.0, "gabriel": 0.0, "steps": 0}
     prev_keys = prev_gab = None

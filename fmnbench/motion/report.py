@@ -91,7 +91,7 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
                      seed=cfg["seed"], baseline=cfg["baseline"],
                      efficiency_exact_max=cfg["efficiency_exact_max"],
                      efficiency_sources=cfg["efficiency_sources"], trajectory_dir=out,
-                     progress=progress,
+                     progress=progress, trajectory_dtype=cfg["trajectory_dtype"],
                      graph_steps=frames if cfg["robots"] <= ANIMATION_EDGES_MAX else ())
     wall = time.perf_counter() - t0
     write_records_csv(out / "metrics.csv", run.records)

@@ -107,6 +107,9 @@ SCHEMA = {
     "efficiency_exact_max": Field("int", 5000, at_least(0)),
     "efficiency_sources": Field("int", 200, at_least(2)),
     "animation_frames": Field("int", 100, at_least(0)),
+    "trajectory_dtype": Field("str", "float32", choices=("float32", "float64"),
+                              help="positions in trajectories.npz; float64 lets "
+                                   "`fmnbench track` rebuild the run's FMNs exactly"),
     **PARAMS_SCHEMA,
 }
 

@@ -70,6 +70,7 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
     if range_r is not None and not (math.isfinite(range_r) and range_r > 0):
         raise ValueError(f"--range must be a finite number > 0; got {range_r}")
     fams = track_run.check_families(families, range_r, stable)
+    out.mkdir(parents=True, exist_ok=True)
     traj = open_trajectories(path, fmt, columns, scale, every, frames, workdir=out)
     extra = traj.extra * traj.scale if (use_charges and traj.extra is not None) else None
     if extra is not None:
