@@ -15,7 +15,7 @@ PANELS = (("survival", "links kept from the previous frame\n(among agents in bot
           ("edges", "links"),
           ("range_violation", "share of links longer than the range"),
           ("eff_per_edge", "hop efficiency per link"),
-          ("build_s", "build time per frame (s)"))
+          ("build_s", "build time per frame (s; the first frames compile)"))
 _COLORS = {"fmn": "blue", "gabriel": "magenta", "delaunay": "red", "rgg": "black",
            "rfmn": "navy", "rd": "darkred", "rg": "purple"}
 
@@ -87,10 +87,16 @@ def animate(out, fps: int = 8) -> list[str]:
     xy = d["anim_xy"]
     lo, hi = xy.min(axis=0), xy.max(axis=0)
     pad = 0.05 * max(float((hi - lo).max()), 1e-9)
-    fig, ax = plt.subplots(figsize=(6, 6), dpi=90)
+    span = (hi - lo) + 2 * pad
+    aspect = float(np.clip(span[0] / max(span[1], 1e-12), 0.5, 4.0))  # the frame fits the data
+    width = 9.0 if aspect > 1 else 6.0
+    fig, ax = plt.subplots(figsize=(width, max(2.5, width / aspect + 0.6)), dpi=90,
+                           constrained_layout=True)
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal")
+    ax.set_xlabel("x (file units x --scale)", fontsize=8)
+    ax.set_ylabel("y", fontsize=8)
     lc = LineCollection([], colors="tab:blue", linewidths=0.5, alpha=0.7, zorder=1)
     ax.add_collection(lc)
     n_max = int(np.diff(ptr).max())
