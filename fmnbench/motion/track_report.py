@@ -102,6 +102,10 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
         "file": str(path), "format": traj.fmt, "families": list(fams),
         "frames": result["frames"], "agents_seen": result["agents_seen"], "range_r": range_r,
         "wall_s": wall, "frames_per_s": result["frames"] / wall if wall > 0 else None,
+        # without the first frame (Taichi compilation) and the reading before it
+        "frames_per_s_warm": (float((result["frames"] - 1) / result["frame_s"][1:].sum())
+                              if result["frames"] > 1 and result["frame_s"][1:].sum() > 0
+                              else None),
         "per_family": track_run.summarize(result, fams),
         "notes": dict(traj.notes),
         "animation_family": fams[0],

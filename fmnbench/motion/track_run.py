@@ -23,8 +23,10 @@ tree is followed, else the stable tree is grown from the previous one mapped lik
 the incremental rebuild).
 
 Per frame and family: agents, edges, kept, survival, jaccard, range_violation (share of
-links longer than R; NaN without a range), components, efficiency (hop, exact), eff_per_edge
-and build_s (the family's build time).
+links longer than R; NaN without a range), components (1 for an FMN with bridges, connected by
+its rule 4; else counted), efficiency (hop, exact), eff_per_edge and build_s (the family's
+build time). :func:`run_track` also returns each frame's seconds (``frame_s``: every family
+and metric), so a warm rate leaves out the first frame's compilation.
 """
 
 from __future__ import annotations
@@ -112,7 +114,10 @@ def link_keys(edges: np.ndarray, dense: np.ndarray) -> np.ndarray:
     """Sorted unique keys of the links (rows of vertex numbers) by the agents' dense ids."""
     e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     a, b = dense[e[:, 0]], dense[e[:, 1]]
-    return np.unique(np.minimum(a, b) * KEY_BASE + np.maximum(a, b))
+    keys = np.minimum(a, b) * KEY_BASE + np.maximum(a, b)
+    if len(keys) > 1 and (keys[1:] > keys[:-1]).all():  # canonical edges, dense ids in order
+        return keys
+    return np.unique(keys)
 
 
 def _endpoints_in(keys: np.ndarray, present: np.ndarray) -> np.ndarray:
@@ -214,6 +219,8 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
     prev_present = None
     rows = []
     n_frames = 0
+    frame_s = []
+    t_frame = time.perf_counter()
     for k, fr in enumerate(frames):
         dense = index(fr.ids)
         present = np.sort(dense)
@@ -244,7 +251,9 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
             lengths = g.lengths()
             row["range_violation"] = (float(np.mean(lengths > range_r)) if range_r is not None
                                       and len(lengths) else (0.0 if range_r is not None else nan))
-            row["components"] = metrics.n_components(g)
+            # an FMN with bridges is connected by construction (rule 4)
+            row["components"] = (1 if g.meta.get("connect") == "bridge" and len(g.edges)
+                                 else metrics.n_components(g))
             eff = float(metrics.efficiency(g, "hop"))
             row.update(efficiency=eff, eff_per_edge=eff / len(keys) if len(keys) else 0.0,
                        build_s=build_s)
@@ -256,10 +265,14 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
         n_frames += 1
         if on_frame is not None:
             on_frame(k, fr, graphs)
+        now = time.perf_counter()  # reading the frame, every family and metric, the callback
+        frame_s.append(now - t_frame)
+        t_frame = now
     if n_frames == 0:
         raise ValueError("no frame to process: every frame was outside --frames, skipped by "
                          "--every or held fewer than 2 agents")
-    out = {"rows": rows, "frames": n_frames, "agents_seen": len(index), "lifetimes": {}}
+    out = {"rows": rows, "frames": n_frames, "agents_seen": len(index), "lifetimes": {},
+           "frame_s": np.array(frame_s)}
     for f in families:
         d, obs = trackers[f].lifetimes()
         t, s = kaplan_meier(d, obs)
