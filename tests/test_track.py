@@ -10,6 +10,7 @@ from click.testing import CliRunner
 
 import fmnbench as fb
 from fmnbench.cli.main import cli
+from fmnbench.core.graph import Kind
 from fmnbench.motion.linkstats import LinkTracker
 from fmnbench.motion.track_report import AnimationFrames, track_and_save
 from fmnbench.motion.track_run import KEY_BASE, run_track
@@ -306,3 +307,54 @@ def test_stable_options_bounded(tmp_path):
                                    "1", "--out", str(tmp_path / "m")])
     assert res.exit_code == 2 and "hysteresis" in res.output and "from 0 to 1" in res.output
     assert not (tmp_path / "m").exists() or not any((tmp_path / "m").iterdir())
+
+
+def test_stable_fmn_with_agents_entering_leaving_against_oracle(monkeypatch):
+    """The stable FMN given the previous frame's graph mapped by agent id obeys the stable
+    rules (the plain-Python oracle of test_stable_fmn) with new agents in their own leaf."""
+    import tests.test_stable_fmn as oracle
+    from fmnbench.motion.track_run import map_previous
+    from fmnbench.tree.stable import stable_quadtree
+
+    box_of_key = oracle._box_of_key
+    monkeypatch.setattr(oracle, "_box_of_key",
+                        lambda key: (0, -(2**40), 0) if key < 0 else box_of_key(key))
+    rng = np.random.default_rng(5)
+    ids0 = np.arange(0, 120)
+    x0 = rng.uniform(-1, 1, (120, 2))
+    prev = fb.fmn(x0)
+    for step in range(3):
+        # ten agents leave, ten enter, the rest move
+        ids1 = np.sort(np.concatenate([ids0[10:], np.arange(10) + 1000 * (step + 1)]))
+        pos = {int(i): p for i, p in zip(ids0, x0)}
+        x1 = np.array([pos[int(i)] + rng.normal(0, 0.02, 2) if int(i) in pos
+                       else rng.uniform(-1, 1, 2) for i in ids1])
+        g0, same = map_previous(prev, ids0, ids1, x1)
+        assert not same and g0.n_nodes == len(ids1)
+        tree = stable_quadtree(x1, g0.meta["tree"], 2, incremental=False)
+        g = fb.fmn(x1, tree=tree, previous=g0, hysteresis=0.25)
+        member, want = oracle._oracle_stable(g, g0, 0.25)
+        got = {tuple(e): Kind(c) for e, c in zip(g.edges.tolist(), g.kinds)
+               if c != Kind.BRIDGE}
+        assert got == want
+        new = np.isin(ids1, ids0, invert=True)
+        leaf = tree.leaf_of_vertex()
+        assert (np.asarray(member)[new] == leaf[new]).all()
+        prev, ids0, x0 = g, ids1, x1
+
+
+def test_shipped_pedestrian_file_and_motion_kinds():
+    from pathlib import Path
+
+    from fmnbench.motion import kinds
+
+    traj = open_trajectories(Path(__file__).parent / "data" / "pedestrians.txt")
+    frames = list(traj)
+    assert len(frames) == 150 and not traj.notes
+    sets = [set(f.ids.tolist()) for f in frames]
+    assert any(a - b for a, b in zip(sets, sets[1:])) and any(b - a for a, b in
+                                                              zip(sets, sets[1:]))
+    for kind in kinds.KINDS:
+        a = [f.xy for f in kinds.frames(kind, 60, 3, seed=1)]
+        b = [f.xy for f in kinds.frames(kind, 60, 3, seed=1)]
+        assert len(a) == 4 and all(np.array_equal(p, q) for p, q in zip(a, b))
