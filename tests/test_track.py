@@ -358,3 +358,20 @@ def test_shipped_pedestrian_file_and_motion_kinds():
         a = [f.xy for f in kinds.frames(kind, 60, 3, seed=1)]
         b = [f.xy for f in kinds.frames(kind, 60, 3, seed=1)]
         assert len(a) == 4 and all(np.array_equal(p, q) for p, q in zip(a, b))
+
+
+def test_fig7_kinds_paired_intervals():
+    from fmnbench.experiments.fig7_kinds import kind_run, paired_kinds
+
+    per_kind = {k: [kind_run(k, 60, 4, seed, 0.25) for seed in (1, 2)]
+                for k in ("crossing", "rotation")}
+    out = paired_kinds(per_kind, 0.25, seed=3)
+    for k, v in out.items():
+        assert v["runs"] == 2 and v["agents_mean"] == 60
+        assert [p["comparison"].split(":")[0] for p in v["paired"]] == [k] * 3
+        diffs = [r["survival_fmn(h=0.25)"] - r["survival_fmn"] for r in per_kind[k]]
+        assert v["paired"][0]["mean"] == pytest.approx(np.mean(diffs))
+        lo, hi = v["paired"][0]["ci95"]
+        assert min(diffs) - 1e-12 <= lo <= hi <= max(diffs) + 1e-12
+        assert all(0 < v["survival_mean"][f] <= 1 for f in v["survival_mean"])
+    assert paired_kinds(per_kind, 0.25, seed=3) == out  # seeded

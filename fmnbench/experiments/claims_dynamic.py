@@ -65,13 +65,24 @@ def dynamic_claims(summary: dict, source: str, seed: int) -> list[dict]:
             "listed beside it):")
     measured = {"source": source, "runs": len(runs), "robots": summary["robots"],
                 "steps": summary["steps"], "mean_over_runs": means}
+    kinds = []
+    if summary.get("kinds"):  # the stable FMN on every kind of motion, paired per run
+        kinds = [row for k in summary["kinds"].values() for row in k["paired"]]
+        measured["kinds"] = {k: {"survival_mean": v["survival_mean"],
+                                 "eff_per_edge_vs_fmn": v["eff_per_edge_vs_fmn"],
+                                 "build_vs_fmn": v["build_vs_fmn"], "runs": v["runs"]}
+                             for k, v in summary["kinds"].items()}
     # index 0 of each list is the paper's FMN: the verdicts; the stable variants are beside it
     return [
         {"id": "easily_updated", "quote": QUOTES["easily_updated"],
-         "verdict": combine([cost[0], stab[0]]), "paired": cost + stab, "paired_note": note,
-         "measured": measured,
+         "verdict": combine([cost[0], stab[0]]), "paired": cost + stab + kinds,
+         "paired_note": note, "measured": measured,
          "note": "Rebuild cost and link survival of the paper's FMN against Gabriel (the "
-                 "verdict), with the stable FMN variants beside it."},
+                 "verdict), with the stable FMN variants beside it"
+                 + ("; then, on every kind of motion (fmnbench.motion.kinds), the stable FMN "
+                    f"(h = {summary.get('kinds_h')}) against the FMN and Gabriel and its hop "
+                    "efficiency per edge against 0.95x the FMN's, paired per run" if kinds
+                    else "") + "."},
         {"id": "predictable_reconfiguration", "quote": QUOTES["predictable_reconfiguration"],
          "verdict": combine([pred[0], cost[0]]), "paired": pred + cost[:1], "paired_note": note,
          "measured": measured},

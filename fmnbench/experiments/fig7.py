@@ -26,6 +26,12 @@ SCHEMA = {
     "eps": Field("float", 0.5e-3, in_open_unit),
     "quick": {"robots": Field("int", 150, at_least(2)), "steps": Field("int", 12, at_least(2)),
               "runs": Field("int", 2, at_least(1))},
+    # the motion-kinds study (fmnbench.experiments.fig7_kinds); [] for none
+    "kinds": Field("strs", ["drift", "converge", "crossing", "rotation", "breathing",
+                            "pedestrians"],
+                   choices=("drift", "converge", "crossing", "rotation", "breathing",
+                            "pedestrians")),
+    "kinds_h": Field("float", 0.25, positive),
 }
 
 
@@ -93,6 +99,12 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
                "steps": cfg["steps"], "range_r": cfg["range_r"], "dt": cfg["dt"],
                "per_run_means": means,
                "mean_over_runs": {k: float(np.mean([m[k] for m in means])) for k in means[0]}}
+    if cfg["kinds"]:
+        from .fig7_kinds import paired_kinds, run_kinds
+
+        summary["kinds_h"] = cfg["kinds_h"]
+        summary["kinds"] = paired_kinds(run_kinds(cfg, out, progress), cfg["kinds_h"],
+                                        cfg["seed"])
     write_json(out / "summary.json", summary)
     write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME)
     return {"summary": summary}

@@ -56,4 +56,39 @@ def plot(out) -> list[str]:
                  f"{summary['steps']} steps of dt = {summary['dt']} (first of "
                  f"{summary['runs']} runs); range r = {summary['range_r']}", fontsize=11)
     fig.tight_layout()
-    return save_figure(fig, out / "fig7")
+    paths = save_figure(fig, out / "fig7")
+    if summary.get("kinds"):
+        paths += plot_kinds(out, summary)
+    return paths
+
+
+def plot_kinds(out, summary) -> list[str]:
+    """``fig7_kinds``: mean link survival per family on every kind of motion, with the paired
+    95 % interval of stable FMN - FMN written under each group."""
+    plt = use_agg()
+    kinds = summary["kinds"]
+    names = list(kinds)
+    fams = list(next(iter(kinds.values()))["survival_mean"])
+    colors = {"fmn": FAMILY_COLORS["FMN"], "gabriel": FAMILY_COLORS["G"]}
+    fig, ax = plt.subplots(figsize=(2 + 1.6 * len(names), 4.8))
+    width = 0.8 / len(fams)
+    for i, f in enumerate(fams):
+        ax.bar(np.arange(len(names)) + (i - (len(fams) - 1) / 2) * width,
+               [kinds[k]["survival_mean"][f] for k in names], width,
+               color=colors.get(f, "teal"), label=f)
+    ax.axhline(0.9, color="k", ls=":", lw=0.8, label="0.90 (the stable FMN's target)")
+    labels = []
+    for k in names:
+        lo, hi = kinds[k]["paired"][0]["ci95"]
+        labels.append(f"{k} ({kinds[k].get('agents_mean', summary['robots']):.0f} agents)\n"
+                      f"stable - fmn\n[{lo:+.3f}, {hi:+.3f}]")
+    ax.set_xticks(np.arange(len(names)), labels, fontsize=8)
+    ax.set_ylim(0.5, 1.1)
+    ax.set_ylabel("links kept from the previous step (mean over runs)")
+    ax.set_title(f"Link survival on every kind of motion: {summary['steps']} steps, "
+                 f"{next(iter(kinds.values()))['runs']} runs each "
+                 "(95 % paired bootstrap interval below)", fontsize=10)
+    ax.legend(fontsize=8, loc="upper center", ncol=len(fams) + 1)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    return save_figure(fig, Path(out) / "fig7_kinds")
