@@ -54,6 +54,10 @@ def _write(tmp_path, pos, kind):
         p = tmp_path / "t.npz"
         np.savez(p, positions=pos, other=np.zeros(3))
         return p, {}
+    if kind == "npz-compressed":  # one unnamed array, deflated (read as a stream)
+        p = tmp_path / "t.npz"
+        np.savez_compressed(p, pos)
+        return p, {}
     if kind == "text":  # PeTrack-like: grouped by agent (not by frame), comments, 5th column
         p = tmp_path / "t.txt"
         rows = sorted(_rows(pos))
@@ -70,7 +74,7 @@ def _write(tmp_path, pos, kind):
     return p, {}
 
 
-@pytest.mark.parametrize("kind", ["npy", "npz", "text", "columns", "csv"])
+@pytest.mark.parametrize("kind", ["npy", "npz", "npz-compressed", "text", "columns", "csv"])
 def test_each_format_round_trips(tmp_path, kind):
     pos = _synthetic()
     path, kw = _write(tmp_path, pos, kind)
