@@ -83,17 +83,30 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
         if progress is not None:
             progress(k, fr)
 
+    # rows go to frames.csv as they come; only their numbers are kept (compactly) for the
+    # summary and the figures
+    numeric = [q for q in track_run.FIELDS if q != "family"]
+    kept = {f: [] for f in fams}
     t0 = time.perf_counter()
-    result = track_run.run_track(traj, fams, range_r=range_r, eps=eps, leaf_size=leaf_size,
-                                 extra=extra, on_frame=on_frame)
+    with atomic_path(out / "frames.csv") as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(track_run.FIELDS)
+
+        def on_row(row):
+            w.writerow([_fmt(row[q]) for q in track_run.FIELDS])
+            kept[row["family"]].append(tuple(row[q] for q in numeric))
+
+        result = track_run.run_track(traj, fams, range_r=range_r, eps=eps,
+                                     leaf_size=leaf_size, extra=extra, on_frame=on_frame,
+                                     on_row=on_row)
     wall = time.perf_counter() - t0
-    write_frames_csv(out / "frames.csv", result["rows"])
+    columns = {f: dict(zip(numeric, np.array(kept[f], np.float64).reshape(-1, len(numeric)).T))
+               for f in fams}
     arrays = {}
     for f in fams:
-        rows = [r for r in result["rows"] if r["family"] == f]
         for q in PER_FRAME:
-            arrays[f"{q}_{f}"] = np.array([r[q] for r in rows], np.float64)
-        arrays[f"frame_{f}"] = np.array([r["frame"] for r in rows], np.int64)
+            arrays[f"{q}_{f}"] = columns[f][q]
+        arrays[f"frame_{f}"] = columns[f]["frame"].astype(np.int64)
         life = result["lifetimes"][f]
         arrays[f"km_t_{f}"], arrays[f"km_s_{f}"] = life["km_t"], life["km_s"]
     arrays.update(anim.arrays())
@@ -106,7 +119,7 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
         "frames_per_s_warm": (float((result["frames"] - 1) / result["frame_s"][1:].sum())
                               if result["frames"] > 1 and result["frame_s"][1:].sum() > 0
                               else None),
-        "per_family": track_run.summarize(result, fams),
+        "per_family": track_run.summarize(columns, result["lifetimes"], fams),
         "notes": dict(traj.notes),
         "animation_family": fams[0],
     }
@@ -117,15 +130,6 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
                                       leaf_size=leaf_size, use_charges=use_charges),
                      stage="track")
     return summary
-
-
-def write_frames_csv(path, rows) -> Path:
-    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(track_run.FIELDS)
-        for r in rows:
-            w.writerow([_fmt(r[f]) for f in track_run.FIELDS])
-    return Path(path)
 
 
 def _fmt(v):

@@ -204,9 +204,10 @@ def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray)
 
 
 def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=None,
-              extra=None, on_frame=None) -> dict:
+              extra=None, on_frame=None, on_row=None) -> dict:
     """Run ``families`` over the :class:`fmnbench.motion.trajectories.Frame` iterable
-    ``frames``; returns per-frame rows (:data:`FIELDS`) and each family's lifetimes and
+    ``frames``; returns per-frame rows (:data:`FIELDS`; None when ``on_row`` takes each row
+    instead, so a long file's rows need not stay in memory) and each family's lifetimes and
     Kaplan-Meier curve. ``on_frame(index, frame, graphs)`` is called after each frame with
     the family -> Graph dict (progress, animation frames)."""
     from ..metrics import path_efficiency as metrics
@@ -257,7 +258,10 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
             eff = float(metrics.efficiency(g, "hop"))
             row.update(efficiency=eff, eff_per_edge=eff / len(keys) if len(keys) else 0.0,
                        build_s=build_s)
-            rows.append(row)
+            if on_row is None:
+                rows.append(row)
+            else:
+                on_row(row)
             trackers[f].update(keys, censored=gone)
             prev[f], prev_keys[f] = (g, fr.ids), keys
             graphs[f] = g
@@ -271,8 +275,8 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
     if n_frames == 0:
         raise ValueError("no frame to process: every frame was outside --frames, skipped by "
                          "--every or held fewer than 2 agents")
-    out = {"rows": rows, "frames": n_frames, "agents_seen": len(index), "lifetimes": {},
-           "frame_s": np.array(frame_s)}
+    out = {"rows": rows if on_row is None else None, "frames": n_frames,
+           "agents_seen": len(index), "lifetimes": {}, "frame_s": np.array(frame_s)}
     for f in families:
         d, obs = trackers[f].lifetimes()
         t, s = kaplan_meier(d, obs)
@@ -281,23 +285,24 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
     return out
 
 
-def summarize(result: dict, families) -> dict:
-    """Per family: survival_mean, jaccard_mean (means over transitions), median_lifetime_frames
-    (Kaplan-Meier, censored; None when more than half the links outlive the data),
-    range_violation_mean, edges_mean, eff_per_edge_mean, build_s_median."""
+def summarize(columns: dict, lifetimes: dict, families) -> dict:
+    """Per family (``columns``: ``{family: {field: per-frame array}}``): survival_mean,
+    jaccard_mean (means over transitions), median_lifetime_frames (Kaplan-Meier, censored;
+    None when more than half the links outlive the data), range_violation_mean, edges_mean,
+    eff_per_edge_mean, build_s_median."""
     out = {}
     for f in families:
-        rows = [r for r in result["rows"] if r["family"] == f]
+        col = columns[f]
 
-        def mean(q, rows=rows):
-            v = np.array([r[q] for r in rows], dtype=np.float64)
+        def mean(q, col=col):
+            v = np.asarray(col[q], dtype=np.float64)
             v = v[np.isfinite(v)]
             return float(v.mean()) if v.size else None
 
-        med = result["lifetimes"][f]["median"]
+        med = lifetimes[f]["median"]
         out[f] = dict(survival_mean=mean("survival"), jaccard_mean=mean("jaccard"),
                       median_lifetime_frames=med if np.isfinite(med) else None,
                       range_violation_mean=mean("range_violation"), edges_mean=mean("edges"),
                       eff_per_edge_mean=mean("eff_per_edge"),
-                      build_s_median=float(np.median([r["build_s"] for r in rows])))
+                      build_s_median=float(np.median(col["build_s"])))
     return out
