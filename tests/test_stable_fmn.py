@@ -51,7 +51,8 @@ def _touch(tree, a, b):
 
 
 def _oracle_stable(g, g0, h):
-    """Rules 1-3 of the stable FMN in plain Python: (member leaf per vertex, {edge: kind})."""
+    """Rules 1-3 of the stable FMN with grid cliques (``cliques="grid"``) in plain Python:
+    (member leaf per vertex, {edge: kind})."""
     tree = g.meta["tree"]
     w = tree.work_vertices.tolist()
     n = len(w)
@@ -128,7 +129,7 @@ def test_stable_rules_against_oracle(case):
     for dp in steps:
         p = p + dp
         g = fb.fmn(p, leaf_size=leaf, previous=g0, hysteresis=h, split_hysteresis=k,
-                   connect=connect)
+                   connect=connect, cliques="grid")
         member, want = _oracle_stable(g, g0, h)
         tree = g.meta["tree"]
         assert g.meta["membership"].tolist() == leaf_keys(tree.level[member], tree.ix[member],
@@ -190,7 +191,8 @@ def test_depth_capped_leaves_through_a_root_doubling():
     q = p.copy()
     q[np.argmin(q[:, 0])] -= [0.7, 0.0]
     q[6:] += rng.normal(0, 1e-3, (30, 2))
-    g = fb.fmn(q, leaf_size=2, previous=g0, hysteresis=0.25, split_hysteresis=1)
+    g = fb.fmn(q, leaf_size=2, previous=g0, hysteresis=0.25, split_hysteresis=1,
+               cliques="grid")
     assert g.meta["tree"].previous_root[0] >= 1
     member, want = _oracle_stable(g, g0, 0.25)
     got = {tuple(e): Kind(c) for e, c in zip(g.edges.tolist(), g.kinds) if c != Kind.BRIDGE}

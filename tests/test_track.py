@@ -313,10 +313,13 @@ def test_stable_options_bounded(tmp_path):
     assert not (tmp_path / "m").exists() or not any((tmp_path / "m").iterdir())
 
 
-def test_stable_fmn_with_agents_entering_leaving_against_oracle(monkeypatch):
+@pytest.mark.parametrize("cliques", ["follow", "grid"])
+def test_stable_fmn_with_agents_entering_leaving_against_oracle(monkeypatch, cliques):
     """The stable FMN given the previous frame's graph mapped by agent id obeys the stable
-    rules (the plain-Python oracle of test_stable_fmn) with new agents in their own leaf."""
+    rules (the plain-Python oracles of test_stable_follow and test_stable_fmn) with new
+    agents free (in their own leaf)."""
     import tests.test_stable_fmn as oracle
+    import tests.test_stable_follow as follow
     from fmnbench.motion.track_run import map_previous
     from fmnbench.tree.stable import stable_quadtree
 
@@ -336,14 +339,23 @@ def test_stable_fmn_with_agents_entering_leaving_against_oracle(monkeypatch):
         g0, same = map_previous(prev, ids0, ids1, x1)
         assert not same and g0.n_nodes == len(ids1)
         tree = stable_quadtree(x1, g0.meta["tree"], 2, incremental=False)
-        g = fb.fmn(x1, tree=tree, previous=g0, hysteresis=0.25)
-        member, want = oracle._oracle_stable(g, g0, 0.25)
-        got = {tuple(e): Kind(c) for e, c in zip(g.edges.tolist(), g.kinds)
-               if c != Kind.BRIDGE}
-        assert got == want
         new = np.isin(ids1, ids0, invert=True)
         leaf = tree.leaf_of_vertex()
-        assert (np.asarray(member)[new] == leaf[new]).all()
+        if cliques == "follow":
+            g = fb.fmn(x1, tree=tree, previous=g0, hysteresis=0.25)
+            follow._check(g, g0, 0.25)
+            # an entering agent is free: it joins the fresh clique of its leaf
+            of = g.meta["clique_of"]
+            fresh = of >= g.meta["n_carried_cliques"]
+            assert fresh[new].all()
+            assert all(len(set(leaf[of == c])) == 1 for c in np.unique(of[fresh]))
+        else:
+            g = fb.fmn(x1, tree=tree, previous=g0, hysteresis=0.25, cliques="grid")
+            member, want = oracle._oracle_stable(g, g0, 0.25)
+            got = {tuple(e): Kind(c) for e, c in zip(g.edges.tolist(), g.kinds)
+                   if c != Kind.BRIDGE}
+            assert got == want
+            assert (np.asarray(member)[new] == leaf[new]).all()
         prev, ids0, x0 = g, ids1, x1
 
 

@@ -33,6 +33,23 @@ from ..core.graph import Graph, Kind, canonical_edges
 from ..core.validate import as_points, check_choice, check_instance
 from ..tree.build import QuadTree, quadtree
 from ..tree.stable import check_split_hysteresis, stable_quadtree
+from .fmn_parts import (  # noqa: F401 (re-exported: the rules' parts live there)
+    MAX_EDGES,
+    PAIRS_MAX_COMPONENTS,
+    PAIRS_MIN_POINTS,
+    _assemble,
+    _check_found,
+    _lengths,
+    _take_rows,
+    bridge_edges,
+    bridged_edges,
+    group_components,
+    keep_previous_adjacent,
+    nearest_others,
+)
+
+#: The stable FMN's cliques (see :func:`fmn`).
+STABLE_CLIQUES = ("follow", "grid")
 
 #: The readings of "adjacent leaf boxes" (rule 2).
 ADJACENCY_READINGS = ("touching", "edge", "colleague")
@@ -53,8 +70,6 @@ DEFAULT_SPLIT_HYSTERESIS = 2
 #: three sides wide); larger h would keep cliques of vertices that are no longer neighbours.
 HYSTERESIS_MAX = 1.0
 
-#: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
-MAX_EDGES = 200_000_000
 
 
 def fmn(
@@ -69,6 +84,7 @@ def fmn(
     previous: Graph | None = None,
     hysteresis: float = 0.0,
     split_hysteresis: int = DEFAULT_SPLIT_HYSTERESIS,
+    cliques: str = "follow",
 ) -> Graph:
     """The fast multipole network of ``points``.
 
@@ -94,6 +110,9 @@ def fmn(
         - split_hysteresis, 1)``; default 2), departures from FMMLIB2D's rules that keep the
         leaves still. ``split_hysteresis`` is validated always and used only by the stable
         FMN; a non-integer or negative value raises ValueError.
+    cliques : the stable FMN's cliques: ``"follow"`` (default; each clique's box moves with
+        its members, :mod:`fmnbench.graphs.fmn_follow`; touching adjacency only) or
+        ``"grid"`` (cliques are leaves of the tree, :func:`stable_fmn_edges`).
 
     The rules run in the tree's working frame (an exact power-of-two scaling, see
     :func:`fmnbench.core.validate.frame_of`), so the edges are identical under rescaling the points
@@ -105,12 +124,16 @@ def fmn(
     check_choice(connect, ("bridge", "paper"), "connect")
     check_choice(adjacency, ADJACENCY_READINGS, "adjacency")
     check_choice(clique, CLIQUE_VARIANTS, "clique")
+    check_choice(cliques, STABLE_CLIQUES, "cliques")
     hysteresis = check_hysteresis(hysteresis)
     stable = previous is not None and hysteresis > 0
     if stable:
         check_instance(previous, Graph, "previous", "fmnbench.Graph (or None)")
         if clique != "full":
             raise ValueError("the stable FMN (previous=, hysteresis > 0) keeps full cliques")
+        if cliques == "follow" and adjacency != "touching":
+            raise ValueError("the stable FMN with following cliques reads adjacency as "
+                             "'touching' (cliques='grid' takes the other readings)")
     split_hysteresis = check_split_hysteresis(split_hysteresis)
     t0 = time.perf_counter()
     if tree is None and stable:
@@ -132,7 +155,11 @@ def fmn(
         if pts.shape != tree.vertices.shape or not np.array_equal(pts, tree.vertices):
             raise ValueError("tree was built on other vertices than points")
     t1 = time.perf_counter()
-    if stable:
+    if stable and cliques == "follow":
+        from .fmn_follow import follow_fmn_edges
+
+        edges, kinds, info = follow_fmn_edges(tree, previous, hysteresis, connect=connect)
+    elif stable:
         edges, kinds, info = stable_fmn_edges(tree, previous, hysteresis, connect=connect,
                                               adjacency=adjacency)
     else:
@@ -144,6 +171,7 @@ def fmn(
     meta = {**info, "timings": timings, "tree": tree, "connect": connect}
     if stable:
         meta["split_hysteresis"] = split_hysteresis
+        meta["cliques"] = cliques
     if adjacency != "touching":
         meta["adjacency"] = adjacency
     if clique != "full":
@@ -291,7 +319,6 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
         raise ValueError(f"previous has {previous.n_nodes} vertices; points have {n}")
     t0 = time.perf_counter()
     work = tree.work_vertices
-    order = tree.vertex_order
     leaves = tree.leaves
     leaf_of = tree.leaf_of_vertex()
     key_of_box = leaf_keys(tree.level, tree.ix, tree.iy)
@@ -341,84 +368,27 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     if len(pairs):
         K.closest_pairs(np.ascontiguousarray(pairs), mstart, mend, msorted, morder, adjacent)
         _check_found(adjacent, "closest pair")
-        old = np.asarray(previous.edges)[np.asarray(previous.kinds) == Kind.ADJACENT]
-        if len(old):
-            a = member_leaf[old[:, 0]].astype(np.int64)
-            b = member_leaf[old[:, 1]].astype(np.int64)
-            lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
-            pk = pairs[:, 0].astype(np.int64) * tree.n_boxes + pairs[:, 1]
-            ok = np.argsort(pk)
-            ek = lo_b * tree.n_boxes + hi_b
-            j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
-            hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
-            old, slot = old[hit], ok[j[hit]]
-            length = _lengths(work, old)
-            keep = length <= (1 + h) * _lengths(work, adjacent[slot])
-            old, slot, length = old[keep], slot[keep], length[keep]
-            best = np.lexsort((old[:, 1], old[:, 0], length, slot))
-            first = np.ones(len(best), bool)
-            first[1:] = slot[best][1:] != slot[best][:-1]
-            adjacent[slot[best][first]] = old[best][first]
+        keep_previous_adjacent(adjacent, pairs, tree.n_boxes, member_leaf, previous, work, h)
     t2 = time.perf_counter()
 
     # 3. vertices alone in their clique, whose clique has no adjacent edge
     linked = np.zeros(tree.n_boxes, bool)
     linked[pairs.ravel()] = True
     lonely_leaves = leaves[(count[leaves] == 1) & ~linked[leaves]] if n > 1 else leaves[:0]
-    isolated = np.zeros((0, 2), np.int64)
-    if len(lonely_leaves):
-        lonely_ids = morder[mstart[lonely_leaves]]
-        pos = np.empty(n, np.int32)
-        pos[order] = np.arange(n, dtype=np.int32)
-        nearest = np.zeros(len(lonely_ids), np.int64)
-        K.nearest_vertex(np.ascontiguousarray(pos[lonely_ids]),
-                         np.ascontiguousarray(work[order]), order,
-                         np.ascontiguousarray(tree.work_center),
-                         np.ascontiguousarray(tree.work_side), tree.vertex_start,
-                         tree.vertex_end, tree.is_leaf.astype(np.int32), tree.skip, nearest)
-        _check_found(nearest, "nearest vertex")
-        isolated = canonical_edges(np.stack([lonely_ids, nearest], axis=1))[0]
+    lonely_ids = morder[mstart[lonely_leaves]]
+    isolated = nearest_others(K, tree, lonely_ids)
     t3 = time.perf_counter()
 
     # 4. bridges over the components of rules 1-3 (cliques stand for their vertices)
-    n_comp, label = _clique_components(tree, member_leaf, count, pairs, isolated)
+    n_comp, label = group_components(tree.n_boxes, member_leaf, pairs, isolated)
     info = {"components_paper": n_comp, "n_bridge_edges": 0, "hysteresis": h,
             "membership": member, "n_sticky_members": int((member_leaf != leaf_of).sum())}
-    bridges = np.zeros((0, 2), np.int64)
-    if connect == "bridge" and n_comp > 1:
-        bridges = bridge_edges(work, label)
-        info["n_bridge_edges"] = len(bridges)
-    t4 = time.perf_counter()
-
-    # The rules give disjoint edge sets (rule 2 joins different cliques, rule 3 a vertex that
-    # has no other edge, rule 4 different components): the rows need no de-duplication.
-    other = np.concatenate([adjacent, isolated, bridges])
-    other_kinds = np.concatenate([np.full(len(adjacent), Kind.ADJACENT, np.int8),
-                                  np.full(len(isolated), Kind.ISOLATED, np.int8),
-                                  np.full(len(bridges), Kind.BRIDGE, np.int8)])
-    edges, kinds = _assemble(K, n, leaves, mstart, mend, morder, other, other_kinds)
+    edges, kinds, t4 = bridged_edges(K, work, leaves, mstart, mend, morder, adjacent, isolated,
+                                     label, connect, info)
     t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
     return edges, kinds, info
-
-
-def _clique_components(tree: QuadTree, member_leaf, count, pairs, isolated):
-    """Components of rules 1-3 of the stable FMN on the graph of clique leaves, and a
-    component label per vertex."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    if len(member_leaf) == 0:
-        return 0, np.zeros(0, np.int64)
-    e = pairs.astype(np.int64)
-    if len(isolated):
-        e = np.concatenate([e, member_leaf[isolated].astype(np.int64)])
-    b = tree.n_boxes
-    m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
-    _, box_label = connected_components(m, directed=False)
-    held = np.unique(box_label[count > 0])
-    return int(held.size), box_label[member_leaf]
 
 
 def clique_edges(tree: QuadTree, clique: str, sorted_pts: np.ndarray | None = None) -> np.ndarray:
@@ -602,52 +572,6 @@ def _leaf_mask(tree: QuadTree) -> np.ndarray:
     return (c[:, 0] & c[:, 1] & c[:, 2] & c[:, 3]) < 0
 
 
-def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
-    """``a[order]`` for an (n, 2) float64 array, C-contiguous (rows moved as 16-byte items)."""
-    return (np.ascontiguousarray(a, np.float64).view(np.complex128).reshape(-1).take(order)
-            .view(np.float64).reshape(-1, 2))
-
-
-def _check_found(ids: np.ndarray, what: str) -> None:
-    """The kernels always find a candidate; an index -1 would be written out of bounds."""
-    if ids.size and int(ids.min()) < 0:
-        raise RuntimeError(f"FMN {what} search found no candidate (internal error)")
-
-
-def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
-    """Canonical sorted edges: leaf cliques (when ``cliques``) generated per vertex row, plus
-    ``other`` edges (rules 2-4) scattered to their smaller endpoint. ``leaves`` are the boxes
-    whose ranges ``vs:ve`` of ``order`` hold the vertices.
-    Rows are filled in parallel, each by one thread (each leaf's id sort by one thread), so
-    the result does not depend on the thread count."""
-    from ..kernels import edges as KE
-
-    other = np.ascontiguousarray(other, dtype=np.int64)
-    other_kinds = np.ascontiguousarray(other_kinds, dtype=np.int8)
-    n_rows = max(n, 1)
-    ext_count = np.zeros(n_rows, np.int64)
-    if len(other):
-        KE.count_first(other, ext_count)
-    ext_ptr = csr.offsets(ext_count[:n])
-    ext_second = np.empty(max(len(other), 1), np.int64)
-    ext_kind = np.empty(max(len(other), 1), np.int8)
-    if len(other):
-        KE.scatter_by_first(other, other_kinds, ext_ptr[:-1].copy(), ext_second, ext_kind)
-    if n == 0:
-        return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
-    ids_sorted = np.empty(max(len(order), 1), np.int64)
-    rows = np.empty((n, 4), np.int32)  # per vertex: row length, mates' start and end, 0
-    leaves = np.ascontiguousarray(leaves, dtype=np.int32)
-    if len(leaves):
-        K.leaf_rows(leaves, vs, ve, order, ext_ptr, int(cliques), ids_sorted, rows)
-    out_ptr = csr.offsets(rows[:, 0])
-    m = int(out_ptr[-1])
-    edges = np.empty((max(m, 1), 2), np.int64)
-    kinds = np.empty(max(m, 1), np.int8)
-    K.merge_rows(rows, ids_sorted, ext_ptr, ext_second, ext_kind, out_ptr, edges, kinds)
-    return edges[:m], kinds[:m]
-
-
 def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
                      isolated: np.ndarray, leaves: np.ndarray | None = None):
     """Number of components of the FMN before bridging, and a component label per vertex:
@@ -672,155 +596,3 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
     box_label = (np.cumsum(is_root) - 1)[root]
     held = np.bincount(box_label[leaves[counts > 0]], minlength=1) > 0
     return int(held.sum()), box_label[leaf_of]
-
-
-#: The component-pair route of :func:`bridge_edges` runs for at most this many components
-#: (its lazy heap holds a bound for every pair) and at least this many points.
-PAIRS_MAX_COMPONENTS = 256
-PAIRS_MIN_POINTS = 20_000
-
-
-def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") -> np.ndarray:
-    """Shortest edges joining the components (``label`` per point) into one (Kruskal).
-
-    ``points`` are best given in a working frame (lengths are compared as computed). Edges
-    are ordered by (hypot length, lower id, higher id), a strict total order, so the result is
-    the unique minimum spanning tree of the components under it. Two routes give it:
-
-    * ``"delaunay"``: Kruskal over the Delaunay edges between different components (the
-      shortest edge across any cut of the point set is a Gabriel, hence Delaunay, edge);
-    * ``"pairs"``: a lazy Kruskal over pairs of components, needing no global triangulation:
-      every pair enters a heap keyed by the distance of the components' bounding boxes (a
-      lower bound); a popped bound whose components are still apart is replaced by the pair's
-      exact shortest edge (k-d tree queries from the points of the smaller component that lie
-      near the other's box), a popped exact edge joins its components if they are apart.
-
-    ``"auto"`` takes ``"pairs"`` for few components on many points, else ``"delaunay"``.
-    """
-    check_choice(method, ("auto", "delaunay", "pairs"), "method")
-    n = len(points)
-    label = np.asarray(label, np.int64)
-    if n:  # labels renumbered 0..n_comp-1 in their order (np.unique's inverse, without a sort)
-        present = np.bincount(label - label.min()) > 0
-        label = (np.cumsum(present) - 1)[label - label.min()]
-    n_comp = int(label.max()) + 1 if n else 0
-    if n_comp <= 1 or n < 2:
-        return np.zeros((0, 2), np.int64)
-    if method == "auto":
-        method = ("pairs" if n_comp <= PAIRS_MAX_COMPONENTS and n >= PAIRS_MIN_POINTS
-                  else "delaunay")
-    if method == "pairs":
-        return _bridge_pairs(points, label, n_comp)
-    from .proximity import delaunay
-
-    cand = delaunay(points).edges
-    cand = cand[label[cand[:, 0]] != label[cand[:, 1]]]
-    length = _lengths(points, cand)
-    cand = cand[np.lexsort((cand[:, 1], cand[:, 0], length))]
-    find, union = _union_find(n_comp)
-    chosen = []
-    for u, v in cand.tolist():
-        if union(label[u], label[v]):
-            chosen.append((u, v))
-            if len(chosen) == n_comp - 1:
-                break
-    return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)
-
-
-def _lengths(points, pairs):
-    d = points[pairs[:, 0]] - points[pairs[:, 1]]
-    return np.hypot(d[:, 0], d[:, 1])
-
-
-def _union_find(n):
-    """``find`` and ``union`` (True when it joined two sets) over ``n`` elements."""
-    parent = np.arange(n)
-
-    def find(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    def union(a, b):
-        ra, rb = find(a), find(b)
-        if ra == rb:
-            return False
-        parent[ra] = rb
-        return True
-
-    return find, union
-
-
-def _box_gap(p, lo, hi):
-    """Distance of points ``p`` (M, 2) to the box [lo, hi]."""
-    g = np.maximum(np.maximum(lo - p, p - hi), 0.0)
-    return np.hypot(g[..., 0], g[..., 1])
-
-
-def _bridge_pairs(points: np.ndarray, label: np.ndarray, n_comp: int) -> np.ndarray:
-    """The ``"pairs"`` route of :func:`bridge_edges`."""
-    import heapq
-
-    from scipy.spatial import cKDTree
-
-    # int16 keys: numpy's stable sort is then a radix sort
-    order = np.argsort(label.astype(np.int16 if n_comp < 2**15 else np.int64), kind="stable")
-    starts = np.concatenate([[0], np.cumsum(np.bincount(label, minlength=n_comp))[:-1]])
-    members = np.split(order, starts[1:])
-    grouped = _take_rows(points, order)
-    lo = np.minimum.reduceat(grouped, starts, axis=0)
-    hi = np.maximum.reduceat(grouped, starts, axis=0)
-
-    # Relative slack that covers the rounding of hypot, of the box gaps and of the k-d tree's
-    # own distances: bounds are lowered by it, search radii raised.
-    slack = 1e-9
-
-    def part(c):
-        return grouped[starts[c]:starts[c] + len(members[c])]
-
-    def exact(c, d):
-        """The shortest edge (length, lower id, higher id) between components c and d.
-
-        Only points whose gap to the other component's box is within ``reach`` (the distance
-        of one pair, an upper bound) can be on it: the k-d tree holds only those of the larger
-        component, the queries come only from those of the smaller."""
-        q, t = (c, d) if len(members[c]) <= len(members[d]) else (d, c)
-        pq, pt = part(q), part(t)
-        gap_q = _box_gap(pq, lo[t], hi[t])
-        a = pq[np.argmin(gap_q)]
-        d0 = float(np.sqrt(np.min((pt[:, 0] - a[0]) ** 2 + (pt[:, 1] - a[1]) ** 2)))
-        reach = d0 * (1 + slack) + 1e-300
-        near_q = np.flatnonzero(gap_q <= reach)
-        near_t = np.flatnonzero(_box_gap(pt, lo[q], hi[q]) <= reach * (1 + slack))
-        tree = cKDTree(pt[near_t], balanced_tree=False, compact_nodes=False)
-        dist, _ = tree.query(pq[near_q], distance_upper_bound=reach * (1 + 2 * slack))
-        best = dist.min()
-        near = near_q[dist <= best * (1 + slack)]
-        hits = tree.query_ball_point(pq[near], best * (1 + 4 * slack) + 1e-300)
-        u = np.repeat(members[q][near], [len(h) for h in hits])
-        v = members[t][near_t[np.concatenate([np.asarray(h, np.int64) for h in hits])]]
-        e = np.stack([np.minimum(u, v), np.maximum(u, v)], axis=1)
-        length = _lengths(points, e)
-        i = np.lexsort((e[:, 1], e[:, 0], length))[0]
-        return float(length[i]), int(e[i, 0]), int(e[i, 1])
-
-    ci, di = np.triu_indices(n_comp, 1)
-    glo = np.maximum(lo[di] - hi[ci], lo[ci] - hi[di])
-    bound = np.hypot(*np.maximum(glo, 0.0).T) * (1 - slack)
-    # (length, exact?, lower id, higher id, c, d): at equal lengths bounds pop first.
-    heap = [(b, 0, 0, 0, c, d) for b, c, d in zip(bound.tolist(), ci.tolist(), di.tolist())]
-    heapq.heapify(heap)
-    find, union = _union_find(n_comp)
-    chosen = []
-    while heap and len(chosen) < n_comp - 1:
-        length, is_exact, u, v, c, d = heapq.heappop(heap)
-        if find(c) == find(d):
-            continue
-        if is_exact:
-            union(c, d)
-            chosen.append((u, v))
-        else:
-            length, u, v = exact(c, d)
-            heapq.heappush(heap, (length, 1, u, v, c, d))
-    return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)

@@ -179,6 +179,7 @@ def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray)
     """The stable FMN ``graph`` of the agents ``old_ids`` as the previous graph of the agents
     ``new_ids`` at positions ``x`` (module docstring): ``(graph, same agents?)``."""
     from ..core.graph import Graph
+    from ..graphs.fmn_follow import clique_state
     from ..graphs.fmn_rules import membership_of
 
     if len(old_ids) == len(new_ids) and np.array_equal(old_ids, new_ids):
@@ -193,13 +194,18 @@ def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray)
     kinds = np.asarray(graph.kinds)[keep] if graph.kinds is not None else None
     membership = np.full(len(new_ids), -1, np.int64)
     membership[new_of_old[stays]] = membership_of(graph)[stays]
+    # following cliques: a leaving agent drops out of its clique, an entering one is free
+    old_clique, clique_box, _ = clique_state(graph)
+    clique_of = np.full(len(new_ids), -1, np.int64)
+    clique_of[new_of_old[stays]] = old_clique[stays]
     # the previous tree with the present agents' previous positions (new agents: where they
     # are now), so the tracked root moves by the mean displacement of those who stayed
     tree = graph.meta["tree"]
     prev_x = x.copy()
     prev_x[new_of_old[stays]] = np.asarray(tree.vertices)[stays]
     tree = dataclasses.replace(tree, vertices=prev_x)
-    meta = {"membership": membership, "tree": tree}
+    meta = {"membership": membership, "tree": tree, "clique_of": clique_of,
+            "clique_box": clique_box}
     return Graph(x, edges, kinds, graph.name, meta), False
 
 

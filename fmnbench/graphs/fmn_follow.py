@@ -1,0 +1,210 @@
+"""The stable FMN whose cliques follow their members (``fmn(previous=, hysteresis=h)``, the
+default ``cliques="follow"``; the older rule, cliques on the leaf grid, is
+:func:`fmnbench.graphs.fmn_rules.stable_fmn_edges`).
+
+Why: on the grid, a clique is a leaf box that moves only with the swarm's mean displacement, so
+where robots move relative to the mean (converging to goals, rotating) they run through their
+boxes and change clique every few steps, whatever the margin. Here a clique carries its own
+square box (centre, side; world coordinates), which moves with its members:
+
+1. *carried cliques*: each previous clique's box moves by the mean displacement of its
+   members; a member stays while it lies in the moved box grown by ``h`` times its side on every
+   side (closed). A clique keeping at least two members is carried (its box and its order);
+   the others' vertices are free;
+2. *fresh cliques*: the free vertices of each leaf of the new tree form one clique, the leaf's
+   box. Cliques are full (labelled ``clique``); carried ones first, in their previous order,
+   then fresh ones in leaf order;
+3. ``adjacent``: two cliques are adjacent when their closed boxes touch, or when their boxes
+   grown by ``h`` times their sides touch and a previous ``adjacent`` edge joins their members;
+   each adjacent pair gets one edge: the shortest previous ``adjacent`` edge joining them if its
+   length is within ``(1 + h)`` of the cliques' closest pair (ties: squared length, lower id,
+   higher id), else that closest pair;
+4. ``isolated``: a vertex alone in its clique with no adjacent edge gets one to its nearest
+   other vertex; 5. ``bridge`` (``connect="bridge"``): Kruskal over the components, as the plain
+   FMN, so the result is connected.
+
+A previous FMN without clique boxes (a plain one) gives its leaves as the previous cliques,
+so with unmoved points and tree the result is the plain FMN's. The graph's meta holds
+``clique_of`` (clique number per vertex) and ``clique_box`` ((C, 3): centre x, y, side) for the
+next step.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..core import runtime
+from ..core.graph import Graph, Kind
+from ..tree.build import QuadTree
+
+
+def clique_state(graph: Graph):
+    """``(clique_of, clique_box, previous positions)`` of an FMN: its carried state when it is
+    a following stable FMN, else its leaves (a plain or grid-stable FMN)."""
+    tree = graph.meta.get("tree") if isinstance(graph.meta, dict) else None
+    if not isinstance(tree, QuadTree):
+        raise ValueError("previous must be an FMN (its meta holds the tree)")
+    prev_x = np.asarray(tree.vertices, np.float64)
+    if len(prev_x) != graph.n_nodes:
+        prev_x = np.asarray(graph.vertices, np.float64)
+    if "clique_of" in graph.meta:
+        return (np.asarray(graph.meta["clique_of"], np.int64),
+                np.asarray(graph.meta["clique_box"], np.float64).reshape(-1, 3), prev_x)
+    return (*leaf_cliques(tree, np.arange(graph.n_nodes)), prev_x)
+
+
+def leaf_cliques(tree: QuadTree, free: np.ndarray):
+    """The vertices ``free`` grouped by their leaf: (clique per vertex, -1 for the others;
+    (C, 3) boxes in leaf order)."""
+    n = len(tree.vertices)
+    leaf = tree.leaf_of_vertex()[free]
+    used, number = np.unique(leaf, return_inverse=True)
+    clique_of = np.full(n, -1, np.int64)
+    clique_of[free] = number
+    side = tree.root_side / 2.0 ** tree.level[used].astype(np.float64)
+    lo = np.asarray(tree.root_center, np.float64) - tree.root_side / 2
+    cx = lo[0] + (tree.ix[used] + 0.5) * side
+    cy = lo[1] + (tree.iy[used] + 0.5) * side
+    return clique_of, np.stack([cx, cy, side], axis=1).reshape(-1, 3)
+
+
+def carried_cliques(x, clique_of, box, prev_x, h):
+    """Rule 1: (clique per vertex, -1 for free ones; boxes of the carried cliques)."""
+    n = len(x)
+    n_old = len(box)
+    had = clique_of >= 0
+    c = clique_of[had]
+    count = np.bincount(c, minlength=n_old).astype(np.float64)
+    d = x[had] - prev_x[had]
+    mean = np.stack([np.bincount(c, d[:, 0], n_old), np.bincount(c, d[:, 1], n_old)], axis=1)
+    centre = box[:, :2] + mean / np.maximum(count, 1)[:, None]
+    half = box[c, 2] * (0.5 + h)
+    inside = np.zeros(n, bool)
+    inside[had] = (np.abs(x[had] - centre[c]) <= half[:, None]).all(axis=1)
+    kept = np.bincount(clique_of[inside], minlength=n_old)
+    live = kept >= 2
+    number = np.cumsum(live) - 1
+    out = np.full(n, -1, np.int64)
+    stays = inside.copy()
+    stays[inside] = live[clique_of[inside]]
+    out[stays] = number[clique_of[stays]]
+    moved = np.concatenate([centre, box[:, 2:]], axis=1)[live]
+    return out, moved
+
+
+def touching(box_a, box_b, grow=0.0):
+    """Whether squares (centre x, y, side) touch once grown by ``grow`` times their sides on
+    every side (closed)."""
+    reach = (box_a[:, 2] + box_b[:, 2]) * (0.5 + grow)
+    return (np.abs(box_a[:, :2] - box_b[:, :2]) <= reach[:, None]).all(axis=1)
+
+
+def candidate_pairs(box, h):
+    """(P, 2) pairs a < b of squares that may touch once grown by ``h`` (a superset of the
+    touching pairs): squares are binned by the octave of their side, and each pair of bins is
+    searched with the reach of its largest sides (k-d trees, Chebyshev distance), so a few
+    large squares do not widen the search among the small ones."""
+    from scipy.spatial import cKDTree
+
+    if len(box) < 2:
+        return np.zeros((0, 2), np.int64)
+    octave = np.floor(np.log2(box[:, 2])).astype(np.int64)
+    bins = [np.flatnonzero(octave == o) for o in np.unique(octave)]
+    trees = [cKDTree(box[b, :2]) for b in bins]
+    top = [float(box[b, 2].max()) for b in bins]
+    out = []
+    for i, bi in enumerate(bins):
+        for j in range(i, len(bins)):
+            reach = (top[i] + top[j]) * (0.5 + h) * (1 + 1e-12)
+            if i == j:
+                p = trees[i].query_pairs(reach, p=np.inf, output_type="ndarray")
+                out.append(bi[p.reshape(-1, 2)])
+                continue
+            hits = trees[i].query_ball_tree(trees[j], reach, p=np.inf)
+            lens = np.fromiter((len(x) for x in hits), np.int64, len(hits))
+            if lens.sum():
+                other = np.fromiter((v for x in hits for v in x), np.int64, int(lens.sum()))
+                out.append(np.stack([np.repeat(bi, lens), bins[j][other]], axis=1))
+    pairs = np.concatenate(out).astype(np.int64) if out else np.zeros((0, 2), np.int64)
+    return np.sort(pairs, axis=1)
+
+
+def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge"):
+    """Edges, kinds and info of the following stable FMN (module notes) of ``tree``'s
+    vertices given the FMN ``previous`` of the same robots one step earlier."""
+    from ..kernels import fmn as K
+    from .fmn_parts import (
+        MAX_EDGES,
+        _check_found,
+        bridged_edges,
+        group_components,
+        keep_previous_adjacent,
+        nearest_others,
+    )
+
+    runtime.ensure_init()
+    t0 = time.perf_counter()
+    x = np.asarray(tree.vertices, np.float64)
+    work = np.ascontiguousarray(tree.work_vertices, np.float64)
+    n = len(x)
+    old_of, old_box, prev_x = clique_state(previous)
+    if len(old_of) != n:
+        raise ValueError(f"previous has {len(old_of)} vertices; points have {n}")
+    group, box = carried_cliques(x, old_of, old_box, prev_x, h)
+    fresh_of, fresh_box = leaf_cliques(tree, np.flatnonzero(group < 0))
+    n_carried = len(box)
+    group = np.where(group < 0, fresh_of + n_carried, group)
+    box = np.concatenate([box, fresh_box])
+    g = len(box)
+    order = np.argsort(group, kind="stable").astype(np.int64)
+    count = np.bincount(group, minlength=g)
+    gend = np.cumsum(count).astype(np.int32)
+    gstart = (gend - count).astype(np.int32)
+    total = int((count * (count - 1) // 2).sum())
+    if total > MAX_EDGES:
+        raise ValueError(f"the cliques would have {total} edges; the input has too many "
+                         "coincident points (or a leaf_size far too large) for an FMN")
+    sorted_pts = np.ascontiguousarray(work[order])
+    t1 = time.perf_counter()
+
+    # 3. adjacent cliques: touching boxes, or grown boxes touching and joined before
+    old = np.asarray(previous.edges, np.int64)[np.asarray(previous.kinds) == Kind.ADJACENT]
+    a, b = group[old[:, 0]], group[old[:, 1]]
+    joined = np.unique((np.minimum(a, b) * g + np.maximum(a, b))[a != b])  # pair keys
+    pairs = candidate_pairs(box, h)
+    if len(pairs):
+        near = touching(box[pairs[:, 0]], box[pairs[:, 1]])
+        if len(joined):
+            key = pairs[:, 0] * g + pairs[:, 1]
+            at = np.minimum(np.searchsorted(joined, key), len(joined) - 1)
+            near |= (joined[at] == key) & touching(box[pairs[:, 0]], box[pairs[:, 1]], h)
+        pairs = pairs[near]
+        pairs = pairs[np.argsort(pairs[:, 0] * g + pairs[:, 1])]
+    adjacent = np.zeros((len(pairs), 2), np.int64)
+    if len(pairs):
+        K.closest_pairs(np.ascontiguousarray(pairs, np.int32), gstart, gend, sorted_pts, order,
+                        adjacent)
+        _check_found(adjacent, "closest pair")
+        keep_previous_adjacent(adjacent, pairs, g, group, previous, work, h)
+    t2 = time.perf_counter()
+
+    # 4. vertices alone in their clique without an adjacent edge
+    linked = np.zeros(g, bool)
+    linked[pairs.ravel()] = True
+    lonely = order[gstart[(count == 1) & ~linked]] if n > 1 else np.zeros(0, np.int64)
+    isolated = nearest_others(K, tree, lonely)
+    t3 = time.perf_counter()
+
+    # 5. bridges over the components of 1-4 (cliques stand for their vertices)
+    n_comp, label = group_components(g, group, pairs, isolated)
+    info = {"components_paper": n_comp, "n_bridge_edges": 0, "hysteresis": h,
+            "clique_of": group, "clique_box": box, "n_carried_cliques": n_carried,
+            "n_carried_members": int(count[:n_carried].sum())}
+    edges, kinds, t4 = bridged_edges(K, work, np.arange(g, dtype=np.int32), gstart, gend, order,
+                                     adjacent, isolated, label, connect, info)
+    t5 = time.perf_counter()
+    info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
+                           assemble=t5 - t4)
+    return edges, kinds, info

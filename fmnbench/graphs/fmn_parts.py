@@ -1,0 +1,297 @@
+"""Parts shared by the FMN rules (:mod:`fmnbench.graphs.fmn_rules`) and the stable FMN with
+following cliques (:mod:`fmnbench.graphs.fmn_follow`): the edge assembly, rule 3's nearest
+vertices, components over cliques and rule 4's bridges (Kruskal over components)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..core import csr
+from ..core.graph import Kind, canonical_edges
+from ..core.validate import check_choice
+from ..tree.build import QuadTree
+
+#: Guard against cliques of huge numbers of coincident points (depth-capped leaves).
+MAX_EDGES = 200_000_000
+
+def nearest_others(K, tree: QuadTree, ids: np.ndarray) -> np.ndarray:
+    """Canonical edges from each vertex of ``ids`` to its nearest other vertex (rule 3; ties
+    to the lowest id), by the tree's nearest-vertex kernel."""
+    ids = np.asarray(ids, np.int64)
+    if len(ids) == 0:
+        return np.zeros((0, 2), np.int64)
+    order = tree.vertex_order
+    pos = np.empty(len(order), np.int32)
+    pos[order] = np.arange(len(order), dtype=np.int32)
+    nearest = np.zeros(len(ids), np.int64)
+    K.nearest_vertex(np.ascontiguousarray(pos[ids]),
+                     np.ascontiguousarray(tree.work_vertices[order]), order,
+                     np.ascontiguousarray(tree.work_center),
+                     np.ascontiguousarray(tree.work_side), tree.vertex_start,
+                     tree.vertex_end, tree.is_leaf.astype(np.int32), tree.skip, nearest)
+    _check_found(nearest, "nearest vertex")
+    return canonical_edges(np.stack([ids, nearest], axis=1))[0]
+
+
+def group_components(n_groups: int, group_of, pairs, isolated):
+    """Components of rules 1-3 of a stable FMN on the graph of its cliques (``group_of``: the
+    clique per vertex, cliques numbered below ``n_groups``), and a component label per
+    vertex."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if len(group_of) == 0:
+        return 0, np.zeros(0, np.int64)
+    e = np.asarray(pairs, np.int64).reshape(-1, 2)
+    if len(isolated):
+        e = np.concatenate([e, np.asarray(group_of)[isolated].astype(np.int64)])
+    b = n_groups
+    m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
+    _, box_label = connected_components(m, directed=False)
+    held = np.unique(box_label[np.asarray(group_of)])
+    return int(held.size), box_label[group_of]
+
+def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """``a[order]`` for an (n, 2) float64 array, C-contiguous (rows moved as 16-byte items)."""
+    return (np.ascontiguousarray(a, np.float64).view(np.complex128).reshape(-1).take(order)
+            .view(np.float64).reshape(-1, 2))
+
+
+def _check_found(ids: np.ndarray, what: str) -> None:
+    """The kernels always find a candidate; an index -1 would be written out of bounds."""
+    if ids.size and int(ids.min()) < 0:
+        raise RuntimeError(f"FMN {what} search found no candidate (internal error)")
+
+
+def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
+    """Canonical sorted edges: leaf cliques (when ``cliques``) generated per vertex row, plus
+    ``other`` edges (rules 2-4) scattered to their smaller endpoint. ``leaves`` are the boxes
+    whose ranges ``vs:ve`` of ``order`` hold the vertices.
+    Rows are filled in parallel, each by one thread (each leaf's id sort by one thread), so
+    the result does not depend on the thread count."""
+    from ..kernels import edges as KE
+
+    other = np.ascontiguousarray(other, dtype=np.int64)
+    other_kinds = np.ascontiguousarray(other_kinds, dtype=np.int8)
+    n_rows = max(n, 1)
+    ext_count = np.zeros(n_rows, np.int64)
+    if len(other):
+        KE.count_first(other, ext_count)
+    ext_ptr = csr.offsets(ext_count[:n])
+    ext_second = np.empty(max(len(other), 1), np.int64)
+    ext_kind = np.empty(max(len(other), 1), np.int8)
+    if len(other):
+        KE.scatter_by_first(other, other_kinds, ext_ptr[:-1].copy(), ext_second, ext_kind)
+    if n == 0:
+        return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
+    ids_sorted = np.empty(max(len(order), 1), np.int64)
+    rows = np.empty((n, 4), np.int32)  # per vertex: row length, mates' start and end, 0
+    leaves = np.ascontiguousarray(leaves, dtype=np.int32)
+    if len(leaves):
+        K.leaf_rows(leaves, vs, ve, order, ext_ptr, int(cliques), ids_sorted, rows)
+    out_ptr = csr.offsets(rows[:, 0])
+    m = int(out_ptr[-1])
+    edges = np.empty((max(m, 1), 2), np.int64)
+    kinds = np.empty(max(m, 1), np.int8)
+    K.merge_rows(rows, ids_sorted, ext_ptr, ext_second, ext_kind, out_ptr, edges, kinds)
+    return edges[:m], kinds[:m]
+
+#: The component-pair route of :func:`bridge_edges` runs for at most this many components
+#: (its lazy heap holds a bound for every pair) and at least this many points.
+PAIRS_MAX_COMPONENTS = 256
+PAIRS_MIN_POINTS = 20_000
+
+
+def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") -> np.ndarray:
+    """Shortest edges joining the components (``label`` per point) into one (Kruskal).
+
+    ``points`` are best given in a working frame (lengths are compared as computed). Edges
+    are ordered by (hypot length, lower id, higher id), a strict total order, so the result is
+    the unique minimum spanning tree of the components under it. Two routes give it:
+
+    * ``"delaunay"``: Kruskal over the Delaunay edges between different components (the
+      shortest edge across any cut of the point set is a Gabriel, hence Delaunay, edge);
+    * ``"pairs"``: a lazy Kruskal over pairs of components, needing no global triangulation:
+      every pair enters a heap keyed by the distance of the components' bounding boxes (a
+      lower bound); a popped bound whose components are still apart is replaced by the pair's
+      exact shortest edge (k-d tree queries from the points of the smaller component that lie
+      near the other's box), a popped exact edge joins its components if they are apart.
+
+    ``"auto"`` takes ``"pairs"`` for few components on many points, else ``"delaunay"``.
+    """
+    check_choice(method, ("auto", "delaunay", "pairs"), "method")
+    n = len(points)
+    label = np.asarray(label, np.int64)
+    if n:  # labels renumbered 0..n_comp-1 in their order (np.unique's inverse, without a sort)
+        present = np.bincount(label - label.min()) > 0
+        label = (np.cumsum(present) - 1)[label - label.min()]
+    n_comp = int(label.max()) + 1 if n else 0
+    if n_comp <= 1 or n < 2:
+        return np.zeros((0, 2), np.int64)
+    if method == "auto":
+        method = ("pairs" if n_comp <= PAIRS_MAX_COMPONENTS and n >= PAIRS_MIN_POINTS
+                  else "delaunay")
+    if method == "pairs":
+        return _bridge_pairs(points, label, n_comp)
+    from .proximity import delaunay
+
+    cand = delaunay(points).edges
+    cand = cand[label[cand[:, 0]] != label[cand[:, 1]]]
+    length = _lengths(points, cand)
+    cand = cand[np.lexsort((cand[:, 1], cand[:, 0], length))]
+    find, union = _union_find(n_comp)
+    chosen = []
+    for u, v in cand.tolist():
+        if union(label[u], label[v]):
+            chosen.append((u, v))
+            if len(chosen) == n_comp - 1:
+                break
+    return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)
+
+
+def _lengths(points, pairs):
+    d = points[pairs[:, 0]] - points[pairs[:, 1]]
+    return np.hypot(d[:, 0], d[:, 1])
+
+
+def _union_find(n):
+    """``find`` and ``union`` (True when it joined two sets) over ``n`` elements."""
+    parent = np.arange(n)
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    def union(a, b):
+        ra, rb = find(a), find(b)
+        if ra == rb:
+            return False
+        parent[ra] = rb
+        return True
+
+    return find, union
+
+
+def _box_gap(p, lo, hi):
+    """Distance of points ``p`` (M, 2) to the box [lo, hi]."""
+    g = np.maximum(np.maximum(lo - p, p - hi), 0.0)
+    return np.hypot(g[..., 0], g[..., 1])
+
+
+def _bridge_pairs(points: np.ndarray, label: np.ndarray, n_comp: int) -> np.ndarray:
+    """The ``"pairs"`` route of :func:`bridge_edges`."""
+    import heapq
+
+    from scipy.spatial import cKDTree
+
+    # int16 keys: numpy's stable sort is then a radix sort
+    order = np.argsort(label.astype(np.int16 if n_comp < 2**15 else np.int64), kind="stable")
+    starts = np.concatenate([[0], np.cumsum(np.bincount(label, minlength=n_comp))[:-1]])
+    members = np.split(order, starts[1:])
+    grouped = _take_rows(points, order)
+    lo = np.minimum.reduceat(grouped, starts, axis=0)
+    hi = np.maximum.reduceat(grouped, starts, axis=0)
+
+    # Relative slack that covers the rounding of hypot, of the box gaps and of the k-d tree's
+    # own distances: bounds are lowered by it, search radii raised.
+    slack = 1e-9
+
+    def part(c):
+        return grouped[starts[c]:starts[c] + len(members[c])]
+
+    def exact(c, d):
+        """The shortest edge (length, lower id, higher id) between components c and d.
+
+        Only points whose gap to the other component's box is within ``reach`` (the distance
+        of one pair, an upper bound) can be on it: the k-d tree holds only those of the larger
+        component, the queries come only from those of the smaller."""
+        q, t = (c, d) if len(members[c]) <= len(members[d]) else (d, c)
+        pq, pt = part(q), part(t)
+        gap_q = _box_gap(pq, lo[t], hi[t])
+        a = pq[np.argmin(gap_q)]
+        d0 = float(np.sqrt(np.min((pt[:, 0] - a[0]) ** 2 + (pt[:, 1] - a[1]) ** 2)))
+        reach = d0 * (1 + slack) + 1e-300
+        near_q = np.flatnonzero(gap_q <= reach)
+        near_t = np.flatnonzero(_box_gap(pt, lo[q], hi[q]) <= reach * (1 + slack))
+        tree = cKDTree(pt[near_t], balanced_tree=False, compact_nodes=False)
+        dist, _ = tree.query(pq[near_q], distance_upper_bound=reach * (1 + 2 * slack))
+        best = dist.min()
+        near = near_q[dist <= best * (1 + slack)]
+        hits = tree.query_ball_point(pq[near], best * (1 + 4 * slack) + 1e-300)
+        u = np.repeat(members[q][near], [len(h) for h in hits])
+        v = members[t][near_t[np.concatenate([np.asarray(h, np.int64) for h in hits])]]
+        e = np.stack([np.minimum(u, v), np.maximum(u, v)], axis=1)
+        length = _lengths(points, e)
+        i = np.lexsort((e[:, 1], e[:, 0], length))[0]
+        return float(length[i]), int(e[i, 0]), int(e[i, 1])
+
+    ci, di = np.triu_indices(n_comp, 1)
+    glo = np.maximum(lo[di] - hi[ci], lo[ci] - hi[di])
+    bound = np.hypot(*np.maximum(glo, 0.0).T) * (1 - slack)
+    # (length, exact?, lower id, higher id, c, d): at equal lengths bounds pop first.
+    heap = [(b, 0, 0, 0, c, d) for b, c, d in zip(bound.tolist(), ci.tolist(), di.tolist())]
+    heapq.heapify(heap)
+    find, union = _union_find(n_comp)
+    chosen = []
+    while heap and len(chosen) < n_comp - 1:
+        length, is_exact, u, v, c, d = heapq.heappop(heap)
+        if find(c) == find(d):
+            continue
+        if is_exact:
+            union(c, d)
+            chosen.append((u, v))
+        else:
+            length, u, v = exact(c, d)
+            heapq.heappush(heap, (length, 1, u, v, c, d))
+    return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)
+
+
+def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, h) -> None:
+    """Sticky adjacency, in place: the closest pair ``adjacent[i]`` of the cliques ``pairs[i]``
+    (a < b) is replaced by the shortest previous ``adjacent`` edge of ``previous`` joining the
+    same two cliques (``group_of``: the clique per vertex) whose length is within ``(1 + h)``
+    of it (ties: lower id, higher id)."""
+    old = np.asarray(previous.edges)[np.asarray(previous.kinds) == Kind.ADJACENT]
+    if not len(old) or not len(pairs):
+        return
+    a = np.asarray(group_of)[old[:, 0]].astype(np.int64)
+    b = np.asarray(group_of)[old[:, 1]].astype(np.int64)
+    lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
+    pk = pairs[:, 0].astype(np.int64) * n_groups + pairs[:, 1]
+    ok = np.argsort(pk)
+    ek = lo_b * n_groups + hi_b
+    j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
+    hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
+    old, slot = old[hit], ok[j[hit]]
+    length = _lengths(work, old)
+    keep = length <= (1 + h) * _lengths(work, adjacent[slot])
+    old, slot, length = old[keep], slot[keep], length[keep]
+    best = np.lexsort((old[:, 1], old[:, 0], length, slot))
+    first = np.ones(len(best), bool)
+    first[1:] = slot[best][1:] != slot[best][:-1]
+    adjacent[slot[best][first]] = old[best][first]
+
+
+def bridged_edges(K, work, groups, gstart, gend, order, adjacent, isolated, label, connect,
+                  info):
+    """A stable FMN's sorted edges and kinds: full cliques (``groups`` with ranges
+    ``gstart:gend`` of ``order``), ``adjacent`` and ``isolated`` edges, and, for
+    ``connect="bridge"``, the bridges over the components ``label`` (their count goes in
+    ``info``); also the time after the bridges."""
+    bridges = np.zeros((0, 2), np.int64)
+    if connect == "bridge" and info["components_paper"] > 1:
+        bridges = bridge_edges(work, label)
+        info["n_bridge_edges"] = len(bridges)
+    t4 = time.perf_counter()
+    # The rules give disjoint edge sets (adjacent edges join different cliques, an isolated one
+    # a vertex without other edges, bridges different components): no de-duplication needed.
+    other = np.concatenate([adjacent, isolated, bridges])
+    other_kinds = np.concatenate([np.full(len(adjacent), Kind.ADJACENT, np.int8),
+                                  np.full(len(isolated), Kind.ISOLATED, np.int8),
+                                  np.full(len(bridges), Kind.BRIDGE, np.int8)])
+    edges, kinds = _assemble(K, len(work), groups, gstart, gend, order, other, other_kinds)
+    return edges, kinds, t4
