@@ -288,7 +288,9 @@ def membership_of(graph: Graph) -> np.ndarray:
 
 def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge",
                      adjacency: str = "touching"):
-    """Edges, kinds and info of the stable FMN of ``tree``'s vertices given the FMN
+    """Edges, kinds and info of the stable FMN with grid cliques (``cliques="grid"``; the
+    default, following cliques, is :mod:`fmnbench.graphs.fmn_follow`) of ``tree``'s vertices
+    given the FMN
     ``previous`` of the same robots one step earlier, with hysteresis ``h > 0``. The rules
     are the plain FMN's with a vertex's leaf replaced by its *clique*, a leaf of ``tree``:
 
