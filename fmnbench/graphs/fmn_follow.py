@@ -122,11 +122,9 @@ def candidate_pairs(box, h):
                 p = trees[i].query_pairs(reach, p=np.inf, output_type="ndarray")
                 out.append(bi[p.reshape(-1, 2)])
                 continue
-            hits = trees[i].query_ball_tree(trees[j], reach, p=np.inf)
-            lens = np.fromiter((len(x) for x in hits), np.int64, len(hits))
-            if lens.sum():
-                other = np.fromiter((v for x in hits for v in x), np.int64, int(lens.sum()))
-                out.append(np.stack([np.repeat(bi, lens), bins[j][other]], axis=1))
+            hits = trees[i].sparse_distance_matrix(trees[j], reach, p=np.inf,
+                                                   output_type="ndarray")
+            out.append(np.stack([bi[hits["i"]], bins[j][hits["j"]]], axis=1))
     pairs = np.concatenate(out).astype(np.int64) if out else np.zeros((0, 2), np.int64)
     return np.sort(pairs, axis=1)
 
