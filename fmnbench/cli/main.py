@@ -58,6 +58,10 @@ def _register():
 
     cli.add_command(routing)
 
+    from .track import track  # issue 21: recorded trajectories
+
+    cli.add_command(track)
+
 
 _register()
 

@@ -17,8 +17,9 @@ import click
 @click.option("--baseline", type=click.Choice(["none", "gabriel"]), default=None,
               help="Also rebuild Delaunay+Gabriel each step (rebuild time, edge survival).")
 @click.option("--stable", "hysteresis", type=float, default=None, metavar="H",
-              help="Rebuild the stable FMN with hysteresis H (e.g. 0.25) instead of the "
-                   "paper's FMN each step (default from the config: 0, off).")
+              help="Rebuild the stable FMN with hysteresis H, from 0 to 1 (0.25 is the tuned "
+                   "value), instead of the paper's FMN each step (default from the config: "
+                   "0, off).")
 @click.option("--range", "radio_range", type=float, default=None, metavar="R",
               help="Radio range R: record UDG(R) connectivity, lambda_2, robots cut off and "
                    "RFMN(R) connectivity each recorded step (default from the config: 0, off).")

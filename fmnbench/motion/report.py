@@ -113,7 +113,7 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
                      efficiency_exact_max=cfg["efficiency_exact_max"],
                      efficiency_sources=cfg["efficiency_sources"],
                      efficiency_every=cfg["efficiency_every"], trajectory_dir=out,
-                     progress=progress,
+                     progress=progress, trajectory_dtype=cfg["trajectory_dtype"],
                      graph_steps=frames if cfg["robots"] <= ANIMATION_EDGES_MAX else (),
                      keep=keep)
     wall = time.perf_counter() - t0
