@@ -13,6 +13,8 @@ from .core.graph import KIND_NAMES, Graph, Kind
 from .core.runtime import configure
 from .graphs.fmn_rules import fmn
 from .graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
+from .graphs.topology_cones import cbtc, knn, theta, yao
+from .graphs.topology_spanning import beta_skeleton, emst, lmst, rng, xtc
 from .metrics.path_efficiency import (
     betweenness,
     degree_distribution,
@@ -59,4 +61,14 @@ __all__ = [
     "restrict",
     "rgg",
     "summary",
+    # topology control
+    "beta_skeleton",
+    "cbtc",
+    "emst",
+    "knn",
+    "lmst",
+    "rng",
+    "theta",
+    "xtc",
+    "yao",
 ]

@@ -1,0 +1,336 @@
+"""Shared machinery of the topology-control families (``topology_spanning``, ``topology_cones``).
+
+The link order
+--------------
+Every family ranks links by one total order: ``(|uv|², max id, min id)`` compared
+lexicographically, with ``|uv|²`` the f64 sum of squares in the working frame (exact under
+rescaling by powers of two). Seen from one node ``u`` the order is simply ``(|uv|², v)``: of two
+links at the same distance the one to the smaller id comes first. So ties (lattices,
+formations) have one answer.
+
+Neighbour lists
+---------------
+:class:`Lists` holds, for every node, its neighbours sorted by that order (CSR) and how far the
+row is known to be complete: every point ``w`` with ``|uw|² <= complete[u]`` is in ``u``'s row.
+Under a radio range ``r`` the rows are the unit-disk graph ``UDG(r)`` (complete in range); without
+one they are the ``K`` nearest points, and callers widen the rows that do not settle their
+question (:func:`widen`), down to every point.
+
+In range means ``|uv| <= r`` measured like :func:`fmnbench.rgg` (``hypot`` of the caller's
+coordinates), so ``UDG(r)`` is ``rgg(points, r)`` exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.validate import as_points, check_radius, frame_of
+from .proximity import (
+    _coplanar_edges,
+    _path_edges,
+    _triangulate,
+    _unique_gabriel_edges,
+    _work_unique,
+)
+
+_EMPTY = np.zeros((0, 2), dtype=np.int64)
+#: Relative slack on k-d tree radii and completeness bounds (the tree's rounding differs from ours).
+SLACK = 1e-9
+
+
+def points_and_radius(points, r):
+    """Checked caller points, their working coordinates and the radius (None = unlimited)."""
+    pts = as_points(points)
+    r = None if r is None else check_radius(r)
+    frame = frame_of(pts)
+    return pts, frame.to_work(pts), r, frame
+
+
+def sq_dist(work: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``|ab|²`` in the working frame (the first key of the link order)."""
+    d = work[a] - work[b]
+    return d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
+
+
+def in_range(pts: np.ndarray, a: np.ndarray, b: np.ndarray, r: float | None) -> np.ndarray:
+    """``|ab| <= r`` as :func:`fmnbench.rgg` measures it (all True when ``r`` is None)."""
+    if r is None:
+        return np.ones(np.shape(a), dtype=bool)
+    d = pts[a] - pts[b]
+    return np.hypot(d[..., 0], d[..., 1]) <= r
+
+
+def precedes(d2a, a1, a2, d2b, b1, b2) -> np.ndarray:
+    """Link ``a1a2`` strictly before link ``b1b2`` in the order ``(|.|², max id, min id)``."""
+    ha, la = np.maximum(a1, a2), np.minimum(a1, a2)
+    hb, lb = np.maximum(b1, b2), np.minimum(b1, b2)
+    return (d2a < d2b) | ((d2a == d2b) & ((ha < hb) | ((ha == hb) & (la < lb))))
+
+
+def order_ranks(work: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Rank 1..E of each edge under the link order (for scipy's MST: distinct, exact weights)."""
+    d2 = sq_dist(work, edges[:, 0], edges[:, 1])
+    hi, lo = edges.max(axis=1), edges.min(axis=1)
+    order = np.lexsort((lo, hi, d2))
+    rank = np.empty(len(edges), dtype=np.float64)
+    rank[order] = np.arange(1, len(edges) + 1, dtype=np.float64)
+    return rank
+
+
+# ---- neighbour lists ------------------------------------------------------------------------
+@dataclass
+class Lists:
+    """Per-node neighbours sorted by ``(|uv|², v)``: row ``u`` is ``nbr[indptr[u]:indptr[u+1]]``
+    with squared distances ``d2``; ``complete[u]``: every ``w`` with ``|uw|² <= complete[u]``
+    is in the row (``inf``: the row holds every candidate)."""
+
+    indptr: np.ndarray
+    nbr: np.ndarray
+    d2: np.ndarray
+    complete: np.ndarray
+
+    def rows(self) -> np.ndarray:
+        """The row (node) of each entry."""
+        return np.repeat(np.arange(len(self.indptr) - 1), np.diff(self.indptr))
+
+
+def _sorted(indptr, nbr, d2, complete) -> Lists:
+    """Grouped rows sorted in place by ``(d2, nbr)`` (Taichi, one row per thread)."""
+    if len(nbr):
+        from ..core import runtime
+        from ..kernels.topology import sort_rows
+
+        runtime.ensure_init()
+        sort_rows(indptr, nbr, d2)
+    return Lists(indptr, nbr, d2, complete)
+
+
+def _grouped(n, src, dst, d2, complete) -> Lists:
+    """Rows from arcs ``src -> dst`` (a counting sort by ``src``, then each row sorted)."""
+    import scipy.sparse as sp
+
+    counts = np.bincount(src, minlength=n)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(counts, out=indptr[1:])
+    if len(src):
+        order = sp.csr_matrix((np.arange(1, len(src) + 1, dtype=np.float64), (src, dst)),
+                              shape=(n, n)).data.astype(np.int64) - 1
+        dst, d2 = dst[order], d2[order]
+    return _sorted(indptr, np.ascontiguousarray(dst, dtype=np.int64),
+                   np.ascontiguousarray(d2, dtype=np.float64), complete)
+
+
+def udg_lists(pts: np.ndarray, work: np.ndarray, r: float, frame) -> Lists:
+    """Rows of the unit-disk graph ``UDG(r)`` (complete: ``complete`` is ``inf``)."""
+    from scipy.spatial import cKDTree
+
+    n = len(pts)
+    pairs = _EMPTY
+    if n >= 2:
+        rw = min(frame.length_to_work(r), 2.0 * max(frame.side, 1.0))
+        pairs = cKDTree(work).query_pairs(rw * (1 + SLACK) + 1e-300, output_type="ndarray")
+        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        pairs = pairs[in_range(pts, pairs[:, 0], pairs[:, 1], r)]
+    src = np.concatenate([pairs[:, 0], pairs[:, 1]])
+    dst = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    return _grouped(n, src, dst, sq_dist(work, src, dst), np.full(n, np.inf))
+
+
+def knn_lists(tree, work: np.ndarray, idx: np.ndarray, k: int) -> Lists:
+    """Rows (one per node of ``idx``, in that order) of the ``k`` nearest other points; ``k >=
+    n - 1`` gives every point (complete rows)."""
+    n = len(work)
+    idx = np.asarray(idx, dtype=np.int64)
+    m = len(idx)
+    if k >= n - 1 or m == 0:
+        src = np.repeat(idx, n)
+        dst = np.tile(np.arange(n, dtype=np.int64), m).reshape(m, n)
+        complete = np.full(m, np.inf)
+    else:
+        dist, dst = tree.query(work[idx], k=k + 1, workers=-1)
+        dst = dst.astype(np.int64)
+        src = np.repeat(idx, k + 1)
+        # every point nearer than the last one returned is in the row (slack for rounding)
+        complete = (dist[:, -1] * (1 - SLACK)) ** 2
+    width = dst.shape[1] if m else 0
+    dst = dst.ravel()
+    valid = src != dst
+    counts = valid.reshape(m, width).sum(axis=1) if m else np.zeros(0, dtype=np.int64)
+    indptr = np.zeros(m + 1, dtype=np.int64)
+    np.cumsum(counts, out=indptr[1:])
+    src, dst = src[valid], dst[valid]
+    return _sorted(indptr, dst, sq_dist(work, src, dst), complete)
+
+
+def nearest_lists(work: np.ndarray, k: int):
+    """``(tree, Lists)``: the ``k`` nearest points of every node (no radio range)."""
+    from scipy.spatial import cKDTree
+
+    n = len(work)
+    tree = cKDTree(work) if n else None
+    return tree, knn_lists(tree, work, np.arange(n), k)
+
+
+def settle(work: np.ndarray, k: int, solve, chunk: int = 20_000_000):
+    """Run ``solve(lists, idx) -> (settled mask over idx, result)`` on the ``k`` nearest points
+    of every node, then again with 4x wider rows on the nodes it left unsettled, down to rows
+    of every point (always settled); returns the list of results."""
+    from scipy.spatial import cKDTree
+
+    n = len(work)
+    tree = cKDTree(work) if n else None
+    idx = np.arange(n, dtype=np.int64)
+    out = []
+    while len(idx):
+        if k >= n - 1:  # every point: rows of n entries, a chunk at a time
+            step = max(1, chunk // max(n, 1))
+            for s in range(0, len(idx), step):
+                part = idx[s:s + step]
+                out.append(solve(knn_lists(tree, work, part, n), part)[1])
+            break
+        settled, res = solve(knn_lists(tree, work, idx, k), idx)
+        out.append(res)
+        idx = idx[~settled]
+        k *= 4
+    return out
+
+
+def ragged(start: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The positions ``start[i], ..., start[i] + count[i] - 1`` for every ``i``, concatenated."""
+    count = np.asarray(count, dtype=np.int64)
+    within = np.arange(count.sum(), dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
+    return within + np.repeat(np.asarray(start, dtype=np.int64), count)
+
+
+def row_prefix(lists: Lists, u: np.ndarray, v: np.ndarray, d2uv: np.ndarray, strict: bool):
+    """Per link ``uv``: the position in row ``u`` of the first entry not before ``uv`` (``strict``:
+    not strictly nearer than ``|uv|²``), found by a vectorised bisection. Entries
+    ``indptr[u] .. pos`` are then the ``w`` with ``uw`` before ``uv`` (or strictly nearer)."""
+    lo = lists.indptr[u].copy()
+    hi = lists.indptr[u + 1].copy()
+    while True:
+        open_ = lo < hi
+        if not open_.any():
+            return lo
+        mid = (lo + hi) // 2
+        mid_c = np.where(open_, mid, 0)
+        dm = lists.d2[mid_c] if len(lists.d2) else np.zeros(len(mid))
+        wm = lists.nbr[mid_c] if len(lists.nbr) else np.zeros(len(mid), dtype=np.int64)
+        before = dm < d2uv if strict else (dm < d2uv) | ((dm == d2uv) & (wm < v))
+        go_right = open_ & before
+        go_left = open_ & ~before
+        lo = np.where(go_right, mid + 1, lo)
+        hi = np.where(go_left, mid, hi)
+
+
+def witnesses(lists: Lists, tree, work, u, v, strict: bool):
+    """For links ``uv`` (arrays), every ``w`` whose link ``uw`` comes before ``uv`` (``strict``:
+    ``|uw| < |uv|``): ``(link index, w)`` arrays. Rows not complete out to ``|uv|`` are looked
+    up in the k-d tree instead."""
+    d2uv = sq_dist(work, u, v)
+    ok = d2uv <= lists.complete[u]
+    e_ok = np.flatnonzero(ok)
+    start = lists.indptr[u[e_ok]]
+    stop = row_prefix(lists, u[e_ok], v[e_ok], d2uv[e_ok], strict)
+    count = stop - start
+    link = np.repeat(e_ok, count)
+    pos = ragged(start, count)
+    w = lists.nbr[pos] if len(pos) else np.zeros(0, dtype=np.int64)
+    rest = np.flatnonzero(~ok)
+    if len(rest):
+        radius = np.sqrt(d2uv[rest]) * (1 + SLACK) + 1e-300
+        found = tree.query_ball_point(work[u[rest]], radius, workers=-1)
+        lens = np.array([len(f) for f in found], dtype=np.int64)
+        l2 = np.repeat(rest, lens)
+        w2 = np.fromiter((x for f in found for x in f), dtype=np.int64, count=int(lens.sum()))
+        d2w = sq_dist(work, u[l2], w2)
+        if strict:
+            keep = d2w < d2uv[l2]
+        else:
+            keep = precedes(d2w, u[l2], w2, d2uv[l2], u[l2], v[l2])
+        keep &= w2 != u[l2]
+        link = np.concatenate([link, l2[keep]])
+        w = np.concatenate([w, w2[keep]])
+    return link, w
+
+
+# ---- Delaunay candidates ---------------------------------------------------------------------
+def delaunay_pairs(upts: np.ndarray) -> np.ndarray:
+    """Each Delaunay edge of distinct working points once (from Qhull's neighbour table, no
+    sort); the degenerate cases (collinear, left-out near-coincident points) as in
+    :mod:`fmnbench.graphs.proximity`. Holds every Gabriel edge, hence every RNG, XTC and MST
+    link under the link order, whichever triangulation Qhull picked for cocircular points."""
+    tri = _triangulate(upts)
+    if tri is None:
+        return _path_edges(upts)
+    s = np.asarray(tri.simplices, dtype=np.int64)
+    nb = np.asarray(tri.neighbors, dtype=np.int64)
+    own = np.arange(len(s))
+    parts = []
+    for k in range(3):
+        once = (nb[:, k] < 0) | (nb[:, k] > own)
+        parts.append(np.stack([s[once, (k + 1) % 3], s[once, (k + 2) % 3]], axis=1))
+    e = np.concatenate(parts)
+    if len(tri.coplanar):
+        e = np.concatenate([e, _coplanar_edges(tri), _unique_gabriel_edges(upts)])
+        e = np.unique(np.sort(e, axis=1), axis=0)
+    return e
+
+
+def distinct_locations(pts: np.ndarray):
+    """``(upts, rep, inverse)``: distinct working locations (see ``proximity``)."""
+    return _work_unique(pts)
+
+
+# ---- cones -----------------------------------------------------------------------------------
+def cone_of(dx: np.ndarray, dy: np.ndarray, k: int) -> np.ndarray:
+    """Cone ``i`` of direction ``(dx, dy)``, cones ``[2πi/k, 2π(i+1)/k)`` from +x. Directions
+    along the axes and diagonals (lattice links) are placed exactly, not by rounded angles."""
+    t = np.arctan2(dy, dx)
+    t = np.where(t < 0, t + 2 * math.pi, t)
+    c = np.minimum(np.floor(t * (k / (2 * math.pi))).astype(np.int64), k - 1)
+    # exact multiples of π/4: octant m, cone floor(m k / 8) in integers
+    ax, ay = np.abs(dx), np.abs(dy)
+    special = (dy == 0) | (dx == 0) | (ax == ay)
+    if special.any():
+        m = np.select(
+            [(dy == 0) & (dx > 0), (dx == dy) & (dx > 0), (dx == 0) & (dy > 0),
+             (dx == -dy) & (dy > 0), (dy == 0) & (dx < 0), (dx == dy) & (dx < 0),
+             (dx == 0) & (dy < 0), (dx == -dy) & (dy < 0)],
+            np.arange(8), default=-1)
+        hit = m >= 0
+        c = np.where(hit, (np.maximum(m, 0) * k) // 8, c)
+    return c
+
+
+def cone_reach(work: np.ndarray, u: np.ndarray, cone: np.ndarray, k: int) -> np.ndarray:
+    """An upper bound on the distance from ``u`` to any point of the bounding box of ``work``
+    inside cone ``cone`` of ``u`` (the cone slightly widened): if the row of ``u`` is complete
+    beyond it, the cone's answer is in the row or the cone is empty."""
+    lo = work.min(axis=0)
+    hi = work.max(axis=0)
+    p = work[u]
+    reach = np.zeros(len(u))
+    width = 2 * math.pi / k
+    a0 = cone * width
+    pad = 1e-9
+    corners = [(lo[0], lo[1]), (hi[0], lo[1]), (lo[0], hi[1]), (hi[0], hi[1])]
+    for cx, cy in corners:
+        dx, dy = cx - p[:, 0], cy - p[:, 1]
+        t = np.arctan2(dy, dx)
+        t = np.where(t < 0, t + 2 * math.pi, t)
+        rel = np.mod(t - a0 + pad, 2 * math.pi)
+        inside = (rel <= width + 2 * pad) | ((dx == 0) & (dy == 0))
+        reach = np.where(inside, np.maximum(reach, np.hypot(dx, dy)), reach)
+    for a in (a0 - pad, a0 + width + pad):
+        cx, cy = np.cos(a), np.sin(a)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tx = np.where(cx > 0, (hi[0] - p[:, 0]) / cx, np.where(cx < 0, (lo[0] - p[:, 0]) / cx,
+                                                                   np.inf))
+            ty = np.where(cy > 0, (hi[1] - p[:, 1]) / cy, np.where(cy < 0, (lo[1] - p[:, 1]) / cy,
+                                                                   np.inf))
+        reach = np.maximum(reach, np.minimum(tx, ty))
+    return reach * (1 + 1e-6)

@@ -1,0 +1,169 @@
+"""Taichi kernels of the topology-control families: one node per thread, its neighbour row
+(sorted by the link order ``(|uv|², v)``) walked serially.
+
+* :func:`local_mst_keep` -- LMST: Prim's algorithm from ``u`` on ``UDG(r)`` induced on ``u`` and
+  its row; flags the row entries that are ``u``'s own MST links.
+* :func:`cbtc_count` -- CBTC: the shortest prefix of the row (whole groups of equal distance)
+  whose directions leave no angular gap above ``alpha``; with shrink-back, boundary nodes then
+  drop their farthest groups while that leaves their α-coverage unchanged.
+* :func:`sort_rows` -- sorts each CSR row by ``(d2, id)``.
+
+Rows are indexed with 32-bit offsets: the CSR arrays hold fewer than 2**31 entries (16 GiB of
+indices and distances, beyond this machine's memory anyway).
+"""
+
+# No "from __future__ import annotations": Taichi reads the annotations as objects.
+import math
+
+import taichi as ti
+
+from .types import f64_1d, f64_2d, i8_1d, i64_1d
+
+_TAU = 2.0 * math.pi
+
+
+@ti.func
+def _before(d2a: ti.f64, ha: ti.i64, la: ti.i64, d2b: ti.f64, hb: ti.i64, lb: ti.i64) -> ti.i32:
+    out = 0
+    if d2a < d2b:
+        out = 1
+    elif d2a == d2b:
+        if ha < hb or (ha == hb and la < lb):
+            out = 1
+    return out
+
+
+@ti.kernel
+def local_mst_keep(work: f64_2d, indptr: i64_1d, nbr: i64_1d, rw: ti.f64, key: f64_1d,
+                   khi: i64_1d, klo: i64_1d, done: i8_1d, keep: i8_1d):
+    for u in range(indptr.shape[0] - 1):
+        a, b = ti.i32(indptr[u]), ti.i32(indptr[u + 1])  # offsets < 2**31 (see the module)
+        for j in range(a, b):
+            w = nbr[j]
+            dx, dy = work[u, 0] - work[w, 0], work[u, 1] - work[w, 1]
+            key[j] = dx * dx + dy * dy
+            khi[j] = ti.max(u, w)
+            klo[j] = ti.min(u, w)
+            done[j] = ti.i8(0)
+            keep[j] = ti.i8(1)
+        for _ in range(a, b):
+            best = -1
+            for j in range(a, b):
+                if done[j] == 0:
+                    if best < 0:
+                        best = j
+                    elif _before(key[j], khi[j], klo[j], key[best], khi[best], klo[best]):
+                        best = j
+            done[best] = ti.i8(1)
+            x = nbr[best]
+            for j in range(a, b):
+                if done[j] == 0:
+                    y = nbr[j]
+                    dx, dy = work[x, 0] - work[y, 0], work[x, 1] - work[y, 1]
+                    d2 = dx * dx + dy * dy
+                    if ti.sqrt(d2) <= rw:
+                        hi, lo = ti.max(x, y), ti.min(x, y)
+                        if _before(d2, hi, lo, key[j], khi[j], klo[j]):
+                            key[j] = d2
+                            khi[j] = hi
+                            klo[j] = lo
+                            keep[j] = ti.i8(0)
+
+
+@ti.kernel
+def cbtc_count(work: f64_2d, indptr: i64_1d, nbr: i64_1d, d2: f64_1d, alpha: ti.f64,
+               shrink: ti.i32, ang: f64_1d, slot: i64_1d, gone: i8_1d, count: i64_1d):
+    for u in range(indptr.shape[0] - 1):
+        a, b = ti.i32(indptr[u]), ti.i32(indptr[u + 1])  # offsets < 2**31 (see the module)
+        m = 0
+        j = a
+        covered = 0
+        while j < b and covered == 0:
+            dj = d2[j]
+            while j < b and d2[j] == dj:
+                w = nbr[j]
+                t = ti.atan2(work[w, 1] - work[u, 1], work[w, 0] - work[u, 0])
+                if t < 0:
+                    t += _TAU
+                pos = a + m
+                while pos > a and ang[pos - 1] > t:
+                    ang[pos] = ang[pos - 1]
+                    slot[pos] = slot[pos - 1]
+                    pos -= 1
+                ang[pos] = t
+                slot[pos] = j
+                m += 1
+                j += 1
+            gap = ang[a] + _TAU - ang[a + m - 1]
+            for q in range(a + 1, a + m):
+                gap = ti.max(gap, ang[q] - ang[q - 1])
+            if gap <= alpha:
+                covered = 1
+        c = j - a
+        if shrink and covered == 0 and c > 0:
+            for q in range(a, a + m):
+                gone[q] = ti.i8(0)
+            stop = 0
+            while stop == 0 and c > 0:
+                # the farthest group still kept: row entries [g0, a + c)
+                g0 = a + c - 1
+                while g0 > a and d2[g0 - 1] == d2[a + c - 1]:
+                    g0 -= 1
+                ok = 1
+                for e in range(g0, a + c):
+                    q = a
+                    while slot[q] != e:
+                        q += 1
+                    # the nearest kept directions on either side, cyclically
+                    alive = 0
+                    for s in range(a, a + m):
+                        if gone[s] == 0 and s != q:
+                            alive += 1
+                    if alive == 0:
+                        ok = 0
+                    else:
+                        p = q
+                        p = a + m - 1 if p == a else p - 1
+                        while gone[p] == 1 or p == q:
+                            p = a + m - 1 if p == a else p - 1
+                        nx = q
+                        nx = a if nx == a + m - 1 else nx + 1
+                        while gone[nx] == 1 or nx == q:
+                            nx = a if nx == a + m - 1 else nx + 1
+                        # cyclic gaps to them (0: a kept neighbour in the same direction)
+                        g1 = ang[q] - ang[p]
+                        if p > q:
+                            g1 += _TAU
+                        g2 = ang[nx] - ang[q]
+                        if nx < q:
+                            g2 += _TAU
+                        if g1 != 0 and g2 != 0 and g1 + g2 > alpha:
+                            ok = 0
+                    if ok == 1:
+                        gone[q] = ti.i8(1)
+                if ok == 1:
+                    c = g0 - a
+                else:
+                    for s in range(a, a + m):
+                        if slot[s] >= g0 and slot[s] < a + c:
+                            gone[s] = ti.i8(0)
+                    stop = 1
+        count[u] = c
+
+
+@ti.kernel
+def sort_rows(indptr: i64_1d, nbr: i64_1d, d2: f64_1d):
+    """Sort each CSR row by ``(d2, nbr)`` in place (insertion sort: rows are short, and the
+    k-d tree's rows are already nearly sorted)."""
+    for u in range(indptr.shape[0] - 1):
+        a, b = ti.i32(indptr[u]), ti.i32(indptr[u + 1])  # offsets < 2**31 (see the module)
+        for t in range(b - a - 1):
+            j = a + 1 + t
+            dj, wj = d2[j], nbr[j]
+            q = j
+            while q > a and (d2[q - 1] > dj or (d2[q - 1] == dj and nbr[q - 1] > wj)):
+                d2[q] = d2[q - 1]
+                nbr[q] = nbr[q - 1]
+                q -= 1
+            d2[q] = dj
+            nbr[q] = wj
