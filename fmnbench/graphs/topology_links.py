@@ -63,13 +63,6 @@ def in_range(pts: np.ndarray, a: np.ndarray, b: np.ndarray, r: float | None) -> 
     return np.hypot(d[..., 0], d[..., 1]) <= r
 
 
-def precedes(d2a, a1, a2, d2b, b1, b2) -> np.ndarray:
-    """Link ``a1a2`` strictly before link ``b1b2`` in the order ``(|.|², max id, min id)``."""
-    ha, la = np.maximum(a1, a2), np.minimum(a1, a2)
-    hb, lb = np.maximum(b1, b2), np.minimum(b1, b2)
-    return (d2a < d2b) | ((d2a == d2b) & ((ha < hb) | ((ha == hb) & (la < lb))))
-
-
 def order_ranks(work: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """Rank 1..E of each edge under the link order (for scipy's MST: distinct, exact weights)."""
     d2 = sq_dist(work, edges[:, 0], edges[:, 1])
@@ -165,15 +158,6 @@ def knn_lists(tree, work: np.ndarray, idx: np.ndarray, k: int) -> Lists:
     return _sorted(indptr, dst, sq_dist(work, src, dst), complete)
 
 
-def nearest_lists(work: np.ndarray, k: int):
-    """``(tree, Lists)``: the ``k`` nearest points of every node (no radio range)."""
-    from scipy.spatial import cKDTree
-
-    n = len(work)
-    tree = cKDTree(work) if n else None
-    return tree, knn_lists(tree, work, np.arange(n), k)
-
-
 def settle(work: np.ndarray, k: int, solve, chunk: int = 20_000_000):
     """Run ``solve(lists, idx) -> (settled mask over idx, result)`` on the ``k`` nearest points
     of every node, then again with 4x wider rows on the nodes it left unsettled, down to rows
@@ -205,56 +189,30 @@ def ragged(start: np.ndarray, count: np.ndarray) -> np.ndarray:
     return within + np.repeat(np.asarray(start, dtype=np.int64), count)
 
 
-def row_prefix(lists: Lists, u: np.ndarray, v: np.ndarray, d2uv: np.ndarray, strict: bool):
-    """Per link ``uv``: the position in row ``u`` of the first entry not before ``uv`` (``strict``:
-    not strictly nearer than ``|uv|²``), found by a vectorised bisection. Entries
-    ``indptr[u] .. pos`` are then the ``w`` with ``uw`` before ``uv`` (or strictly nearer)."""
-    lo = lists.indptr[u].copy()
-    hi = lists.indptr[u + 1].copy()
-    while True:
-        open_ = lo < hi
-        if not open_.any():
-            return lo
-        mid = (lo + hi) // 2
-        mid_c = np.where(open_, mid, 0)
-        dm = lists.d2[mid_c] if len(lists.d2) else np.zeros(len(mid))
-        wm = lists.nbr[mid_c] if len(lists.nbr) else np.zeros(len(mid), dtype=np.int64)
-        before = dm < d2uv if strict else (dm < d2uv) | ((dm == d2uv) & (wm < v))
-        go_right = open_ & before
-        go_left = open_ & ~before
-        lo = np.where(go_right, mid + 1, lo)
-        hi = np.where(go_left, mid, hi)
+def lune_filter(upts: np.ndarray, cand: np.ndarray, mode: int, beta: float = 0.0) -> np.ndarray:
+    """The candidate links no point removes (``kernels.topology.lune_killed``: mode 0 RNG,
+    1 XTC, 2 β-skeleton), scanning a uniform grid of about two points per cell."""
+    n = len(upts)
+    if len(cand) == 0 or n < 3:
+        return cand
+    from ..core import runtime
+    from ..kernels.topology import lune_killed
 
-
-def witnesses(lists: Lists, tree, work, u, v, strict: bool):
-    """For links ``uv`` (arrays), every ``w`` whose link ``uw`` comes before ``uv`` (``strict``:
-    ``|uw| < |uv|``): ``(link index, w)`` arrays. Rows not complete out to ``|uv|`` are looked
-    up in the k-d tree instead."""
-    d2uv = sq_dist(work, u, v)
-    ok = d2uv <= lists.complete[u]
-    e_ok = np.flatnonzero(ok)
-    start = lists.indptr[u[e_ok]]
-    stop = row_prefix(lists, u[e_ok], v[e_ok], d2uv[e_ok], strict)
-    count = stop - start
-    link = np.repeat(e_ok, count)
-    pos = ragged(start, count)
-    w = lists.nbr[pos] if len(pos) else np.zeros(0, dtype=np.int64)
-    rest = np.flatnonzero(~ok)
-    if len(rest):
-        radius = np.sqrt(d2uv[rest]) * (1 + SLACK) + 1e-300
-        found = tree.query_ball_point(work[u[rest]], radius, workers=-1)
-        lens = np.array([len(f) for f in found], dtype=np.int64)
-        l2 = np.repeat(rest, lens)
-        w2 = np.fromiter((x for f in found for x in f), dtype=np.int64, count=int(lens.sum()))
-        d2w = sq_dist(work, u[l2], w2)
-        if strict:
-            keep = d2w < d2uv[l2]
-        else:
-            keep = precedes(d2w, u[l2], w2, d2uv[l2], u[l2], v[l2])
-        keep &= w2 != u[l2]
-        link = np.concatenate([link, l2[keep]])
-        w = np.concatenate([w, w2[keep]])
-    return link, w
+    lo = upts.min(axis=0)
+    side = float((upts.max(axis=0) - lo).max())
+    cells = max(1, int(math.sqrt(n / 2.0)))
+    h = side / cells if side > 0 else 1.0
+    ix = np.minimum((upts[:, 0] - lo[0]) / h, cells - 1).astype(np.int64)
+    iy = np.minimum((upts[:, 1] - lo[1]) / h, cells - 1).astype(np.int64)
+    cid = ix * cells + iy
+    cell_pts = np.argsort(cid, kind="stable").astype(np.int64)
+    cell_start = np.zeros(cells * cells + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cid, minlength=cells * cells), out=cell_start[1:])
+    killed = np.zeros(len(cand), dtype=np.int8)
+    runtime.ensure_init()
+    lune_killed(upts, np.ascontiguousarray(cand, dtype=np.int64), cell_start, cell_pts,
+                float(lo[0]), float(lo[1]), h, cells, cells, mode, float(beta), killed)
+    return cand[killed == 0]
 
 
 # ---- Delaunay candidates ---------------------------------------------------------------------

@@ -14,11 +14,11 @@ Wattenhofer & Zollinger 2004), each ``fb.NAME(points, ...) -> Graph``:
 The link order and ``r`` follow :mod:`fmnbench.graphs.topology_links` (``r`` None: unlimited;
 in range as :func:`fmnbench.rgg`). The first four are subgraphs of every Delaunay triangulation
 (MSF ⊆ XTC ⊆ RNG ⊆ closed-disc Gabriel, and β-skeletons with β >= 1 ⊆ Gabriel), so they test
-Qhull's Delaunay edges against witnesses from the k nearest points (the k-d tree for the rare
-links longer than those); everything runs on the distinct locations, and repeated points hang
-off their first occurrence by zero-length links as in :mod:`fmnbench.graphs.proximity` (under
-the link order that is the exact answer for EMST and XTC; for the RNG and β-skeletons it is
-the same convention as the Gabriel graph's).
+Qhull's Delaunay edges against every point near each link's lune (a Taichi kernel over a
+uniform grid, stopping at the first witness); everything runs on the distinct locations, and
+repeated points hang off their first occurrence by zero-length links as in
+:mod:`fmnbench.graphs.proximity` (under the link order that is the exact answer for EMST and
+XTC; for the RNG and β-skeletons it is the same convention as the Gabriel graph's).
 """
 
 from __future__ import annotations
@@ -33,20 +33,15 @@ from .topology_links import (
     delaunay_pairs,
     distinct_locations,
     in_range,
-    nearest_lists,
+    lune_filter,
     order_ranks,
     points_and_radius,
-    precedes,
-    sq_dist,
     udg_lists,
-    witnesses,
 )
 
 __all__ = ["emst", "rng", "beta_skeleton", "xtc", "lmst"]
 
 _EMPTY = np.zeros((0, 2), dtype=np.int64)
-#: Nearest points gathered per location as lune witnesses (longer links use the k-d tree).
-WITNESS_K = 12
 
 
 def _label(base: str, r) -> str:
@@ -65,24 +60,6 @@ def _candidates(points, r):
 
 def _graph(pts, edges_u, rep, inv, name, meta):
     return Graph.from_edges(pts, _lift(edges_u, rep, inv), name=name, meta=meta)
-
-
-def _lune_filter(upts, cand, test, strict: bool) -> np.ndarray:
-    """The candidate links for which no witness ``w`` (``uw`` before ``uv``, or strictly
-    shorter when ``strict``) passes ``test(u, v, w, d2uv)``."""
-    if len(cand) == 0:
-        return cand
-    tree, lists = nearest_lists(upts, min(WITNESS_K, len(upts) - 1))
-    u, v = cand[:, 0].copy(), cand[:, 1].copy()
-    # look the witnesses up from the end whose row reaches farther
-    swap = lists.complete[v] > lists.complete[u]
-    u[swap], v[swap] = cand[swap, 1], cand[swap, 0]
-    link, w = witnesses(lists, tree, upts, u, v, strict)
-    killed = np.zeros(len(cand), dtype=bool)
-    if len(link):
-        d2uv = sq_dist(upts, u[link], v[link])
-        killed[link[test(u[link], v[link], w, d2uv)]] = True
-    return cand[~killed]
 
 
 def emst(points, r=None) -> Graph:
@@ -106,10 +83,7 @@ def rng(points, r=None) -> Graph:
     (``max(|uw|, |vw|) < |uv|``); name ``"RNG"`` or ``"RNG(r)"``."""
     pts, upts, rep, inv, cand, r = _candidates(points, r)
 
-    def in_lune(u, v, w, d2uv):
-        return sq_dist(upts, v, w) < d2uv
-
-    keep = _lune_filter(upts, cand, in_lune, strict=True)
+    keep = lune_filter(upts, cand, 0)
     return _graph(pts, keep, rep, inv, _label("RNG", r), {"r": r})
 
 
@@ -134,18 +108,8 @@ def beta_skeleton(points, beta, r=None) -> Graph:
         return Graph(g.points, g.edges, None, name, {"r": r, "beta": beta})
     pts, upts, rep, inv, cand, r = _candidates(points, r)
 
-    def in_lune(u, v, w, d2uv):
-        pu, pv, pw = upts[u], upts[v], upts[w]
-        wu, vu = pw - pu, pv - pu
-        wv, uv = pw - pv, pu - pv
-        # |w - c1|² < (β|uv|/2)²  <=>  |uw|² < β (w - u)·(v - u); likewise from v
-        d1 = wu[:, 0] * wu[:, 0] + wu[:, 1] * wu[:, 1]
-        d2 = wv[:, 0] * wv[:, 0] + wv[:, 1] * wv[:, 1]
-        in1 = d1 < beta * (wu[:, 0] * vu[:, 0] + wu[:, 1] * vu[:, 1])
-        in2 = d2 < beta * (wv[:, 0] * uv[:, 0] + wv[:, 1] * uv[:, 1])
-        return in1 & in2
-
-    keep = _lune_filter(upts, cand, in_lune, strict=True)
+    # |w - c1|² < (β|uv|/2)²  <=>  |uw|² < β (w - u)·(v - u); likewise from v
+    keep = lune_filter(upts, cand, 2, beta)
     name = f"BETA({beta:g})" if r is None else f"BETA({beta:g}, {r:g})"
     return _graph(pts, keep, rep, inv, name, {"r": r, "beta": beta})
 
@@ -156,10 +120,7 @@ def xtc(points, r=None) -> Graph:
     ``"XTC(r)"``."""
     pts, upts, rep, inv, cand, r = _candidates(points, r)
 
-    def beaten(u, v, w, d2uv):
-        return precedes(sq_dist(upts, v, w), v, w, d2uv, u, v)
-
-    keep = _lune_filter(upts, cand, beaten, strict=False)
+    keep = lune_filter(upts, cand, 1)
     return _graph(pts, keep, rep, inv, _label("XTC", r), {"r": r})
 
 

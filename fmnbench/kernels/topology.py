@@ -17,7 +17,7 @@ import math
 
 import taichi as ti
 
-from .types import f64_1d, f64_2d, i8_1d, i64_1d
+from .types import f64_1d, f64_2d, i8_1d, i64_1d, i64_2d
 
 _TAU = 2.0 * math.pi
 
@@ -167,3 +167,65 @@ def sort_rows(indptr: i64_1d, nbr: i64_1d, d2: f64_1d):
                 q -= 1
             d2[q] = dj
             nbr[q] = wj
+
+
+@ti.func
+def _in_lune(mode: ti.i32, beta: ti.f64, ux: ti.f64, uy: ti.f64, vx: ti.f64, vy: ti.f64,
+             wx: ti.f64, wy: ti.f64, u: ti.i64, v: ti.i64, w: ti.i64, d2uv: ti.f64) -> ti.i32:
+    """Does ``w`` remove link ``uv``? mode 0: RNG (``max(|uw|, |vw|) < |uv|``); 1: XTC (``uw``
+    and ``vw`` both before ``uv`` in the link order); 2: β-skeleton's open lune."""
+    d2uw = (wx - ux) * (wx - ux) + (wy - uy) * (wy - uy)
+    d2vw = (wx - vx) * (wx - vx) + (wy - vy) * (wy - vy)
+    hit = 0
+    if mode == 0:
+        if d2uw < d2uv and d2vw < d2uv:
+            hit = 1
+    elif mode == 1:
+        huv, luv = ti.max(u, v), ti.min(u, v)
+        if _before(d2uw, ti.max(u, w), ti.min(u, w), d2uv, huv, luv) and _before(
+                d2vw, ti.max(v, w), ti.min(v, w), d2uv, huv, luv):
+            hit = 1
+    else:
+        in1 = d2uw < beta * ((wx - ux) * (vx - ux) + (wy - uy) * (vy - uy))
+        in2 = d2vw < beta * ((wx - vx) * (ux - vx) + (wy - vy) * (uy - vy))
+        if in1 and in2:
+            hit = 1
+    return hit
+
+
+@ti.kernel
+def lune_killed(work: f64_2d, edges: i64_2d, cell_start: i64_1d, cell_pts: i64_1d, x0: ti.f64,
+                y0: ti.f64, h: ti.f64, nx: ti.i32, ny: ti.i32, mode: ti.i32, beta: ti.f64,
+                killed: i8_1d):
+    """Per link ``uv``: 1 if some point of the grid removes it (:func:`_in_lune`). Every such
+    point lies within ``|uv|`` of both ends, so only the cells meeting that box are scanned; the
+    scan stops at the first witness."""
+    for e in range(edges.shape[0]):
+        u, v = edges[e, 0], edges[e, 1]
+        ux, uy, vx, vy = work[u, 0], work[u, 1], work[v, 0], work[v, 1]
+        d2uv = (ux - vx) * (ux - vx) + (uy - vy) * (uy - vy)
+        reach = ti.sqrt(d2uv) * (1.0 + 1e-9)
+        bx0 = (ti.max(ux, vx) - reach - x0) / h
+        bx1 = (ti.min(ux, vx) + reach - x0) / h
+        by0 = (ti.max(uy, vy) - reach - y0) / h
+        by1 = (ti.min(uy, vy) + reach - y0) / h
+        ix0 = ti.max(0, ti.i32(ti.floor(bx0)) - 1)
+        ix1 = ti.min(nx - 1, ti.i32(ti.floor(bx1)) + 1)
+        iy0 = ti.max(0, ti.i32(ti.floor(by0)) - 1)
+        iy1 = ti.min(ny - 1, ti.i32(ti.floor(by1)) + 1)
+        hit = 0
+        ix = ix0
+        while ix <= ix1 and hit == 0:
+            iy = iy0
+            while iy <= iy1 and hit == 0:
+                c = ti.i64(ix) * ny + iy
+                q = cell_start[c]
+                while q < cell_start[c + 1] and hit == 0:
+                    w = cell_pts[q]
+                    if w != u and w != v:
+                        hit = _in_lune(mode, beta, ux, uy, vx, vy, work[w, 0], work[w, 1], u,
+                                       v, w, d2uv)
+                    q += 1
+                iy += 1
+            ix += 1
+        killed[e] = ti.i8(hit)
