@@ -10,9 +10,10 @@ Halpern, Bahl, Wang & Wattenhofer; k-NN), each ``fb.NAME(points, ...) -> Graph``
 * :func:`knn` -- arcs to the ``k`` first in-range neighbours under the link order; the OR-graph,
   or the mutual (AND) graph.
 
-Rows of neighbours come from :mod:`fmnbench.graphs.topology_links`: ``UDG(r)`` under a radio range,
-else the nearest points, widened for the nodes whose answer they do not settle (a cone whose
-first point may lie beyond the row, unless the bounding box proves the cone empty there).
+Under a radio range the candidates are the rows of ``UDG(r)``
+(:mod:`fmnbench.graphs.topology_links`). Without one, Yao and Θ scan rings of grid cells around
+each node (a Taichi kernel) until no unscanned point can beat a cone's choice, and k-NN takes
+the nearest points, widened for the nodes where ties or a short row leave the answer open.
 A point coinciding with ``u`` counts in cone 0.
 """
 
@@ -26,8 +27,8 @@ import numpy as np
 from ..core import runtime
 from ..core.graph import Graph
 from .topology_links import (
+    cone_choices,
     cone_of,
-    cone_reach,
     points_and_radius,
     ragged,
     settle,
@@ -61,44 +62,28 @@ def _run(pts, work, r, frame, k0: int, solve) -> np.ndarray:
     return np.concatenate(parts) if parts else np.zeros((0, 2), dtype=np.int64)
 
 
-def _per_cone(lists, idx, work, k: int, bisector: bool):
-    """Per (row, cone): the chosen entry (Yao: first in row order; Θ: smallest projection on
-    the bisector, then first) or -1, and whether the row settles it."""
-    m = len(idx)
+def _per_cone(lists, work, k: int, bisector: bool) -> np.ndarray:
+    """Per (node, cone) of complete rows, flattened: the chosen row entry (Yao: first in row
+    order; Θ: smallest projection on the bisector, then first) or -1."""
+    n = len(lists.indptr) - 1
     rows = lists.rows()
     e = len(lists.nbr)
-    u = idx[rows]
-    dx = work[lists.nbr, 0] - work[u, 0]
-    dy = work[lists.nbr, 1] - work[u, 1]
+    dx = work[lists.nbr, 0] - work[rows, 0]
+    dy = work[lists.nbr, 1] - work[rows, 1]
     cone = cone_of(dx, dy, k)
     key = rows * k + cone
     pos = np.arange(e, dtype=np.int64)
-    first = np.full(m * k, e, dtype=np.int64)
+    first = np.full(n * k, e, dtype=np.int64)
     if bisector:
         phi = (cone + 0.5) * (2 * math.pi / k)
         proj = dx * np.cos(phi) + dy * np.sin(phi)
-        best = np.full(m * k, np.inf)
+        best = np.full(n * k, np.inf)
         np.minimum.at(best, key, proj)
         at_best = proj == best[key]
         np.minimum.at(first, key[at_best], pos[at_best])
     else:
         np.minimum.at(first, key, pos)
-    found = first < e
-    chosen = np.where(found, first, -1)
-    complete = np.repeat(lists.complete, k)
-    safe = np.where(found, first, 0)
-    if bisector:
-        bound = np.sqrt(complete) * math.cos(math.pi / k) * (1 - 1e-9)
-        near = found & (proj[safe] < bound) if e else np.zeros_like(found)
-        settled = np.isinf(complete) | near
-    else:
-        near = found & (lists.d2[safe] <= complete) if e else np.zeros_like(found)
-        settled = np.isinf(complete) | near
-    open_ = np.flatnonzero(~settled)
-    if len(open_):
-        reach = cone_reach(work, idx[open_ // k], open_ % k, k)
-        settled[open_[reach * reach <= complete[open_]]] = True
-    return chosen, settled.reshape(m, k).all(axis=1)
+    return np.where(first < e, first, -1)
 
 
 def _cone_graph(points, k, r, bisector: bool, name: str) -> Graph:
@@ -106,15 +91,18 @@ def _cone_graph(points, k, r, bisector: bool, name: str) -> Graph:
     k = _count(k, "k", least)
     pts, work, r, frame = points_and_radius(points, r)
 
-    def solve(lists, idx):
-        chosen, settled = _per_cone(lists, idx, work, k, bisector)
-        c = chosen.reshape(len(idx), k)
-        rows = np.repeat(idx, k).reshape(len(idx), k)
-        take = settled[:, None] & (c >= 0)
-        arcs = np.stack([rows[take], lists.nbr[c[take]]], axis=1)
-        return settled, arcs
-
-    arcs = _run(pts, work, r, frame, max(3 * k, 12), solve)
+    n = len(pts)
+    if n < 2:
+        arcs = np.zeros((0, 2), dtype=np.int64)
+    elif r is None:  # every point is a candidate: rings of grid cells (Taichi)
+        best = cone_choices(work, k, bisector)
+        take = best >= 0
+        arcs = np.stack([np.repeat(np.arange(n), k).reshape(n, k)[take], best[take]], axis=1)
+    else:  # the rows of UDG(r)
+        lists = udg_lists(pts, work, r, frame)
+        chosen = _per_cone(lists, work, k, bisector)
+        take = chosen >= 0
+        arcs = np.stack([np.repeat(np.arange(n), k)[take], lists.nbr[chosen[take]]], axis=1)
     label = f"{name}{k}" if r is None else f"{name}{k}({r:g})"
     return Graph.from_edges(pts, arcs, name=label, meta={"r": r, "k": k})
 

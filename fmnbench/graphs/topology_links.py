@@ -189,30 +189,56 @@ def ragged(start: np.ndarray, count: np.ndarray) -> np.ndarray:
     return within + np.repeat(np.asarray(start, dtype=np.int64), count)
 
 
-def lune_filter(upts: np.ndarray, cand: np.ndarray, mode: int, beta: float = 0.0) -> np.ndarray:
-    """The candidate links no point removes (``kernels.topology.lune_killed``: mode 0 RNG,
-    1 XTC, 2 β-skeleton), scanning a uniform grid of about two points per cell."""
-    n = len(upts)
-    if len(cand) == 0 or n < 3:
-        return cand
-    from ..core import runtime
-    from ..kernels.topology import lune_killed
-
-    lo = upts.min(axis=0)
-    side = float((upts.max(axis=0) - lo).max())
+def grid_of(work: np.ndarray):
+    """A uniform grid of about two points per cell over the points' box: ``(x0, y0, h, cells,
+    cell_start, cell_pts)`` with cell ``ix * cells + iy`` holding ``cell_pts[cell_start[c]:
+    cell_start[c + 1]]``."""
+    n = len(work)
+    lo = work.min(axis=0)
+    side = float((work.max(axis=0) - lo).max())
     cells = max(1, int(math.sqrt(n / 2.0)))
     h = side / cells if side > 0 else 1.0
-    ix = np.minimum((upts[:, 0] - lo[0]) / h, cells - 1).astype(np.int64)
-    iy = np.minimum((upts[:, 1] - lo[1]) / h, cells - 1).astype(np.int64)
+    ix = np.minimum((work[:, 0] - lo[0]) / h, cells - 1).astype(np.int64)
+    iy = np.minimum((work[:, 1] - lo[1]) / h, cells - 1).astype(np.int64)
     cid = ix * cells + iy
     cell_pts = np.argsort(cid, kind="stable").astype(np.int64)
     cell_start = np.zeros(cells * cells + 1, dtype=np.int64)
     np.cumsum(np.bincount(cid, minlength=cells * cells), out=cell_start[1:])
+    return float(lo[0]), float(lo[1]), h, cells, cell_start, cell_pts
+
+
+def lune_filter(upts: np.ndarray, cand: np.ndarray, mode: int, beta: float = 0.0) -> np.ndarray:
+    """The candidate links no point removes (``kernels.topology.lune_killed``: mode 0 RNG,
+    1 XTC, 2 β-skeleton), scanning the grid of :func:`grid_of`."""
+    if len(cand) == 0 or len(upts) < 3:
+        return cand
+    from ..core import runtime
+    from ..kernels.topology import lune_killed
+
+    x0, y0, h, cells, cell_start, cell_pts = grid_of(upts)
     killed = np.zeros(len(cand), dtype=np.int8)
     runtime.ensure_init()
     lune_killed(upts, np.ascontiguousarray(cand, dtype=np.int64), cell_start, cell_pts,
-                float(lo[0]), float(lo[1]), h, cells, cells, mode, float(beta), killed)
+                x0, y0, h, cells, cells, mode, float(beta), killed)
     return cand[killed == 0]
+
+
+def cone_choices(work: np.ndarray, k: int, bisector: bool) -> np.ndarray:
+    """Per node, its Yao (or Θ) choice per cone over all points, ``(n, k)`` ids or -1
+    (``kernels.topology.cone_choice`` on the grid of :func:`grid_of`)."""
+    from ..core import runtime
+    from ..kernels.topology import cone_choice
+
+    n = len(work)
+    x0, y0, h, cells, cell_start, cell_pts = grid_of(work)
+    phi = (np.arange(k) + 0.5) * (2 * math.pi / k)
+    best_s = np.full((n, k), np.inf)
+    best_d2 = np.full((n, k), np.inf)
+    best_w = np.full((n, k), -1, dtype=np.int64)
+    runtime.ensure_init()
+    cone_choice(work, cell_start, cell_pts, x0, y0, h, cells, cells, k, k / (2 * math.pi),
+                int(bisector), np.cos(phi), np.sin(phi), best_s, best_d2, best_w)
+    return best_w
 
 
 # ---- Delaunay candidates ---------------------------------------------------------------------
@@ -262,33 +288,3 @@ def cone_of(dx: np.ndarray, dy: np.ndarray, k: int) -> np.ndarray:
         hit = m >= 0
         c = np.where(hit, (np.maximum(m, 0) * k) // 8, c)
     return c
-
-
-def cone_reach(work: np.ndarray, u: np.ndarray, cone: np.ndarray, k: int) -> np.ndarray:
-    """An upper bound on the distance from ``u`` to any point of the bounding box of ``work``
-    inside cone ``cone`` of ``u`` (the cone slightly widened): if the row of ``u`` is complete
-    beyond it, the cone's answer is in the row or the cone is empty."""
-    lo = work.min(axis=0)
-    hi = work.max(axis=0)
-    p = work[u]
-    reach = np.zeros(len(u))
-    width = 2 * math.pi / k
-    a0 = cone * width
-    pad = 1e-9
-    corners = [(lo[0], lo[1]), (hi[0], lo[1]), (lo[0], hi[1]), (hi[0], hi[1])]
-    for cx, cy in corners:
-        dx, dy = cx - p[:, 0], cy - p[:, 1]
-        t = np.arctan2(dy, dx)
-        t = np.where(t < 0, t + 2 * math.pi, t)
-        rel = np.mod(t - a0 + pad, 2 * math.pi)
-        inside = (rel <= width + 2 * pad) | ((dx == 0) & (dy == 0))
-        reach = np.where(inside, np.maximum(reach, np.hypot(dx, dy)), reach)
-    for a in (a0 - pad, a0 + width + pad):
-        cx, cy = np.cos(a), np.sin(a)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tx = np.where(cx > 0, (hi[0] - p[:, 0]) / cx, np.where(cx < 0, (lo[0] - p[:, 0]) / cx,
-                                                                   np.inf))
-            ty = np.where(cy > 0, (hi[1] - p[:, 1]) / cy, np.where(cy < 0, (lo[1] - p[:, 1]) / cy,
-                                                                   np.inf))
-        reach = np.maximum(reach, np.minimum(tx, ty))
-    return reach * (1 + 1e-6)

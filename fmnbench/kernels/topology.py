@@ -229,3 +229,91 @@ def lune_killed(work: f64_2d, edges: i64_2d, cell_start: i64_1d, cell_pts: i64_1
                 iy += 1
             ix += 1
         killed[e] = ti.i8(hit)
+
+
+@ti.func
+def _cone(dx: ti.f64, dy: ti.f64, k: ti.i32, per_rad: ti.f64) -> ti.i32:
+    """Cone of a direction as ``graphs.topology_links.cone_of`` computes it (exact octants)."""
+    t = ti.atan2(dy, dx)
+    if t < 0:
+        t += _TAU
+    c = ti.min(ti.i32(ti.floor(t * per_rad)), k - 1)
+    m = -1
+    if dy == 0 and dx > 0:
+        m = 0
+    elif dx == dy and dx > 0:
+        m = 1
+    elif dx == 0 and dy > 0:
+        m = 2
+    elif dx == -dy and dy > 0:
+        m = 3
+    elif dy == 0 and dx < 0:
+        m = 4
+    elif dx == dy and dx < 0:
+        m = 5
+    elif dx == 0 and dy < 0:
+        m = 6
+    elif dx == -dy and dy < 0:
+        m = 7
+    if m >= 0:
+        c = (m * k) // 8
+    return c
+
+
+@ti.kernel
+def cone_choice(work: f64_2d, cell_start: i64_1d, cell_pts: i64_1d, x0: ti.f64, y0: ti.f64,
+                h: ti.f64, nx: ti.i32, ny: ti.i32, k: ti.i32, per_rad: ti.f64, bisector: ti.i32,
+                cos_b: f64_1d, sin_b: f64_1d, best_s: f64_2d, best_d2: f64_2d, best_w: i64_2d):
+    """Per node and cone, the Yao choice (first by ``(|uw|², w)``) or, with ``bisector``, the Θ
+    choice (smallest projection on the bisector, then that order), over every point: rings of
+    grid cells around the node's cell, until each cone's choice is nearer than the unscanned
+    rings can reach (projections are at least ``cos(π/k)`` times the distance) or the grid is
+    exhausted. ``best_*`` come in as inf / -1."""
+    for u in range(work.shape[0]):
+        ux, uy = work[u, 0], work[u, 1]
+        cx = ti.min(ti.max(ti.i32(ti.floor((ux - x0) / h)), 0), nx - 1)
+        cy = ti.min(ti.max(ti.i32(ti.floor((uy - y0) / h)), 0), ny - 1)
+        slack = ti.cos(math.pi / k) * (1.0 - 1e-9)
+        R = 0
+        done = 0
+        while done == 0:
+            for a in range(2 * R + 1):
+                ix = cx - R + a
+                if ix >= 0 and ix < nx:
+                    step = 1
+                    if ix != cx - R and ix != cx + R:
+                        step = 2 * R
+                    iy = cy - R
+                    while iy <= cy + R:
+                        if iy >= 0 and iy < ny:
+                            c = ti.i64(ix) * ny + iy
+                            for q in range(ti.i32(cell_start[c]), ti.i32(cell_start[c + 1])):
+                                w = cell_pts[q]
+                                if w != u:
+                                    dx, dy = work[w, 0] - ux, work[w, 1] - uy
+                                    d2 = dx * dx + dy * dy
+                                    cone = _cone(dx, dy, k, per_rad)
+                                    s = d2
+                                    if bisector:
+                                        s = dx * cos_b[cone] + dy * sin_b[cone]
+                                    bs, bd, bw = best_s[u, cone], best_d2[u, cone], best_w[u, cone]
+                                    if bw < 0 or s < bs or (s == bs and (
+                                            d2 < bd or (d2 == bd and w < bw))):
+                                        best_s[u, cone] = s
+                                        best_d2[u, cone] = d2
+                                        best_w[u, cone] = w
+                        iy += step
+            # points in the rings beyond R lie at least R h away
+            lim = R * h
+            settled = 1
+            for cone in range(k):
+                if best_w[u, cone] < 0:
+                    settled = 0
+                elif bisector:
+                    if best_s[u, cone] >= lim * slack:
+                        settled = 0
+                elif best_d2[u, cone] >= lim * lim * (1.0 - 1e-9):
+                    settled = 0
+            if settled == 1 or (R >= cx and R >= cy and R >= nx - 1 - cx and R >= ny - 1 - cy):
+                done = 1
+            R += 1
