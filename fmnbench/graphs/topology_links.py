@@ -235,9 +235,11 @@ def cone_choices(work: np.ndarray, k: int, bisector: bool) -> np.ndarray:
     best_s = np.full((n, k), np.inf)
     best_d2 = np.full((n, k), np.inf)
     best_w = np.full((n, k), -1, dtype=np.int64)
+    x1, y1 = (float(c) for c in work.max(axis=0))
     runtime.ensure_init()
-    cone_choice(work, cell_start, cell_pts, x0, y0, h, cells, cells, k, k / (2 * math.pi),
-                int(bisector), np.cos(phi), np.sin(phi), best_s, best_d2, best_w)
+    cone_choice(work, cell_start, cell_pts, x0, y0, x1, y1, h, cells, cells, k,
+                k / (2 * math.pi), int(bisector), np.cos(phi), np.sin(phi), np.zeros((n, k)),
+                best_s, best_d2, best_w)
     return best_w
 
 

@@ -260,17 +260,63 @@ def _cone(dx: ti.f64, dy: ti.f64, k: ti.i32, per_rad: ti.f64) -> ti.i32:
     return c
 
 
+@ti.func
+def _ray_exit(ux: ti.f64, uy: ti.f64, a: ti.f64, x0: ti.f64, y0: ti.f64, x1: ti.f64,
+              y1: ti.f64) -> ti.f64:
+    """Distance from ``u`` (inside the box) along direction ``a`` to the box's boundary."""
+    cx, cy = ti.cos(a), ti.sin(a)
+    tx = ti.math.inf
+    ty = ti.math.inf
+    if cx > 0:
+        tx = (x1 - ux) / cx
+    elif cx < 0:
+        tx = (x0 - ux) / cx
+    if cy > 0:
+        ty = (y1 - uy) / cy
+    elif cy < 0:
+        ty = (y0 - uy) / cy
+    return ti.min(tx, ty)
+
+
+@ti.func
+def _cone_reach(ux: ti.f64, uy: ti.f64, c: ti.i32, k: ti.i32, x0: ti.f64, y0: ti.f64,
+                x1: ti.f64, y1: ti.f64) -> ti.f64:
+    """An upper bound on the distance from ``u`` to the part of the box inside cone ``c``
+    (slightly widened): the farthest of its vertices (box corners in the cone, the two rays'
+    exits), with a relative margin."""
+    width = _TAU / k
+    a0 = c * width
+    pad = 1e-9
+    reach = ti.max(_ray_exit(ux, uy, a0 - pad, x0, y0, x1, y1),
+                   _ray_exit(ux, uy, a0 + width + pad, x0, y0, x1, y1))
+    for q in range(4):
+        px = x0 if q % 2 == 0 else x1
+        py = y0 if q < 2 else y1
+        dx, dy = px - ux, py - uy
+        t = ti.atan2(dy, dx)
+        if t < 0:
+            t += _TAU
+        rel = ti.math.mod(t - a0 + pad, _TAU)
+        if rel <= width + 2 * pad or (dx == 0 and dy == 0):
+            reach = ti.max(reach, ti.sqrt(dx * dx + dy * dy))
+    return reach * (1.0 + 1e-6)
+
+
 @ti.kernel
 def cone_choice(work: f64_2d, cell_start: i64_1d, cell_pts: i64_1d, x0: ti.f64, y0: ti.f64,
-                h: ti.f64, nx: ti.i32, ny: ti.i32, k: ti.i32, per_rad: ti.f64, bisector: ti.i32,
-                cos_b: f64_1d, sin_b: f64_1d, best_s: f64_2d, best_d2: f64_2d, best_w: i64_2d):
+                x1: ti.f64, y1: ti.f64, h: ti.f64, nx: ti.i32, ny: ti.i32, k: ti.i32,
+                per_rad: ti.f64, bisector: ti.i32, cos_b: f64_1d, sin_b: f64_1d, reach: f64_2d,
+                best_s: f64_2d, best_d2: f64_2d, best_w: i64_2d):
     """Per node and cone, the Yao choice (first by ``(|uw|², w)``) or, with ``bisector``, the Θ
     choice (smallest projection on the bisector, then that order), over every point: rings of
     grid cells around the node's cell, until each cone's choice is nearer than the unscanned
-    rings can reach (projections are at least ``cos(π/k)`` times the distance) or the grid is
-    exhausted. ``best_*`` come in as inf / -1."""
+    rings can reach (projections are at least ``cos(π/k)`` times the distance) or the scanned
+    disc covers the cone's part of the box (``x0, y0, x1, y1``). ``best_*`` come in as
+    inf / -1; ``reach`` is scratch."""
     for u in range(work.shape[0]):
         ux, uy = work[u, 0], work[u, 1]
+        for cone in range(k):
+            reach[u, cone] = _cone_reach(ux, uy, cone, k, x0, y0, x1, y1)
         cx = ti.min(ti.max(ti.i32(ti.floor((ux - x0) / h)), 0), nx - 1)
         cy = ti.min(ti.max(ti.i32(ti.floor((uy - y0) / h)), 0), ny - 1)
         slack = ti.cos(math.pi / k) * (1.0 - 1e-9)
@@ -307,7 +353,9 @@ def cone_choice(work: f64_2d, cell_start: i64_1d, cell_pts: i64_1d, x0: ti.f64, 
             lim = R * h
             settled = 1
             for cone in range(k):
-                if best_w[u, cone] < 0:
+                if reach[u, cone] < lim:
+                    pass  # the cone's part of the box is scanned
+                elif best_w[u, cone] < 0:
                     settled = 0
                 elif bisector:
                     if best_s[u, cone] >= lim * slack:
