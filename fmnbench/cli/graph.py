@@ -9,6 +9,14 @@ FAMILIES = ("fmn", "rfmn", "rgg", "delaunay", "rd", "gabriel", "rg")
 
 RADIUS_FAMILIES = ("rgg", "rd", "rg", "rfmn")
 
+# topology control (fmnbench.graphs.topology_families.TOPOLOGY, spelled out so that this module
+# imports only click): --r is their radio range, unlimited when left out except for the last
+# three, which default to the connectivity threshold
+TOPOLOGY = ("emst", "rng", "beta", "xtc", "yao", "theta", "knn", "mknn", "lmst", "lmst-i",
+            "cbtc")
+FAMILIES = FAMILIES + TOPOLOGY
+RADIUS_FAMILIES = RADIUS_FAMILIES + TOPOLOGY
+
 
 @click.command()
 @click.argument("points_file", required=False, type=click.Path(dir_okay=False))
@@ -32,13 +40,21 @@ RADIUS_FAMILIES = ("rgg", "rd", "rg", "rfmn")
               show_default=True,
               help="FMN rule 1 inside a leaf: all pairs (the paper), a star on the vertex "
                    "nearest the leaf centre, the leaf's Euclidean MST or its Gabriel graph.")
+@click.option("--k", "k", type=int, default=6, show_default=True,
+              help="Cones of yao / theta, neighbours of knn / mknn.")
+@click.option("--beta", type=float, default=1.5, show_default=True,
+              help="β of --family beta (1: Gabriel, 2: RNG).")
+@click.option("--alpha", type=float, default=2.0944, show_default=True,
+              help="Cone angle of --family cbtc in radians (default 2π/3).")
+@click.option("--shrink-back", is_flag=True, help="cbtc's shrink-back for boundary nodes.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/graph",
               show_default=True, help="Folder for edges.csv and metrics.json.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
               help="Draw the graph to this .png file (a PDF is written beside it).")
 def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_file, connect,
-          adjacency, clique, out_dir, plot_path):
-    """Build a graph (FMN, RGG, Delaunay, Gabriel or a restriction) and report its metrics."""
+          adjacency, clique, k, beta, alpha, shrink_back, out_dir, plot_path):
+    """Build a graph (FMN, RGG, Delaunay, Gabriel, a restriction or a topology-control family:
+    EMST, RNG, β-skeleton, XTC, Yao, Θ, k-NN, LMST, CBTC) and report its metrics."""
     import numpy as np
 
     import fmnbench as fb
@@ -78,10 +94,16 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         points = rng.uniform(-1.0, 1.0, size=(n_random, 2))
     check_memory(len(points), "the number of points")
     extra = load_points(extra_file, "extra points") if extra_file else None
-    if radius is None and family in RADIUS_FAMILIES:
+    unlimited = ("emst", "rng", "beta", "xtc", "yao", "theta", "knn", "mknn")
+    if radius is None and family in RADIUS_FAMILIES and family not in unlimited:
         radius = fb.connectivity_threshold(points)
     tree = None
-    if family in ("fmn", "rfmn"):
+    if family in TOPOLOGY:
+        from fmnbench.graphs.topology_families import build_topology
+
+        g = build_topology(family, points, radius, k=k, beta=beta, alpha=alpha,
+                           shrink_back=shrink_back)
+    elif family in ("fmn", "rfmn"):
         g = fb.fmn(points, eps=eps, leaf_size=leaf_size, extra_points=extra, connect=connect,
                    adjacency=adjacency, clique=clique)
         tree = g.meta["tree"]
@@ -115,6 +137,7 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     write_json(out / "metrics.json", metrics)
     write_provenance(out, config=dict(family=family, r=radius, eps=eps, leaf_size=leaf_size,
                                       connect=connect, adjacency=adjacency, clique=clique,
+                                      k=k, beta=beta, alpha=alpha, shrink_back=shrink_back,
                                       points=points_file,
                                       random=n_random),
                      seed=seed)

@@ -8,7 +8,9 @@ Per N (a ladder 1e3, 3e3, 1e4, ... or an explicit list) and per repeat:
   self excluded; scenario: the ambient charges evaluated at the robots);
 * ``fmn``: the FMN assembled on the same tree; ``delaunay`` (scipy), ``gabriel``
   (:func:`fmnbench.graphs.proximity.gabriel`), ``rgg`` at r = L sqrt(c log N / N);
-* ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed).
+* ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed);
+* with ``topology = true``, the topology-control families (:data:`TOPOLOGY_STAGES`): EMST, RNG,
+  XTC, Yao6 and Θ6 and kNN6 without a radio range, LMST and CBTC at the RGG's r.
 
 Median wall times are reported; compile times (the first call of each Taichi stage, on a small
 warm-up problem) are reported separately; peak memory is the process's max RSS after each N;
@@ -39,9 +41,15 @@ SCHEMA = {
     "error_sample": Field("int", 1000, at_least(1)),
     "pyfmmlib": Field("bool", True),
     "scenario": Field("str", "scenario.toml"),
+    "topology": Field("bool", True),
 }
 
-STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib")
+#: Topology-control stages: name -> (family of ``build_topology``, uses the RGG's r).
+TOPOLOGY_STAGES = {"emst": ("emst", False), "rng": ("rng", False), "xtc": ("xtc", False),
+                   "yao6": ("yao", False), "theta6": ("theta", False), "knn6": ("knn", False),
+                   "lmst": ("lmst", True), "cbtc": ("cbtc", True)}
+STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib",
+          *TOPOLOGY_STAGES)
 LADDER_STEPS = (1, 3)
 
 
@@ -155,14 +163,21 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
         state["fmm"] = fmm(src, q, targets=trg, eps=eps, tree=state["tree"],
                            return_timings=True)
 
+    r_rgg = side * np.sqrt(cfg["rgg_c"] * np.log(max(n, 2)) / n)
     fns = {
         "tree": tree,
         "fmm": run_fmm,
         "fmn": lambda: fmn(pts, tree=state["tree"]),
         "delaunay": lambda: Delaunay(pts) if n >= 3 else None,
         "gabriel": lambda: baselines.gabriel(pts),
-        "rgg": lambda: baselines.rgg(pts, side * np.sqrt(cfg["rgg_c"] * np.log(max(n, 2)) / n)),
+        "rgg": lambda: baselines.rgg(pts, r_rgg),
     }
+    if cfg.get("topology", True):
+        from ..graphs.topology_families import build_topology
+
+        for stage, (family, ranged) in TOPOLOGY_STAGES.items():
+            fns[stage] = (lambda f=family, rr=(r_rgg if ranged else None):
+                          build_topology(f, pts, rr))
     if n <= cfg["direct_max"]:
         fns["direct"] = lambda: state.__setitem__("direct", direct(src, q, trg))
     if cfg["pyfmmlib"] and _pyfmmlib_available():

@@ -8,7 +8,10 @@ from .style import save_figure, use_agg
 
 LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
           "delaunay": "Delaunay (scipy)", "gabriel": "Gabriel", "rgg": "RGG",
-          "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM"}
+          "direct": "direct sum", "pyfmmlib": "pyfmmlib FMM",
+          # topology control
+          "emst": "EMST", "rng": "RNG", "xtc": "XTC", "yao6": "Yao6", "theta6": "Θ6",
+          "knn6": "kNN6", "lmst": "LMST(r)", "cbtc": "CBTC(r)"}
 
 
 def plot(out) -> list[str]:

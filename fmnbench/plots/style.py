@@ -14,6 +14,12 @@ from ..core.results import atomic_path
 #: Family name (as in the sweeps' saved arrays) -> colour.
 FAMILY_COLORS = {"RGG": "black", "RD": "red", "RG": "magenta", "RFMN": "blue",
                  "D": "red", "G": "magenta", "FMN": "blue"}
+# topology control (graphs.topology_families.topology_label) and the FMN's clique variants
+FAMILY_COLORS.update({"EMST": "#8c564b", "RNG": "#2ca02c", "BETA1.5": "#98df8a", "XTC": "#17becf",
+                      "LMST": "#ff7f0e", "LMST∩": "#ffbb78", "YAO6": "#9467bd",
+                      "THETA6": "#c5b0d5", "CBTC": "#bcbd22", "KNN6": "#7f7f7f",
+                      "MKNN6": "#c7c7c7", "FMN-star": "#1f77b4", "FMN-mst": "#aec7e8",
+                      "FMN-gabriel": "#393b79"})
 #: The x axis of every plot against the radio range (coordinates are those of the arena).
 R_LABEL = "range r (coordinate units; the arena [-1, 1]² has side 2)"
 #: Euclidean efficiency is a mean of 1 / distance.
