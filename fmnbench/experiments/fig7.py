@@ -22,6 +22,7 @@ SCHEMA = {
     "runs": Field("int", 10, at_least(1)),
     "range_r": Field("float", 0.2, positive),
     "hystereses": Field("floats", [0.1, 0.25, 0.5]),
+    "topology": Field("strs", []),
     "dt": Field("float", 0.02, positive),
     "eps": Field("float", 0.5e-3, in_open_unit),
     "quick": {"robots": Field("int", 150, at_least(2)), "steps": Field("int", 12, at_least(2)),
@@ -79,8 +80,10 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     cfg = load_fig7_config(config, quick, seed, scenario)
     if trials is not None:
         cfg["runs"] = int(trials)
-    families = family_names(cfg["hystereses"])
+    families = family_names(cfg["hystereses"], cfg["topology"])
     key = {k: v for k, v in cfg.items() if k not in ("runs", "quick", "title")}
+    if not key["topology"]:  # the caches of runs without topology families keep their key
+        del key["topology"]
     key["scenario"] = Path(cfg["scenario"]).read_text()
     store = TrialStore(out / "cache" / f"runs_{config_key(key)}", config_key(key))
     for i in tqdm(range(cfg["runs"]), desc=NAME, disable=not progress, unit="run"):

@@ -35,8 +35,20 @@ PER_STEP = ("edges", "survival", "jaccard", "range_violation", "predictability",
 _STABLE = re.compile(r"^FMN\(h=([0-9.]+)\)$")
 
 
-def family_names(hystereses=()) -> tuple[str, ...]:
-    return ("FMN", *(f"FMN(h={h:g})" for h in hystereses), "G", "D")
+#: Topology-control families that can move (no radio range needed): label -> family name of
+#: ``graphs.topology_families.build_topology`` (k = 6 cones / neighbours, β = 1.5).
+MOVING_TOPOLOGY = {"EMST": "emst", "RNG": "rng", "BETA1.5": "beta", "XTC": "xtc",
+                   "YAO6": "yao", "THETA6": "theta", "KNN6": "knn", "MKNN6": "mknn"}
+
+
+def family_names(hystereses=(), topology=()) -> tuple[str, ...]:
+    """The FMN, its stable variants, Gabriel, Delaunay, then the ``topology`` labels (keys of
+    :data:`MOVING_TOPOLOGY`)."""
+    for t in topology:
+        if t not in MOVING_TOPOLOGY:
+            raise ValueError(f"unknown moving topology family {t!r}; choose from "
+                             f"{', '.join(MOVING_TOPOLOGY)}")
+    return ("FMN", *(f"FMN(h={h:g})" for h in hystereses), "G", "D", *topology)
 
 
 def _builder(name: str, scenario: Scenario, params: MotionParams):
@@ -70,7 +82,12 @@ def _builder(name: str, scenario: Scenario, params: MotionParams):
         return lambda pts, tree, prev: gabriel(pts)
     if name == "D":
         return lambda pts, tree, prev: delaunay(pts)
-    raise ValueError(f"unknown family {name!r}; choose FMN, FMN(h=...), G or D")
+    if name in MOVING_TOPOLOGY:
+        from ..graphs.topology_families import build_topology
+
+        return lambda pts, tree, prev: build_topology(MOVING_TOPOLOGY[name], pts)
+    raise ValueError(f"unknown family {name!r}; choose FMN, FMN(h=...), G, D or one of "
+                     f"{', '.join(MOVING_TOPOLOGY)}")
 
 
 def track(scenario: Scenario, robots, params: MotionParams, steps: int, families,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,3 +49,28 @@ def test_registry_refuses_unknown_and_unranged():
         build_topology("nope", np.zeros((3, 2)))
     with pytest.raises(ValueError, match="needs a finite radio range"):
         build_topology("lmst", np.zeros((3, 2)))
+
+
+@pytest.mark.slow
+def test_fig7_tracks_topology_families_in_motion(tmp_path):
+    from fmnbench.experiments import fig7
+    from fmnbench.plots import fig7 as fig7_plot
+
+    cfg = (Path(fig7.CONFIG_DIR) / "fig7.toml").read_text().replace(
+        "topology = []", 'topology = ["XTC", "YAO6"]')
+    cfg = cfg.replace('scenario = "scenario.toml"',
+                      f'scenario = "{Path(fig7.CONFIG_DIR) / "scenario.toml"}"')
+    path = tmp_path / "fig7.toml"
+    path.write_text(cfg)
+    summary = fig7.run(tmp_path / "out", config=path, quick=True, trials=1,
+                       progress=False)["summary"]
+    assert summary["families"][-2:] == ["XTC", "YAO6"]
+    d = np.load(tmp_path / "out" / "dynamics.npz")
+    for f in ("XTC", "YAO6"):
+        surv = d[f"survival_{f}"]
+        assert np.isnan(surv[0]) and ((surv[1:] >= 0) & (surv[1:] <= 1)).all()
+    assert fig7_plot.plot(tmp_path / "out")
+    with pytest.raises(ValueError, match="unknown moving topology family"):
+        from fmnbench.motion.link_dynamics import family_names
+
+        family_names((), ["LMST"])
