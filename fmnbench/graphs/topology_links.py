@@ -267,7 +267,15 @@ def delaunay_pairs(upts: np.ndarray) -> np.ndarray:
 
 
 def distinct_locations(pts: np.ndarray):
-    """``(upts, rep, inverse)``: distinct working locations (see ``proximity``)."""
+    """``(upts, rep, inverse)``: distinct working locations (see ``proximity``); without
+    repeated points (checked by one sort) ``upts`` is the working copy of ``pts`` itself."""
+    n = len(pts)
+    if n >= 2:
+        order = np.lexsort((pts[:, 1], pts[:, 0]))
+        s = pts[order]
+        if not ((s[1:, 0] == s[:-1, 0]) & (s[1:, 1] == s[:-1, 1])).any():
+            ids = np.arange(n, dtype=np.int64)
+            return frame_of(pts, warn=False).to_work(pts), ids, ids
     return _work_unique(pts)
 
 
