@@ -15,6 +15,14 @@ from .graphs.fmn_rules import fmn
 from .graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
 from .graphs.topology_cones import cbtc, knn, theta, yao
 from .graphs.topology_spanning import beta_skeleton, emst, lmst, rng, xtc
+from .metrics.field_measures import (
+    crossings,
+    interference,
+    interference_summary,
+    physical_degree,
+    power_cost,
+    transmission_radii,
+)
 from .metrics.path_efficiency import (
     betweenness,
     degree_distribution,
@@ -26,6 +34,7 @@ from .metrics.path_efficiency import (
     n_components,
     summary,
 )
+from .metrics.path_stretch import stretch
 from .multipole.driver import FMMResult, direct, fmm
 from .routing.domains import local_domains
 from .routing.r3_plan import r3
@@ -72,3 +81,6 @@ __all__ = [
     "xtc",
     "yao",
 ]
+# the topology-control field's measures (issue 20)
+__all__ += ["crossings", "interference", "interference_summary", "physical_degree", "power_cost",
+            "stretch", "transmission_radii"]

@@ -9,6 +9,9 @@ Per N (a ladder 1e3, 3e3, 1e4, ... or an explicit list) and per repeat:
 * ``fmn``: the FMN assembled on the same tree; ``delaunay`` (scipy), ``gabriel``
   (:func:`fmnbench.graphs.proximity.gabriel`), ``rgg`` at r = L sqrt(c log N / N);
 * ``direct`` (N <= direct_max) and ``pyfmmlib`` (lfmm2dparttarg, iprec=2, when installed);
+* the topology-control measures on that Gabriel graph (``field = true``): ``physical_degree``,
+  ``interference`` (sender and receiver), ``crossings``, and ``stretch`` of the Gabriel graph
+  restricted to the RGG's radius against that RGG, from ``stretch_sources`` sampled sources.
 * with ``topology = true``, the topology-control families (:data:`TOPOLOGY_STAGES`): EMST, RNG,
   XTC, Yao6 and Θ6 and kNN6 without a radio range, LMST and CBTC at the RGG's r.
 
@@ -41,6 +44,8 @@ SCHEMA = {
     "error_sample": Field("int", 1000, at_least(1)),
     "pyfmmlib": Field("bool", True),
     "scenario": Field("str", "scenario.toml"),
+    "field": Field("bool", True),
+    "stretch_sources": Field("int", 8, at_least(1)),
     "topology": Field("bool", True),
 }
 
@@ -49,7 +54,7 @@ TOPOLOGY_STAGES = {"emst": ("emst", False), "rng": ("rng", False), "xtc": ("xtc"
                    "yao6": ("yao", False), "theta6": ("theta", False), "knn6": ("knn", False),
                    "lmst": ("lmst", True), "cbtc": ("cbtc", True)}
 STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib",
-          *TOPOLOGY_STAGES)
+          "physical_degree", "interference", "crossings", "stretch", *TOPOLOGY_STAGES)
 LADDER_STEPS = (1, 3)
 
 
@@ -169,9 +174,11 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
         "fmm": run_fmm,
         "fmn": lambda: fmn(pts, tree=state["tree"]),
         "delaunay": lambda: Delaunay(pts) if n >= 3 else None,
-        "gabriel": lambda: baselines.gabriel(pts),
-        "rgg": lambda: baselines.rgg(pts, r_rgg),
+        "gabriel": lambda: state.__setitem__("gabriel", baselines.gabriel(pts)),
+        "rgg": lambda: state.__setitem__("rgg", baselines.rgg(pts, r_rgg)),
     }
+    if cfg["field"]:
+        fns.update(_field_stage_fns(cfg, state))
     if cfg.get("topology", True):
         from ..graphs.topology_families import build_topology
 
@@ -183,6 +190,26 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
     if cfg["pyfmmlib"] and _pyfmmlib_available():
         fns["pyfmmlib"] = lambda: _pyfmmlib(src, q, trg)
     return fns, state
+
+
+def _field_stage_fns(cfg, state) -> dict:
+    """The field's measures on the Gabriel graph of the ``gabriel`` stage (run after it)."""
+    from ..graphs.proximity import restrict
+    from ..metrics import field_measures as fm
+    from ..metrics.path_stretch import stretch
+
+    def run_stretch():
+        udg = state["rgg"]
+        stretch(restrict(state["gabriel"], udg.meta["r"]), udg,
+                sources=cfg["stretch_sources"], seed=cfg["seed"])
+
+    return {
+        "physical_degree": lambda: fm.physical_degree(state["gabriel"]),
+        "interference": lambda: (fm.interference(state["gabriel"], "sender"),
+                                 fm.interference(state["gabriel"], "receiver")),
+        "crossings": lambda: fm.crossings(state["gabriel"]),
+        "stretch": run_stretch,
+    }
 
 
 def _fmm_error(cfg, state, src, q, trg, rng):

@@ -2,10 +2,11 @@
 
 Owns the proximity families of the paper (``proximity``: RGG, Delaunay, Gabriel, the EMST,
 ``restrict`` to a radio range, the connectivity threshold) and the FMN's rules
-(``fmn_rules``: ``fmn``, its clique variants, bridges and the stable FMN). A new group of
-families gets a module of its own here: topology control is ``topology_spanning`` (EMST, RNG,
-β-skeleton, XTC, LMST), ``topology_cones`` (Yao, Θ, CBTC, k-NN) and their shared
-``topology_links`` (the link order, neighbour rows, Delaunay candidates, cones).
+(``fmn_rules``: ``fmn``, its clique variants, bridges and the stable FMN); the exact Delaunay
+triangulation of points Qhull refuses (``exact_delaunay``: many scales). Topology control is
+``topology_spanning`` (EMST, RNG, β-skeleton, XTC, LMST), ``topology_cones`` (Yao, Θ, CBTC,
+k-NN), their shared ``topology_links`` (the link order, neighbour rows, Delaunay candidates,
+cones) and ``topology_families`` (the families by name).
 
 May import: ``core``, ``kernels``, ``tree``.
 """
