@@ -16,7 +16,8 @@ import numpy as np
 #: Named purposes of the random streams, in spawn-key order (append only).
 PURPOSES = ("scenario_robots", "sweep", "claims_uniform", "claims_scenario", "claims_clustered",
             "claims_tree", "claims_scale", "bootstrap", "paper_r",
-            "motion_runs", "resilience")
+            "motion_runs", "resilience",
+            "topology")
 
 
 def stream(seed: int, purpose: str, trial: int | None = None) -> np.random.SeedSequence:
