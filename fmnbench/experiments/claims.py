@@ -117,6 +117,12 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     report["claims"] += resilience_claims(*load_summary(out=out, progress=progress))
     report["claims"] += dynamic_claims(*load_dynamic_summary(out=out, progress=progress),
                                        seed=sw["seed"])
+    from .claims_topology import load_summary as load_topology_summary  # topology control
+    from .claims_topology import topology_claims, topology_section
+
+    report["topology"] = topology_section(*load_topology_summary(out=out, progress=progress),
+                                          seed=sw["seed"])
+    report["claims"] += topology_claims(report["topology"])
     write_json(out / "claims.json", report)
     write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],

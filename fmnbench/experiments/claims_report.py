@@ -138,4 +138,7 @@ def render_markdown(report: dict) -> str:
                 lines.append(f"- {key}: {c[key]}")
         lines.append("")
     lines += _variants_markdown(report["variants"])
+    from .claims_topology import topology_markdown  # the topology-control section
+
+    lines += topology_markdown(report.get("topology"))
     return "\n".join(lines) + "\n"
