@@ -53,5 +53,7 @@ def test_best_for_table_and_markdown():
     assert "Which family is best for what" in md and "| lowest power cost | uniform | XTC |" in md
     claims = C.topology_claims(sec)
     assert [c["id"] for c in claims] == ["topology_FMN", "topology_FMN-star"]
-    assert claims[0]["verdict"] == "does not hold"
+    # random metrics: some comparisons hold, not all
+    assert claims[0]["verdict"] in ("holds partly", "does not hold")
+    assert sec["variants"][0]["holds"] < sec["variants"][0]["comparisons"]
     assert C.topology_markdown(None) == []

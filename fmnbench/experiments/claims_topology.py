@@ -17,7 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from ..core.seeds import rng
-from ..core.stats import FAILS, HOLDS, combine, paired_verdict
+from ..core.stats import FAILS, HOLDS, paired_verdict
+
+PARTLY = "holds partly"
 
 #: (metric, higher is better, label) of the paired comparisons.
 COMPARED = (("eff_hop_per_edge", True, "hop efficiency per edge"),
@@ -78,8 +80,12 @@ def topology_section(data: dict, source: str, seed: int) -> dict:
                         f"{v} vs {other}: {label} ({dist})"), metric=m, distribution=dist))
             rows.append({"family": other, "cells": cells})
         all_cells = [c for r in rows for c in r["cells"]]
-        variants.append({"variant": v, "rows": rows, "verdict": combine(all_cells),
-                         "holds": sum(c["verdict"] == HOLDS for c in all_cells),
+        holds = sum(c["verdict"] == HOLDS for c in all_cells)
+        # the claim "better than every family on all three": holds when every comparison
+        # does, partly when some do, not at all when none does
+        verdict = HOLDS if holds == len(all_cells) else (PARTLY if holds else FAILS)
+        variants.append({"variant": v, "rows": rows, "verdict": verdict,
+                         "holds": holds,
                          "fails": sum(c["verdict"] == FAILS for c in all_cells),
                          "comparisons": len(all_cells)})
     mean = values.mean(axis=0)
