@@ -9,10 +9,11 @@ RGG, LMST (both variants), Yao6, Θ6, CBTC and k-NN6 (OR and mutual) at each ``r
 
 Per family and ``r`` (:data:`METRICS`): edges, hop and Euclidean efficiency (sampled sources,
 shared by every family of a trial), both per edge and per unit omnidirectional energy, mean
-degree, mean physical degree, sender interference (max, mean), receiver interference (max),
-power cost (α = 2), stretch against ``UDG(r)`` (mean, max over sampled sources; Euclidean
-length) and crossings. Trials are cached one ``.npz`` each (:class:`TrialStore`), so a run
-resumes and a rerun gives the same numbers.
+degree and power cost (α = 2); at the radii of ``field_r`` and ``r_pareto`` only (NaN
+elsewhere: they cost most) the field's measures (:data:`FIELD`): mean physical degree, sender
+interference (max, mean), receiver interference (max), stretch against ``UDG(r)`` (mean, max
+over sampled sources; Euclidean length) and crossings. Trials are cached one ``.npz`` each
+(:class:`TrialStore`), so a run resumes and a rerun gives the same numbers.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ SCHEMA = {
     "efficiency_sources": Field("int", 48, at_least(0)),
     "stretch_sources": Field("int", 8, at_least(1)),
     "r_pareto": Field("float", 0.15, positive),
+    "field_r": Field("floats", [0.08, 0.25]),
     "quick": {"trials": Field("int", 3, at_least(1)), "n_points": Field("int", 150, at_least(3)),
               "r_count": Field("int", 4, at_least(1))},
 }
@@ -97,8 +99,19 @@ def _points(scen, dist: str, n: int, gen) -> np.ndarray:
     return scen.sample_robots(n, gen)
 
 
-def _metrics(g, udg, sources, cfg, seed) -> list[float]:
-    """The :data:`METRICS` of graph ``g`` (``udg``: UDG(r), the stretch's reference)."""
+#: The field's measures, computed at the radii of ``field_r`` only (NaN elsewhere).
+FIELD = ("physical_degree", "interference_max", "interference_mean",
+         "receiver_interference_max", "stretch_mean", "stretch_max", "crossings")
+
+
+def field_radii(cfg: dict, rs: np.ndarray) -> np.ndarray:
+    """Indices into ``rs`` of the radii nearest ``field_r`` and ``r_pareto`` (sorted, unique)."""
+    want = [*cfg["field_r"], cfg["r_pareto"]]
+    return np.unique([int(np.argmin(np.abs(rs - w))) for w in want])
+
+
+def _path_metrics(g, sources) -> dict:
+    """Edges, efficiencies (sampled ``sources``: the estimate), degree and power of ``g``."""
     import fmnbench as fb
 
     e = g.n_edges
@@ -107,14 +120,31 @@ def _metrics(g, udg, sources, cfg, seed) -> list[float]:
     if sources is not None:  # (estimate, standard error): the estimate
         hop, euc = hop[0], euc[0]
     omni = fb.energy_omni(g)
-    inter = fb.interference(g) if e else np.zeros(1)
+    return {"edges": e, "eff_hop": hop, "eff_euclidean": euc,
+            "eff_hop_per_edge": hop / e if e else 0.0,
+            "eff_euclidean_per_edge": euc / e if e else 0.0,
+            "eff_hop_per_energy": hop / omni if omni else 0.0,
+            "eff_euclidean_per_energy": euc / omni if omni else 0.0,
+            "degree": 2.0 * e / g.n_nodes, "power": fb.power_cost(g)}
+
+
+def _field_metrics(g, udg, cfg, seed) -> dict:
+    """The :data:`FIELD` measures of ``g`` (``udg``: UDG(r), the stretch's reference)."""
+    import fmnbench as fb
+
+    inter = fb.interference(g) if g.n_edges else np.zeros(1)
     recv = fb.interference(g, kind="receiver")
     st = fb.stretch(g, reference=udg, sources=min(cfg["stretch_sources"], g.n_nodes), seed=seed)
-    return [e, hop, euc, hop / e if e else 0.0, euc / e if e else 0.0,
-            hop / omni if omni else 0.0, euc / omni if omni else 0.0,
-            2.0 * e / g.n_nodes, float(np.mean(fb.physical_degree(g))),
-            float(inter.max()), float(inter.mean()), float(recv.max()) if len(recv) else 0.0,
-            fb.power_cost(g), st["mean"], st["max"], float(fb.crossings(g))]
+    return {"physical_degree": float(np.mean(fb.physical_degree(g))),
+            "interference_max": float(inter.max()), "interference_mean": float(inter.mean()),
+            "receiver_interference_max": float(recv.max()) if len(recv) else 0.0,
+            "stretch_mean": st["mean"], "stretch_max": st["max"],
+            "crossings": float(fb.crossings(g))}
+
+
+#: Families built once and restricted to each r (equal edge counts: equal graphs).
+RESTRICTED = ("FMN", "FMN-star", "FMN-mst", "FMN-gabriel", "RD", "RG", "EMST", "RNG", "BETA1.5",
+              "XTC")
 
 
 def _builders(pts, scen, cfg):
@@ -159,11 +189,19 @@ def compute_trial(cfg: dict, trial: int) -> dict:
             gen.choice(len(pts), size=m, replace=False)).astype(np.int32)
         seed = int(gen.integers(2**31))
         build = _builders(pts, scen, cfg)
+        field = set(field_radii(cfg, rs).tolist())
+        last = {}  # family -> (edges, path metrics): a restriction with as many edges is equal
         for k, r in enumerate(rs):
             udg = fb.rgg(pts, r)
             for f, fam in enumerate(FAMILIES):
                 g = udg if fam == "RGG" else build[fam](float(r))
-                values[d, f, k] = _metrics(g, udg, sources, cfg, seed)
+                prev = last.get(fam)
+                path = prev[1] if prev is not None and prev[0] == g.n_edges and fam in \
+                    RESTRICTED else _path_metrics(g, sources)
+                last[fam] = (g.n_edges, path)
+                row = dict(path, **(_field_metrics(g, udg, cfg, seed) if k in field else
+                                    dict.fromkeys(FIELD, np.nan)))
+                values[d, f, k] = [row[m] for m in METRICS]
     return {"values": values, "seconds": np.array(time.perf_counter() - t0)}
 
 
