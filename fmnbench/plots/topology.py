@@ -69,4 +69,41 @@ def plot(out) -> list[str]:
     fig.tight_layout(rect=(0, 0, 0.84, 0.96))
     paths = save_figure(fig, out / "topology")
     plt.close(fig)
+    return paths + _curves(plt, out, summary, rs, mean)
+
+
+#: Panels of the curves against r: (metric, label).
+CURVES = (("eff_hop", "hop efficiency"), ("eff_hop_per_edge", "hop efficiency per edge"),
+          ("power", "power cost Σ r_u²"))
+
+
+def _curves(plt, out, summary, rs, mean) -> list[str]:
+    """``topology_r.png``: fig5-style curves against r, one line per family."""
+    from .style import R_LABEL
+
+    fams, metrics, dists = summary["families"], summary["metrics"], summary["distributions"]
+    fmn = set(summary["fmn_variants"])
+    fig, axes = plt.subplots(len(dists), len(CURVES), figsize=(14, 4.0 * len(dists)),
+                             squeeze=False)
+    for d, dist in enumerate(dists):
+        for c, (m, label) in enumerate(CURVES):
+            ax = axes[d, c]
+            for f, fam in enumerate(fams):
+                ax.plot(rs, mean[d, f, :, metrics.index(m)], color=FAMILY_COLORS.get(fam, "0.3"),
+                        lw=2.2 if fam in fmn else 1.1, ls="-" if fam in fmn else "--",
+                        marker="*" if fam in fmn else None, ms=5, label=fam)
+            ax.set_xlabel(R_LABEL, fontsize=8)
+            ax.set_ylabel(label)
+            ax.set_title(f"{dist} points", fontsize=10)
+            ax.grid(alpha=0.3)
+            if m == "power":
+                ax.set_yscale("log")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False,
+               title="solid ★: FMN variants", title_fontsize=8)
+    fig.suptitle(f"Against the radio range: N = {summary['n_points']}, {summary['trials']} "
+                 "trials (means)", fontsize=11)
+    fig.tight_layout(rect=(0, 0, 0.88, 0.96))
+    paths = save_figure(fig, out / "topology_r")
+    plt.close(fig)
     return paths
