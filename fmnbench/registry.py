@@ -58,7 +58,8 @@ FIGURES = {e.name: e for e in (
     _fig(6, "degrees, energies and efficiency per unit energy vs r (same sweep)", SWEEP_OPTIONS),
     _fig(7, "ours: link survival, lifetimes and predictability of each family in motion"),
     Entry("topology", "fmnbench.experiments.topology:run", "fmnbench.plots.topology:plot",
-          "ours: FMN variants against topology-control families (Pareto figure)"),
+          "ours: FMN variants against topology-control families (Pareto figure)",
+          frozenset({"executor"})),
     Entry("claims", "fmnbench.experiments.claims:run", None,
           "every claim of the paper with numbers and a verdict (CLAIMS.md)", SWEEP_OPTIONS),
 )}

@@ -58,7 +58,7 @@ def test_rerun_resumes_to_the_same_numbers(tiny):
     root, path, summary = tiny
     before = np.load(root / "out" / "topology.npz")["values"]
     T.run(root / "out", config=path, quick=True, trials=2, progress=False)
-    assert np.array_equal(np.load(root / "out" / "topology.npz")["values"], before)
+    assert np.array_equal(np.load(root / "out" / "topology.npz")["values"], before, equal_nan=True)
 
 
 def test_pareto_figure_is_drawn(tiny):
@@ -68,3 +68,14 @@ def test_pareto_figure_is_drawn(tiny):
     x = np.array([1.0, 2.0, 3.0, 1.5])
     y = np.array([1.0, 3.0, 2.0, 0.5])
     assert P._front(x, y) == [0, 1]
+
+
+@pytest.mark.slow
+def test_processes_give_the_serial_numbers(tiny, tmp_path):
+    from fmnbench.core.executors import ExecutorSpec
+
+    root, path, _ = tiny
+    T.run(tmp_path / "p", config=path, quick=True, trials=2, progress=False,
+          executor=ExecutorSpec("processes", workers=2))
+    assert np.array_equal(np.load(tmp_path / "p" / "topology.npz")["values"],
+                          np.load(root / "out" / "topology.npz")["values"], equal_nan=True)

@@ -205,10 +205,15 @@ def compute_trial(cfg: dict, trial: int) -> dict:
     return {"values": values, "seconds": np.array(time.perf_counter() - t0)}
 
 
-def run(out, config=None, quick=False, trials=None, seed=None, progress=True) -> dict:
+def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
+        executor=None) -> dict:
     """Compute (or resume) the study into ``out``: ``topology.npz`` (``values`` of shape
     (trials, distributions, families, radii, metrics), ``r``), ``summary.json`` (means over
-    trials) and provenance; returns ``{"summary": ...}``."""
+    trials) and provenance; returns ``{"summary": ...}``. ``executor``: where the trials run
+    (an :class:`fmnbench.core.executors.ExecutorSpec`; default serial), each saved as it
+    arrives."""
+    from functools import partial
+
     from tqdm import tqdm
 
     from ..core.results import TrialStore, config_key, save_npz, write_json, write_provenance
@@ -218,9 +223,17 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True) ->
     key = {k: v for k, v in cfg.items() if k not in ("trials", "quick", "title", "r_pareto")}
     key["scenario"] = Path(cfg["scenario"]).read_text()
     store = TrialStore(out / "cache" / f"topology_{config_key(key)}", config_key(key))
-    for i in tqdm(range(cfg["trials"]), desc=NAME, disable=not progress, unit="trial"):
-        if not store.done(i):
-            store.save(i, **compute_trial(cfg, i))
+    todo = [i for i in range(cfg["trials"]) if not store.done(i)]
+    with tqdm(total=cfg["trials"], initial=cfg["trials"] - len(todo), desc=NAME,
+              disable=not progress, unit="trial") as bar:
+        if executor is None or executor.kind == "serial":
+            for i in todo:
+                store.save(i, **compute_trial(cfg, i))
+                bar.update(1)
+        else:
+            for i, result in executor.map(partial(compute_trial, cfg), todo):
+                store.save(i, **result)
+                bar.update(1)
     done = [store.load(i) for i in range(cfg["trials"])]
     values = np.stack([t["values"] for t in done])
     rs = radii(cfg)
