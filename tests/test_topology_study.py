@@ -35,7 +35,7 @@ def test_saved_arrays_match_direct_computation(tiny):
 
     gen_pts, gen = T._streams(cfg, "uniform", 1)
     pts = T._points(load_scenario(cfg["scenario"]), "uniform", 60, gen_pts)
-    sources = np.sort(gen.choice(60, size=48, replace=False)).astype(np.int32)
+    sources = np.sort(gen.choice(60, size=32, replace=False)).astype(np.int32)
     r = float(rs[1])
     for fam, g in (("XTC", fb.restrict(fb.xtc(pts), r)), ("YAO6", fb.yao(pts, 6, r)),
                    ("LMST", fb.lmst(pts, r)), ("RGG", fb.rgg(pts, r))):

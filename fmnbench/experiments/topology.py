@@ -38,7 +38,7 @@ SCHEMA = {
     "r_count": Field("int", 20, at_least(1)),
     "r_spacing": Field("str", "log", choices=("linear", "log")),
     "distributions": Field("strs", ["uniform", "scenario"], choices=("uniform", "scenario")),
-    "efficiency_sources": Field("int", 48, at_least(0)),
+    "efficiency_sources": Field("int", 32, at_least(0)),
     "stretch_sources": Field("int", 8, at_least(1)),
     "r_pareto": Field("float", 0.15, positive),
     "field_r": Field("floats", [0.08, 0.25]),
