@@ -13,6 +13,8 @@ from .core.graph import KIND_NAMES, Graph, Kind
 from .core.runtime import configure
 from .graphs.fmn_rules import fmn
 from .graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
+from .graphs.topology_cones import cbtc, knn, theta, yao
+from .graphs.topology_spanning import beta_skeleton, emst, lmst, rng, xtc
 from .metrics.field_measures import (
     crossings,
     interference,
@@ -74,6 +76,16 @@ __all__ = [
     "wide_area",
     "flat_routing",
     "gpsr",
+    # topology control
+    "beta_skeleton",
+    "cbtc",
+    "emst",
+    "knn",
+    "lmst",
+    "rng",
+    "theta",
+    "xtc",
+    "yao",
 ]
 # the topology-control field's measures (issue 20)
 __all__ += ["crossings", "interference", "interference_summary", "physical_degree", "power_cost",

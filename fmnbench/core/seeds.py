@@ -19,6 +19,7 @@ PURPOSES = ("scenario_robots", "sweep", "claims_uniform", "claims_scenario", "cl
             "motion_runs", "resilience")
 PURPOSES += ("wide_area", "wide_area_pairs")  # fmnbench routing (issue 23)
 PURPOSES += ("motion_kinds",)  # fig7's motion-kinds study (issue 21)
+PURPOSES += ("topology",)  # reproduce topology (issue 20)
 
 
 def stream(seed: int, purpose: str, trial: int | None = None) -> np.random.SeedSequence:

@@ -17,6 +17,8 @@ Per N (a ladder 1e3, 3e3, 1e4, ... or an explicit list) and per repeat:
   (Triangle's triangulation) and ``gabriel_triangle`` (Triangle + the kernel). The summary's
   ``fastest_peer`` names, per N, the fastest Delaunay and the fastest Delaunay + Gabriel and
   their ratio to tree + FMN.
+* with ``topology = true``, the topology-control families (:data:`TOPOLOGY_STAGES`): EMST, RNG,
+  XTC, Yao6 and Θ6 and kNN6 without a radio range, LMST and CBTC at the RGG's r.
 
 Median wall times are reported; peak memory is the process's max RSS after each N; the FMM
 error is the relative L2 error vs the direct sum (on a sample of targets above direct_max).
@@ -59,11 +61,16 @@ SCHEMA = {
     "scenario": Field("str", "scenario.toml"),
     "field": Field("bool", True),
     "stretch_sources": Field("int", 8, at_least(1)),
+    "topology": Field("bool", True),
 }
 
+#: Topology-control stages: name -> (family of ``build_topology``, uses the RGG's r).
+TOPOLOGY_STAGES = {"emst": ("emst", False), "rng": ("rng", False), "xtc": ("xtc", False),
+                   "yao6": ("yao", False), "theta6": ("theta", False), "knn6": ("knn", False),
+                   "lmst": ("lmst", True), "cbtc": ("cbtc", True)}
 STAGES = ("tree", "fmm", "fmn", "delaunay", "gabriel", "rgg", "direct", "pyfmmlib",
           "gabriel_kernel", "delaunay_triangle", "gabriel_triangle",
-          "physical_degree", "interference", "crossings", "stretch")
+          "physical_degree", "interference", "crossings", "stretch", *TOPOLOGY_STAGES)
 #: The stages that build a Delaunay triangulation / a Gabriel graph (the peers of tree + FMN).
 DELAUNAY_STAGES = ("delaunay", "delaunay_triangle")
 GABRIEL_STAGES = ("gabriel", "gabriel_kernel", "gabriel_triangle")
@@ -196,14 +203,14 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
         state["fmm"] = fmm(src, q, targets=trg, eps=eps, tree=state["tree"],
                            return_timings=True)
 
+    r_rgg = side * np.sqrt(cfg["rgg_c"] * np.log(max(n, 2)) / n)
     fns = {
         "tree": tree,
         "fmm": run_fmm,
         "fmn": lambda: fmn(pts, tree=state["tree"]),
         "delaunay": lambda: Delaunay(pts) if n >= 3 else None,
         "gabriel": lambda: state.__setitem__("gabriel", baselines.gabriel(pts)),
-        "rgg": lambda: state.__setitem__("rgg", baselines.rgg(
-            pts, side * np.sqrt(cfg["rgg_c"] * np.log(max(n, 2)) / n))),
+        "rgg": lambda: state.__setitem__("rgg", baselines.rgg(pts, r_rgg)),
     }
     from ..graphs import peer_delaunay as peers
 
@@ -213,6 +220,12 @@ def _stage_fns(cfg, pts, src, q, trg, side, n):
         fns["gabriel_triangle"] = lambda: peers.gabriel_by(pts, "triangle")
     if cfg["field"]:
         fns.update(_field_stage_fns(cfg, state))
+    if cfg.get("topology", True):
+        from ..graphs.topology_families import build_topology
+
+        for stage, (family, ranged) in TOPOLOGY_STAGES.items():
+            fns[stage] = (lambda f=family, rr=(r_rgg if ranged else None):
+                          build_topology(f, pts, rr))
     if n <= cfg["direct_max"]:
         fns["direct"] = lambda: state.__setitem__("direct", direct(src, q, trg))
     if cfg["pyfmmlib"] and _pyfmmlib_available():

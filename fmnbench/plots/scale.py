@@ -14,7 +14,10 @@ LABELS = {"tree": "quad-tree", "fmm": "FMM (ours)", "fmn": "FMN assembly",
           "gabriel_triangle": "Gabriel (Triangle + kernel)",
           "physical_degree": "physical degree (Gabriel)",
           "interference": "interference, both kinds (Gabriel)",
-          "crossings": "crossings (Gabriel)", "stretch": "stretch, sampled sources (RG vs RGG)"}
+          "crossings": "crossings (Gabriel)", "stretch": "stretch, sampled sources (RG vs RGG)",
+          # topology control
+          "emst": "EMST", "rng": "RNG", "xtc": "XTC", "yao6": "Yao6", "theta6": "Θ6",
+          "knn6": "kNN6", "lmst": "LMST(r)", "cbtc": "CBTC(r)"}
 
 FIELD_STAGES = ("physical_degree", "interference", "crossings", "stretch")
 
