@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
+from ..core.config import Field, at_least, positive, resolve
+from .run_tables import comma_names, load_run_table
 
 ALL_FAMILIES = ("FMN", "RD", "RG", "D", "G")
 CAPACITY_MODELS = ("uniform", "shannon")
@@ -69,28 +70,10 @@ def _ints(spec: str, name: str) -> list[int]:
     return vals
 
 
-def _names(spec: str, allowed, name: str) -> list[str]:
-    vals = [s.strip() for s in str(spec).split(",") if s.strip()]
-    bad = [v for v in vals if v not in allowed]
-    if not vals or bad:
-        raise ValueError(f"{name} must be a comma list of {', '.join(allowed)}; got {spec!r}")
-    return list(dict.fromkeys(vals))
-
-
 def load_resilience_config(path=None, quick=False, **overrides) -> dict:
     """The ``[run]`` table of ``configs/resilience.toml`` (``[quick]`` applied with ``quick``),
     with the command-line overrides that are not None; checked."""
-    path = Path(path) if path is not None else CONFIG_DIR / "resilience.toml"
-    cfg = load_config(path, SCHEMA)
-    run = dict(cfg["run"])
-    if quick:
-        run.update({k: v for k, v in cfg["quick"].items() if v is not None})
-    for k, v in overrides.items():
-        if v is None:
-            continue
-        if k not in run:
-            raise ValueError(f"unknown option {k!r}")
-        run[k] = v
+    path, cfg, run = load_run_table(path, "resilience.toml", SCHEMA, quick, overrides)
     for key, lo in (("robots", 10), ("trials", 1), ("F", 1), ("domain_size", 3)):
         if isinstance(run[key], bool) or not isinstance(run[key], int) or run[key] < lo:
             raise ValueError(f"{key} must be an integer >= {lo}; got {run[key]!r}")
@@ -99,8 +82,8 @@ def load_resilience_config(path=None, quick=False, **overrides) -> dict:
     from ..core.limits import check_memory
 
     check_memory(run["robots"], "robots")
-    run["families"] = ",".join(_names(run["families"], ALL_FAMILIES, "families"))
-    run["capacity"] = ",".join(_names(run["capacity"], CAPACITY_MODELS, "capacity"))
+    run["families"] = ",".join(comma_names(run["families"], ALL_FAMILIES, "families"))
+    run["capacity"] = ",".join(comma_names(run["capacity"], CAPACITY_MODELS, "capacity"))
     _ints(run["timing_sizes"], "timing_sizes")
     if max(_ints(run["timing_F"], "timing_F")) > 3:
         raise ValueError("timing_F must list values in 1..3")

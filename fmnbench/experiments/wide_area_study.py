@@ -29,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.config import CONFIG_DIR, Field, at_least, load_config, positive, resolve
+from ..core.config import Field, at_least, positive, resolve
+from .run_tables import comma_names, load_run_table
 
 ALL_FAMILIES = ("FMN", "FMN-star", "D", "G", "RGG")
 
@@ -69,17 +70,7 @@ def _ints(spec: str, name: str, lo: int = 1) -> list[int]:
 def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
     """The ``[run]`` table of ``configs/wide_area.toml`` (``[quick]`` applied with ``quick``),
     with the command-line overrides that are not None; checked."""
-    path = Path(path) if path is not None else CONFIG_DIR / "wide_area.toml"
-    cfg = load_config(path, SCHEMA)
-    run = dict(cfg["run"])
-    if quick:
-        run.update({k: v for k, v in cfg["quick"].items() if v is not None})
-    for k, v in overrides.items():
-        if v is None:
-            continue
-        if k not in run:
-            raise ValueError(f"unknown option {k!r}")
-        run[k] = v
+    path, cfg, run = load_run_table(path, "wide_area.toml", SCHEMA, quick, overrides)
     for key, lo in (("robots", 10), ("trials", 1), ("domain_size", 3), ("pairs", 1)):
         if isinstance(run[key], bool) or not isinstance(run[key], int) or run[key] < lo:
             raise ValueError(f"{key} must be an integer >= {lo}; got {run[key]!r}")
@@ -90,12 +81,7 @@ def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
     if run["snapshot_F"] > 3:
         raise ValueError(f"snapshot_F must be 1, 2 or 3; got {run['snapshot_F']}")
     _ints(run["snapshots"], "snapshots", lo=0)
-    fams = [s.strip() for s in str(run["families"]).split(",") if s.strip()]
-    bad = [f for f in fams if f not in ALL_FAMILIES]
-    if not fams or bad:
-        raise ValueError(f"families must be a comma list of {', '.join(ALL_FAMILIES)}; got "
-                         f"{run['families']!r}")
-    run["families"] = ",".join(dict.fromkeys(fams))
+    run["families"] = ",".join(comma_names(run["families"], ALL_FAMILIES, "families"))
     from ..core.limits import check_memory
 
     check_memory(run["robots"], "robots")
