@@ -36,7 +36,7 @@ from .metrics.path_efficiency import (
 )
 from .metrics.path_stretch import stretch
 from .multipole.driver import FMMResult, direct, fmm
-from .routing.domains import local_domains
+from .routing.domains import augment, induced, local_domains
 from .routing.flat import flat_routing
 from .routing.geographic import gpsr
 from .routing.hierarchical import wide_area
@@ -90,3 +90,5 @@ __all__ = [
 # the topology-control field's measures (issue 20)
 __all__ += ["crossings", "interference", "interference_summary", "physical_degree", "power_cost",
             "stretch", "transmission_radii"]
+# a domain's local subgraph (issue 24): fb.induced(g, domains.members[k]), fb.augment(sub, F + 1)
+__all__ += ["augment", "induced"]

@@ -25,7 +25,9 @@ RADIUS_FAMILIES = RADIUS_FAMILIES + TOPOLOGY
 @click.option("--seed", type=int, default=0, show_default=True, help="Root seed for --random.")
 @click.option("--family", type=click.Choice(FAMILIES), default="fmn", show_default=True)
 @click.option("--r", "radius", type=float, default=None,
-              help="Radius (>= 0) for rgg / rd / rg / rfmn (default: the connectivity threshold).")
+              help="Radius (>= 0) for rgg / rd / rg / rfmn and the topology families' radio "
+                   "range, in the point file's coordinate units (default: the connectivity "
+                   "threshold).")
 @click.option("--eps", type=float, default=0.5e-3, show_default=True, help="FMM precision.")
 @click.option("--leaf-size", type=int, default=None, help="Leaf size (default: from eps).")
 @click.option("--extra", "extra_file", type=click.Path(dir_okay=False), default=None,
@@ -127,6 +129,11 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         metrics["tree"] = tree.summary()
         metrics["components_paper"] = g.meta["components_paper"]
     notes = _field_measures(g, family, radius, seed, metrics)
+    if radius is not None:  # --r is in the points' units: say when it is far from their scale
+        from fmnbench.metrics.point_scale import radius_scale_note
+
+        scale_note = radius_scale_note(points, radius, g.n_edges)
+        notes += [scale_note] if scale_note else []
     if metrics["efficiency_euclidean"] is None:
         zero = int(np.count_nonzero(g.lengths() == 0))
         notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "

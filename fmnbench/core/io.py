@@ -10,10 +10,11 @@ from .validate import as_points
 
 
 def load_points(path, name: str = "points") -> np.ndarray:
-    """(N, 2) points from a ``.npy`` file or a CSV/whitespace text file. Without a header the
-    first two columns are x, y; a header (a first row of names) that names ``x`` and ``y``
-    picks those columns, and one that does not is refused when the rows have more than two
-    columns (``id,x,y`` must not put the ids in x).
+    """(N, 2) points from a ``.npy`` file or a CSV/whitespace text file. Fields are separated
+    by commas or whitespace and may be quoted (``"0.1","0.2"``); blank lines and lines starting
+    with ``#`` are skipped. Without a header the first two columns are x, y; a header (a first
+    row of names) that names ``x`` and ``y`` picks those columns, and one that does not is
+    refused when the rows have more than two columns (``id,x,y`` must not put the ids in x).
 
     Raises a one-line ValueError for a missing, unreadable, binary, empty or header-only file
     ("no points in <file>")."""
@@ -105,7 +106,8 @@ def split_fields(line: str) -> list[str]:
 
 
 def _split(line: str):
-    return line.replace(",", " ").split()
+    # spreadsheets quote fields ("0.1","0.2"): the quotes around a field are not part of it
+    return [f.strip("\"'") for f in line.replace(",", " ").split()]
 
 
 def _numeric(line: str) -> bool:
