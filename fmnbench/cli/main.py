@@ -7,12 +7,13 @@ import sys
 import click
 
 from ..core import runtime
+from .registry_help import RegistryHelp
 
 
-class FmnbenchGroup(click.Group):
+class FmnbenchGroup(RegistryHelp, click.Group):
     """Turns the library's ``ValueError`` (bad input), an ``OSError`` (a file or folder that
     cannot be read or written) and a ``MemoryError`` into one line ``Error: ...`` and exit
-    code 2, never a traceback."""
+    code 2, never a traceback. Its help names the registry's figures."""
 
     def invoke(self, ctx):
         try:
@@ -40,7 +41,12 @@ def _fail(message: str):
 @click.version_option(package_name="fmnbench")
 def cli(arch, threads):
     """Fast multipole networks: quad-tree, FMM and FMN in Taichi, with baselines,
-    scaling studies, motion runs and the paper's figures."""
+    scaling studies, motion runs and the paper's figures.
+
+    Figures and studies: fmnbench reproduce NAME, NAME one of {figures} or all
+    (reproduce --help says what each is); scale, motion, resilience, routing and track are
+    commands of their own.
+    """
     runtime.configure(arch=arch, threads=threads)
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from .options import executor_options, make_executor
+from .registry_help import RegistryHelpCommand
 
 
 def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, scenario):
@@ -19,7 +20,7 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
     return res
 
 
-@click.command()
+@click.command(cls=RegistryHelpCommand)
 @click.argument("figure", metavar="FIG")
 @click.option("--trials", type=int, default=None,
               help="Number of trials for the sweeps (fig5, fig6, claims); default from the config.")
@@ -33,14 +34,17 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
               help="Folder of the trial sweep's saved trials, shared by fig5, fig6 and claims "
                    "(default: OUT/cache; for 'all': OUT/cache, one for every figure).")
 @click.option("--scenario", default=None, metavar="NAME|TOML",
-              help="Scenario of fig1-fig6: toy (default), dense (walls and disc of 5000 "
-                   "charges) or a scenario TOML file.")
+              help="Scenario of fig1-fig7: toy (default), dense (walls and disc of 5000 "
+                   "charges), uniform (fig1-fig6: the toy's charges left out of the quad-tree, "
+                   "as the claims' variants table's uniform cell) or a scenario TOML file.")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar for the trials.")
 @executor_options
 def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progress, executor,
               workers, scheduler):
-    """Reproduce FIG: one of fig1 ... fig6, 'claims' (CLAIMS.md / claims.json) or 'all'.
+    """Reproduce FIG: one of {figures} or 'all' (every one, in this order).
+
+    {figure_table}
 
     Each run writes PNG + PDF, raw data (CSV/NPZ) and provenance.json into its folder. The
     trials of fig5/fig6/claims are saved as they finish (under --cache), so an interrupted run
@@ -59,12 +63,15 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progres
         raise ValueError(f"--config: config file {config!r} does not exist")
     spec = make_executor(executor, workers, scheduler)
     if scenario is not None:
-        from fmnbench.motion.scenario import scenario_path
+        from fmnbench.motion.scenario import READING_FIGURES, READINGS, scenario_choice
 
-        scenario_path(scenario)  # a clear error now rather than after other figures ran
+        scenario_choice(scenario)  # a clear error now rather than after other figures ran
         if figure in ("claims", "all"):
-            raise ValueError(f"--scenario applies to fig1 ... fig6, not to {figure!r} (the "
+            raise ValueError(f"--scenario applies to fig1 ... fig7, not to {figure!r} (the "
                              "claims vary the scenario themselves)")
+        if scenario in READINGS and figure not in READING_FIGURES:
+            raise ValueError(f"--scenario {scenario} applies to {', '.join(READING_FIGURES)} "
+                             f"only; {figure} puts the charges in the tree of its motion")
     # Check where the results go before any work starts.
     if figure == "all":
         if config is not None:

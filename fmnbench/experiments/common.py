@@ -32,8 +32,9 @@ INSTANCE_SCHEMA = {
 
 def load_instance_config(path, quick=False, seed=None, scenario=None) -> dict:
     """The figure config ``path`` with the ``[quick]`` profile and the CLI's ``seed`` and
-    ``scenario`` (a name of :data:`fmnbench.motion.scenario.NAMED` or a TOML path) applied."""
-    from ..motion.scenario import scenario_path
+    ``scenario`` (a name of :data:`fmnbench.motion.scenario.NAMED` or ``READINGS``, or a TOML
+    path) applied."""
+    from ..motion.scenario import scenario_choice
 
     path = Path(path)
     cfg = load_config(path, INSTANCE_SCHEMA)
@@ -41,8 +42,11 @@ def load_instance_config(path, quick=False, seed=None, scenario=None) -> dict:
         cfg["n_robots"] = cfg["quick"]["n_robots"]
     if seed is not None:
         cfg["seed"] = int(seed)
-    cfg["scenario"] = str(scenario_path(scenario) if scenario is not None
-                          else resolve(cfg["scenario"], path))
+    if scenario is not None:
+        where, keys = scenario_choice(scenario)  # uniform: ambient_in_tree = false
+        cfg.update(keys, scenario=str(where))
+    else:
+        cfg["scenario"] = str(resolve(cfg["scenario"], path))
     cfg["file"] = str(path)
     return cfg
 

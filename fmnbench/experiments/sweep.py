@@ -68,8 +68,9 @@ FIG_SCHEMA = {
 
 def load_sweep_config(path, quick=False, trials=None, seed=None, scenario=None) -> dict:
     """The sweep table of a figure config, with the ``[quick]`` overrides and CLI overrides
-    (``scenario``: a name of :data:`fmnbench.motion.scenario.NAMED` or a TOML path)."""
-    from ..motion.scenario import scenario_path
+    (``scenario``: a name of :data:`fmnbench.motion.scenario.NAMED` or ``READINGS``, or a TOML
+    path)."""
+    from ..motion.scenario import scenario_choice
 
     path = Path(path)
     cfg = load_config(path, FIG_SCHEMA)
@@ -84,8 +85,11 @@ def load_sweep_config(path, quick=False, trials=None, seed=None, scenario=None) 
         sw["seed"] = int(seed)
     if not sw["r_min"] < sw["r_max"]:
         raise ValueError(f"{path}: key 'sweep.r_min': must be < r_max")
-    sw["scenario"] = str(scenario_path(scenario) if scenario is not None
-                         else resolve(sw["scenario"], path))
+    if scenario is not None:
+        where, keys = scenario_choice(scenario)  # uniform: ambient_in_tree = false
+        sw.update(keys, scenario=str(where))
+    else:
+        sw["scenario"] = str(resolve(sw["scenario"], path))
     return {"file": str(path), "sweep": sw, "plot": cfg["plot"], "title": cfg["title"]}
 
 

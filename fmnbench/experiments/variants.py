@@ -43,14 +43,14 @@ CLAIMS = ("best_hop_per_edge", "rfmn_equals_fmn", "energy_order")
 
 def cells(cfg: dict, sw: dict) -> list[dict]:
     """The default cell, then every one-axis change of it, as ``{axis, value, overrides}``."""
-    from ..motion.scenario import scenario_path
+    from ..motion.scenario import READINGS, scenario_path
 
     out = [{"axis": "default", "value": "default", "overrides": {}}]
     for name in cfg["scenarios"]:
         if name == "toy":
             continue
-        if name == "uniform":
-            over = {"ambient_in_tree": False}
+        if name in READINGS:  # the same reading as `--scenario uniform`
+            over = dict(READINGS[name][1])
         else:
             over = {"scenario": str(scenario_path(name))}
         out.append({"axis": "scenario", "value": name, "overrides": over})

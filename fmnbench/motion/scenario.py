@@ -30,6 +30,12 @@ PHI_PER_SUM = -1.0 / (2.0 * math.pi)
 
 #: Scenario names the CLI accepts for ``--scenario`` (else a path to a TOML file).
 NAMED = {"toy": "scenario.toml", "dense": "scenario_dense.toml"}
+#: ``--scenario`` names that are a reading of a named scenario, not a file of their own, with the
+#: config keys they set: ``uniform`` is the toy scenario with its charges left out of the
+#: quad-tree (the tree of the robots alone; the claims' variants table's ``uniform`` cell).
+READINGS = {"uniform": ("toy", {"ambient_in_tree": False})}
+#: The figures whose configs have those keys (they build their own tree).
+READING_FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6")
 
 SCHEMA = {
     "base": Field("str", "", help="a scenario TOML this one starts from (its keys, then ours)"),
@@ -228,16 +234,32 @@ class Scenario:
 
 
 def scenario_path(name_or_path) -> Path:
-    """The TOML of a named scenario (:data:`NAMED`: ``toy``, ``dense``) or the path given."""
+    """The TOML of a named scenario (:data:`NAMED`: ``toy``, ``dense``) or the path given. A
+    name of :data:`READINGS` is refused here (it is not a file): see :func:`scenario_choice`."""
     from ..core.config import resolve
 
     if str(name_or_path) in NAMED:
         return CONFIG_DIR / NAMED[str(name_or_path)]
+    if str(name_or_path) in READINGS:
+        raise ValueError(f"scenario {str(name_or_path)!r} (the {READINGS[str(name_or_path)][0]} "
+                         "scenario with its charges left out of the quad-tree) applies to "
+                         f"{', '.join(READING_FIGURES)} only: the others put the charges in the "
+                         "tree of their motion")
     path = resolve(name_or_path)
     if not path.is_file():
         raise ValueError(f"scenario {str(name_or_path)!r} is neither one of "
-                         f"{', '.join(NAMED)} nor an existing TOML file")
+                         f"{', '.join((*NAMED, *READINGS))} nor an existing TOML file")
     return path
+
+
+def scenario_choice(name_or_path) -> tuple[Path, dict]:
+    """A ``--scenario`` of the figures that build their own tree: its TOML and the config keys
+    it sets (``{}`` except for :data:`READINGS`)."""
+    name = str(name_or_path)
+    if name in READINGS:
+        base, keys = READINGS[name]
+        return scenario_path(base), dict(keys)
+    return scenario_path(name_or_path), {}
 
 
 def _read_with_base(path: Path, seen=()) -> dict:
