@@ -156,6 +156,7 @@ def test_wheel_runs_fig1_motion_and_resilience_outside_the_source_tree(tmp_path)
     where = Path(seen["file"]).resolve()
     assert where.is_relative_to(env_dir.resolve()) and not where.is_relative_to(REPO)
     assert seen["configs"] == SHIPPED
+    assert seen["sample"]  # the sample point file is package data (README: Point files)
     assert Path(seen["config_dir"]) == where.parent / "configs"
 
     out = tmp_path / "fig1"
@@ -186,6 +187,7 @@ import fmnbench
 from fmnbench.core import config
 names = sorted(p.name for p in importlib.resources.files("fmnbench.configs").iterdir()
                if p.name.endswith(".toml"))
+sample = importlib.resources.files("fmnbench").joinpath("data", "points.csv").is_file()
 print(json.dumps({"file": fmnbench.__file__, "configs": names,
-                  "config_dir": str(config.CONFIG_DIR)}))
+                  "config_dir": str(config.CONFIG_DIR), "sample": sample}))
 """

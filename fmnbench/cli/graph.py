@@ -133,7 +133,8 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         from fmnbench.metrics.point_scale import radius_scale_note
 
         scale_note = radius_scale_note(points, radius, g.n_edges)
-        notes += [scale_note] if scale_note else []
+        if scale_note:
+            notes.append(scale_note)
     if metrics["efficiency_euclidean"] is None:
         zero = int(np.count_nonzero(g.lengths() == 0))
         notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "
