@@ -84,3 +84,9 @@ def test_graph_cli_notes_a_radius_above_the_diameter_and_not_between(tmp_path):
     assert res.exit_code == 0, res.output
     notes = json.loads((tmp_path / "metrics.json").read_text())["notes"]
     assert not any("diameter" in n or "nearest-neighbour" in n for n in notes)
+
+
+def test_graph_help_says_the_units_of_r_and_the_file_format():
+    text = " ".join(CliRunner().invoke(cli, ["graph", "--help"]).output.split())
+    assert "in the point file's coordinate units" in text
+    assert "a header naming x and y picks those columns (id,x,y)" in text

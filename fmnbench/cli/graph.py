@@ -56,7 +56,11 @@ RADIUS_FAMILIES = RADIUS_FAMILIES + TOPOLOGY
 def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_file, connect,
           adjacency, clique, k, beta, alpha, shrink_back, out_dir, plot_path):
     """Build a graph (FMN, RGG, Delaunay, Gabriel, a restriction or a topology-control family:
-    EMST, RNG, β-skeleton, XTC, Yao, Θ, k-NN, LMST, CBTC) and report its metrics."""
+    EMST, RNG, β-skeleton, XTC, Yao, Θ, k-NN, LMST, CBTC) and report its metrics.
+
+    POINTS_FILE: a .npy array (N, 2) or a text file of rows x y (commas or spaces, quotes
+    allowed, # comments); a header naming x and y picks those columns (id,x,y). --r is in its
+    coordinate units. A sample in metres: fmnbench/data/points.csv in the package."""
     import numpy as np
 
     import fmnbench as fb
