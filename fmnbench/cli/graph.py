@@ -25,7 +25,9 @@ RADIUS_FAMILIES = RADIUS_FAMILIES + TOPOLOGY
 @click.option("--seed", type=int, default=0, show_default=True, help="Root seed for --random.")
 @click.option("--family", type=click.Choice(FAMILIES), default="fmn", show_default=True)
 @click.option("--r", "radius", type=float, default=None,
-              help="Radius (>= 0) for rgg / rd / rg / rfmn (default: the connectivity threshold).")
+              help="Radius (>= 0) for rgg / rd / rg / rfmn and the topology families' radio "
+                   "range, in the point file's coordinate units (default: the connectivity "
+                   "threshold).")
 @click.option("--eps", type=float, default=0.5e-3, show_default=True, help="FMM precision.")
 @click.option("--leaf-size", type=int, default=None, help="Leaf size (default: from eps).")
 @click.option("--extra", "extra_file", type=click.Path(dir_okay=False), default=None,
@@ -54,7 +56,11 @@ RADIUS_FAMILIES = RADIUS_FAMILIES + TOPOLOGY
 def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_file, connect,
           adjacency, clique, k, beta, alpha, shrink_back, out_dir, plot_path):
     """Build a graph (FMN, RGG, Delaunay, Gabriel, a restriction or a topology-control family:
-    EMST, RNG, β-skeleton, XTC, Yao, Θ, k-NN, LMST, CBTC) and report its metrics."""
+    EMST, RNG, β-skeleton, XTC, Yao, Θ, k-NN, LMST, CBTC) and report its metrics.
+
+    POINTS_FILE: a .npy array (N, 2) or a text file of rows x y (commas or spaces, quotes
+    allowed, # comments); a header naming x and y picks those columns (id,x,y). --r is in its
+    coordinate units. A sample in metres: fmnbench/data/points.csv in the package."""
     import numpy as np
 
     import fmnbench as fb
@@ -127,6 +133,12 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         metrics["tree"] = tree.summary()
         metrics["components_paper"] = g.meta["components_paper"]
     notes = _field_measures(g, family, radius, seed, metrics)
+    if radius is not None:  # --r is in the points' units: say when it is far from their scale
+        from fmnbench.metrics.point_scale import radius_scale_note
+
+        scale_note = radius_scale_note(points, radius, g.n_edges)
+        if scale_note:
+            notes.append(scale_note)
     if metrics["efficiency_euclidean"] is None:
         zero = int(np.count_nonzero(g.lengths() == 0))
         notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "
