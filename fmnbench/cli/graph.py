@@ -95,7 +95,8 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     check_memory(len(points), "the number of points")
     extra = load_points(extra_file, "extra points") if extra_file else None
     unlimited = ("emst", "rng", "beta", "xtc", "yao", "theta", "knn", "mknn")
-    if radius is None and family in RADIUS_FAMILIES and family not in unlimited:
+    radius_defaulted = radius is None and family in RADIUS_FAMILIES and family not in unlimited
+    if radius_defaulted:
         radius = fb.connectivity_threshold(points)
     tree = None
     if family in TOPOLOGY:
@@ -131,6 +132,8 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
         zero = int(np.count_nonzero(g.lengths() == 0))
         notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "
                      "(distance 0, so 1/d is infinite); hop efficiency is reported")
+    explained = _default_notes(g, family, radius, radius_defaulted, metrics)
+    notes += [note for _, note in explained]
     metrics["notes"] = notes
     for note in notes:
         click.echo(f"note: {note}", err=True)
@@ -142,7 +145,9 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
                                       random=n_random),
                      seed=seed)
     click.echo(f"{g.name}: {g.n_nodes} nodes, {g.n_edges} edges, "
-               f"{metrics['components']} component(s); wrote {out}/edges.csv, metrics.json")
+               f"{metrics['components']} component(s)"
+               + "".join(f" ({short})" for short, _ in explained)
+               + f"; wrote {out}/edges.csv, metrics.json")
     if plot_path:
         from fmnbench.plots.drawing import draw_graph
         from fmnbench.plots.style import save_figure, use_agg
@@ -172,4 +177,26 @@ def _field_measures(g, family, radius, seed, metrics) -> list[str]:
     if metrics["field"]["power_cost"] is None:
         notes.append("field.power_cost lies outside the float64 range: reported as null, its "
                      "log10 in field.power_cost_log10")
+    return notes
+
+
+def _default_notes(g, family, radius, radius_defaulted, metrics) -> list[tuple[str, str]]:
+    """What a default or a rule did silently, as (short form for the summary line, note): the
+    radius chosen for the user (and what it leaves of the graph) and rule 4's bridge edges."""
+    notes = []
+    k = metrics["components"]
+    if radius_defaulted:
+        left = ("connected" if k == 1 else f"disconnected: {k} components") if family != "rgg" \
+            else "connected by definition"
+        notes.append((f"r = {radius:.6g}: the RGG's connectivity threshold, --r not given",
+                      f"--r not given: r = {radius:.6g}, the RGG's connectivity threshold (the "
+                      f"smallest r that connects RGG(r)); {g.name} is then {left}"))
+    bridges = g.meta.get("n_bridge_edges", 0) if isinstance(g.meta, dict) else 0
+    if bridges:
+        paper = g.meta["components_paper"]
+        added = f"{bridges} bridge edge{'s' if bridges > 1 else ''} added"
+        kept = " before the restriction to r" if family == "rfmn" else ""
+        notes.append((f"the paper's rules leave {paper}; {added}",
+                      f"the paper's rules leave {paper} components; {added} to connect "
+                      f"them{kept} (--connect paper adds none)"))
     return notes

@@ -1,0 +1,67 @@
+"""Silent defaults said aloud: the radius chosen for the user, rule 4's bridge edges."""
+
+import json
+
+import numpy as np
+from click.testing import CliRunner
+
+import fmnbench as fb
+from fmnbench.cli.main import cli
+
+
+def _points(n, seed):
+    return np.random.default_rng(np.random.SeedSequence(seed)).uniform(-1, 1, (n, 2))
+
+
+def _graph(tmp_path, n, seed, *args):
+    res = CliRunner().invoke(cli, ["graph", "--random", str(n), "--seed", str(seed), "--out",
+                                   str(tmp_path / "g"), *args])
+    assert res.exit_code == 0, res.output
+    summary = [ln for ln in res.output.splitlines() if "nodes," in ln][-1]
+    return summary, json.loads((tmp_path / "g" / "metrics.json").read_text())
+
+
+def test_rfmn_default_radius_said_and_disconnection_counted(tmp_path):
+    # seed 2, 300 points: the FMN restricted to the RGG's threshold has 2 components
+    pts = _points(300, 2)
+    r = fb.connectivity_threshold(pts)
+    k = fb.n_components(fb.restrict(fb.fmn(pts), r))
+    assert k == 2
+    summary, metrics = _graph(tmp_path, 300, 2, "--family", "rfmn")
+    assert metrics["r"] == r and metrics["components"] == k
+    assert f"{k} component(s) (r = {r:.6g}: the RGG's connectivity threshold, --r not given)" \
+        in summary
+    assert (f"--r not given: r = {r:.6g}, the RGG's connectivity threshold (the smallest r "
+            f"that connects RGG(r)); RFMN({r:g}) is then disconnected: {k} components") \
+        in metrics["notes"]
+
+
+def test_rfmn_default_radius_connected_case(tmp_path):
+    summary, metrics = _graph(tmp_path, 300, 0, "--family", "rfmn")
+    assert metrics["components"] == 1
+    assert any(n.endswith("is then connected") for n in metrics["notes"]), metrics["notes"]
+
+
+def test_given_radius_is_not_called_a_default(tmp_path):
+    summary, metrics = _graph(tmp_path, 300, 0, "--family", "rfmn", "--r", "0.2")
+    assert "--r not given" not in summary
+    assert not any("--r not given" in n for n in metrics["notes"])
+
+
+def test_colleague_bridges_are_counted(tmp_path):
+    g = fb.fmn(_points(200, 1), adjacency="colleague")
+    paper, bridges = g.meta["components_paper"], g.meta["n_bridge_edges"]
+    assert paper == 4 and bridges == 3  # Kruskal over the components: K - 1 bridges
+    summary, metrics = _graph(tmp_path, 200, 1, "--adjacency", "colleague")
+    assert metrics["components"] == 1 and metrics["components_paper"] == paper
+    assert "1 component(s) (the paper's rules leave 4; 3 bridge edges added)" in summary
+    assert ("the paper's rules leave 4 components; 3 bridge edges added to connect them "
+            "(--connect paper adds none)") in metrics["notes"]
+
+
+def test_no_bridge_note_with_paper_rules(tmp_path):
+    summary, metrics = _graph(tmp_path, 200, 1, "--adjacency", "colleague", "--connect",
+                              "paper")
+    assert "bridge edge" not in summary
+    assert not any("bridge edge" in n for n in metrics["notes"])
+    assert metrics["components"] == metrics["components_paper"] == 4
