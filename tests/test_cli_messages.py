@@ -65,3 +65,19 @@ def test_no_bridge_note_with_paper_rules(tmp_path):
     assert "bridge edge" not in summary
     assert not any("bridge edge" in n for n in metrics["notes"])
     assert metrics["components"] == metrics["components_paper"] == 4
+
+
+def test_motion_stable_fmn_in_the_titles(tmp_path):
+    from .test_motion import _cfg
+
+    out = tmp_path / "m"
+    res = CliRunner().invoke(cli, ["motion", "--config", str(_cfg(tmp_path)), "--out", str(out),
+                                   "--steps", "3", "--stable", "0.25", "--no-plots",
+                                   "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "writing figures" not in res.output  # --no-plots: nothing to announce
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["title"].endswith(", stable FMN (h=0.25)")
+    res = CliRunner().invoke(cli, ["motion", "--config", str(_cfg(tmp_path)), "--out", str(out),
+                                   "--steps", "3", "--no-plots", "--no-progress"])
+    assert "stable" not in json.loads((out / "summary.json").read_text())["title"]

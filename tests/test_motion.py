@@ -229,6 +229,10 @@ def test_cli_small_run_writes_everything(tmp_path):
                  "final_frame.pdf", "motion.gif"):
         assert (out / name).exists() and (out / name).stat().st_size > 0, name
     assert not (out / "positions.npy").exists()  # memmaps consolidated and removed
+    # the slow figure/GIF phase is announced before it starts (before the summary line)
+    said = r.output.index("writing figures and GIF (metrics_over_time, final_frame, motion.gif "
+                          "of 3 frames; --no-plots skips them)")
+    assert said < r.output.index("motion: N=40")
     with np.load(out / "trajectories.npz") as z:
         assert z["positions"].shape == (6, 40, 2)
         assert list(z["steps"]) == [0, 1, 2, 3, 4, 5]

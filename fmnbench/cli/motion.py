@@ -75,6 +75,11 @@ def motion(config_path, robots, steps, dt, seed, baseline, hysteresis, radio_ran
         bar.close()
     written = ["trajectories.npz", "metrics.csv", "summary.json", "provenance.json"]
     if not no_plots:
+        # the figures and the GIF take a while after the progress bar: say what runs
+        frames = len(summary["animation_steps"])
+        click.echo("writing figures and GIF (metrics_over_time, final_frame"
+                   + (f", motion.gif of {frames} frames" if frames else "")
+                   + "; --no-plots skips them) ...", err=True)
         written += sorted({Path(p).name for p in study.plot_fn()(out)})
     stage = summary["mean_stage_s"]
     click.echo(

@@ -125,7 +125,9 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
     save_scene(out / "scene.npz", scenario, run.last.positions, eps=0.5e-6)
     summary = run_summary(run, cfg, wall)
     summary["title"] = (f"{scenario.name}: N={cfg['robots']}, {cfg['mode']}, dt={cfg['dt']}"
-                        + (", robots repel" if cfg["robots_repel"] else ""))
+                        + (", robots repel" if cfg["robots_repel"] else "")
+                        + (f", stable FMN (h={cfg['hysteresis']:g})" if cfg["hysteresis"] > 0
+                           else ""))
     summary["animation_steps"] = frames.tolist()
     write_json(out / "summary.json", summary)
     write_provenance(out, config=cfg, seed=cfg["seed"], stage="motion")
