@@ -81,3 +81,40 @@ def test_motion_stable_fmn_in_the_titles(tmp_path):
     res = CliRunner().invoke(cli, ["motion", "--config", str(_cfg(tmp_path)), "--out", str(out),
                                    "--steps", "3", "--no-plots", "--no-progress"])
     assert "stable" not in json.loads((out / "summary.json").read_text())["title"]
+
+
+def _run_quiet(args, env_value):
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "ENABLE_TAICHI_HEADER_PRINT"}
+    if env_value is not None:
+        env["ENABLE_TAICHI_HEADER_PRINT"] = env_value
+    proc = subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout + proc.stderr
+
+
+API = ("import numpy as np, fmnbench as fb; "
+       "print(fb.fmn(np.random.default_rng(0).uniform(-1, 1, (200, 2))).n_edges)")
+# a kernel module imported first, before anything else of fmnbench: the quiet default must
+# still come first (fmnbench/__init__ runs core.runtime before any kernel imports taichi)
+KERNEL_FIRST = ("import fmnbench.kernels.tree; from fmnbench.core.runtime import ensure_init; "
+                "ensure_init(); print('ready')")
+
+
+def test_taichi_banners_silent_in_cli_and_api(tmp_path):
+    cli_args = ["-m", "fmnbench.cli.main", "graph", "--random", "200", "--out",
+                str(tmp_path / "g")]
+    for args in (cli_args, ["-c", API], ["-c", KERNEL_FIRST]):
+        said = _run_quiet(args, None)
+        assert "[Taichi]" not in said, said
+        assert said.strip()  # the command's own output still comes
+    assert "[Taichi]" not in _run_quiet(["-c", API], "0")
+
+
+def test_taichi_banners_when_the_user_asks():
+    said = _run_quiet(["-c", API], "1")
+    assert "[Taichi] version" in said and "[Taichi] Starting on arch=" in said

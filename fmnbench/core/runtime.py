@@ -9,7 +9,9 @@ Only the CPU backend is accepted (see :data:`CPU_ONLY`).
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
+import io
 import os
 import sys
 
@@ -21,6 +23,18 @@ CPU_ONLY = (
     "only the CPU backend is supported: the kernels rely on CPU behaviour (flush-to-zero in "
     "fmm_ops._log, chunk strides tuned to CPU threads) and no other backend is tested"
 )
+
+#: The user's own ``ENABLE_TAICHI_HEADER_PRINT`` (None: not set). Taichi prints a version
+#: banner when it is imported and "[Taichi] Starting on arch=..." at every ``ti.init``; both
+#: stay quiet unless the user set this to a true value. The kernels import taichi at their
+#: own import, so the default is set here, at fmnbench's first import: ``fmnbench/__init__``
+#: imports ``core`` before any kernel (``tests/test_cli_messages.py`` checks it in a fresh
+#: process). A process that imported taichi before fmnbench keeps the banner it printed.
+_USER_HEADER = os.environ.get("ENABLE_TAICHI_HEADER_PRINT")
+os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")
+
+#: The line ``ti.init`` prints to stdout whatever its log level.
+_ARCH_LINE = "[Taichi] Starting on arch="
 
 _settings = {"arch": "cpu", "threads": None}
 _initialised = False
@@ -70,8 +84,21 @@ def ensure_init() -> None:
         kwargs["offline_cache"] = False
     keep_freed_memory()
     install_frontend_memos()
-    ti.init(**kwargs)
+    if taichi_banners():
+        ti.init(**kwargs)
+    else:
+        said = io.StringIO()
+        with contextlib.redirect_stdout(said):
+            ti.init(**kwargs)
+        sys.stdout.write("".join(line for line in said.getvalue().splitlines(keepends=True)
+                                 if not line.startswith(_ARCH_LINE)))
     _initialised = True
+
+
+def taichi_banners() -> bool:
+    """Whether Taichi's banners print: only when the user set ``ENABLE_TAICHI_HEADER_PRINT``
+    to a true value (Taichi's reading: anything but false, 0, f)."""
+    return _USER_HEADER is not None and _USER_HEADER.lower() not in ("false", "0", "f")
 
 
 def keep_freed_memory() -> bool:
