@@ -79,15 +79,17 @@ STUDIES = {e.name: e for e in (
 )}
 
 
-def reproduce(name: str, out, **options) -> dict:
+def reproduce(name: str, out, announce=None, **options) -> dict:
     """Compute figure ``name`` into ``out``, then draw it from the saved data. ``options``:
     config, quick, trials, seed, progress, and where the figure takes them ``cache`` (the
     folder of the shared trial sweep: default ``<out>/cache``; figures of one sweep share it
     when given the same), ``executor`` (where the sweep's trials run, an
     :class:`fmnbench.core.executors.ExecutorSpec`) and ``scenario`` (a scenario name or TOML).
     ``cache`` and ``executor`` are ignored by figures without a sweep; a ``scenario`` for a
-    figure that does not take one is an error. Returns the compute result with
-    ``figures`` (paths) and ``seconds``."""
+    figure that does not take one is an error. ``announce`` (a callable taking a line, e.g.
+    the CLI's echo) hears when the drawing starts, a silent phase after the progress bars
+    (fig8's GIF takes a while). Returns the compute result with ``figures`` (paths) and
+    ``seconds``."""
     if name not in FIGURES:
         raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}, all")
     entry = FIGURES[name]
@@ -97,6 +99,8 @@ def reproduce(name: str, out, **options) -> dict:
     t0 = time.perf_counter()
     res = entry.compute_fn()(Path(out), **options)
     plot = entry.plot_fn()
+    if plot is not None and announce is not None:
+        announce(f"{name}: computed; drawing its figures from the saved data ...")
     res["figures"] = list(res.get("files", [])) + (plot(out) if plot is not None else [])
     res["seconds"] = time.perf_counter() - t0
     return res

@@ -118,3 +118,23 @@ def test_taichi_banners_silent_in_cli_and_api(tmp_path):
 def test_taichi_banners_when_the_user_asks():
     said = _run_quiet(["-c", API], "1")
     assert "[Taichi] version" in said and "[Taichi] Starting on arch=" in said
+
+
+def test_quick_runs_say_so_above_their_figures(tmp_path):
+    from fmnbench.core.results import write_provenance
+    from fmnbench.plots.style import QUICK_MARK, mark_quick, saved_quick, use_agg
+
+    plt = use_agg()
+    quick, full, empty = tmp_path / "q", tmp_path / "f", tmp_path / "e"
+    for folder in (quick, full, empty):
+        folder.mkdir()
+    write_provenance(quick, config={}, quick=True)
+    write_provenance(full, config={}, quick=False)
+    assert saved_quick(quick) and not saved_quick(full) and not saved_quick(empty)
+    for folder, marked in ((quick, True), (full, False), (empty, False)):
+        fig, ax = plt.subplots()
+        ax.set_title("a figure")
+        assert mark_quick(fig, folder) is marked
+        assert [t.get_text() for t in fig.texts] == ([QUICK_MARK] if marked else [])
+        plt.close(fig)
+    assert "quick" in QUICK_MARK

@@ -42,6 +42,7 @@ def test_quick_outputs(quick_root, fig):
     assert (d / f"{fig}.pdf").exists()
     prov = json.loads((d / "provenance.json").read_text())
     assert prov["config"] and "commit_info" in prov
+    assert prov["quick"] is True  # what the figure's "quick run" line is read from
     assert list(d.glob("*.npz")) and list(d.glob("*.csv"))
 
 
@@ -188,6 +189,9 @@ def test_help():
 def test_fig7_quick_tracks_every_family(tmp_path):
     res = invoke("fig7", "--quick", "--no-progress", "--out", str(tmp_path / "f7"))
     assert res.exit_code == 0, res.output
+    # the drawing phase after the computation is announced before it starts
+    assert res.output.index("fig7: computed; drawing its figures from the saved data") \
+        < res.output.index(" s -> ")  # the summary line "fig7: 12.3 s -> OUT (...)"
     d = np.load(tmp_path / "f7" / "dynamics.npz")
     summary = json.loads((tmp_path / "f7" / "summary.json").read_text())
     for f in summary["families"]:
@@ -195,3 +199,4 @@ def test_fig7_quick_tracks_every_family(tmp_path):
         assert np.isnan(surv[0]) and ((surv[1:] >= 0) & (surv[1:] <= 1)).all()
         assert d[f"lifetime_{f}"].sum() > 0 and (np.diff(d[f"km_s_{f}"]) <= 0).all()
     assert (tmp_path / "f7" / "fig7.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "f7" / "provenance.json").read_text())["quick"] is True

@@ -30,6 +30,7 @@ def test_writes_data_figures_and_provenance(run_dir):
     for fig in ("domains", "connected", "failures", "timing"):
         for ext in ("png", "pdf"):
             assert (run_dir / f"resilience_{fig}.{ext}").is_file()
+    assert json.loads((run_dir / "provenance.json").read_text())["quick"] is True
     s = json.loads((run_dir / "resilience.json").read_text())
     assert set(s["families"]) == {"FMN", "D", "G"}
     for row in s["families"].values():

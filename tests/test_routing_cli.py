@@ -30,6 +30,7 @@ def test_writes_data_figures_and_provenance(run_dir):
     for fig in ("delivery", "stretch", "state"):
         for ext in ("png", "pdf"):
             assert (out / f"wide_area_{fig}.{ext}").is_file()
+    assert json.loads((out / "provenance.json").read_text())["quick"] is True
     assert "FMN F1: delivered" in text
 
 

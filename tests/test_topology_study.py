@@ -29,6 +29,7 @@ def test_saved_arrays_match_direct_computation(tiny):
     root, path, summary = tiny
     data = np.load(root / "out" / "topology.npz")
     values, rs = data["values"], data["r"]
+    assert json.loads((root / "out" / "provenance.json").read_text())["quick"] is True
     assert values.shape == (2, 2, len(T.FAMILIES), 2, len(T.METRICS))
     cfg = T.load_topology_config(path, quick=True)
     from fmnbench.motion.scenario import load_scenario

@@ -13,7 +13,8 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
     from fmnbench.registry import reproduce as run
 
     res = run(name, out, cache=cache, executor=executor, scenario=scenario, config=config,
-              quick=quick, trials=trials, seed=seed, progress=progress)
+              quick=quick, trials=trials, seed=seed, progress=progress,
+              announce=lambda line: click.echo(line, err=True))
     click.echo(f"{name}: {res['seconds']:.1f} s -> {out} "
                f"({', '.join(Path(f).name for f in res['figures'])})")
     return res

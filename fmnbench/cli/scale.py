@@ -49,7 +49,22 @@ def scale(config_path, n_spec, distribution, repeats, eps, seed, out_dir, no_pro
                        f"{f['delaunay_s']:.3g} s, fastest Delaunay + Gabriel "
                        f"{f['gabriel_stage']} {f['gabriel_s']:.3g} s = "
                        f"{f['gabriel_over_tree_fmn']:.1f}x tree + FMN")
-    click.echo("slopes: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["slopes"].items()))
+    click.echo(slopes_line(summary))
     for note in summary["notes"]:
         click.echo(f"note: {note}")
     click.echo(f"wrote {out_dir}/scale.csv, scale.json, {paths[0].name}, {paths[1].name}")
+
+
+def slopes_line(summary) -> str:
+    """The fitted slopes with the N range each was fitted over (one range said once when all
+    share it), those that are not asymptotic marked * (the note says why)."""
+    fits = summary["slope_fits"]
+
+    def span(f):
+        return f"N = {f['n_min']:g}-{f['n_max']:g}, {f['sizes']} sizes"
+
+    spans = {span(f) for f in fits.values()}
+    items = [f"{k} {f['slope']:.2f}{'' if f['asymptotic'] else '*'}"
+             + ("" if len(spans) == 1 else f" ({span(f)})") for k, f in fits.items()]
+    return "slopes" + (f" over {spans.pop()}" if len(spans) == 1 else "") + ": " + \
+        ", ".join(items)

@@ -149,9 +149,11 @@ def save_instance_base(out: Path, inst: dict) -> dict:
     }
 
 
-def write_outputs(out: Path, name: str, arrays: dict, cfg: dict, summary: dict, timings: dict):
+def write_outputs(out: Path, name: str, arrays: dict, cfg: dict, summary: dict, timings: dict,
+                  quick: bool = False):
     from ..core.results import save_npz, write_json, write_provenance
 
     save_npz(out / f"{name}_data.npz", **arrays)
     write_json(out / "summary.json", summary)
-    write_provenance(out, config=cfg, seed=cfg.get("seed"), figure=name, timings=timings)
+    write_provenance(out, config=cfg, seed=cfg.get("seed"), figure=name, timings=timings,
+                     quick=bool(quick))

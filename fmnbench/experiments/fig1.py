@@ -19,5 +19,5 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     summary = {"tree": s, "n_robots": len(inst["robots"]),
                "n_charges": len(inst["charges_q"]), "total_charge": float(inst["charges_q"].sum()),
                "fmm_seconds": inst["timings"]["fmm"]}
-    write_outputs(out, NAME, arrays, cfg, summary, inst["timings"])
+    write_outputs(out, NAME, arrays, cfg, summary, inst["timings"], quick)
     return {"summary": summary}

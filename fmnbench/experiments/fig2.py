@@ -26,5 +26,5 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
                "betweenness_max": float(inst["betweenness"].max()),
                "betweenness_mean": float(inst["betweenness"].mean()),
                "tree": inst["tree"].summary()}
-    write_outputs(out, NAME, arrays, cfg, summary, inst["timings"])
+    write_outputs(out, NAME, arrays, cfg, summary, inst["timings"], quick)
     return {"summary": summary}

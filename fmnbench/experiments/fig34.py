@@ -37,5 +37,5 @@ def run_pair(name, prefixes, out, config=None, quick=False, seed=None, scenario=
             summary[key] = {"n_edges": g.n_edges, "components": int(arrays[f"{key}_components"]),
                             "efficiency_hop": M.efficiency(g, "hop"),
                             "efficiency_euclidean": M.efficiency(g, "euclidean")}
-    write_outputs(out, name, arrays, cfg, summary, inst["timings"])
+    write_outputs(out, name, arrays, cfg, summary, inst["timings"], quick)
     return summary

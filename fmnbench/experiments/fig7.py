@@ -109,5 +109,5 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
         summary["kinds"] = paired_kinds(run_kinds(cfg, out, progress), cfg["kinds_h"],
                                         cfg["seed"])
     write_json(out / "summary.json", summary)
-    write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME)
+    write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME, quick=bool(quick))
     return {"summary": summary}

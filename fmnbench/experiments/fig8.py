@@ -159,5 +159,5 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
                "dt": cfg["dt"], "keep_gain": cfg["keep_gain"], "keep_links": cfg["keep_links"],
                "gif_scenario": cfg["gif_scenario"], "per_run": per_run}
     write_json(out / "summary.json", summary)
-    write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME)
+    write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME, quick=bool(quick))
     return {"summary": summary}

@@ -92,7 +92,7 @@ def load_resilience_config(path=None, quick=False, **overrides) -> dict:
         import os
 
         run["workers"] = os.cpu_count() or 1
-    return {"file": str(path), "title": cfg["title"], "run": run}
+    return {"file": str(path), "title": cfg["title"], "run": run, "quick": bool(quick)}
 
 
 def store_key(run: dict) -> str:
@@ -438,5 +438,6 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
              **{f"lambda0_{f}": t[f"lambda_{f}"] for f in fams},
              **{f"edges_{f}": t[f"edges_{f}"] for f in fams},
              all_sizes=np.concatenate([x["sizes"] for x in trials_]))
-    write_provenance(out, config=cfg, seed=run_["seed"], figure="resilience")
+    write_provenance(out, config=cfg, seed=run_["seed"], figure="resilience",
+                     quick=bool(cfg.get("quick", quick)))
     return summary

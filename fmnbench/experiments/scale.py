@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.config import Field, at_least, in_open_unit, load_config, positive, resolve
+from .scale_fits import slope_fits, slope_note
 
 SCHEMA = {
     "title": Field("str", ""),
@@ -343,10 +344,13 @@ def run(cfg: dict, out_dir, progress=True) -> dict:
                              "peak_rss_gb": rec["peak_rss_gb"]})
     bar.close()
     slopes = fit_slopes(per_n)
+    fits = slope_fits(per_n, slopes)
+    if slope_note(fits):
+        notes.append(slope_note(fits))
     summary = {"config": cfg, "ns": ns, "stages": [s for s in STAGES if any(
         s in r["median_s"] for r in per_n)], "warm_up_n": WARM_UP_N, "cold_s": cold_s,
         "warm_up_warm_s": warm_up_warm_s, "cold_fresh": cold_fresh, "compile_s": compile_s,
-        "results": per_n, "slopes": slopes,
+        "results": per_n, "slopes": slopes, "slope_fits": fits, "slope_note": slope_note(fits),
         "fastest_peer": [fastest_peer(r["median_s"]) | {"n": r["n"]} for r in per_n],
         "notes": notes}
     with open(out_dir / "scale.csv", "w", newline="") as f:

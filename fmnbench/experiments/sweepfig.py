@@ -58,5 +58,6 @@ def run_sweep_figure(name, out, config=None, quick=False, trials=None, seed=None
                "sweep_cache": str(S.cache_dir(out, sw, cache)), "radii": S.radii(sw).tolist(),
                "band": cfg["plot"]["band"], "degree_max": cfg["plot"].get("degree_max")}
     write_json(out / "summary.json", summary)
-    write_provenance(out, config=cfg, seed=sw["seed"], figure=name, timings=summary)
+    write_provenance(out, config=cfg, seed=sw["seed"], figure=name, timings=summary,
+                     quick=bool(quick))
     return {"cfg": cfg, "summary": summary, "complete": complete}

@@ -249,5 +249,5 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
                                for f, fam in enumerate(FAMILIES)}
                         for d, dist in enumerate(cfg["distributions"])}}
     write_json(out / "summary.json", summary)
-    write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME)
+    write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME, quick=bool(quick))
     return {"summary": summary}

@@ -90,7 +90,7 @@ def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
         import os
 
         run["workers"] = os.cpu_count() or 1
-    return {"file": str(path), "title": cfg["title"], "run": run}
+    return {"file": str(path), "title": cfg["title"], "run": run, "quick": bool(quick)}
 
 
 def store_key(run: dict) -> str:
@@ -432,5 +432,6 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
     save_npz(out / "wide_area.npz", families=np.array(run_["families"].split(",")),
              F=np.array(summary["F"]), **{k: v for k, v in t.items() if not k.startswith("s")
                                            or k == "snapshot_steps"})
-    write_provenance(out, config=cfg, seed=run_["seed"], figure="wide_area")
+    write_provenance(out, config=cfg, seed=run_["seed"], figure="wide_area",
+                     quick=bool(cfg.get("quick", quick)))
     return summary

@@ -17,10 +17,19 @@ PANELS = (("survival", "links kept from the previous step"),
           ("build_s", "build time per step (s)"))
 
 
-def _style(name: str, i: int):
-    """Colour and line style: the paper's FMN blue, stable FMNs in teal shades, G, D."""
+#: The stable FMNs' lines, one each: colour, dash pattern and marker all differ, so that
+#: they stay apart in print, in grey scale and where they overlap.
+STABLE_STYLES = (("tab:green", (0, (5, 2)), "o"), ("tab:purple", (0, (6, 2, 1, 2)), "s"),
+                 ("tab:olive", (0, (1, 1.5)), "^"), ("tab:brown", (0, (8, 2, 1, 2, 1, 2)), "D"))
+
+
+def _style(name: str, i: int, n_points: int = 12):
+    """Colour, line style and markers: the paper's FMN blue, each stable FMN its own colour,
+    dashes and marker (about 10 markers a line), G and D solid."""
     if name.startswith("FMN(h="):
-        return {"color": ("teal", "darkcyan", "cadetblue", "slategray")[i % 4], "ls": "--"}
+        color, dashes, marker = STABLE_STYLES[i % len(STABLE_STYLES)]
+        return {"color": color, "ls": dashes, "marker": marker, "ms": 4,
+                "markevery": max(1, n_points // 10)}
     return {"color": FAMILY_COLORS[name], "ls": "-"}
 
 
@@ -34,7 +43,7 @@ def plot(out) -> list[str]:
     steps = np.arange(len(d[f"edges_{families[0]}"]))
     for ax, (q, label) in zip(axes.ravel()[[0, 2, 3, 4, 5]], PANELS, strict=True):
         for i, f in enumerate(families):
-            ax.plot(steps, d[f"{q}_{f}"], lw=1.1, label=f, **_style(f, i))
+            ax.plot(steps, d[f"{q}_{f}"], lw=1.1, label=f, **_style(f, i, len(steps)))
         ax.set_xlabel("step")
         ax.set_ylabel(label)
         if q == "build_s":
@@ -45,7 +54,8 @@ def plot(out) -> list[str]:
         t, s = d[f"km_t_{f}"], d[f"km_s_{f}"]
         med = summary["mean_over_runs"][f"median_lifetime_{f}"]
         ax.step(np.concatenate([[0], t]), np.concatenate([[1.0], s]), where="post", lw=1.1,
-                label=f"{f} (median {med:.3g} steps, mean over runs)", **_style(f, i))
+                label=f"{f} (median {med:.3g} steps, mean over runs)",
+                **_style(f, i, len(t) + 1))
     ax.set_xlabel("link lifetime (steps)")
     ax.set_ylabel("share of links living at least this long")
     ax.set_title("lifetimes (Kaplan-Meier; links alive at the end censored)", fontsize=9)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 from .style import save_figure, use_agg
@@ -34,7 +35,7 @@ def plot(out) -> list[str]:
     plt = use_agg()
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.6), width_ratios=(3, 2))
-    slopes = summary.get("slopes", {})
+    fits = summary.get("slope_fits", {})
     for stage in summary["stages"]:
         pts = [(r["n"], r["median_s"][stage]) for r in summary["results"]
                if r["median_s"].get(stage, 0) > 0]
@@ -42,8 +43,9 @@ def plot(out) -> list[str]:
             continue
         n, t = zip(*pts)
         label = LABELS.get(stage, stage)
-        if stage in slopes:
-            label += f" (slope {slopes[stage]:.2f})"
+        if stage in fits:
+            mark = "" if fits[stage]["asymptotic"] else "*"
+            label += f" (slope {fits[stage]['slope']:.2f}{mark})"
         # the optional peers and the field's measures dashed: more stages than the colour
         # cycle has colours
         style = "s--" if stage in FIELD_STAGES else "o--" if stage in PEER_STAGES else "o-"
@@ -55,6 +57,10 @@ def plot(out) -> list[str]:
     ax.set_title(f"Scaling, {dist} points (median of {runs} runs per N)" if dist else "Scaling")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
+    note = summary.get("slope_note")  # saved by the study with the fits
+    if note:
+        ax.text(0.0, -0.16, "\n".join(textwrap.wrap(note, 95)), transform=ax.transAxes,
+                fontsize=7, va="top", color="darkred")
     _cold_panel(bx, summary)
     fig.tight_layout()
     return save_figure(fig, out / "scale")

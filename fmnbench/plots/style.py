@@ -45,11 +45,14 @@ _METADATA = {".png": None, ".pdf": {"CreationDate": None}}
 
 def save_figure(fig, path_stem, dpi: int = 150) -> list[str]:
     """Save ``fig`` as ``<stem>.png`` and ``<stem>.pdf`` (each written atomically, so identical
-    runs writing the same figure never leave a mixed file), close it, return the paths."""
+    runs writing the same figure never leave a mixed file), close it, return the paths. A
+    figure of a quick run (the folder's provenance.json says ``"quick": true``) says so above
+    its title (:func:`mark_quick`)."""
     import matplotlib.pyplot as plt
 
     stem = Path(path_stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
+    mark_quick(fig, stem.parent)  # every figure is saved beside its run's provenance.json
     out = []
     try:
         for ext, metadata in _METADATA.items():
@@ -60,3 +63,33 @@ def save_figure(fig, path_stem, dpi: int = 150) -> list[str]:
     finally:
         plt.close(fig)
     return out
+
+
+
+#: What every figure of a ``--quick`` run says above its title (issue 24).
+QUICK_MARK = "quick run (--quick): small sizes, few trials; not the paper's numbers"
+
+
+def saved_quick(folder) -> bool:
+    """Whether the run saved in ``folder`` was a ``--quick`` one: its compute step writes
+    ``"quick": true`` into ``provenance.json`` (absent: not quick)."""
+    import json
+
+    path = Path(folder) / "provenance.json"
+    if not path.is_file():
+        return False
+    try:
+        return json.loads(path.read_text()).get("quick") is True
+    except (ValueError, AttributeError):
+        return False
+
+
+def mark_quick(fig, folder) -> bool:
+    """A line above everything in ``fig`` saying that the run saved in ``folder`` was a quick
+    one (placed above the figure's top edge, which ``bbox_inches="tight"`` takes in, so it
+    never overlaps a title). Returns whether the figure was marked."""
+    if not saved_quick(folder):
+        return False
+    fig.text(0.5, 1.0, QUICK_MARK, ha="center", va="bottom", fontsize=10, color="darkred",
+             fontweight="bold")
+    return True
