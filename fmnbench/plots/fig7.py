@@ -53,8 +53,11 @@ def plot(out) -> list[str]:
     for i, f in enumerate(families):
         t, s = d[f"km_t_{f}"], d[f"km_s_{f}"]
         med = summary["mean_over_runs"][f"median_lifetime_{f}"]
+        # more than half the links outlive the run: no median (saved as inf or null)
+        med = (f"{med:.3g}" if med is not None and np.isfinite(med)
+               else f"> {summary['steps']}")
         ax.step(np.concatenate([[0], t]), np.concatenate([[1.0], s]), where="post", lw=1.1,
-                label=f"{f} (median {med:.3g} steps, mean over runs)",
+                label=f"{f} (median {med} steps, mean over runs)",
                 **_style(f, i, len(t) + 1))
     ax.set_xlabel("link lifetime (steps)")
     ax.set_ylabel("share of links living at least this long")
