@@ -1,5 +1,6 @@
 """When scale's slopes are growth rates: >= 3 sizes, >= 10x span, not overhead-dominated."""
 
+import numpy as np
 import pytest
 
 from fmnbench.cli.scale import slopes_line
@@ -35,6 +36,17 @@ def test_fits_that_are_not_growth_rates(ns, stage, why):
     assert note.startswith("slopes marked * (tree") and "not asymptotic" in note
     # fmm shares the N set: only the span / size rules can flag it too
     assert fits["fmm"]["asymptotic"] == (len(ns) >= 3 and ns[-1] / ns[0] >= 10)
+
+
+def test_a_fit_still_bending_is_not_a_growth_rate():
+    # fixed costs flatten the small sizes: local slopes 0.09 then 1.91, overall fit about 1
+    per_n = [{"n": n, "median_s": {"fmm": t}} for n, t in
+             ((1000, 0.010), (3000, 0.011), (10000, 0.1))]
+    fit = slope_fits(per_n, S.fit_slopes(per_n))["fmm"]
+    assert fit["slope"] > 0.5 and not fit["asymptotic"]
+    assert fit["slope_largest_two"] == pytest.approx(np.log(0.1 / 0.011) / np.log(10 / 3))
+    assert fit["why"] == f"slope still bending: {fit['slope_largest_two']:.2f} over the two " \
+        "largest N"
 
 
 def test_a_stage_missing_at_some_n_has_its_own_range():

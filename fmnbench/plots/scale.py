@@ -54,7 +54,10 @@ def plot(out) -> list[str]:
     ax.set_ylabel("median wall time (s)")
     dist = summary.get("config", {}).get("distribution", "")
     runs = summary.get("config", {}).get("repeats", "")
-    ax.set_title(f"Scaling, {dist} points (median of {runs} runs per N)" if dist else "Scaling")
+    ns = summary.get("ns") or [r["n"] for r in summary["results"]]
+    span = f", N = {min(ns):g}-{max(ns):g}" if ns else ""
+    ax.set_title(f"Scaling, {dist} points{span} (median of {runs} runs per N)" if dist
+                 else f"Scaling{span}")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
     note = summary.get("slope_note")  # saved by the study with the fits
