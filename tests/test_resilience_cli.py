@@ -20,6 +20,9 @@ def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("res")
     res = CliRunner().invoke(cli, SMALL + ["--out", str(out)])
     assert res.exit_code == 0, res.output
+    # the drawing phase after the progress bar is announced before it starts
+    assert res.output.index("drawing the figures (domains, connected, failures, timing)") \
+        < res.output.index(" robots, F = ")
     return out
 
 

@@ -32,6 +32,8 @@ def test_writes_data_figures_and_provenance(run_dir):
             assert (out / f"wide_area_{fig}.{ext}").is_file()
     assert json.loads((out / "provenance.json").read_text())["quick"] is True
     assert "FMN F1: delivered" in text
+    assert text.index("drawing the figures (delivery, stretch, state)") \
+        < text.index("FMN F1: delivered")
 
 
 def test_summary_keeps_the_guarantees(run_dir):

@@ -230,6 +230,8 @@ def test_cli_track_outputs_and_errors(tmp_path):
                                    "--range", "0.5", "--stable", "0.25", "--out", str(out),
                                    "--animation-frames", "3"])
     assert res.exit_code == 0, res.output
+    assert res.output.index("writing figures and GIF (track, track.gif; --no-plots skips "
+                            "them) ...") < res.output.index("track: 5 frames")
     s = json.loads((out / "summary.json").read_text())
     assert s["families"] == ["fmn", "gabriel", "rgg", "fmn(h=0.25)"]
     for f in s["families"]:

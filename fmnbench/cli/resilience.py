@@ -37,6 +37,7 @@ def resilience(config_path, robots, F, domain_size, families, trials, seed, quic
     out = results_dir(out_dir, "resilience")  # checked before the work starts
     study = STUDIES["resilience"]
     s = study.compute_fn()(out, progress=not no_progress, cfg=cfg)
+    click.echo("drawing the figures (domains, connected, failures, timing) ...", err=True)
     figures = study.plot_fn()(out)
     n_dom = next(iter(s["families"].values()))["domains"]
     sizes = s["domain_sizes"]

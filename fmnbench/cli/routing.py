@@ -40,6 +40,7 @@ def routing(config_path, robots, F, domain_size, families, pairs, trials, seed, 
     out = results_dir(out_dir, "routing")  # checked before the work starts
     study = STUDIES["wide_area"]
     s = study.compute_fn()(out, progress=not no_progress, cfg=cfg)
+    click.echo("drawing the figures (delivery, stretch, state) ...", err=True)
     figures = study.plot_fn()(out)
     click.echo(f"{s['robots']} robots, {s['pairs']} pairs, F = {s['F']}, {s['seconds']:.1f} s")
     for fam, per_f in s["families"].items():

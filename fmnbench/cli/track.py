@@ -72,6 +72,9 @@ def track(traj, fmt, columns, scale, every, frame_range, families, stable, range
     if not no_plots:
         from fmnbench.plots.track import plot
 
+        click.echo("writing figures" + (" and GIF (track, track.gif" if animation_frames
+                                        else " (track") + "; --no-plots skips them) ...",
+                   err=True)
         written += sorted({Path(p).name for p in plot(out)})
     for note, count in summary["notes"].items():
         click.echo(f"note: {note}: {count}", err=True)
