@@ -88,10 +88,12 @@ def ensure_init() -> None:
         ti.init(**kwargs)
     else:
         said = io.StringIO()
-        with contextlib.redirect_stdout(said):
-            ti.init(**kwargs)
-        sys.stdout.write("".join(line for line in said.getvalue().splitlines(keepends=True)
-                                 if not line.startswith(_ARCH_LINE)))
+        try:
+            with contextlib.redirect_stdout(said):
+                ti.init(**kwargs)
+        finally:  # whatever else it printed still shows, also when it failed
+            sys.stdout.write("".join(line for line in said.getvalue().splitlines(keepends=True)
+                                     if not line.startswith(_ARCH_LINE)))
     _initialised = True
 
 
