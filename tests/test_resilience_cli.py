@@ -20,6 +20,9 @@ def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("res")
     res = CliRunner().invoke(cli, SMALL + ["--out", str(out)])
     assert res.exit_code == 0, res.output
+    # the drawing phase after the progress bar is announced before it starts
+    assert res.output.index("drawing the figures (domains, connected, failures, timing)") \
+        < res.output.index(" robots, F = ")
     return out
 
 
@@ -30,6 +33,7 @@ def test_writes_data_figures_and_provenance(run_dir):
     for fig in ("domains", "connected", "failures", "timing"):
         for ext in ("png", "pdf"):
             assert (run_dir / f"resilience_{fig}.{ext}").is_file()
+    assert json.loads((run_dir / "provenance.json").read_text())["quick"] is True
     s = json.loads((run_dir / "resilience.json").read_text())
     assert set(s["families"]) == {"FMN", "D", "G"}
     for row in s["families"].values():
