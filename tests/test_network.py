@@ -270,6 +270,30 @@ def test_bridge_pairs_route_equals_delaunay_route(case):
     assert len(b) == len(np.unique(lab)) - 1
 
 
+@pytest.mark.parametrize("case", range(len(list(_bridge_inputs()))))
+@pytest.mark.parametrize("leaf", [1, 4, 30])
+def test_bridge_tree_route_equals_delaunay_route(case, leaf):
+    from fmnbench.graphs.fmn_rules import bridge_edges
+
+    pts, lab = list(_bridge_inputs())[case]
+    tree = fb.quadtree(pts, leaf_size=leaf)
+    work = tree.work_vertices
+    a = bridge_edges(work, lab, method="delaunay")
+    b = bridge_edges(work, lab, method="tree", tree=tree)
+    assert sorted(map(tuple, a.tolist())) == sorted(map(tuple, b.tolist()))
+    assert len(b) == len(np.unique(lab)) - 1
+
+
+def test_bridge_tree_route_needs_its_tree():
+    from fmnbench.graphs.fmn_rules import bridge_edges
+
+    pts = np.random.default_rng(3).uniform(-1, 1, (20, 2))
+    with pytest.raises(ValueError, match="needs the tree"):
+        bridge_edges(pts, np.arange(20) % 2, method="tree")
+    with pytest.raises(ValueError, match="the tree has 10 vertices"):
+        bridge_edges(pts, np.arange(20) % 2, method="tree", tree=fb.quadtree(pts[:10]))
+
+
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(adversarial_points())
 def test_bridge_routes_agree_on_fmn_components(case):
@@ -285,6 +309,8 @@ def test_bridge_routes_agree_on_fmn_components(case):
     a = bridge_edges(work, labels, method="delaunay")
     b = bridge_edges(work, labels, method="pairs")
     assert sorted(map(tuple, a.tolist())) == sorted(map(tuple, b.tolist()))
+    c = bridge_edges(work, labels, method="tree", tree=tree)
+    assert sorted(map(tuple, a.tolist())) == sorted(map(tuple, c.tolist()))
 
 
 @pytest.mark.parametrize("seed", range(6))

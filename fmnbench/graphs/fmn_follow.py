@@ -201,7 +201,7 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
             "clique_of": group, "clique_box": box, "n_carried_cliques": n_carried,
             "n_carried_members": int(count[:n_carried].sum())}
     edges, kinds, t4 = bridged_edges(K, work, np.arange(g, dtype=np.int32), gstart, gend, order,
-                                     adjacent, isolated, label, connect, info)
+                                     adjacent, isolated, label, connect, info, tree=tree)
     t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)

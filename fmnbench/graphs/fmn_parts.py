@@ -104,7 +104,8 @@ PAIRS_MAX_COMPONENTS = 256
 PAIRS_MIN_POINTS = 20_000
 
 
-def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") -> np.ndarray:
+def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto",
+                 tree: QuadTree | None = None) -> np.ndarray:
     """Shortest edges joining the components (``label`` per point) into one (Kruskal).
 
     ``points`` are best given in a working frame (lengths are compared as computed). Edges
@@ -117,11 +118,17 @@ def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") ->
       every pair enters a heap keyed by the distance of the components' bounding boxes (a
       lower bound); a popped bound whose components are still apart is replaced by the pair's
       exact shortest edge (k-d tree queries from the points of the smaller component that lie
-      near the other's box), a popped exact edge joins its components if they are apart.
+      near the other's box), a popped exact edge joins its components if they are apart;
+    * ``"tree"`` (needs ``tree``, a quad-tree whose ``work_vertices`` are ``points``): Borůvka
+      rounds, each adding the shortest edge out of every component but the largest, found by
+      walks of the tree (:mod:`fmnbench.kernels.bridges`), until one component remains.
 
-    ``"auto"`` takes ``"pairs"`` for few components on many points, else ``"delaunay"``.
+    ``"auto"`` takes ``"tree"`` when ``tree`` is given, else ``"pairs"`` for few components
+    on many points, else ``"delaunay"``.
     """
-    check_choice(method, ("auto", "delaunay", "pairs"), "method")
+    check_choice(method, ("auto", "delaunay", "pairs", "tree"), "method")
+    if method == "tree" and tree is None:
+        raise ValueError("bridge_edges: method='tree' needs the tree")
     n = len(points)
     label = np.asarray(label, np.int64)
     if n:  # labels renumbered 0..n_comp-1 in their order (np.unique's inverse, without a sort)
@@ -130,9 +137,16 @@ def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") ->
     n_comp = int(label.max()) + 1 if n else 0
     if n_comp <= 1 or n < 2:
         return np.zeros((0, 2), np.int64)
-    if method == "auto":
+    if method == "auto" and tree is not None:
+        method = "tree"
+    elif method == "auto":
         method = ("pairs" if n_comp <= PAIRS_MAX_COMPONENTS and n >= PAIRS_MIN_POINTS
                   else "delaunay")
+    if method == "tree":
+        if len(tree.vertices) != n:
+            raise ValueError(f"bridge_edges: the tree has {len(tree.vertices)} vertices; "
+                             f"points have {n}")
+        return _bridge_tree(points, label, n_comp, tree)
     if method == "pairs":
         return _bridge_pairs(points, label, n_comp)
     from .proximity import delaunay
@@ -149,6 +163,69 @@ def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto") ->
             if len(chosen) == n_comp - 1:
                 break
     return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)
+
+
+def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadTree):
+    """The ``"tree"`` route of :func:`bridge_edges` (Borůvka). Each round, every component
+    but the largest gets its shortest outgoing edge under (hypot length, lower id, higher id):
+    the kernels give the least squared distance, then every pair within a relative 1e-12 of
+    it (squared distances and hypot lengths order pairs alike up to rounding), and the exact
+    order picks among those. Under a strict total order these edges are edges of the unique
+    minimum spanning tree of the components, so the result is Kruskal's."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from ..core.runtime import ensure_init
+    from ..kernels import bridges as KB
+
+    ensure_init()
+    order = np.asarray(tree.vertex_order, np.int64)
+    sorted_pts = _take_rows(points, order)
+    args = (np.ascontiguousarray(tree.work_center, np.float64),
+            np.ascontiguousarray(tree.work_side, np.float64), tree.vertex_start, tree.vertex_end,
+            tree.is_leaf.astype(np.int32), tree.skip)
+    vs, ve = tree.vertex_start.astype(np.int64), tree.vertex_end.astype(np.int64)
+    held = ve > vs
+    comp = label.copy()
+    chosen = []
+    while n_comp > 1:
+        lab = comp[order].astype(np.int32)
+        # one label per box when all its vertices share it (-1: mixed or empty)
+        change = np.concatenate([[0], np.cumsum(lab[1:] != lab[:-1])])
+        box_label = np.full(len(vs), -1, np.int32)
+        uniform = held & (change[np.maximum(ve - 1, 0)] == change[np.minimum(vs, len(lab) - 1)])
+        box_label[uniform] = lab[vs[uniform]]
+        size = np.bincount(lab, minlength=n_comp)
+        queried = np.flatnonzero(lab != int(np.argmax(size))).astype(np.int32)
+        members = queried[np.argsort(lab[queried], kind="stable")].astype(np.int32)
+        qsize = np.delete(size, int(np.argmax(size)))
+        qptr = csr.offsets(qsize)
+        nq = len(qsize)
+        walk = (qptr, members, lab, box_label, sorted_pts, *args)
+        bound = np.empty(nq, np.float64)
+        counts = np.zeros(nq, np.int64)
+        hits = np.zeros((1, 2), np.int64)
+        KB.foreign_pairs(*walk, KB.BEST, bound, qptr, counts, hits)
+        bound = bound * (1 + 1e-12) + 1e-300
+        KB.foreign_pairs(*walk, KB.COUNT, bound, qptr, counts, hits)
+        start = csr.offsets(counts)
+        hits = np.zeros((max(int(start[-1]), 1), 2), np.int64)
+        KB.foreign_pairs(*walk, KB.FILL, bound, start, counts, hits)
+        hits = hits[: int(start[-1])]
+        which = np.repeat(np.arange(nq), counts)
+        u, v = order[hits[:, 0]], order[hits[:, 1]]
+        lo, hi = np.minimum(u, v), np.maximum(u, v)
+        length = _lengths(points, np.stack([lo, hi], axis=1))
+        pick = np.lexsort((hi, lo, length, which))
+        first = np.ones(len(pick), bool)
+        first[1:] = which[pick][1:] != which[pick][:-1]
+        e = np.unique(np.stack([lo[pick[first]], hi[pick[first]]], axis=1), axis=0)
+        chosen.append(e)
+        ce = comp[e]
+        m = coo_matrix((np.ones(len(e), np.int8), (ce[:, 0], ce[:, 1])), shape=(n_comp, n_comp))
+        n_comp, merged = connected_components(m, directed=False)
+        comp = merged[comp]
+    return np.concatenate(chosen) if chosen else np.zeros((0, 2), np.int64)
 
 
 def _lengths(points, pairs):
@@ -277,14 +354,15 @@ def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, 
 
 
 def bridged_edges(K, work, groups, gstart, gend, order, adjacent, isolated, label, connect,
-                  info):
+                  info, tree=None):
     """A stable FMN's sorted edges and kinds: full cliques (``groups`` with ranges
     ``gstart:gend`` of ``order``), ``adjacent`` and ``isolated`` edges, and, for
     ``connect="bridge"``, the bridges over the components ``label`` (their count goes in
-    ``info``); also the time after the bridges."""
+    ``info``; found on ``tree``, whose working vertices are ``work``, when given); also the
+    time after the bridges."""
     bridges = np.zeros((0, 2), np.int64)
     if connect == "bridge" and info["components_paper"] > 1:
-        bridges = bridge_edges(work, label)
+        bridges = bridge_edges(work, label, tree=tree)
         info["n_bridge_edges"] = len(bridges)
     t4 = time.perf_counter()
     # The rules give disjoint edge sets (adjacent edges join different cliques, an isolated one

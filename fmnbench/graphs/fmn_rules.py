@@ -245,7 +245,7 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     info = {"components_paper": n_comp, "n_bridge_edges": 0}
     bridges = np.zeros((0, 2), np.int64)
     if connect == "bridge" and n_comp > 1:
-        bridges = bridge_edges(work, vertex_label)
+        bridges = bridge_edges(work, vertex_label, tree=tree)
         info["n_bridge_edges"] = len(bridges)
     t4 = time.perf_counter()
 
@@ -386,7 +386,7 @@ def stable_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     info = {"components_paper": n_comp, "n_bridge_edges": 0, "hysteresis": h,
             "membership": member, "n_sticky_members": int((member_leaf != leaf_of).sum())}
     edges, kinds, t4 = bridged_edges(K, work, leaves, mstart, mend, morder, adjacent, isolated,
-                                     label, connect, info)
+                                     label, connect, info, tree=tree)
     t5 = time.perf_counter()
     info["timings"] = dict(prepare=t1 - t0, adjacent=t2 - t1, isolated=t3 - t2, bridge=t4 - t3,
                            assemble=t5 - t4)
