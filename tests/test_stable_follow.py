@@ -173,3 +173,42 @@ def test_following_cliques_keep_links_where_grid_cliques_lose_them():
             g = g1
         surv[cliques] = np.mean(s)
     assert surv["follow"] > surv["grid"] + 0.02 and surv["follow"] > 0.9
+
+
+def _boxes_case(seed):
+    rng = np.random.default_rng(seed)
+    g = int(rng.integers(2, 300))
+    centre = rng.uniform(-1, 1, (g, 2)) * rng.choice([1.0, 1e-3, 1e3])
+    if seed % 3 == 0:  # a lattice of equal boxes: touching exactly at their sides and corners
+        k = int(np.ceil(np.sqrt(g)))
+        centre = np.stack(np.meshgrid(np.arange(k), np.arange(k)), -1).reshape(-1, 2)[:g] * 0.5
+        side = np.full(g, 0.5)
+    else:  # mixed octaves, a few large boxes among small ones
+        side = np.abs(centre).max() * 2.0 ** -rng.integers(2, 9, g) * rng.uniform(1, 1.9, g)
+    if seed % 3 == 1:  # far clusters of other octaves: reaches that miss a bin's cells
+        centre[: g // 2] = centre[: g // 2] * 0.01 + np.abs(centre).max() * 5
+        side[: g // 2] *= 0.01
+    box = np.concatenate([centre, side[:, None]], axis=1).astype(np.float64)
+    a, b = np.triu_indices(g, 1)
+    pick = rng.random(len(a)) < 0.05
+    joined = np.sort(a[pick] * g + b[pick])
+    return box, float(rng.choice([0.1, 0.25, 0.5, 1.0])), joined
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_adjacent_clique_pairs_kernel_against_brute_force_and_kdtree(seed):
+    from fmnbench.graphs.fmn_follow import _adjacent_pairs_kdtree, adjacent_clique_pairs
+
+    box, h, joined = _boxes_case(seed)
+    g = len(box)
+    jset = set(joined.tolist())
+    want = []
+    for a in range(g):
+        for b in range(a + 1, g):
+            d = np.abs(box[a, :2] - box[b, :2])
+            s = box[a, 2] + box[b, 2]
+            if (d <= s * 0.5).all() or ((d <= s * (0.5 + h)).all() and a * g + b in jset):
+                want.append((a, b))
+    got = adjacent_clique_pairs(box, h, joined)
+    assert got.tolist() == [list(p) for p in want]
+    assert _adjacent_pairs_kdtree(box, h, joined).tolist() == got.tolist()

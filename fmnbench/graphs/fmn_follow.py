@@ -35,7 +35,7 @@ import time
 
 import numpy as np
 
-from ..core import runtime
+from ..core import csr, runtime
 from ..core.graph import Graph, Kind
 from ..tree.build import QuadTree
 
@@ -129,6 +129,68 @@ def candidate_pairs(box, h):
     return np.sort(pairs, axis=1)
 
 
+def adjacent_clique_pairs(box, h, joined):
+    """Rule 3's pairs a < b of cliques (sorted by ``a * C + b``): their boxes touch, or
+    touch once grown by ``h`` and the pair's key is in the sorted array ``joined``. By the
+    kernel :func:`fmnbench.kernels.clique_pairs.touching_pairs` on a grid per octave of
+    side (the same pairs as :func:`_adjacent_pairs_kdtree`, the tests' reference)."""
+    from ..kernels import clique_pairs as KC
+
+    g = len(box)
+    if g < 2:
+        return np.zeros((0, 2), np.int64)
+    octave = np.floor(np.log2(box[:, 2])).astype(np.int64)
+    used, bin_of = np.unique(octave, return_inverse=True)
+    nb = len(used)
+    size = np.bincount(bin_of, minlength=nb).astype(np.int64)
+    top = np.zeros(nb)
+    np.maximum.at(top, bin_of, box[:, 2])
+    x0, y0 = box[:, 0].min(), box[:, 1].min()
+    span = np.zeros((nb, 2))
+    np.maximum.at(span, bin_of, box[:, :2] - [x0, y0])
+    # cells of the reach to the bin's largest side, coarser where that would make more than
+    # about eight cells per box (a bin's boxes spread over a wide area or a long line)
+    area = np.sqrt((span[:, 0] + top) * (span[:, 1] + top) / (4 * size))
+    cell = np.maximum(np.maximum(top * (1 + 2 * h), area), (span.sum(axis=1) + top) / (4 * size))
+    col = np.floor((box[:, 0] - x0) / cell[bin_of]).astype(np.int64)
+    row = np.floor((box[:, 1] - y0) / cell[bin_of]).astype(np.int64)
+    cols = np.zeros(nb, np.int64)
+    rows = np.zeros(nb, np.int64)
+    np.maximum.at(cols, bin_of, col + 1)
+    np.maximum.at(rows, bin_of, row + 1)
+    first = csr.offsets(cols * rows)
+    cell_id = first[bin_of] + col * rows[bin_of] + row
+    srt = np.argsort(cell_id, kind="stable")
+    cell_ptr = csr.offsets(np.bincount(cell_id, minlength=int(first[-1])))
+    args = (np.ascontiguousarray(box, np.float64), cell_ptr, srt.astype(np.int32), top, cell,
+            cols, rows, first, size, float(x0), float(y0), 0.5 + h,
+            np.ascontiguousarray(joined, np.int64))
+    counts = np.zeros(g, np.int64)
+    out = np.zeros((1, 2), np.int32)
+    KC.touching_pairs(*args, 0, counts, counts, out)
+    start = csr.offsets(counts)
+    out = np.zeros((max(int(start[-1]), 1), 2), np.int32)
+    KC.touching_pairs(*args, 1, start, counts, out)
+    return out[: int(start[-1])].astype(np.int64)
+
+
+def _adjacent_pairs_kdtree(box, h, joined):
+    """:func:`adjacent_clique_pairs` by k-d trees over the box centres (:func:`candidate_pairs`;
+    the tests' reference for the kernel)."""
+    g = len(box)
+    joined = np.unique(joined)
+    pairs = candidate_pairs(box, h)
+    if len(pairs):
+        near = touching(box[pairs[:, 0]], box[pairs[:, 1]])
+        if len(joined):
+            key = pairs[:, 0] * g + pairs[:, 1]
+            at = np.minimum(np.searchsorted(joined, key), len(joined) - 1)
+            near |= (joined[at] == key) & touching(box[pairs[:, 0]], box[pairs[:, 1]], h)
+        pairs = pairs[near]
+        pairs = pairs[np.argsort(pairs[:, 0] * g + pairs[:, 1])]
+    return pairs
+
+
 def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge"):
     """Edges, kinds and info of the following stable FMN (module notes) of ``tree``'s
     vertices given the FMN ``previous`` of the same robots one step earlier."""
@@ -170,16 +232,8 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     # 3. adjacent cliques: touching boxes, or grown boxes touching and joined before
     old = np.asarray(previous.edges, np.int64)[np.asarray(previous.kinds) == Kind.ADJACENT]
     a, b = group[old[:, 0]], group[old[:, 1]]
-    joined = np.unique((np.minimum(a, b) * g + np.maximum(a, b))[a != b])  # pair keys
-    pairs = candidate_pairs(box, h)
-    if len(pairs):
-        near = touching(box[pairs[:, 0]], box[pairs[:, 1]])
-        if len(joined):
-            key = pairs[:, 0] * g + pairs[:, 1]
-            at = np.minimum(np.searchsorted(joined, key), len(joined) - 1)
-            near |= (joined[at] == key) & touching(box[pairs[:, 0]], box[pairs[:, 1]], h)
-        pairs = pairs[near]
-        pairs = pairs[np.argsort(pairs[:, 0] * g + pairs[:, 1])]
+    joined = np.sort((np.minimum(a, b) * g + np.maximum(a, b))[a != b])  # pair keys
+    pairs = adjacent_clique_pairs(box, h, joined)
     adjacent = np.zeros((len(pairs), 2), np.int64)
     if len(pairs):
         K.closest_pairs(np.ascontiguousarray(pairs, np.int32), gstart, gend, sorted_pts, order,

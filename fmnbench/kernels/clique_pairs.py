@@ -1,0 +1,115 @@
+"""Taichi kernel of the following stable FMN's adjacent cliques
+(:mod:`fmnbench.graphs.fmn_follow`, rule 3): the pairs of clique boxes that touch, or touch
+once grown by ``h`` and were joined by a previous ``adjacent`` edge.
+
+Boxes (centre x, y, side) are binned by the octave of their side and, within a bin, on a
+uniform grid of cells (column-major, ``cell_ptr``: CSR offsets of the boxes sorted by bin and
+cell, ``idx``), so a column's rows are one run of ``idx``. Each box searches, in every bin,
+the cells its reach to that bin's largest side covers (or, when those outnumber the bin's
+boxes, the whole bin), and tests the boxes after it in numbering with the same arithmetic as
+NumPy (``(side_a + side_b) * (0.5 + grow)`` against ``|centre_a - centre_b|``).
+"""
+
+# No "from __future__ import annotations": Taichi reads the annotations as objects.
+import taichi as ti
+
+from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d
+
+@ti.func
+def _lower_bound(keys: ti.template(), key: ti.i64) -> ti.i64:
+    lo = ti.i64(0)
+    hi = ti.i64(keys.shape[0])
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if keys[mid] < key:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@ti.func
+def _joined(joined: ti.template(), key: ti.i64) -> ti.i32:
+    at = _lower_bound(joined, key)
+    return int(at < joined.shape[0] and joined[at] == key)
+
+
+@ti.kernel
+def touching_pairs(
+    box: f64_2d,
+    cell_ptr: i64_1d,
+    idx: i32_1d,
+    bin_top: f64_1d,
+    bin_cell: f64_1d,
+    bin_cols: i64_1d,
+    bin_rows: i64_1d,
+    bin_first: i64_1d,
+    bin_size: i64_1d,
+    x0: ti.f64,
+    y0: ti.f64,
+    half_h: ti.f64,
+    joined: i64_1d,
+    fill: ti.i32,
+    start: i64_1d,
+    counts: i64_1d,
+    out: i32_2d,
+):
+    """For each box a, the boxes b > a that touch it (closed), or touch it grown by h
+    (``half_h = 0.5 + h``) and whose key ``a * n + b`` is in the sorted ``joined``:
+    ``fill == 0`` counts them into ``counts[a]``, ``fill == 1`` writes (a, b) at
+    ``out[start[a]:]`` in increasing b. Bin j's cells are ``cell_ptr[bin_first[j]:]``,
+    ``bin_cols[j]`` columns of ``bin_rows[j]`` rows, of side ``bin_cell[j]``."""
+    n = box.shape[0]
+    for a in range(n):
+        ax, ay, sa = box[a, 0], box[a, 1], box[a, 2]
+        k = ti.i64(0)
+        for j in range(bin_top.shape[0]):
+            w = (sa + bin_top[j]) * half_h * (1 + 1e-9)
+            c = bin_cell[j]
+            rows = bin_rows[j]
+            cx0 = ti.max(ti.i64(ti.floor((ax - w - x0) / c)), 0)
+            cx1 = ti.min(ti.i64(ti.floor((ax + w - x0) / c)), bin_cols[j] - 1)
+            cy0 = ti.max(ti.i64(ti.floor((ay - w - y0) / c)), 0)
+            cy1 = ti.min(ti.i64(ti.floor((ay + w - y0) / c)), rows - 1)
+            if cx0 > cx1 or cy0 > cy1:  # the reach misses the bin's cells
+                cx0, cx1 = ti.i64(1), ti.i64(0)
+            elif (cx1 - cx0 + 1) * (cy1 - cy0 + 1) > bin_size[j]:  # scan the whole bin
+                cx0, cx1, cy0, cy1 = ti.i64(0), ti.i64(0), ti.i64(0), bin_cols[j] * rows - 1
+            cx = cx0
+            while cx <= cx1:
+                r = cell_ptr[bin_first[j] + cx * rows + cy0]
+                last = cell_ptr[bin_first[j] + cx * rows + cy1 + 1]
+                while r < last:
+                    b = idx[r]
+                    if b > a:
+                        sb = box[b, 2]
+                        dx = ti.abs(ax - box[b, 0])
+                        dy = ti.abs(ay - box[b, 1])
+                        near = 0
+                        reach = (sa + sb) * 0.5
+                        if dx <= reach and dy <= reach:
+                            near = 1
+                        else:
+                            grown = (sa + sb) * half_h
+                            if dx <= grown and dy <= grown:
+                                near = _joined(joined, ti.i64(a) * n + b)
+                        if near:
+                            if fill:
+                                out[start[a] + k, 0] = a
+                                out[start[a] + k, 1] = b
+                            k += 1
+                    r += 1
+                cx += 1
+        if fill:  # insertion sort of the row by b (rows are short)
+            s0 = start[a]
+            i = s0 + 1
+            while i < s0 + k:
+                v = out[i, 1]
+                m = i - 1
+                while m >= s0 and out[m, 1] > v:
+                    out[m + 1, 1] = out[m, 1]
+                    m -= 1
+                out[m + 1, 1] = v
+                i += 1
+        else:
+            counts[a] = k
