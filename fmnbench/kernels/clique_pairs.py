@@ -15,6 +15,7 @@ import taichi as ti
 
 from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d
 
+
 @ti.func
 def _lower_bound(keys: ti.template(), key: ti.i64) -> ti.i64:
     lo = ti.i64(0)
