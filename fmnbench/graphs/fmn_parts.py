@@ -339,11 +339,16 @@ def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, 
     b = np.asarray(group_of)[old[:, 1]].astype(np.int64)
     lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
     pk = pairs[:, 0].astype(np.int64) * n_groups + pairs[:, 1]
-    ok = np.argsort(pk)
     ek = lo_b * n_groups + hi_b
-    j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
-    hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
-    old, slot = old[hit], ok[j[hit]]
+    if len(pk) < 2 or (pk[1:] > pk[:-1]).all():  # sorted already (the following rule's pairs)
+        j = np.minimum(np.searchsorted(pk, ek), len(pk) - 1)
+        hit = (pk[j] == ek) & (lo_b != hi_b)
+        old, slot = old[hit], j[hit]
+    else:
+        ok = np.argsort(pk)
+        j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
+        hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
+        old, slot = old[hit], ok[j[hit]]
     length = _lengths(work, old)
     keep = length <= (1 + h) * _lengths(work, adjacent[slot])
     old, slot, length = old[keep], slot[keep], length[keep]
