@@ -131,6 +131,14 @@ def _endpoints_in(keys: np.ndarray, present: np.ndarray) -> np.ndarray:
     return isin(a) & isin(b)
 
 
+def _shared_count(a: np.ndarray, b: np.ndarray) -> int:
+    """|a ∩ b| of two sorted unique key arrays (by binary search, no merge sort)."""
+    if not len(a) or not len(b):
+        return 0
+    at = np.minimum(np.searchsorted(b, a), len(b) - 1)
+    return int(np.count_nonzero(b[at] == a))
+
+
 def _builder(name: str, range_r, eps: float, leaf_size, extra):
     from ..graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS, fmn
     from ..graphs.proximity import delaunay, gabriel, restrict, rgg
@@ -231,6 +239,7 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
     for k, fr in enumerate(frames):
         dense = index(fr.ids)
         present = np.sort(dense)
+        same_agents = prev_present is not None and np.array_equal(present, prev_present)
         graphs = {}
         for f in families:
             t0 = time.perf_counter()
@@ -247,17 +256,22 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
                 row.update(kept=nan, survival=nan, jaccard=nan)
             else:
                 old = prev_keys[f]
-                shared_old = old[_endpoints_in(old, present)]
-                shared_new = keys[_endpoints_in(keys, prev_present)]
-                kept = int(np.intersect1d(shared_old, shared_new, assume_unique=True).size)
+                if same_agents:  # every link's endpoints are present in both frames
+                    shared_old, shared_new = old, keys
+                else:
+                    shared_old = old[_endpoints_in(old, present)]
+                    shared_new = keys[_endpoints_in(keys, prev_present)]
+                kept = _shared_count(shared_old, shared_new)
                 union = len(shared_old) + len(shared_new) - kept
                 row.update(kept=kept,
                            survival=kept / len(shared_old) if len(shared_old) else nan,
                            jaccard=kept / union if union else nan)
-                gone = np.setdiff1d(old, shared_old, assume_unique=True)
-            lengths = g.lengths()
-            row["range_violation"] = (float(np.mean(lengths > range_r)) if range_r is not None
-                                      and len(lengths) else (0.0 if range_r is not None else nan))
+                if not same_agents:
+                    gone = np.setdiff1d(old, shared_old, assume_unique=True)
+            row["range_violation"] = nan
+            if range_r is not None:
+                lengths = g.lengths()
+                row["range_violation"] = float(np.mean(lengths > range_r)) if len(lengths) else 0.0
             # an FMN with bridges is connected by construction (rule 4)
             row["components"] = (1 if g.meta.get("connect") == "bridge" and len(g.edges)
                                  else metrics.n_components(g))
