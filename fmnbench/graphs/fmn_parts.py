@@ -168,9 +168,10 @@ def bridge_edges(points: np.ndarray, label: np.ndarray, method: str = "auto",
 def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadTree):
     """The ``"tree"`` route of :func:`bridge_edges` (Borůvka). Each round, every component
     but the largest gets its shortest outgoing edge under (hypot length, lower id, higher id):
-    the kernels give the least squared distance, then every pair within a relative 1e-12 of
-    it (squared distances and hypot lengths order pairs alike up to rounding), and the exact
-    order picks among those. Under a strict total order these edges are edges of the unique
+    one walk of the tree gives the least squared distance and a pair at it, which is that edge
+    when every other pair lies beyond a relative 1e-12 of it (squared distances and hypot
+    lengths order pairs alike up to rounding); else a second walk lists the pairs within that
+    margin and the exact order picks among them. Under a strict total order these edges are edges of the unique
     minimum spanning tree of the components, so the result is Kruskal's."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -202,17 +203,15 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
         qptr = csr.offsets(qsize)
         nq = len(qsize)
         walk = (qptr, members, lab, box_label, sorted_pts, *args)
-        bound = np.empty(nq, np.float64)
-        counts = np.zeros(nq, np.int64)
-        hits = np.zeros((1, 2), np.int64)
-        KB.foreign_pairs(*walk, KB.BEST, bound, qptr, counts, hits)
-        bound = bound * (1 + 1e-12) + 1e-300
-        KB.foreign_pairs(*walk, KB.COUNT, bound, qptr, counts, hits)
-        start = csr.offsets(counts)
-        hits = np.zeros((max(int(start[-1]), 1), 2), np.int64)
-        KB.foreign_pairs(*walk, KB.FILL, bound, start, counts, hits)
-        hits = hits[: int(start[-1])]
-        which = np.repeat(np.arange(nq), counts)
+        best = np.empty(nq, np.float64)
+        pair = np.empty((nq, 2), np.int64)
+        clear = np.empty(nq, np.int32)
+        KB.nearest_foreign(*walk, best, pair, clear)
+        hits, which = pair[clear == 1], np.flatnonzero(clear == 1)
+        unclear = np.flatnonzero(clear == 0)
+        if len(unclear):  # every pair within the margin, the exact order picks
+            more, at = _foreign_within(KB, unclear, qptr, members, best, walk[2:])
+            hits, which = np.concatenate([hits, more]), np.concatenate([which, at])
         u, v = order[hits[:, 0]], order[hits[:, 1]]
         lo, hi = np.minimum(u, v), np.maximum(u, v)
         length = _lengths(points, np.stack([lo, hi], axis=1))
@@ -226,6 +225,23 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
         n_comp, merged = connected_components(m, directed=False)
         comp = merged[comp]
     return np.concatenate(chosen) if chosen else np.zeros((0, 2), np.int64)
+
+
+def _foreign_within(KB, comps, qptr, members, best, walk_args):
+    """The pairs (sorted positions) within the rounding margin of ``best`` out of the queried
+    components ``comps`` (indices into ``qptr``), and the component of each."""
+    size = qptr[comps + 1] - qptr[comps]
+    sub_ptr = csr.offsets(size)
+    sub = members[np.repeat(qptr[comps] - sub_ptr[:-1], size) + np.arange(int(sub_ptr[-1]))]
+    walk = (sub_ptr, np.ascontiguousarray(sub, np.int32), *walk_args)
+    bound = best[comps] * (1 + KB.REL) + KB.ABS
+    counts = np.zeros(len(comps), np.int64)
+    hits = np.zeros((1, 2), np.int64)
+    KB.foreign_pairs(*walk, bound, 0, sub_ptr, counts, hits)
+    start = csr.offsets(counts)
+    hits = np.zeros((max(int(start[-1]), 1), 2), np.int64)
+    KB.foreign_pairs(*walk, bound, 1, start, counts, hits)
+    return hits[: int(start[-1])], np.repeat(comps, counts)
 
 
 def _lengths(points, pairs):

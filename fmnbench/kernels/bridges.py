@@ -1,7 +1,8 @@
 """Taichi kernels of the FMN's bridges by Borůvka rounds on the quad-tree
 (:func:`fmnbench.graphs.fmn_parts.bridge_edges`, route ``"tree"``): for each queried
 component, the shortest squared distance from its vertices to a vertex of another component,
-then every pair within a bound of it (count, then fill): one kernel, three modes.
+and a pair at it; where another pair comes within a rounding margin of it, every pair within the
+margin (count, then fill).
 
 Vertices are addressed by their position in the Morton-sorted order (``sorted_pts``, with the
 component ``label`` per position). A component's vertices are searched one after the other on
@@ -28,8 +29,83 @@ def _skipped(qx: ti.f64, qy: ti.f64, i: ti.i32, own: ti.i32, bound: ti.f64, cent
                or (gx * gx + gy * gy) * (1.0 - 1e-12) > bound)
 
 
-#: :func:`foreign_pairs` modes.
-BEST, COUNT, FILL = 0, 1, 2
+#: Squared distances within this relative (and, below the normal range, absolute) margin of
+#: each other may order pairs differently from their hypot lengths.
+REL, ABS = 1e-12, 1e-300
+
+
+@ti.func
+def _margin(d: ti.f64) -> ti.f64:
+    return d * (1 + REL) + ABS
+
+
+@ti.kernel
+def nearest_foreign(
+    qptr: i64_1d,
+    members: i32_1d,
+    label: i32_1d,
+    box_label: i32_1d,
+    sorted_pts: f64_2d,
+    centers: f64_2d,
+    sides: f64_1d,
+    vstart: i32_1d,
+    vend: i32_1d,
+    is_leaf: i32_1d,
+    skip: i32_1d,
+    best: f64_1d,
+    pair: i64_2d,
+    clear: i32_1d,
+):
+    """For the t-th queried component (sorted positions ``members[qptr[t]:qptr[t + 1]]``):
+    ``best[t]``, the least squared distance to a vertex of another component, ``pair[t]``
+    (sorted positions inside, outside) of a pair at it, and ``clear[t]`` = 1 when every other
+    pair lies beyond :func:`_margin` of it (then that pair is the shortest under any order
+    that agrees with the squared distances up to the margin), else 0."""
+    nboxes = sides.shape[0]
+    nv = sorted_pts.shape[0]
+    for t in range(qptr.shape[0] - 1):
+        own = label[members[qptr[t]]]
+        b1 = ti.f64(ti.math.inf)  # the two least squared distances over distinct pairs
+        b2 = ti.f64(ti.math.inf)
+        cap = ti.f64(ti.math.inf)  # a bound on b1 from the Morton neighbours
+        p1 = ti.i64(-1)
+        j1 = ti.i64(-1)
+        r = qptr[t]
+        while r < qptr[t + 1]:  # (an i64 range: a for loop would narrow it to i32)
+            p = members[r]
+            qx, qy = sorted_pts[p, 0], sorted_pts[p, 1]
+            for off in ti.static((-1, 1)):
+                j = p + off
+                if 0 <= j < nv and label[j] != own:
+                    dx = sorted_pts[j, 0] - qx
+                    dy = sorted_pts[j, 1] - qy
+                    cap = ti.min(cap, dx * dx + dy * dy)
+            i = 0
+            while i < nboxes:
+                bound = ti.min(b2, _margin(ti.min(b1, cap)))
+                if _skipped(qx, qy, i, own, bound, centers, sides, vstart, vend, box_label):
+                    i = skip[i]
+                elif is_leaf[i]:
+                    for j in range(vstart[i], vend[i]):
+                        if label[j] != own:
+                            dx = sorted_pts[j, 0] - qx
+                            dy = sorted_pts[j, 1] - qy
+                            d = dx * dx + dy * dy
+                            if d < b1:
+                                b2 = b1
+                                b1 = d
+                                p1 = p
+                                j1 = j
+                            elif d < b2:
+                                b2 = d
+                    i = skip[i]
+                else:
+                    i += 1
+            r += 1
+        best[t] = b1
+        pair[t, 0] = p1
+        pair[t, 1] = j1
+        clear[t] = int(b2 > _margin(b1))
 
 
 @ti.kernel
@@ -45,37 +121,25 @@ def foreign_pairs(
     vend: i32_1d,
     is_leaf: i32_1d,
     skip: i32_1d,
-    mode: ti.i32,
     bound: f64_1d,
+    fill: ti.i32,
     start: i64_1d,
     counts: i64_1d,
     out: i64_2d,
 ):
-    """Walks from the vertices of the t-th queried component (sorted positions
-    ``members[qptr[t]:qptr[t + 1]]``) to the vertices of other components. ``mode`` BEST
-    writes the least squared distance into ``bound[t]`` (the Morton neighbours seed it);
-    COUNT counts the pairs at squared distance <= ``bound[t]`` into ``counts[t]``; FILL
-    writes them (sorted position in the component, sorted position outside) at
-    ``out[start[t]:]``, members in order, each member's mates in box order."""
+    """The pairs (sorted position in the t-th queried component, sorted position outside)
+    at squared distance <= ``bound[t]``, for the components :func:`nearest_foreign` leaves
+    unclear: ``fill == 0`` counts them into ``counts[t]``, ``fill == 1`` writes them at
+    ``out[start[t]:]`` (members in order, each member's mates in box order)."""
     nboxes = sides.shape[0]
-    nv = sorted_pts.shape[0]
     for t in range(qptr.shape[0] - 1):
         own = label[members[qptr[t]]]
-        bd = ti.f64(ti.math.inf)
-        if mode != BEST:
-            bd = bound[t]
+        bd = bound[t]
         k = ti.i64(0)
         r = qptr[t]
-        while r < qptr[t + 1]:  # (an i64 range: a for loop would narrow it to i32)
+        while r < qptr[t + 1]:
             p = members[r]
             qx, qy = sorted_pts[p, 0], sorted_pts[p, 1]
-            if mode == BEST:
-                for off in ti.static((-1, 1)):
-                    j = p + off
-                    if 0 <= j < nv and label[j] != own:
-                        dx = sorted_pts[j, 0] - qx
-                        dy = sorted_pts[j, 1] - qy
-                        bd = ti.min(bd, dx * dx + dy * dy)
             i = 0
             while i < nboxes:
                 if _skipped(qx, qy, i, own, bd, centers, sides, vstart, vend, box_label):
@@ -85,11 +149,8 @@ def foreign_pairs(
                         if label[j] != own:
                             dx = sorted_pts[j, 0] - qx
                             dy = sorted_pts[j, 1] - qy
-                            d = dx * dx + dy * dy
-                            if mode == BEST:
-                                bd = ti.min(bd, d)
-                            elif d <= bd:
-                                if mode == FILL:
+                            if dx * dx + dy * dy <= bd:
+                                if fill:
                                     out[start[t] + k, 0] = p
                                     out[start[t] + k, 1] = j
                                 k += 1
@@ -97,7 +158,5 @@ def foreign_pairs(
                 else:
                     i += 1
             r += 1
-        if mode == BEST:
-            bound[t] = bd
-        elif mode == COUNT:
+        if not fill:
             counts[t] = k
