@@ -171,8 +171,9 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
     one walk of the tree gives the least squared distance and a pair at it, which is that edge
     when every other pair lies beyond a relative 1e-12 of it (squared distances and hypot
     lengths order pairs alike up to rounding); else a second walk lists the pairs within that
-    margin and the exact order picks among them. Under a strict total order these edges are edges of the unique
-    minimum spanning tree of the components, so the result is Kruskal's."""
+    margin and the exact order picks among them. Under a strict total order these edges are
+    edges of the unique minimum spanning tree of the components, so the result is
+    Kruskal's."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
