@@ -65,6 +65,11 @@ def _check_found(ids: np.ndarray, what: str) -> None:
         raise RuntimeError(f"FMN {what} search found no candidate (internal error)")
 
 
+#: :func:`_assemble` buckets at least this many rule 2-4 edges by the kernels of
+#: :mod:`fmnbench.kernels.edges`, fewer by NumPy (the rows are sorted after either).
+SCATTER_KERNEL_MIN = 20_000
+
+
 def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
     """Canonical sorted edges: leaf cliques (when ``cliques``) generated per vertex row, plus
     ``other`` edges (rules 2-4) scattered to their smaller endpoint. ``leaves`` are the boxes
@@ -76,13 +81,18 @@ def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
     other = np.ascontiguousarray(other, dtype=np.int64)
     other_kinds = np.ascontiguousarray(other_kinds, dtype=np.int8)
     n_rows = max(n, 1)
-    ext_count = np.zeros(n_rows, np.int64)
-    if len(other):
-        KE.count_first(other, ext_count)
-    ext_ptr = csr.offsets(ext_count[:n])
     ext_second = np.empty(max(len(other), 1), np.int64)
     ext_kind = np.empty(max(len(other), 1), np.int8)
-    if len(other):
+    if len(other) < SCATTER_KERNEL_MIN:  # few edges: a stable sort costs less than 2 launches
+        lo, hi = other.min(axis=1), other.max(axis=1)
+        by = np.argsort(lo, kind="stable")
+        ext_ptr = csr.offsets(np.bincount(lo, minlength=n_rows)[:n])
+        ext_second[: len(other)] = hi[by]
+        ext_kind[: len(other)] = other_kinds[by]
+    else:
+        ext_count = np.zeros(n_rows, np.int64)
+        KE.count_first(other, ext_count)
+        ext_ptr = csr.offsets(ext_count[:n])
         KE.scatter_by_first(other, other_kinds, ext_ptr[:-1].copy(), ext_second, ext_kind)
     if n == 0:
         return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
