@@ -529,6 +529,11 @@ def adjacent_pairs(tree: QuadTree, adjacency: str = "touching") -> np.ndarray:
     return pairs[(overlap(tree.ix) > 0) | (overlap(tree.iy) > 0)]
 
 
+#: :func:`_held_touching_pairs` takes the kernel for adjacency CSRs of at least this many
+#: entries, NumPy below.
+HELD_PAIRS_KERNEL_MIN = 50_000
+
+
 def _held_touching_pairs(tree: QuadTree) -> np.ndarray:
     """``adjacent_pairs(tree)`` restricted to leaves that both hold vertices, as int32 (the
     same rows in the same order, built from the adjacency CSR without int64 copies)."""
@@ -539,6 +544,11 @@ def _held_touching_pairs(tree: QuadTree) -> np.ndarray:
     idx = tree.adjacent_idx
     if len(idx) == 0:
         return np.zeros((0, 2), np.int32)
+    if len(idx) < HELD_PAIRS_KERNEL_MIN:  # few rows: NumPy costs less than two launches
+        b = np.repeat(np.arange(tree.n_boxes, dtype=np.int32), np.diff(ptr))
+        c = np.asarray(idx, np.int32)
+        keep = (b < c) & (nvb[b] > 0) & (nvb[c] > 0)
+        return np.ascontiguousarray(np.stack([b[keep], c[keep]], axis=1))
     idx = np.ascontiguousarray(idx, dtype=np.int32)
     counts = np.empty(tree.n_boxes, np.int64)
     dummy = np.zeros((1, 2), np.int32)

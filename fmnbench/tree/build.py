@@ -539,6 +539,10 @@ ADJ_SLOTS = 16
 ADJACENCY_SERIAL_BOXES = 4096
 
 
+#: :func:`_adjacency` numbers the rows of trees of at least this many boxes by a kernel.
+RANK_KERNEL_MIN_BOXES = 100_000
+
+
 def _adjacency(K, level, ix, iy, children, skip):
     """CSR over boxes of the touching leaves of each leaf (rows of non-leaves are empty), each
     row in ascending box id, level by level from the colleague rows
@@ -565,8 +569,12 @@ def _adjacency(K, level, ix, iy, children, skip):
     leafbits[: len(bits)] = bits
     leafbits = leafbits.view("<i4").astype(np.int32, copy=False)
     row = np.empty(n_boxes, np.int32)  # a box's row in the tables, or a leaf's slot row
-    A.rank_rows(ids, row)
-    A.rank_rows(leaves, row)
+    if n_boxes < RANK_KERNEL_MIN_BOXES:  # small trees: a NumPy scatter costs less than launches
+        row[ids] = np.arange(len(ids), dtype=np.int32)
+        row[leaves] = np.arange(len(leaves), dtype=np.int32)
+    else:
+        A.rank_rows(ids, row)
+        A.rank_rows(leaves, row)
     col = np.empty((len(ids), 9), np.int32)
     coarse = np.empty((len(ids), A.COARSE_MAX), np.int32)
     col[0], coarse[0] = -1, -1  # the root's: itself alone
