@@ -15,7 +15,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from .core.results import write_text
+from .core.results import write_json, write_text
 from .registry import FIGURES
 
 # Every figure with a plot, plus the studies with commands of their own when they were run
@@ -40,7 +40,7 @@ def publish(results_dir, target) -> list[str]:
     if not cj.exists():
         FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False)
     report = json.loads(cj.read_text())
-    write_text(target / "claims.json", json.dumps(report, indent=2))
+    write_json(target / "claims.json", report)
     write_text(target / "CLAIMS.md", render_markdown(report))
     written += [str(target / "claims.json"), str(target / "CLAIMS.md")]
     return written

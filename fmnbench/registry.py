@@ -62,7 +62,8 @@ FIGURES = {e.name: e for e in (
           "ours: FMN variants against topology-control families (Pareto figure)",
           frozenset({"executor"})),
     Entry("claims", "fmnbench.experiments.claims:run", None,
-          "every claim of the paper with numbers and a verdict (CLAIMS.md)", SWEEP_OPTIONS),
+          "every claim of the paper with numbers and a verdict (CLAIMS.md)",
+          SWEEP_OPTIONS | {"sources"}),
 )}
 
 #: Studies with commands of their own (``fmnbench scale``, ``fmnbench motion``).
@@ -86,12 +87,13 @@ def reproduce(name: str, out, **options) -> dict:
     when given the same), ``executor`` (where the sweep's trials run, an
     :class:`fmnbench.core.executors.ExecutorSpec`) and ``scenario`` (a scenario name or TOML).
     ``cache`` and ``executor`` are ignored by figures without a sweep; a ``scenario`` for a
-    figure that does not take one is an error. Returns the compute result with
+    figure that does not take one is an error; ``sources`` (claims: the folder of this run's
+    other results) is ignored by the others. Returns the compute result with
     ``figures`` (paths) and ``seconds``."""
     if name not in FIGURES:
         raise ValueError(f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}, all")
     entry = FIGURES[name]
-    for key in sorted({"cache", "executor", "scenario"} - entry.takes):
+    for key in sorted({"cache", "executor", "scenario", "sources"} - entry.takes):
         if options.pop(key, None) is not None and key == "scenario":
             raise ValueError(f"--{key} does not apply to {name}")
     t0 = time.perf_counter()

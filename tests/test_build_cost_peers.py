@@ -36,7 +36,7 @@ def _scale_json(tmp_path, triangle_s):
 
 def test_cost_verdict_follows_the_fastest_peer(tmp_path):
     sw = {"eps": 0.5e-3, "seed": 0, "scenario": "scenario.toml"}
-    cost, _ = cost_study(sw, [], _scale_json(tmp_path, 0.1))
+    cost, _ = cost_study(sw, [], _scale_json(tmp_path, 0.1), tmp_path)
     assert cost["verdict"] == "holds"  # 0.02 k < 0.1 k
     row = cost["measured"]["rows_seconds"][-1]
     assert row["fastest_gabriel_by"] == "gabriel_triangle"
@@ -45,7 +45,7 @@ def test_cost_verdict_follows_the_fastest_peer(tmp_path):
         pytest.approx(0.105 / 0.02)
     assert "(gabriel_triangle)" in _fastest_cell(row, "gabriel")
     # a peer faster than tree + FMN turns the verdict although Qhull is slower
-    cost, _ = cost_study(sw, [], _scale_json(tmp_path, 0.001))
+    cost, _ = cost_study(sw, [], _scale_json(tmp_path, 0.001), tmp_path)
     assert cost["verdict"] != "holds"
 
 

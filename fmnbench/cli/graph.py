@@ -126,7 +126,7 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     if tree is not None:
         metrics["tree"] = tree.summary()
         metrics["components_paper"] = g.meta["components_paper"]
-    notes = _field_measures(g, family, radius, seed, metrics)
+    notes = metrics.pop("notes", []) + _field_measures(g, family, radius, seed, metrics)
     if metrics["efficiency_euclidean"] is None:
         zero = int(np.count_nonzero(g.lengths() == 0))
         notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "

@@ -9,11 +9,12 @@ import click
 from .options import executor_options, make_executor
 
 
-def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, scenario):
+def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, scenario,
+             sources=None):
     from fmnbench.registry import reproduce as run
 
     res = run(name, out, cache=cache, executor=executor, scenario=scenario, config=config,
-              quick=quick, trials=trials, seed=seed, progress=progress)
+              quick=quick, trials=trials, seed=seed, progress=progress, sources=sources)
     click.echo(f"{name}: {res['seconds']:.1f} s -> {out} "
                f"({', '.join(Path(f).name for f in res['figures'])})")
     return res
@@ -35,11 +36,16 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
 @click.option("--scenario", default=None, metavar="NAME|TOML",
               help="Scenario of fig1-fig6: toy (default), dense (walls and disc of 5000 "
                    "charges) or a scenario TOML file.")
+@click.option("--sources", type=click.Path(file_okay=False), default=None,
+              help="claims: folder of this run's other results to read (its fig7/, fig8/, "
+                   "topology/, resilience/, routing/, scale/; e.g. the --out of 'reproduce "
+                   "all', which passes its own). A study missing there is computed into OUT at "
+                   "the run's size; the current folder is never read.")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar for the trials.")
 @executor_options
-def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progress, executor,
-              workers, scheduler):
+def reproduce(figure, trials, seed, quick, out, config, cache, scenario, sources, progress,
+              executor, workers, scheduler):
     """Reproduce FIG: one of fig1 ... fig6, 'claims' (CLAIMS.md / claims.json) or 'all'.
 
     Each run writes PNG + PDF, raw data (CSV/NPZ) and provenance.json into its folder. The
@@ -57,6 +63,12 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progres
         raise ValueError(f"--seed must be >= 0; got {seed}")
     if config is not None and not Path(config).is_file():
         raise ValueError(f"--config: config file {config!r} does not exist")
+    if sources is not None:
+        if figure != "claims":
+            raise ValueError(f"--sources applies to 'claims' only, not to {figure!r} ('all' "
+                             "passes its --out to the claims itself)")
+        if not Path(sources).is_dir():
+            raise ValueError(f"--sources: folder {sources!r} does not exist")
     spec = make_executor(executor, workers, scheduler)
     if scenario is not None:
         from fmnbench.motion.scenario import scenario_path
@@ -71,11 +83,12 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progres
             raise ValueError("--config cannot be used with 'all' (each figure has its own)")
         root = writable_dir(out if out is not None else "results", "--out")
         cache = writable_dir(cache if cache is not None else root / "cache", "--cache")
-        for name in FIGURES:
+        for name in FIGURES:  # the claims read the figures this run made (and scale/ etc.)
             _run_one(name, writable_dir(root / name, "--out"), None, quick, trials, seed,
-                     progress, cache, spec, None)
+                     progress, cache, spec, None, sources=root)
         return
     target = writable_dir(out if out is not None else Path("results") / figure, "--out")
     if cache is not None:
         cache = writable_dir(cache, "--cache")
-    _run_one(figure, target, config, quick, trials, seed, progress, cache, spec, scenario)
+    _run_one(figure, target, config, quick, trials, seed, progress, cache, spec, scenario,
+             sources=sources)

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import platform
+import re
 import socket
 import subprocess
 import sys
@@ -126,15 +128,134 @@ def provenance(config: dict | None = None, seed=None, **extra) -> dict:
 
 
 def _json_default(obj):
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.floating):
-        return float(obj)
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
     if isinstance(obj, Path):
         return str(obj)
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _umask_at_import() -> int:
+    """The umask when fmnbench was imported: from /proc (no side effect) where there is one,
+    else by setting and restoring it (done once, at import, before any worker threads)."""
+    umask = _proc_umask()
+    if umask is None:
+        umask = os.umask(0o022)
+        os.umask(umask)
+    return umask
+
+
+def _proc_umask() -> int | None:
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+_IMPORT_UMASK = _umask_at_import()
+
+
+def current_umask() -> int:
+    """The process umask, read without changing it (``/proc/self/status``; the umask at import
+    where there is no /proc), so it is safe while other threads create files."""
+    umask = _proc_umask()
+    return _IMPORT_UMASK if umask is None else umask
+
+
+def file_mode() -> int:
+    """The mode a plain ``open(path, "w")`` would give a new file: ``0o666 & ~umask``."""
+    return 0o666 & ~current_umask()
+
+
+def _nonfinite_word(x: float) -> str:
+    return "NaN" if math.isnan(x) else ("infinite" if x > 0 else "-infinite")
+
+
+def _last_name(where: str) -> str:
+    return re.sub(r"(\[\*\])+$", "", where).rsplit(".", 1)[-1]
+
+
+def _reason_for(name: str, reasons: dict) -> str:
+    """The reason of the first key of ``reasons`` that ``name`` starts with."""
+    for prefix, why in reasons.items():
+        if name.startswith(prefix):
+            return why
+    return "not a finite number"
+
+
+def _finite(obj, where: str, found: dict):
+    """``obj`` with numpy values as Python ones and every non-finite float as None; each
+    replaced value is counted in ``found[(where with list indices as [*], word)]``."""
+    if isinstance(obj, dict):
+        return {str(k): _finite(v, f"{where}.{k}" if where else str(k), found)
+                for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v, f"{where}[*]", found) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _finite(obj.tolist(), where, found)
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if math.isfinite(x):
+            return x
+        key = (where, _nonfinite_word(x))
+        found[key] = found.get(key, 0) + 1
+        return None
+    return obj
+
+
+def _null_notes(found: dict, reasons: dict) -> list[str]:
+    """One line per quantity name and kind of value: what was written null, why, how often
+    and where (``per_run_means[*].median_lifetime_FMN``: ``[*]`` stands for every index)."""
+    groups: dict = {}
+    for (where, word), count in found.items():
+        g = groups.setdefault((_last_name(where), word), [0, []])
+        g[0] += count
+        g[1].append(where)
+    lines = []
+    for (name, word), (count, places) in groups.items():
+        more = f" and {len(places) - 1} more place(s)" if len(places) > 1 else ""
+        lines.append(f"{name}: {_reason_for(name, reasons)} ({word}), written null "
+                     f"({count} value(s), at {places[0]}{more})")
+    return lines
+
+
+def finite_json(data: dict, reasons: dict | None = None) -> dict:
+    """``data`` ready for strict JSON: numpy values as Python ones and every non-finite float
+    (inf, nan) as None, with one line per quantity in ``data["notes"]`` saying what was
+    replaced and why (``reasons``: a quantity's name prefix -> why it is not finite, e.g.
+    ``{"median_lifetime_": "no link ended in the run"}``). ``data`` itself is not changed.
+    ``notes`` may be missing, a list (lines appended) or a dict of note -> count."""
+    found: dict = {}
+    clean = _finite(data, "", found)
+    if not found:
+        return clean
+    if not isinstance(clean, dict):
+        raise ValueError("non-finite values in a JSON document that is not an object "
+                         f"(no place for notes): {sorted(w for w, _ in found)}")
+    lines = _null_notes(found, reasons or {})
+    notes = clean.get("notes")
+    if notes is None:
+        clean["notes"] = lines
+    elif isinstance(notes, list):
+        clean["notes"] = [*notes, *lines]
+    elif isinstance(notes, dict):
+        clean["notes"] = {**notes, **dict.fromkeys(lines, 1)}
+    else:
+        raise ValueError(f"'notes' of a JSON document is a {type(notes).__name__}; "
+                         "expected a list or a dict")
+    return clean
+
+
+def json_text(data, reasons: dict | None = None) -> str:
+    """Strict JSON text of ``data`` (:func:`finite_json`; ``allow_nan=False``, so a
+    non-finite value that slipped through fails here rather than in a reader)."""
+    return json.dumps(finite_json(data, reasons), indent=2, default=_json_default,
+                      allow_nan=False)
 
 
 @contextlib.contextmanager
@@ -142,11 +263,15 @@ def atomic_path(path: str | os.PathLike):
     """Yield a unique temporary path beside ``path`` (same suffix, so writers that append one,
     like ``np.savez``, keep it); on success it replaces ``path`` atomically, on error it is
     removed. Concurrent writers of the same file never see or leave half a file: the last
-    complete one wins."""
+    complete one wins. The file gets ``0o666 & ~umask`` (:func:`file_mode`), as ``open``
+    would give it, not mkstemp's 0600."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.",
                                suffix=f".tmp{path.suffix}")
-    os.close(fd)
+    try:  # mkstemp makes 0600; a result file gets the mode open() would give it
+        os.fchmod(fd, file_mode())
+    finally:
+        os.close(fd)
     try:
         yield Path(tmp)
         os.replace(tmp, path)
@@ -177,9 +302,11 @@ def save_table(path: str | os.PathLike, table, header: str, fmt="%.10g") -> Path
     return Path(path)
 
 
-def write_json(path: str | os.PathLike, data) -> Path:
-    """Write JSON atomically, so an interrupt never leaves half a file."""
-    return write_text(path, json.dumps(data, indent=2, default=_json_default, sort_keys=False))
+def write_json(path: str | os.PathLike, data, reasons: dict | None = None) -> Path:
+    """Write strict JSON (:func:`json_text`: non-finite values as null, each noted in
+    ``notes`` with its reason from ``reasons``) atomically, so an interrupt never leaves half
+    a file. The one writer of fmnbench's JSON result files."""
+    return write_text(path, json_text(data, reasons))
 
 
 def write_provenance(directory, config=None, seed=None, **extra) -> Path:

@@ -126,26 +126,38 @@ def tree_precision_study(sw, trials) -> dict:
                     "only through the leaf size."}
 
 
-def cost_study(sw, ladder, scale_json) -> tuple[dict, dict]:
-    """(build cost claim, FMM O(N) claim) from scale.json if present, else a small ladder."""
-    source = None
-    rows = []
-    p = Path(scale_json)
-    if p.exists():
-        try:
-            js = json.loads(p.read_text())
-            for r in js["results"]:
-                m = r["median_s"]
-                rows.append(_with_fastest(
-                    {"n": r["n"], "tree": m.get("tree"), "fmn": m.get("fmn"),
-                     "fmm": m.get("fmm"), "delaunay": m.get("delaunay"),
-                     "gabriel": m.get("gabriel")}, m))
-            source = str(p)
-        except (ValueError, KeyError, TypeError):
-            rows = []
+def _scale_rows(p: Path) -> list[dict]:
+    """The build-cost rows of a ``fmnbench scale`` summary (``scale.json``); a file that cannot
+    be read as one is an error naming it (it was asked for, so it is not skipped silently)."""
+    try:
+        js = json.loads(p.read_text())
+        rows = []
+        for r in js["results"]:
+            m = r["median_s"]
+            rows.append(_with_fastest(
+                {"n": r["n"], "tree": m.get("tree"), "fmn": m.get("fmn"), "fmm": m.get("fmm"),
+                 "delaunay": m.get("delaunay"), "gabriel": m.get("gabriel")}, m))
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{p}: not a readable fmnbench scale summary ({exc})") from None
     if not rows:
-        rows = _ladder(sw, ladder)
-        source = f"own ladder N = {[int(n) for n in ladder]} (no {scale_json})"
+        raise ValueError(f"{p}: a scale summary without results")
+    return rows
+
+
+def cost_study(sw, ladder, scale_json, out) -> tuple[dict, dict]:
+    """(build cost claim, FMM O(N) claim) from ``scale_json`` (a ``fmnbench scale`` summary
+    this run was given; None: none) when it exists, else from an own ladder of sizes timed
+    once and saved in ``<out>/build_cost_ladder.json`` (a rerun into ``out`` reads it back, so
+    it reports the same numbers)."""
+    from .common import source_label
+
+    p = Path(scale_json) if scale_json is not None else None
+    if p is not None and p.is_file():
+        rows, source = _scale_rows(p), str(p)
+    else:
+        rows = _saved_ladder(sw, ladder, Path(out) / "build_cost_ladder.json")
+        source = (f"own ladder N = {[int(n) for n in ladder]} "
+                  f"({source_label(Path(out) / 'build_cost_ladder.json', out)})")
     # the verdict follows the fastest peer timed (Qhull, Triangle; Gabriel by either filter)
     ok_d = [r["tree"] + r["fmn"] < r["fastest_delaunay"] for r in rows]
     ok_g = [r["tree"] + r["fmn"] < r["fastest_gabriel"] for r in rows]
@@ -166,33 +178,68 @@ def cost_study(sw, ladder, scale_json) -> tuple[dict, dict]:
                               np.array([r["fmm"] for r in rows], float), source)
 
 
+def _saved_ladder(sw, ladder, path: Path) -> list[dict]:
+    """The own ladder's rows: read from ``path`` when it holds this ladder and configuration,
+    else timed now and saved there."""
+    from ..core.results import config_key, write_json
+
+    key = config_key({"ladder": [int(n) for n in ladder], "seed": sw["seed"], "eps": sw["eps"],
+                      "scenario": Path(sw["scenario"]).read_text()})
+    if path.is_file():
+        try:
+            saved = json.loads(path.read_text())
+            if saved.get("key") == key:
+                return saved["rows"]
+        except (ValueError, KeyError, AttributeError):
+            pass  # damaged or foreign: timed again below
+    rows = _ladder(sw, ladder)
+    write_json(path, {"key": key, "ladder": [int(n) for n in ladder], "rows": rows})
+    return json.loads(path.read_text())["rows"]
+
+
 #: N from which the FMM's time is fitted (below, fixed costs flatten the slope).
 FIT_FROM_N = 1e5
+#: A fitted slope needs at least this many sizes ...
+FIT_MIN_SIZES = 3
+#: ... spanning at least this factor from the smallest to the largest.
+FIT_MIN_SPAN = 10.0
 
 
 def fmm_scaling(ns: np.ndarray, tf: np.ndarray, source) -> dict:
     """The O(N) claim: the log-log slope of the FMM's time over N >= :data:`FIT_FROM_N` (all N
-    when fewer than two are that large), and how well t = a N and t = a N log N fit there
-    (RMS of the log residuals of a one-parameter fit)."""
+    when fewer than :data:`FIT_MIN_SIZES` are that large), and how well t = a N and t = a N
+    log N fit there (RMS of the log residuals of a one-parameter fit). A fit over fewer than
+    :data:`FIT_MIN_SIZES` sizes or a span under :data:`FIT_MIN_SPAN` x is refused: the verdict
+    reads "not measured" and no slope is given."""
     sel = ns >= FIT_FROM_N
-    if sel.sum() < 2:
+    if sel.sum() < FIT_MIN_SIZES:
         sel = np.ones_like(ns, bool)
-    x, y = np.log(ns[sel]), np.log(tf[sel])
-    slope = float(np.polyfit(x, y, 1)[0]) if sel.sum() >= 2 else float("nan")
+    fit_n = ns[sel]
+    span = float(fit_n.max() / fit_n.min()) if len(fit_n) else 0.0
+    n_range = (f"N = {fit_n.min():g} ... {fit_n.max():g} ({len(fit_n)} sizes, span "
+               f"{span:.3g}x)" if len(fit_n) else "no sizes")
+    measured = {"source": source, "fit_over_n": fit_n.tolist(), "fit_n_range": n_range,
+                "ns": ns.tolist(), "fmm_seconds": tf.tolist()}
+    rule = (f"a slope needs >= {FIT_MIN_SIZES} sizes spanning >= {FIT_MIN_SPAN:g}x; fitted "
+            f"over N >= {FIT_FROM_N:g} (all N if fewer than {FIT_MIN_SIZES} are that large)")
+    if len(fit_n) < FIT_MIN_SIZES or span < FIT_MIN_SPAN:
+        return {"verdict": f"not measured: needs >= {FIT_MIN_SIZES} sizes spanning >= "
+                           f"{FIT_MIN_SPAN:g}x",
+                "measured": measured,
+                "note": f"no slope fitted over {n_range}: {rule}."}
+    x, y = np.log(fit_n), np.log(tf[sel])
+    slope = float(np.polyfit(x, y, 1)[0])
     rms = {}
     for model, g in (("a N", x), ("a N log N", x + np.log(x))):
         resid = y - g
         rms[model] = float(np.sqrt(np.mean((resid - resid.mean()) ** 2)))
     verdict = ("holds" if slope <= 1.1 else ("holds partly" if slope <= 1.3
                                              else "does not hold"))
-    return {"verdict": verdict,
-            "measured": {"source": source, "fit_over_n": ns[sel].tolist(),
-                         "loglog_slope_fmm_time_vs_N": slope,
-                         "rms_log_residual_of_fit": rms,
-                         "better_fit": min(rms, key=rms.get),
-                         "ns": ns.tolist(), "fmm_seconds": tf.tolist()},
-            "note": f"least-squares slope of log(time) on log(N) over N >= {FIT_FROM_N:g} (all N "
-                    "if fewer than two are that large); 'holds' needs a slope <= 1.1."}
+    measured.update(loglog_slope_fmm_time_vs_N=slope, rms_log_residual_of_fit=rms,
+                    better_fit=min(rms, key=rms.get))
+    return {"verdict": verdict, "measured": measured,
+            "note": f"least-squares slope of log(time) on log(N) over {n_range}; {rule}; "
+                    "'holds' needs a slope <= 1.1."}
 
 
 def _with_fastest(row: dict, median_s: dict) -> dict:

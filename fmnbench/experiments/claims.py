@@ -3,7 +3,10 @@
 Everything here is computed (never hand-written): ``run`` writes ``claims.json`` and
 ``CLAIMS.md``. Inputs: the fig5/fig6 trial sweep (reused from its cache when present), small
 extra studies (connectivity of the paper's rules on uniform, scenario and clustered points; the
-tree across the precision table; build costs), ``results/scale/scale.json`` when present, and
+tree across the precision table; build costs), the studies of the Remarks and of motion (fig7,
+fig8, topology, resilience, routing) and ``scale/scale.json`` read from ``sources`` (a folder of
+this run's results, e.g. the ``--out`` of ``reproduce all``) or computed into ``out`` at the
+run's size, never from the current folder, and
 sensitivity runs over what the paper leaves open (leaf size over the whole eps table, ambient
 charges in the tree or not) — those only recompute RFMN, the one family that depends on the tree.
 """
@@ -38,7 +41,8 @@ SCHEMA = {
     "paper_r_draws": Field("int", 200, at_least(1)),
     "variants": VARIANT_SCHEMA,
     "scale_ladder": Field("floats", [1000, 4000, 16000]),
-    "scale_json": Field("str", "results/scale/scale.json"),
+    "scale_json": Field("str", "", help="a scale.json to read (as given, else beside this "
+                                        "file); '': <sources>/scale/scale.json, else none"),
     "marginal": Field("float", 0.15, positive, help="'marginally': relative gap below this"),
     "quick": {
         "connectivity_trials": Field("int", 5, at_least(1)),
@@ -68,9 +72,32 @@ QUOTES = {
     "paper_r": "r = 0.135, slightly above the threshold for connectivity.",
 }
 
+#: What every verdict of a ``--quick`` run reads: its samples are too small to decide a claim.
+QUICK_VERDICT = "quick: not a verdict"
+#: The verdict words of the report (claims, paired comparisons, variant cells, topology).
+VERDICT_WORDS = frozenset({"holds", "holds partly", "does not hold", "tie"})
+
+
+def withhold_verdicts(obj):
+    """``obj`` (the report) with every verdict word replaced by :data:`QUICK_VERDICT` and the
+    sensitivity summaries (where a claim holds) dropped: a quick run's numbers are shown, its
+    verdicts are not given."""
+    if isinstance(obj, dict):
+        return {k: (None if k == "sensitivity" else withhold_verdicts(v))
+                for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [withhold_verdicts(v) for v in obj]
+    return QUICK_VERDICT if isinstance(obj, str) and obj in VERDICT_WORDS else obj
+
+
 # ---- claims on the sweep ------------------------------------------------------------------
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
-        cache=None, executor=None) -> dict:
+        cache=None, executor=None, sources=None) -> dict:
+    """The claims report into ``out`` (claims.json, CLAIMS.md, provenance.json). ``sources``:
+    a folder of this run's results (its ``fig7/``, ``fig8/``, ``topology/``, ``resilience/``,
+    ``routing/``, ``scale/``) to read; a study missing there is computed into ``out/<name>``
+    at the run's size (resuming from its cache). With ``quick`` every verdict is withheld
+    (:data:`QUICK_VERDICT`)."""
     from ..core.results import write_json, write_provenance, write_text
 
     out = Path(out)
@@ -94,8 +121,10 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     claims["tree_precision"] = tree_precision_study(sw, cfg["tree_trials"])
     claims["paper_r"] = paper_r_study(sw["scenario"], sw["n_points"], sw["seed"],
                                       cfg["paper_r_draws"])
+    scale_json = (resolve(cfg["scale_json"], path) if cfg["scale_json"] else
+                  Path(sources) / "scale" / "scale.json" if sources is not None else None)
     claims["build_cost"], claims["fmm_linear"] = cost_study(sw, cfg["scale_ladder"],
-                                                            cfg["scale_json"])
+                                                            scale_json, out)
     table = variants_table(sw, main, cfg["variants"], cfg["marginal"], out, progress,
                            cache=cache, executor=executor)
     holds_in = where_claims_hold(table)
@@ -114,29 +143,32 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
     from .claims_dynamic import load_summary as load_dynamic_summary
     from .claims_resilience import load_summary, resilience_claims  # the Remarks' R3 claims
 
-    report["claims"] += resilience_claims(*load_summary(out=out, progress=progress))
-    report["claims"] += dynamic_claims(*load_dynamic_summary(out=out, progress=progress),
-                                       seed=sw["seed"])
+    where = {"sources": sources, "out": out, "quick": quick, "progress": progress}
+    report["claims"] += resilience_claims(*load_summary(**where))
+    report["claims"] += dynamic_claims(*load_dynamic_summary(**where), seed=sw["seed"])
     from .claims_wide_area import load_summary as load_wide_area_summary  # issue 23
     from .claims_wide_area import wide_area_claims
 
-    report["claims"] += wide_area_claims(*load_wide_area_summary(out=out, progress=progress),
-                                         seed=sw["seed"])
+    report["claims"] += wide_area_claims(*load_wide_area_summary(**where), seed=sw["seed"])
 
     # the Remarks' connectivity-keeping potentials (fig8)
     from .claims_connectivity import connectivity_claims
     from .claims_connectivity import load_summary as load_connectivity_summary
 
-    report["claims"] += connectivity_claims(
-        *load_connectivity_summary(out=out, progress=progress), seed=sw["seed"])
+    report["claims"] += connectivity_claims(*load_connectivity_summary(**where),
+                                            seed=sw["seed"])
 
     from .claims_topology import load_summary as load_topology_summary  # topology control
     from .claims_topology import topology_claims, topology_section
 
-    report["topology"] = topology_section(*load_topology_summary(out=out, progress=progress),
-                                          seed=sw["seed"])
+    report["topology"] = topology_section(*load_topology_summary(**where), seed=sw["seed"])
     report["claims"] += topology_claims(report["topology"])
-    write_json(out / "claims.json", report)
+    report["quick"] = bool(quick)
+    if quick:
+        report = withhold_verdicts(report)
+    from .fig7 import NULL_REASONS
+
+    write_json(out / "claims.json", report, NULL_REASONS)
     write_text(out / "CLAIMS.md", render_markdown(report))
     write_provenance(out, config={"claims": cfg, "sweep": sweep_cfg}, seed=sw["seed"],
                      figure="claims")

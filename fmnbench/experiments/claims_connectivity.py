@@ -26,13 +26,14 @@ QUOTE = ("Combining this local approach with a separate (perhaps similar) routin
          "plausible that this idea can be adapted to the present context.")
 
 
-def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
-    """The fig8 summary at ``path`` (a folder or its summary.json), else a quick run's."""
-    from .common import saved_or_quick
+def load_summary(sources=None, out=".", quick=False, progress=False) -> tuple[dict, str]:
+    """The fig8 study's summary: from ``<sources>/fig8`` when that holds one, else computed
+    into ``<out>/fig8`` at the run's size (``quick``). Returns (summary, where it came from)."""
+    from .common import saved_or_computed
     from .fig8 import run
 
-    return saved_or_quick(path, "results/fig8", "summary.json", out,
-                          lambda where: run(where, quick=True, progress=progress)["summary"])
+    return saved_or_computed(sources, "fig8", "summary.json", out,
+                             lambda where: run(where, quick=quick, progress=progress))
 
 
 def connectivity_claims(summary: dict, source: str, seed: int) -> list[dict]:

@@ -2,8 +2,8 @@
 
 Every comparison is paired per run (same robots, same motion, different families) with a
 seeded 95 % bootstrap interval (:mod:`fmnbench.core.stats`). :func:`load_summary` reads the
-``summary.json`` of a saved ``fmnbench reproduce fig7`` run (``results/fig7`` by default) or
-computes a quick one into ``<out>/fig7``.
+``summary.json`` of the run's ``fmnbench reproduce fig7`` (``<sources>/fig7``) or computes one
+into ``<out>/fig7`` at the run's size.
 """
 
 from __future__ import annotations
@@ -25,13 +25,14 @@ QUOTES = {
 }
 
 
-def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
-    """The fig7 summary at ``path`` (a folder or its summary.json), else a quick run's."""
-    from .common import saved_or_quick
+def load_summary(sources=None, out=".", quick=False, progress=False) -> tuple[dict, str]:
+    """The fig7 study's summary: from ``<sources>/fig7`` when that holds one, else computed
+    into ``<out>/fig7`` at the run's size (``quick``). Returns (summary, where it came from)."""
+    from .common import saved_or_computed
     from .fig7 import run
 
-    return saved_or_quick(path, "results/fig7", "summary.json", out,
-                          lambda where: run(where, quick=True, progress=progress)["summary"])
+    return saved_or_computed(sources, "fig7", "summary.json", out,
+                             lambda where: run(where, quick=quick, progress=progress))
 
 
 def dynamic_claims(summary: dict, source: str, seed: int) -> list[dict]:
@@ -41,8 +42,9 @@ def dynamic_claims(summary: dict, source: str, seed: int) -> list[dict]:
     stable = [f for f in fams if f.startswith("FMN(h=")]
     streams = iter(range(1000))
 
-    def col(key):
-        return np.array([r[key] for r in runs])
+    def col(key):  # null in the saved JSON: an infinite median lifetime (fig7.NULL_REASONS)
+        fill = np.inf if key.startswith("median_lifetime_") else np.nan
+        return np.array([fill if r[key] is None else r[key] for r in runs], float)
 
     def verdict(diffs, label):
         return paired_verdict(diffs, rng(seed, "bootstrap", 5000 + next(streams)), label)

@@ -1,8 +1,9 @@
 """The Remarks' claims on resilient routing, checked against a ``fmnbench resilience`` run.
 
-:func:`resilience_claims` reads ``resilience.json`` of a saved run (``results/resilience`` by
-default) or, when there is none, computes a quick one into ``<out>/resilience``; it returns
-claims (``id``, ``quote``, ``verdict``, ``measured``) for ``fmnbench reproduce claims``.
+:func:`load_summary` reads ``resilience.json`` from the run's ``<sources>/resilience`` or,
+when there is none, computes one into ``<out>/resilience`` at the run's size;
+:func:`resilience_claims` returns claims (``id``, ``quote``, ``verdict``, ``measured``) for
+``fmnbench reproduce claims``.
 """
 
 from __future__ import annotations
@@ -24,14 +25,15 @@ LP_QUICK_S = 1.0
 FAILOVER_S = 1e-3
 
 
-def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
-    """The summary of a saved run at ``path`` (a folder or its ``resilience.json``), else of a
-    quick run computed into ``<out>/resilience``. Returns (summary, where it came from)."""
-    from .common import saved_or_quick
+def load_summary(sources=None, out=".", quick=False, progress=False) -> tuple[dict, str]:
+    """The resilience study's summary: from ``<sources>/resilience`` when that holds one, else
+    computed into ``<out>/resilience`` at the run's size (``quick``). Returns (summary, where
+    it came from)."""
+    from .common import saved_or_computed
     from .resilience import run
 
-    return saved_or_quick(path, "results/resilience", "resilience.json", out,
-                          lambda where: run(where, quick=True, progress=progress))
+    return saved_or_computed(sources, "resilience", "resilience.json", out,
+                             lambda where: run(where, quick=quick, progress=progress))
 
 
 def _near(timing, size, F):

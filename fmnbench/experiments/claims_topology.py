@@ -5,8 +5,8 @@ study, at the study's Pareto radius and for each point distribution: paired per-
 bootstrap intervals (:func:`fmnbench.core.stats.paired_verdict`) on hop efficiency per edge
 (higher is better), mean interference and power cost (lower is better); "holds" means the FMN
 variant is better. Plus the table "which family is best for what" (means over trials).
-:func:`load_summary` reads ``results/topology`` (``topology.npz`` and ``summary.json``) or
-computes a quick run into ``<out>/topology``.
+:func:`load_summary` reads ``<sources>/topology`` (``topology.npz`` and ``summary.json``) of
+the run's results or computes one into ``<out>/topology``.
 """
 
 from __future__ import annotations
@@ -37,18 +37,20 @@ BEST_FOR = (("eff_hop", True, "hop efficiency"), ("eff_euclidean", True, "Euclid
             ("crossings", False, "fewest crossings"))
 
 
-def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
-    """``(data, source)``: the study's summary plus its per-trial ``values`` and ``r``."""
+def load_summary(sources=None, out=".", quick=False, progress=False) -> tuple[dict, str]:
+    """``(data, source)``: the study's summary plus its per-trial ``values`` and ``r``, from
+    ``<sources>/topology`` when that holds a run, else computed into ``<out>/topology`` at the
+    run's size (``quick``; resumed from its cache there)."""
+    from .common import source_label
     from .topology import run
 
-    p = Path(path) if path is not None else Path("results/topology")
-    if not (p / "topology.npz").is_file():
-        p = Path(out if out is not None else ".") / "topology"
-        if not (p / "topology.npz").is_file():
-            run(p, quick=True, progress=progress)
-        source = f"{p} (quick run)"
-    else:
+    p = Path(sources) / "topology" if sources is not None else None
+    if p is not None and (p / "topology.npz").is_file() and (p / "summary.json").is_file():
         source = str(p)
+    else:
+        p = Path(out) / "topology"
+        run(p, quick=quick, progress=progress)
+        source = f"{source_label(p, out)} (computed by this run)"
     data = json.loads((p / "summary.json").read_text())
     with np.load(p / "topology.npz") as z:
         data["values"], data["r"] = z["values"], z["r"]

@@ -10,8 +10,8 @@ surviving graph. Per family, paired over the failure sets (same failed links, sa
 the delivered fraction minus GPSR's and the MLU ratio's margin below the bound, each with a
 bootstrap interval (:mod:`fmnbench.core.stats`).
 
-:func:`wide_area_claims` reads ``wide_area.json`` of a saved run (``results/routing`` by
-default) or, when there is none, computes a quick one into ``<out>/routing``.
+:func:`load_summary` reads ``wide_area.json`` from the run's ``<sources>/routing`` or, when
+there is none, computes one into ``<out>/routing`` at the run's size.
 """
 
 from __future__ import annotations
@@ -29,14 +29,14 @@ QUOTES = {
 MLU_BOUND = 2.0
 
 
-def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
-    """The summary of a saved run at ``path`` (a folder or its ``wide_area.json``), else of a
-    quick run computed into ``<out>/routing``. Returns (summary, where it came from)."""
-    from .common import saved_or_quick
+def load_summary(sources=None, out=".", quick=False, progress=False) -> tuple[dict, str]:
+    """The routing study's summary: from ``<sources>/routing`` when that holds one, else computed
+    into ``<out>/routing`` at the run's size (``quick``). Returns (summary, where it came from)."""
+    from .common import saved_or_computed
     from .wide_area_study import run
 
-    return saved_or_quick(path, "results/routing", "wide_area.json", out,
-                          lambda where: run(where, quick=True, progress=progress))
+    return saved_or_computed(sources, "routing", "wide_area.json", out,
+                             lambda where: run(where, quick=quick, progress=progress))
 
 
 def _rows(summary: dict, fam: str) -> list[dict]:

@@ -60,19 +60,33 @@ def start_instance(name: str, out, config, quick, seed, scenario, graphs=(),
     return out, cfg, inst, save_instance_base(out, inst)
 
 
-def saved_or_quick(path, default: str, file_name: str, out, run_quick) -> tuple[dict, str]:
-    """The JSON summary of a saved run (``path``: a folder or the file; default ``default``),
-    else ``run_quick(folder)``'s, computed into ``<out>/<last part of default>``. Returns
-    (summary, where it came from)."""
+def source_label(path, out) -> str:
+    """``path`` relative to the run's folder ``out`` where it lies inside it (so a report reads
+    the same wherever the run's folder is), else as given."""
+    try:
+        return Path(path).resolve().relative_to(Path(out).resolve()).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def saved_or_computed(sources, name: str, file_name: str, out, compute) -> tuple[dict, str]:
+    """The JSON summary of study ``name`` that a claims run reads: ``<sources>/<name>/
+    <file_name>`` when ``sources`` (a folder of this run's results, e.g. the ``--out`` of
+    ``reproduce all``) holds it, else the one ``compute(<out>/<name>)`` writes (the studies
+    resume from their caches there, so a rerun into the same ``out`` costs little). Never a
+    folder the run was not given, such as the current one. The summary is read back from its
+    file, so a computed and a saved one look alike (strict JSON: null for non-finite values).
+    Returns (summary, where it came from)."""
     import json
 
-    p = Path(path) if path is not None else Path(default)
-    if p.is_dir():
-        p = p / file_name
-    if p.is_file():
-        return json.loads(p.read_text()), str(p)
-    where = Path(out if out is not None else ".") / Path(default).name
-    return run_quick(where), f"{where} (quick run)"
+    if sources is not None:
+        p = Path(sources) / name / file_name
+        if p.is_file():
+            return json.loads(p.read_text()), str(p)
+    where = Path(out) / name
+    compute(where)
+    p = where / file_name
+    return json.loads(p.read_text()), f"{source_label(p, out)} (computed by this run)"
 
 
 def build_instance(cfg: dict, graphs=("fmn",), betweenness=False) -> dict:

@@ -62,6 +62,11 @@ def _run(cfg: dict, families, run: int) -> dict:
     return track(scen, robots, params, cfg["steps"], families, cfg["range_r"])
 
 
+#: Why a quantity of the summary can be non-finite (written null, with a note).
+NULL_REASONS = {"median_lifetime_": "no link ended in the run, so the Kaplan-Meier median "
+                                    "lifetime lies beyond it"}
+
+
 def run_means(data: dict, families) -> dict:
     """One number per family and quantity for a run: the means over its steps, the median
     lifetime, and the build time relative to the FMN's."""
@@ -108,6 +113,6 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
         summary["kinds_h"] = cfg["kinds_h"]
         summary["kinds"] = paired_kinds(run_kinds(cfg, out, progress), cfg["kinds_h"],
                                         cfg["seed"])
-    write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary, NULL_REASONS)
     write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME)
     return {"summary": summary}

@@ -373,12 +373,24 @@ def summarise(run: dict, trials: list[dict], timing: list[dict]) -> dict:
             "families": fam, "timing": timing}
 
 
+def _timing_rows(cached) -> list[dict]:
+    """The timing rows of the cache's JSON: ``{"rows": [...]}`` (a bare list before)."""
+    return cached["rows"] if isinstance(cached, dict) else cached
+
+
 def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cfg=None) -> dict:
     """Compute (or resume) the study into ``out``: ``resilience.json``, ``domains.csv``,
     ``plans.csv``, ``failures.csv``, ``timing.csv``, ``resilience.npz`` and provenance."""
     from tqdm import tqdm
 
-    from ..core.results import TrialStore, save_npz, write_json, write_provenance, write_text
+    from ..core.results import (
+        TrialStore,
+        json_text,
+        save_npz,
+        write_json,
+        write_provenance,
+        write_text,
+    )
 
     if cfg is None:
         cfg = load_resilience_config(config, quick, trials=trials, seed=seed)
@@ -396,10 +408,12 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
                 store.save(i, **compute_trial(run_, i, bar))
         timing = timing_store.load(0)
         if timing is None:
-            rows = timing_study(run_, bar)
-            timing_store.save(0, json=np.array(json.dumps(rows)))
+            # the rows as read back from the cache, so a resumed run gives the same summary
+            text = json_text({"rows": timing_study(run_, bar)})
+            timing_store.save(0, json=np.array(text))
+            rows = _timing_rows(json.loads(text))
         else:
-            rows = json.loads(str(timing["json"]))
+            rows = _timing_rows(json.loads(str(timing["json"])))
     trials_ = [store.load(i) for i in range(run_["trials"])]
     summary = summarise(run_, trials_, rows)
     summary["seconds"] = time.perf_counter() - t0

@@ -104,6 +104,10 @@ FIELD = ("physical_degree", "interference_max", "interference_mean",
          "receiver_interference_max", "stretch_mean", "stretch_max", "crossings")
 
 
+#: Why a mean of the summary can be NaN (written null, with a note).
+NULL_REASONS = dict.fromkeys(FIELD, "measured at the radii of field_r and r_pareto only")
+
+
 def field_radii(cfg: dict, rs: np.ndarray) -> np.ndarray:
     """Indices into ``rs`` of the radii nearest ``field_r`` and ``r_pareto`` (sorted, unique)."""
     want = [*cfg["field_r"], cfg["r_pareto"]]
@@ -248,6 +252,6 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True,
                                      for j, m in enumerate(METRICS)}
                                for f, fam in enumerate(FAMILIES)}
                         for d, dist in enumerate(cfg["distributions"])}}
-    write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary, NULL_REASONS)
     write_provenance(out, config=cfg, seed=cfg["seed"], figure=NAME)
     return {"summary": summary}

@@ -447,7 +447,8 @@ def n_components(graph: Graph) -> int:
 
 
 def summary(graph: Graph) -> dict:
-    """A JSON-ready dict of the metrics above."""
+    """A JSON-ready dict of the metrics above. A ratio whose denominator is 0 (per edge of an
+    edgeless graph, per unit of a zero energy) is None, with a line in ``notes`` saying why."""
     graph = _check_graph(graph)
     n, m = graph.n_nodes, graph.n_edges
     hop = efficiency(graph, "hop")
@@ -455,10 +456,18 @@ def summary(graph: Graph) -> dict:
     euc = None if has_zero else efficiency(graph, "euclidean")
     e_uni, e_omni = energy_uni(graph), energy_omni(graph)
 
-    def per(x, d):
-        return None if x is None else (float(x / d) if d else 0.0)
+    undefined = []
 
-    return {
+    def per(x, d, name, why):  # x / 0 is undefined (0/0 of an edgeless graph): None, noted
+        if x is None:
+            return None
+        if d:
+            return float(x / d)
+        undefined.append((name, why))
+        return None
+
+    no_edges, no_energy = "the graph has no edges", "the graph's energy is 0"
+    out = {
         "name": graph.name,
         "nodes": n,
         "edges": m,
@@ -466,14 +475,18 @@ def summary(graph: Graph) -> dict:
         "mean_degree": float(2.0 * m / n) if n else 0.0,
         "efficiency_hop": hop,
         "efficiency_euclidean": euc,
-        "efficiency_per_edge_hop": per(hop, m),
-        "efficiency_per_edge_euclidean": per(euc, m),
+        "efficiency_per_edge_hop": per(hop, m, "efficiency_per_edge_hop", no_edges),
+        "efficiency_per_edge_euclidean": per(euc, m, "efficiency_per_edge_euclidean", no_edges),
         "energy_uni": e_uni,
         "energy_omni": e_omni,
-        "efficiency_per_energy_uni_hop": per(hop, e_uni),
-        "efficiency_per_energy_omni_hop": per(hop, e_omni),
-        "efficiency_per_energy_uni_euclidean": per(euc, e_uni),
-        "efficiency_per_energy_omni_euclidean": per(euc, e_omni),
+        **{f"efficiency_per_energy_{e}_{k}": per(x, ev, f"efficiency_per_energy_{e}_{k}",
+                                                 no_energy)
+           for k, x in (("hop", hop), ("euclidean", euc))
+           for e, ev in (("uni", e_uni), ("omni", e_omni))},
         "degree_distribution": degree_distribution(graph).tolist(),
         "kind_counts": graph.kind_counts(),
     }
+    if undefined:
+        out["notes"] = [f"{name}: {why}, so the ratio is undefined (x / 0), written null"
+                        for name, why in undefined]
+    return out

@@ -127,6 +127,7 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
     summary["title"] = (f"{scenario.name}: N={cfg['robots']}, {cfg['mode']}, dt={cfg['dt']}"
                         + (", robots repel" if cfg["robots_repel"] else ""))
     summary["animation_steps"] = frames.tolist()
-    write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary,
+               {"min_robot_distance": "fewer than two robots, so there is no pair"})
     write_provenance(out, config=cfg, seed=cfg["seed"], stage="motion")
     return summary

@@ -43,9 +43,10 @@ def plot(out) -> list[str]:
     ax = axes[0, 1]
     for i, f in enumerate(families):
         t, s = d[f"km_t_{f}"], d[f"km_s_{f}"]
-        med = summary["mean_over_runs"][f"median_lifetime_{f}"]
+        med = summary["mean_over_runs"][f"median_lifetime_{f}"]  # null: no link ended
+        med = "beyond the run" if med is None else f"{med:.3g} steps"
         ax.step(np.concatenate([[0], t]), np.concatenate([[1.0], s]), where="post", lw=1.1,
-                label=f"{f} (median {med:.3g} steps, mean over runs)", **_style(f, i))
+                label=f"{f} (median {med}, mean over runs)", **_style(f, i))
     ax.set_xlabel("link lifetime (steps)")
     ax.set_ylabel("share of links living at least this long")
     ax.set_title("lifetimes (Kaplan-Meier; links alive at the end censored)", fontsize=9)
