@@ -53,8 +53,12 @@ def test_quick_claims_and_publish(quick_root, tmp_path):
     ids = {c["id"] for c in report["claims"]}
     assert {"best_hop_per_edge", "rfmn_equals_fmn", "rgg_most_efficient", "energy_order",
             "connected", "tree_precision", "build_cost", "fmm_linear"} <= ids
-    assert all(c["verdict"] in ("holds", "holds partly", "does not hold")
+    # a quick run gives no verdict (fmm_linear: its two sizes cannot give a slope either)
+    assert all(c["verdict"] == "quick: not a verdict" or c["verdict"].startswith("not measured")
                for c in report["claims"])
+    assert report["quick"] is True
+    assert "**Quick run (`--quick`): not a verdict.**" in (
+        quick_root / "claims" / "CLAIMS.md").read_text()
     # the claims reuse the fig5/fig6 trials, in the one cache folder given
     assert len(list((quick_root / "cache").glob("sweep_*"))) == 1
     from fmnbench.publish import publish

@@ -217,7 +217,7 @@ def fmm_scaling(ns: np.ndarray, tf: np.ndarray, source) -> dict:
     fit_n = ns[sel]
     span = float(fit_n.max() / fit_n.min()) if len(fit_n) else 0.0
     n_range = (f"N = {fit_n.min():g} ... {fit_n.max():g} ({len(fit_n)} sizes, span "
-               f"{span:.3g}x)" if len(fit_n) else "no sizes")
+               f"{span:.4g}x)" if len(fit_n) else "no sizes")
     measured = {"source": source, "fit_over_n": fit_n.tolist(), "fit_n_range": n_range,
                 "ns": ns.tolist(), "fmm_seconds": tf.tolist()}
     rule = (f"a slope needs >= {FIT_MIN_SIZES} sizes spanning >= {FIT_MIN_SPAN:g}x; fitted "
