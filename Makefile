@@ -24,9 +24,10 @@ test-fast: install  ## Run the tests without the slow ones
 reproduce: install  ## Set up and run the main job: fmnbench reproduce fig5 (paper scale)
 	$(BIN)/fmnbench reproduce fig5
 
-figures: install  ## Regenerate paper_figures/ (scaling, resilience, all figures, CLAIMS.md)
+figures: install  ## Regenerate paper_figures/ (scaling, resilience, routing, all figures, CLAIMS.md)
 	$(BIN)/fmnbench scale --n 1e6 --out results/scale
 	$(BIN)/fmnbench resilience --out results/resilience
+	$(BIN)/fmnbench routing --out results/routing
 	$(BIN)/fmnbench reproduce all --out results
 	$(BIN)/python -m fmnbench.publish results paper_figures
 

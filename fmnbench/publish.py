@@ -5,7 +5,7 @@
 copies ``RESULTS_DIR/figN/figN.png`` (and the PDFs) into ``paper_figures/`` and writes
 ``paper_figures/CLAIMS.md`` and ``claims.json`` from ``RESULTS_DIR/claims/claims.json`` (the
 markdown is re-rendered from the JSON, never edited by hand; the claims are computed first with
-``fmnbench reproduce claims --out RESULTS_DIR/claims`` when missing).
+``fmnbench reproduce claims --out RESULTS_DIR/claims --sources RESULTS_DIR`` when missing).
 """
 
 from __future__ import annotations
@@ -38,7 +38,8 @@ def publish(results_dir, target) -> list[str]:
                 written.append(str(target / src.name))
     cj = results_dir / "claims" / "claims.json"
     if not cj.exists():
-        FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False)
+        FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False,
+                                       sources=results_dir)
     report = json.loads(cj.read_text())
     write_json(target / "claims.json", report)
     write_text(target / "CLAIMS.md", render_markdown(report))

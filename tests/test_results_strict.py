@@ -158,3 +158,18 @@ def test_result_files_get_the_umask(tmp_path, umask, mask, file_mode, dir_mode):
     # no temporary file is left beside the results
     assert sorted(p.name for p in d.iterdir()) == ["a.npz", "j.json", "t.csv", "t.txt",
                                                    "trials"]
+
+
+def test_motion_with_one_robot_writes_null_distance_with_a_note(tmp_path):
+    from click.testing import CliRunner
+
+    from fmnbench.cli.main import cli
+
+    res = CliRunner().invoke(cli, ["motion", "--robots", "1", "--steps", "2", "--no-plots",
+                                   "--no-progress", "--out", str(tmp_path)],
+                             catch_exceptions=False)
+    assert res.exit_code == 0, res.output
+    s = strict_loads((tmp_path / "summary.json").read_text())
+    assert s["min_robot_distance_over_run"] is None
+    assert any(n.startswith("min_robot_distance_over_run: fewer than two robots")
+               for n in s["notes"])
