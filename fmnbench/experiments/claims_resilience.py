@@ -57,14 +57,15 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                                                   "lp_seconds": r["lp_s"], "mu": r["mu"]})
                for F, r in lp.items()}
     domain_lp = {f: fams[f]["uniform"]["lp_seconds_median"] for f in fams if "uniform" in fams[f]}
+    lp_sizes = ", ".join(str(r["size"]) for r in lp.values() if r is not None)
     t1 = None if lp[1] is None else lp[1]["lp_s"]
     v1 = _grade(t1, t1 is not None and t1 <= LP_QUICK_S, t1 is not None and t1 <= 10 * LP_QUICK_S)
     c1 = {"id": "r3_lp_50_nodes", "quote": QUOTES["r3_lp_50_nodes"], "verdict": v1,
           "measured": {"lp_seconds_at_about_50_robots": lp_meas,
                        "median_lp_seconds_per_domain_uniform": domain_lp,
                        "target_seconds": LP_QUICK_S},
-          "scope": f"HiGHS (highspy) on one core, F = 1 by cutting planes (exact); source "
-                   f"{source}",
+          "scope": f"HiGHS (highspy) on one core, F = 1 by cutting planes (exact); LP sizes "
+                   f"{lp_sizes or 'none'} robots; source {source}",
           "note": f"holds: <= {LP_QUICK_S:g} s for about 50 robots and F = 1; partly: <= "
                   f"{10 * LP_QUICK_S:g} s"}
 
@@ -89,7 +90,8 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                            f: {m: fams[f][m]["r3_over_recompute_median"]
                                for m in summary["capacity_models"] if m in fams[f]}
                            for f in fams}},
-          "scope": f"failures of <= F = {summary['F']} links inside each protected domain",
+          "scope": f"failures of <= F = {summary['F']} links inside each protected domain; "
+                   f"{summary['robots']} scenario robots, {summary['trials']} trial(s)",
           "note": f"holds: every reconfiguration <= {FAILOVER_S * 1e3:g} ms, all demand delivered,"
                   " never below the optimum; partly: the median <= that"}
 
