@@ -44,6 +44,10 @@ def test_nonfinite_values_become_null_with_a_note(tmp_path):
     assert life == ["median_lifetime_FMN: no link ended in the run (infinite), written null "
                     "(2 value(s), at per_run[*].median_lifetime_FMN)"]
     assert any(n.startswith("mean: not a finite number (NaN)") for n in notes)
+    # a quantity named with dots is one name; a top-level list's name is its key
+    got = R.finite_json({"m": {"life_FMN(h=0.1)": [math.inf]}}, {"life_": "no link ended"})
+    assert got["notes"] == ["life_FMN(h=0.1): no link ended (infinite), written null "
+                            "(1 value(s), at m.life_FMN(h=0.1)[*])"]
     assert any(n.startswith("mean: not a finite number (-infinite)") for n in notes)
     # the caller's data is not changed
     assert data["per_run"][0]["median_lifetime_FMN"] == math.inf and "notes" not in data

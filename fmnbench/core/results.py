@@ -7,7 +7,6 @@ import json
 import math
 import os
 import platform
-import re
 import socket
 import subprocess
 import sys
@@ -172,10 +171,6 @@ def _nonfinite_word(x: float) -> str:
     return "NaN" if math.isnan(x) else ("infinite" if x > 0 else "-infinite")
 
 
-def _last_name(where: str) -> str:
-    return re.sub(r"(\[\*\])+$", "", where).rsplit(".", 1)[-1]
-
-
 def _reason_for(name: str, reasons: dict) -> str:
     """The reason of the first key of ``reasons`` that ``name`` starts with."""
     for prefix, why in reasons.items():
@@ -184,16 +179,17 @@ def _reason_for(name: str, reasons: dict) -> str:
     return "not a finite number"
 
 
-def _finite(obj, where: str, found: dict):
+def _finite(obj, where: str, found: dict, name: str = ""):
     """``obj`` with numpy values as Python ones and every non-finite float as None; each
-    replaced value is counted in ``found[(where with list indices as [*], word)]``."""
+    replaced value is counted in ``found[(where with list indices as [*], name of the
+    quantity: its innermost key, word)]``."""
     if isinstance(obj, dict):
-        return {str(k): _finite(v, f"{where}.{k}" if where else str(k), found)
+        return {str(k): _finite(v, f"{where}.{k}" if where else str(k), found, str(k))
                 for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_finite(v, f"{where}[*]", found) for v in obj]
+        return [_finite(v, f"{where}[*]", found, name) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _finite(obj.tolist(), where, found)
+        return _finite(obj.tolist(), where, found, name)
     if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
     if isinstance(obj, np.integer):
@@ -202,7 +198,7 @@ def _finite(obj, where: str, found: dict):
         x = float(obj)
         if math.isfinite(x):
             return x
-        key = (where, _nonfinite_word(x))
+        key = (where, name, _nonfinite_word(x))
         found[key] = found.get(key, 0) + 1
         return None
     return obj
@@ -212,8 +208,8 @@ def _null_notes(found: dict, reasons: dict) -> list[str]:
     """One line per quantity name and kind of value: what was written null, why, how often
     and where (``per_run_means[*].median_lifetime_FMN``: ``[*]`` stands for every index)."""
     groups: dict = {}
-    for (where, word), count in found.items():
-        g = groups.setdefault((_last_name(where), word), [0, []])
+    for (where, name, word), count in found.items():
+        g = groups.setdefault((name or where, word), [0, []])
         g[0] += count
         g[1].append(where)
     lines = []
@@ -236,7 +232,7 @@ def finite_json(data: dict, reasons: dict | None = None) -> dict:
         return clean
     if not isinstance(clean, dict):
         raise ValueError("non-finite values in a JSON document that is not an object "
-                         f"(no place for notes): {sorted(w for w, _ in found)}")
+                         f"(no place for notes): {sorted(w for w, _, _ in found)}")
     lines = _null_notes(found, reasons or {})
     notes = clean.get("notes")
     if notes is None:

@@ -57,7 +57,7 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                                                   "lp_seconds": r["lp_s"], "mu": r["mu"]})
                for F, r in lp.items()}
     domain_lp = {f: fams[f]["uniform"]["lp_seconds_median"] for f in fams if "uniform" in fams[f]}
-    lp_sizes = ", ".join(str(r["size"]) for r in lp.values() if r is not None)
+    lp_sizes = ", ".join(str(n) for n in sorted({r["size"] for r in lp.values() if r}))
     t1 = None if lp[1] is None else lp[1]["lp_s"]
     v1 = _grade(t1, t1 is not None and t1 <= LP_QUICK_S, t1 is not None and t1 <= 10 * LP_QUICK_S)
     c1 = {"id": "r3_lp_50_nodes", "quote": QUOTES["r3_lp_50_nodes"], "verdict": v1,

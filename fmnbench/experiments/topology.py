@@ -105,7 +105,10 @@ FIELD = ("physical_degree", "interference_max", "interference_mean",
 
 
 #: Why a mean of the summary can be NaN (written null, with a note).
-NULL_REASONS = dict.fromkeys(FIELD, "measured at the radii of field_r and r_pareto only")
+NULL_REASONS = {
+    "stretch_": "measured at the radii of field_r and r_pareto only (NaN elsewhere); infinite "
+                "where the family disconnects a pair that UDG(r) joins",
+    **dict.fromkeys(FIELD, "measured at the radii of field_r and r_pareto only")}
 
 
 def field_radii(cfg: dict, rs: np.ndarray) -> np.ndarray:
