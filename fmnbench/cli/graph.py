@@ -126,12 +126,12 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
     if tree is not None:
         metrics["tree"] = tree.summary()
         metrics["components_paper"] = g.meta["components_paper"]
-    notes = metrics.pop("notes", []) + _field_measures(g, family, radius, seed, metrics)
+    notes = _field_measures(g, family, radius, seed, metrics)
     if metrics["efficiency_euclidean"] is None:
         zero = int(np.count_nonzero(g.lengths() == 0))
         notes.append(f"Euclidean efficiency is undefined: {zero} edge(s) join coincident points "
                      "(distance 0, so 1/d is infinite); hop efficiency is reported")
-    metrics["notes"] = notes
+    notes = metrics["notes"] = metrics.pop("notes", []) + notes  # + summary's (0/0 ratios)
     for note in notes:
         click.echo(f"note: {note}", err=True)
     write_json(out / "metrics.json", metrics)

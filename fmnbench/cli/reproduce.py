@@ -25,6 +25,11 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
 @click.option("--trials", type=int, default=None,
               help="Number of trials for the sweeps (fig5, fig6, claims); default from the config.")
 @click.option("--seed", type=int, default=None, help="Root seed (default from the config).")
+@click.option("--sources", type=click.Path(file_okay=False), default=None,
+              help="claims: folder of this run's other results to read (its fig7/, fig8/, "
+                   "topology/, resilience/, routing/, scale/; e.g. the --out of 'reproduce "
+                   "all', which passes its own). A study missing there is computed into OUT at "
+                   "the run's size; the current folder is never read.")
 @click.option("--quick", is_flag=True, help="Small profile (few trials, N = 200, few r values).")
 @click.option("--out", "out", type=click.Path(file_okay=False), default=None,
               help="Output folder (default results/FIG; for 'all': the parent, default results).")
@@ -36,11 +41,6 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
 @click.option("--scenario", default=None, metavar="NAME|TOML",
               help="Scenario of fig1-fig6: toy (default), dense (walls and disc of 5000 "
                    "charges) or a scenario TOML file.")
-@click.option("--sources", type=click.Path(file_okay=False), default=None,
-              help="claims: folder of this run's other results to read (its fig7/, fig8/, "
-                   "topology/, resilience/, routing/, scale/; e.g. the --out of 'reproduce "
-                   "all', which passes its own). A study missing there is computed into OUT at "
-                   "the run's size; the current folder is never read.")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar for the trials.")
 @executor_options
