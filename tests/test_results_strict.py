@@ -71,7 +71,9 @@ def test_unknown_types_fail_loudly():
         R.json_text({"x": object()})
 
 
-finite_or_not = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(),
+# no subnormals: once Taichi has run, the process flushes them to 0 when parsing (FTZ/DAZ)
+finite_or_not = st.one_of(st.floats(allow_nan=True, allow_infinity=True,
+                                    allow_subnormal=False), st.integers(),
                           st.booleans(), st.none(), st.text(max_size=5))
 documents = st.recursive(finite_or_not, lambda kids: st.one_of(
     st.lists(kids, max_size=4), st.dictionaries(st.text("abc_", max_size=4), kids, max_size=4)),
