@@ -5,7 +5,7 @@
 copies ``RESULTS_DIR/figN/figN.png`` (and the PDFs) into ``paper_figures/`` and writes
 ``paper_figures/CLAIMS.md`` and ``claims.json`` from ``RESULTS_DIR/claims/claims.json`` (the
 markdown is re-rendered from the JSON, never edited by hand; the claims are computed first with
-``fmnbench reproduce claims --out RESULTS_DIR/claims`` when missing).
+``fmnbench reproduce claims --out RESULTS_DIR/claims --sources RESULTS_DIR`` when missing).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from .core.results import write_text
+from .core.results import write_json, write_text
 from .registry import FIGURES
 
 # Every figure with a plot, plus the studies with commands of their own when they were run
@@ -38,9 +38,10 @@ def publish(results_dir, target) -> list[str]:
                 written.append(str(target / src.name))
     cj = results_dir / "claims" / "claims.json"
     if not cj.exists():
-        FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False)
+        FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False,
+                                       sources=results_dir)
     report = json.loads(cj.read_text())
-    write_text(target / "claims.json", json.dumps(report, indent=2))
+    write_json(target / "claims.json", report)
     write_text(target / "CLAIMS.md", render_markdown(report))
     written += [str(target / "claims.json"), str(target / "CLAIMS.md")]
     return written

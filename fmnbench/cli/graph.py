@@ -146,7 +146,7 @@ def graph(points_file, n_random, seed, family, radius, eps, leaf_size, extra_fil
                      "(distance 0, so 1/d is infinite); hop efficiency is reported")
     explained = _default_notes(g, family, radius, radius_defaulted, metrics)
     notes += [note for _, note in explained]
-    metrics["notes"] = notes
+    notes = metrics["notes"] = metrics.pop("notes", []) + notes  # + summary's (0/0 ratios)
     for note in notes:
         click.echo(f"note: {note}", err=True)
     write_json(out / "metrics.json", metrics)

@@ -10,11 +10,12 @@ from .options import executor_options, make_executor
 from .registry_help import RegistryHelpCommand
 
 
-def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, scenario):
+def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, scenario,
+             sources=None):
     from fmnbench.registry import reproduce as run
 
     res = run(name, out, cache=cache, executor=executor, scenario=scenario, config=config,
-              quick=quick, trials=trials, seed=seed, progress=progress,
+              quick=quick, trials=trials, seed=seed, progress=progress, sources=sources,
               announce=lambda line: click.echo(line, err=True))
     click.echo(f"{name}: {res['seconds']:.1f} s -> {out} "
                f"({', '.join(Path(f).name for f in res['figures'])})")
@@ -26,6 +27,11 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
 @click.option("--trials", type=int, default=None,
               help="Number of trials for the sweeps (fig5, fig6, claims); default from the config.")
 @click.option("--seed", type=int, default=None, help="Root seed (default from the config).")
+@click.option("--sources", type=click.Path(file_okay=False), default=None,
+              help="claims: folder of this run's other results to read (its fig7/, fig8/, "
+                   "topology/, resilience/, routing/, scale/; e.g. the --out of 'reproduce "
+                   "all', which passes its own). A study missing there is computed into OUT at "
+                   "the run's size; the current folder is never read.")
 @click.option("--quick", is_flag=True, help="Small profile (few trials, N = 200, few r values).")
 @click.option("--out", "out", type=click.Path(file_okay=False), default=None,
               help="Output folder (default results/FIG; for 'all': the parent, default results).")
@@ -41,8 +47,8 @@ def _run_one(name, out, config, quick, trials, seed, progress, cache, executor, 
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar for the trials.")
 @executor_options
-def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progress, executor,
-              workers, scheduler):
+def reproduce(figure, trials, seed, quick, out, config, cache, scenario, sources, progress,
+              executor, workers, scheduler):
     """Reproduce FIG: one of {figures} or 'all' (every one, in this order).
 
     {figure_table}
@@ -62,6 +68,12 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progres
         raise ValueError(f"--seed must be >= 0; got {seed}")
     if config is not None and not Path(config).is_file():
         raise ValueError(f"--config: config file {config!r} does not exist")
+    if sources is not None:
+        if figure != "claims":
+            raise ValueError(f"--sources applies to 'claims' only, not to {figure!r} ('all' "
+                             "passes its --out to the claims itself)")
+        if not Path(sources).is_dir():
+            raise ValueError(f"--sources: folder {sources!r} does not exist")
     spec = make_executor(executor, workers, scheduler)
     if scenario is not None:
         from fmnbench.motion.scenario import READING_FIGURES, READINGS, scenario_choice
@@ -79,11 +91,12 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, progres
             raise ValueError("--config cannot be used with 'all' (each figure has its own)")
         root = writable_dir(out if out is not None else "results", "--out")
         cache = writable_dir(cache if cache is not None else root / "cache", "--cache")
-        for name in FIGURES:
+        for name in FIGURES:  # the claims read the figures this run made (and scale/ etc.)
             _run_one(name, writable_dir(root / name, "--out"), None, quick, trials, seed,
-                     progress, cache, spec, None)
+                     progress, cache, spec, None, sources=root)
         return
     target = writable_dir(out if out is not None else Path("results") / figure, "--out")
     if cache is not None:
         cache = writable_dir(cache, "--cache")
-    _run_one(figure, target, config, quick, trials, seed, progress, cache, spec, scenario)
+    _run_one(figure, target, config, quick, trials, seed, progress, cache, spec, scenario,
+             sources=sources)

@@ -1,8 +1,9 @@
 """The Remarks' claims on resilient routing, checked against a ``fmnbench resilience`` run.
 
-:func:`resilience_claims` reads ``resilience.json`` of a saved run (``results/resilience`` by
-default) or, when there is none, computes a quick one into ``<out>/resilience``; it returns
-claims (``id``, ``quote``, ``verdict``, ``measured``) for ``fmnbench reproduce claims``.
+:func:`load_summary` reads ``resilience.json`` from the run's ``<sources>/resilience`` or,
+when there is none, computes one into ``<out>/resilience`` at the run's size;
+:func:`resilience_claims` returns claims (``id``, ``quote``, ``verdict``, ``measured``) for
+``fmnbench reproduce claims``.
 """
 
 from __future__ import annotations
@@ -24,14 +25,15 @@ LP_QUICK_S = 1.0
 FAILOVER_S = 1e-3
 
 
-def load_summary(path=None, out=None, progress=False) -> tuple[dict, str]:
-    """The summary of a saved run at ``path`` (a folder or its ``resilience.json``), else of a
-    quick run computed into ``<out>/resilience``. Returns (summary, where it came from)."""
-    from .common import saved_or_quick
+def load_summary(sources=None, out=".", quick=False, progress=False) -> tuple[dict, str]:
+    """The resilience study's summary: from ``<sources>/resilience`` when that holds one, else
+    computed into ``<out>/resilience`` at the run's size (``quick``). Returns (summary, where
+    it came from)."""
+    from .common import saved_or_computed
     from .resilience import run
 
-    return saved_or_quick(path, "results/resilience", "resilience.json", out,
-                          lambda where: run(where, quick=True, progress=progress))
+    return saved_or_computed(sources, "resilience", "resilience.json", out,
+                             lambda where: run(where, quick=quick, progress=progress))
 
 
 def _near(timing, size, F):
@@ -55,14 +57,15 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                                                   "lp_seconds": r["lp_s"], "mu": r["mu"]})
                for F, r in lp.items()}
     domain_lp = {f: fams[f]["uniform"]["lp_seconds_median"] for f in fams if "uniform" in fams[f]}
+    lp_sizes = ", ".join(str(n) for n in sorted({r["size"] for r in lp.values() if r}))
     t1 = None if lp[1] is None else lp[1]["lp_s"]
     v1 = _grade(t1, t1 is not None and t1 <= LP_QUICK_S, t1 is not None and t1 <= 10 * LP_QUICK_S)
     c1 = {"id": "r3_lp_50_nodes", "quote": QUOTES["r3_lp_50_nodes"], "verdict": v1,
           "measured": {"lp_seconds_at_about_50_robots": lp_meas,
                        "median_lp_seconds_per_domain_uniform": domain_lp,
                        "target_seconds": LP_QUICK_S},
-          "scope": f"HiGHS (highspy) on one core, F = 1 by cutting planes (exact); source "
-                   f"{source}",
+          "scope": f"HiGHS (highspy) on one core, F = 1 by cutting planes (exact); LP sizes "
+                   f"{lp_sizes or 'none'} robots; source {source}",
           "note": f"holds: <= {LP_QUICK_S:g} s for about 50 robots and F = 1; partly: <= "
                   f"{10 * LP_QUICK_S:g} s"}
 
@@ -87,7 +90,8 @@ def resilience_claims(summary: dict, source: str = "") -> list[dict]:
                            f: {m: fams[f][m]["r3_over_recompute_median"]
                                for m in summary["capacity_models"] if m in fams[f]}
                            for f in fams}},
-          "scope": f"failures of <= F = {summary['F']} links inside each protected domain",
+          "scope": f"failures of <= F = {summary['F']} links inside each protected domain; "
+                   f"{summary['robots']} scenario robots, {summary['trials']} trial(s)",
           "note": f"holds: every reconfiguration <= {FAILOVER_S * 1e3:g} ms, all demand delivered,"
                   " never below the optimum; partly: the median <= that"}
 

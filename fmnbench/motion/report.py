@@ -129,6 +129,7 @@ def run_and_save(cfg: dict, out, progress=None) -> dict:
                         + (f", stable FMN (h={cfg['hysteresis']:g})" if cfg["hysteresis"] > 0
                            else ""))
     summary["animation_steps"] = frames.tolist()
-    write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary,
+               {"min_robot_distance": "fewer than two robots, so there is no pair"})
     write_provenance(out, config=cfg, seed=cfg["seed"], stage="motion")
     return summary
