@@ -129,3 +129,78 @@ def test_class_kernels_still_found_inside_their_class():
     np.testing.assert_array_equal(a, 3.0 * np.arange(5.0))
     assert _unrolled_sum._is_classkernel is False
     assert Scaler.apply._is_classkernel is True
+
+
+_SHORT_TEXTS = ["", " ", "   ", "x", "  a = b  ", "\tindent", "a\u00e9b", "  ^^^^   ", "a\nb",
+                "x" * 80, "x" * 80 + " ", " " * 79 + "^", "word " * 16, "word " * 17,
+                "a-b-c " * 20, "    for k in ti.static(range(8)):  # comment  "]
+
+
+@pytest.mark.parametrize("width", [80, 10])
+@pytest.mark.parametrize("text", _SHORT_TEXTS)
+def test_short_line_wrapper_equals_textwrap(text, width):
+    import textwrap
+
+    assert frontend.ShortLineWrapper(width=width).wrap(text) == \
+        textwrap.TextWrapper(width=width).wrap(text)
+
+
+def test_short_line_wrapper_equals_textwrap_on_any_text():
+    import textwrap
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    alphabet = st.sampled_from(list(" \t^ab-_.,:()[]#=\u00e9\u00a0\n"))
+
+    @settings(max_examples=300, deadline=None)
+    @given(st.text(alphabet, max_size=120), st.integers(1, 100))
+    def check(text, width):
+        assert frontend.ShortLineWrapper(width=width).wrap(text) == \
+            textwrap.TextWrapper(width=width).wrap(text)
+
+    check()
+
+
+def test_wrapper_in_place_of_taichis():
+    ensure_init()
+    if not frontend.installed():
+        pytest.skip("memos not installed for this Taichi")
+    from taichi.lang.ast import ast_transformer_utils
+
+    assert ast_transformer_utils.TextWrapper is frontend.ShortLineWrapper
+
+
+def test_frozen_import_frame_is_not_a_class_like_taichi_says(tmp_path, monkeypatch):
+    """A module-level decorator's check frame is the import system's (frozen, no source):
+    the fast check says False, as Taichi's own does, without falling back to Taichi's."""
+    ensure_init()
+    if not frontend.installed():
+        pytest.skip("memos not installed for this Taichi")
+    import importlib
+    import sys
+
+    from taichi.lang import kernel_impl
+
+    fast = kernel_impl._inside_class
+    # frame 0: the check, 1: the module body, 2: the import system running it
+    (tmp_path / "frozen_probe_19.py").write_text(
+        "import sys\n"
+        "from taichi.lang import kernel_impl as k\n"
+        "FILE = sys._getframe(1).f_code.co_filename\n"
+        "TAICHI = k._inside_class.__wrapped__(2)\n"
+        "FAST = k._inside_class(2)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    calls = []
+    for cell, name in zip(fast.__closure__, fast.__code__.co_freevars):
+        if name == "taichi_check":
+            original = cell.cell_contents
+            monkeypatch.setattr(cell, "cell_contents",
+                                lambda level: calls.append(level) or original(level))
+    try:
+        probe = importlib.import_module("frozen_probe_19")
+    finally:
+        sys.modules.pop("frozen_probe_19", None)
+    assert probe.FILE.startswith("<frozen ")
+    assert probe.TAICHI is False and probe.FAST is False
+    assert calls == []

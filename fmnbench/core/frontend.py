@@ -30,6 +30,7 @@ it is.
 from __future__ import annotations
 
 import os
+import textwrap
 
 #: Taichi versions (major, minor) whose front end has the functions wrapped here.
 CHECKED = ((1, 7),)
@@ -65,6 +66,8 @@ def install() -> bool:
     if hasattr(kernel_impl, "_inside_class") and hasattr(
             kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
         kernel_impl._inside_class = _line_inside_class(kernel_impl)
+    if getattr(ast_transformer_utils, "TextWrapper", None) is textwrap.TextWrapper:
+        ast_transformer_utils.TextWrapper = ShortLineWrapper
     context.get_pos_info = _memo_pos_info(context.get_pos_info)
     kernel_impl.getsourcelines = _memo_by_function(kernel_impl.getsourcelines)
     kernel_impl.getsourcefile = _memo_by_function(kernel_impl.getsourcefile)
@@ -86,13 +89,38 @@ def _line_inside_class(kernel_impl):
             frame = sys._getframe(level_of_class_stackframe)
         except ValueError:
             return False
-        line = linecache.getline(frame.f_code.co_filename, frame.f_lineno).strip()
+        filename = frame.f_code.co_filename
+        if filename.startswith("<frozen "):
+            # a module-level decorator, run by the import system: Taichi's check finds no
+            # source for the frozen frame and says False, after a scan of sys.modules
+            return False
+        line = linecache.getline(filename, frame.f_lineno).strip()
         if not line:  # no source file (an interactive shell, a notebook): Taichi's way
             return taichi_check(level_of_class_stackframe + 1)
         return any(p.match(line) for p in patterns)
 
     inside_class.__wrapped__ = taichi_check
     return inside_class
+
+
+class ShortLineWrapper(textwrap.TextWrapper):
+    """``textwrap.TextWrapper`` that answers a line already short enough without its
+    regex chunking: most of Taichi's position-text cost is wrapping source lines (and caret
+    hints) that fit in the width. The answer is the same list of lines: a printable ASCII
+    text of at most ``width`` characters is one line less its trailing spaces (none if it
+    is all spaces); anything else, or any non-default option, goes to ``TextWrapper``."""
+
+    def wrap(self, text):
+        if (len(text) <= self.width and text.isascii() and text.isprintable()
+                and self._plain_options()):
+            line = text.rstrip(" ")
+            return [line] if line else []
+        return super().wrap(text)
+
+    def _plain_options(self):
+        return (self.initial_indent == "" and self.subsequent_indent == ""
+                and self.drop_whitespace and self.max_lines is None
+                and not self.fix_sentence_endings)
 
 
 def _memo_pos_info(get_pos_info):
