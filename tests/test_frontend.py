@@ -194,9 +194,11 @@ def test_frozen_import_frame_is_not_a_class_like_taichi_says(tmp_path, monkeypat
     calls = []
     for cell, name in zip(fast.__closure__, fast.__code__.co_freevars):
         if name == "taichi_check":
-            original = cell.cell_contents
-            monkeypatch.setattr(cell, "cell_contents",
-                                lambda level: calls.append(level) or original(level))
+            def counted(level, original=cell.cell_contents):
+                calls.append(level)
+                return original(level)
+
+            monkeypatch.setattr(cell, "cell_contents", counted)
     try:
         probe = importlib.import_module("frozen_probe_19")
     finally:
