@@ -43,6 +43,18 @@ _SORT8 = ((0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7), (0, 1)
 _BIG = 2**31 - 1
 
 
+#: The cells of the 6 x 6 grid (see :func:`adjacency_level`) that the children of the
+#: colleague in slot s fill and the kernel reads (1..4 on both axes): (q, gx, gy) per child q.
+#: A table, so that the unrolled loop's transform visits no index arithmetic.
+_CHILD_CELLS = tuple(
+    tuple((q, gx, gy) for q in range(4)
+          for gx, gy in [(2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1))]
+          if 1 <= gx <= 4 and 1 <= gy <= 4)
+    for s in range(9))
+
+#: The grid's start: no box in any cell.
+_NO_BOXES_6X6 = [[-1] * 6 for _ in range(6)]
+
 #: Bit q of ``_TOUCH_MASK[s]``: whether the colleague in slot s touches child q.
 _TOUCH_MASK = tuple(sum(1 << q for q in range(4) if _touches(s, q)) for s in range(9))
 
@@ -100,10 +112,7 @@ def adjacency_level(
             # the children of a's colleagues on a 6 x 6 grid of a's children's level (a's own
             # children at 2..3; only the cells 1..4 next to those are set and read), and which
             # colleagues are leaves
-            g = ti.Matrix.zero(ti.i32, 6, 6)
-            for u in ti.static(range(6)):
-                for v in ti.static(range(6)):
-                    g[u, v] = -1
+            g = ti.Matrix(_NO_BOXES_6X6, ti.i32)
             leafcol = ti.Vector.zero(ti.i32, 9)
             for s in ti.static(range(9)):
                 n = col[ra, s]
@@ -111,10 +120,8 @@ def adjacency_level(
                     if _leaf(leafbits, n):
                         leafcol[s] = 1
                     else:
-                        for q in ti.static(range(4)):
-                            gx, gy = ti.static(2 * (s // 3) + (q & 1), 2 * (s % 3) + (q >> 1))
-                            if ti.static(1 <= gx <= 4 and 1 <= gy <= 4):  # the cells used
-                                g[gx, gy] = children[n, q]
+                        for q, gx, gy in ti.static(_CHILD_CELLS[s]):
+                            g[gx, gy] = children[n, q]
             for q in range(4):  # a runtime loop: one copy of the body, not four
                 qx = q & 1
                 qy = q >> 1
@@ -174,8 +181,7 @@ def adjacency_level(
                                             src[k] = n
                                             done = 1
                         for u, v in ti.static(_SORT8):
-                            lo_, hi_ = ti.min(src[u], src[v]), ti.max(src[u], src[v])
-                            src[u], src[v] = lo_, hi_
+                            src[u], src[v] = ti.min(src[u], src[v]), ti.max(src[u], src[v])
                         base = ti.cast(rc, ti.i64) * cap
                         cnt = 0
                         prev = -1
