@@ -77,13 +77,13 @@ def _assemble(K, n, leaves, vs, ve, order, other, other_kinds, cliques=True):
     other_kinds = np.ascontiguousarray(other_kinds, dtype=np.int8)
     n_rows = max(n, 1)
     ext_count = np.zeros(n_rows, np.int64)
-    if len(other):
-        KE.count_first(other, ext_count)
-    ext_ptr = csr.offsets(ext_count[:n])
     ext_second = np.empty(max(len(other), 1), np.int64)
     ext_kind = np.empty(max(len(other), 1), np.int8)
     if len(other):
-        KE.scatter_by_first(other, other_kinds, ext_ptr[:-1].copy(), ext_second, ext_kind)
+        KE.bucket_by_first(other, other_kinds, 0, ext_count, ext_second, ext_kind)
+    ext_ptr = csr.offsets(ext_count[:n])
+    if len(other):
+        KE.bucket_by_first(other, other_kinds, 1, ext_ptr[:-1].copy(), ext_second, ext_kind)
     if n == 0:
         return np.zeros((0, 2), np.int64), np.zeros(0, np.int8)
     ids_sorted = np.empty(max(len(order), 1), np.int64)

@@ -211,13 +211,6 @@ def adjacency_level(
 
 
 @ti.kernel
-def rank_rows(ids: i32_1d, row: i32_1d):
-    """``row[ids[t]] = t``."""
-    for t in range(ids.shape[0]):
-        row[ids[t]] = t
-
-
-@ti.kernel
 def compact_rows(leaves: i32_1d, slots: i32_1d, cap: ti.i32, counts: i32_1d, ptr: i64_1d,
                  out: i32_1d):
     """The fixed row ``slots[cap t:]`` of leaf b = leaves[t] (its ``counts[b]`` entries, when

@@ -11,16 +11,17 @@ from .types import i8_1d, i64_1d, i64_2d
 
 
 @ti.kernel
-def scatter_by_first(edges: i64_2d, kinds: i8_1d, cursor: i64_1d, second: i64_1d, kind_out: i8_1d):
+def bucket_by_first(edges: i64_2d, kinds: i8_1d, fill: ti.i32, cursor: i64_1d, second: i64_1d,
+                    kind_out: i8_1d):
+    """Both passes of the counting sort by smaller endpoint, chosen by ``fill``: with 0, the
+    count of each bucket added to ``cursor`` (``kinds``, ``second``, ``kind_out`` unread);
+    with 1, each edge's larger endpoint and kind to the next place of its bucket,
+    ``cursor`` holding the buckets' starts (and then their ends). ``fill`` is a runtime
+    flag, not a template: one compiled kernel, one front-end transform and JIT per process."""
     for e in range(edges.shape[0]):
         u, v = edges[e, 0], edges[e, 1]
-        lo, hi = ti.min(u, v), ti.max(u, v)
+        lo = ti.min(u, v)
         pos = ti.atomic_add(cursor[lo], ti.i64(1))
-        second[pos] = hi
-        kind_out[pos] = kinds[e]
-
-
-@ti.kernel
-def count_first(edges: i64_2d, counts: i64_1d):
-    for e in range(edges.shape[0]):
-        ti.atomic_add(counts[ti.min(edges[e, 0], edges[e, 1])], ti.i64(1))
+        if fill != 0:
+            second[pos] = ti.max(u, v)
+            kind_out[pos] = kinds[e]

@@ -565,8 +565,9 @@ def _adjacency(K, level, ix, iy, children, skip):
     leafbits[: len(bits)] = bits
     leafbits = leafbits.view("<i4").astype(np.int32, copy=False)
     row = np.empty(n_boxes, np.int32)  # a box's row in the tables, or a leaf's slot row
-    A.rank_rows(ids, row)
-    A.rank_rows(leaves, row)
+    # NumPy's scatter: as fast as a kernel launch here, and no kernel to prepare per process
+    row[ids] = np.arange(len(ids), dtype=np.int32)
+    row[leaves] = np.arange(len(leaves), dtype=np.int32)
     col = np.empty((len(ids), 9), np.int32)
     coarse = np.empty((len(ids), A.COARSE_MAX), np.int32)
     col[0], coarse[0] = -1, -1  # the root's: itself alone
