@@ -9,39 +9,35 @@ Public API (re-exports only)::
     fb.efficiency(fb.restrict(g, 0.14), metric="hop")    # network metrics
 """
 
-from .core.graph import KIND_NAMES, Graph, Kind
-from .core.runtime import configure
-from .graphs.fmn_rules import fmn
-from .graphs.proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
-from .graphs.topology_cones import cbtc, knn, theta, yao
-from .graphs.topology_spanning import beta_skeleton, emst, lmst, rng, xtc
-from .metrics.field_measures import (
-    crossings,
-    interference,
-    interference_summary,
-    physical_degree,
-    power_cost,
-    transmission_radii,
-)
-from .metrics.path_efficiency import (
-    betweenness,
-    degree_distribution,
-    efficiency,
-    efficiency_per_edge,
-    efficiency_per_energy,
-    energy_omni,
-    energy_uni,
-    n_components,
-    summary,
-)
-from .metrics.path_stretch import stretch
-from .multipole.driver import FMMResult, direct, fmm
-from .routing.domains import local_domains
-from .routing.flat import flat_routing
-from .routing.geographic import gpsr
-from .routing.hierarchical import wide_area
-from .routing.r3_plan import r3
-from .tree.build import QuadTree, leaf_size_for_eps, quadtree
+from .core.lazy_exports import lazy_exports
+
+#: Each public name and the module holding it, imported when the name is first read (a
+#: script that builds one FMN then imports neither routing nor metrics; see
+#: :mod:`fmnbench.core.lazy_exports`).
+_EXPORTS = {name: module for module, names in (
+    (".core.graph", ("KIND_NAMES", "Graph", "Kind")),
+    (".core.runtime", ("configure",)),
+    (".graphs.fmn_rules", ("fmn",)),
+    (".graphs.proximity", ("connectivity_threshold", "delaunay", "gabriel", "restrict", "rgg")),
+    (".graphs.topology_cones", ("cbtc", "knn", "theta", "yao")),
+    (".graphs.topology_spanning", ("beta_skeleton", "emst", "lmst", "rng", "xtc")),
+    (".metrics.field_measures", (
+        "crossings", "interference", "interference_summary", "physical_degree", "power_cost",
+        "transmission_radii")),
+    (".metrics.path_efficiency", (
+        "betweenness", "degree_distribution", "efficiency", "efficiency_per_edge",
+        "efficiency_per_energy", "energy_omni", "energy_uni", "n_components", "summary")),
+    (".metrics.path_stretch", ("stretch",)),
+    (".multipole.driver", ("FMMResult", "direct", "fmm")),
+    (".routing.domains", ("local_domains",)),
+    (".routing.flat", ("flat_routing",)),
+    (".routing.geographic", ("gpsr",)),
+    (".routing.hierarchical", ("wide_area",)),
+    (".routing.r3_plan", ("r3",)),
+    (".tree.build", ("QuadTree", "leaf_size_for_eps", "quadtree")),
+) for name in names}
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
 
 __version__ = "0.1.0"
 

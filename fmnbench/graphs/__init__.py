@@ -11,10 +11,18 @@ cones) and ``topology_families`` (the families by name).
 May import: ``core``, ``kernels``, ``tree``.
 """
 
-from .fmn_rules import fmn
-from .proximity import connectivity_threshold, delaunay, gabriel, restrict, rgg
-from .topology_cones import cbtc, knn, theta, yao
-from .topology_spanning import beta_skeleton, emst, lmst, rng, xtc
+from ..core.lazy_exports import lazy_exports
+
+#: Imported on first use (:mod:`fmnbench.core.lazy_exports`): building an FMN imports
+#: neither the proximity nor the topology-control families.
+_EXPORTS = {name: module for module, names in (
+    (".fmn_rules", ("fmn",)),
+    (".proximity", ("connectivity_threshold", "delaunay", "gabriel", "restrict", "rgg")),
+    (".topology_cones", ("cbtc", "knn", "theta", "yao")),
+    (".topology_spanning", ("beta_skeleton", "emst", "lmst", "rng", "xtc")),
+) for name in names}
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
 
 __all__ = ["connectivity_threshold", "delaunay", "fmn", "gabriel", "restrict", "rgg",
            "beta_skeleton", "cbtc", "emst", "knn", "lmst", "rng", "theta", "xtc", "yao"]
