@@ -9,7 +9,10 @@ Public API (re-exports only)::
     fb.efficiency(fb.restrict(g, 0.14), metric="hop")    # network metrics
 """
 
+from .core.frontend import install_at_taichi_import
 from .core.lazy_exports import lazy_exports
+
+install_at_taichi_import()  # Taichi's own decorators, when it is imported, check faster
 
 #: Each public name and the module holding it, imported when the name is first read (a
 #: script that builds one FMN then imports neither routing nor metrics; see

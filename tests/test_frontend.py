@@ -206,3 +206,52 @@ def test_frozen_import_frame_is_not_a_class_like_taichi_says(tmp_path, monkeypat
     assert probe.FILE.startswith("<frozen ")
     assert probe.TAICHI is False and probe.FAST is False
     assert calls == []
+
+
+_AT_IMPORT = '''
+import sys
+import fmnbench.core.frontend as F
+
+seen = []
+line_check = F._line_inside_class
+
+
+def both(kernel_impl):
+    fast = line_check(kernel_impl)
+
+    def check(level_of_class_stackframe):  # Taichi passes it by name
+        level = level_of_class_stackframe
+        a, b = fast(level + 1), fast.__wrapped__(level + 1)
+        seen.append(a == b)
+        return a
+
+    check._fmnbench_line_check = True
+    check.__wrapped__ = fast.__wrapped__
+    return check
+
+
+F._line_inside_class = both
+assert F.install_at_taichi_import()
+import taichi
+from taichi.lang import kernel_impl
+print(len(seen), all(seen), kernel_impl._inside_class is not None
+      and getattr(kernel_impl._inside_class, "_fmnbench_line_check", False))
+'''
+
+
+def test_class_check_at_taichi_import_agrees_with_taichis():
+    """The hook swaps the class check in while ``import taichi`` decorates Taichi's own
+    functions, and says what Taichi's check says at each of them."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _AT_IMPORT], capture_output=True, text=True,
+                         check=True).stdout.strip().splitlines()[-1]
+    count, agree, swapped = out.split()
+    assert int(count) > 50 and agree == "True" and swapped == "True"
+
+
+def test_class_check_hook_not_set_once_taichi_is_imported():
+    import taichi  # noqa: F401
+
+    assert frontend.install_at_taichi_import() is False

@@ -63,15 +63,72 @@ def install() -> bool:
             (context, "get_pos_info"), (kernel_impl, "getsourcelines"),
             (kernel_impl, "getsourcefile"))):
         return False
-    if hasattr(kernel_impl, "_inside_class") and hasattr(
-            kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
-        kernel_impl._inside_class = _line_inside_class(kernel_impl)
+    _use_line_class_check(kernel_impl)
     if getattr(ast_transformer_utils, "TextWrapper", None) is textwrap.TextWrapper:
         ast_transformer_utils.TextWrapper = ShortLineWrapper
     context.get_pos_info = _memo_pos_info(context.get_pos_info)
     kernel_impl.getsourcelines = _memo_by_function(kernel_impl.getsourcelines)
     kernel_impl.getsourcefile = _memo_by_function(kernel_impl.getsourcefile)
     _state["installed"] = True
+    return True
+
+
+def _use_line_class_check(kernel_impl) -> None:
+    """Put the one-line class check (:func:`_line_inside_class`) in place of Taichi's, once."""
+    check = getattr(kernel_impl, "_inside_class", None)
+    if check is None or not hasattr(kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
+        return
+    if getattr(check, "_fmnbench_line_check", False):
+        return
+    kernel_impl._inside_class = _line_inside_class(kernel_impl)
+
+
+class _ClassCheckAtTaichiImport:
+    """A one-shot import hook: when ``taichi.lang.kernel_impl`` has run, before the rest of
+    ``import taichi`` decorates Taichi's own ~90 ``ti.func``s (~1/3 of that import's time
+    was their class checks), swap in the one-line class check. Only for a checked Taichi
+    version, read from its core library, already loaded by then."""
+
+    NAME = "taichi.lang.kernel_impl"
+
+    def find_spec(self, name, path=None, target=None):
+        if name != self.NAME:
+            return None
+        import importlib.machinery
+        import sys
+
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)
+        spec = importlib.machinery.PathFinder.find_spec(name, path, target)
+        loader = getattr(spec, "loader", None)
+        if loader is None or not hasattr(loader, "exec_module"):
+            return spec
+        run = loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            core = getattr(module, "_ti_core", None)
+            try:
+                version = (core.get_version_major(), core.get_version_minor())
+            except AttributeError:
+                return
+            if version in CHECKED:
+                _use_line_class_check(module)
+
+        loader.exec_module = exec_module
+        return spec
+
+
+def install_at_taichi_import() -> bool:
+    """Have the one-line class check in place from the start of ``import taichi`` (when
+    Taichi is not imported yet and ``FMNBENCH_FRONTEND_MEMO`` is not 0); returns whether
+    the hook was set. ``fmnbench`` sets it on import; :func:`install` does the rest."""
+    import sys
+
+    if "taichi" in sys.modules or os.environ.get("FMNBENCH_FRONTEND_MEMO", "1") == "0":
+        return False
+    if not any(isinstance(f, _ClassCheckAtTaichiImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _ClassCheckAtTaichiImport())
     return True
 
 
@@ -100,6 +157,7 @@ def _line_inside_class(kernel_impl):
         return any(p.match(line) for p in patterns)
 
     inside_class.__wrapped__ = taichi_check
+    inside_class._fmnbench_line_check = True
     return inside_class
 
 
