@@ -19,8 +19,9 @@ FMN of 1000 points, and ``fmnbench graph --random 1000``.
 
 ``--baseline`` runs every case and command a second time right after, with that checkout's
 ``fmnbench`` first on ``PYTHONPATH`` (e.g. ``git worktree add /tmp/old main``), so both see
-the same load. Numbers on a loaded machine swing; the cold/warm ratio of one process and the
-process's CPU time (user + sys, ``cpu s``) are the robust figures.
+the same load. Numbers on a loaded machine swing; the cold/warm ratio of one process, the
+first call's CPU time (``cold cpu``, all threads) and the process's CPU time (user + sys,
+``cpu s``) are the robust figures.
 """
 
 from __future__ import annotations
@@ -79,15 +80,17 @@ def child(stage: str, n: int, kind: str, warm: int) -> dict:
 
         def call():
             return fb.efficiency(g, "hop", sources=min(64, n), seed=0)
-    s = time.perf_counter()
+    s, c = time.perf_counter(), time.process_time()
     call()
     cold = time.perf_counter() - s
+    cold_cpu = time.process_time() - c  # all threads: the robust figure on a loaded machine
     times = []
     for _ in range(warm):
         s = time.perf_counter()
         call()
         times.append(time.perf_counter() - s)
     return dict(stage=stage, n=n, points=kind, import_s=t1 - t0, init_s=t2 - t1, cold_s=cold,
+                cold_cpu_s=cold_cpu,
                 warm_s=statistics.median(times) if times else None, warm_all=times)
 
 
@@ -148,7 +151,7 @@ def main():
     trees = {"this": None} if not a.baseline else {"this": None, "baseline": a.baseline}
     rows = []
     print(f"{'tree':>8} {'stage':>10} {'N':>8} {'points':>9} {'import s':>8} {'init s':>7} "
-          f"{'cold s':>8} {'warm s':>8} {'cold/warm':>9} {'cpu s':>7}")
+          f"{'cold s':>8} {'cold cpu':>8} {'warm s':>8} {'cold/warm':>9} {'cpu s':>7}")
     for stage in stages:
         for n in sizes:
             for kind in kinds:
@@ -161,7 +164,7 @@ def main():
                     rows.append(r)
                     ratio = r["cold_s"] / r["warm_s"] if r["warm_s"] else float("nan")
                     print(f"{name:>8} {stage:>10} {n:>8} {kind:>9} {r['import_s']:8.3f} "
-                          f"{r['init_s']:7.3f} {r['cold_s']:8.3f} "
+                          f"{r['init_s']:7.3f} {r['cold_s']:8.3f} {r['cold_cpu_s']:8.3f} "
                           f"{r['warm_s'] or float('nan'):8.4f} {ratio:9.1f} {cpu:7.2f}",
                           flush=True)
     commands = {
