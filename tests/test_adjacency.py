@@ -129,3 +129,34 @@ def test_adjacency_equals_walk_hypothesis(case):
         _check(tree)
     finally:
         T.ADJ_SLOTS = old
+
+
+@pytest.mark.parametrize("walk_boxes", [0, 10**9])
+def test_leaf_adjacency_either_way_equals_the_level_build(monkeypatch, walk_boxes):
+    """The build's choice (the walk for small trees, ``ADJACENCY_WALK_BOXES``) gives the
+    level-by-level build's CSR on both sides of the threshold."""
+    monkeypatch.setattr(T, "ADJACENCY_WALK_BOXES", walk_boxes)
+    rng = np.random.default_rng(11)
+    for pts in (rng.uniform(-1, 1, (400, 2)), np.repeat(rng.uniform(-1, 1, (7, 2)), 30, 0)
+                + rng.normal(0, 1e-4, (210, 2))):
+        tree = fb.quadtree(pts, leaf_size=3)
+        want = T._adjacency(*_arrays(tree))
+        got = T.leaf_adjacency(*_arrays(tree))
+        for w, g in zip(want, got):
+            assert g.dtype == w.dtype and np.array_equal(g, w)
+        for w, g in zip(want, (tree.adjacent_ptr, tree.adjacent_idx)):
+            assert np.array_equal(g, w)
+
+
+def test_small_tree_prepares_no_level_kernels():
+    """A fresh process's small FMN takes the walk: the level-by-level kernels' module is
+    never imported, so none of its kernels is prepared."""
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np, fmnbench as fb\n"
+            "fb.fmn(np.random.default_rng(0).uniform(-1, 1, (1000, 2)))\n"
+            "print('fmnbench.kernels.adjacency' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip().splitlines()[-1]
+    assert out == "False"

@@ -403,8 +403,8 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
                      boxes["extra_start"], boxes["extra_end"], boxes["skip"])
     t4 = time.perf_counter()
 
-    adjacent_ptr, adjacent_idx = _adjacency(K, boxes["level"], boxes["ix"], boxes["iy"],
-                                            boxes["children"], boxes["skip"])
+    adjacent_ptr, adjacent_idx = leaf_adjacency(K, boxes["level"], boxes["ix"], boxes["iy"],
+                                                boxes["children"], boxes["skip"])
     t5 = time.perf_counter()
     timings = {"keys": t1 - t0, "sort": t2 - t1, "split": t3 - t2, "order": t4 - t3,
                "adjacency": t5 - t4, "total": t5 - t0}
@@ -537,6 +537,21 @@ ADJ_SLOTS = 16
 #: :func:`_adjacency` runs consecutive levels holding together at most this many non-leaf
 #: boxes in one serial launch (a launch costs more than a small level's work).
 ADJACENCY_SERIAL_BOXES = 4096
+
+#: Trees of at most this many boxes get their adjacency by the walk from the root
+#: (:func:`_adjacency_walk`, the same rows): warm it is as fast there (1000 points, 321 boxes:
+#: 0.43 vs 0.63 ms CPU; 3000 points, 960 boxes: 0.65 vs 0.73; 1e4, 2967 boxes: 1.28 vs 1.08,
+#: loaded), and its one small kernel costs a fresh process ~0.2 s less to prepare than the
+#: level-by-level kernels (``adjacency_level`` is the tree's largest).
+ADJACENCY_WALK_BOXES = 2048
+
+
+def leaf_adjacency(K, level, ix, iy, children, skip):
+    """The CSR of :func:`_adjacency`, by the walk for small trees
+    (``ADJACENCY_WALK_BOXES``), level by level for the others."""
+    if 1 < len(level) <= ADJACENCY_WALK_BOXES:
+        return _adjacency_walk(K, level, ix, iy, children, skip)
+    return _adjacency(K, level, ix, iy, children, skip)
 
 
 def _adjacency(K, level, ix, iy, children, skip):

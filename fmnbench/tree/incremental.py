@@ -26,7 +26,7 @@ import numpy as np
 
 from ..core import csr
 from ..core.validate import INT32_MAX
-from .build import MAX_LEVEL, QuadTree, _adjacency, _raw_keys, _sorted, _tree
+from .build import MAX_LEVEL, QuadTree, _raw_keys, _sorted, _tree, leaf_adjacency
 
 
 def _spread(v):
@@ -191,10 +191,11 @@ def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root,
     skip = np.searchsorted(start, start + width).astype(np.int32)
     t4 = time.perf_counter()
 
-    # Adjacency: the full build's level-by-level kernels. Renumbering the previous rows and
-    # walking only the rows near a change was measured slower than them (1e5 scenario
-    # robots: 6.2 vs 3.4 ms, 1e6: 38 vs 11 ms) once they stopped walking from the root.
-    ptr, idx = _adjacency(K, np.ascontiguousarray(level, np.int32), ix, iy, children, skip)
+    # Adjacency: the full build's (level by level; the walk for a small tree). Renumbering
+    # the previous rows and walking only the rows near a change was measured slower than
+    # the level kernels (1e5 scenario robots: 6.2 vs 3.4 ms, 1e6: 38 vs 11 ms).
+    ptr, idx = leaf_adjacency(K, np.ascontiguousarray(level, np.int32), ix, iy, children,
+                              skip)
     t5 = time.perf_counter()
 
     timings = {"keys": t1 - t0, "sort": t2 - t1, "split": t3 - t2, "order": t4 - t3,
