@@ -19,6 +19,7 @@ evaluate at targets work on blocks of ``LANES`` targets with a log in plain arit
 
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 
+import functools
 import math
 
 import taichi as ti
@@ -28,6 +29,33 @@ from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d
 vec2 = ti.math.vec2
 
 c_2d = ti.types.ndarray(dtype=vec2, ndim=2)
+
+
+# The unrolled expansions' constants, made once in Python: the loops over them hand each copy
+# its term's index and coefficient, so Taichi's front end transforms no ``math.comb`` call
+# per copy (it walks a ``ti.static`` argument's AST at every visit: ~40% of the FMM
+# kernels' nodes at p = 19). Same constants, same order, so the same IR.
+
+#: 1 / (2k + 1) for k = 9, ..., 0: the Horner coefficients of :func:`_log`'s series.
+_LOG_SERIES = tuple(1.0 / (2 * k + 1) for k in range(9, -1, -1))
+
+
+@functools.cache
+def _m2m_terms(l: int) -> tuple:
+    """(k, C(l-1, k-1)) for k = 1..l: the M2M shift's terms of order l."""
+    return tuple((k, float(math.comb(l - 1, k - 1))) for k in range(1, l + 1))
+
+
+@functools.cache
+def _m2l_terms(l: int, p: int) -> tuple:
+    """(k, C(l+k-1, k-1)) for k = 1..p: the M2L terms of local order l."""
+    return tuple((k, float(math.comb(l + k - 1, k - 1))) for k in range(1, p + 1))
+
+
+@functools.cache
+def _l2l_terms(m: int, p: int) -> tuple:
+    """(l, C(l, m)) for l = m..p: the L2L shift's terms of order m."""
+    return tuple((l, float(math.comb(l, m))) for l in range(m, p + 1))
 
 
 @ti.func
@@ -64,8 +92,8 @@ def _log(x: ti.f64) -> ti.f64:
     s = (m - 1.0) / (m + 1.0)
     z = s * s
     poly = 1.0 / 21.0
-    for k in ti.static(range(9, -1, -1)):
-        poly = poly * z + ti.static(1.0 / (2 * k + 1))
+    for c in ti.static(_LOG_SERIES):
+        poly = poly * z + c
     return ti.cast(e, ti.f64) * 0.6931471805599453 + 2.0 * s * poly
 
 
@@ -259,8 +287,7 @@ def m2m_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, children: 
                             for l in ti.static(range(1, p + 1)):
                                 vr = -a0 / l
                                 vi = 0.0
-                                for k in ti.static(range(1, l + 1)):
-                                    h = ti.static(float(math.comb(l - 1, k - 1)))
+                                for k, h in ti.static(_m2m_terms(l)):
                                     vr += h * ur[k]
                                     vi += h * ui[k]
                                 y = dpow[q, l]
@@ -336,8 +363,7 @@ def m2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, ix: i64_1d, iy: i64_1d
             for l in ti.static(range(1, p + 1)):
                 ar = -a0 / l
                 ai = 0.0
-                for k in ti.static(range(1, p + 1)):
-                    h = ti.static(float(math.comb(l + k - 1, k - 1)))
+                for k, h in ti.static(_m2l_terms(l, p)):
                     ar += h * ur[k]
                     ai += h * ui[k]
                 y = shifts[o, l]
@@ -456,8 +482,7 @@ def l2l_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, parent: i3
                 for m in ti.static(range(p + 1)):
                     vr = 0.0
                     vi = 0.0
-                    for l in ti.static(range(m, p + 1)):
-                        h = ti.static(float(math.comb(l, m)))
+                    for l, h in ti.static(_l2l_terms(m, p)):
                         vr += h * ur[l]
                         vi += h * ui[l]
                     y = spow[q, m]
