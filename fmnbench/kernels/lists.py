@@ -36,13 +36,12 @@ from .types import i32_1d, i32_2d, i64_1d
 COARSE_MAX = 8
 
 
-@ti.func
-def _child_offset(s: ti.template(), q: ti.template(), qx: ti.i32, qy: ti.i32):
-    """Offset (dx, dy) from a box b of quadrant (qx, qy) in its parent a to child q of the
-    colleague of a in slot s (exact: no coordinates needed)."""
-    dx = 2 * (s // 3 - 1) + (q & 1) - qx
-    dy = 2 * (s % 3 - 1) + (q >> 1) - qy
-    return dx, dy
+#: ``_CHILD_STEPS[s]``: (q, ox, oy) per child q of the colleague of a box's parent in slot s,
+#: where (ox - qx, oy - qy) is the offset from the box, of quadrant (qx, qy) in that parent,
+#: to the child (exact: no coordinates needed). A table read by the unrolled loops, so
+#: Taichi's front end transforms no index arithmetic per copy.
+_CHILD_STEPS = tuple(tuple((q, 2 * (s // 3 - 1) + (q & 1), 2 * (s % 3 - 1) + (q >> 1))
+                           for q in range(4)) for s in range(9))
 
 
 @ti.func
@@ -66,10 +65,11 @@ def _colleague_row(b: ti.i32, level: ti.template(), ix: ti.template(), iy: ti.te
         for s in ti.static(range(9)):
             n = col[a, s]
             if n >= 0:
-                for q in ti.static(range(4)):
+                for q, ox, oy in ti.static(_CHILD_STEPS[s]):
                     c = children[n, q]
                     if c >= 0 and nsrc[c] > 0:
-                        dx, dy = _child_offset(s, q, qx, qy)
+                        dx = ox - qx
+                        dy = oy - qy
                         if -1 <= dx <= 1 and -1 <= dy <= 1:
                             col[b, (dx + 1) * 3 + dy + 1] = c
                         else:
@@ -178,10 +178,11 @@ def fill_24(
             for s in ti.static(range(9)):
                 n = col[a, s]
                 if n >= 0:
-                    for q in ti.static(range(4)):
+                    for q, ox, oy in ti.static(_CHILD_STEPS[s]):
                         c = children[n, q]
                         if c >= 0:
-                            dx, dy = _child_offset(s, q, qx, qy)
+                            dx = ox - qx
+                            dy = oy - qy
                             if dx < -1 or dx > 1 or dy < -1 or dy > 1:
                                 if nsrc[c] > 0:
                                     out2[n2] = c
