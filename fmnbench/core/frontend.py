@@ -30,6 +30,7 @@ it is.
 from __future__ import annotations
 
 import os
+import textwrap
 
 #: Taichi versions (major, minor) whose front end has the functions wrapped here.
 CHECKED = ((1, 7),)
@@ -62,13 +63,72 @@ def install() -> bool:
             (context, "get_pos_info"), (kernel_impl, "getsourcelines"),
             (kernel_impl, "getsourcefile"))):
         return False
-    if hasattr(kernel_impl, "_inside_class") and hasattr(
-            kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
-        kernel_impl._inside_class = _line_inside_class(kernel_impl)
+    _use_line_class_check(kernel_impl)
+    if getattr(ast_transformer_utils, "TextWrapper", None) is textwrap.TextWrapper:
+        ast_transformer_utils.TextWrapper = ShortLineWrapper
     context.get_pos_info = _memo_pos_info(context.get_pos_info)
     kernel_impl.getsourcelines = _memo_by_function(kernel_impl.getsourcelines)
     kernel_impl.getsourcefile = _memo_by_function(kernel_impl.getsourcefile)
     _state["installed"] = True
+    return True
+
+
+def _use_line_class_check(kernel_impl) -> None:
+    """Put the one-line class check (:func:`_line_inside_class`) in place of Taichi's, once."""
+    check = getattr(kernel_impl, "_inside_class", None)
+    if check is None or not hasattr(kernel_impl, "_KERNEL_CLASS_STACKFRAME_STMT_RES"):
+        return
+    if getattr(check, "_fmnbench_line_check", False):
+        return
+    kernel_impl._inside_class = _line_inside_class(kernel_impl)
+
+
+class _ClassCheckAtTaichiImport:
+    """A one-shot import hook: when ``taichi.lang.kernel_impl`` has run, before the rest of
+    ``import taichi`` decorates Taichi's own ~90 ``ti.func``s (~1/3 of that import's time
+    was their class checks), swap in the one-line class check. Only for a checked Taichi
+    version, read from its core library, already loaded by then."""
+
+    NAME = "taichi.lang.kernel_impl"
+
+    def find_spec(self, name, path=None, target=None):
+        if name != self.NAME:
+            return None
+        import importlib.machinery
+        import sys
+
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)
+        spec = importlib.machinery.PathFinder.find_spec(name, path, target)
+        loader = getattr(spec, "loader", None)
+        if loader is None or not hasattr(loader, "exec_module"):
+            return spec
+        run = loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            core = getattr(module, "_ti_core", None)
+            try:
+                version = (core.get_version_major(), core.get_version_minor())
+            except AttributeError:
+                return
+            if version in CHECKED:
+                _use_line_class_check(module)
+
+        loader.exec_module = exec_module
+        return spec
+
+
+def install_at_taichi_import() -> bool:
+    """Have the one-line class check in place from the start of ``import taichi`` (when
+    Taichi is not imported yet and ``FMNBENCH_FRONTEND_MEMO`` is not 0); returns whether
+    the hook was set. ``fmnbench`` sets it on import; :func:`install` does the rest."""
+    import sys
+
+    if "taichi" in sys.modules or os.environ.get("FMNBENCH_FRONTEND_MEMO", "1") == "0":
+        return False
+    if not any(isinstance(f, _ClassCheckAtTaichiImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _ClassCheckAtTaichiImport())
     return True
 
 
@@ -86,13 +146,39 @@ def _line_inside_class(kernel_impl):
             frame = sys._getframe(level_of_class_stackframe)
         except ValueError:
             return False
-        line = linecache.getline(frame.f_code.co_filename, frame.f_lineno).strip()
+        filename = frame.f_code.co_filename
+        if filename.startswith("<frozen "):
+            # a module-level decorator, run by the import system: Taichi's check finds no
+            # source for the frozen frame and says False, after a scan of sys.modules
+            return False
+        line = linecache.getline(filename, frame.f_lineno).strip()
         if not line:  # no source file (an interactive shell, a notebook): Taichi's way
             return taichi_check(level_of_class_stackframe + 1)
         return any(p.match(line) for p in patterns)
 
     inside_class.__wrapped__ = taichi_check
+    inside_class._fmnbench_line_check = True
     return inside_class
+
+
+class ShortLineWrapper(textwrap.TextWrapper):
+    """``textwrap.TextWrapper`` that answers a line already short enough without its
+    regex chunking: most of Taichi's position-text cost is wrapping source lines (and caret
+    hints) that fit in the width. The answer is the same list of lines: a printable ASCII
+    text of at most ``width`` characters is one line less its trailing spaces (none if it
+    is all spaces); anything else, or any non-default option, goes to ``TextWrapper``."""
+
+    def wrap(self, text):
+        if (len(text) <= self.width and text.isascii() and text.isprintable()
+                and self._plain_options()):
+            line = text.rstrip(" ")
+            return [line] if line else []
+        return super().wrap(text)
+
+    def _plain_options(self):
+        return (self.initial_indent == "" and self.subsequent_indent == ""
+                and self.drop_whitespace and self.max_lines is None
+                and not self.fix_sentence_endings)
 
 
 def _memo_pos_info(get_pos_info):
