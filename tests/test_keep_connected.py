@@ -197,3 +197,56 @@ def test_keep_params_errors():
 
     with pytest.raises(ValueError, match="needs a radio range"):
         load_motion_config(keep_connected="tether")
+
+
+# ---- the incremental protected forest ------------------------------------------------------------
+
+
+def _forest_case(seed):
+    from fmnbench.graphs.proximity import delaunay_edges, emst_edges
+
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0, 1, (300, 2))
+    old = emst_edges(x)
+    old = old[pair_lengths(x, old) <= 0.12]
+    y = x + rng.normal(0, 0.01, x.shape)  # one step later
+    return y, old, delaunay_edges(y)
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_refresh_forest_with_taut_zero_is_the_msf(seed):
+    from fmnbench.motion.protected_links import refresh_forest
+
+    y, old, cand = _forest_case(seed)
+    r, entry = 0.12, 0.108
+    got, d = refresh_forest(y, old, cand, r, entry, taut=0.0)
+    pool = np.concatenate([old[pair_lengths(y, old) <= r], cand[pair_lengths(y, cand) <= entry]])
+    ref = msf_links(len(y), pool, pair_lengths(y, pool))
+    assert {tuple(e) for e in np.sort(got, axis=1)} == {tuple(e) for e in ref}
+    assert np.allclose(d, pair_lengths(y, got), rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("seed", [13, 14])
+def test_refresh_forest_keeps_relaxed_links_and_the_components(seed):
+    from fmnbench.motion.protected_links import refresh_forest
+
+    y, old, cand = _forest_case(seed)
+    r, entry, taut = 0.12, 0.108, 0.5
+    got, d = refresh_forest(y, old, cand, r, entry, taut)
+    g = nx.Graph()
+    g.add_nodes_from(range(len(y)))
+    g.add_edges_from(map(tuple, got))
+    assert nx.is_forest(g) and np.all(d <= r) and np.allclose(d, pair_lengths(y, got))
+    relaxed = {tuple(e) for e in np.sort(old[pair_lengths(y, old) <= taut * r], axis=1)}
+    assert relaxed <= {tuple(e) for e in np.sort(got, axis=1)}
+    # the components: those of the old links and the candidates within the entry range
+    h = nx.Graph()
+    h.add_nodes_from(range(len(y)))
+    h.add_edges_from(map(tuple, old[pair_lengths(y, old) <= r]))
+    h.add_edges_from(map(tuple, cand[pair_lengths(y, cand) <= entry]))
+    assert {frozenset(c) for c in nx.connected_components(g)} == \
+        {frozenset(c) for c in nx.connected_components(h)}
+    # taut links are replaced only by shorter ones: no longer in total than the old forest
+    kept = old[pair_lengths(y, old) <= r]
+    if len(got) == len(kept):
+        assert pair_lengths(y, got).sum() <= pair_lengths(y, kept).sum() + 1e-12

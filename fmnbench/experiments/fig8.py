@@ -35,7 +35,9 @@ SCHEMA = {
     "eps": Field("float", 0.5e-3, in_open_unit),
     "keep_gain": Field("float", 0.05, positive),
     "keep_margin": Field("float", 0.1, in_open_unit),
-    "keep_links": Field("str", "msf", choices=("msf", "rfmn")),
+    "keep_links": Field("str", "rfmn", choices=("rfmn", "msf")),
+    "keep_taut": Field("float", 0.5, lambda x: None if 0 <= x < 1 else
+                       f"must be in [0, 1); got {x}"),
     "lambda2_eps": Field("float", 0.01, positive),
     "gif_scenario": Field("int", 1, at_least(0)),
     "quick": {"robots": Field("int", 100, at_least(2)), "steps": Field("int", 12, at_least(2)),
@@ -62,7 +64,7 @@ def _keep(cfg: dict, method: str):
 
     return KeepParams(method=method, range=cfg["range"], gain=cfg["keep_gain"],
                       margin=cfg["keep_margin"], links=cfg["keep_links"],
-                      lambda2_eps=cfg["lambda2_eps"])
+                      lambda2_eps=cfg["lambda2_eps"], taut=cfg["keep_taut"])
 
 
 def _run(cfg: dict, run: int, s: int) -> dict:

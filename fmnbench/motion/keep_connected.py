@@ -4,15 +4,21 @@ Remarks, after Zavlanos & Pappas 2007).
 Methods (``method``):
 
 * ``none``: the plain motion.
-* ``tether`` (ours, harmonic): every protected link ``(i, j)`` of length ``d`` puts one 2-D log
+* ``tether`` (ours, harmonic): every protected link ``(i, j)`` of length ``d`` is one 2-D log
   charge at its midpoint ``m``, of FMM strength ``c = -pi k q(d)`` with Ji & Egerstedt's tension
-  written as a charge, ``q(d) = d^2 (2R - d) / (R - d)^2``. The charges are extra *sources of the
-  same FMM* that moves the robots (one pass; the tree is shaped by them too, so the FMN of a
-  tethered run is built on a slightly finer tree). On the link's own endpoints, at distance
-  ``d / 2`` from ``m``, the charge gives exactly Ji & Egerstedt's force
+  written as a charge, ``q(d) = d^2 (2R - d) / (R - d)^2``. On the link's own endpoints, at
+  distance ``d / 2`` from ``m``, the charge gives exactly Ji & Egerstedt's force
   ``-k (2R - d) / (R - d)^2 (x_i - x_j)``; on every *other* robot it is a harmonic attraction
   ``k q(d) / (2 r)`` toward the midpoint, at distance ``r``: stretched links draw the swarm
   toward themselves, i.e. toward staying together. The field stays a sum of log kernels.
+  Which robots feel a charge depends on the link (``taut``): a *taut* link (``d > taut R``,
+  default R / 2) puts its charge among the sources of the *same FMM* that moves the robots
+  (one pass; the tree is shaped by them too), so every robot feels it; a *relaxed* link
+  (``d <= taut R``) is a pair-addressed near-field term, the charge's exact force on its two
+  endpoints only (O(links)). A relaxed link's charge is ``q <= 1.5 taut^2 R`` against ``89 R``
+  at ``0.9 R``: its pull on the others is negligible, while charging all ~N links would
+  give the FMM ~N extra sources (2.7x the plain step at 1e5 robots, where the plain FMM has
+  only the scenario's charges). ``taut = 0``: every link through the FMM.
 * ``ji-egerstedt``: their non-harmonic law ``V = k d^2 / (R - d)`` on the same links, as pair
   forces ``-k (2R - d) / (R - d)^2 (x_i - x_j)`` summed over the links (O(links), no charges).
 * ``lambda2``: gradient ascent of the algebraic connectivity (Sabattini, Chopra & Secchi 2013
@@ -28,21 +34,24 @@ Protected links (``tether`` and ``ji-egerstedt``; ``links``):
   length ``<= R``): the sparsest structure with UDG(R)'s components, and the one whose links are
   shortest (an MST link near R exists only where no shorter alternative does), so the tension
   acts only where the network is thin;
-* afterwards, every ``refresh`` steps, the MSF of the candidates: last step's protected links
-  still ``<= R`` (a link stays protected until released past R), plus the new links of length
-  ``<= R - margin R`` (hysteresis: a link enters only well inside range, so its charge starts
-  bounded) from the Delaunay graph (``msf``: then it is the exact MSF of that candidate graph,
-  since a Euclidean MSF lies in the Delaunay graph) or from the step's FMN (``rfmn``: no extra
-  graph to build). Links the MSF no longer needs are released, so the swarm is free to move
-  where the network is thick.
+* afterwards, every ``refresh`` steps, incrementally (:mod:`fmnbench.motion.protected_links`):
+  last step's relaxed links are kept; its taut links still ``<= R`` (a link stays protected
+  until released past R) are re-chosen, by Kruskal over the trees of the relaxed links, among
+  themselves and the new links of length ``<= R - margin R`` (hysteresis: a link enters only
+  well inside range, so its charge starts bounded) that join two trees. New links come from
+  the last step's FMN (``rfmn``, the default: no extra graph, its links come from the FMM's own
+  tree and leaf lists) or from the Delaunay graph (``msf``: with ``taut = 0`` the exact MSF of
+  last step's links and UDG(R) within the entry range, since a Euclidean MSF lies in the
+  Delaunay graph). A taut link is released when a shorter one closes its cut, so the swarm is
+  free to move where the network is thick.
 
 Discrete-time guard: after the dynamics propose ``x_{k+1}``, a robot with a protected link longer
 than ``R_guard = R - margin R / 2`` has its step scaled back (halved, up to 8 times, then
 cancelled) together with the link's other end, until no protected link exceeds ``R_guard``.
 Since every protected link is within ``R_guard`` at ``x_k`` and a cancelled step leaves it
 there, this ends, and no step can carry a protected link past R whatever ``dt``. Because the
-next step's protected links contain a spanning forest of this step's (the candidates include
-them), UDG(R)'s number of components can only fall: a swarm connected at step 0 stays connected.
+next step's protected links contain a spanning forest of this step's (relaxed links kept, taut
+ones in the Kruskal pool), UDG(R)'s number of components can only fall: a swarm connected at step 0 stays connected.
 A robot held back loses the same fraction of its velocity; one that reached a goal during a
 step it then had cancelled is not counted as arrived.
 """
@@ -56,19 +65,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.config import Field, positive
-from .connectivity import (
-    check_range,
-    components,
-    edge_weights,
-    fiedler,
-    laplacian,
-    pair_lengths,
-    sigma_squared,
-    udg_pairs,
-)
+from .connectivity import check_range, pair_lengths, sigma_squared, udg_spectrum
+from .protected_links import msf_links, refresh_forest  # noqa: F401 (msf_links: re-exported)
 
 METHODS = ("none", "tether", "ji-egerstedt", "lambda2")
-LINKS = ("msf", "rfmn")
+LINKS = ("rfmn", "msf")
 #: Guard: halvings of a violating robot's step before it is cancelled.
 GUARD_HALVINGS = 8
 
@@ -84,8 +85,12 @@ KEEP_SCHEMA = {
     "keep_connected": Field("str", "none", choices=METHODS),
     "keep_gain": Field("float", 0.05, positive, help="k of the tension / lambda_2 law"),
     "keep_margin": Field("float", 0.1, _margin, help="hysteresis margin, a fraction of R"),
-    "keep_links": Field("str", "msf", choices=LINKS),
+    "keep_links": Field("str", "rfmn", choices=LINKS),
     "keep_refresh": Field("int", 1, lambda x: None if x >= 1 else f"must be >= 1; got {x}"),
+    "keep_taut": Field("float", 0.5, lambda x: None if 0 <= x < 1 else
+                       f"must be in [0, 1); got {x}",
+                       help="links longer than this fraction of R are re-chosen each step and "
+                            "charged through the FMM"),
     "lambda2_eps": Field("float", 0.01, positive, help="eps in csch^2(lambda_2 - eps)"),
 }
 
@@ -98,15 +103,16 @@ def tension_charge(d, r: float):
         return np.where(d < r, d * d * (2 * r - d) / np.square(r - d), np.inf)
 
 
-def tension_pair_forces(points, links, r: float, gain: float) -> np.ndarray:
+def tension_pair_forces(points, links, r: float, gain: float, lengths=None) -> np.ndarray:
     """Ji & Egerstedt's force on every robot, summed over ``links``:
-    ``F_i = -k sum_j (2R - d) / (R - d)^2 (x_i - x_j)`` (the gradient of ``k d^2 / (R - d)``)."""
+    ``F_i = -k sum_j (2R - d) / (R - d)^2 (x_i - x_j)`` (the gradient of ``k d^2 / (R - d)``);
+    ``lengths``: the links' lengths at ``points`` when already known."""
     f = np.zeros_like(points)
     if len(links) == 0:
         return f
     i, j = links[:, 0], links[:, 1]
     dx = points[i] - points[j]
-    d = _strength_lengths(points, links, r)
+    d = _strength_lengths(points, links, r, lengths)
     c = -gain * (2 * r - d) / np.square(r - d)
     pf = c[:, None] * dx
     for a in range(2):
@@ -114,57 +120,39 @@ def tension_pair_forces(points, links, r: float, gain: float) -> np.ndarray:
     return f
 
 
-def midpoint_charges(points, links, r: float, gain: float):
+def midpoint_charges(points, links, r: float, gain: float, lengths=None):
     """The tether's FMM sources: link midpoints and strengths ``-pi k q(d)`` (module doc)."""
     i, j = links[:, 0], links[:, 1]
     mid = 0.5 * (points[i] + points[j])
-    q = -math.pi * gain * tension_charge(_strength_lengths(points, links, r), r)
+    q = -math.pi * gain * tension_charge(_strength_lengths(points, links, r, lengths), r)
     return mid, q
 
 
-def lambda2_forces(points, r: float, gain: float, eps: float, v0=None, state=None):
+def lambda2_forces(points, r: float, gain: float, eps: float, v0=None, state=None,
+                   spectrum=None):
     """The lambda_2 gradient law (module docstring) and ``(lambda_2, v)`` it used (``v0``,
-    ``state``: :func:`fmnbench.motion.connectivity.fiedler`'s warm start)."""
+    ``state``: :func:`fmnbench.motion.connectivity.fiedler`'s warm start; ``spectrum``: a
+    :class:`~fmnbench.motion.connectivity.UdgSpectrum` at ``points``, computed if None)."""
     n = len(points)
     f = np.zeros_like(points)
-    pairs = udg_pairs(points, r)
-    k, lab = components(n, pairs)
-    if k > 1:
+    s = udg_spectrum(points, r, v0, state) if spectrum is None else spectrum
+    if s.n_components > 1:
         # Disconnected (lambda_2 = 0): the law keeps what is left, the largest component.
-        big = lab == np.argmax(np.bincount(lab))
-        idx = np.flatnonzero(big)
+        lab = s.labels
+        idx = np.flatnonzero(lab == np.argmax(np.bincount(lab)))
         f[idx] = lambda2_forces(points[idx], r, gain, eps, None)[0]
         return f, 0.0, None
-    d = pair_lengths(points, pairs)
-    a = edge_weights(d, r)
-    lam2, v = fiedler(laplacian(n, pairs, a), v0, state=state)
+    lam2, v, pairs = s.lambda2, s.fiedler, s.pairs
     if lam2 <= 0 or len(pairs) == 0:
         return f, lam2, v
     x = max(lam2 - eps, 1e-3 * eps)  # below eps the barrier is at its (finite) cap
     csch2 = 1.0 / math.sinh(x) ** 2
     i, j = pairs[:, 0], pairs[:, 1]
-    w = -gain * csch2 * (a / sigma_squared(r)) * np.square(v[i] - v[j])
+    w = -gain * csch2 * (s.weights / sigma_squared(r)) * np.square(v[i] - v[j])
     pf = w[:, None] * (points[i] - points[j])
     for k in range(2):
         f[:, k] += np.bincount(i, pf[:, k], n) - np.bincount(j, pf[:, k], n)
     return f, lam2, v
-
-
-def msf_links(n: int, candidates, lengths) -> np.ndarray:
-    """Minimum spanning forest of the candidate links (weights: length ranks, so that no length
-    is taken for scipy's implicit zero), (F, 2) int64 with i < j."""
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import minimum_spanning_tree
-
-    if len(candidates) == 0:
-        return np.zeros((0, 2), dtype=np.int64)
-    order = np.argsort(lengths, kind="stable")
-    w = np.empty(len(candidates))
-    w[order] = np.arange(1, len(candidates) + 1, dtype=np.float64)
-    t = minimum_spanning_tree(sp.coo_matrix((w, (candidates[:, 0], candidates[:, 1])),
-                                            shape=(n, n)).tocsr()).tocoo()
-    out = np.sort(np.stack([t.row, t.col], axis=1).astype(np.int64), axis=1)
-    return out[np.lexsort((out[:, 1], out[:, 0]))]
 
 
 def _sq_lengths(points, links) -> np.ndarray:
@@ -172,17 +160,11 @@ def _sq_lengths(points, links) -> np.ndarray:
     return np.einsum("ij,ij->i", dx, dx)
 
 
-def _strength_lengths(points, links, r: float) -> np.ndarray:
+def _strength_lengths(points, links, r: float, lengths=None) -> np.ndarray:
     """Link lengths for the tension's strength, capped at ``R (1 - 1e-3)`` so that a link at
     exactly R (possible only at the first step) has a finite strength."""
-    return np.minimum(pair_lengths(points, links), r * (1.0 - 1e-3))
-
-
-def _unique_links(links, n: int) -> np.ndarray:
-    """Distinct links with i < j, sorted (one int64 key per link: far cheaper than a row sort)."""
-    s = np.sort(np.asarray(links, dtype=np.int64).reshape(-1, 2), axis=1)
-    key = np.unique(s[:, 0] * n + s[:, 1])
-    return np.stack([key // n, key % n], axis=1)
+    d = pair_lengths(points, links) if lengths is None else lengths
+    return np.minimum(d, r * (1.0 - 1e-3))
 
 
 @dataclass(frozen=True)
@@ -193,9 +175,10 @@ class KeepParams:
     range: float = 0.2
     gain: float = 0.05
     margin: float = 0.1
-    links: str = "msf"
+    links: str = "rfmn"
     refresh: int = 1
     lambda2_eps: float = 0.01
+    taut: float = 0.5
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -210,6 +193,8 @@ class KeepParams:
                 raise ValueError(f"keep {name} must be a finite number > 0; got {v!r}")
         if not 0 < self.margin < 1:
             raise ValueError(f"keep_margin must be in (0, 1); got {self.margin}")
+        if not (isinstance(self.taut, (int, float)) and 0 <= self.taut < 1):
+            raise ValueError(f"keep_taut must be in [0, 1); got {self.taut!r}")
         if int(self.refresh) != self.refresh or self.refresh < 1:
             raise ValueError(f"keep_refresh must be an integer >= 1; got {self.refresh!r}")
 
@@ -217,7 +202,8 @@ class KeepParams:
     def from_config(cls, cfg: dict) -> KeepParams:
         return cls(method=cfg["keep_connected"], range=cfg["range"], gain=cfg["keep_gain"],
                    margin=cfg["keep_margin"], links=cfg["keep_links"],
-                   refresh=cfg["keep_refresh"], lambda2_eps=cfg["lambda2_eps"])
+                   refresh=cfg["keep_refresh"], lambda2_eps=cfg["lambda2_eps"],
+                   taut=cfg["keep_taut"])
 
     @property
     def guard_range(self) -> float:
@@ -242,9 +228,13 @@ class Keeper:
         self.fiedler = None  # last lambda_2 method's Fiedler vector (warm start)
         self.lambda2 = float("nan")
         self.solver = {}  # the Fiedler solver's kept factorisation (warm start)
+        # UDG(R) and its spectrum at the positions of the last lambda_2 force, for the record
+        self.spectrum = self.spectrum_at = None
         self.seconds = 0.0
         self.guard_hits = 0  # robots whose step the guard scaled back, summed over steps
         self._step = 0
+        self._at = self._d = None  # positions of the last prepare and the links' lengths there
+        self._relaxed = None  # the tether's pair-addressed links and their lengths
 
     @property
     def protects(self) -> bool:
@@ -257,21 +247,31 @@ class Keeper:
         t0 = time.perf_counter()
         x = sim.x
         if self.links is None:
-            self.links = self._initial_links(x)
+            self.links, d = self._initial_links(x)
         elif self._step % self.p.refresh == 0:
-            self.links = self._refreshed_links(x, fmn_graph)
+            self.links, d = self._refreshed_links(x, fmn_graph)
+        else:
+            d = pair_lengths(x, self.links)
         self._step += 1
+        # the links' lengths at x, reused by the forces and the guard while x is the same array
+        self._at, self._d = x, d
         if self.p.method == "tether":
-            sim.extra_charges = midpoint_charges(x, self.links, self.p.range, self.p.gain)
+            # taut links through the FMM (felt by every robot), relaxed ones on their own ends
+            taut = d > self.p.taut * self.p.range
+            self._relaxed = (self.links[~taut], d[~taut])
+            sim.extra_charges = midpoint_charges(x, self.links[taut], self.p.range, self.p.gain,
+                                                 d[taut])
         self.seconds += time.perf_counter() - t0
 
-    def _initial_links(self, x) -> np.ndarray:
+    def _initial_links(self, x) -> tuple[np.ndarray, np.ndarray]:
         from ..graphs.proximity import emst_edges
 
         e = emst_edges(x)
-        return e[pair_lengths(x, e) <= self.p.range] if len(e) else e
+        d = pair_lengths(x, e)
+        keep = d <= self.p.range
+        return e[keep], d[keep]
 
-    def _refreshed_links(self, x, fmn_graph) -> np.ndarray:
+    def _refreshed_links(self, x, fmn_graph) -> tuple[np.ndarray, np.ndarray]:
         if self.p.links == "msf":
             from ..graphs.proximity import delaunay_edges
 
@@ -279,24 +279,26 @@ class Keeper:
         else:
             new = (fmn_graph.edges if fmn_graph is not None
                    else np.zeros((0, 2), dtype=np.int64))
-        new = new[pair_lengths(x, new) <= self.p.entry_range] if len(new) else new
-        old = self.links[pair_lengths(x, self.links) <= self.p.range] if len(self.links) else \
-            self.links
-        cand = _unique_links(np.concatenate([old, new.astype(np.int64)]), len(x))
-        return msf_links(len(x), cand, pair_lengths(x, cand))
+        return refresh_forest(x, self.links, new, self.p.range, self.p.entry_range, self.p.taut)
 
     def extra_force(self, x) -> np.ndarray | None:
-        """Forces added to the FMM's (``ji-egerstedt``, ``lambda2``); None for the others."""
+        """Forces added to the FMM's (``ji-egerstedt``, ``lambda2``, the tether's relaxed
+        links); None for ``none``."""
         m = self.p.method
-        if m not in ("ji-egerstedt", "lambda2"):
+        if m == "none":
             return None
         t0 = time.perf_counter()
-        if m == "ji-egerstedt":
-            f = tension_pair_forces(x, self.links, self.p.range, self.p.gain)
+        if m != "lambda2":
+            # the tether's relaxed links: their charge's force on their own two ends, exactly
+            links, d = (self.links, self._d) if m == "ji-egerstedt" else self._relaxed
+            f = tension_pair_forces(x, links, self.p.range, self.p.gain,
+                                    d if x is self._at else None)
         else:
+            self.spectrum = udg_spectrum(x, self.p.range, self.fiedler, self.solver)
+            self.spectrum_at = x
             f, self.lambda2, self.fiedler = lambda2_forces(x, self.p.range, self.p.gain,
-                                                          self.p.lambda2_eps, self.fiedler,
-                                                          self.solver)
+                                                          self.p.lambda2_eps,
+                                                          spectrum=self.spectrum)
         self.seconds += time.perf_counter() - t0
         return f
 
@@ -310,7 +312,11 @@ class Keeper:
         i, j = self.links[:, 0], self.links[:, 1]
         alpha = np.ones(len(x_new))
         # a link already past the guard range (possible only at the first step) may not grow
-        lim2 = np.maximum(self.p.guard_range ** 2, _sq_lengths(x_old, self.links))
+        lim2 = np.full(len(self.links), self.p.guard_range ** 2)
+        # (the lengths known at x_old single out the few links that may be past it)
+        over = (np.flatnonzero(self._d > self.p.guard_range * (1 - 1e-9)) if x_old is self._at
+                else np.arange(len(self.links)))
+        lim2[over] = np.maximum(lim2[over], _sq_lengths(x_old, self.links[over]))
         step = x_new - x_old
         for it in range(GUARD_HALVINGS + len(x_new) + 1):
             pos = x_old + alpha[:, None] * step

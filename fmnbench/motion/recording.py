@@ -327,7 +327,12 @@ def _range_record(res: StepResult, keeper, state: dict, keep_s: float) -> dict:
     """The radio-range columns (:data:`RANGE_FIELDS`) of one recorded configuration."""
     from .connectivity import range_measures
 
-    m = range_measures(res.positions, keeper.p.range, res.graph, state["v"], state["solver"])
+    # the lambda2 method's own UDG(R) spectrum when it was taken at these positions
+    known = keeper.spectrum
+    if known is not None and not np.array_equal(keeper.spectrum_at, res.positions):
+        known = None
+    m = range_measures(res.positions, keeper.p.range, res.graph, state["v"], state["solver"],
+                       spectrum=known)
     state["v"] = m.fiedler
     return dict(range=keeper.p.range, udg_connected=int(m.connected),
                 udg_components=m.n_components, udg_cut_off=m.cut_off, lambda2=m.lambda2,
