@@ -115,9 +115,17 @@ def fiedler(lap, v0=None, tol: float = 1e-6, max_iter: int = 25,
     (times the largest degree) in 15 iterations. Cold, or not converged: ARPACK in shift-invert
     mode around ``-delta`` (``eigsh``, k = 2: the zero eigenvalue and lambda_2). Up to
     :data:`DENSE_MAX` vertices: a dense ``eigh``."""
+    from ..core.blas import single_blas_thread
+
     n = lap.shape[0]
     if n < 2:
         return 0.0, np.zeros(n)
+    # small dense algebra: spinning BLAS threads beside Taichi's cost 100x (core.blas)
+    with single_blas_thread():
+        return _fiedler(lap, n, v0, tol, max_iter, state)
+
+
+def _fiedler(lap, n, v0, tol, max_iter, state):
     if n <= DENSE_MAX:
         return _dense_fiedler(lap)
     import scipy.sparse as sp

@@ -51,7 +51,8 @@ cancelled) together with the link's other end, until no protected link exceeds `
 Since every protected link is within ``R_guard`` at ``x_k`` and a cancelled step leaves it
 there, this ends, and no step can carry a protected link past R whatever ``dt``. Because the
 next step's protected links contain a spanning forest of this step's (relaxed links kept, taut
-ones in the Kruskal pool), UDG(R)'s number of components can only fall: a swarm connected at step 0 stays connected.
+ones in the Kruskal pool), UDG(R)'s number of components can only fall: a swarm connected at
+step 0 stays connected.
 A robot held back loses the same fraction of its velocity; one that reached a goal during a
 step it then had cancelled is not counted as arrived.
 """

@@ -87,28 +87,37 @@ def animate(out: Path, fps: int = 8, max_frames: int = 60) -> list[str]:
     goals = a["charges_xy"][a["is_goal"]]
     obstacles = a["charges_xy"][~a["is_goal"]]
 
+    # static layers drawn once; each frame only moves the robots and recolours them
+    # (clearing and redrawing every panel per frame cost most of reproduce fig8 --quick)
+    robots, titles = {}, {}
+    for ax, m in zip(axes, methods, strict=True):
+        ax.scatter(obstacles[:, 0], obstacles[:, 1], marker="x", s=8, c="0.6", lw=0.8)
+        ax.scatter(goals[:, 0], goals[:, 1], marker="*", s=120, c="gold", edgecolors="k",
+                   zorder=3)
+        robots[m] = ax.scatter(np.zeros(0), np.zeros(0), s=4)
+        titles[m] = ax.set_title("", fontsize=9)
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(lo, hi)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+    blue, red = np.array([0.12, 0.47, 0.71, 1.0]), np.array([0.84, 0.15, 0.16, 1.0])
+    head = fig.suptitle("", fontsize=10)
+
     def draw(k):
         step = frames[k]
-        for ax, m in zip(axes, methods, strict=True):
-            ax.clear()
+        for m in methods:
             x = a[f"positions__{m}"][step].astype(np.float64)
             n_c, lab = components(len(x), udg_pairs(x, r))
             big = lab == np.argmax(np.bincount(lab))
-            ax.scatter(x[big, 0], x[big, 1], s=3, c="tab:blue")
-            ax.scatter(x[~big, 0], x[~big, 1], s=5, c="tab:red")
-            ax.scatter(obstacles[:, 0], obstacles[:, 1], marker="x", s=8, c="0.6", lw=0.8)
-            ax.scatter(goals[:, 0], goals[:, 1], marker="*", s=120, c="gold", edgecolors="k")
-            ax.set_xlim(lo, hi)
-            ax.set_ylim(lo, hi)
-            ax.set_aspect("equal")
-            ax.set_xticks([])
-            ax.set_yticks([])
-            ax.set_title(f"{m}: {n_c} component{'s' if n_c > 1 else ''}, "
-                         f"{int((~big).sum())} cut off", fontsize=9)
-        fig.suptitle(f"{summary['scenarios'][summary.get('gif_scenario', 1)]}, first run, "
-                     f"step {step}: UDG({r:g}) largest component blue, cut off red; goals "
-                     f"gold stars, obstacle charges grey crosses",
-                     fontsize=10)
+            robots[m].set_offsets(x)
+            robots[m].set_facecolor(np.where(big[:, None], blue, red))
+            robots[m].set_edgecolor("none")
+            titles[m].set_text(f"{m}: {n_c} component{'s' if n_c > 1 else ''}, "
+                               f"{int((~big).sum())} cut off")
+        head.set_text(f"{summary['scenarios'][summary.get('gif_scenario', 1)]}, first run, "
+                      f"step {step}: UDG({r:g}) largest component blue, cut off red; goals "
+                      f"gold stars, obstacle charges grey crosses")
 
     anim = animation.FuncAnimation(fig, draw, frames=len(frames), blit=False)
     path = out / "fig8.gif"
