@@ -3,15 +3,17 @@
     python bench/bench_keep_connected.py [--sizes 1e5] [--steps 6] [--lambda2-robots 1000]
 
 * step: at each N, robots of the toy scenario at radio range R = 0.2 sqrt(1000 / N) * 1.5 (the
-  same expected degree as N = 1000 at R = 0.3); per method (``none``, ``tether`` with the
-  protected links from Delaunay (``msf``) and from the FMN (``rfmn``, refreshed every step or
-  every 5th), ``ji-egerstedt``) the warm
-  median of one full step: links refreshed + FMM (with the tether's link charges) + tree + FMN
-  + the dynamics + the guard. The methods' steps are interleaved (one step of each in turn, all
+  same expected degree as N = 1000 at R = 0.3); per method (``none``, ``tether`` with new
+  links from the FMN (``rfmn``) or Delaunay (``msf``) and the incremental forest (``taut``
+  0.5) or the full MSF refresh with every link charged through the FMM (``taut`` 0: the first
+  design), ``ji-egerstedt``) the warm median of one full step, wall and CPU (process time, all
+  threads): links refreshed + FMM (with the tether's link charges) + tree + FMN + the
+  dynamics + the guard. The methods' steps are interleaved (one step of each in turn, all
   from the same start), so load drifts hit them alike. Target: tether <= 1.3x none at 1e5.
-* lambda2: the ``lambda2`` method at 1000 robots (R = 0.2) over a run of ``--lambda2-steps``
-  steps of the toy scenario; the median of its per-step work (UDG(R) pairs, Laplacian,
-  warm-started Fiedler vector, gradient). Target <= 50 ms.
+* lambda2: whole recorded steps of ``lambda2`` and of ``none`` (same range R = 0.2) at 1000
+  robots over ``--lambda2-steps`` steps of the toy scenario, twice each, interleaved, the
+  faster kept: the difference is the method's cost per step (UDG(R) pairs, Laplacian,
+  warm-started Fiedler vector, gradient; lambda_2 shared with the record). Target <= 50 ms.
 """
 
 from __future__ import annotations
@@ -22,18 +24,16 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).parent))
 from common import table  # noqa: E402
 
 
-def _stepper(scen, x0, method, r, links, refresh=1):
+def _stepper(scen, x0, method, links, r, refresh=1, taut=0.5):
     from fmnbench.motion import MotionParams, Simulation
     from fmnbench.motion.keep_connected import Keeper, KeepParams
 
     sim = Simulation(scen, x0, MotionParams())
-    keeper = Keeper(KeepParams(method=method, range=r, links=links, refresh=refresh))
+    keeper = Keeper(KeepParams(method=method, range=r, links=links, refresh=refresh, taut=taut))
     last = {"graph": None}
 
     def step() -> float:
@@ -58,26 +58,36 @@ def bench_steps(n: int, steps: int, seed: int) -> list:
     scen = load_scenario(DEFAULT_SCENARIO)
     x0 = scenario_robots(scen, seed, n)
     r = 0.3 * (1000 / n) ** 0.5
-    variants = {"none": ("none", "msf", 1), "tether (msf)": ("tether", "msf", 1),
-                "tether (rfmn)": ("tether", "rfmn", 1),
-                "tether (rfmn, refresh 5)": ("tether", "rfmn", 5),
-                "ji-egerstedt (rfmn)": ("ji-egerstedt", "rfmn", 1)}
-    steppers = {k: _stepper(scen, x0, v[0], r, v[1], v[2]) for k, v in variants.items()}
+    variants = {"none": ("none", "rfmn", 1, 0.5),
+                "tether (rfmn, taut 0.5: default)": ("tether", "rfmn", 1, 0.5),
+                "tether (msf, taut 0.5)": ("tether", "msf", 1, 0.5),
+                "tether (msf, taut 0: first design)": ("tether", "msf", 1, 0.0),
+                "tether (rfmn, taut 0)": ("tether", "rfmn", 1, 0.0),
+                "ji-egerstedt (rfmn)": ("ji-egerstedt", "rfmn", 1, 0.5)}
+    steppers = {k: _stepper(scen, x0, *v[:2], r, *v[2:]) for k, v in variants.items()}
     times = {k: [] for k in variants}
+    cpu = {k: [] for k in variants}
     for k in variants:  # first step of each: JIT / cache loading, not counted
         steppers[k]()
     for _ in range(steps):
         for k in variants:
+            c0 = time.process_time()
             times[k].append(steppers[k]())
+            cpu[k].append(time.process_time() - c0)
     base = statistics.median(times["none"])
+    base_cpu = statistics.median(cpu["none"])
     rows = []
     for k, t in times.items():
-        med = statistics.median(t)
-        rows.append([f"{n:.0e}", f"{r:.4f}", k, f"{med * 1e3:.1f}", f"{med / base:.2f}"])
+        med, mc = statistics.median(t), statistics.median(cpu[k])
+        rows.append([f"{n:.0e}", f"{r:.4f}", k, f"{med * 1e3:.1f}", f"{med / base:.2f}",
+                     f"{mc * 1e3:.1f}", f"{mc / base_cpu:.2f}"])
     return rows
 
 
 def bench_lambda2(n: int, steps: int, seed: int) -> list:
+    """Whole recorded steps (FMM + tree + FMN + metrics + the radio-range record) with
+    ``lambda2`` and with ``none`` at the same range, wall and CPU; the difference is what the
+    method costs per step (its lambda_2 is shared with the record)."""
     from fmnbench.motion import MotionParams, load_scenario, scenario_robots
     from fmnbench.motion.keep_connected import KeepParams
     from fmnbench.motion.recording import run_motion
@@ -85,19 +95,30 @@ def bench_lambda2(n: int, steps: int, seed: int) -> list:
 
     scen = load_scenario(DEFAULT_SCENARIO)
     x0 = scenario_robots(scen, seed, n)
-    run = run_motion(scen, x0, MotionParams(), steps=steps, efficiency_exact_max=0,
-                     efficiency_sources=2, keep=KeepParams(method="lambda2", range=0.2))
-    keep = [r["keep_s"] for r in run.records[1:]]
-    step = [r["step_s"] for r in run.records[1:]]
-    return [[f"{n}", "0.2", f"{steps}", f"{statistics.median(keep) * 1e3:.1f}",
-             f"{np.percentile(keep, 90) * 1e3:.1f}", f"{statistics.median(step) * 1e3:.1f}"]]
+    out = {}
+    for method in ("none", "lambda2", "none", "lambda2"):  # twice each, interleaved
+        t0, c0 = time.perf_counter(), time.process_time()
+        run = run_motion(scen, x0, MotionParams(), steps=steps, efficiency_exact_max=0,
+                         efficiency_sources=2, keep=KeepParams(method=method, range=0.2))
+        got = ((time.perf_counter() - t0) / (steps + 1), (time.process_time() - c0) / (steps + 1),
+               statistics.median(r["keep_s"] for r in run.records[1:]))
+        out[method] = got if method not in out else min(out[method], got)
+    rows = []
+    for m, (w, c, k) in out.items():
+        rows.append([f"{n}", "0.2", f"{steps}", m, f"{k * 1e3:.1f}", f"{w * 1e3:.1f}",
+                     f"{c * 1e3:.1f}"])
+    w0, c0 = out["none"][:2]
+    w1, c1 = out["lambda2"][:2]
+    rows.append([f"{n}", "0.2", f"{steps}", "lambda2 - none", "", f"{(w1 - w0) * 1e3:.1f}",
+                 f"{(c1 - c0) * 1e3:.1f}"])
+    return rows
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", default="1e5")
-    ap.add_argument("--steps", type=int, default=10, help="a multiple of 5 (refresh 5)")
+    ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--lambda2-robots", type=int, default=1000)
     ap.add_argument("--lambda2-steps", type=int, default=60)
     ap.add_argument("--seed", type=int, default=0)
@@ -105,10 +126,11 @@ def main():
     rows = []
     for s in args.sizes.split(","):
         rows += bench_steps(int(float(s)), args.steps, args.seed)
-    table(rows, ["N", "R", "method", "step ms (median)", "x none"])
+    table(rows, ["N", "R", "method", "step ms (median)", "x none", "CPU ms", "CPU x none"])
     print()
     table(bench_lambda2(args.lambda2_robots, args.lambda2_steps, args.seed),
-          ["N", "R", "steps", "lambda2 work ms (median)", "p90 ms", "whole step ms"])
+          ["N", "R", "steps", "method", "keep work ms (median)", "step ms (wall)",
+           "step ms (CPU)"])
 
 
 if __name__ == "__main__":

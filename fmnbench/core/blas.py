@@ -23,6 +23,9 @@ def _openblas_controls() -> list:
     global _controls
     if _controls is not None:
         return _controls
+    import numpy  # noqa: F401 - both OpenBLAS copies must be loaded to be found
+    import scipy.linalg  # noqa: F401
+
     found, seen = [], set()
     try:
         with open("/proc/self/maps") as fh:
@@ -51,9 +54,6 @@ def _openblas_controls() -> list:
 @contextmanager
 def single_blas_thread():
     """Run the block with every loaded OpenBLAS on one thread (module docstring)."""
-    import numpy  # noqa: F401 - its OpenBLAS must be loaded to be found
-    import scipy.linalg  # noqa: F401
-
     ctl = _openblas_controls()
     before = [get() for _, get in ctl]
     for set_, _ in ctl:

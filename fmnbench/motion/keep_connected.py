@@ -55,6 +55,12 @@ ones in the Kruskal pool), UDG(R)'s number of components can only fall: a swarm 
 step 0 stays connected.
 A robot held back loses the same fraction of its velocity; one that reached a goal during a
 step it then had cancelled is not counted as arrived.
+
+Not offered: protecting only UDG(R)'s critical links (bridges). It needs all of UDG(R) each
+step (4.7e6 pairs at 1e5 robots, R = 0.03: the pair query alone is 3x the plain step's CPU)
+and guarantees nothing: where UDG(R) is 2-edge-connected (fig8's split scenario at its start:
+no bridge) two links of one cut may break in the same step with no link protected. The taut /
+relaxed split already makes protecting the whole forest cheap.
 """
 
 from __future__ import annotations
