@@ -173,10 +173,11 @@ def test_two_groups_bridge(method, stays):
         assert max(r["udg_cut_off"] for r in run.records) == 0
 
 
-@pytest.mark.parametrize("method", ["tether", "ji-egerstedt"])
-def test_guard_holds_under_large_time_steps(method):
+@pytest.mark.parametrize("method,links,taut", [("tether", "rfmn", 0.5), ("tether", "msf", 0.0),
+                                               ("ji-egerstedt", "rfmn", 0.5)])
+def test_guard_holds_under_large_time_steps(method, links, taut):
     sc, x = _two_groups()
-    kp = KeepParams(method=method, range=R, gain=0.05)
+    kp = KeepParams(method=method, range=R, gain=0.05, links=links, taut=taut)
     seen = []
 
     def check(rec, res):
@@ -193,6 +194,8 @@ def test_keep_params_errors():
         KeepParams(method="magnet")
     with pytest.raises(ValueError, match="range"):
         KeepParams(method="tether", range=-1.0)
+    with pytest.raises(ValueError, match="keep_taut must be in"):
+        KeepParams(method="tether", taut=1.0)
     from fmnbench.motion import load_motion_config
 
     with pytest.raises(ValueError, match="needs a radio range"):
