@@ -72,7 +72,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.config import Field, positive
-from .connectivity import check_range, pair_lengths, sigma_squared, udg_spectrum
+from .connectivity import check_range, pair_lengths, pair_offsets, sigma_squared, udg_spectrum
 from .protected_links import msf_links, refresh_forest  # noqa: F401 (msf_links: re-exported)
 
 METHODS = ("none", "tether", "ji-egerstedt", "lambda2")
@@ -118,12 +118,12 @@ def tension_pair_forces(points, links, r: float, gain: float, lengths=None) -> n
     if len(links) == 0:
         return f
     i, j = links[:, 0], links[:, 1]
-    dx = points[i] - points[j]
+    dz = pair_offsets(points, links)
     d = _strength_lengths(points, links, r, lengths)
     c = -gain * (2 * r - d) / np.square(r - d)
-    pf = c[:, None] * dx
-    for a in range(2):
-        f[:, a] += np.bincount(i, pf[:, a], len(points)) - np.bincount(j, pf[:, a], len(points))
+    n = len(points)
+    for a, part in enumerate((c * dz.real, c * dz.imag)):
+        f[:, a] += np.bincount(i, part, n) - np.bincount(j, part, n)
     return f
 
 
@@ -163,8 +163,8 @@ def lambda2_forces(points, r: float, gain: float, eps: float, v0=None, state=Non
 
 
 def _sq_lengths(points, links) -> np.ndarray:
-    dx = points[links[:, 0]] - points[links[:, 1]]
-    return np.einsum("ij,ij->i", dx, dx)
+    dz = pair_offsets(points, links)
+    return dz.real * dz.real + dz.imag * dz.imag
 
 
 def _strength_lengths(points, links, r: float, lengths=None) -> np.ndarray:
@@ -265,9 +265,10 @@ class Keeper:
         if self.p.method == "tether":
             # taut links through the FMM (felt by every robot), relaxed ones on their own ends
             taut = d > self.p.taut * self.p.range
-            self._relaxed = (self.links[~taut], d[~taut])
-            sim.extra_charges = midpoint_charges(x, self.links[taut], self.p.range, self.p.gain,
-                                                 d[taut])
+            relaxed, taut = np.flatnonzero(~taut), np.flatnonzero(taut)
+            self._relaxed = (np.take(self.links, relaxed, axis=0), d[relaxed])
+            sim.extra_charges = midpoint_charges(x, np.take(self.links, taut, axis=0),
+                                                 self.p.range, self.p.gain, d[taut])
         self.seconds += time.perf_counter() - t0
 
     def _initial_links(self, x) -> tuple[np.ndarray, np.ndarray]:

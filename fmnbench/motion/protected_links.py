@@ -78,19 +78,22 @@ def refresh_forest(x, links, candidates, r: float, entry: float,
     links = np.asarray(links, dtype=np.int64).reshape(-1, 2)
     d = pair_lengths(x, links)
     held = d <= r  # released past R (only a first-step link can be that long)
-    links, d = links[held], d[held]
+    if not held.all():
+        links, d = links[held], d[held]
     loose = d > taut * r
-    fixed = links[~loose]
+    tight = np.flatnonzero(~loose)
+    fixed = np.take(links, tight, axis=0)  # (row takes: see the candidates below)
     root = forest_roots(n, fixed)
     cand = np.asarray(candidates).reshape(-1, 2)
-    ra, rb = root[cand[:, 0]], root[cand[:, 1]]
-    cross = cand[ra != rb].astype(np.int64)
+    # (np.take and a row take of the few hits: a boolean row mask over ~3N links is 4x slower)
+    hit = np.flatnonzero(np.take(root, cand[:, 0]) != np.take(root, cand[:, 1]))
+    cross = np.take(cand, hit, axis=0).astype(np.int64)
     dc = pair_lengths(x, cross)
     ok = dc <= entry
-    pool = np.concatenate([links[loose], cross[ok]])
+    pool = np.concatenate([np.take(links, np.flatnonzero(loose), axis=0), cross[ok]])
     dp = np.concatenate([d[loose], dc[ok]])
     if len(pool) == 0:
-        return fixed, d[~loose]
+        return fixed, d[tight]
     pick = _kruskal(n, root[pool[:, 0]], root[pool[:, 1]], dp)
     return (np.concatenate([fixed, np.sort(pool[pick], axis=1)]),
-            np.concatenate([d[~loose], dp[pick]]))
+            np.concatenate([d[tight], dp[pick]]))
