@@ -10,10 +10,11 @@
   threads): links refreshed + FMM (with the tether's link charges) + tree + FMN + the
   dynamics + the guard. The methods' steps are interleaved (one step of each in turn, all
   from the same start), so load drifts hit them alike. Target: tether <= 1.3x none at 1e5.
-* lambda2: whole recorded steps of ``lambda2`` and of ``none`` (same range R = 0.2) at 1000
-  robots over ``--lambda2-steps`` steps of the toy scenario, twice each, interleaved, the
-  faster kept: the difference is the method's cost per step (UDG(R) pairs, Laplacian,
-  warm-started Fiedler vector, gradient; lambda_2 shared with the record). Target <= 50 ms.
+* lambda2: at 1000 robots (R = 0.2) over ``--lambda2-steps`` steps of the toy scenario, the
+  mean lambda_2 work per step, wall and CPU: the method's force (UDG(R) pairs, Laplacian,
+  warm-started Fiedler vector, gradient) plus the step's radio-range record (which now shares
+  the force's lambda_2; it used to solve again), and the whole recorded step; ``none`` at the
+  same range for reference (its record solves lambda_2 once). Target <= 50 ms.
 """
 
 from __future__ import annotations
@@ -84,33 +85,49 @@ def bench_steps(n: int, steps: int, seed: int) -> list:
     return rows
 
 
+def _timed(owner, name, acc: dict):
+    """Wrap ``owner.name`` to add its wall and CPU seconds to ``acc`` (the lambda_2 work)."""
+    fn = getattr(owner, name)
+
+    def wrapped(*a, **k):
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            return fn(*a, **k)
+        finally:
+            acc["wall"] += time.perf_counter() - t0
+            acc["cpu"] += time.process_time() - c0
+
+    setattr(owner, name, wrapped)
+    return fn
+
+
 def bench_lambda2(n: int, steps: int, seed: int) -> list:
-    """Whole recorded steps (FMM + tree + FMN + metrics + the radio-range record) with
-    ``lambda2`` and with ``none`` at the same range, wall and CPU; the difference is what the
-    method costs per step (its lambda_2 is shared with the record)."""
-    from fmnbench.motion import MotionParams, load_scenario, scenario_robots
-    from fmnbench.motion.keep_connected import KeepParams
-    from fmnbench.motion.recording import run_motion
+    """The ``lambda2`` method's lambda_2 work per step, wall and CPU: its force (UDG(R), the
+    Laplacian, the warm-started Fiedler vector, the gradient) plus the radio-range record of
+    the same configuration (which shares the force's lambda_2), over ``steps`` steps of the toy
+    scenario at 1000 robots; also whole recorded steps of ``lambda2`` and ``none`` (same R)."""
+    from fmnbench.motion import MotionParams, load_scenario, recording, scenario_robots
+    from fmnbench.motion.keep_connected import Keeper, KeepParams
     from fmnbench.motion.scenario import DEFAULT_SCENARIO
 
     scen = load_scenario(DEFAULT_SCENARIO)
     x0 = scenario_robots(scen, seed, n)
-    out = {}
-    for method in ("none", "lambda2", "none", "lambda2"):  # twice each, interleaved
-        t0, c0 = time.perf_counter(), time.process_time()
-        run = run_motion(scen, x0, MotionParams(), steps=steps, efficiency_exact_max=0,
-                         efficiency_sources=2, keep=KeepParams(method=method, range=0.2))
-        got = ((time.perf_counter() - t0) / (steps + 1), (time.process_time() - c0) / (steps + 1),
-               statistics.median(r["keep_s"] for r in run.records[1:]))
-        out[method] = got if method not in out else min(out[method], got)
     rows = []
-    for m, (w, c, k) in out.items():
-        rows.append([f"{n}", "0.2", f"{steps}", m, f"{k * 1e3:.1f}", f"{w * 1e3:.1f}",
-                     f"{c * 1e3:.1f}"])
-    w0, c0 = out["none"][:2]
-    w1, c1 = out["lambda2"][:2]
-    rows.append([f"{n}", "0.2", f"{steps}", "lambda2 - none", "", f"{(w1 - w0) * 1e3:.1f}",
-                 f"{(c1 - c0) * 1e3:.1f}"])
+    for method in ("none", "lambda2"):
+        acc = {"wall": 0.0, "cpu": 0.0}
+        saved = [(Keeper, "extra_force", _timed(Keeper, "extra_force", acc)),
+                 (recording, "_range_record", _timed(recording, "_range_record", acc))]
+        try:
+            t0, c0 = time.perf_counter(), time.process_time()
+            recording.run_motion(scen, x0, MotionParams(), steps=steps, efficiency_exact_max=0,
+                                 efficiency_sources=2, keep=KeepParams(method=method, range=0.2))
+            w, c = time.perf_counter() - t0, time.process_time() - c0
+        finally:
+            for owner, name, fn in saved:
+                setattr(owner, name, fn)
+        k = steps + 1
+        rows.append([f"{n}", "0.2", f"{steps}", method, f"{acc['wall'] / k * 1e3:.1f}",
+                     f"{acc['cpu'] / k * 1e3:.1f}", f"{w / k * 1e3:.1f}", f"{c / k * 1e3:.1f}"])
     return rows
 
 
@@ -129,8 +146,8 @@ def main():
     table(rows, ["N", "R", "method", "step ms (median)", "x none", "CPU ms", "CPU x none"])
     print()
     table(bench_lambda2(args.lambda2_robots, args.lambda2_steps, args.seed),
-          ["N", "R", "steps", "method", "keep work ms (median)", "step ms (wall)",
-           "step ms (CPU)"])
+          ["N", "R", "steps", "method", "lambda2 work ms (wall)", "(CPU)", "step ms (wall)",
+           "(CPU)"])
 
 
 if __name__ == "__main__":
