@@ -55,6 +55,15 @@ def band(values: np.ndarray, kind: str):
     return mean, np.percentile(values, q[0], axis=0), np.percentile(values, q[1], axis=0)
 
 
+def families_of(trials) -> tuple[str, ...]:
+    """The families of a sweep's trials (a list of trial dicts or the stacked ``sweep.npz``):
+    :data:`FAMILIES`, then the topology-control families the sweep added (``[sweep] topology``),
+    in their saved order."""
+    keys = trials.keys() if isinstance(trials, dict) else trials[0].keys()
+    extra = [k[len("total_edges_"):] for k in keys if k.startswith("total_edges_")]
+    return FAMILIES + tuple(f for f in extra if f not in FAMILIES)
+
+
 def degree_matrix(trials: list[dict], name: str) -> np.ndarray:
     """(trials, max degree + 1) degree counts, zero padded."""
     width = max(len(t[f"degree_{name}"]) for t in trials)

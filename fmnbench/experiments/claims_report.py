@@ -57,6 +57,9 @@ def _variants_markdown(table: dict) -> list[str]:
              "paper rules disconnected | RFMN edges vs default | energy vs default | "
              "hop eff. vs default | Euclidean eff. vs default |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    if "families" in table:  # topology-control rivals of claims 1 and 3 (variants.topology)
+        lines[1:1] = ["", "Claims 1 and 3 are judged here against " + ", ".join(
+            f for f in table["families"] if f != "RFMN") + ".", ""]
     for r in table["cells"]:
         cost = r["cost_vs_default"]
         lines.append(f"| {r['axis']} | {r['value']} | {r['best_hop_per_edge']} | "

@@ -17,12 +17,14 @@ def _per_trial(values: np.ndarray, sel: np.ndarray) -> np.ndarray:
     return values[:, sel].mean(axis=1) if sel.any() else values.mean(axis=1)
 
 
-def paired_claims(data: dict, seed: int) -> dict:
+def paired_claims(data: dict, seed: int, families=FAMILIES) -> dict:
     """The paired comparisons behind claims 1, 3 and 4: per trial (same points, different
     families), the mean over r >= the mean connectivity threshold of the difference (claim 1:
     hop efficiency per edge, RFMN minus each rival; claim 3: efficiency, RGG minus each other
     family) or of the log ratio (claim 4: efficiency per unit energy, log RFMN/RD and
-    log RG/RFMN); each with a seeded 95 % bootstrap interval and a verdict."""
+    log RG/RFMN); each with a seeded 95 % bootstrap interval and a verdict. ``families``: the
+    rivals of claims 1 and 3 (the paper's four, then any topology-control families of the
+    sweep)."""
     rs = np.asarray(data["radii"])[0]
     sel = rs >= float(np.mean(data["threshold"]))
     streams = iter(range(10_000))
@@ -32,13 +34,13 @@ def paired_claims(data: dict, seed: int) -> dict:
 
     out = {"best_hop_per_edge": [], "rgg_most_efficient": [], "energy_order": []}
     rfmn = derived(data, "RFMN", "eff_per_edge_hop")
-    for f in ("RGG", "RD", "RG"):
+    for f in (f for f in families if f != "RFMN"):
         out["best_hop_per_edge"].append(verdict(
             _per_trial(rfmn - derived(data, f, "eff_per_edge_hop"), sel),
             f"hop efficiency per edge: RFMN - {f}"))
     for metric in ("hop", "euclidean"):
         rgg = derived(data, "RGG", f"eff_{metric}")
-        for f in ("RD", "RG", "RFMN"):
+        for f in (f for f in families if f != "RGG"):
             out["rgg_most_efficient"].append(verdict(
                 _per_trial(rgg - derived(data, f, f"eff_{metric}"), sel),
                 f"{metric} efficiency: RGG - {f}"))
@@ -53,20 +55,21 @@ def paired_claims(data: dict, seed: int) -> dict:
     return out
 
 
-def sweep_claims(data: dict, marginal: float, seed: int = 0) -> dict:
+def sweep_claims(data: dict, marginal: float, seed: int = 0, families=FAMILIES) -> dict:
     """Claims 1-4 from stacked sweep arrays (``data[key]`` of shape (trials, ...)). The
     verdicts of the comparative claims (1, 3, 4) come from :func:`paired_claims`; the
-    verdicts from means over trials are kept as ``verdict_by_means``."""
+    verdicts from means over trials are kept as ``verdict_by_means``. ``families``: the rivals
+    of claims 1 and 3 (default the paper's four)."""
     rs = np.asarray(data["radii"])[0]
     thr = float(np.mean(data["threshold"]))
     conn = rs >= thr
     out = {}
     # 1. best hop efficiency per edge
-    means = {f: derived(data, f, "eff_per_edge_hop").mean(axis=0) for f in FAMILIES}
-    m = np.stack([means[f] for f in FAMILIES])
-    best = np.array(FAMILIES)[m.argmax(axis=0)]
+    means = {f: derived(data, f, "eff_per_edge_hop").mean(axis=0) for f in families}
+    m = np.stack([means[f] for f in families])
+    best = np.array(families)[m.argmax(axis=0)]
     wins = derived(data, "RFMN", "eff_per_edge_hop") >= np.max(np.stack(
-        [derived(data, f, "eff_per_edge_hop") for f in FAMILIES if f != "RFMN"]), axis=0)
+        [derived(data, f, "eff_per_edge_hop") for f in families if f != "RFMN"]), axis=0)
     rf = best == "RFMN"
     out["best_hop_per_edge"] = {
         "verdict": verdict_from_fractions(rf[conn].mean() if conn.any() else 0.0, rf.mean()),
@@ -77,10 +80,10 @@ def sweep_claims(data: dict, marginal: float, seed: int = 0) -> dict:
             else 0.0,
             "per_trial_win_rate_above_threshold": float(wins[:, conn].mean()) if conn.any()
             else 0.0,
-            "mean_eff_per_edge_hop_at_r_max": {f: float(means[f][-1]) for f in FAMILIES},
+            "mean_eff_per_edge_hop_at_r_max": {f: float(means[f][-1]) for f in families},
             "q10_q90_eff_per_edge_hop_at_r_max": {
                 f: np.percentile(derived(data, f, "eff_per_edge_hop")[:, -1], [10, 90]).tolist()
-                for f in FAMILIES},
+                for f in families},
             "mean_threshold": thr,
         },
         "scope": "r >= mean connectivity threshold (verdict); all r listed",
@@ -104,10 +107,10 @@ def sweep_claims(data: dict, marginal: float, seed: int = 0) -> dict:
     for metric in ("hop", "euclidean"):
         rgg = derived(data, "RGG", f"eff_{metric}").mean(axis=0)
         others = np.max(np.stack([derived(data, f, f"eff_{metric}").mean(axis=0)
-                                  for f in FAMILIES if f != "RGG"]), axis=0)
+                                  for f in families if f != "RGG"]), axis=0)
         fr[metric] = float((rgg >= others * (1 - 1e-12)).mean())
     edges = {f: float(derived(data, f, "edges").mean(axis=0)[np.argmax(conn)] if conn.any()
-                      else 0) for f in FAMILIES}
+                      else 0) for f in families}
     out["rgg_most_efficient"] = {
         "verdict": verdict_from_fractions(min(fr.values())),
         "measured": {"fraction_of_r_RGG_most_efficient": fr,
@@ -149,7 +152,7 @@ def sweep_claims(data: dict, marginal: float, seed: int = 0) -> dict:
                      "marginal_threshold": marginal, "by_quantity": ratios},
         "scope": "r >= mean connectivity threshold; 4 quantities (hop/Euclidean x uni/omni)",
     }
-    for key, comparisons in paired_claims(data, seed).items():
+    for key, comparisons in paired_claims(data, seed, families).items():
         out[key]["verdict_by_means"] = out[key]["verdict"]
         out[key]["paired"] = comparisons
         out[key]["verdict"] = combine(comparisons)

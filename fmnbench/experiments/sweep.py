@@ -27,7 +27,9 @@ import numpy as np
 
 from ..core.config import Field, at_least, in_open_unit, load_config, positive, resolve
 from ..core.results import save_npz, write_text
-from ..core.trialdata import BANDS, FAMILIES, PER_R, band, degree_matrix, derived, stack
+from ..core.trialdata import BANDS, PER_R, band, degree_matrix, derived, families_of, stack
+from ..graphs.topology_families import TOPOLOGY
+from . import sweep_topology as ST
 
 #: The readings of "adjacent leaf boxes" and the leaf-clique variants fmn() knows.
 ADJACENCY_READINGS = ("touching", "edge", "colleague")
@@ -52,6 +54,9 @@ SWEEP_SCHEMA = {
     "r_spacing": Field("str", "linear", choices=("linear", "log")),
     "euclidean_sources": Field("int", 0, at_least(0),
                                help="0: exact Euclidean efficiency; m: estimate from m sources"),
+    "topology": Field("strs", [], choices=TOPOLOGY,
+                      help="topology-control families beside RGG, RD, RG, RFMN "
+                           "(experiments.sweep_topology)"),
 }
 QUICK_SCHEMA = {k: Field(v.kind, None, v.check, v.choices) for k, v in SWEEP_SCHEMA.items()}
 
@@ -82,6 +87,7 @@ def load_sweep_config(path, quick=False, trials=None, seed=None, scenario=None) 
         sw["trials"] = int(trials)
     if seed is not None:
         sw["seed"] = int(seed)
+    ST.labels(sw["topology"])  # no repeats
     if not sw["r_min"] < sw["r_max"]:
         raise ValueError(f"{path}: key 'sweep.r_min': must be < r_max")
     sw["scenario"] = str(scenario_path(scenario) if scenario is not None
@@ -101,6 +107,8 @@ def store_key(sw: dict) -> str:
     from ..core.results import config_key
 
     k = {key: v for key, v in sw.items() if key != "trials"}
+    if not k.get("topology"):  # sweeps without topology families keep their key (and cache)
+        k.pop("topology", None)
     k["scenario"] = Path(sw["scenario"]).read_text()  # content, not path
     k["version"] = 1
     return config_key(k)
@@ -178,10 +186,23 @@ def compute_trial(sw: dict, charges_xy: np.ndarray, trial: int, rs: np.ndarray,
     t["rgg_pairs"] = time.perf_counter() - t0
 
     fams = {"RGG": pairs, "RD": g_d.edges, "RG": g_g.edges, "RFMN": g_fmn.edges}
+    names = sw.get("topology", [])
+    t0 = time.perf_counter()
+    fams.update(ST.restricted_edges(pts, names))
+    t_top = time.perf_counter() - t0
     extra = {"components_paper": np.int64(g_fmn.meta.get("components_paper", 1)),
              "n_bridge_edges": np.int64(g_fmn.meta.get("n_bridge_edges", 0)),
              "n_leaves": np.int64(int(tree.is_leaf.sum()))}
-    return _family_rows(pts, fams, rs, thr, r_top, sources, extra, t)
+    out = _family_rows(pts, fams, rs, thr, r_top, sources, extra, t)
+    if names:
+        from ..metrics import path_efficiency as M
+
+        t0 = time.perf_counter()
+        rows = ST.per_r_rows(pts, names, rs, thr, r_top, sources,
+                             lambda p, e, s: _graph_metrics(p, e, M, s))
+        out.update(rows)
+        out["time_topology"] = np.float64(t_top + time.perf_counter() - t0)
+    return out
 
 
 def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
@@ -293,7 +314,7 @@ def write_csv(trials: list[dict], path: Path, band_kind: str) -> Path:
     """Long-format summary: family, r, quantity, mean, low, high."""
     rs = trials[0]["radii"]
     lines = ["family,r,quantity,mean,low,high,n_trials"]
-    for name in FAMILIES:
+    for name in families_of(trials):
         for key in CSV_QUANTITIES:
             vals = derived(trials, name, key)
             mean, lo, hi = band(vals, band_kind)
@@ -307,7 +328,7 @@ def save_stacked(trials, path: Path) -> Path:
     """The trials stacked into one ``.npz`` (``sweep.npz``; degree counts zero padded)."""
     keys = [k for k in trials[0] if not k.startswith("degree_")]
     arrays = {k: stack(trials, k) for k in keys}
-    for name in FAMILIES:
+    for name in families_of(trials):
         arrays[f"degree_{name}"] = degree_matrix(trials, name)
     return save_npz(path, **arrays)
 

@@ -11,6 +11,10 @@ from the default reading (toy scenario, touching boxes, leaf size from eps, full
 * leaf size: the config's list (3, 5, 8, 10, 15, 20);
 * clique: ``full``, ``star``, ``mst``, ``gabriel``.
 
+``topology`` (command-line names, e.g. ``["lmst", "xtc", "yao"]``) adds topology-control
+families as rivals of claims 1 and 3 in every cell; the main sweep must have computed them
+(the same names in its ``[sweep] topology``).
+
 Only the FMN depends on these, so a cell recomputes RFMN on the first trials of the main
 sweep (same points; RGG, RD, RG reused) as a cached, resumable sweep of its own, and judges
 the claims with the same paired bootstrap as the main report.
@@ -21,9 +25,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.config import Field, at_least
-from ..core.trialdata import derived, stack
+from ..core.trialdata import FAMILIES, derived, stack
+from ..graphs.topology_families import TOPOLOGY
 from . import sweep as S
 from .claims_sweep import sweep_claims
+from .sweep_topology import labels
 
 AXES = ("scenario", "adjacency", "leaf_size", "clique")
 
@@ -33,6 +39,9 @@ SCHEMA = {
     "adjacency": Field("strs", list(S.ADJACENCY_READINGS), choices=S.ADJACENCY_READINGS),
     "leaf_sizes": Field("floats", [3, 5, 8, 10, 15, 20]),
     "cliques": Field("strs", list(S.CLIQUE_VARIANTS), choices=S.CLIQUE_VARIANTS),
+    "topology": Field("strs", [], choices=TOPOLOGY,
+                      help="topology-control families of the main sweep that claims 1 and 3 "
+                           "compare RFMN and RGG with too"),
 }
 QUICK_SCHEMA = {"trials": Field("int", 2, at_least(1)),
                 "leaf_sizes": Field("floats", [5, 20])}
@@ -88,13 +97,19 @@ def variants_table(sw: dict, main_trials: list[dict], cfg: dict, marginal: float
                    progress=True, cache=None, executor=None) -> dict:
     """Every cell's verdicts (with the paired intervals) and cost; see the module docstring."""
     base = main_trials[: min(cfg["trials"], len(main_trials))]
+    extra = labels(cfg.get("topology", []))
+    missing = [f for f in extra if f"edges_{f}" not in base[0]]
+    if missing:
+        raise ValueError(f"variants.topology: the main sweep has no {', '.join(missing)}; add "
+                         f"{', '.join(cfg['topology'])} to its [sweep] topology")
+    families = FAMILIES + extra
     rows_out = []
     for cell in cells(cfg, sw):
         v = dict(sw, trials=len(base), **cell["overrides"])
         rows = S.run_sweep(v, out, progress=progress, desc=f"variant {cell['axis']}="
                            f"{cell['value']}", cache=cache, executor=executor, only_fmn=True)
         data = _merged(base, rows)
-        c = sweep_claims(data, marginal, sw["seed"])
+        c = sweep_claims(data, marginal, sw["seed"], families)
         rows_out.append({
             "axis": cell["axis"], "value": cell["value"], "trials": len(base),
             **{k: c[k]["verdict"] for k in CLAIMS},
@@ -106,7 +121,10 @@ def variants_table(sw: dict, main_trials: list[dict], cfg: dict, marginal: float
     for r in rows_out:
         r["cost_vs_default"] = {k: r["cost"][k] / default["cost"][k] if default["cost"][k]
                                 else None for k in r["cost"]}
-    return {"cells": rows_out, "axes": list(AXES), "trials": len(base)}
+    table = {"cells": rows_out, "axes": list(AXES), "trials": len(base)}
+    if extra:  # (absent otherwise: the paper's table keeps its form)
+        table["families"] = list(families)
+    return table
 
 
 def where_claims_hold(table: dict) -> dict:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
+from ..core.trialdata import BAND_LABEL, band, derived, families_of, load_npz
 from .style import EUCLIDEAN_EFFICIENCY_LABEL, FAMILY_COLORS, R_LABEL, save_figure, use_agg
 
 PANELS = (("eff_hop", "hop efficiency"), ("eff_euclidean", EUCLIDEAN_EFFICIENCY_LABEL),
@@ -22,7 +22,7 @@ def saved_summary(out: Path) -> dict:
 
 def draw_panel(ax, data, quantity, ylabel, kind, thr, logy=False, fmn_r=None):
     rs = data["radii"][0]
-    for name in FAMILIES:
+    for name in families_of(data):
         vals = derived(data, name, quantity)
         mean, lo, hi = band(vals, kind)
         ax.plot(rs, mean, color=FAMILY_COLORS[name], lw=1.4, label=f"{name}(r)")

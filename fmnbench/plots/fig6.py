@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.lines import Line2D
 
-from ..core.trialdata import BAND_LABEL, FAMILIES, band, derived, load_npz
+from ..core.trialdata import BAND_LABEL, band, derived, families_of, load_npz
 from .fig5 import saved_summary
 from .style import FAMILY_COLORS, R_LABEL, save_figure, use_agg
 
@@ -21,14 +21,17 @@ def plot(out) -> list[str]:
     kind, degree_max = summary["band"], summary["degree_max"]
     thr = float(data["threshold"].mean())
     rs = data["radii"][0]
+    families = families_of(data)
     n = len(data["threshold"])
     fig = plt.figure(figsize=(12, 9.5))
     outer = fig.add_gridspec(2, 2, hspace=0.32, wspace=0.25)
     # (top left) degree distributions at r = each trial's own threshold: one small panel each
-    inner = outer[0, 0].subgridspec(2, 2, hspace=0.55, wspace=0.3)
-    width = min(degree_max, max(len(data[f"degree_{k}"][0]) for k in FAMILIES))
-    for j, name in enumerate(FAMILIES):
-        ax = fig.add_subplot(inner[j // 2, j % 2])
+    cols = 2 if len(families) <= 4 else 3
+    rows = -(-len(families) // cols)
+    inner = outer[0, 0].subgridspec(rows, cols, hspace=0.55 + 0.1 * (rows - 2), wspace=0.3)
+    width = min(degree_max, max(len(data[f"degree_{k}"][0]) for k in families))
+    for j, name in enumerate(families):
+        ax = fig.add_subplot(inner[j // cols, j % cols])
         m = data[f"degree_{name}"]
         mean = (m / m.sum(axis=1, keepdims=True)).mean(axis=0)
         ax.bar(np.arange(len(mean)), mean, width=0.8, color=FAMILY_COLORS[name])
@@ -37,9 +40,9 @@ def plot(out) -> list[str]:
                      fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3, axis="y")
-        if j >= 2:
+        if j >= len(families) - cols:
             ax.set_xlabel("degree", fontsize=8)
-        if j % 2 == 0:
+        if j % cols == 0:
             ax.set_ylabel("fraction of nodes", fontsize=8)
     style_key = [Line2D([], [], color="0.2", ls="-", label="uni-directional"),
                  Line2D([], [], color="0.2", ls="--", label="omni-directional"),
@@ -51,13 +54,13 @@ def plot(out) -> list[str]:
         ax.set_yscale("log")
         ax.set_xlabel(R_LABEL)
         ax.set_ylabel(ylabel)
-        families = [Line2D([], [], color=FAMILY_COLORS[f], label=f"{f}(r)") for f in FAMILIES]
-        ax.legend(handles=families + style_key, fontsize=7, ncol=2)
+        keys = [Line2D([], [], color=FAMILY_COLORS[f], label=f"{f}(r)") for f in families]
+        ax.legend(handles=keys + style_key, fontsize=7, ncol=2)
         ax.grid(alpha=0.3)
 
     # (top right) energies
     ax = fig.add_subplot(outer[0, 1])
-    for name in FAMILIES:
+    for name in families:
         for en, ls in (("uni", "-"), ("omni", "--")):
             mean, lo, hi = band(derived(data, name, f"energy_{en}"), kind)
             ax.plot(rs, mean, color=FAMILY_COLORS[name], ls=ls, lw=1.3)
@@ -66,7 +69,7 @@ def plot(out) -> list[str]:
     # (bottom right) hop efficiency per unit energy; (bottom left) Euclidean (clockwise order)
     for pos, m in ((outer[1, 1], "hop"), (outer[1, 0], "euclidean")):
         ax = fig.add_subplot(pos)
-        for name in FAMILIES:
+        for name in families:
             for en, ls in (("uni", "-"), ("omni", "--")):
                 mean, lo, hi = band(derived(data, name, f"eff_per_energy_{en}_{m}"), kind)
                 ax.plot(rs, mean, color=FAMILY_COLORS[name], ls=ls, lw=1.3)
