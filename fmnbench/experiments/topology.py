@@ -12,8 +12,12 @@ shared by every family of a trial), both per edge and per unit omnidirectional e
 degree and power cost (α = 2); at the radii of ``field_r`` and ``r_pareto`` only (NaN
 elsewhere: they cost most) the field's measures (:data:`FIELD`): mean physical degree, sender
 interference (max, mean), receiver interference (max), stretch against ``UDG(r)`` (mean, max
-over sampled sources; Euclidean length) and crossings. Trials are cached one ``.npz`` each
-(:class:`TrialStore`), so a run resumes and a rerun gives the same numbers.
+over sampled sources; Euclidean length) and crossings. Equal graphs (a restriction past a
+graph's longest link, a per-r family that stopped changing, XTC = RNG in general position)
+have their measures computed once, the per-r families share UDG(r)'s rows
+(:func:`fmnbench.graphs.topology_links.sharing`) and the stretches of one r share the
+reference's searches (:func:`fmnbench.metrics.path_stretch.stretches`). Trials are cached one
+``.npz`` each (:class:`TrialStore`), so a run resumes and a rerun gives the same numbers.
 """
 
 from __future__ import annotations
@@ -128,23 +132,36 @@ def _path_metrics(g, sources) -> dict:
             "degree": 2.0 * e / g.n_nodes, "power": fb.power_cost(g)}
 
 
-def _field_metrics(g, udg, cfg, seed) -> dict:
-    """The :data:`FIELD` measures of ``g`` (``udg``: UDG(r), the stretch's reference)."""
+def _field_metrics(graphs: dict, udg, cfg, seed) -> dict:
+    """``{key: FIELD measures}`` of the distinct ``graphs`` (``{key: Graph}``) at one r (``udg``:
+    UDG(r), the stretch's reference, searched once for all of them)."""
     import fmnbench as fb
 
-    inter = fb.interference(g) if g.n_edges else np.zeros(1)
-    recv = fb.interference(g, kind="receiver")
-    st = fb.stretch(g, reference=udg, sources=min(cfg["stretch_sources"], g.n_nodes), seed=seed)
-    return {"physical_degree": float(np.mean(fb.physical_degree(g))),
-            "interference_max": float(inter.max()), "interference_mean": float(inter.mean()),
-            "receiver_interference_max": float(recv.max()) if len(recv) else 0.0,
-            "stretch_mean": st["mean"], "stretch_max": st["max"],
-            "crossings": float(fb.crossings(g))}
+    from ..metrics.path_stretch import stretches
+
+    keys = list(graphs)
+    st = stretches([graphs[k] for k in keys], udg,
+                   sources=min(cfg["stretch_sources"], udg.n_nodes), seed=seed)
+    out = {}
+    for key, s in zip(keys, st, strict=True):
+        g = graphs[key]
+        inter = fb.interference(g) if g.n_edges else np.zeros(1)
+        recv = fb.interference(g, kind="receiver")
+        out[key] = {"physical_degree": float(np.mean(fb.physical_degree(g))),
+                    "interference_max": float(inter.max()),
+                    "interference_mean": float(inter.mean()),
+                    "receiver_interference_max": float(recv.max()) if len(recv) else 0.0,
+                    "stretch_mean": s["mean"], "stretch_max": s["max"],
+                    "crossings": float(fb.crossings(g))}
+    return out
 
 
-#: Families built once and restricted to each r (equal edge counts: equal graphs).
-RESTRICTED = ("FMN", "FMN-star", "FMN-mst", "FMN-gabriel", "RD", "RG", "EMST", "RNG", "BETA1.5",
-              "XTC")
+def _edge_key(g) -> bytes:
+    """Identifies a graph on the trial's points by its (canonical) edges."""
+    import hashlib
+
+    return hashlib.blake2b(g.edges.tobytes(), digest_size=16).digest() + bytes(
+        str(g.n_edges), "ascii")
 
 
 def _builders(pts, scen, cfg):
@@ -174,6 +191,7 @@ def compute_trial(cfg: dict, trial: int) -> dict:
     """One trial: ``values`` (distributions, families, radii, metrics) and ``seconds``."""
     import fmnbench as fb
 
+    from ..graphs.topology_links import sharing
     from ..motion.scenario import load_scenario
 
     t0 = time.perf_counter()
@@ -190,17 +208,19 @@ def compute_trial(cfg: dict, trial: int) -> dict:
         seed = int(gen.integers(2**31))
         build = _builders(pts, scen, cfg)
         field = set(field_radii(cfg, rs).tolist())
-        last = {}  # family -> (edges, path metrics): a restriction with as many edges is equal
+        path = {}  # edge key -> path metrics: equal graphs (over r and families) are computed once
         for k, r in enumerate(rs):
             udg = fb.rgg(pts, r)
+            with sharing():  # the per-r families find UDG(r)'s rows (and LMST's choices) once
+                graphs = {fam: udg if fam == "RGG" else build[fam](float(r)) for fam in FAMILIES}
+            keys = {fam: _edge_key(g) for fam, g in graphs.items()}
+            for fam, g in graphs.items():
+                if keys[fam] not in path:
+                    path[keys[fam]] = _path_metrics(g, sources)
+            fm = _field_metrics({keys[f]: graphs[f] for f in FAMILIES}, udg, cfg, seed) \
+                if k in field else {}
             for f, fam in enumerate(FAMILIES):
-                g = udg if fam == "RGG" else build[fam](float(r))
-                prev = last.get(fam)
-                path = prev[1] if prev is not None and prev[0] == g.n_edges and fam in \
-                    RESTRICTED else _path_metrics(g, sources)
-                last[fam] = (g.n_edges, path)
-                row = dict(path, **(_field_metrics(g, udg, cfg, seed) if k in field else
-                                    dict.fromkeys(FIELD, np.nan)))
+                row = dict(path[keys[fam]], **fm.get(keys[fam], dict.fromkeys(FIELD, np.nan)))
                 values[d, f, k] = [row[m] for m in METRICS]
     return {"values": values, "seconds": np.array(time.perf_counter() - t0)}
 

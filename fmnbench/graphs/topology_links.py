@@ -16,6 +16,13 @@ Under a radio range ``r`` the rows are the unit-disk graph ``UDG(r)`` (complete 
 one they are the ``K`` nearest points, and callers widen the rows that do not settle their
 question (:func:`widen`), down to every point.
 
+Sharing
+-------
+Inside ``with sharing():`` the families reuse what they computed for the same points and range:
+the rows of ``UDG(r)`` (:func:`udg_lists`) and LMST's local choices (:func:`shared`), so a study
+that builds LMST, LMST∩, Yao, Θ, CBTC and k-NN at one ``r`` finds the unit-disk rows once. The
+results are the same arrays either way (nothing writes to the shared rows).
+
 In range means ``|uv| <= r`` measured like :func:`fmnbench.rgg` (``hypot`` of the caller's
 coordinates), so ``UDG(r)`` is ``rgg(points, r)`` exactly.
 """
@@ -23,6 +30,8 @@ coordinates), so ``UDG(r)`` is ``rgg(points, r)`` exactly.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,8 +125,40 @@ def _grouped(n, src, dst, d2, complete) -> Lists:
                    np.ascontiguousarray(d2, dtype=np.float64), complete)
 
 
+_SHARED: ContextVar[dict | None] = ContextVar("topology_shared", default=None)
+
+
+@contextmanager
+def sharing():
+    """A block in which the families share their unit-disk rows and LMST's local choices
+    (module notes); nested blocks share the outermost one's."""
+    token = _SHARED.set({}) if _SHARED.get() is None else None
+    try:
+        yield
+    finally:
+        if token is not None:
+            _SHARED.reset(token)
+
+
+def shared(kind: str, pts: np.ndarray, r, compute):
+    """``compute()``, or inside :func:`sharing` the value it gave for ``kind``, these points
+    (by value) and ``r``."""
+    memo = _SHARED.get()
+    if memo is None:
+        return compute()
+    key = (kind, pts.shape, pts.tobytes(), r)
+    if key not in memo:
+        memo[key] = compute()
+    return memo[key]
+
+
 def udg_lists(pts: np.ndarray, work: np.ndarray, r: float, frame) -> Lists:
-    """Rows of the unit-disk graph ``UDG(r)`` (complete: ``complete`` is ``inf``)."""
+    """Rows of the unit-disk graph ``UDG(r)`` (complete: ``complete`` is ``inf``); shared
+    inside :func:`sharing`."""
+    return shared("udg", pts, r, lambda: _udg_lists(pts, work, r, frame))
+
+
+def _udg_lists(pts: np.ndarray, work: np.ndarray, r: float, frame) -> Lists:
     from scipy.spatial import cKDTree
 
     n = len(pts)

@@ -36,6 +36,7 @@ from .topology_links import (
     lune_filter,
     order_ranks,
     points_and_radius,
+    shared,
     udg_lists,
 )
 
@@ -124,6 +125,24 @@ def xtc(points, r=None) -> Graph:
     return _graph(pts, keep, rep, inv, _label("XTC", r), {"r": r})
 
 
+def _local_mst_arcs(pts, work, r: float, frame) -> np.ndarray:
+    """Every node's own links of its local MST, as ``(min id, max id)`` arcs (both variants'
+    input; shared inside :func:`topology_links.sharing`)."""
+    lists = udg_lists(pts, work, r, frame)
+    e = len(lists.nbr)
+    keep = np.zeros(e, dtype=np.int8)
+    if e:
+        from ..kernels.topology import local_mst_keep
+
+        runtime.ensure_init()
+        local_mst_keep(work, lists.indptr, lists.nbr, frame.length_to_work(r), np.zeros(e),
+                       np.zeros(e, dtype=np.int64), np.zeros(e, dtype=np.int64),
+                       np.zeros(e, dtype=np.int8), keep)
+    src = lists.rows()[keep == 1]
+    dst = lists.nbr[keep == 1]
+    return np.stack([np.minimum(src, dst), np.maximum(src, dst)], axis=1)
+
+
 def lmst(points, r, variant: str = "union") -> Graph:
     """Local minimum spanning tree (Li, Hou & Sha 2003) within ``r``: each ``u`` builds the MST,
     under the link order, of ``UDG(r)`` induced on ``u`` and its in-range neighbours and keeps
@@ -137,19 +156,7 @@ def lmst(points, r, variant: str = "union") -> Graph:
         return Graph(g.points, g.edges, None, tag, {"r": None, "variant": variant})
     pts, work, r, frame = points_and_radius(points, r)
     n = len(pts)
-    lists = udg_lists(pts, work, r, frame)
-    e = len(lists.nbr)
-    keep = np.zeros(e, dtype=np.int8)
-    if e:
-        from ..kernels.topology import local_mst_keep
-
-        runtime.ensure_init()
-        local_mst_keep(work, lists.indptr, lists.nbr, frame.length_to_work(r), np.zeros(e),
-                       np.zeros(e, dtype=np.int64), np.zeros(e, dtype=np.int64),
-                       np.zeros(e, dtype=np.int8), keep)
-    src = lists.rows()[keep == 1]
-    dst = lists.nbr[keep == 1]
-    arcs = np.stack([np.minimum(src, dst), np.maximum(src, dst)], axis=1)
+    arcs = shared("lmst", pts, r, lambda: _local_mst_arcs(pts, work, r, frame))
     if variant == "intersection" and len(arcs):
         # a link both ends chose appears twice among the arcs
         key = arcs[:, 0] * np.int64(n) + arcs[:, 1]

@@ -39,7 +39,7 @@ from ..core.graph import Graph
 from ..core.validate import check_choice, check_instance, frame_of
 from .field_measures import _check_alpha
 
-__all__ = ["stretch", "EXACT_MAX", "DEFAULT_SOURCES"]
+__all__ = ["stretch", "stretches", "EXACT_MAX", "DEFAULT_SOURCES"]
 
 WEIGHTS = ("length", "power", "hop")
 #: Largest graph whose stretch ``sources=None`` computes over every pair.
@@ -110,46 +110,75 @@ def stretch(g: Graph, reference=None, weight: str = "length", alpha=2.0, sources
     """Stretch of ``g`` against ``reference`` (module notes): a dict with ``max``, ``mean``,
     ``max_connected``, ``mean_connected``, ``pairs`` (pairs connected in the reference),
     ``disconnected``, ``sources``, ``exact``, ``weight``."""
+    g = check_instance(g, Graph, "g", "fmnbench.Graph")
+    return stretches([g], _reference(g, reference), weight, alpha, sources, seed)[0]
+
+
+def stretches(graphs, reference: Graph, weight: str = "length", alpha=2.0, sources=None,
+              seed=None) -> list[dict]:
+    """:func:`stretch` of each of ``graphs`` (on the same points) against one ``reference``
+    graph, the same numbers as one call each, with the reference's shortest paths searched
+    once for all of them (the reference is usually the densest graph: UDG(r))."""
     from scipy.sparse.csgraph import dijkstra
 
-    g = check_instance(g, Graph, "g", "fmnbench.Graph")
     check_choice(weight, WEIGHTS, "weight")
     alpha = _check_alpha(alpha)
-    ref = _reference(g, reference)
-    n = g.n_nodes
+    graphs = [check_instance(g, Graph, "g", "fmnbench.Graph") for g in graphs]
+    if not graphs:
+        return []
+    ref = _reference(graphs[0], reference)
+    n = graphs[0].n_nodes
     src, exact = _sources(n, sources, seed)
-    frame = frame_of(g.points, warn=False)
-    w = frame.to_work(g.points)
-    longest = max([float(x.lengths().max()) for x in (g, ref) if x.n_edges] + [0.0])
-    unit_exp = math.frexp(frame.length_to_work(longest))[1] if longest > 0 else 0
-    a_g = _matrix(g, w, weight, alpha, unit_exp)
-    a_ref = _matrix(ref, w, weight, alpha, unit_exp)
+    frame = frame_of(graphs[0].points, warn=False)
+    w = frame.to_work(graphs[0].points)
+    ref_longest = float(ref.lengths().max()) if ref.n_edges else 0.0
     unweighted = weight == "hop"
-    pairs, broken, top = 0, 0, 0.0
     chunk = max(1, _ROW_ENTRIES // max(1, 2 * n))
-    sums = []
+    tallies = []
+    ref_mats = {}  # unit_exp -> the reference's matrix (scaled as a lone call would)
+    for g in graphs:
+        _reference(g, ref)  # same points
+        longest = max(float(g.lengths().max()) if g.n_edges else 0.0, ref_longest)
+        unit_exp = math.frexp(frame.length_to_work(longest))[1] if longest > 0 else 0
+        if unit_exp not in ref_mats:
+            ref_mats[unit_exp] = _matrix(ref, w, weight, alpha, unit_exp)
+        tallies.append((_matrix(g, w, weight, alpha, unit_exp), unit_exp, [0, 0, 0.0, []]))
     for lo in range(0, len(src), chunk):
         s = src[lo:lo + chunk]
-        d_ref = dijkstra(a_ref, indices=s, unweighted=unweighted)
-        d_g = dijkstra(a_g, indices=s, unweighted=unweighted)
-        keep = np.isfinite(d_ref)
-        keep[np.arange(len(s)), s] = False
-        if exact:
-            keep &= np.arange(n)[None, :] > s[:, None]
-        dr, dg = d_ref[keep], d_g[keep]
-        pairs += int(dr.size)
-        gone = ~np.isfinite(dg)
-        broken += int(gone.sum()) + int(np.count_nonzero((dr == 0) & (dg > 0) & ~gone))
-        ok = ~gone & ~((dr == 0) & (dg > 0))
-        ratio = np.ones(int(ok.sum()))
-        pos = dr[ok] > 0
-        ratio[pos] = dg[ok][pos] / dr[ok][pos]
-        if ratio.size:
-            top = max(top, float(ratio.max()))
-            sums.append(math.fsum(ratio))
+        d_refs = {}
+        for a_g, unit_exp, t in tallies:
+            if unit_exp not in d_refs:
+                d_ref = dijkstra(ref_mats[unit_exp], indices=s, unweighted=unweighted)
+                keep = np.isfinite(d_ref)
+                keep[np.arange(len(s)), s] = False
+                if exact:
+                    keep &= np.arange(n)[None, :] > s[:, None]
+                d_refs[unit_exp] = (d_ref, keep)
+            d_ref, keep = d_refs[unit_exp]
+            d_g = dijkstra(a_g, indices=s, unweighted=unweighted)
+            _tally(t, d_ref[keep], d_g[keep])
+    return [_result(t, weight, len(src), exact) for _, _, t in tallies]
+
+
+def _tally(t: list, dr: np.ndarray, dg: np.ndarray) -> None:
+    """Add one chunk's pairs to ``t = [pairs, broken, top, sums]``."""
+    t[0] += int(dr.size)
+    gone = ~np.isfinite(dg)
+    t[1] += int(gone.sum()) + int(np.count_nonzero((dr == 0) & (dg > 0) & ~gone))
+    ok = ~gone & ~((dr == 0) & (dg > 0))
+    ratio = np.ones(int(ok.sum()))
+    pos = dr[ok] > 0
+    ratio[pos] = dg[ok][pos] / dr[ok][pos]
+    if ratio.size:
+        t[2] = max(t[2], float(ratio.max()))
+        t[3].append(math.fsum(ratio))
+
+
+def _result(t: list, weight: str, n_sources: int, exact: bool) -> dict:
+    pairs, broken, top, sums = t
     connected = pairs - broken
     mean_c = math.fsum(sums) / connected if connected else 0.0
     worst = math.inf if broken else top
     return {"weight": weight, "max": worst, "mean": math.inf if broken else mean_c,
             "max_connected": top, "mean_connected": mean_c, "pairs": pairs,
-            "disconnected": broken, "sources": int(len(src)), "exact": exact}
+            "disconnected": broken, "sources": n_sources, "exact": exact}
