@@ -28,7 +28,9 @@ def plot(out) -> list[str]:
     # (top left) degree distributions at r = each trial's own threshold: one small panel each
     cols = 2 if len(families) <= 4 else 3
     rows = -(-len(families) // cols)
-    inner = outer[0, 0].subgridspec(rows, cols, hspace=0.55 + 0.1 * (rows - 2), wspace=0.3)
+    # more than the paper's four families: three columns, titles on two lines
+    inner = outer[0, 0].subgridspec(rows, cols, hspace=0.55 if cols == 2 else 0.95, wspace=0.3)
+    sep = ": " if cols == 2 else "\n"
     width = min(degree_max, max(len(data[f"degree_{k}"][0]) for k in families))
     for j, name in enumerate(families):
         ax = fig.add_subplot(inner[j // cols, j % cols])
@@ -36,7 +38,7 @@ def plot(out) -> list[str]:
         mean = (m / m.sum(axis=1, keepdims=True)).mean(axis=0)
         ax.bar(np.arange(len(mean)), mean, width=0.8, color=FAMILY_COLORS[name])
         ax.set_xlim(-0.5, width)
-        ax.set_title(f"{name}(r): mean degree {np.dot(np.arange(len(mean)), mean):.2f}",
+        ax.set_title(f"{name}(r){sep}mean degree {np.dot(np.arange(len(mean)), mean):.2f}",
                      fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3, axis="y")
