@@ -7,6 +7,11 @@ points just before it, and the ratio family / Delaunay (the acceptance bound is 
 with a radio range use ``r = sqrt(degree / (π N))`` on the unit square (mean UDG degree about
 ``degree``); the others run without one (``r = None``). A warm-up at N = 2000 compiles the Taichi
 kernels first (reported as the cold time).
+
+``--stretch-sources m`` (default 8) adds the row ``stretch(m src)``: the length stretch of the
+Gabriel graph restricted to ``r`` against ``UDG(r)`` from ``m`` sampled sources (as ``fmnbench
+scale``'s stretch stage; both graphs built outside the timing). ``--only stretch`` runs it
+alone.
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--only", default=None, help="comma-separated family labels to run")
+    ap.add_argument("--stretch-sources", type=int, default=8)
     args = ap.parse_args()
     fb.configure(threads=args.threads)
     from scipy.spatial import Delaunay
@@ -72,6 +78,15 @@ def main():
         _, t_del = timed(Delaunay, pts)
         g, t_fam = timed(f, pts)
         rows.append((label, g.n_edges, f"{t_del:.2f}", f"{t_fam:.2f}", f"{t_fam / t_del:.2f}"))
+        print(*rows[-1], flush=True)
+    if args.only is None or "stretch" in args.only.split(","):
+        m = args.stretch_sources
+        udg, g = fb.rgg(pts, r), fb.restrict(fb.gabriel(pts), r)
+        fb.stretch(fb.restrict(fb.gabriel(small), 0.05), fb.rgg(small, 0.05), sources=m)
+        _, t_del = timed(Delaunay, pts)
+        _, t_st = timed(fb.stretch, g, udg, sources=m, seed=args.seed)
+        rows.append((f"stretch({m} src)", g.n_edges, f"{t_del:.2f}", f"{t_st:.2f}",
+                     f"{t_st / t_del:.2f}"))
         print(*rows[-1], flush=True)
     print()
     table(rows, ("family", "edges", "Delaunay s", "family s", "ratio"))

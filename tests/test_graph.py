@@ -82,3 +82,24 @@ def test_graph_is_frozen_with_read_only_arrays():
     assert h.kinds is None and np.array_equal(h.edges, g.edges)
     with pytest.raises(ValueError, match="i < j"):
         dataclasses.replace(g, edges=g.edges[:, ::-1].copy())
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 120])
+def test_csr_is_the_arcs_sorted_by_row_then_column(n):
+    # the definition: both arcs of every edge, lexsorted (what csr() did before arc_csr)
+    p = np.random.default_rng(n).uniform(0, 1, (n, 2))
+    grid = np.stack(np.meshgrid(np.arange(4.0), np.arange(4.0)), -1).reshape(-1, 2)
+    for g in (fb.rgg(p, 0.4), fb.rgg(grid, 1.0), fb.Graph(p, np.zeros((0, 2), np.int64))):
+        e = g.edges
+        src, dst = np.concatenate([e[:, 0], e[:, 1]]), np.concatenate([e[:, 1], e[:, 0]])
+        order = np.lexsort((dst, src))
+        indptr, indices, w = g.csr(weighted=True)
+        np.testing.assert_array_equal(indptr, np.r_[0, np.cumsum(np.bincount(
+            src, minlength=g.n_nodes))])
+        np.testing.assert_array_equal(indices, dst[order])
+        np.testing.assert_array_equal(w, np.concatenate([g.lengths()] * 2)[order])
+        _, _, edge = g.arc_csr()
+        rows = np.repeat(np.arange(g.n_nodes), np.diff(indptr))
+        np.testing.assert_array_equal(np.sort(e[edge], axis=1),
+                                      np.sort(np.stack([rows, indices], 1), axis=1))
+        assert indptr.dtype == indices.dtype == edge.dtype == np.int64

@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .csr import offsets
 from .validate import as_edge_indices, as_points
 
 
@@ -197,17 +196,29 @@ class Graph:
     def csr(self, weighted: bool = False):
         """Symmetric adjacency as CSR arrays ``(indptr, indices, weights)`` (weights None unless
         ``weighted``: then Euclidean edge lengths)."""
-        n = self.n_nodes
-        src = np.concatenate([self.edges[:, 0], self.edges[:, 1]])
-        dst = np.concatenate([self.edges[:, 1], self.edges[:, 0]])
-        order = np.lexsort((dst, src))
-        src, dst = src[order], dst[order]
-        indptr = offsets(np.bincount(src, minlength=n))
-        w = None
-        if weighted:
-            lw = self.lengths()
-            w = np.concatenate([lw, lw])[order]
-        return indptr, dst.astype(np.int64), w
+        indptr, indices, edge = self.arc_csr()
+        w = self.lengths()[edge] if weighted else None
+        return indptr, indices, w
+
+    def arc_csr(self):
+        """``(indptr, indices, edge)``: the symmetric adjacency, each row sorted by column, and
+        the edge of each arc (an index into :attr:`edges`). The edges are canonical, so feeding
+        every reversed arc ``j -> i`` and then every arc ``i -> j`` in edge order to scipy's
+        linear-time COO -> CSR conversion leaves each row sorted (columns below the row, then
+        above it): no sort of the 2E arcs."""
+        import scipy.sparse as sp
+
+        n, m = self.n_nodes, self.n_edges
+        if m == 0:
+            return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), \
+                np.zeros(0, dtype=np.int64)
+        i, j = self.edges[:, 0], self.edges[:, 1]
+        a = sp.csr_matrix((np.arange(1, 2 * m + 1, dtype=np.float64),
+                           (np.concatenate([j, i]), np.concatenate([i, j]))), shape=(n, n))
+        a.sort_indices()  # (a check: the rows are sorted already)
+        edge = a.data.astype(np.int64) - 1
+        edge[edge >= m] -= m
+        return a.indptr.astype(np.int64), a.indices.astype(np.int64), edge
 
     def to_scipy(self, weighted: bool = False):
         import scipy.sparse as sp

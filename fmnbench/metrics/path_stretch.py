@@ -94,14 +94,14 @@ def _matrix(g: Graph, w: np.ndarray, weight: str, alpha: float, unit_exp: int):
     """Symmetric CSR matrix of ``g`` (explicit zeros kept: csgraph reads them as links)."""
     import scipy.sparse as sp
 
-    indptr, indices, _ = g.csr()
+    indptr, indices, edge = g.arc_csr()
     if weight == "hop":
         data = np.ones(len(indices))
     else:
-        src = np.repeat(np.arange(g.n_nodes), np.diff(indptr))
-        d = w[src] - w[indices]
+        # per edge, then to its two arcs (x - y = -(y - x) exactly, hypot ignores signs)
+        d = w[g.edges[:, 0]] - w[g.edges[:, 1]]
         length = np.ldexp(np.hypot(d[:, 0], d[:, 1]), -unit_exp)
-        data = length if weight == "length" else length ** alpha
+        data = (length if weight == "length" else length ** alpha)[edge]
     return sp.csr_matrix((data, indices, indptr), shape=(g.n_nodes, g.n_nodes))
 
 
