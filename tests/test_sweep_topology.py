@@ -101,9 +101,15 @@ def test_variants_table_judges_against_the_extra_families(tmp_path):
         labels = [p["comparison"] for p in cell["paired"]["best_hop_per_edge"]]
         assert labels[-2:] == ["hop efficiency per edge: RFMN - XTC",
                                "hop efficiency per edge: RFMN - KNN6"]
+    from fmnbench.experiments.claims_report import _variants_markdown
+
+    md = _variants_markdown(table)
+    assert md[2] == "Claims 1 and 3 are judged here against RGG, RD, RG, XTC, KNN6."
+    assert md[4].startswith("| axis |")
     # the paper's table keeps its form without them
     plain = variants_table(sw, main, dict(cfg, topology=[]), 0.15, tmp_path, progress=False)
     assert "families" not in plain
+    assert _variants_markdown(plain)[2].startswith("| axis |")
     assert len(plain["cells"][0]["paired"]["best_hop_per_edge"]) == 3
     with pytest.raises(ValueError, match="main sweep has no LMST"):
         variants_table(sw, main, dict(cfg, topology=["lmst"]), 0.15, tmp_path, progress=False)

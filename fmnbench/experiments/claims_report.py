@@ -58,7 +58,7 @@ def _variants_markdown(table: dict) -> list[str]:
              "hop eff. vs default | Euclidean eff. vs default |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     if "families" in table:  # topology-control rivals of claims 1 and 3 (variants.topology)
-        lines[1:1] = ["", "Claims 1 and 3 are judged here against " + ", ".join(
+        lines[2:2] = ["Claims 1 and 3 are judged here against " + ", ".join(
             f for f in table["families"] if f != "RFMN") + ".", ""]
     for r in table["cells"]:
         cost = r["cost_vs_default"]
