@@ -27,6 +27,7 @@ reproduce: install  ## Set up and run the main job: fmnbench reproduce fig5 (pap
 figures: install  ## Regenerate paper_figures/ (scaling, resilience, all figures, CLAIMS.md)
 	$(BIN)/fmnbench scale --n 1e6 --out results/scale
 	$(BIN)/fmnbench resilience --out results/resilience
+	$(BIN)/fmnbench routing --out results/routing --no-progress
 	$(BIN)/fmnbench reproduce all --out results
 	$(BIN)/python -m fmnbench.publish results paper_figures
 

@@ -2,7 +2,8 @@
 
     python -m fmnbench.publish RESULTS_DIR paper_figures
 
-copies ``RESULTS_DIR/figN/figN.png`` (and the PDFs) into ``paper_figures/`` and writes
+copies ``RESULTS_DIR/figN/figN.png`` (and the PDFs; ``RESULTS_DIR/routing/wide_area_*``) into
+``paper_figures/`` and writes
 ``paper_figures/CLAIMS.md`` and ``claims.json`` from ``RESULTS_DIR/claims/claims.json`` (the
 markdown is re-rendered from the JSON, never edited by hand; the claims are computed first with
 ``fmnbench reproduce claims --out RESULTS_DIR/claims`` when missing).
@@ -19,8 +20,24 @@ from .core.results import write_text
 from .registry import FIGURES
 
 # Every figure with a plot, plus the studies with commands of their own when they were run
-# (`fmnbench scale`, `fmnbench resilience`): every PNG/PDF of their folders.
-PUBLISHED = tuple(n for n, e in FIGURES.items() if e.plot is not None) + ("scale", "resilience")
+# (`fmnbench scale`, `fmnbench resilience`, `fmnbench routing`): every PNG/PDF of their folders.
+PUBLISHED = tuple(n for n, e in FIGURES.items() if e.plot is not None) + ("scale", "resilience",
+                                                                          "routing")
+#: Folders whose figures are named after their study rather than the folder
+#: (``results/routing/wide_area_*.png``).
+FIGURE_PREFIX = {"routing": "wide_area"}
+
+
+def copy_figures(results_dir: Path, target: Path) -> list[str]:
+    """Copy the PNG/PDF figures of every published folder of ``results_dir`` into ``target``."""
+    target.mkdir(parents=True, exist_ok=True)
+    written = []
+    for fig in PUBLISHED:
+        for src in sorted((results_dir / fig).glob("*.p[nd][gf]")):
+            if src.name.startswith(FIGURE_PREFIX.get(fig, fig)):
+                shutil.copy2(src, target / src.name)
+                written.append(str(target / src.name))
+    return written
 
 
 def publish(results_dir, target) -> list[str]:
@@ -29,13 +46,7 @@ def publish(results_dir, target) -> list[str]:
     results_dir, target = Path(results_dir), Path(target)
     if not results_dir.is_dir():
         raise ValueError(f"results folder {str(results_dir)!r} does not exist")
-    target.mkdir(parents=True, exist_ok=True)
-    written = []
-    for fig in PUBLISHED:
-        for src in sorted((results_dir / fig).glob("*.p[nd][gf]")):
-            if src.name.startswith(fig):
-                shutil.copy2(src, target / src.name)
-                written.append(str(target / src.name))
+    written = copy_figures(results_dir, target)
     cj = results_dir / "claims" / "claims.json"
     if not cj.exists():
         FIGURES["claims"].compute_fn()(results_dir / "claims", progress=False)

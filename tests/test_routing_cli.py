@@ -64,6 +64,7 @@ def test_resume_gives_the_same_arrays(run_dir, tmp_path):
     (["--F", "4"], "F must list values in 1..3"),
     (["--families", "FMN,XYZ"], "families must be a comma list"),
     (["--pairs", "0"], "pairs must be an integer >= 1"),
+    (["--workers", "-1"], "workers"),
 ])
 def test_bad_input_is_one_line(args, msg, tmp_path):
     res = CliRunner().invoke(cli, ["routing", "--quick", "--out", str(tmp_path)] + args)
@@ -107,3 +108,16 @@ def test_worker_processes_give_the_serial_arrays(tmp_path):
     for k in got[1]:
         if not k.endswith(("_s", "_s_median", "_local_all", "_info")):
             np.testing.assert_array_equal(got[1][k], got[2][k], err_msg=k)
+
+
+def test_publish_copies_the_routing_figures(run_dir, tmp_path):
+    from fmnbench.publish import copy_figures
+
+    out, _ = run_dir
+    root = tmp_path / "results"
+    root.mkdir()
+    (root / "routing").symlink_to(out, target_is_directory=True)
+    paths = copy_figures(root, tmp_path / "paper_figures")
+    names = sorted(p.rsplit("/", 1)[-1] for p in paths)
+    assert names == [f"wide_area_{f}.{e}" for f in ("delivery", "state", "stretch")
+                     for e in ("pdf", "png")]

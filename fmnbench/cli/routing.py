@@ -18,11 +18,14 @@ import click
 @click.option("--pairs", type=int, default=None, help="Source-target pairs (the demand).")
 @click.option("--trials", type=int, default=None, help="Robot draws.")
 @click.option("--seed", type=int, default=None, help="Root seed.")
+@click.option("--workers", type=int, default=None,
+              help="Processes for the (positions, family, F) evaluations (0: one per CPU; "
+                   "the arrays are those of a serial run).")
 @click.option("--quick", is_flag=True, help="A small run in seconds ([quick] of the config).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/routing",
               show_default=True, help="Output folder (resumes the trials cached there).")
 @click.option("--no-progress", is_flag=True, help="Hide the progress bar.")
-def routing(config_path, robots, F, domain_size, families, pairs, trials, seed, quick,
+def routing(config_path, robots, F, domain_size, families, pairs, trials, seed, workers, quick,
             out_dir, no_progress):
     """Hierarchical routing over the local domains (R3 inside each) against flat shortest paths
     recomputed after failures and GPSR: delivery, stretch, MLU, state, reconfiguration time;
@@ -36,7 +39,8 @@ def routing(config_path, robots, F, domain_size, families, pairs, trials, seed, 
         raise ValueError(f"--seed must be >= 0; got {seed}")
     n = None if robots is None else parse_count(robots, "--robots")
     cfg = load_wide_area_config(config_path, quick, robots=n, F=F, domain_size=domain_size,
-                                families=families, pairs=pairs, trials=trials, seed=seed)
+                                families=families, pairs=pairs, trials=trials, seed=seed,
+                                workers=workers)
     out = results_dir(out_dir, "routing")  # checked before the work starts
     study = STUDIES["wide_area"]
     s = study.compute_fn()(out, progress=not no_progress, cfg=cfg)
