@@ -34,7 +34,7 @@ def _random_case(seed, n, k):
 
 @settings(max_examples=25, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), n=st.integers(4, 30), k=st.integers(1, 5),
-       fail=st.booleans(), metric=st.sampled_from(["hops", "centroid"]))
+       fail=st.booleans(), metric=st.sampled_from(["border", "hops", "centroid"]))
 def test_routes_loop_free_and_reach_target(seed, n, k, fail, metric):
     g, label, rng = _random_case(seed, n, k)
     wa = wide_area(g, label, F=1, protect=fail, domain_metric=metric)
@@ -206,3 +206,38 @@ def test_study_evaluation_is_reproducible():
         if k not in timed:
             np.testing.assert_array_equal(a[k], b[k], err_msg=k)
     assert a["h_ok"][np.isfinite(a["f_hops"])].all()
+
+
+@settings(max_examples=25, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), n=st.integers(4, 30), k=st.integers(2, 6),
+       n_fail=st.integers(0, 3))
+def test_border_exits_follow_fewest_hops_to_each_domain(seed, n, k, n_fail):
+    """With only inter-domain links failed, a robot's cost to domain T is its BFS distance to
+    T's robots in the surviving graph (networkx oracle), and its route enters T after exactly
+    that many hops."""
+    g, label, rng = _random_case(seed, n, k)
+    wa = wide_area(g, label, F=1, protect=False)
+    cross = wa.graph.edges[wa.cross]
+    failed = [tuple(map(int, cross[i])) for i in
+              rng.permutation(len(cross))[:min(n_fail, len(cross))]]
+    state = wa.state(failed)
+    G = wa.graph.to_networkx()
+    G.remove_edges_from(failed)
+    K = len(wa)
+    for T in range(K):
+        members = [int(v) for v in np.flatnonzero(wa.label == T)]
+        ref = nx.multi_source_dijkstra_path_length(G, members)
+        t = members[-1]
+        for u in range(n):
+            a = int(wa.label[u])
+            if a == T:
+                continue
+            got = state.border.cost[a][wa.local[u], T]
+            assert got == ref.get(u, np.inf)
+            path, walked = state.route(u, t)
+            if path is None:
+                assert not np.isfinite(got)
+                continue
+            _check_route(path, u, t, wa.graph, failed)
+            enter = next(i for i, v in enumerate(path) if wa.label[v] == T)
+            assert enter == got

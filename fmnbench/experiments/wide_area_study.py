@@ -98,7 +98,7 @@ def store_key(run: dict) -> str:
 
     k = {key: v for key, v in run.items() if key not in ("trials", "workers")}
     k["scenario"] = Path(run["scenario"]).read_text()
-    k["version"] = 3  # 3: the domain graph's paths in domain hops
+    k["version"] = 4  # 4: exits by fewest robot hops over the border graph
     return config_key(k)
 
 

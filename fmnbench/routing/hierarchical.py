@@ -4,29 +4,35 @@ The paper's Remark pairs R3 inside a local domain with "a separate (perhaps simi
 protocol to handle wide-area network traffic". This module is that protocol:
 
 * **domains** are :func:`fmnbench.local_domains`'s boxes; a *border robot* has a link into
-  another domain; the *domain graph* H has one node per domain and one edge per pair of domains
-  joined by at least one live link; its paths are fewest domain hops (``domain_metric="hops"``,
-  ties in scipy's search order) or shortest in centroid distance (``"centroid"``). Measured on
-  1000 scenario robots, domains of <= 50 (no failures): mean hop stretch D 1.32 vs 1.54, FMN
-  1.22 vs 1.22, G 1.25 vs 1.26 (hops vs centroid), hence the default.
+  another domain. The exits (``domain_metric``): ``"border"`` (default) takes, per target
+  domain T, the live link out of the domain that starts a fewest-robot-hop path to T, from
+  the *border graph* (border robots; inter-domain links and intra-domain border-to-border hop
+  distances; :mod:`fmnbench.routing.border_tables`). ``"hops"`` / ``"centroid"`` route over
+  the *domain graph* H (one node per domain, one edge per pair of domains joined by a live
+  link; fewest domain hops or centroid distance) to the next domain N and then to the nearest
+  exit into N ("hot potato"). Measured on 1000 scenario robots, domains of <= 50, no failures
+  (``python bench/bench_wide_area_stretch.py``, loaded): mean hop stretch against flat
+  shortest paths 1.06-1.08 (border) against 1.22-1.33 (hops) and 1.21-1.54 (centroid).
 * **augmentation**: a domain whose induced subgraph is not (F+1)-edge-connected gets the
   shortest non-links that make it so (:func:`fmnbench.routing.domains.augment`; a domain of
   n <= F+1 robots can only become complete, k = n-1); a pair of adjacent domains joined by fewer
   than F+1 links gets its shortest missing cross pairs. Both are listed with their energy Σd².
 * **routing state** of a robot in domain A: a next hop to each other robot of A (|A| - 1
-  entries) and one entry per other domain T: the next domain N on H's shortest path to T (the
-  same for all of A) and the hop distance to A's nearest border robot with a live link into N
-  ((K - 1) entries). R3 adds its protection split ratios (counted apart).
+  entries) and one entry per other domain T ((K - 1) entries): its exit towards T (border
+  metric), or H's next domain N towards T and the hop distance to A's nearest border robot
+  with a live link into N. R3 adds its protection split ratios (counted apart).
 * **forwarding** of a packet for t at robot u in A: in t's domain, the next hop to t inside A;
-  elsewhere towards the nearest live exit into N ("hot potato"), and across the exit's
-  shortest live link into N. Each hop strictly lowers either the hop distance inside a domain
-  or H's distance to t's domain, so the base route has no loop and ends at t.
+  elsewhere towards u's exit (or the nearest live exit into N), and across it. Each hop
+  strictly lowers either the hop distance inside a domain or the distance to t's domain
+  (border graph, or H), so the base route has no loop and ends at t.
 * **failures**: inside a domain R3 keeps the base tables and sends a packet that meets a failed
   arc e along e's protection flow ξ_e (R3's rule, :mod:`fmnbench.routing.r3_plan`, replayed
   over the failures in order; a packet takes the fewest-hop path in ξ_e's support and meets
-  later failures the same way). A failed inter-domain link only shrinks the exit sets: the
-  domain recomputes its exit distances (local); only when a domain pair loses all its links
-  does H change (its next-domain tables are recomputed, K nodes). The walk a detour makes can
+  later failures the same way). A failed inter-domain link only changes the exits: with the
+  border metric, the border graph's distances are recomputed (domain level, timed as
+  ``domain_seconds``) and then every domain's exit table (local); with H, the domain
+  recomputes its exit distances (local) and H changes only when a domain pair loses all its
+  links (its next-domain tables are recomputed, K nodes). The walk a detour makes can
   revisit a robot; the route reported is that walk with its loops cut (``walk_hops`` keeps the
   transmissions).
 """
@@ -151,9 +157,9 @@ class WideArea:
 
     def __init__(self, graph: Graph, domains: Domains, F: int, capacity: float, load: float,
                  augment_links: bool = True, protect: bool = True,
-                 max_variables: int | None = None, domain_metric: str = "hops"):
-        if domain_metric not in ("hops", "centroid"):
-            raise ValueError(f"domain_metric must be 'hops' or 'centroid'; got "
+                 max_variables: int | None = None, domain_metric: str = "border"):
+        if domain_metric not in ("border", "hops", "centroid"):
+            raise ValueError(f"domain_metric must be 'border', 'hops' or 'centroid'; got "
                              f"{domain_metric!r}")
         self.domain_metric = domain_metric
         t0 = time.perf_counter()
@@ -277,8 +283,19 @@ class WideAreaState:
                 self._detours[a] = _snapshots(wa.tables[a].plan, sorted(self._failed_local[a]))
                 self.local_seconds[a] += time.perf_counter() - t0
         self._paths = {}
-        # exits: live cross links grouped by (domain, neighbour domain)
         cross = [k for k in wa.cross.tolist() if k not in self.failed]
+        self.border = None
+        if wa.domain_metric == "border":
+            from .border_tables import border_tables
+
+            hit = np.zeros(K, bool)
+            if any(wa.label[e[k, 0]] != wa.label[e[k, 1]] for k in failed.tolist()):
+                hit[:] = True  # H's distances change, so does every domain's exit table
+            self.border = border_tables(wa, np.array(cross, np.int64), hit)
+            self.local_seconds += self.border.local_seconds
+            self.domain_seconds = self.border.border_seconds
+            return
+        # exits: live cross links grouped by (domain, neighbour domain)
         links = {}
         for k in cross:
             i, j = int(e[k, 0]), int(e[k, 1])
@@ -321,6 +338,16 @@ class WideAreaState:
             lu = int(wa.local[u])
             if a == T:
                 dist = tab.hops[:, wa.local[t]]
+            elif self.border is not None:
+                c = int(self.border.choice[a][lu, T])
+                if c < 0:
+                    return None, len(walk) - 1
+                x, y = (int(v) for v in self.border.exits[a][c])
+                if u == x:
+                    u = y
+                    walk.append(u)
+                    continue
+                dist = tab.hops[:, wa.local[x]]
             else:
                 nb = int(self.next_domain[a, T])
                 if nb < 0:
@@ -450,14 +477,17 @@ def _next_domains(K: int, links: dict, centroid: np.ndarray,
 def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity=1.0,
               load: float = 0.2, *, size: int = 50, augment_links: bool = True,
               protect: bool = True, max_variables: int | None = None,
-              domain_metric: str = "hops") -> WideArea:
+              domain_metric: str = "border") -> WideArea:
     """Hierarchical routing of ``graph`` over ``domains`` (default
     ``fb.local_domains(graph, size)``; or (N,) domain labels), protected by R3 against ``F``
     link failures per domain (``capacity`` per link, each domain's plan for a uniform demand
     of ``load``). With ``augment_links`` the domains and the domain pairs short of F+1 links
     are augmented (``added_intra``, ``added_inter``, ``energy_*``, ``short_pairs``). A domain
     whose LP exceeds ``max_variables`` (default: ``fb.r3``'s) gets no plan (``refused``).
-    ``domain_metric`` weighs the domain graph: ``hops`` (default) or ``centroid``."""
+    ``domain_metric`` picks the exits: ``border`` (default: fewest robot hops to the next
+    domain over the border graph, :mod:`fmnbench.routing.border_tables`), or the next domain
+    on the domain graph's fewest domain ``hops`` or ``centroid`` distance, then the nearest
+    exit into it."""
     from .domains import local_domains
 
     if not isinstance(graph, Graph):

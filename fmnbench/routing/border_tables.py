@@ -1,0 +1,110 @@
+"""Exit tables of the hierarchical routing weighed by robot hops (``domain_metric="border"``).
+
+The *border graph* has a node per border robot (a robot with a live link into another domain)
+and two kinds of edges: every live inter-domain link (weight 1) and, inside each domain, every
+pair of its border robots, weighted by their hop distance in the domain's routed subgraph (the
+base tables R3 keeps). Its shortest paths are the swarm's fewest-hop paths between border
+robots (a path splits into segments inside one domain and links between domains), so
+``Dist(y, T)``, the border-graph distance from border robot y to the nearest border robot of
+domain T, is y's hop distance to T.
+
+A robot u of domain A ≠ T holds, per other domain T, one exit: the live link (x, y) out of A
+minimising ``h_A(u, x) + 1 + Dist(y, T)`` (first in sorted link order on ties), i.e. the first
+hop of a fewest-hop path to T: one entry per domain, as with the domain-hop tables. A packet
+walks inside A towards x, crosses to y and looks up y's exit there; its cost (that sum) drops
+by exactly one per hop, so the route has no loop. When a link between domains fails, the
+border graph's distances are recomputed (domain level, ``border_seconds``) and every domain's
+exits from them (local, per domain).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+__all__ = ["BorderTables", "border_tables"]
+
+
+class BorderTables:
+    """``exits[a]`` (X, 2): the live links out of domain a (its robot, the other end; global
+    ids, sorted); ``choice[a]`` (|a|, K): the exit each robot of a takes towards each domain
+    (-1: none, or a itself); ``cost[a]`` (|a|, K) its hops to that domain; ``border_seconds``
+    the border graph's recompute, ``local_seconds`` (K,) each domain's exit-table update."""
+
+    def __init__(self, exits, choice, cost, border_seconds, local_seconds):
+        self.exits, self.choice, self.cost = exits, choice, cost
+        self.border_seconds, self.local_seconds = border_seconds, local_seconds
+
+
+def _border_distances(wa, exits) -> np.ndarray:
+    """(N, K): for each border robot (rows of other robots are inf) its hop distance over the
+    border graph to the nearest border robot of each domain."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import dijkstra
+
+    N, K = wa.graph.n_nodes, len(wa)
+    rows, cols, w = [], [], []
+    border = []
+    for a, ex in enumerate(exits):
+        if not len(ex):
+            border.append(np.zeros(0, np.int64))
+            continue
+        rows.append(ex[:, 0])
+        cols.append(ex[:, 1])
+        w.append(np.ones(len(ex)))
+        b = np.unique(ex[:, 0])
+        border.append(b)
+        lb = wa.local[b]
+        h = wa.tables[a].hops[np.ix_(lb, lb)]
+        i, j = np.nonzero(np.isfinite(h) & (h > 0))
+        rows.append(b[i])
+        cols.append(b[j])
+        w.append(h[i, j])
+    dist = np.full((N, K), np.inf)
+    if not rows:
+        return dist
+    M = sp.coo_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(N, N)).tocsr()
+    src = np.unique(np.concatenate(border))
+    D = dijkstra(M, directed=True, indices=src)  # (B, N)
+    for T, b in enumerate(border):
+        if b.size:
+            dist[src, T] = D[:, b].min(axis=1)
+    return dist
+
+
+def border_tables(wa, live_cross: np.ndarray, timed: np.ndarray) -> BorderTables:
+    """The exit tables of ``wa`` (a :class:`~fmnbench.routing.hierarchical.WideArea`) over the
+    live inter-domain links ``live_cross`` (indices into ``wa.graph.edges``); the domains
+    flagged in ``timed`` (K,) count their update in ``local_seconds``."""
+    K = len(wa)
+    e = wa.graph.edges[live_cross]
+    both = np.vstack([e, e[:, ::-1]])
+    both = both[np.lexsort((both[:, 1], both[:, 0]))]
+    owner = wa.label[both[:, 0]]
+    exits = [both[owner == a] for a in range(K)]
+    t0 = time.perf_counter()
+    dist = _border_distances(wa, exits)
+    border_seconds = time.perf_counter() - t0
+    local = np.zeros(K)
+    choice, cost = [], []
+    for a, ex in enumerate(exits):
+        t0 = time.perf_counter()
+        size = wa.tables[a].ids.size
+        if not len(ex):
+            c = np.full((size, K), np.inf)
+            ch = np.full((size, K), -1, np.int64)
+        else:
+            # h_A(u, x) + 1 + Dist(y, T) over the exits (x, y): (|A|, X, K)
+            total = (wa.tables[a].hops[:, wa.local[ex[:, 0]]][:, :, None]
+                     + 1.0 + dist[ex[:, 1]][None, :, :])
+            ch = np.argmin(total, axis=1)
+            c = np.take_along_axis(total, ch[:, None, :], axis=1)[:, 0, :]
+            ch = np.where(np.isfinite(c), ch, -1)
+        c[:, a], ch[:, a] = 0.0, -1
+        choice.append(ch)
+        cost.append(c)
+        if timed[a]:
+            local[a] = time.perf_counter() - t0
+    return BorderTables(exits, choice, cost, border_seconds, local)
