@@ -3,7 +3,8 @@ each exit rule (``domain_metric``: border, hops, centroid), per family, on scena
 step 0 and optionally after some motion steps (the study's snapshots).
 
     python bench/bench_wide_area_stretch.py [--robots 1000] [--size 50] [--pairs 600]
-        [--families FMN,FMN-star,D,G,RGG] [--steps 0,60,120]
+        [--families FMN,FMN-star,D,G,RGG] [--steps 0,60,120] [--metrics border,hops]
+        [--no-direct]
 
 No R3 plans are solved (``protect=False``): without failures the routes do not use them.
 Target (issue 23): mean hop stretch <= 1.3 for every family and snapshot.
@@ -29,6 +30,8 @@ def main(argv=None) -> int:
     ap.add_argument("--families", default="FMN,FMN-star,D,G,RGG")
     ap.add_argument("--steps", default="0")
     ap.add_argument("--metrics", default="border,hops,centroid")
+    ap.add_argument("--no-direct", action="store_true",
+                    help="no delivery straight to a target neighbour (wide_area direct=False)")
     a = ap.parse_args(argv)
 
     from fmnbench.experiments.wide_area_study import (
@@ -57,7 +60,8 @@ def main(argv=None) -> int:
         for fam, g in graphs.items():
             row = [step, fam]
             for m in metrics:
-                wa = wide_area(g, dom, F=1, protect=False, domain_metric=m)
+                wa = wide_area(g, dom, F=1, protect=False, domain_metric=m,
+                               direct=not a.no_direct)
                 st, flat = wa.state(), flat_routing(wa.graph)
                 h = np.array([len(st.route(int(s), int(t))[0]) - 1 for s, t in pairs], float)
                 f = flat.hops[pairs[:, 0], pairs[:, 1]]

@@ -212,9 +212,9 @@ def test_study_evaluation_is_reproducible():
 @given(seed=st.integers(0, 10_000), n=st.integers(4, 30), k=st.integers(2, 6),
        n_fail=st.integers(0, 3))
 def test_border_exits_follow_fewest_hops_to_each_domain(seed, n, k, n_fail):
-    """With only inter-domain links failed, a robot's cost to domain T is its BFS distance to
-    T's robots in the surviving graph (networkx oracle), and its route enters T after exactly
-    that many hops."""
+    """With only inter-domain links failed, a robot's cost to domain T is the least
+    d(u, y) + m_T(y) over T's border robots y (d: BFS distance in the surviving graph, networkx;
+    m_T(y): y's mean hop distance to T's robots inside T), and its route reaches t."""
     g, label, rng = _random_case(seed, n, k)
     wa = wide_area(g, label, F=1, protect=False)
     cross = wa.graph.edges[wa.cross]
@@ -223,21 +223,41 @@ def test_border_exits_follow_fewest_hops_to_each_domain(seed, n, k, n_fail):
     state = wa.state(failed)
     G = wa.graph.to_networkx()
     G.remove_edges_from(failed)
-    K = len(wa)
-    for T in range(K):
+    live = [e for e in cross.tolist() if tuple(e) not in set(failed)]
+    for T in range(len(wa)):
         members = [int(v) for v in np.flatnonzero(wa.label == T)]
-        ref = nx.multi_source_dijkstra_path_length(G, members)
-        t = members[-1]
+        H = nx.subgraph(G, members)  # only inter-domain links failed: T's tables hold
+        border = {v for e in live for v in e if wa.label[v] == T}
+        m = {y: np.mean([nx.shortest_path_length(H, y, v) for v in members]) for y in border}
         for u in range(n):
             a = int(wa.label[u])
             if a == T:
                 continue
-            got = state.border.cost[a][wa.local[u], T]
-            assert got == ref.get(u, np.inf)
-            path, walked = state.route(u, t)
+            d = nx.single_source_shortest_path_length(G, u)
+            ref = min((d[y] + m[y] for y in border if y in d), default=np.inf)
+            assert state.border.cost[a][wa.local[u], T] == pytest.approx(ref, abs=1e-9)
+            path, _ = state.route(u, members[-1])
             if path is None:
-                assert not np.isfinite(got)
-                continue
-            _check_route(path, u, t, wa.graph, failed)
-            enter = next(i for i, v in enumerate(path) if wa.label[v] == T)
-            assert enter == got
+                assert not np.isfinite(ref)
+            else:
+                _check_route(path, u, members[-1], wa.graph, failed)
+
+
+@settings(max_examples=20, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), n=st.integers(4, 30), k=st.integers(1, 5),
+       fail=st.booleans(), direct=st.booleans())
+def test_batch_routes_are_the_packet_routes(seed, n, k, fail, direct):
+    g, label, rng = _random_case(seed, n, k)
+    wa = wide_area(g, label, F=1, protect=fail, direct=direct)
+    failed = []
+    if fail:  # up to two links per domain: R3 protects one, the second may lose packets
+        count = {}
+        for idx in rng.permutation(wa.graph.n_edges):
+            i, j = (int(v) for v in wa.graph.edges[idx])
+            key = tuple(sorted((int(wa.label[i]), int(wa.label[j]))))
+            if count.get(key, 0) < 2:
+                count[key] = count.get(key, 0) + 1
+                failed.append((i, j))
+    state = wa.state(failed)
+    pairs = np.array([(s, t) for s in range(n) for t in range(n) if s != t], np.int64)
+    assert state.routes(pairs) == [state.route(int(s), int(t)) for s, t in pairs]

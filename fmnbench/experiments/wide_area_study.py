@@ -133,13 +133,15 @@ def draw_failures(wa, F: int, gen) -> list:
     return out
 
 
-def _walk_stats(paths, points, index, n_links, per_pair):
-    """(delivered (P,), hops (P,), length (P,), link load (n_links,)) of routes (None: lost)."""
+def _walk_stats(paths, points, keys, n_links, per_pair):
+    """(delivered (P,), hops (P,), length (P,), link load (n_links,)) of routes (None: lost);
+    ``keys``: the routed graph's sorted link keys (:func:`_link_keys`)."""
     P = len(paths)
     ok = np.zeros(P, bool)
     hops = np.full(P, np.nan)
     length = np.full(P, np.nan)
-    load = np.zeros(n_links)
+    used = []
+    n = len(points)
     for i, p in enumerate(paths):
         if p is None:
             continue
@@ -147,18 +149,26 @@ def _walk_stats(paths, points, index, n_links, per_pair):
         p = np.asarray(p, np.int64)
         hops[i] = p.size - 1
         length[i] = float(np.hypot(*(points[p[1:]] - points[p[:-1]]).T).sum())
-        for a, b in zip(p[:-1].tolist(), p[1:].tolist()):
-            load[index[(min(a, b), max(a, b))]] += per_pair
+        used.append(np.minimum(p[:-1], p[1:]) * n + np.maximum(p[:-1], p[1:]))
+    k = np.concatenate(used) if used else np.zeros(0, np.int64)
+    at = np.searchsorted(keys, k)
+    if k.size and (at.max() >= len(keys) or (keys[at] != k).any()):
+        raise ValueError("a route crosses a pair that is not a link of the graph")
+    # bincount adds in input order: the sums of adding per_pair link by link, route by route
+    load = np.bincount(at, weights=np.full(k.size, per_pair), minlength=n_links)
     return ok, hops, length, load
 
 
-def _index(graph) -> dict:
-    return {(int(i), int(j)): k for k, (i, j) in enumerate(graph.edges.tolist())}
+def _link_keys(graph) -> np.ndarray:
+    """Sorted keys i * N + j of the links (i < j) of ``graph`` (its edges are sorted)."""
+    return graph.edges[:, 0] * graph.n_nodes + graph.edges[:, 1]
 
 
 def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen) -> dict:
     """Every metric of one family's graph at one F (module docstring): arrays (sets+1, P)."""
-    from ..routing.flat import flat_routing, shortest_lengths
+    from scipy.sparse.csgraph import shortest_path
+
+    from ..routing.flat import flat_routing, shortest_lengths, surviving
     from ..routing.geographic import gpsr
     from ..routing.hierarchical import wide_area
 
@@ -167,7 +177,7 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
     build_s = time.perf_counter() - t0
     n = graph.n_nodes
     per_pair = run["load"] * n / len(pairs)
-    idx_wa, idx_g = _index(wa.graph), _index(graph)
+    keys_wa, keys_g = _link_keys(wa.graph), _link_keys(graph)
     g_edges = graph.edge_set()
     rows = {k: [] for k in ("h_ok", "h_hops", "h_walk", "h_len", "f_hops", "f_len", "g_ok",
                             "g_hops", "g_len", "gf_hops", "gf_len", "local_all")}
@@ -178,24 +188,26 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
     for j in range(n_sets + 1):
         failed = [] if j == 0 else draw_failures(wa, F, gen)
         state = wa.state(failed)
-        routes = [state.route(int(s), int(t)) for s, t in pairs]
-        ok, hops, length, load_h = _walk_stats([r[0] for r in routes], graph.points, idx_wa,
+        routes = state.routes(pairs)
+        ok, hops, length, load_h = _walk_stats([r[0] for r in routes], graph.points, keys_wa,
                                                wa.graph.n_edges, per_pair)
         flat = flat_routing(wa.graph, failed)
         _, _, _, load_f = _walk_stats([flat.route(int(s), int(t)) for s, t in pairs],
-                                      graph.points, idx_wa, wa.graph.n_edges, per_pair)
+                                      graph.points, keys_wa, wa.graph.n_edges, per_pair)
         ref_len = shortest_lengths(flat.graph, src)[at, pairs[:, 1]]
         own = [f for f in failed if (min(f), max(f)) in g_edges]
         geo = gpsr(graph, failed=own)
         g_ok, g_hops, g_len, load_g = _walk_stats([geo.route(int(s), int(t)) for s, t in pairs],
-                                                  graph.points, idx_g, graph.n_edges, per_pair)
-        g_flat = flat_routing(graph, own)
-        g_ref_len = shortest_lengths(g_flat.graph, src)[at, pairs[:, 1]]
+                                                  graph.points, keys_g, graph.n_edges, per_pair)
+        g_live = surviving(graph, own)  # GPSR's reference: only the sources' rows needed
+        gf_hops = shortest_path(g_live.to_scipy(), unweighted=True, directed=False,
+                                indices=src)[at, pairs[:, 1]]
+        g_ref_len = shortest_lengths(g_live, src)[at, pairs[:, 1]]
         for k, v in (("h_ok", ok), ("h_hops", hops),
                      ("h_walk", np.array([r[1] for r in routes], float)), ("h_len", length),
                      ("f_hops", flat.hops[pairs[:, 0], pairs[:, 1]]), ("f_len", ref_len),
                      ("g_ok", g_ok), ("g_hops", g_hops), ("g_len", g_len),
-                     ("gf_hops", g_flat.hops[pairs[:, 0], pairs[:, 1]]), ("gf_len", g_ref_len),
+                     ("gf_hops", gf_hops), ("gf_len", g_ref_len),
                      ("local_all", state.local_seconds)):
             rows[k].append(v)
         busy = state.local_seconds[state.local_seconds > 0]

@@ -4,17 +4,19 @@ The *border graph* has a node per border robot (a robot with a live link into an
 and two kinds of edges: every live inter-domain link (weight 1) and, inside each domain, every
 pair of its border robots, weighted by their hop distance in the domain's routed subgraph (the
 base tables R3 keeps). Its shortest paths are the swarm's fewest-hop paths between border
-robots (a path splits into segments inside one domain and links between domains), so
-``Dist(y, T)``, the border-graph distance from border robot y to the nearest border robot of
-domain T, is y's hop distance to T.
+robots (a path splits into segments inside one domain and links between domains). For a
+domain T, ``Dist(y, T)`` is the least ``D(y, y') + m_T(y')`` over T's border robots y', with D
+the border graph's distance and m_T(y') the mean hop distance from y' to T's robots inside T:
+the expected hops to a robot of T drawn uniformly when the packet enters T at y'. (Entering at
+the nearest y', m_T = 0, gave a mean hop stretch 0.005-0.03 higher on 1000 scenario robots.)
 
 A robot u of domain A ≠ T holds, per other domain T, one exit: the live link (x, y) out of A
-minimising ``h_A(u, x) + 1 + Dist(y, T)`` (first in sorted link order on ties), i.e. the first
-hop of a fewest-hop path to T: one entry per domain, as with the domain-hop tables. A packet
-walks inside A towards x, crosses to y and looks up y's exit there; its cost (that sum) drops
-by exactly one per hop, so the route has no loop. When a link between domains fails, the
-border graph's distances are recomputed (domain level, ``border_seconds``) and every domain's
-exits from them (local, per domain).
+minimising ``h_A(u, x) + 1 + Dist(y, T)`` (first in sorted link order on ties): one entry per
+domain, as with the domain-hop tables. A packet walks inside A towards x, crosses to y and
+looks up y's exit there; until it enters T its cost (that sum) drops by at least one per hop,
+so the route has no loop (inside T it follows T's tables to t). When a link between domains
+fails, the border graph's distances are recomputed (domain level, ``border_seconds``) and
+every domain's exits from them (local, per domain).
 """
 
 from __future__ import annotations
@@ -38,8 +40,8 @@ class BorderTables:
 
 
 def _border_distances(wa, exits) -> np.ndarray:
-    """(N, K): for each border robot (rows of other robots are inf) its hop distance over the
-    border graph to the nearest border robot of each domain."""
+    """(N, K): for each border robot (rows of other robots are inf) and domain T, the least
+    ``D(y, y') + m_T(y')`` over T's border robots y' (module docstring)."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import dijkstra
 
@@ -70,7 +72,9 @@ def _border_distances(wa, exits) -> np.ndarray:
     D = dijkstra(M, directed=True, indices=src)  # (B, N)
     for T, b in enumerate(border):
         if b.size:
-            dist[src, T] = D[:, b].min(axis=1)
+            h = wa.tables[T].hops[wa.local[b]]
+            m = np.nanmean(np.where(np.isfinite(h), h, np.nan), axis=1)  # own 0: never empty
+            dist[src, T] = (D[:, b] + m).min(axis=1)
     return dist
 
 

@@ -157,11 +157,12 @@ class WideArea:
 
     def __init__(self, graph: Graph, domains: Domains, F: int, capacity: float, load: float,
                  augment_links: bool = True, protect: bool = True,
-                 max_variables: int | None = None, domain_metric: str = "border"):
+                 max_variables: int | None = None, domain_metric: str = "border",
+                 direct: bool = True):
         if domain_metric not in ("border", "hops", "centroid"):
             raise ValueError(f"domain_metric must be 'border', 'hops' or 'centroid'; got "
                              f"{domain_metric!r}")
-        self.domain_metric = domain_metric
+        self.domain_metric, self.direct = domain_metric, bool(direct)
         t0 = time.perf_counter()
         self.original, self.domains, self.F = graph, domains, int(F)
         label, members = _labels(domains, graph.n_nodes)
@@ -215,6 +216,16 @@ class WideArea:
         self.centroid = np.array([pts[m].mean(axis=0) for m in members])
         self.index = {(int(i), int(j)): k for k, (i, j) in enumerate(e.tolist())}
         self.build_seconds = time.perf_counter() - t0
+        self._next_hops = None
+
+    def next_hops(self) -> np.ndarray:
+        """(N, S): each robot's next hop towards each robot of its domain (built once;
+        :func:`fmnbench.routing.batch_forwarding.next_hop_table`)."""
+        if self._next_hops is None:
+            from .batch_forwarding import next_hop_table
+
+            self._next_hops = next_hop_table(self)
+        return self._next_hops
 
     def __len__(self) -> int:
         return len(self.tables)
@@ -333,6 +344,10 @@ class WideAreaState:
         T = int(wa.label[t])
         limit = 4 * wa.graph.n_nodes + 16
         while u != t:
+            k = wa.index.get((min(u, t), max(u, t))) if wa.direct else None
+            if k is not None and k not in self.failed:
+                walk.append(int(t))  # t is a live neighbour: deliver
+                break
             a = int(wa.label[u])
             tab = wa.tables[a]
             lu = int(wa.local[u])
@@ -368,6 +383,13 @@ class WideAreaState:
             if len(walk) > limit:
                 raise RuntimeError(f"route {s} -> {t} did not end in {limit} hops")
         return cut_loops(walk), len(walk) - 1
+
+    def routes(self, pairs) -> list:
+        """``[route(s, t) for s, t in pairs]``, every packet a hop at a time in NumPy
+        (:func:`fmnbench.routing.batch_forwarding.batch_routes`)."""
+        from .batch_forwarding import batch_routes
+
+        return batch_routes(self, pairs)
 
     def _segment(self, a: int, u: int, w: int) -> list | None:
         """Local robots after ``u`` up to ``w`` when the packet crosses arc u→w of domain a:
@@ -477,7 +499,7 @@ def _next_domains(K: int, links: dict, centroid: np.ndarray,
 def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity=1.0,
               load: float = 0.2, *, size: int = 50, augment_links: bool = True,
               protect: bool = True, max_variables: int | None = None,
-              domain_metric: str = "border") -> WideArea:
+              domain_metric: str = "border", direct: bool = True) -> WideArea:
     """Hierarchical routing of ``graph`` over ``domains`` (default
     ``fb.local_domains(graph, size)``; or (N,) domain labels), protected by R3 against ``F``
     link failures per domain (``capacity`` per link, each domain's plan for a uniform demand
@@ -487,7 +509,8 @@ def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity
     ``domain_metric`` picks the exits: ``border`` (default: fewest robot hops to the next
     domain over the border graph, :mod:`fmnbench.routing.border_tables`), or the next domain
     on the domain graph's fewest domain ``hops`` or ``centroid`` distance, then the nearest
-    exit into it."""
+    exit into it. With ``direct`` a robot delivers straight to a target it has a live link to
+    (its own links, which it knows anyway; not counted in ``routing_entries``)."""
     from .domains import local_domains
 
     if not isinstance(graph, Graph):
@@ -497,4 +520,4 @@ def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity
     if domains is None:
         domains = local_domains(graph, size)
     return WideArea(graph, domains, int(F), capacity, load, augment_links, protect,
-                    max_variables, domain_metric)
+                    max_variables, domain_metric, direct)
