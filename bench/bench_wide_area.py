@@ -49,27 +49,39 @@ def main(argv=None) -> int:
           f" (R3 plans {wa.plan_seconds:.2f} s), {len(wa.added_intra)} + {len(wa.added_inter)} "
           "links added")
     gen = np.random.default_rng(0)
-    local, flat_s = [], []
+    local, flat_s, border_s = [], [], []
     for _ in range(a.sets):  # interleaved: one local, one flat per failure set
         failed = draw_failures(wa, a.F, gen)
         st = wa.state(failed)
         local += st.local_seconds[st.local_seconds > 0].tolist()
+        border_s.append(st.domain_seconds)
         flat_s.append(fb.flat_routing(wa.graph, failed).recompute_seconds)
     rows = [("local, per domain (median)", statistics.median(local) * 1e3),
             ("local, per domain (p95)", float(np.percentile(local, 95)) * 1e3),
+            ("border graph / domain graph (median)", statistics.median(border_s) * 1e3),
             ("flat all-pairs recompute (median)", statistics.median(flat_s) * 1e3)]
     table([(r, f"{v:.3f}") for r, v in rows], ["reconfiguration", "ms"])
     pairs = gen.integers(0, a.robots, (a.pairs, 2))
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
     st, flat, geo = wa.state(), fb.flat_routing(wa.graph), fb.gpsr(g)
-    per = []
+    t0 = time.perf_counter()
+    wa.next_hops()  # the batch's intra-domain table, built once per WideArea
+    per = [("(batch table, once)", f"{(time.perf_counter() - t0) * 1e6:.0f} total")]
     for name, fn in (("hierarchical", lambda s, t: st.route(s, t)),
                      ("flat", flat.route), ("GPSR", geo.route)):
         t0 = time.perf_counter()
         for s, t in pairs.tolist():
             fn(s, t)
         per.append((name, f"{(time.perf_counter() - t0) / len(pairs) * 1e6:.0f}"))
-    table(per, ["route (Python)", "us per packet"])
+    st_f = wa.state(failed)  # the last failure set: R3 detours in every domain
+    for name, fn in (("hierarchical, batch (routes)", lambda: st.routes(pairs)),
+                     ("hierarchical after failures, per packet",
+                      lambda: [st_f.route(s, t) for s, t in pairs.tolist()]),
+                     ("hierarchical after failures, batch", lambda: st_f.routes(pairs))):
+        t0 = time.perf_counter()
+        fn()
+        per.append((name, f"{(time.perf_counter() - t0) / len(pairs) * 1e6:.0f}"))
+    table(per, ["route", "us per packet"])
     if a.whole:
         from fmnbench.experiments.wide_area_study import run
 
