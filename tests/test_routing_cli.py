@@ -64,7 +64,7 @@ def test_resume_gives_the_same_arrays(run_dir, tmp_path):
     (["--F", "4"], "F must list values in 1..3"),
     (["--families", "FMN,XYZ"], "families must be a comma list"),
     (["--pairs", "0"], "pairs must be an integer >= 1"),
-    (["--workers", "-1"], "workers"),
+    (["--workers", "-1"], "workers must be an integer >= 0"),
 ])
 def test_bad_input_is_one_line(args, msg, tmp_path):
     res = CliRunner().invoke(cli, ["routing", "--quick", "--out", str(tmp_path)] + args)

@@ -71,7 +71,8 @@ def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
     """The ``[run]`` table of ``configs/wide_area.toml`` (``[quick]`` applied with ``quick``),
     with the command-line overrides that are not None; checked."""
     path, cfg, run = load_run_table(path, "wide_area.toml", SCHEMA, quick, overrides)
-    for key, lo in (("robots", 10), ("trials", 1), ("domain_size", 3), ("pairs", 1)):
+    for key, lo in (("robots", 10), ("trials", 1), ("domain_size", 3), ("pairs", 1),
+                    ("workers", 0)):
         if isinstance(run[key], bool) or not isinstance(run[key], int) or run[key] < lo:
             raise ValueError(f"{key} must be an integer >= {lo}; got {run[key]!r}")
     Fs = _ints(run["F"], "F")

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .walks import cut_loops
+
 __all__ = ["next_hop_table", "batch_routes"]
 
 
@@ -113,7 +115,5 @@ def batch_routes(state, pairs: np.ndarray) -> list:
             raise RuntimeError(f"route {pairs[p, 0]} -> {pairs[p, 1]} did not end in "
                                f"{limit} hops")
         live = live[~lost[live] & (cur[live] != tgt[live])]
-    from .hierarchical import cut_loops
-
     return [(None, len(w) - 1) if lost[i] else (cut_loops(w), len(w) - 1)
             for i, w in enumerate(walks)]

@@ -47,6 +47,7 @@ import numpy as np
 from ..core.graph import Graph
 from .domains import Domains, augment, induced
 from .r3_plan import _DEAD, R3Plan, _reroute, edge_connectivity, r3, uniform_demand
+from .walks import cut_loops
 
 __all__ = ["WideArea", "WideAreaState", "wide_area", "cut_loops"]
 
@@ -67,19 +68,6 @@ class DomainTables:
     plan: R3Plan | None
     lam: int  # edge connectivity of the routed (augmented) subgraph
     refused: bool = False  # the domain's R3 LP exceeded max_variables: no plan
-
-
-def cut_loops(walk: list) -> list:
-    """``walk`` with every cycle cut out: when a vertex comes back, drop what lay between."""
-    seen, out = {}, []
-    for v in walk:
-        if v in seen:
-            del out[seen[v] + 1:]
-            seen = {u: i for i, u in enumerate(out)}
-        else:
-            seen[v] = len(out)
-            out.append(v)
-    return out
 
 
 def _hops(graph: Graph) -> np.ndarray:
