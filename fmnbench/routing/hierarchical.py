@@ -10,9 +10,11 @@ protocol to handle wide-area network traffic". This module is that protocol:
   distances; :mod:`fmnbench.routing.border_tables`). ``"hops"`` / ``"centroid"`` route over
   the *domain graph* H (one node per domain, one edge per pair of domains joined by a live
   link; fewest domain hops or centroid distance) to the next domain N and then to the nearest
-  exit into N ("hot potato"). Measured on 1000 scenario robots, domains of <= 50, no failures
-  (``python bench/bench_wide_area_stretch.py``, loaded): mean hop stretch against flat
-  shortest paths 1.06-1.08 (border) against 1.22-1.33 (hops) and 1.21-1.54 (centroid).
+  exit into N ("hot potato"). Measured on 1000 scenario robots, domains of <= 50, no failures,
+  direct delivery to a neighbour on (``python bench/bench_wide_area_stretch.py --steps
+  0,60,120 --metrics border,hops``): mean hop stretch against flat shortest paths 1.02-1.05
+  (border) against 1.21-1.33 (hops) at step 0, 1.01-1.09 against 1.15-1.49 on the motion
+  snapshots (steps 60, 120).
 * **augmentation**: a domain whose induced subgraph is not (F+1)-edge-connected gets the
   shortest non-links that make it so (:func:`fmnbench.routing.domains.augment`; a domain of
   n <= F+1 robots can only become complete, k = n-1); a pair of adjacent domains joined by fewer
