@@ -138,10 +138,13 @@ def _state(plt, out, summary, data, fams, Fs):
         off = (i - (len(Fs) - 1) / 2) * 0.35
         med = np.array([r["reconfig_local_s_median"] for r in rows], float) * 1e3
         p95 = np.array([r["reconfig_local_s_p95"] for r in rows], float) * 1e3
-        ax.bar(x + off - 0.08, med, 0.16, yerr=[np.zeros_like(med), p95 - med],
+        ax.bar(x + off - 0.11, med, 0.11, yerr=[np.zeros_like(med), p95 - med],
                color="tab:green", alpha=1 - 0.35 * i, capsize=2,
                label=f"local per domain (median, bar to p95), F = {F}")
-        ax.bar(x + off + 0.08, [r["flat_recompute_s_median"] * 1e3 for r in rows], 0.16,
+        ax.bar(x + off, [r["reconfig_domain_s_median"] * 1e3 for r in rows], 0.11,
+               color="tab:purple", alpha=1 - 0.35 * i,
+               label=f"border / domain graph's tables (median), F = {F}")
+        ax.bar(x + off + 0.11, [r["flat_recompute_s_median"] * 1e3 for r in rows], 0.11,
                color="0.4", alpha=1 - 0.35 * i, label=f"flat all-pairs recompute, F = {F}")
     ax.axhline(1.0, color="r", lw=0.8, ls=":", label="1 ms")
     ax.set_yscale("log")

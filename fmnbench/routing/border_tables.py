@@ -66,15 +66,22 @@ def _border_distances(wa, exits) -> np.ndarray:
     dist = np.full((N, K), np.inf)
     if not rows:
         return dist
-    M = sp.coo_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(N, N)).tocsr()
-    src = np.unique(np.concatenate(border))
-    D = dijkstra(M, directed=True, indices=src)  # (B, N)
+    # One Dijkstra per domain T from a virtual node v_T (index N + T) with a link v_T -> y' of
+    # weight 1 + m_T(y') to each border robot y' of T (1 + : a zero weight would be no link);
+    # the border graph is symmetric, so v_T's distance to y, less 1, is Dist(y, T).
     for T, b in enumerate(border):
         if b.size:
             h = wa.tables[T].hops[wa.local[b]]
             m = np.nanmean(np.where(np.isfinite(h), h, np.nan), axis=1)  # own 0: never empty
-            dist[src, T] = (D[:, b] + m).min(axis=1)
+            rows.append(np.full(b.size, N + T))
+            cols.append(b)
+            w.append(1.0 + m)
+    M = sp.coo_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(N + K, N + K)).tocsr()
+    have = np.flatnonzero([b.size > 0 for b in border])
+    D = dijkstra(M, directed=True, indices=N + have)  # (K', N + K)
+    src = np.unique(np.concatenate(border))
+    dist[np.ix_(src, have)] = D[:, src].T - 1.0
     return dist
 
 
