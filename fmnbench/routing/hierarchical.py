@@ -4,29 +4,37 @@ The paper's Remark pairs R3 inside a local domain with "a separate (perhaps simi
 protocol to handle wide-area network traffic". This module is that protocol:
 
 * **domains** are :func:`fmnbench.local_domains`'s boxes; a *border robot* has a link into
-  another domain; the *domain graph* H has one node per domain and one edge per pair of domains
-  joined by at least one live link; its paths are fewest domain hops (``domain_metric="hops"``,
-  ties in scipy's search order) or shortest in centroid distance (``"centroid"``). Measured on
-  1000 scenario robots, domains of <= 50 (no failures): mean hop stretch D 1.32 vs 1.54, FMN
-  1.22 vs 1.22, G 1.25 vs 1.26 (hops vs centroid), hence the default.
+  another domain. The exits (``domain_metric``): ``"border"`` (default) takes, per target
+  domain T, the live link out of the domain that starts a fewest-robot-hop path to T, from
+  the *border graph* (border robots; inter-domain links and intra-domain border-to-border hop
+  distances; :mod:`fmnbench.routing.border_tables`). ``"hops"`` / ``"centroid"`` route over
+  the *domain graph* H (one node per domain, one edge per pair of domains joined by a live
+  link; fewest domain hops or centroid distance) to the next domain N and then to the nearest
+  exit into N ("hot potato"). Measured on 1000 scenario robots, domains of <= 50, no failures,
+  direct delivery to a neighbour on (``python bench/bench_wide_area_stretch.py --steps
+  0,60,120 --metrics border,hops``): mean hop stretch against flat shortest paths 1.02-1.05
+  (border) against 1.21-1.33 (hops) at step 0, 1.01-1.09 against 1.15-1.49 on the motion
+  snapshots (steps 60, 120).
 * **augmentation**: a domain whose induced subgraph is not (F+1)-edge-connected gets the
   shortest non-links that make it so (:func:`fmnbench.routing.domains.augment`; a domain of
   n <= F+1 robots can only become complete, k = n-1); a pair of adjacent domains joined by fewer
   than F+1 links gets its shortest missing cross pairs. Both are listed with their energy Σd².
 * **routing state** of a robot in domain A: a next hop to each other robot of A (|A| - 1
-  entries) and one entry per other domain T: the next domain N on H's shortest path to T (the
-  same for all of A) and the hop distance to A's nearest border robot with a live link into N
-  ((K - 1) entries). R3 adds its protection split ratios (counted apart).
+  entries) and one entry per other domain T ((K - 1) entries): its exit towards T (border
+  metric), or H's next domain N towards T and the hop distance to A's nearest border robot
+  with a live link into N. R3 adds its protection split ratios (counted apart).
 * **forwarding** of a packet for t at robot u in A: in t's domain, the next hop to t inside A;
-  elsewhere towards the nearest live exit into N ("hot potato"), and across the exit's
-  shortest live link into N. Each hop strictly lowers either the hop distance inside a domain
-  or H's distance to t's domain, so the base route has no loop and ends at t.
+  elsewhere towards u's exit (or the nearest live exit into N), and across it. Each hop
+  strictly lowers either the hop distance inside a domain or the distance to t's domain
+  (border graph, or H), so the base route has no loop and ends at t.
 * **failures**: inside a domain R3 keeps the base tables and sends a packet that meets a failed
   arc e along e's protection flow ξ_e (R3's rule, :mod:`fmnbench.routing.r3_plan`, replayed
   over the failures in order; a packet takes the fewest-hop path in ξ_e's support and meets
-  later failures the same way). A failed inter-domain link only shrinks the exit sets: the
-  domain recomputes its exit distances (local); only when a domain pair loses all its links
-  does H change (its next-domain tables are recomputed, K nodes). The walk a detour makes can
+  later failures the same way). A failed inter-domain link only changes the exits: with the
+  border metric, the border graph's distances are recomputed (domain level, timed as
+  ``domain_seconds``) and then every domain's exit table (local); with H, the domain
+  recomputes its exit distances (local) and H changes only when a domain pair loses all its
+  links (its next-domain tables are recomputed, K nodes). The walk a detour makes can
   revisit a robot; the route reported is that walk with its loops cut (``walk_hops`` keeps the
   transmissions).
 """
@@ -41,6 +49,7 @@ import numpy as np
 from ..core.graph import Graph
 from .domains import Domains, augment, induced
 from .r3_plan import _DEAD, R3Plan, _reroute, edge_connectivity, r3, uniform_demand
+from .walks import cut_loops
 
 __all__ = ["WideArea", "WideAreaState", "wide_area", "cut_loops"]
 
@@ -61,19 +70,6 @@ class DomainTables:
     plan: R3Plan | None
     lam: int  # edge connectivity of the routed (augmented) subgraph
     refused: bool = False  # the domain's R3 LP exceeded max_variables: no plan
-
-
-def cut_loops(walk: list) -> list:
-    """``walk`` with every cycle cut out: when a vertex comes back, drop what lay between."""
-    seen, out = {}, []
-    for v in walk:
-        if v in seen:
-            del out[seen[v] + 1:]
-            seen = {u: i for i, u in enumerate(out)}
-        else:
-            seen[v] = len(out)
-            out.append(v)
-    return out
 
 
 def _hops(graph: Graph) -> np.ndarray:
@@ -151,11 +147,12 @@ class WideArea:
 
     def __init__(self, graph: Graph, domains: Domains, F: int, capacity: float, load: float,
                  augment_links: bool = True, protect: bool = True,
-                 max_variables: int | None = None, domain_metric: str = "hops"):
-        if domain_metric not in ("hops", "centroid"):
-            raise ValueError(f"domain_metric must be 'hops' or 'centroid'; got "
+                 max_variables: int | None = None, domain_metric: str = "border",
+                 direct: bool = True):
+        if domain_metric not in ("border", "hops", "centroid"):
+            raise ValueError(f"domain_metric must be 'border', 'hops' or 'centroid'; got "
                              f"{domain_metric!r}")
-        self.domain_metric = domain_metric
+        self.domain_metric, self.direct = domain_metric, bool(direct)
         t0 = time.perf_counter()
         self.original, self.domains, self.F = graph, domains, int(F)
         label, members = _labels(domains, graph.n_nodes)
@@ -209,6 +206,16 @@ class WideArea:
         self.centroid = np.array([pts[m].mean(axis=0) for m in members])
         self.index = {(int(i), int(j)): k for k, (i, j) in enumerate(e.tolist())}
         self.build_seconds = time.perf_counter() - t0
+        self._next_hops = None
+
+    def next_hops(self) -> np.ndarray:
+        """(N, S): each robot's next hop towards each robot of its domain (built once;
+        :func:`fmnbench.routing.batch_forwarding.next_hop_table`)."""
+        if self._next_hops is None:
+            from .batch_forwarding import next_hop_table
+
+            self._next_hops = next_hop_table(self)
+        return self._next_hops
 
     def __len__(self) -> int:
         return len(self.tables)
@@ -277,8 +284,19 @@ class WideAreaState:
                 self._detours[a] = _snapshots(wa.tables[a].plan, sorted(self._failed_local[a]))
                 self.local_seconds[a] += time.perf_counter() - t0
         self._paths = {}
-        # exits: live cross links grouped by (domain, neighbour domain)
         cross = [k for k in wa.cross.tolist() if k not in self.failed]
+        self.border = None
+        if wa.domain_metric == "border":
+            from .border_tables import border_tables
+
+            hit = np.zeros(K, bool)
+            if any(wa.label[e[k, 0]] != wa.label[e[k, 1]] for k in failed.tolist()):
+                hit[:] = True  # H's distances change, so does every domain's exit table
+            self.border = border_tables(wa, np.array(cross, np.int64), hit)
+            self.local_seconds += self.border.local_seconds
+            self.domain_seconds = self.border.border_seconds
+            return
+        # exits: live cross links grouped by (domain, neighbour domain)
         links = {}
         for k in cross:
             i, j = int(e[k, 0]), int(e[k, 1])
@@ -316,11 +334,25 @@ class WideAreaState:
         T = int(wa.label[t])
         limit = 4 * wa.graph.n_nodes + 16
         while u != t:
+            k = wa.index.get((min(u, t), max(u, t))) if wa.direct else None
+            if k is not None and k not in self.failed:
+                walk.append(int(t))  # t is a live neighbour: deliver
+                break
             a = int(wa.label[u])
             tab = wa.tables[a]
             lu = int(wa.local[u])
             if a == T:
                 dist = tab.hops[:, wa.local[t]]
+            elif self.border is not None:
+                c = int(self.border.choice[a][lu, T])
+                if c < 0:
+                    return None, len(walk) - 1
+                x, y = (int(v) for v in self.border.exits[a][c])
+                if u == x:
+                    u = y
+                    walk.append(u)
+                    continue
+                dist = tab.hops[:, wa.local[x]]
             else:
                 nb = int(self.next_domain[a, T])
                 if nb < 0:
@@ -341,6 +373,13 @@ class WideAreaState:
             if len(walk) > limit:
                 raise RuntimeError(f"route {s} -> {t} did not end in {limit} hops")
         return cut_loops(walk), len(walk) - 1
+
+    def routes(self, pairs) -> list:
+        """``[route(s, t) for s, t in pairs]``, every packet a hop at a time in NumPy
+        (:func:`fmnbench.routing.batch_forwarding.batch_routes`)."""
+        from .batch_forwarding import batch_routes
+
+        return batch_routes(self, pairs)
 
     def _segment(self, a: int, u: int, w: int) -> list | None:
         """Local robots after ``u`` up to ``w`` when the packet crosses arc u→w of domain a:
@@ -450,14 +489,18 @@ def _next_domains(K: int, links: dict, centroid: np.ndarray,
 def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity=1.0,
               load: float = 0.2, *, size: int = 50, augment_links: bool = True,
               protect: bool = True, max_variables: int | None = None,
-              domain_metric: str = "hops") -> WideArea:
+              domain_metric: str = "border", direct: bool = True) -> WideArea:
     """Hierarchical routing of ``graph`` over ``domains`` (default
     ``fb.local_domains(graph, size)``; or (N,) domain labels), protected by R3 against ``F``
     link failures per domain (``capacity`` per link, each domain's plan for a uniform demand
     of ``load``). With ``augment_links`` the domains and the domain pairs short of F+1 links
     are augmented (``added_intra``, ``added_inter``, ``energy_*``, ``short_pairs``). A domain
     whose LP exceeds ``max_variables`` (default: ``fb.r3``'s) gets no plan (``refused``).
-    ``domain_metric`` weighs the domain graph: ``hops`` (default) or ``centroid``."""
+    ``domain_metric`` picks the exits: ``border`` (default: fewest robot hops to the next
+    domain over the border graph, :mod:`fmnbench.routing.border_tables`), or the next domain
+    on the domain graph's fewest domain ``hops`` or ``centroid`` distance, then the nearest
+    exit into it. With ``direct`` a robot delivers straight to a target it has a live link to
+    (its own links, which it knows anyway; not counted in ``routing_entries``)."""
     from .domains import local_domains
 
     if not isinstance(graph, Graph):
@@ -467,4 +510,4 @@ def wide_area(graph: Graph, domains: Domains | None = None, F: int = 1, capacity
     if domains is None:
         domains = local_domains(graph, size)
     return WideArea(graph, domains, int(F), capacity, load, augment_links, protect,
-                    max_variables, domain_metric)
+                    max_variables, domain_metric, direct)
