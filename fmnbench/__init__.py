@@ -9,6 +9,7 @@ Public API (re-exports only)::
     fb.efficiency(fb.restrict(g, 0.14), metric="hop")    # network metrics
 """
 
+from .core import runtime as _runtime  # noqa: F401  (Taichi's banners off before taichi loads)
 from .core.frontend import install_at_taichi_import
 from .core.lazy_exports import lazy_exports
 

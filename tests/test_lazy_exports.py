@@ -50,8 +50,10 @@ def test_import_fmnbench_imports_no_layer_and_no_heavy_library():
     out = _fresh("import sys, fmnbench\n"
                  "print(sorted(m for m in sys.modules if m.split('.')[0] in "
                  "('scipy', 'networkx', 'matplotlib', 'click', 'taichi', 'fmnbench')))")
+    # core.runtime (and its limits) come first: they turn Taichi's banners off before taichi loads
     assert eval(out) == ["fmnbench", "fmnbench.core", "fmnbench.core.frontend",
-                         "fmnbench.core.lazy_exports"]
+                         "fmnbench.core.lazy_exports", "fmnbench.core.limits",
+                         "fmnbench.core.runtime"]
 
 
 def test_building_an_fmn_imports_only_its_layers():
