@@ -150,7 +150,7 @@ def _state(plt, out, summary, data, fams, Fs):
     ax.set_yscale("log")
     ax.set_xticks(x, fams)
     ax.set_ylabel("reconfiguration after a failure set (ms)")
-    ax.set_title("Reconfiguration time (loaded machine)", fontsize=9)
+    ax.set_title("Reconfiguration time (wall clock of the run that made these data)", fontsize=9)
     ax.legend(fontsize=6)
     fig.tight_layout()
     return save_figure(fig, out / "wide_area_state")
