@@ -10,6 +10,8 @@ def _fastest_cell(row: dict, kind: str) -> str:
 
 
 def _fmt(x):
+    if x is None:  # a JSON null: the source's notes say why (e.g. no link ended in the run)
+        return "null (undefined: see the source's notes)"
     if isinstance(x, float):
         return f"{x:.4g}"
     if isinstance(x, list) and len(x) > 8:
