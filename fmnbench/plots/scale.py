@@ -34,9 +34,13 @@ def plot(out) -> list[str]:
     summary = json.loads((out / "scale.json").read_text())
     plt = use_agg()
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.6), width_ratios=(3, 2))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(15, 5.2), width_ratios=(3, 2))
     fits = summary.get("slope_fits", {})
-    for stage in summary["stages"]:
+    # one colour per stage (20 of them) and a marker per kind: more stages than a cycle has
+    # colours, and a legend over the curves hid them
+    tab20 = plt.get_cmap("tab20").colors
+    colours = tab20[0::2] + tab20[1::2] + plt.get_cmap("Dark2").colors  # 28 distinct
+    for i, stage in enumerate(summary["stages"]):
         pts = [(r["n"], r["median_s"][stage]) for r in summary["results"]
                if r["median_s"].get(stage, 0) > 0]
         if not pts:
@@ -48,8 +52,8 @@ def plot(out) -> list[str]:
             label += f" (slope {fits[stage]['slope']:.2f}{mark})"
         # the optional peers and the field's measures dashed: more stages than the colour
         # cycle has colours
-        style = "s--" if stage in FIELD_STAGES else "o--" if stage in PEER_STAGES else "o-"
-        ax.loglog(n, t, style, label=label, ms=4)
+        style = "s--" if stage in FIELD_STAGES else "^--" if stage in PEER_STAGES else "o-"
+        ax.loglog(n, t, style, label=label, ms=4, color=colours[i % len(colours)])
     ax.set_xlabel("N")
     ax.set_ylabel("median wall time (s)")
     dist = summary.get("config", {}).get("distribution", "")
@@ -59,7 +63,7 @@ def plot(out) -> list[str]:
     ax.set_title(f"Scaling, {dist} points{span} (median of {runs} runs per N)" if dist
                  else f"Scaling{span}")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     note = summary.get("slope_note")  # saved by the study with the fits
     if note:
         ax.text(0.0, -0.16, "\n".join(textwrap.wrap(note, 95)), transform=ax.transAxes,
