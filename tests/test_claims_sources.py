@@ -119,6 +119,19 @@ def test_sources_option_checked(tmp_path):
     assert r.exit_code != 0 and "does not exist" in r.output
 
 
+def test_missing_claim_sources_lists_what_a_claims_run_computes(tmp_path):
+    from fmnbench.experiments.common import CLAIM_SOURCES, missing_claim_sources
+
+    every = [name for name, _ in CLAIM_SOURCES]
+    assert missing_claim_sources(None) == every
+    assert missing_claim_sources(tmp_path) == every
+    (tmp_path / "fig8").mkdir()
+    (tmp_path / "fig8" / "summary.json").write_text("{}")
+    (tmp_path / "topology").mkdir()
+    (tmp_path / "topology" / "summary.json").write_text("{}")  # its npz is missing
+    assert missing_claim_sources(tmp_path) == [n for n in every if n != "fig8"]
+
+
 def _full_folder(root: Path):
     """A current folder full of someone else's results, with numbers unlike this run's."""
     scale = {"results": [{"n": n, "median_s": {"tree": 1e-6 * n, "fmn": 1e-6 * n, "fmm": 1e-3,
@@ -148,6 +161,9 @@ def test_claims_identical_from_an_empty_and_a_full_folder(tmp_path, monkeypatch)
         r = CliRunner().invoke(cli, ["reproduce", "claims", "--quick", "--no-progress",
                                      "--out", str(out)], catch_exceptions=False)
         assert r.exit_code == 0, r.output
+        # said before the work: what the claims will compute for want of --sources
+        assert ("note: the claims compute what no --sources gives: fig7, fig8, topology, "
+                "resilience, routing") in r.output
         runs[name] = (out / "CLAIMS.md").read_bytes()
         assert not (cwd / "results" / "claims").exists()
     assert runs["empty"] == runs["full"]

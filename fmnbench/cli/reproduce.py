@@ -98,5 +98,15 @@ def reproduce(figure, trials, seed, quick, out, config, cache, scenario, sources
     target = writable_dir(out if out is not None else Path("results") / figure, "--out")
     if cache is not None:
         cache = writable_dir(cache, "--cache")
+    if figure == "claims":
+        from fmnbench.experiments.common import missing_claim_sources
+
+        missing = missing_claim_sources(sources)
+        if missing:  # say so before a wait the user did not ask for
+            size = "--quick size" if quick else "full size: tens of minutes on 2 cores"
+            lacking = "--sources lacks" if sources else "no --sources gives"
+            click.echo(f"note: the claims compute what {lacking}: "
+                       f"{', '.join(missing)}, into {target}/<name> ({size}); "
+                       "`reproduce all` or --sources DIR with those results avoid it", err=True)
     _run_one(figure, target, config, quick, trials, seed, progress, cache, spec, scenario,
              sources=sources)

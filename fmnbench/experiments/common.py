@@ -73,6 +73,20 @@ def source_label(path, out) -> str:
         return str(path)
 
 
+#: The studies a claims run reads from ``sources`` (name, the files that must be there), and
+#: computes into its own ``out`` when they are not (see :func:`saved_or_computed`).
+CLAIM_SOURCES = (("fig7", ("summary.json",)), ("fig8", ("summary.json",)),
+                 ("topology", ("summary.json", "topology.npz")),
+                 ("resilience", ("resilience.json",)), ("routing", ("wide_area.json",)))
+
+
+def missing_claim_sources(sources) -> list[str]:
+    """The studies of :data:`CLAIM_SOURCES` that ``sources`` (a folder, or None) lacks: a
+    claims run computes each of them itself."""
+    return [name for name, files in CLAIM_SOURCES
+            if sources is None or not all((Path(sources) / name / f).is_file() for f in files)]
+
+
 def saved_or_computed(sources, name: str, file_name: str, out, compute) -> tuple[dict, str]:
     """The JSON summary of study ``name`` that a claims run reads: ``<sources>/<name>/
     <file_name>`` when ``sources`` (a folder of this run's results, e.g. the ``--out`` of
