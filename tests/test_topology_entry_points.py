@@ -12,6 +12,7 @@ from click.testing import CliRunner
 import fmnbench as fb
 from fmnbench.cli import graph as graph_cli
 from fmnbench.cli.main import cli
+from fmnbench.core.config import CONFIG_DIR
 from fmnbench.graphs.topology_families import NEEDS_RANGE, TOPOLOGY, build_topology
 
 
@@ -56,10 +57,10 @@ def test_fig7_tracks_topology_families_in_motion(tmp_path):
     from fmnbench.experiments import fig7
     from fmnbench.plots import fig7 as fig7_plot
 
-    cfg = (Path(fig7.CONFIG_DIR) / "fig7.toml").read_text().replace(
+    cfg = (Path(CONFIG_DIR) / "fig7.toml").read_text().replace(
         "topology = []", 'topology = ["XTC", "YAO6"]')
     cfg = cfg.replace('scenario = "scenario.toml"',
-                      f'scenario = "{Path(fig7.CONFIG_DIR) / "scenario.toml"}"')
+                      f'scenario = "{Path(CONFIG_DIR) / "scenario.toml"}"')
     path = tmp_path / "fig7.toml"
     path.write_text(cfg)
     summary = fig7.run(tmp_path / "out", config=path, quick=True, trials=1,

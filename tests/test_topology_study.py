@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import fmnbench as fb
+from fmnbench.core.config import CONFIG_DIR
 from fmnbench.experiments import topology as T
 from fmnbench.plots import topology as P
 
@@ -15,9 +16,9 @@ from fmnbench.plots import topology as P
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     root = tmp_path_factory.mktemp("topology")
-    cfg = (T.CONFIG_DIR / "topology.toml").read_text()
+    cfg = (CONFIG_DIR / "topology.toml").read_text()
     cfg = cfg.replace('scenario = "scenario.toml"',
-                      f'scenario = "{T.CONFIG_DIR / "scenario.toml"}"')
+                      f'scenario = "{CONFIG_DIR / "scenario.toml"}"')
     path = root / "topology.toml"
     path.write_text(cfg.replace("n_points = 150", "n_points = 60").replace("r_count = 4",
                                                                               "r_count = 2"))

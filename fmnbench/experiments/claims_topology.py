@@ -41,11 +41,11 @@ def load_summary(sources=None, out=".", quick=False, progress=False) -> tuple[di
     """``(data, source)``: the study's summary plus its per-trial ``values`` and ``r``, from
     ``<sources>/topology`` when that holds a run, else computed into ``<out>/topology`` at the
     run's size (``quick``; resumed from its cache there)."""
-    from .common import source_label
+    from .common import saved_source, source_label
     from .topology import run
 
-    p = Path(sources) / "topology" if sources is not None else None
-    if p is not None and (p / "topology.npz").is_file() and (p / "summary.json").is_file():
+    p = saved_source(sources, "topology")
+    if p is not None:
         source = str(p)
     else:
         p = Path(out) / "topology"

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.config import Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
 
 INSTANCE_SCHEMA = {
     "title": Field("str", ""),
@@ -28,6 +28,19 @@ INSTANCE_SCHEMA = {
     "paper_r": Field("float", 0.135, positive, help="the paper's r for Figures 3-4"),
     "quick": {"n_robots": Field("int", 200, at_least(1))},
 }
+
+
+def load_study_config(name: str, schema: dict, path=None, quick=False, seed=None):
+    """``(cfg, path)``: a study's TOML (``path``, default the shipped ``<name>.toml``) checked
+    against ``schema``, with its ``[quick]`` table applied when ``quick`` and ``seed``
+    overriding the file's when given."""
+    path = Path(path or CONFIG_DIR / f"{name}.toml")
+    cfg = load_config(path, schema)
+    if quick:
+        cfg.update(cfg["quick"])
+    if seed is not None:
+        cfg["seed"] = int(seed)
+    return cfg, path
 
 
 def load_instance_config(path, quick=False, seed=None, scenario=None) -> dict:
@@ -80,11 +93,19 @@ CLAIM_SOURCES = (("fig7", ("summary.json",)), ("fig8", ("summary.json",)),
                  ("resilience", ("resilience.json",)), ("routing", ("wide_area.json",)))
 
 
+def saved_source(sources, name: str) -> Path | None:
+    """``<sources>/<name>`` when it holds every file :data:`CLAIM_SOURCES` lists for study
+    ``name``, else None (``sources`` None: nothing saved)."""
+    if sources is None:
+        return None
+    folder = Path(sources) / name
+    return folder if all((folder / f).is_file() for f in dict(CLAIM_SOURCES)[name]) else None
+
+
 def missing_claim_sources(sources) -> list[str]:
     """The studies of :data:`CLAIM_SOURCES` that ``sources`` (a folder, or None) lacks: a
     claims run computes each of them itself."""
-    return [name for name, files in CLAIM_SOURCES
-            if sources is None or not all((Path(sources) / name / f).is_file() for f in files)]
+    return [name for name, _ in CLAIM_SOURCES if saved_source(sources, name) is None]
 
 
 def saved_or_computed(sources, name: str, file_name: str, out, compute) -> tuple[dict, str]:

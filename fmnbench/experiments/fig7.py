@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import Field, at_least, in_open_unit, positive, resolve
+from .common import load_study_config
 
 NAME = "fig7"
 SCHEMA = {
@@ -39,12 +40,7 @@ SCHEMA = {
 def load_fig7_config(path=None, quick=False, seed=None, scenario=None) -> dict:
     from ..motion.scenario import scenario_path
 
-    path = Path(path or CONFIG_DIR / f"{NAME}.toml")
-    cfg = load_config(path, SCHEMA)
-    if quick:
-        cfg.update(cfg["quick"])
-    if seed is not None:
-        cfg["seed"] = int(seed)
+    cfg, path = load_study_config(NAME, SCHEMA, path, quick, seed)
     cfg["scenario"] = str(scenario_path(scenario) if scenario is not None
                           else resolve(cfg["scenario"], path))
     return cfg

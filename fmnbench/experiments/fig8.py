@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import Field, at_least, in_open_unit, positive, resolve
+from .common import load_study_config
 
 NAME = "fig8"
 METHODS = ("none", "tether", "ji-egerstedt", "lambda2")
@@ -46,12 +47,7 @@ SCHEMA = {
 
 
 def load_fig8_config(path=None, quick=False, seed=None) -> dict:
-    path = Path(path or CONFIG_DIR / f"{NAME}.toml")
-    cfg = load_config(path, SCHEMA)
-    if quick:
-        cfg.update(cfg["quick"])
-    if seed is not None:
-        cfg["seed"] = int(seed)
+    cfg, path = load_study_config(NAME, SCHEMA, path, quick, seed)
     cfg["scenario_paths"] = [str(resolve(s, path)) for s in cfg["scenarios"]]
     if cfg["gif_scenario"] >= len(cfg["scenarios"]):
         raise ValueError(f"gif_scenario must index scenarios (0..{len(cfg['scenarios']) - 1}); "

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.config import Field, at_least, positive, resolve
-from .run_tables import comma_names, load_run_table
+from .run_tables import comma_names, load_run_table, run_table_key
 
 ALL_FAMILIES = ("FMN", "RD", "RG", "D", "G")
 CAPACITY_MODELS = ("uniform", "shannon")
@@ -88,20 +88,11 @@ def load_resilience_config(path=None, quick=False, **overrides) -> dict:
     if max(_ints(run["timing_F"], "timing_F")) > 3:
         raise ValueError("timing_F must list values in 1..3")
     run["scenario"] = str(resolve(run["scenario"], path))
-    if run["workers"] == 0:
-        import os
-
-        run["workers"] = os.cpu_count() or 1
     return {"file": str(path), "title": cfg["title"], "run": run, "quick": bool(quick)}
 
 
 def store_key(run: dict) -> str:
-    from ..core.results import config_key
-
-    k = {key: v for key, v in run.items() if key not in ("trials", "workers")}
-    k["scenario"] = Path(run["scenario"]).read_text()
-    k["version"] = 1
-    return config_key(k)
+    return run_table_key(run, version=1)
 
 
 def capacities(graph, model: str, run: dict) -> np.ndarray:

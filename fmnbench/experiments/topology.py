@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.config import CONFIG_DIR, Field, at_least, in_open_unit, load_config, positive, resolve
+from ..core.config import Field, at_least, in_open_unit, positive, resolve
+from .common import load_study_config
 
 NAME = "topology"
 SCHEMA = {
@@ -63,12 +64,7 @@ METRICS = ("edges", "eff_hop", "eff_euclidean", "eff_hop_per_edge", "eff_euclide
 
 
 def load_topology_config(path=None, quick=False, seed=None, trials=None) -> dict:
-    path = Path(path or CONFIG_DIR / f"{NAME}.toml")
-    cfg = load_config(path, SCHEMA)
-    if quick:
-        cfg.update(cfg["quick"])
-    if seed is not None:
-        cfg["seed"] = int(seed)
+    cfg, path = load_study_config(NAME, SCHEMA, path, quick, seed)
     if trials is not None:
         cfg["trials"] = int(trials)
     if cfg["r_max"] < cfg["r_min"]:

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.config import Field, at_least, positive, resolve
-from .run_tables import comma_names, load_run_table
+from .run_tables import comma_names, load_run_table, run_table_key
 
 ALL_FAMILIES = ("FMN", "FMN-star", "D", "G", "RGG")
 
@@ -87,20 +87,11 @@ def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
 
     check_memory(run["robots"], "robots")
     run["scenario"] = str(resolve(run["scenario"], path))
-    if run["workers"] == 0:
-        import os
-
-        run["workers"] = os.cpu_count() or 1
     return {"file": str(path), "title": cfg["title"], "run": run, "quick": bool(quick)}
 
 
 def store_key(run: dict) -> str:
-    from ..core.results import config_key
-
-    k = {key: v for key, v in run.items() if key not in ("trials", "workers")}
-    k["scenario"] = Path(run["scenario"]).read_text()
-    k["version"] = 4  # 4: exits by fewest robot hops over the border graph
-    return config_key(k)
+    return run_table_key(run, version=4)  # 4: exits by fewest robot hops over the border graph
 
 
 def family_graphs(points, tree, run: dict, families) -> tuple[dict, float]:
