@@ -31,12 +31,15 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import time
 
 import numpy as np
 
 from ..core import csr, runtime
 from ..core.graph import Graph
 from ..core.validate import check_choice
+from .hop_totals import hop_batch_totals as _numpy_hop_totals
+from .hop_totals import spatial_labels as _spatial_labels
 
 __all__ = [
     "efficiency",
@@ -69,35 +72,6 @@ def _n_slots(n_src: int, n: int, bytes_per_entry: int) -> int:
     want = max(1, 4 * int(threads))
     cap = max(1, _SCRATCH_BYTES // max(1, n * bytes_per_entry))
     return int(max(1, min(n_src, want, cap)))
-
-
-def _spread_bits(v: np.ndarray) -> np.ndarray:
-    """16-bit integers with a zero bit inserted above each bit (Morton interleaving)."""
-    v = v.astype(np.uint32)
-    v = (v | (v << 8)) & 0x00FF00FF
-    v = (v | (v << 4)) & 0x0F0F0F0F
-    v = (v | (v << 2)) & 0x33333333
-    return (v | (v << 1)) & 0x55555555
-
-
-def _spatial_labels(points: np.ndarray) -> np.ndarray:
-    """New int32 label of each vertex: its rank along a Morton (Z-order) curve through the
-    points, so that vertices near in the plane are near in memory (measured: the BFS and
-    Dijkstra kernels run faster on the relabelled graph). Efficiency does not depend on the
-    labels. Identity when the points are not all finite."""
-    p = np.asarray(points, dtype=np.float64)
-    n = len(p)
-    if n == 0 or p.ndim != 2 or p.shape[1] < 2 or not np.all(np.isfinite(p[:, :2])):
-        return np.arange(n, dtype=np.int32)
-    p = p[:, :2]
-    lo = p.min(axis=0)
-    span = float((p.max(axis=0) - lo).max())
-    scale = 65535.0 / span if span > 0 else 0.0
-    q = np.minimum((p - lo) * scale, 65535.0).astype(np.uint32)
-    key = _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << 1)
-    labels = np.empty(n, dtype=np.int32)
-    labels[np.argsort(key, kind="stable")] = np.arange(n, dtype=np.int32)
-    return labels
 
 
 def _csr32(graph: Graph, weighted: bool, labels: np.ndarray | None = None):
@@ -182,21 +156,60 @@ def source_inverse_sums(
     return out
 
 
-def _hop_batch_totals(graph: Graph) -> np.ndarray:
+#: Graphs of at most this many vertices get their exact hop totals from NumPy
+#: (:mod:`.hop_totals`, the same numbers) until the kernel has run in the process or NumPy
+#: has spent :data:`_NUMPY_HOP_BUDGET_S` on them: the kernel's compile in a fresh process
+#: (~0.15 s CPU) is a hundred times its run on 1000 vertices, the NumPy BFS ~15 ms there.
+_NUMPY_HOP_MAX = 2048
+#: NumPy seconds after which the kernel is worth its compile (about that compile's cost).
+_NUMPY_HOP_BUDGET_S = 0.2
+#: The process's choice so far: NumPy seconds spent, whether the kernel has run.
+_hop_path = {"numpy_s": 0.0, "kernel": False}
+
+
+def _hop_points(graph: Graph) -> np.ndarray:
+    """The (n, 2) float64 points the hop totals' relabelling reads: the first two coordinates
+    (none: zeros, all keys 0, the identity order)."""
+    p = graph.points
+    if p.dtype != np.float64 or p.ndim != 2 or p.shape[1] != 2:
+        q = np.asarray(p, dtype=np.float64)
+        ok = q.ndim == 2 and q.shape[1] >= 2
+        p = q[:, :2] if ok else np.zeros((graph.n_nodes, 2))
+    return p
+
+
+def _numpy_hop_first(n: int) -> bool:
+    """Whether the exact hop totals of ``n`` vertices come from NumPy (same numbers)."""
+    return (n <= _NUMPY_HOP_MAX and not _hop_path["kernel"]
+            and _hop_path["numpy_s"] < _NUMPY_HOP_BUDGET_S)
+
+
+def _hop_batch_totals(graph: Graph, engine: str | None = None) -> np.ndarray:
     """The BFS batches' sums of ``1 / d`` (hop) over the pairs they count; their sum is the sum
-    over all ordered pairs. One launch of :func:`paths.hop_half_totals`, which relabels the
-    graph and builds its adjacency itself (a numpy CSR build and relabelling cost more than
-    the BFS on 1000 vertices). Needs ``n >= 1`` and at least one edge."""
+    over all ordered pairs. Needs ``n >= 1`` and at least one edge. ``engine``: ``"numpy"``
+    (:func:`.hop_totals.hop_batch_totals`), ``"kernel"`` or None (NumPy for small graphs
+    while the kernel has not run in this process, see :data:`_NUMPY_HOP_MAX`); both give the
+    same numbers, bit for bit."""
+    if engine is None:
+        engine = "numpy" if _numpy_hop_first(graph.n_nodes) else "kernel"
+    if engine == "numpy":
+        t = time.perf_counter()
+        out = _numpy_hop_totals(_hop_points(graph), graph.edges)
+        _hop_path["numpy_s"] += time.perf_counter() - t
+        return out
+    _hop_path["kernel"] = True
+    return _kernel_hop_totals(graph)
+
+
+def _kernel_hop_totals(graph: Graph) -> np.ndarray:
+    """:func:`_hop_batch_totals` by one launch of :func:`paths.hop_half_totals`, which
+    relabels the graph and builds its adjacency itself (a numpy CSR build and relabelling
+    cost more than the BFS on 1000 vertices)."""
     n, m = graph.n_nodes, graph.n_edges
     runtime.ensure_init()
     from ..kernels import paths
 
-    p = graph.points
-    if p.dtype != np.float64 or p.ndim != 2 or p.shape[1] != 2:
-        # other shapes: the first two coordinates (none: all keys 0, the identity order)
-        q = np.asarray(p, dtype=np.float64)
-        ok = q.ndim == 2 and q.shape[1] >= 2
-        p = q[:, :2] if ok else np.zeros((n, 2))
+    p = _hop_points(graph)
     data = np.empty(2 * n + 2 * m, dtype=np.int64)
     data[: 2 * n].view(np.float64).reshape(n, 2)[:] = p
     data[2 * n :].reshape(m, 2)[:] = graph.edges

@@ -36,9 +36,9 @@ def vertex_labels(graph: Graph) -> np.ndarray:
         labels = np.empty(n, dtype=np.int32)
         labels[np.asarray(order)] = np.arange(n, dtype=np.int32)
         return labels
-    from .path_efficiency import _spatial_labels
+    from .hop_totals import spatial_labels
 
-    return _spatial_labels(graph.points)
+    return spatial_labels(graph.points)
 
 
 def sample_estimate(vals: np.ndarray, n: int) -> tuple[float, float]:
