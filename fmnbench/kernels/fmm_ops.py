@@ -11,9 +11,11 @@ Complex numbers are ``vec2`` (re, im). Expansion arrays are (B, p+1) ndarrays of
 writes each output slot from one parallel item only, so no atomics are needed. Pairs at
 distance exactly 0 contribute nothing (P2P skips them; expansions only meet separated boxes).
 
-Speed: LLVM vectorises straight-line code (SLP) but not Taichi's inner loops, so the
-translations M2M/M2L/L2L have ``*_unrolled`` variants for a compile-time p (binomials as
-constants, geometry from small offset tables, expansions in registers), and the kernels that
+Speed: LLVM vectorises straight-line code (SLP) but not Taichi's inner loops, so M2L (most of
+a warm FMM's translations) has an ``*_unrolled`` variant for a compile-time p (binomials as
+constants, geometry from small offset tables, expansions in registers), as do P2M and P2L;
+M2M and L2L (about 1% of a warm FMM) loop over tables instead, whose compile costs a fresh
+process far less than an unrolled copy. The kernels that
 evaluate at targets work on blocks of ``LANES`` targets with a log in plain arithmetic.
 """
 
@@ -41,21 +43,9 @@ _LOG_SERIES = tuple(1.0 / (2 * k + 1) for k in range(9, -1, -1))
 
 
 @functools.cache
-def _m2m_terms(l: int) -> tuple:
-    """(k, C(l-1, k-1)) for k = 1..l: the M2M shift's terms of order l."""
-    return tuple((k, float(math.comb(l - 1, k - 1))) for k in range(1, l + 1))
-
-
-@functools.cache
 def _m2l_terms(l: int, p: int) -> tuple:
     """(k, C(l+k-1, k-1)) for k = 1..p: the M2L terms of local order l."""
     return tuple((k, float(math.comb(l + k - 1, k - 1))) for k in range(1, p + 1))
-
-
-@functools.cache
-def _l2l_terms(m: int, p: int) -> tuple:
-    """(l, C(l, m)) for l = m..p: the L2L shift's terms of order m."""
-    return tuple((l, float(math.comb(l, m))) for l in range(m, p + 1))
 
 
 @ti.func
@@ -221,80 +211,41 @@ def p2m_unrolled(leaves: i32_1d, sstart: i32_1d, send: i32_1d, spts: f64_2d, sq:
 
 
 @ti.kernel
-def m2m(ids: i32_1d, lo: ti.i32, hi: ti.i32, children: i32_2d, is_leaf: i32_1d, nsrc: i32_1d,
-        center: f64_2d, side: f64_1d, binom: f64_2d, p: ti.i32, M: c_2d, work: c_2d):
-    """Multipoles of the non-leaf source boxes ids[lo:hi] (one level) from their children."""
-    for t in range(hi - lo):
-        b = ids[lo + t]
-        if is_leaf[b] == 0 and nsrc[b] > 0:
-            r0 = side[b]
-            for l in range(p + 1):
-                M[b, l] = vec2(0.0, 0.0)
-            for q in ti.static(range(4)):
-                c = children[b, q]
-                if c >= 0:
-                    if nsrc[c] > 0:
-                        d = vec2((center[c, 0] - center[b, 0]) / r0,
-                                 (center[c, 1] - center[b, 1]) / r0)
-                        rr = side[c] / r0
-                        dk = vec2(1.0, 0.0)
-                        for k in range(p + 1):
-                            work[t, k] = dk
-                            dk = cmul(dk, d)
-                        a0 = M[c, 0][0]
-                        M[b, 0] = M[b, 0] + vec2(a0, 0.0)
-                        for l in range(1, p + 1):
-                            acc = (-a0 / l) * work[t, l]
-                            rk = 1.0
-                            for k in range(1, l + 1):
-                                rk *= rr
-                                acc += (binom[l - 1, k - 1] * rk) * cmul(M[c, k], work[t, l - k])
-                            M[b, l] = M[b, l] + acc
+def m2m_tables(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, children: i32_2d,
+               is_leaf: i32_1d, nsrc: i32_1d, dpow: c_2d, spow: c_2d, binom: f64_2d,
+               p: ti.i32, M: c_2d, work: c_2d):
+    """Multipoles of the non-leaf source boxes ids[lo:hi] from their children. A child in
+    quadrant q sits at d_q = (+-1/4, +-1/4) parent sides from the parent's centre, with half
+    its side, so b_l = d_q^l (-a_0 / l + sum_k C(l-1, k-1) (1/(2 d_q))^k A_k) needs only the
+    tables ``dpow[q, l]`` = d_q^l and ``spow[q, k]`` = (1/(2 d_q))^k and the binomials
+    ``binom[i, j]`` = C(i, j); ``work``: one scratch row per parallel item.
 
-
-@ti.kernel
-def m2m_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, children: i32_2d,
-                 is_leaf: i32_1d, nsrc: i32_1d, dpow: c_2d, spow: c_2d, p: ti.template(),
-                 M: c_2d):
-    """:func:`m2m` for a compile-time ``p``, unrolled. A child in quadrant q sits at
-    d_q = (+-1/4, +-1/4) parent sides from the parent's centre, with half its side, so
-    b_l = d_q^l (-a_0 / l + sum_k C(l-1, k-1) (1/(2 d_q))^k A_k) needs only the tables
-    ``dpow[q, l]`` = d_q^l and ``spow[q, k]`` = (1/(2 d_q))^k.
+    Loops over the tables at run time, for any p, rather than a copy per term: M2M is ~1% of
+    a warm FMM, and an unrolled copy at p = 19 cost a fresh process ~0.2 s of Taichi's
+    front end and LLVM's compile (``bench/bench_cold_kernels.py``).
 
     ``serial``: ids[lo:hi] may span several levels, children before parents, run in order on one
     thread (one launch for few boxes); otherwise ids[lo:hi] is one level, in parallel.
-    ``serial`` is a runtime flag, not a template, so one compiled kernel serves both (each
-    instance costs a process its front-end transform and its JIT)."""
+    ``serial`` is a runtime flag, not a template, so one compiled kernel serves both."""
     for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
         for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
             b = ids[lo + t]
             if is_leaf[b] == 0 and nsrc[b] > 0:
-                mr = ti.Vector.zero(ti.f64, p + 1)
-                mi = ti.Vector.zero(ti.f64, p + 1)
+                for l in range(p + 1):
+                    M[b, l] = vec2(0.0, 0.0)
                 for q in range(4):
                     c = children[b, q]
                     if c >= 0:
                         if nsrc[c] > 0:
                             a0 = M[c, 0][0]
-                            ur = ti.Vector.zero(ti.f64, p + 1)
-                            ui = ti.Vector.zero(ti.f64, p + 1)
-                            for k in ti.static(range(1, p + 1)):
-                                m = M[c, k]
-                                y = spow[q, k]
-                                ur[k] = m[0] * y[0] - m[1] * y[1]
-                                ui[k] = m[0] * y[1] + m[1] * y[0]
-                            mr[0] += a0
-                            for l in ti.static(range(1, p + 1)):
-                                vr = -a0 / l
-                                vi = 0.0
-                                for k, h in ti.static(_m2m_terms(l)):
-                                    vr += h * ur[k]
-                                    vi += h * ui[k]
-                                y = dpow[q, l]
-                                mr[l] += vr * y[0] - vi * y[1]
-                                mi[l] += vr * y[1] + vi * y[0]
-                for l in ti.static(range(p + 1)):
-                    M[b, l] = vec2(mr[l], mi[l])
+                            for k in range(1, p + 1):
+                                work[w, k] = cmul(M[c, k], spow[q, k])
+                            M[b, 0] = M[b, 0] + vec2(a0, 0.0)
+                            for l in range(1, p + 1):
+                                v = vec2(-a0 / l, 0.0)
+                                for k in range(1, l + 1):
+                                    v += binom[l - 1, k - 1] * work[w, k]
+                                M[b, l] = M[b, l] + cmul(v, dpow[q, l])
 
 
 # ---- translations to local expansions -----------------------------------------------------------
@@ -432,61 +383,29 @@ def p2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstar
 
 # ---- downward pass ------------------------------------------------------------------------------
 @ti.kernel
-def l2l(ids: i32_1d, lo: ti.i32, hi: ti.i32, parent: i32_1d, ntrg: i32_1d, center: f64_2d,
-        side: f64_1d, binom: f64_2d, p: ti.i32, L: c_2d, work: c_2d):
-    """L[b] += the parent's local expansion shifted to b, for the target boxes ids[lo:hi]."""
-    for t in range(hi - lo):
-        b = ids[lo + t]
-        a = parent[b]
-        if a >= 0 and ntrg[b] > 0:
-            r0 = side[a]
-            d = vec2((center[b, 0] - center[a, 0]) / r0, (center[b, 1] - center[a, 1]) / r0)
-            rr = side[b] / r0
-            dk = vec2(1.0, 0.0)
-            for k in range(p + 1):
-                work[t, k] = dk
-                dk = cmul(dk, d)
-            rm = 1.0
-            for m in range(p + 1):
-                acc = vec2(0.0, 0.0)
-                for l in range(m, p + 1):
-                    acc += binom[l, m] * cmul(L[a, l], work[t, l - m])
-                L[b, m] = L[b, m] + rm * acc
-                rm *= rr
-
-
-@ti.kernel
-def l2l_unrolled(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, parent: i32_1d,
-                 ntrg: i32_1d, ix: i64_1d, iy: i64_1d, dpow: c_2d, spow: c_2d,
-                 p: ti.template(), L: c_2d):
-    """:func:`l2l` for a compile-time ``p``, unrolled, with the tables of :func:`m2m_unrolled`
-    (b in quadrant q of its parent): L_m += (1/(2 d_q))^m sum_{l >= m} C(l, m) d_q^l B_l.
+def l2l_tables(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, parent: i32_1d,
+               ntrg: i32_1d, ix: i64_1d, iy: i64_1d, dpow: c_2d, spow: c_2d, binom: f64_2d,
+               p: ti.i32, L: c_2d, work: c_2d):
+    """L[b] += the parent's local expansion shifted to b, for the target boxes ids[lo:hi],
+    with the tables of :func:`m2m_tables` (b in quadrant q of its parent):
+    L_m += (1/(2 d_q))^m sum_{l >= m} C(l, m) d_q^l B_l. Loops at run time, for any p (as
+    :func:`m2m_tables`: L2L is ~1% of a warm FMM).
 
     ``serial``: ids[lo:hi] may span several levels, parents first, run in order on one thread
-    (the small top levels in one launch); otherwise ids[lo:hi] is one level. ``serial`` is a
-    runtime flag, not a template, so one compiled kernel serves both (each instance costs a
-    process its front-end transform and its JIT)."""
+    (the small top levels in one launch); otherwise ids[lo:hi] is one level."""
     for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
         for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
             b = ids[lo + t]
             a = parent[b]
             if a >= 0 and ntrg[b] > 0:
                 q = ti.cast((ix[b] & 1) + 2 * (iy[b] & 1), ti.i32)
-                ur = ti.Vector.zero(ti.f64, p + 1)
-                ui = ti.Vector.zero(ti.f64, p + 1)
-                for l in ti.static(range(p + 1)):
-                    m = L[a, l]
-                    y = dpow[q, l]
-                    ur[l] = m[0] * y[0] - m[1] * y[1]
-                    ui[l] = m[0] * y[1] + m[1] * y[0]
-                for m in ti.static(range(p + 1)):
-                    vr = 0.0
-                    vi = 0.0
-                    for l, h in ti.static(_l2l_terms(m, p)):
-                        vr += h * ur[l]
-                        vi += h * ui[l]
-                    y = spow[q, m]
-                    L[b, m] = L[b, m] + vec2(vr * y[0] - vi * y[1], vr * y[1] + vi * y[0])
+                for l in range(p + 1):
+                    work[w, l] = cmul(L[a, l], dpow[q, l])
+                for m in range(p + 1):
+                    v = vec2(0.0, 0.0)
+                    for l in range(m, p + 1):
+                        v += binom[l, m] * work[w, l]
+                    L[b, m] = L[b, m] + cmul(v, spow[q, m])
 
 
 # ---- evaluation at targets ----------------------------------------------------------------------

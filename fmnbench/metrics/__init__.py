@@ -3,9 +3,10 @@
 Owns hop and Euclidean efficiency (exact and sampled, bit-parallel BFS and Dial kernels), per
 edge and per unit energy, the energies, degrees, betweenness and components
 (``path_efficiency``; the exact hop totals of small graphs in NumPy, the kernel's numbers
-without its compile, and the Morton labels: ``hop_totals``); the topology-control field's measures: physical degree, interference,
-power cost, crossings (``field_measures``, on the box tree of ``box_tree``) and stretch
-(``path_stretch``). New measures get a module of their own here.
+without its compile, and the Morton labels: ``hop_totals``); the topology-control field's
+measures: physical degree, interference, power cost, crossings (``field_measures``, on the
+box tree of ``box_tree``) and stretch (``path_stretch``). New measures get a module of their
+own here.
 
 May import: ``core``, ``kernels``, ``tree``, ``graphs``, ``multipole``.
 """

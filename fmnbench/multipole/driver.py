@@ -46,7 +46,7 @@ from ..core.validate import (
 )
 from ..tree.build import QuadTree, quadtree
 
-#: Largest expansion order whose M2L/M2M/L2L kernels are compiled fully unrolled (M2L's compile
+#: Largest expansion order whose M2L, P2M and P2L kernels are compiled unrolled (M2L's compile
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
 UNROLL_MAX_P = 30
 
@@ -314,39 +314,36 @@ def _evaluate(plan: _Plan, timings: dict):
         ti.sync()
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
 
-    # The translations: unrolled kernels with offset tables, or loop kernels for large p.
+    # M2M and L2L loop over the quadrant tables at any p; M2L is unrolled with offset tables,
+    # or a loop kernel for large p.
+    dpow, spow = _child_shifts(p)
+    binom = _binomials(2 * p + 1)
+    # one scratch row per parallel item of a launch: at most a level's boxes (or one, serial)
+    rows = int(np.diff(lb).max()) if len(lb) > 1 else 1
+    work = np.empty((max(rows, 1), p + 1, 2))
+
+    def m2m(lo, hi, ids=plan.by_level, serial=False):
+        K.m2m_tables(ids, lo, hi, int(serial), plan.children, plan.is_leaf, plan.nsrc, dpow,
+                     spow, binom, p, M, work)
+
+    def l2l(lo, hi, serial=False):
+        K.l2l_tables(plan.by_level, lo, hi, int(serial), plan.parent, plan.ntrg, plan.ix,
+                     plan.iy, dpow, spow, binom, p, L, work)
+
     if p <= UNROLL_MAX_P:
-        dpow, spow = _child_shifts(p)
         shifts, log_d = _m2l_offsets(p)
-
-        def m2m(lo, hi, ids=plan.by_level, serial=False):
-            K.m2m_unrolled(ids, lo, hi, int(serial), plan.children, plan.is_leaf, plan.nsrc, dpow,
-                           spow, p, M)
-
-        def l2l(lo, hi, serial=False):
-            K.l2l_unrolled(plan.by_level, lo, hi, int(serial), plan.parent, plan.ntrg, plan.ix,
-                           plan.iy, dpow, spow, p, L)
 
         def m2l():
             K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
                            p, M, L)
     else:
-        work = np.zeros((max(B, 1), p + 1, 2))
-        binom = _binomials(2 * p + 1)
+        m2l_work = np.zeros((max(B, 1), p + 1, 2))
         kk = np.arange(p + 1)
         hankel = np.ascontiguousarray(binom[np.maximum(kk[:, None] + kk[None, :] - 1, 0),
                                             np.maximum(kk[None, :] - 1, 0)])
 
-        def m2m(lo, hi):
-            K.m2m(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc, plan.center,
-                  plan.side, binom, p, M, work)
-
-        def l2l(lo, hi):
-            K.l2l(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.center, plan.side, binom,
-                  p, L, work)
-
         def m2l():
-            K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, work)
+            K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, m2l_work)
 
     unrolled = p <= UNROLL_MAX_P
     # The boxes M2M fills (non-leaves holding sources), deepest level first: few when the
@@ -355,11 +352,11 @@ def _evaluate(plan: _Plan, timings: dict):
                            & (plan.nsrc[plan.by_level] > 0)][::-1].copy()
     # The top levels of L2L, while they hold at most SERIAL_BOXES boxes, in one serial launch.
     top = 1
-    while unrolled and top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
+    while top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
         top += 1
 
     def up():
-        if unrolled and len(up_ids) <= SERIAL_BOXES:
+        if len(up_ids) <= SERIAL_BOXES:
             if len(up_ids):
                 m2m(0, len(up_ids), up_ids, True)
             return
