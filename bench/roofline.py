@@ -50,7 +50,7 @@ def p2p_ceiling(leaves=8192, per_leaf=32, neighbours=8, repeats=5) -> float:
     tend = np.where(box < T, m * (box + 1), 0).astype(np.int32)
     sstart = np.zeros(T + 1, np.int32)
     send = np.where(box == S, m, 0).astype(np.int32)
-    adj_ptr = np.minimum(neighbours * np.arange(T + 2), neighbours * T).astype(np.int64)
+    adj_ptr = (neighbours * np.arange(T + 1)).astype(np.int64)  # rows: the leaves
     adj_idx = np.full(neighbours * T, S, np.int32)
     pot, grad = np.zeros(T * m), np.zeros((T * m, 2))
     leaves_arr = np.arange(T, dtype=np.int32)

@@ -37,3 +37,26 @@ def test_count_fill_empty():
 
     (ptr,), (out,), _ = csr.count_fill(run, 0, [(0, np.int32)])
     assert ptr.tolist() == [0] and out.shape == (1,)  # Taichi needs a non-empty buffer
+
+
+def test_take_rows_and_concat_rows_against_lists():
+    rng = np.random.default_rng(3)
+    rows_a = [list(rng.integers(0, 50, rng.integers(0, 5))) for _ in range(30)]
+    rows_b = [list(rng.integers(0, 50, rng.integers(0, 3))) for _ in range(30)]
+
+    def as_csr(rows):
+        ptr = csr.offsets([len(r) for r in rows])
+        idx = np.array([v for r in rows for v in r] + [-7], np.int32)  # padded by one
+        return ptr, idx
+
+    def as_lists(ptr, idx):
+        return [list(idx[ptr[i]:ptr[i + 1]]) for i in range(len(ptr) - 1)]
+
+    pick = rng.integers(0, 30, 40)
+    ptr, idx = csr.take_rows(*as_csr(rows_a), pick)
+    assert as_lists(ptr, idx) == [rows_a[i] for i in pick]
+    ptr, idx = csr.concat_rows([as_csr(rows_a), as_csr(rows_b)])
+    assert idx.dtype == np.int32 and len(idx) == ptr[-1]
+    assert as_lists(ptr, idx) == [a + b for a, b in zip(rows_a, rows_b)]
+    ptr, idx = csr.take_rows(*as_csr(rows_a), np.zeros(0, np.int64))
+    assert ptr.tolist() == [0] and len(idx) == 0

@@ -122,6 +122,36 @@ def test_every_pair_counted_exactly_once(case):
         assert counts.max() == 1 and counts.min() == 1, f"leaf {b}: pairs missed or repeated"
 
 
+def test_direct_rows_complete_the_expansions_exactly_once():
+    # the P2P rows (the leaf, list 1, list 3 boxes of <= p sources, list 4 of leaves of <= p
+    # targets) and what M2P, P2L, M2L and L2L still carry reach every source once per target
+    rng = np.random.default_rng(4)
+    x = np.concatenate([_clusters(rng, 2000), rng.uniform(-1, 1, (300, 2))])
+    targets = np.concatenate([rng.uniform(-2, 2, (500, 2)), _clusters(rng, 500)])
+    for y in (None, targets):
+        plan = F.plan(x, np.ones(len(x)), targets=y, eps=0.5e-2, leaf_size=4)
+        p, ss, se = plan.p, plan.sstart, plan.send
+        assert plan.ptr_direct[-1] > len(plan.trg_leaves)  # lists 3 and 4 gave some
+        pos_box = {int(b): t for t, b in enumerate(plan.trg_boxes)}
+        ns = len(plan.spts)
+        for t, b in enumerate(plan.trg_leaves):
+            b = int(b)
+            row = plan.idx_direct[plan.ptr_direct[t]:plan.ptr_direct[t + 1]]
+            boxes = list(row)
+            boxes += [c for c in plan.idx3[plan.ptr3[t]:plan.ptr3[t + 1]] if se[c] - ss[c] > p]
+            a = b
+            while a >= 0:
+                if a in pos_box:
+                    u = pos_box[a]
+                    boxes += list(plan.idx2[plan.ptr2[u]:plan.ptr2[u + 1]])
+                    if not (a == b and plan.ntrg[b] <= p):
+                        boxes += list(plan.idx4[plan.ptr4[u]:plan.ptr4[u + 1]])
+                a = int(plan.parent[a])
+            src = np.concatenate([np.arange(ss[c], se[c]) for c in boxes])
+            counts = np.bincount(src, minlength=ns)
+            assert counts.max() == 1 and counts.min() == 1, f"leaf {b}"
+
+
 def test_monopole_far_field():
     # all charge in one tiny cluster, targets far away: potential -> Q log r exactly in the limit
     rng = np.random.default_rng(5)

@@ -51,3 +51,30 @@ def count_fill(
     if n_rows:
         run(1, ptrs, counts, outs)
     return ptrs, outs, counts
+
+
+def take_rows(ptr: np.ndarray, idx: np.ndarray, rows: np.ndarray):
+    """The CSR of rows ``rows`` of ``(ptr, idx)``, in that order: ``(ptr', idx')``."""
+    rows = np.asarray(rows, dtype=np.int64)
+    start = np.asarray(ptr, dtype=np.int64)[rows]
+    counts = np.asarray(ptr, dtype=np.int64)[rows + 1] - start
+    out_ptr = offsets(counts)
+    at = np.repeat(start - out_ptr[:-1], counts) + np.arange(out_ptr[-1])
+    return out_ptr, np.asarray(idx)[at]
+
+
+def concat_rows(parts: Sequence[tuple]):
+    """One CSR from several over the same rows: row r holds part 0's row r, then part 1's, and
+    so on. ``parts``: ``(ptr, idx)`` pairs, each ``ptr`` of the same length (``idx`` may be
+    longer than ``ptr[-1]``: padding). Returns ``(ptr, idx)``, ``idx`` of ``idx``'s dtype."""
+    counts = sum(np.diff(np.asarray(ptr, dtype=np.int64)) for ptr, _ in parts)
+    out_ptr = offsets(counts)
+    out = np.empty(int(out_ptr[-1]), dtype=np.asarray(parts[0][1]).dtype)
+    before = out_ptr[:-1].copy()  # where each row's next part goes
+    for ptr, idx in parts:
+        ptr = np.asarray(ptr, dtype=np.int64)
+        c = np.diff(ptr)
+        total = int(ptr[-1])
+        out[np.repeat(before - ptr[:-1], c) + np.arange(total)] = np.asarray(idx)[:total]
+        before += c
+    return out_ptr, out

@@ -134,17 +134,6 @@ def _p2p_lanes(px, py, spts: ti.template(), sq: ti.template(), j0: ti.i32, j1: t
     return 0.5 * f, gx, gy
 
 
-@ti.func
-def _p2p_box(pot: ti.template(), grad: ti.template(), tpts: ti.template(), i0: ti.i32,
-             i1: ti.i32, spts: ti.template(), sq: ti.template(), j0: ti.i32, j1: ti.i32):
-    """Direct sum of the sources j0 .. j1 - 1 at the targets i0 .. i1 - 1."""
-    for blk in range((i1 - i0 + LANES - 1) // LANES):
-        k0 = i0 + LANES * blk
-        px, py = _lane_points(tpts, k0, i1)
-        f, gx, gy = _p2p_lanes(px, py, spts, sq, j0, j1)
-        _lane_store(pot, grad, k0, i1, f, gx, gy)
-
-
 # ---- upward pass ------------------------------------------------------------------------------
 @ti.func
 def _sub_log_series(E: ti.template(), b: ti.i32, q: ti.f64, z: vec2, p: ti.i32):
@@ -326,21 +315,18 @@ def m2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, ix: i64_1d, iy: i64_1d
 
 @ti.kernel
 def p2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d, send: i32_1d,
-        tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, center: f64_2d,
-        side: f64_1d, p: ti.i32, direct_max: ti.i32, L: c_2d, pot: f64_1d, grad: f64_2d):
-    """List 4: sources of leaves c into the local expansion of b, or straight to b's targets
-    when b is a leaf with at most ``direct_max`` targets."""
+        tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d, center: f64_2d, side: f64_1d,
+        p: ti.i32, direct_max: ti.i32, L: c_2d):
+    """List 4: sources of leaves c into the local expansion of b, except when b is a leaf with
+    at most ``direct_max`` targets (:func:`p2p` sums those directly)."""
     for t in range(boxes.shape[0]):
         b = boxes[t]
         r = side[b]
         cx = center[b, 0]
         cy = center[b, 1]
-        direct = is_leaf[b] == 1 and (tend[b] - tstart[b]) <= direct_max
-        for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
-            c = idx[s]
-            if direct:
-                _p2p_box(pot, grad, tpts, tstart[b], tend[b], spts, sq, sstart[c], send[c])
-            else:
+        if not (is_leaf[b] == 1 and (tend[b] - tstart[b]) <= direct_max):
+            for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
+                c = idx[s]
                 for j in range(sstart[c], send[c]):
                     y = vec2(spts[j, 0] - cx, spts[j, 1] - cy)
                     q = sq[j]
@@ -351,8 +337,7 @@ def p2l(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d
 @ti.kernel
 def p2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstart: i32_1d,
                  send: i32_1d, tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d,
-                 tpts: f64_2d, center: f64_2d, side: f64_1d, p: ti.template(),
-                 direct_max: ti.i32, L: c_2d, pot: f64_1d, grad: f64_2d):
+                 center: f64_2d, side: f64_1d, p: ti.template(), direct_max: ti.i32, L: c_2d):
     """:func:`p2l` for a compile-time ``p``: the local expansion of b stays in registers over
     all sources of its list 4."""
     for t in range(boxes.shape[0]):
@@ -361,13 +346,11 @@ def p2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstar
         cx = center[b, 0]
         cy = center[b, 1]
         direct = is_leaf[b] == 1 and (tend[b] - tstart[b]) <= direct_max
-        lr = ti.Vector.zero(ti.f64, p + 1)
-        li = ti.Vector.zero(ti.f64, p + 1)
-        for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
-            c = idx[s]
-            if direct:
-                _p2p_box(pot, grad, tpts, tstart[b], tend[b], spts, sq, sstart[c], send[c])
-            else:
+        if not direct and ptr[t + 1] > ptr[t]:
+            lr = ti.Vector.zero(ti.f64, p + 1)
+            li = ti.Vector.zero(ti.f64, p + 1)
+            for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
+                c = idx[s]
                 for j in range(sstart[c], send[c]):
                     yr = spts[j, 0] - cx
                     yi = spts[j, 1] - cy
@@ -376,7 +359,6 @@ def p2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstar
                     lr[0] += q * 0.5 * ti.log(d)
                     # z = r / y
                     lr, li = _sub_log_series_regs(lr, li, q, r * (yr / d), r * (-yi / d), p)
-        if not direct and ptr[t + 1] > ptr[t]:
             for k in ti.static(range(p + 1)):
                 L[b, k] = L[b, k] + vec2(lr[k], li[k])
 
@@ -437,18 +419,16 @@ def l2p(leaves: i32_1d, tstart: i32_1d, tend: i32_1d, tpts: f64_2d, center: f64_
 
 @ti.kernel
 def m2p(leaves: i32_1d, ptr: i64_1d, idx: i32_1d, sstart: i32_1d, send: i32_1d, tstart: i32_1d,
-        tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, center: f64_2d, side: f64_1d,
-        p: ti.i32, direct_max: ti.i32, M: c_2d, pot: f64_1d, grad: f64_2d):
-    """List 3: multipoles of boxes c at the targets of leaf b, or P2P when c has at most
-    ``direct_max`` sources; LANES targets at a time."""
+        tend: i32_1d, tpts: f64_2d, center: f64_2d, side: f64_1d, p: ti.i32,
+        direct_max: ti.i32, M: c_2d, pot: f64_1d, grad: f64_2d):
+    """List 3: multipoles of boxes c at the targets of leaf b, except boxes c with at most
+    ``direct_max`` sources (:func:`p2p` sums those directly); LANES targets at a time."""
     for t in range(leaves.shape[0]):
         b = leaves[t]
         i1 = tend[b]
         for s in range(ti.cast(ptr[t], ti.i32), ti.cast(ptr[t + 1], ti.i32)):
             c = idx[s]
-            if send[c] - sstart[c] <= direct_max:
-                _p2p_box(pot, grad, tpts, tstart[b], i1, spts, sq, sstart[c], send[c])
-            else:
+            if send[c] - sstart[c] > direct_max:
                 r = side[c]
                 a0 = M[c, 0][0]
                 for blk in range((i1 - tstart[b] + LANES - 1) // LANES):
@@ -485,26 +465,25 @@ def m2p(leaves: i32_1d, ptr: i64_1d, idx: i32_1d, sstart: i32_1d, send: i32_1d, 
 
 
 @ti.kernel
-def p2p(leaves: i32_1d, adj_ptr: i64_1d, adj_idx: i32_1d, sstart: i32_1d, send: i32_1d,
+def p2p(leaves: i32_1d, ptr: i64_1d, idx: i32_1d, sstart: i32_1d, send: i32_1d,
         tstart: i32_1d, tend: i32_1d, spts: f64_2d, sq: f64_1d, tpts: f64_2d, pot: f64_1d,
         grad: f64_2d):
-    """List 1: the leaf itself and its adjacent leaves, by direct summation, LANES targets at a
-    time."""
+    """Direct sums at the targets of leaf leaves[t] of the sources of the boxes
+    idx[ptr[t]:ptr[t + 1]] (the leaf itself, list 1, and the direct parts of lists 3 and 4),
+    LANES targets at a time."""
     for t in range(leaves.shape[0]):
         b = leaves[t]
         i1 = tend[b]
-        a0 = ti.cast(adj_ptr[b], ti.i32)
-        a1 = ti.cast(adj_ptr[b + 1], ti.i32)
+        r0 = ti.cast(ptr[t], ti.i32)
+        r1 = ti.cast(ptr[t + 1], ti.i32)
         for blk in range((i1 - tstart[b] + LANES - 1) // LANES):
             k0 = tstart[b] + LANES * blk
             px, py = _lane_points(tpts, k0, i1)
             f = ti.Vector.zero(ti.f64, LANES)
             gx = ti.Vector.zero(ti.f64, LANES)
             gy = ti.Vector.zero(ti.f64, LANES)
-            for r in range(a0 - 1, a1):
-                c = b  # r = a0 - 1: the leaf itself
-                if r >= a0:
-                    c = adj_idx[r]
+            for r in range(r0, r1):
+                c = idx[r]
                 df, dgx, dgy = _p2p_lanes(px, py, spts, sq, sstart[c], send[c])
                 f += df
                 gx += dgx

@@ -287,6 +287,37 @@ class _Plan:
         self.adj_ptr = np.ascontiguousarray(tree.adjacent_ptr, np.int64)
         self.adj_idx = (np.ascontiguousarray(tree.adjacent_idx, np.int32)
                         if len(tree.adjacent_idx) else np.zeros(1, np.int32))
+        self.ptr_direct, self.idx_direct = self._direct_lists()
+
+    def _direct_lists(self):
+        """Every direct (P2P) interaction of each target leaf, one CSR over the rows of
+        ``trg_leaves``: the leaf itself and its adjacent leaves (list 1), the boxes of its
+        list 3 with at most p sources, and its list 4 when it holds at most p targets. One
+        kernel sums them all (M2P and P2L skip these boxes): the P2P code is compiled once,
+        not in three kernels (each copy cost a fresh process ~0.1 s of Taichi's front end
+        and LLVM's compile)."""
+        tl, p = self.trg_leaves, self.p
+        nl = len(tl)
+        if nl == 0:
+            return np.zeros(1, np.int64), np.zeros(1, np.int32)
+        itself = (np.arange(nl + 1, dtype=np.int64), tl)
+        adjacent = csr.take_rows(self.adj_ptr, self.adj_idx, tl)
+        n3 = int(self.ptr3[-1])
+        row3 = np.repeat(np.arange(nl), np.diff(self.ptr3))
+        small = self.nsrc[self.idx3[:n3]] <= p
+        list3 = (csr.offsets(np.bincount(row3[small], minlength=nl)), self.idx3[:n3][small])
+        # list 4 of the leaves with at most p targets (trg_leaves is a subsequence of
+        # trg_boxes, both in box order, so the rows come in leaf order)
+        tb = self.trg_boxes
+        direct = (self.is_leaf[tb] == 1) & (self.ntrg[tb] <= p)
+        row_of = np.full(self.B, -1, np.int64)
+        row_of[tl] = np.arange(nl)
+        rows4 = np.flatnonzero(direct)
+        _, idx4 = csr.take_rows(self.ptr4, self.idx4, rows4)
+        counts4 = np.zeros(nl, np.int64)
+        counts4[row_of[tb[rows4]]] = np.diff(self.ptr4)[rows4]
+        ptr, idx = csr.concat_rows([itself, adjacent, list3, (csr.offsets(counts4), idx4)])
+        return ptr, (np.ascontiguousarray(idx, np.int32) if len(idx) else np.zeros(1, np.int32))
 
     def list_sizes(self) -> dict:
         return {"list1": int(self.adj_ptr[-1]) + len(self.trg_leaves),
@@ -380,18 +411,18 @@ def _evaluate(plan: _Plan, timings: dict):
     if len(tb):
         stage("m2l", m2l)
         stage("p2l", lambda: p2l_kernel(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
-                                   plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
-                                   plan.tpts, plan.center, plan.side, p, p, L, pot, grad))
+                                        plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
+                                        plan.center, plan.side, p, p, L))
     stage("l2l", down)
     if len(tl):
         stage("l2p", lambda: K.l2p(tl, plan.tstart, plan.tend, plan.tpts, plan.center,
                                    plan.side, p, L, pot, grad))
         stage("m2p", lambda: K.m2p(tl, plan.ptr3, plan.idx3, plan.sstart, plan.send,
-                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts,
-                                   plan.center, plan.side, p, p, M, pot, grad))
-        stage("p2p", lambda: K.p2p(tl, plan.adj_ptr, plan.adj_idx, plan.sstart, plan.send,
-                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts, pot,
-                                   grad))
+                                   plan.tstart, plan.tend, plan.tpts, plan.center, plan.side, p,
+                                   p, M, pot, grad))
+        stage("p2p", lambda: K.p2p(tl, plan.ptr_direct, plan.idx_direct, plan.sstart,
+                                   plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
+                                   plan.tpts, pot, grad))
     out_pot = np.empty(nt)
     out_grad = np.empty((nt, 2))
     out_pot[plan.torder] = pot
