@@ -36,12 +36,15 @@ from .types import i32_1d, i32_2d, i64_1d
 COARSE_MAX = 8
 
 
-#: ``_CHILD_STEPS[s]``: (q, ox, oy) per child q of the colleague of a box's parent in slot s,
-#: where (ox - qx, oy - qy) is the offset from the box, of quadrant (qx, qy) in that parent,
-#: to the child (exact: no coordinates needed). A table read by the unrolled loops, so
-#: Taichi's front end transforms no index arithmetic per copy.
-_CHILD_STEPS = tuple(tuple((q, 2 * (s // 3 - 1) + (q & 1), 2 * (s % 3 - 1) + (q >> 1))
-                           for q in range(4)) for s in range(9))
+@ti.func
+def _child_step(s: ti.i32, q: ti.i32, qx: ti.i32, qy: ti.i32):
+    """Offset (dx, dy) from a box, of quadrant (qx, qy) in its parent, to child q of the
+    parent's colleague in slot s (exact: no coordinates needed).
+
+    The loops over the 9 slots and 4 children that call it run at run time: unrolled, their
+    36 copies cost a fresh process ~0.1 s of Taichi's front end and LLVM's compile per kernel
+    for a few milliseconds of warm work (``bench/bench_cold_kernels.py``)."""
+    return 2 * (s // 3 - 1) + (q & 1) - qx, 2 * (s % 3 - 1) + (q >> 1) - qy
 
 
 @ti.func
@@ -62,21 +65,20 @@ def _colleague_row(b: ti.i32, level: ti.template(), ix: ti.template(), iy: ti.te
     else:
         qx = ti.cast(ix[b] & 1, ti.i32)
         qy = ti.cast(iy[b] & 1, ti.i32)
-        for s in ti.static(range(9)):
+        for s in range(9):
             n = col[a, s]
             if n >= 0:
-                for q, ox, oy in ti.static(_CHILD_STEPS[s]):
+                for q in range(4):
                     c = children[n, q]
                     if c >= 0 and nsrc[c] > 0:
-                        dx = ox - qx
-                        dy = oy - qy
+                        dx, dy = _child_step(s, q, qx, qy)
                         if -1 <= dx <= 1 and -1 <= dy <= 1:
                             col[b, (dx + 1) * 3 + dy + 1] = c
                         else:
                             n2 += 1
         k = 0
-        for s in ti.static(range(9)):
-            if ti.static(s != 4):
+        for s in range(9):
+            if s != 4:
                 n = col[a, s]
                 if n >= 0:
                     if is_leaf[n] and nsrc[n] > 0:
@@ -175,21 +177,20 @@ def fill_24(
             qx = ti.cast(ix[b] & 1, ti.i32)
             qy = ti.cast(iy[b] & 1, ti.i32)
             n2 = ptr2[t]
-            for s in ti.static(range(9)):
+            for s in range(9):
                 n = col[a, s]
                 if n >= 0:
-                    for q, ox, oy in ti.static(_CHILD_STEPS[s]):
+                    for q in range(4):
                         c = children[n, q]
                         if c >= 0:
-                            dx = ox - qx
-                            dy = oy - qy
+                            dx, dy = _child_step(s, q, qx, qy)
                             if dx < -1 or dx > 1 or dy < -1 or dy > 1:
                                 if nsrc[c] > 0:
                                     out2[n2] = c
                                     n2 += 1
             n4 = ptr4[t]
-            for s in ti.static(range(9)):
-                if ti.static(s != 4):
+            for s in range(9):
+                if s != 4:
                     n = col[a, s]
                     if n >= 0:
                         if is_leaf[n] and nsrc[n] > 0:
