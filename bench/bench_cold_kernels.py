@@ -16,6 +16,10 @@ Each figure is given as wall and process CPU seconds (user + sys, all threads: o
 machine the CPU time is the steadier one).
 
     python bench/bench_cold_kernels.py --stage fmm --n 1e6 [--warm 2] [--json out.json]
+                                       [--baseline /path/to/another/checkout]
+
+``--baseline`` runs the same stage right after with that checkout's ``fmnbench`` first on
+``PYTHONPATH`` (e.g. ``git archive`` of an older commit) and prints both kernels' costs.
 """
 
 from __future__ import annotations
@@ -23,9 +27,11 @@ from __future__ import annotations
 import argparse
 import collections
 import json
+import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -126,41 +132,72 @@ def child(stage: str, n: int, warm: int) -> dict:
                       statistics.median(w[1] for w in warms)] if warms else None, kernels=out)
 
 
+def _run(a, tree: str | None) -> dict:
+    env = dict(os.environ)
+    if tree:
+        env["PYTHONPATH"] = tree + os.pathsep + env.get("PYTHONPATH", "")
+    res = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", "--stage",
+                          a.stage, "--n", a.n, "--warm", str(a.warm)], capture_output=True,
+                         text=True, check=True, env=env, cwd=tempfile.gettempdir())
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def _prepare_cpu(k: dict) -> float:
+    """CPU seconds a kernel instance cost the process beyond its run: front end + first
+    launch - a warm launch."""
+    first = (k["first"] or [0.0, 0.0])[1]
+    return k["front"][1] + first - (k["warm"][1] or 0.0)
+
+
+def _report(name: str, r: dict) -> None:
+    print(f"{name}: stage {r['stage']} N={r['n']}: import {r['import_s'][0]:.3f} s, init "
+          f"{r['init_s'][0]:.3f} s; first call {r['cold'][0]:.3f} s wall / {r['cold'][1]:.3f} s "
+          f"CPU; warm {r['warm'][0]:.3f} s / {r['warm'][1]:.3f} s CPU; cold/warm "
+          f"{r['cold'][0] / r['warm'][0]:.2f} wall, {r['cold'][1] / r['warm'][1]:.2f} CPU")
+    print(f"{'kernel':>26} {'inst':>4} {'front cpu':>9} {'first s':>8} {'first cpu':>9} "
+          f"{'warm s':>8} {'warm cpu':>8} {'prepare cpu':>11} {'launches':>8}")
+    for k in sorted(r["kernels"], key=lambda k: -_prepare_cpu(k)):
+        first = k["first"] or [0.0, 0.0]
+        print(f"{k['kernel']:>26} {k['instance']:>4} {k['front'][1]:9.3f} {first[0]:8.3f} "
+              f"{first[1]:9.3f} {k['warm'][0] or 0.0:8.4f} {k['warm'][1] or 0.0:8.4f} "
+              f"{_prepare_cpu(k):11.3f} {k['launches_per_call'] or 0:8.1f}")
+    print(f"{len(r['kernels'])} kernel instances; front end "
+          f"{sum(k['front'][1] for k in r['kernels']):.3f} s CPU, prepare (front + first - warm) "
+          f"{sum(_prepare_cpu(k) for k in r['kernels']):.3f} s CPU")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--stage", default="fmm", choices=("fmm", "fmn", "graph"))
     ap.add_argument("--n", default="1e6")
     ap.add_argument("--warm", type=int, default=2)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--baseline", default=None,
+                    help="another checkout, run right after (its fmnbench first on the path)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
         print(json.dumps(child(a.stage, _count(a.n), a.warm)))
         return
-    res = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", "--stage",
-                          a.stage, "--n", a.n, "--warm", str(a.warm)], capture_output=True,
-                         text=True, check=True)
-    r = json.loads(res.stdout.strip().splitlines()[-1])
-    print(f"stage {r['stage']} N={r['n']}: import {r['import_s'][0]:.3f} s, init "
-          f"{r['init_s'][0]:.3f} s; first call {r['cold'][0]:.3f} s wall / {r['cold'][1]:.3f} s "
-          f"CPU; warm {r['warm'][0]:.3f} s / {r['warm'][1]:.3f} s CPU; cold/warm "
-          f"{r['cold'][0] / r['warm'][0]:.2f} (wall)")
-    print(f"{'kernel':>26} {'inst':>4} {'front s':>8} {'front cpu':>9} {'first s':>8} "
-          f"{'first cpu':>9} {'warm s':>8} {'first-warm':>10} {'launches':>8}")
-    tot = [0.0, 0.0, 0.0]
-    for k in sorted(r["kernels"], key=lambda k: -(k["front"][1] + (k["first"] or [0, 0])[1])):
-        first = k["first"] or [0.0, 0.0]
-        w = k["warm"][0] or 0.0
-        tot[0] += k["front"][1]
-        tot[1] += first[1]
-        tot[2] += first[0] - w
-        print(f"{k['kernel']:>26} {k['instance']:>4} {k['front'][0]:8.3f} {k['front'][1]:9.3f} "
-              f"{first[0]:8.3f} {first[1]:9.3f} {w:8.4f} {first[0] - w:10.3f} "
-              f"{k['launches_per_call'] or 0:8.1f}")
-    print(f"{len(r['kernels'])} kernel instances; front end {tot[0]:.3f} s CPU, first launches "
-          f"{tot[1]:.3f} s CPU, first - warm {tot[2]:.3f} s wall")
+    print(f"load average at start: {os.getloadavg()}")
+    runs = {"this": _run(a, None)}
+    if a.baseline:
+        runs["baseline"] = _run(a, a.baseline)
+    for name, r in runs.items():
+        _report(name, r)
+    if a.baseline:
+        print("\nprepare CPU s per kernel (front end + first launch - warm launch):")
+        this, base = ({k["kernel"]: _prepare_cpu(k) for k in r["kernels"]}
+                      for r in (runs["this"], runs["baseline"]))
+        for name in sorted(set(this) | set(base), key=lambda n: -max(this.get(n, 0.0),
+                                                                      base.get(n, 0.0))):
+            t, b = this.get(name), base.get(name)
+            print(f"{name:>26} {'-' if t is None else f'{t:.3f}':>8} "
+                  f"{'-' if b is None else f'{b:.3f}':>8}")
+        print(f"{'all':>26} {sum(this.values()):8.3f} {sum(base.values()):8.3f}")
+    print(f"load average at end: {os.getloadavg()}")
     if a.json:
-        Path(a.json).write_text(json.dumps(r, indent=1))
+        Path(a.json).write_text(json.dumps(runs, indent=1))
 
 
 if __name__ == "__main__":
