@@ -3,8 +3,9 @@
 Each (stage, N, points) case runs in its own fresh Python process, which times
 ``import fmnbench`` and Taichi's start (``ensure_init``), then the stage's first call (cold:
 Taichi's front-end transform of the stage's kernels, the offline-cache load or compile, page
-faults of first-touched memory, and the work) and ``--warm`` further calls (warm: the median).
-The offline cache is whatever earlier runs left (run the script twice to see it filled).
+faults of first-touched memory, and the work) and ``--warm`` further calls (warm: the median,
+wall and CPU; for ``fmm`` also each stage's). The offline cache is whatever earlier runs left
+(run the script twice to see it filled).
 
 Stages: ``tree`` (``fb.quadtree``, eps 0.5e-3), ``fmn`` (``fb.fmn``: tree + FMN rules),
 ``fmm`` (``fb.fmm`` at eps 0.5e-6, sources = targets, unit-variance charges), ``efficiency``
@@ -73,7 +74,7 @@ def child(stage: str, n: int, kind: str, warm: int) -> dict:
         q = np.random.default_rng(1).standard_normal(n)
 
         def call():
-            return fb.fmm(pts, q, eps=FMM_EPS)
+            return fb.fmm(pts, q, eps=FMM_EPS, return_timings=True)
     else:
         g = fb.fmn(pts)
         t2 = time.perf_counter()  # the FMN's own cold start is not this stage's
@@ -84,14 +85,20 @@ def child(stage: str, n: int, kind: str, warm: int) -> dict:
     call()
     cold = time.perf_counter() - s
     cold_cpu = time.process_time() - c  # all threads: the robust figure on a loaded machine
-    times = []
+    times, cpus, stages = [], [], []
     for _ in range(warm):
-        s = time.perf_counter()
-        call()
+        s, c = time.perf_counter(), time.process_time()
+        out = call()
         times.append(time.perf_counter() - s)
+        cpus.append(time.process_time() - c)
+        if stage == "fmm":
+            stages.append(out.timings)
+    # the FMM's warm stages (medians, wall s): where a change of the kernels shows
+    parts = {k: statistics.median(t[k] for t in stages) for k in stages[0]} if stages else None
     return dict(stage=stage, n=n, points=kind, import_s=t1 - t0, init_s=t2 - t1, cold_s=cold,
                 cold_cpu_s=cold_cpu,
-                warm_s=statistics.median(times) if times else None, warm_all=times)
+                warm_s=statistics.median(times) if times else None, warm_all=times,
+                warm_cpu_s=statistics.median(cpus) if cpus else None, warm_stages=parts)
 
 
 def _fresh(args: list[str], tree: str | None = None) -> tuple[float, float, str]:
@@ -167,6 +174,11 @@ def main():
                           f"{r['init_s']:7.3f} {r['cold_s']:8.3f} {r['cold_cpu_s']:8.3f} "
                           f"{r['warm_s'] or float('nan'):8.4f} {ratio:9.1f} {cpu:7.2f}",
                           flush=True)
+                    if r.get("warm_stages"):
+                        print(f"{'':>8} warm CPU {r['warm_cpu_s']:.3f} s; warm stages (ms): "
+                              + ", ".join(f"{k} {1e3 * v:.0f}" for k, v in
+                                          r["warm_stages"].items() if k != "total"),
+                              flush=True)
     commands = {
         "python -c 'fb.fmn(1000 points)'": [
             sys.executable, "-c",
