@@ -106,3 +106,17 @@ def test_path_choice(monkeypatch):
     assert M._hop_path["kernel"]
     M._hop_path["numpy_s"] = 0.0  # once the kernel has run, it stays
     assert not M._numpy_hop_first(100)
+
+
+def test_numpy_gives_up_at_its_deadline(monkeypatch):
+    # a path of 1500 vertices: 1499 levels; past the budget the kernel finishes the job
+    n = 1500
+    g = Graph.from_edges(np.stack([np.arange(n), np.zeros(n)], axis=1).astype(float),
+                         np.stack([np.arange(n - 1), np.arange(1, n)], axis=1))
+    assert H.hop_batch_totals(g.points, g.edges, deadline=0.0) is None
+    monkeypatch.setattr(M, "_hop_path", {"numpy_s": 0.0, "kernel": False})
+    monkeypatch.setattr(M, "_NUMPY_HOP_BUDGET_S", 1e-3)
+    want = M._hop_batch_totals(g, "kernel").tolist()
+    M._hop_path["kernel"] = False
+    assert M._hop_batch_totals(g).tolist() == want
+    assert M._hop_path["kernel"] and M._hop_path["numpy_s"] > 0

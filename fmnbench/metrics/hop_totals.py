@@ -16,6 +16,8 @@ Also the Morton labels the metrics' kernels run on (:func:`spatial_labels`).
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 #: Sources per batch and u64 words per vertex of a batch: those of ``hop_half_totals``
@@ -70,11 +72,14 @@ def spatial_labels(points: np.ndarray, bits: int = 16) -> np.ndarray:
     return labels
 
 
-def hop_batch_totals(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
+def hop_batch_totals(points: np.ndarray, edges: np.ndarray,
+                     deadline: float | None = None) -> np.ndarray | None:
     """``out[b]``: batch ``b``'s weighted sum of ``1 / d`` (hop), as ``hop_half_totals``
     writes it; their sum is the sum over ordered pairs. ``points``: (n, 2) float64 (the
     kernel's relabelling reads them), ``edges``: (m, 2) with ``m >= 1``. Memory and time grow
-    like ``n**2`` (one bit per source and vertex): meant for a few thousand vertices."""
+    like ``n**2`` times the hop diameter (one bit per source and vertex, one pass per level):
+    meant for a few thousand vertices. ``deadline``: a ``time.perf_counter()`` time after
+    which it gives up between levels and returns None (a long path graph has thousands)."""
     n = len(points)
     lab = spatial_labels(points, KEY_BITS)
     e = lab[np.asarray(edges)]
@@ -100,6 +105,8 @@ def hop_batch_totals(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
     totals = [0.0] * n_batches
     d = 0
     while True:
+        if deadline is not None and time.perf_counter() > deadline:
+            return None
         d += 1
         reach = vis.copy()
         for rows, nbrs in columns:

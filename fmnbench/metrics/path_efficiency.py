@@ -188,15 +188,19 @@ def _hop_batch_totals(graph: Graph, engine: str | None = None) -> np.ndarray:
     """The BFS batches' sums of ``1 / d`` (hop) over the pairs they count; their sum is the sum
     over all ordered pairs. Needs ``n >= 1`` and at least one edge. ``engine``: ``"numpy"``
     (:func:`.hop_totals.hop_batch_totals`), ``"kernel"`` or None (NumPy for small graphs
-    while the kernel has not run in this process, see :data:`_NUMPY_HOP_MAX`); both give the
-    same numbers, bit for bit."""
-    if engine is None:
+    while the kernel has not run in this process and within NumPy's time budget, else the
+    kernel, see :data:`_NUMPY_HOP_MAX`); both give the same numbers, bit for bit."""
+    chosen = engine is None
+    if chosen:
         engine = "numpy" if _numpy_hop_first(graph.n_nodes) else "kernel"
     if engine == "numpy":
         t = time.perf_counter()
-        out = _numpy_hop_totals(_hop_points(graph), graph.edges)
+        # when chosen here, NumPy gives up at the budget's end (a long path's many levels)
+        deadline = t + _NUMPY_HOP_BUDGET_S - _hop_path["numpy_s"] if chosen else None
+        out = _numpy_hop_totals(_hop_points(graph), graph.edges, deadline)
         _hop_path["numpy_s"] += time.perf_counter() - t
-        return out
+        if out is not None:
+            return out
     _hop_path["kernel"] = True
     return _kernel_hop_totals(graph)
 
