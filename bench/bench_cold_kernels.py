@@ -1,16 +1,16 @@
 """Where a fresh process's first call goes, kernel by kernel: front end, compile, run.
 
-Runs one stage (``fmm``, ``fmn``, ``graph``: what ``fmnbench graph`` computes, the FMN and its
-metrics) in a fresh process with Taichi's ``Kernel`` wrapped by timers:
-
-(``graph``: the ``fmnbench graph --random N`` command, run in the process.)
+Runs one stage (``fmm``: ``fb.fmm`` at eps 0.5e-6; ``fmn``: ``fb.fmn``; ``graph``: the
+``fmnbench graph --random N`` command itself, in the process) on N uniform points in a fresh
+process, with Taichi's ``Kernel`` wrapped by timers:
 
 * ``front``: ``Kernel.materialize``, Taichi's Python AST transform into its IR (per kernel
   instance, once per process);
 * ``first``: the first launch of that instance: the offline-cache look-up, the JIT of the
   cached LLVM IR to machine code (or a full compile when the cache misses) and the run;
 * ``warm``: the median of the same instance's launches in ``--warm`` further calls of the
-  stage (the run alone), so ``first - warm`` is about the compile.
+  stage (the run alone); ``prepare`` = front + first - warm: what the instance cost the
+  process beyond its run.
 
 Each figure is given as wall and process CPU seconds (user + sys, all threads: on a loaded
 machine the CPU time is the steadier one).
