@@ -46,7 +46,7 @@ from ..core.validate import (
 )
 from ..tree.build import QuadTree, quadtree
 
-#: Largest expansion order whose M2L/M2M/L2L kernels are compiled fully unrolled (M2L's compile
+#: Largest expansion order whose M2L, P2M and P2L kernels are compiled unrolled (M2L's compile
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
 UNROLL_MAX_P = 30
 
@@ -287,6 +287,37 @@ class _Plan:
         self.adj_ptr = np.ascontiguousarray(tree.adjacent_ptr, np.int64)
         self.adj_idx = (np.ascontiguousarray(tree.adjacent_idx, np.int32)
                         if len(tree.adjacent_idx) else np.zeros(1, np.int32))
+        self.ptr_direct, self.idx_direct = self._direct_lists()
+
+    def _direct_lists(self):
+        """Every direct (P2P) interaction of each target leaf, one CSR over the rows of
+        ``trg_leaves``: the leaf itself and its adjacent leaves (list 1), the boxes of its
+        list 3 with at most p sources, and its list 4 when it holds at most p targets. One
+        kernel sums them all (M2P and P2L skip these boxes): the P2P code is compiled once,
+        not in three kernels (each copy cost a fresh process ~0.1 s of Taichi's front end
+        and LLVM's compile)."""
+        tl, p = self.trg_leaves, self.p
+        nl = len(tl)
+        if nl == 0:
+            return np.zeros(1, np.int64), np.zeros(1, np.int32)
+        itself = (np.arange(nl + 1, dtype=np.int64), tl)
+        adjacent = csr.take_rows(self.adj_ptr, self.adj_idx, tl)
+        n3 = int(self.ptr3[-1])
+        row3 = np.repeat(np.arange(nl), np.diff(self.ptr3))
+        small = self.nsrc[self.idx3[:n3]] <= p
+        list3 = (csr.offsets(np.bincount(row3[small], minlength=nl)), self.idx3[:n3][small])
+        # list 4 of the leaves with at most p targets (trg_leaves is a subsequence of
+        # trg_boxes, both in box order, so the rows come in leaf order)
+        tb = self.trg_boxes
+        direct = (self.is_leaf[tb] == 1) & (self.ntrg[tb] <= p)
+        row_of = np.full(self.B, -1, np.int64)
+        row_of[tl] = np.arange(nl)
+        rows4 = np.flatnonzero(direct)
+        _, idx4 = csr.take_rows(self.ptr4, self.idx4, rows4)
+        counts4 = np.zeros(nl, np.int64)
+        counts4[row_of[tb[rows4]]] = np.diff(self.ptr4)[rows4]
+        ptr, idx = csr.concat_rows([itself, adjacent, list3, (csr.offsets(counts4), idx4)])
+        return ptr, (np.ascontiguousarray(idx, np.int32) if len(idx) else np.zeros(1, np.int32))
 
     def list_sizes(self) -> dict:
         return {"list1": int(self.adj_ptr[-1]) + len(self.trg_leaves),
@@ -314,39 +345,36 @@ def _evaluate(plan: _Plan, timings: dict):
         ti.sync()
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
 
-    # The translations: unrolled kernels with offset tables, or loop kernels for large p.
+    # M2M and L2L loop over the quadrant tables at any p; M2L is unrolled with offset tables,
+    # or a loop kernel for large p.
+    dpow, spow = _child_shifts(p)
+    binom = _binomials(2 * p + 1)
+    # one scratch row per parallel item of a launch: at most a level's boxes (or one, serial)
+    rows = int(np.diff(lb).max()) if len(lb) > 1 else 1
+    work = np.empty((max(rows, 1), p + 1, 2))
+
+    def m2m(lo, hi, ids=plan.by_level, serial=False):
+        K.m2m_tables(ids, lo, hi, int(serial), plan.children, plan.is_leaf, plan.nsrc, dpow,
+                     spow, binom, p, M, work)
+
+    def l2l(lo, hi, serial=False):
+        K.l2l_tables(plan.by_level, lo, hi, int(serial), plan.parent, plan.ntrg, plan.ix,
+                     plan.iy, dpow, spow, binom, p, L, work)
+
     if p <= UNROLL_MAX_P:
-        dpow, spow = _child_shifts(p)
         shifts, log_d = _m2l_offsets(p)
-
-        def m2m(lo, hi, ids=plan.by_level, serial=False):
-            K.m2m_unrolled(ids, lo, hi, int(serial), plan.children, plan.is_leaf, plan.nsrc, dpow,
-                           spow, p, M)
-
-        def l2l(lo, hi, serial=False):
-            K.l2l_unrolled(plan.by_level, lo, hi, int(serial), plan.parent, plan.ntrg, plan.ix,
-                           plan.iy, dpow, spow, p, L)
 
         def m2l():
             K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
                            p, M, L)
     else:
-        work = np.zeros((max(B, 1), p + 1, 2))
-        binom = _binomials(2 * p + 1)
+        m2l_work = np.zeros((max(B, 1), p + 1, 2))
         kk = np.arange(p + 1)
         hankel = np.ascontiguousarray(binom[np.maximum(kk[:, None] + kk[None, :] - 1, 0),
                                             np.maximum(kk[None, :] - 1, 0)])
 
-        def m2m(lo, hi):
-            K.m2m(plan.by_level, lo, hi, plan.children, plan.is_leaf, plan.nsrc, plan.center,
-                  plan.side, binom, p, M, work)
-
-        def l2l(lo, hi):
-            K.l2l(plan.by_level, lo, hi, plan.parent, plan.ntrg, plan.center, plan.side, binom,
-                  p, L, work)
-
         def m2l():
-            K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, work)
+            K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, m2l_work)
 
     unrolled = p <= UNROLL_MAX_P
     # The boxes M2M fills (non-leaves holding sources), deepest level first: few when the
@@ -355,11 +383,11 @@ def _evaluate(plan: _Plan, timings: dict):
                            & (plan.nsrc[plan.by_level] > 0)][::-1].copy()
     # The top levels of L2L, while they hold at most SERIAL_BOXES boxes, in one serial launch.
     top = 1
-    while unrolled and top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
+    while top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
         top += 1
 
     def up():
-        if unrolled and len(up_ids) <= SERIAL_BOXES:
+        if len(up_ids) <= SERIAL_BOXES:
             if len(up_ids):
                 m2m(0, len(up_ids), up_ids, True)
             return
@@ -383,18 +411,18 @@ def _evaluate(plan: _Plan, timings: dict):
     if len(tb):
         stage("m2l", m2l)
         stage("p2l", lambda: p2l_kernel(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
-                                   plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
-                                   plan.tpts, plan.center, plan.side, p, p, L, pot, grad))
+                                        plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
+                                        plan.center, plan.side, p, p, L))
     stage("l2l", down)
     if len(tl):
         stage("l2p", lambda: K.l2p(tl, plan.tstart, plan.tend, plan.tpts, plan.center,
                                    plan.side, p, L, pot, grad))
         stage("m2p", lambda: K.m2p(tl, plan.ptr3, plan.idx3, plan.sstart, plan.send,
-                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts,
-                                   plan.center, plan.side, p, p, M, pot, grad))
-        stage("p2p", lambda: K.p2p(tl, plan.adj_ptr, plan.adj_idx, plan.sstart, plan.send,
-                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts, pot,
-                                   grad))
+                                   plan.tstart, plan.tend, plan.tpts, plan.center, plan.side, p,
+                                   p, M, pot, grad))
+        stage("p2p", lambda: K.p2p(tl, plan.ptr_direct, plan.idx_direct, plan.sstart,
+                                   plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
+                                   plan.tpts, pot, grad))
     out_pot = np.empty(nt)
     out_grad = np.empty((nt, 2))
     out_pot[plan.torder] = pot
