@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-__all__ = ["BorderTables", "border_tables"]
+__all__ = ["BorderTables", "border_tables", "exit_costs", "live_exits"]
 
 
 class BorderTables:
@@ -85,16 +85,32 @@ def _border_distances(wa, exits) -> np.ndarray:
     return dist
 
 
-def border_tables(wa, live_cross: np.ndarray, timed: np.ndarray) -> BorderTables:
-    """The exit tables of ``wa`` (a :class:`~fmnbench.routing.hierarchical.WideArea`) over the
-    live inter-domain links ``live_cross`` (indices into ``wa.graph.edges``); the domains
-    flagged in ``timed`` (K,) count their update in ``local_seconds``."""
-    K = len(wa)
+def exit_costs(hops, lx, dist_y):
+    """(choice, cost) over the exits (x, y) of one domain: ``hops`` its (|A|, |A|) hop table,
+    ``lx`` the exits' local x, ``dist_y`` (X, C) Dist(y, T) for C target columns; the least
+    h_A(u, x) + 1 + Dist(y, T) per robot and column (first exit on ties; -1 where infinite)."""
+    total = hops[:, lx][:, :, None] + 1.0 + dist_y[None, :, :]  # (|A|, X, C)
+    ch = np.argmin(total, axis=1)
+    c = np.take_along_axis(total, ch[:, None, :], axis=1)[:, 0, :]
+    return np.where(np.isfinite(c), ch, -1), c
+
+
+def live_exits(wa, live_cross: np.ndarray) -> list:
+    """Per domain, its live links out (its robot, the other end), sorted."""
     e = wa.graph.edges[live_cross]
     both = np.vstack([e, e[:, ::-1]])
     both = both[np.lexsort((both[:, 1], both[:, 0]))]
     owner = wa.label[both[:, 0]]
-    exits = [both[owner == a] for a in range(K)]
+    return [both[owner == a] for a in range(len(wa))]
+
+
+def border_tables(wa, live_cross: np.ndarray, timed: np.ndarray) -> BorderTables:
+    """The exit tables of ``wa`` (a :class:`~fmnbench.routing.hierarchical.WideArea`) over the
+    live inter-domain links ``live_cross`` (indices into ``wa.graph.edges``), from scratch
+    (the oracle of :mod:`fmnbench.routing.border_update`); the domains flagged in ``timed``
+    (K,) count their update in ``local_seconds``."""
+    K = len(wa)
+    exits = live_exits(wa, live_cross)
     t0 = time.perf_counter()
     dist = _border_distances(wa, exits)
     border_seconds = time.perf_counter() - t0
@@ -107,12 +123,7 @@ def border_tables(wa, live_cross: np.ndarray, timed: np.ndarray) -> BorderTables
             c = np.full((size, K), np.inf)
             ch = np.full((size, K), -1, np.int64)
         else:
-            # h_A(u, x) + 1 + Dist(y, T) over the exits (x, y): (|A|, X, K)
-            total = (wa.tables[a].hops[:, wa.local[ex[:, 0]]][:, :, None]
-                     + 1.0 + dist[ex[:, 1]][None, :, :])
-            ch = np.argmin(total, axis=1)
-            c = np.take_along_axis(total, ch[:, None, :], axis=1)[:, 0, :]
-            ch = np.where(np.isfinite(c), ch, -1)
+            ch, c = exit_costs(wa.tables[a].hops, wa.local[ex[:, 0]], dist[ex[:, 1]])
         c[:, a], ch[:, a] = 0.0, -1
         choice.append(ch)
         cost.append(c)

@@ -255,9 +255,11 @@ class WideArea:
             out.append(k)
         return np.unique(np.array(out, np.int64))
 
-    def state(self, failed=()) -> WideAreaState:
-        """Reconfigure after the links ``failed`` (pairs of robot ids) went down."""
-        return WideAreaState(self, self.link_indices(failed))
+    def state(self, failed=(), incremental: bool = True) -> WideAreaState:
+        """Reconfigure after the links ``failed`` (pairs of robot ids) went down; border exits
+        updated from the no-failure state (``incremental``,
+        :mod:`fmnbench.routing.border_update`) or rebuilt from scratch (the same tables)."""
+        return WideAreaState(self, self.link_indices(failed), incremental)
 
 
 class WideAreaState:
@@ -265,7 +267,7 @@ class WideAreaState:
     next domains; ``local_seconds`` (K,) the time each domain spent reconfiguring,
     ``domain_seconds`` the time H's tables took when some domain pair lost every link."""
 
-    def __init__(self, wa: WideArea, failed: np.ndarray):
+    def __init__(self, wa: WideArea, failed: np.ndarray, incremental: bool = True):
         self.wa = wa
         self.failed = set(failed.tolist())
         e = wa.graph.edges
@@ -287,12 +289,17 @@ class WideAreaState:
         cross = [k for k in wa.cross.tolist() if k not in self.failed]
         self.border = None
         if wa.domain_metric == "border":
-            from .border_tables import border_tables
+            if incremental:  # only the domains whose exits can change update (timed)
+                from .border_update import border_base
 
-            hit = np.zeros(K, bool)
-            if any(wa.label[e[k, 0]] != wa.label[e[k, 1]] for k in failed.tolist()):
-                hit[:] = True  # H's distances change, so does every domain's exit table
-            self.border = border_tables(wa, np.array(cross, np.int64), hit)
+                self.border = border_base(wa).tables(failed)
+            else:
+                from .border_tables import border_tables
+
+                hit = np.zeros(K, bool)
+                if any(wa.label[e[k, 0]] != wa.label[e[k, 1]] for k in failed.tolist()):
+                    hit[:] = True  # rebuilt: every domain's exit table
+                self.border = border_tables(wa, np.array(cross, np.int64), hit)
             self.local_seconds += self.border.local_seconds
             self.domain_seconds = self.border.border_seconds
             return

@@ -1,0 +1,301 @@
+"""Incremental exit tables after inter-domain link failures (``domain_metric="border"``).
+
+:func:`fmnbench.routing.border_tables.border_tables` rebuilds the border graph over all N + K
+nodes and runs K Dijkstras whenever a link between domains fails. :class:`BorderBase` keeps,
+from the state with every link up, the *compact* border graph (CSR over the B border robots
+and the K virtual nodes v_T, built once), its distance matrix D (B + K, K) (D(y, T) - 1 =
+Dist(y, T)), which of its arcs are *tight* for each column and the exit tables; after a set
+of failures it recomputes only the entries that can change and the exit tables that read
+them. The result is identical, bit for bit, to the from-scratch path (tested; the
+from-scratch path stays as the oracle).
+
+**Why only tight arcs matter.** Dijkstra in floating point with positive weights computes the
+unique solution of d(v_T) = 0, d(v) = min over arcs u→v of fl(d(u) + w(u, v)) (fl: the
+rounded sum; it is monotone and fl(d + w) > d for w ≥ 1, so the vertex order of the scan
+does not matter). Call u→v tight for T when fl(d(u) + w) == d(v) < inf. Removing arcs can
+only raise d. If every vertex v ≠ v_T with d(v) < inf keeps a tight in-arc from a vertex that
+keeps its value, the old d still solves the equations of the smaller graph, so it is *the*
+solution: a column whose removed arcs are all non-tight (for a link (x, y): neither
+d(x) + 1 == d(y) nor the reverse) is reused bit for bit, and inside a column only the
+vertices that lose all their tight in-arcs (directly, or through a vertex that did) are
+*invalid* and recomputed: one Dijkstra from a super-source joined to each invalid vertex by
+its best arc from a valid one, over the arcs among invalid vertices (the same fold of
+rounded sums, so the same values). A border robot whose last inter-domain link failed leaves
+the border graph (as in the from-scratch build) with all its arcs; removing it changes no
+other distance (hop distances obey the triangle inequality, and so does the mean m_T).
+
+**Exit tables.** A domain A whose exits and whose exits' far ends y keep D in every column
+keeps its tables (the same arrays). Otherwise its live exits are the old ones less the failed
+(a sorted subsequence), and only the columns where some live y changed D, or where some robot
+chose a failed exit, are recomputed; elsewhere the chosen exit is unchanged and is renumbered.
+
+Measured (`python bench/bench_border_update.py`, 1000 scenario robots, domains of <= 50, the
+study's failure sets: F links of every adjacent domain pair): see the README's routing section.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .border_tables import BorderTables, exit_costs, live_exits
+
+__all__ = ["BorderBase", "border_base"]
+
+
+def _ranges(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(positions, owner) of the CSR entries of ``rows``: every j in indptr[r]:indptr[r + 1],
+    with the index into ``rows`` it came from."""
+    lo, hi = indptr[rows], indptr[rows + 1]
+    n = hi - lo
+    owner = np.repeat(np.arange(rows.size), n)
+    start = np.repeat(lo - np.r_[0, np.cumsum(n)[:-1]], n)
+    return start + np.arange(owner.size), owner
+
+
+def _cat(parts: list, dtype) -> np.ndarray:
+    return np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype)
+
+
+class BorderBase:
+    """The border graph with every inter-domain link up, kept for incremental updates (module
+    docstring); :meth:`tables` gives a failure set's :class:`BorderTables`."""
+
+    def __init__(self, wa, max_invalid: int = 2000):
+        import scipy.sparse as sp
+        from scipy.sparse.csgraph import dijkstra
+
+        t0 = time.perf_counter()
+        self.wa = wa
+        N, K = wa.graph.n_nodes, len(wa)
+        self.K = K
+        self.exits = live_exits(wa, wa.cross)
+        # the link index (into wa.graph.edges) of every exit, in exit order
+        self.exit_link = [np.array([wa.index[(min(x, y), max(x, y))] for x, y in ex.tolist()],
+                                   np.int64) for ex in self.exits]
+        border = np.unique(np.concatenate([ex[:, 0] for ex in self.exits] +
+                                          [np.zeros(0, np.int64)]))
+        B = border.size
+        self.border, self.B = border, B
+        pos = np.full(N, -1, np.int64)
+        pos[border] = np.arange(B)
+        self.pos = pos
+        tail, head, w, link = [], [], [], []
+        for a, ex in enumerate(self.exits):
+            if not len(ex):
+                continue
+            tail.append(pos[ex[:, 0]])
+            head.append(pos[ex[:, 1]])
+            w.append(np.ones(len(ex)))
+            link.append(self.exit_link[a])
+            b = np.unique(ex[:, 0])
+            lb = wa.local[b]
+            h = wa.tables[a].hops[np.ix_(lb, lb)]
+            i, j = np.nonzero(np.isfinite(h) & (h > 0))
+            tail.append(pos[b[i]])
+            head.append(pos[b[j]])
+            w.append(h[i, j])
+            link.append(np.full(i.size, -1, np.int64))
+            # v_T -> y' of weight 1 + m_T(y') (border_tables._border_distances)
+            hb = wa.tables[a].hops[lb]
+            m = np.nanmean(np.where(np.isfinite(hb), hb, np.nan), axis=1)
+            tail.append(np.full(b.size, B + a))
+            head.append(pos[b])
+            w.append(1.0 + m)
+            link.append(np.full(b.size, -1, np.int64))
+        tail, head = _cat(tail, np.int64), _cat(head, np.int64)
+        w, link = _cat(w, float), _cat(link, np.int64)
+        order = np.lexsort((head, tail))  # arc index = CSR position
+        self.tail, self.head, self.w, self.link = tail[order], head[order], w[order], link[order]
+        V = B + K
+        self.indptr = np.searchsorted(self.tail, np.arange(V + 1))
+        self.in_order = np.argsort(self.head, kind="stable")
+        self.in_indptr = np.searchsorted(self.head[self.in_order], np.arange(V + 1))
+        self.cross_deg = np.bincount(self.tail[self.link >= 0], minlength=V)
+        D = np.full((V, K), np.inf)
+        have = np.flatnonzero([len(ex) > 0 for ex in self.exits])
+        if have.size:
+            M = sp.csr_matrix((self.w, (self.tail, self.head)), shape=(V, V))
+            D[:, have] = dijkstra(M, directed=True, indices=B + have).T
+        self.D = D
+        fin = np.isfinite(D[self.head])
+        self.tight = fin & (D[self.tail] + self.w[:, None] == D[self.head])  # (arcs, K)
+        self.n_tight = np.zeros((V, K), np.int64)
+        np.add.at(self.n_tight, self.head, self.tight.astype(np.int64))
+        # scratch of the updates (flat over (vertex, column)), left as found after each one
+        self._left = self.n_tight.ravel().copy()
+        self._invalid = np.zeros(V * K, bool)
+        self._slot = np.zeros(V * K, np.int64)
+        #: beyond this many invalid entries, the columns hit are recomputed whole
+        self.max_invalid = max_invalid
+        # every exit of every domain, concatenated: its link, owner and far end's vertex
+        self.x_link = np.concatenate(self.exit_link + [np.zeros(0, np.int64)])
+        self.x_owner = np.repeat(np.arange(K), [len(ex) for ex in self.exits])
+        self.x_end = pos[np.concatenate([ex[:, 1] for ex in self.exits] +
+                                        [np.zeros(0, np.int64)])]
+        self.x_start = np.r_[0, np.cumsum([len(ex) for ex in self.exits])]
+        self.choice, self.cost = [], []
+        for a, ex in enumerate(self.exits):
+            ch, c = self._table(a, ex, D)
+            for arr in (ch, c):
+                arr.flags.writeable = False  # shared by every state that keeps them
+            self.choice.append(ch)
+            self.cost.append(c)
+        self.build_seconds = time.perf_counter() - t0
+
+    def _table(self, a, ex, D, cols=None):
+        """(choice, cost) of domain a over exits ``ex`` from D, in the columns ``cols`` (all)."""
+        size = self.wa.tables[a].ids.size
+        n = self.K if cols is None else cols.size
+        if not len(ex):
+            ch, c = np.full((size, n), -1, np.int64), np.full((size, n), np.inf)
+        else:
+            rows = D[self.pos[ex[:, 1]]]
+            dist_y = (rows if cols is None else rows[:, cols]) - 1.0
+            ch, c = exit_costs(self.wa.tables[a].hops, self.wa.local[ex[:, 0]], dist_y)
+        if cols is None:
+            c[:, a], ch[:, a] = 0.0, -1
+        return ch, c
+
+    # ---- one failure set -----------------------------------------------------------------
+    def distances(self, down: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """(D after the failures, the (B + K, K) mask of the entries that changed, or None
+        where none did) for ``down`` (n_edges + 1,) the failed links (its last entry False:
+        the link -1 of the intra-domain and virtual arcs)."""
+        K, gone = self.K, down[self.link]
+        rem = np.flatnonzero(gone)
+        if not rem.size:
+            return self.D, None
+        v, cut = np.unique(self.tail[rem], return_counts=True)
+        dead = v[cut == self.cross_deg[v]]  # lost every link between domains: leaves
+        if dead.size:
+            gone = gone.copy()
+            gone[_ranges(self.indptr, dead)[0]] = True
+            gone[self.in_order[_ranges(self.in_indptr, dead)[0]]] = True
+            rem = np.flatnonzero(gone)
+        r, T = np.nonzero(self.tight[rem])
+        if not r.size:
+            return self.D, None
+        # tight in-arcs left per entry (flat key v * K + T); an entry left with none is invalid
+        left, invalid, n_tight = self._left, self._invalid, self.n_tight.ravel()
+        key, cnt = np.unique(self.head[rem[r]] * K + T, return_counts=True)
+        left[key] -= cnt
+        front = key[left[key] == 0]
+        hit, out = [key], [front]
+        invalid[front] = True
+        total = front.size
+        while front.size and total <= self.max_invalid:
+            # an invalid entry's tight out-arcs no longer carry its value
+            at, own = _ranges(self.indptr, front // K)
+            T = (front % K)[own]
+            keep = self.tight[at, T] & ~gone[at]
+            key, cnt = np.unique(self.head[at[keep]] * K + T[keep], return_counts=True)
+            left[key] -= cnt
+            hit.append(key)
+            front = key[(left[key] == 0) & ~invalid[key]]
+            invalid[front] = True
+            out.append(front)
+            total += front.size
+        P = np.concatenate(out)
+        left[np.concatenate(hit)] = n_tight[np.concatenate(hit)]  # scratch back to base
+        if total > self.max_invalid:  # too many: Dijkstra again in every column hit
+            invalid[P] = False
+            return self._columns(gone, np.unique(P % K))
+        try:
+            new = self._invalid_values(P, gone)
+        finally:
+            invalid[P] = False
+        D = self.D.copy()
+        flat = D.ravel()
+        changed = np.zeros(D.shape, bool)
+        changed.ravel()[P] = new != flat[P]
+        flat[P] = new
+        return D, changed
+
+    def _invalid_values(self, P: np.ndarray, gone: np.ndarray) -> np.ndarray:
+        """The new D of the invalid entries ``P`` (flat keys, flagged in ``_invalid``): from
+        their best live in-arc from a valid entry, relaxed over the arcs among them until
+        nothing changes (the fixed point Dijkstra computes: the same rounded sums)."""
+        K = self.K
+        at, own = _ranges(self.in_indptr, P // K)
+        arc = self.in_order[at]
+        ok = ~gone[arc]
+        arc, own = arc[ok], own[ok]
+        u = self.tail[arc] * K + (P % K)[own]
+        inner = self._invalid[u]
+        d = np.full(P.size, np.inf)
+        np.minimum.at(d, own[~inner], self.D.ravel()[u[~inner]] + self.w[arc[~inner]])
+        slot = self._slot
+        slot[P] = np.arange(P.size)
+        q, dst, w = slot[u[inner]], own[inner], self.w[arc[inner]]
+        while q.size:
+            nd = d.copy()
+            np.minimum.at(nd, dst, d[q] + w)
+            if np.array_equal(nd, d):
+                break
+            d = nd
+        return d
+
+    def _columns(self, gone: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """D with the columns ``cols`` recomputed by Dijkstra on the graph less the arcs
+        ``gone`` (for failure sets that invalidate many entries)."""
+        import scipy.sparse as sp
+        from scipy.sparse.csgraph import dijkstra
+
+        V = self.B + self.K
+        live = ~gone
+        indptr = np.r_[0, np.cumsum(np.bincount(self.tail[live], minlength=V))]
+        M = sp.csr_matrix((self.w[live], self.head[live], indptr), shape=(V, V))
+        D = self.D.copy()
+        D[:, cols] = dijkstra(M, directed=True, indices=self.B + cols).T
+        return D, D != self.D
+
+    def tables(self, failed) -> BorderTables:
+        """The exit tables after the links ``failed`` (indices into ``wa.graph.edges``; only
+        inter-domain ones matter) went down: equal to ``border_tables`` from scratch. Each
+        domain that had to update its table counts its time in ``local_seconds``."""
+        wa, K = self.wa, self.K
+        t0 = time.perf_counter()
+        down = np.zeros(wa.graph.n_edges + 1, bool)
+        down[np.asarray(failed, np.int64)] = True
+        D, changed = self.distances(down)
+        border_seconds = time.perf_counter() - t0
+        lost_all = down[self.x_link]
+        touched = np.zeros(K, bool)
+        touched[self.x_owner[lost_all]] = True  # a failed exit
+        if changed is not None:  # a live exit whose far end's D changed
+            touched[self.x_owner[changed.any(axis=1)[self.x_end] & ~lost_all]] = True
+        local = np.zeros(K)
+        exits, choice, cost = list(self.exits), list(self.choice), list(self.cost)
+        for a in np.flatnonzero(touched).tolist():
+            t0 = time.perf_counter()
+            s, e = self.x_start[a], self.x_start[a + 1]
+            lost = lost_all[s:e]
+            live = self.exits[a][~lost]
+            base_ch = self.choice[a]
+            cols = (changed[self.x_end[s:e][~lost]].any(axis=0) if changed is not None
+                    else np.zeros(K, bool))
+            if lost.any():
+                cols |= (lost[base_ch] & (base_ch >= 0)).any(axis=0)
+            cols[a] = False
+            renum = np.cumsum(~lost) - 1
+            ch = np.where(base_ch >= 0, renum[base_ch], -1)
+            c = self.cost[a].copy()
+            if not len(live):
+                ch[:], c[:] = -1, np.inf
+                c[:, a] = 0.0
+            elif cols.any():
+                at = np.flatnonzero(cols)
+                ch[:, at], c[:, at] = self._table(a, live, D, at)
+            exits[a], choice[a], cost[a] = live, ch, c
+            local[a] = time.perf_counter() - t0
+        return BorderTables(exits, choice, cost, border_seconds, local)
+
+
+def border_base(wa) -> BorderBase:
+    """``wa``'s :class:`BorderBase`, built on first use and kept on ``wa``."""
+    base = getattr(wa, "_border_base", None)
+    if base is None:
+        base = wa._border_base = BorderBase(wa)
+    return base
