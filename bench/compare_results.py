@@ -20,10 +20,17 @@ import numpy as np
 
 #: A field whose name contains one of these holds a wall time, or a path or commit.
 TIMING_WORDS = ("_s", "seconds", "time", "wall", "timing", "speedup", "commit", "source",
-                "scope", "cache", "location", "rms_log_residual")
+                "scope", "cache", "location", "rms_log_residual",
+                # the routing study: per-domain reconfiguration seconds, and how many domains
+                # had any (which domains update is the algorithm's, not the routes')
+                "local_all", "reconfig_local_count")
 
 #: Wall-time columns of 2-D tables saved without names (the R3 study's plan/failure tables).
 TIMING_COLUMNS = {"plans": (7, 8), "failures": (7, 10)}
+
+#: Wall-time entries of 1-D arrays saved without names, by the array name's ending (the
+#: routing study's ``<family>_F<F>_info``: build and plan seconds).
+TIMING_ENTRIES = {"_info": (0, 1)}
 
 #: Claims whose verdicts and intervals are computed from wall times.
 TIMED_CLAIMS = ("fmm_linear", "r3_instant_failover", "easily_updated",
@@ -58,7 +65,7 @@ def json_diffs(a, b, path: str) -> list[str]:
 
 def npz_diffs(fa: Path, fb: Path, rel: Path) -> tuple[int, list[str]]:
     za, zb = np.load(fa, allow_pickle=False), np.load(fb, allow_pickle=False)
-    if set(za.files) != set(zb.files):
+    if {k for k in za.files if not is_timing(k)} != {k for k in zb.files if not is_timing(k)}:
         return 0, [f"{rel}: array names differ"]
     n, out = 0, []
     for k in za.files:
@@ -68,6 +75,10 @@ def npz_diffs(fa: Path, fb: Path, rel: Path) -> tuple[int, list[str]]:
         if k in TIMING_COLUMNS and x.ndim == 2 and x.shape == y.shape:
             keep = [c for c in range(x.shape[1]) if c not in TIMING_COLUMNS[k]]
             x, y = x[:, keep], y[:, keep]
+        for end, cols in TIMING_ENTRIES.items():
+            if k.endswith(end) and x.ndim == 1 and x.shape == y.shape:
+                keep = [c for c in range(x.size) if c not in cols]
+                x, y = x[keep], y[keep]
         n += 1
         nan_ok = x.dtype.kind in "fc"
         if x.shape != y.shape or not np.array_equal(x, y, equal_nan=nan_ok):

@@ -88,8 +88,8 @@ def test_columns_without_a_removed_tight_link_keep_their_distances(seed, n, k, n
     live = np.unique(np.concatenate([ex[:, 0] for ex in live_exits(
         wa, np.setdiff1d(cross, failed))] + [np.zeros(0, np.int64)]))
     np.testing.assert_array_equal(D[base.pos[live]] - 1.0, after[live])
-    if changed is not None:
-        np.testing.assert_array_equal(changed, D != base.D)
+    np.testing.assert_array_equal(np.sort(changed) if changed is not None else [],
+                                  np.flatnonzero(D != base.D))
 
 
 def test_shipped_scenario_failure_sets_match_the_scratch_path():

@@ -53,7 +53,15 @@ def routing(config_path, robots, F, domain_size, families, pairs, trials, seed, 
             click.echo(
                 f"{fam} {F_}: delivered {r['delivered_min_after_failures']:.1%} (worst set), "
                 f"hop stretch {r['hop_stretch_mean']:.3f}, state {r['state_mean']:.0f} vs "
-                f"flat {r['flat_state']}, reconfig {r['reconfig_local_s_median'] * 1e3:.2f} ms vs "
-                f"flat {r['flat_recompute_s_median'] * 1e3:.1f} ms; GPSR delivered "
+                f"flat {r['flat_state']}, reconfig {r['reconfig_local_s_median'] * 1e3:.2f} ms"
+                f"{_inter(r)} vs flat {r['flat_recompute_s_median'] * 1e3:.1f} ms; GPSR delivered "
                 f"{r['gpsr_delivered_min']:.1%}, hop stretch {r['gpsr_hop_stretch_mean']:.2f}")
     click.echo(f"wrote {out}/wide_area.json, wide_area.csv, {len(figures)} figure files")
+
+
+def _inter(r: dict) -> str:
+    """The reconfiguration after one inter-domain link failure: median and max (ms)."""
+    med, top = r.get("reconfig_inter_single_s_median"), r.get("reconfig_inter_single_s_max")
+    if med is None:
+        return ""
+    return f" (one inter-domain link {med * 1e3:.2f} ms, max {top * 1e3:.2f})"

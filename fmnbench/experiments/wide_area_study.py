@@ -15,8 +15,11 @@ and the no-failure set first. For each set and pair: the hierarchical route (del
 walk hops, length), flat shortest paths recomputed on the same surviving graph (hops; the
 Euclidean shortest length from Dijkstra), GPSR on the family's own graph without the failed
 links (delivered, hops, length; against the family graph's own flat paths); the max link
-utilisation of each; the reconfiguration times (each domain's local update, H's tables, the
-flat all-pairs recompute). The same on ``snapshots`` of a motion run (the robots move; the
+utilisation of each; the reconfiguration times (each domain's local update, the border
+graph's or H's tables, the flat all-pairs recompute; after inter-domain failures the
+incremental update of the border graph and exit tables, :mod:`fmnbench.routing.border_update`,
+for the whole set and for each of its inter-domain links alone, beside the from-scratch
+rebuild). The same on ``snapshots`` of a motion run (the robots move; the
 tree, the domains and every graph are rebuilt from their positions).
 
 Trials are cached one ``.npz`` each (TrialStore keyed by the config), so a run resumes.
@@ -91,7 +94,8 @@ def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
 
 
 def store_key(run: dict) -> str:
-    return run_table_key(run, version=4)  # 4: exits by fewest robot hops over the border graph
+    # 4: exits by fewest robot hops over the border graph; 5: inter-domain reconfiguration timed
+    return run_table_key(run, version=5)
 
 
 def family_graphs(points, tree, run: dict, families) -> tuple[dict, float]:
@@ -174,12 +178,16 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
     rows = {k: [] for k in ("h_ok", "h_hops", "h_walk", "h_len", "f_hops", "f_len", "g_ok",
                             "g_hops", "g_len", "gf_hops", "gf_len", "local_all")}
     scal = {k: [] for k in ("local_s", "local_s_median", "domain_s", "flat_s", "mlu_h",
-                            "mlu_f", "mlu_g", "n_failed")}
+                            "mlu_f", "mlu_g", "n_failed", "inter_s", "scratch_s")}
+    single = []
     src = np.unique(pairs[:, 0])
     at = np.searchsorted(src, pairs[:, 0])
     for j in range(n_sets + 1):
         failed = [] if j == 0 else draw_failures(wa, F, gen)
         state = wa.state(failed)
+        inter, scratch = _inter_domain_times(wa, state, failed)
+        if j:
+            single += _single_link_times(wa, failed)
         routes = state.routes(pairs)
         ok, hops, length, load_h = _walk_stats([r[0] for r in routes], graph.points, keys_wa,
                                                wa.graph.n_edges, per_pair)
@@ -207,19 +215,52 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
                      ("local_s_median", float(np.median(busy)) if busy.size else 0.0),
                      ("domain_s", state.domain_seconds), ("flat_s", flat.recompute_seconds),
                      ("mlu_h", load_h.max()), ("mlu_f", load_f.max()),
-                     ("mlu_g", load_g.max()), ("n_failed", len(failed))):
+                     ("mlu_g", load_g.max()), ("n_failed", len(failed)),
+                     ("inter_s", inter), ("scratch_s", scratch)):
             scal[k].append(v)
     sizes = np.array([t.ids.size for t in wa.tables])
     out = {k: np.array(v) for k, v in rows.items()}
     out.update({k: np.array(v, float) for k, v in scal.items()})
-    out.update(entries=wa.routing_entries(), protection=wa.protection_entries(),
-               domain_of=sizes[wa.label], gpsr_entries=graph.degrees().astype(np.int64),
+    out.update(single_s=np.array(single, float), entries=wa.routing_entries(),
+               protection=wa.protection_entries(), domain_of=sizes[wa.label],
+               gpsr_entries=graph.degrees().astype(np.int64),
                info=np.array([build_s, wa.plan_seconds, len(wa), len(wa.added_intra),
                               wa.energy_intra, len(wa.added_inter), wa.energy_inter,
                               len(wa.short_pairs), int(wa.protected().sum()),
                               int(sum(t.refused for t in wa.tables)),
                               int(sizes[~wa.protected()].sum()),
                               float((graph.lengths() ** 2).sum())]))
+    return out
+
+
+def _inter_domain_times(wa, state, failed) -> tuple[float, float]:
+    """(the incremental update of the border graph and of every exit table that changed,
+    serially: ``state``'s; the from-scratch rebuild of the same tables, timed here) after the
+    failure set ``failed`` (0 for both where no link between domains failed)."""
+    from ..routing.border_tables import border_tables
+
+    idx = wa.link_indices(failed)
+    if state.border is None or not np.isin(idx, wa.cross).any():
+        return 0.0, 0.0
+    inter = state.border.border_seconds + float(state.border.local_seconds.sum())
+    t0 = time.perf_counter()
+    border_tables(wa, np.setdiff1d(wa.cross, idx), np.ones(len(wa), bool))
+    return inter, time.perf_counter() - t0
+
+
+def _single_link_times(wa, failed) -> list[float]:
+    """The reconfiguration after each inter-domain link of ``failed`` alone (the border
+    graph's update and every exit table that changed, serially; wall seconds)."""
+    from ..routing.border_update import border_base
+
+    if wa.domain_metric != "border":
+        return []
+    base = border_base(wa)
+    out = []
+    for k in np.intersect1d(wa.link_indices(failed), wa.cross).tolist():
+        t0 = time.perf_counter()
+        base.tables(np.array([k]))
+        out.append(time.perf_counter() - t0)
     return out
 
 
@@ -328,6 +369,22 @@ def _local_times(local: np.ndarray) -> dict:
             "reconfig_local_s_max": float(busy.max()), "reconfig_local_count": int(busy.size)}
 
 
+def _inter_times(single: np.ndarray, whole: np.ndarray, scratch: np.ndarray) -> dict:
+    """Reconfiguration after inter-domain failures: one link at a time (median, p95, max, the
+    fraction within 1 ms) and whole failure sets (median, max; from scratch: median)."""
+    out = {"reconfig_inter_single_count": int(single.size)}
+    for name, v in (("single", single), ("set", whole[whole > 0]),
+                    ("set_scratch", scratch[scratch > 0])):
+        has = bool(v.size)
+        out[f"reconfig_inter_{name}_s_median"] = float(np.median(v)) if has else None
+        out[f"reconfig_inter_{name}_s_max"] = float(v.max()) if has else None
+    out["reconfig_inter_single_s_p95"] = (float(np.percentile(single, 95)) if single.size
+                                          else None)
+    out["reconfig_inter_single_share_within_1ms"] = (float((single <= 1e-3).mean()) if single.size
+                                                 else None)
+    return out
+
+
 def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
     """The summary row of one family and F (from one trial's saved arrays)."""
     g = {k[len(f"{prefix}{fam}_F{F}_"):]: v for k, v in t.items()
@@ -367,6 +424,7 @@ def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
         "gpsr_state_mean": float(g["gpsr_entries"].mean()),
         **_local_times(g["local_all"][fail]),
         "reconfig_domain_s_median": float(np.median(g["domain_s"])),
+        **_inter_times(g["single_s"], g["inter_s"][fail], g["scratch_s"][fail]),
         "flat_recompute_s_median": float(np.median(g["flat_s"])),
         "gpsr_delivered": g_deliv,
         "gpsr_delivered_min": float(np.nanmin(g_deliv)),
@@ -417,7 +475,9 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
     cols = ("trial", "snapshot", "family", "F", "delivered_min_after_failures",
             "hop_stretch_mean", "length_stretch_mean", "walk_hop_stretch_mean", "state_mean",
             "state_max", "flat_state", "reconfig_local_s_median", "reconfig_local_s_p95",
-            "reconfig_local_s_max", "flat_recompute_s_median",
+            "reconfig_local_s_max", "reconfig_inter_single_s_median",
+            "reconfig_inter_single_s_max", "reconfig_inter_set_s_median",
+            "reconfig_inter_set_scratch_s_median", "flat_recompute_s_median",
             "gpsr_delivered_min", "gpsr_hop_stretch_mean", "added_intra", "energy_intra",
             "added_inter", "energy_inter", "short_pairs")
     lines = [",".join(cols)]

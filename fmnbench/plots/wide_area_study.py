@@ -6,8 +6,11 @@
 (b) ``wide_area_stretch``: CDFs of the hop and length stretch of delivered pairs against flat
     shortest paths on the same surviving graph (all failure sets, first F);
 (c) ``wide_area_state``: routing entries per robot (hierarchical, + R3's split ratios, flat,
-    GPSR) and the reconfiguration time after a failure set (each domain's local update: median
-    and 95th percentile over the domains with work; the flat all-pairs recompute: median).
+    GPSR) and the reconfiguration time (each domain's local update after a failure set: median
+    and 95th percentile over the domains with work; after one inter-domain link failure, the
+    incremental border-graph and exit-table update: median and max; after a whole set's
+    inter-domain failures: incremental and rebuilt from scratch, medians; the flat all-pairs
+    recompute: median).
 """
 
 from __future__ import annotations
@@ -111,8 +114,13 @@ def _stretch(plt, out, data, fams, F):
     return save_figure(fig, out / "wide_area_stretch")
 
 
+def _ms(rows, key) -> np.ndarray:
+    """A summary field of each row in ms (NaN where undefined)."""
+    return np.array([np.nan if r.get(key) is None else r[key] for r in rows], float) * 1e3
+
+
 def _state(plt, out, summary, data, fams, Fs):
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), width_ratios=(1, 1.5))
     x = np.arange(len(fams))
     w = 0.2
     F = Fs[0]
@@ -133,24 +141,34 @@ def _state(plt, out, summary, data, fams, Fs):
     ax.set_title(f"Routing state, {n} robots", fontsize=9)
     ax.legend(fontsize=6)
     ax = axes[1]
+    w = 0.075
     for i, F in enumerate(Fs):
         rows = [summary["families"][f][f"F{F}"][0] for f in fams]
-        off = (i - (len(Fs) - 1) / 2) * 0.35
-        med = np.array([r["reconfig_local_s_median"] for r in rows], float) * 1e3
-        p95 = np.array([r["reconfig_local_s_p95"] for r in rows], float) * 1e3
-        ax.bar(x + off - 0.11, med, 0.11, yerr=[np.zeros_like(med), p95 - med],
-               color="tab:green", alpha=1 - 0.35 * i, capsize=2,
-               label=f"local per domain (median, bar to p95), F = {F}")
-        ax.bar(x + off, [r["reconfig_domain_s_median"] * 1e3 for r in rows], 0.11,
-               color="tab:purple", alpha=1 - 0.35 * i,
-               label=f"border / domain graph's tables (median), F = {F}")
-        ax.bar(x + off + 0.11, [r["flat_recompute_s_median"] * 1e3 for r in rows], 0.11,
-               color="0.4", alpha=1 - 0.35 * i, label=f"flat all-pairs recompute, F = {F}")
+        off = (i - (len(Fs) - 1) / 2) * 0.42
+        alpha = 1 - 0.35 * i
+
+
+        for k, (mid, top, color, hatch, label) in enumerate((
+                ("reconfig_local_s_median", "reconfig_local_s_p95", "tab:green", None,
+                 "local per domain (median, bar to p95)"),
+                ("reconfig_inter_single_s_median", "reconfig_inter_single_s_max",
+                 "tab:purple", None, "one inter-domain link, incremental (median, bar to max)"),
+                ("reconfig_inter_set_s_median", None, "tab:pink", None,
+                 "whole failure set's inter-domain links, incremental (median)"),
+                ("reconfig_inter_set_scratch_s_median", None, "tab:pink", "///",
+                 "the same set, border graph rebuilt (median)"),
+                ("flat_recompute_s_median", None, "0.4", None, "flat all-pairs recompute"))):
+            med = _ms(rows, mid)
+            err = None if top is None else [np.zeros_like(med), np.maximum(_ms(rows, top) - med, 0)]
+            ax.bar(x + off + (k - 2) * w, med, w, yerr=err, color=color, alpha=alpha,
+                   hatch=hatch, edgecolor="k" if hatch else None, linewidth=0.3, capsize=2,
+                   label=f"{label}, F = {F}")
     ax.axhline(1.0, color="r", lw=0.8, ls=":", label="1 ms")
     ax.set_yscale("log")
     ax.set_xticks(x, fams)
     ax.set_ylabel("reconfiguration after a failure set (ms)")
     ax.set_title("Reconfiguration time (wall clock of the run that made these data)", fontsize=9)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=5.5, ncol=2, loc="upper left")
+    ax.set_ylim(top=ax.get_ylim()[1] * 30)  # room for the legend above the bars
     fig.tight_layout()
     return save_figure(fig, out / "wide_area_state")

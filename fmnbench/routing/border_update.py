@@ -47,11 +47,10 @@ __all__ = ["BorderBase", "border_base"]
 def _ranges(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(positions, owner) of the CSR entries of ``rows``: every j in indptr[r]:indptr[r + 1],
     with the index into ``rows`` it came from."""
-    lo, hi = indptr[rows], indptr[rows + 1]
-    n = hi - lo
+    lo = indptr[rows]
+    n = indptr[rows + 1] - lo
     owner = np.repeat(np.arange(rows.size), n)
-    start = np.repeat(lo - np.r_[0, np.cumsum(n)[:-1]], n)
-    return start + np.arange(owner.size), owner
+    return np.repeat(lo - np.cumsum(n) + n, n) + np.arange(owner.size), owner
 
 
 def _cat(parts: list, dtype) -> np.ndarray:
@@ -124,6 +123,12 @@ class BorderBase:
         self.n_tight = np.zeros((V, K), np.int64)
         np.add.at(self.n_tight, self.head, self.tight.astype(np.int64))
         # scratch of the updates (flat over (vertex, column)), left as found after each one
+        # (vertex, column) -> the entries its tight arcs lead to: CSR over flat keys v * K + T
+        ta, tT = np.nonzero(self.tight)
+        frm = self.tail[ta] * K + tT
+        o = np.argsort(frm, kind="stable")
+        self.t_indptr = np.searchsorted(frm[o], np.arange(V * K + 1))
+        self.t_arc, self.t_to = ta[o], (self.head[ta] * K + tT)[o]
         self._left = self.n_tight.ravel().copy()
         self._invalid = np.zeros(V * K, bool)
         self._slot = np.zeros(V * K, np.int64)
@@ -135,6 +140,9 @@ class BorderBase:
         self.x_end = pos[np.concatenate([ex[:, 1] for ex in self.exits] +
                                         [np.zeros(0, np.int64)])]
         self.x_start = np.r_[0, np.cumsum([len(ex) for ex in self.exits])]
+        # h_A(u, x) + 1 per robot u and exit (x, y) of its domain (exact: integers)
+        self.hx1 = [wa.tables[a].hops[:, wa.local[ex[:, 0]]] + 1.0
+                    for a, ex in enumerate(self.exits)]
         self.choice, self.cost = [], []
         for a, ex in enumerate(self.exits):
             ch, c = self._table(a, ex, D)
@@ -142,25 +150,35 @@ class BorderBase:
                 arr.flags.writeable = False  # shared by every state that keeps them
             self.choice.append(ch)
             self.cost.append(c)
+        # who chose what: CSR over the keys g * K + T (g: an exit of the concatenation) of
+        # the entries (robot row r, in domain order, and T) that take exit g towards T
+        self.r_start = np.r_[0, np.cumsum([c.shape[0] for c in self.choice])]
+        self.r_owner = np.repeat(np.arange(K), np.diff(self.r_start))
+        r, T = np.nonzero(np.vstack(self.choice) >= 0) if K else (np.zeros(0, int),) * 2
+        g = np.vstack(self.choice)[r, T] + self.x_start[self.r_owner[r]] if r.size else r
+        o = np.argsort(g * K + T, kind="stable")
+        self.c_indptr = np.searchsorted((g * K + T)[o], np.arange(self.x_link.size * K + 1))
+        self.c_row, self.c_T = r[o], T[o]
+        # the exits whose far end is vertex v: CSR over the vertices
+        o = np.argsort(self.x_end, kind="stable")
+        self.e_indptr = np.searchsorted(self.x_end[o], np.arange(V + 1))
+        self.e_exit = o
         self.build_seconds = time.perf_counter() - t0
 
-    def _table(self, a, ex, D, cols=None):
-        """(choice, cost) of domain a over exits ``ex`` from D, in the columns ``cols`` (all)."""
+    def _table(self, a, ex, D):
+        """(choice, cost) of domain a over its exits ``ex`` from D (every column)."""
         size = self.wa.tables[a].ids.size
-        n = self.K if cols is None else cols.size
         if not len(ex):
-            ch, c = np.full((size, n), -1, np.int64), np.full((size, n), np.inf)
+            ch, c = np.full((size, self.K), -1, np.int64), np.full((size, self.K), np.inf)
         else:
-            rows = D[self.pos[ex[:, 1]]]
-            dist_y = (rows if cols is None else rows[:, cols]) - 1.0
-            ch, c = exit_costs(self.wa.tables[a].hops, self.wa.local[ex[:, 0]], dist_y)
-        if cols is None:
-            c[:, a], ch[:, a] = 0.0, -1
+            ch, c = exit_costs(self.wa.tables[a].hops, self.wa.local[ex[:, 0]],
+                               D[self.pos[ex[:, 1]]] - 1.0)
+        c[:, a], ch[:, a] = 0.0, -1
         return ch, c
 
     # ---- one failure set -----------------------------------------------------------------
     def distances(self, down: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """(D after the failures, the (B + K, K) mask of the entries that changed, or None
+        """(D after the failures, the flat keys v * K + T of the entries that changed, or None
         where none did) for ``down`` (n_edges + 1,) the failed links (its last entry False:
         the link -1 of the intra-domain and virtual arcs)."""
         K, gone = self.K, down[self.link]
@@ -179,22 +197,18 @@ class BorderBase:
             return self.D, None
         # tight in-arcs left per entry (flat key v * K + T); an entry left with none is invalid
         left, invalid, n_tight = self._left, self._invalid, self.n_tight.ravel()
-        key, cnt = np.unique(self.head[rem[r]] * K + T, return_counts=True)
-        left[key] -= cnt
-        front = key[left[key] == 0]
+        key = self.head[rem[r]] * K + T
+        np.subtract.at(left, key, 1)
+        front = self._new_invalid(key)
         hit, out = [key], [front]
-        invalid[front] = True
         total = front.size
         while front.size and total <= self.max_invalid:
             # an invalid entry's tight out-arcs no longer carry its value
-            at, own = _ranges(self.indptr, front // K)
-            T = (front % K)[own]
-            keep = self.tight[at, T] & ~gone[at]
-            key, cnt = np.unique(self.head[at[keep]] * K + T[keep], return_counts=True)
-            left[key] -= cnt
+            at, _ = _ranges(self.t_indptr, front)
+            key = self.t_to[at[~gone[self.t_arc[at]]]]
+            np.subtract.at(left, key, 1)
             hit.append(key)
-            front = key[(left[key] == 0) & ~invalid[key]]
-            invalid[front] = True
+            front = self._new_invalid(key)
             out.append(front)
             total += front.size
         P = np.concatenate(out)
@@ -208,10 +222,18 @@ class BorderBase:
             invalid[P] = False
         D = self.D.copy()
         flat = D.ravel()
-        changed = np.zeros(D.shape, bool)
-        changed.ravel()[P] = new != flat[P]
+        changed = P[new != flat[P]]
         flat[P] = new
         return D, changed
+
+    def _new_invalid(self, key: np.ndarray) -> np.ndarray:
+        """The entries among ``key`` (with repeats) left without a tight in-arc and not yet
+        invalid, each once; flagged invalid."""
+        key = key[(self._left[key] == 0) & ~self._invalid[key]]
+        self._slot[key] = np.arange(key.size)
+        key = key[self._slot[key] == np.arange(key.size)]  # the last of each repeat
+        self._invalid[key] = True
+        return key
 
     def _invalid_values(self, P: np.ndarray, gone: np.ndarray) -> np.ndarray:
         """The new D of the invalid entries ``P`` (flat keys, flagged in ``_invalid``): from
@@ -249,45 +271,64 @@ class BorderBase:
         M = sp.csr_matrix((self.w[live], self.head[live], indptr), shape=(V, V))
         D = self.D.copy()
         D[:, cols] = dijkstra(M, directed=True, indices=self.B + cols).T
-        return D, D != self.D
+        return D, np.flatnonzero(D != self.D)
 
     def tables(self, failed) -> BorderTables:
         """The exit tables after the links ``failed`` (indices into ``wa.graph.edges``; only
         inter-domain ones matter) went down: equal to ``border_tables`` from scratch. Each
-        domain that had to update its table counts its time in ``local_seconds``."""
+        domain that had to update its table counts its time in ``local_seconds``; the border
+        graph's update and the search for the entries whose chosen exit failed or got longer
+        count in ``border_seconds``."""
         wa, K = self.wa, self.K
         t0 = time.perf_counter()
         down = np.zeros(wa.graph.n_edges + 1, bool)
         down[np.asarray(failed, np.int64)] = True
         D, changed = self.distances(down)
-        border_seconds = time.perf_counter() - t0
         lost_all = down[self.x_link]
-        touched = np.zeros(K, bool)
-        touched[self.x_owner[lost_all]] = True  # a failed exit
-        if changed is not None:  # a live exit whose far end's D changed
-            touched[self.x_owner[changed.any(axis=1)[self.x_end] & ~lost_all]] = True
+        # Distances only grow, so an entry whose chosen exit is live and whose far end kept
+        # D in that column keeps its cost and its exit (every other exit only got longer):
+        # only the entries that chose a failed exit, or one whose far end's D changed, move.
+        gl = np.flatnonzero(lost_all)
+        keys = [(gl[:, None] * K + np.arange(K)).ravel()]
+        if changed is not None:
+            at, own = _ranges(self.e_indptr, changed // K)
+            keys.append(self.e_exit[at] * K + (changed % K)[own])
+        keys = np.unique(np.concatenate(keys))
+        at, _ = _ranges(self.c_indptr, keys)
+        o = np.argsort(self.c_row[at], kind="stable")
+        rows, cols = self.c_row[at][o], self.c_T[at][o]
+        todo = np.zeros(K, bool)
+        todo[self.x_owner[gl]] = True
+        todo[self.r_owner[rows]] = True
+        cut = np.searchsorted(rows, self.r_start)
+        border_seconds = time.perf_counter() - t0
         local = np.zeros(K)
         exits, choice, cost = list(self.exits), list(self.choice), list(self.cost)
-        for a in np.flatnonzero(touched).tolist():
+        for a in np.flatnonzero(todo).tolist():
             t0 = time.perf_counter()
             s, e = self.x_start[a], self.x_start[a + 1]
             lost = lost_all[s:e]
-            live = self.exits[a][~lost]
-            base_ch = self.choice[a]
-            cols = (changed[self.x_end[s:e][~lost]].any(axis=0) if changed is not None
-                    else np.zeros(K, bool))
+            ends, hx1, ch = self.x_end[s:e], self.hx1[a], self.choice[a]
+            live = self.exits[a]
             if lost.any():
-                cols |= (lost[base_ch] & (base_ch >= 0)).any(axis=0)
-            cols[a] = False
-            renum = np.cumsum(~lost) - 1
-            ch = np.where(base_ch >= 0, renum[base_ch], -1)
-            c = self.cost[a].copy()
+                keep = ~lost
+                live, ends, hx1 = live[keep], ends[keep], hx1[:, keep]
+                ch = np.where(ch >= 0, (np.cumsum(keep) - 1)[ch], -1)
+            c = self.cost[a]
             if not len(live):
-                ch[:], c[:] = -1, np.inf
+                ch, c = np.full(c.shape, -1, np.int64), np.full(c.shape, np.inf)
                 c[:, a] = 0.0
-            elif cols.any():
-                at = np.flatnonzero(cols)
-                ch[:, at], c[:, at] = self._table(a, live, D, at)
+            else:
+                u = rows[cut[a]:cut[a + 1]] - self.r_start[a]
+                T = cols[cut[a]:cut[a + 1]]
+                if u.size:
+                    ch, c = ch.copy() if ch is self.choice[a] else ch, c.copy()
+                    # h_A(u, x) + 1 + Dist(y, T): the sum border_tables.exit_costs forms
+                    total = hx1[u] + (D[ends[None, :], T[:, None]] - 1.0)
+                    best = total.argmin(axis=1)
+                    val = total[np.arange(u.size), best]
+                    best[~np.isfinite(val)] = -1
+                    ch[u, T], c[u, T] = best, val
             exits[a], choice[a], cost[a] = live, ch, c
             local[a] = time.perf_counter() - t0
         return BorderTables(exits, choice, cost, border_seconds, local)
