@@ -202,7 +202,7 @@ def test_study_evaluation_is_reproducible():
     a = evaluate(g, dom, 1, pairs, 2, run, np.random.default_rng(7))
     b = evaluate(g, dom, 1, pairs, 2, run, np.random.default_rng(7))
     timed = {"local_s", "local_s_median", "domain_s", "flat_s", "local_all", "info", "inter_s",
-             "scratch_s", "single_s"}
+             "scratch_s", "single_s", "single_cpu_s"}
     for k in a:
         if k not in timed:
             np.testing.assert_array_equal(a[k], b[k], err_msg=k)

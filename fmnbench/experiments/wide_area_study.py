@@ -221,7 +221,8 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
     sizes = np.array([t.ids.size for t in wa.tables])
     out = {k: np.array(v) for k, v in rows.items()}
     out.update({k: np.array(v, float) for k, v in scal.items()})
-    out.update(single_s=np.array(single, float), entries=wa.routing_entries(),
+    single = np.array(single, float).reshape(-1, 2)
+    out.update(single_s=single[:, 0], single_cpu_s=single[:, 1], entries=wa.routing_entries(),
                protection=wa.protection_entries(), domain_of=sizes[wa.label],
                gpsr_entries=graph.degrees().astype(np.int64),
                info=np.array([build_s, wa.plan_seconds, len(wa), len(wa.added_intra),
@@ -248,9 +249,10 @@ def _inter_domain_times(wa, state, failed) -> tuple[float, float]:
     return inter, time.perf_counter() - t0
 
 
-def _single_link_times(wa, failed) -> list[float]:
+def _single_link_times(wa, failed) -> list[tuple[float, float]]:
     """The reconfiguration after each inter-domain link of ``failed`` alone (the border
-    graph's update and every exit table that changed, serially; wall seconds)."""
+    graph's update and every exit table that changed, serially): (wall, CPU) seconds each
+    (CPU time: what a loaded machine disturbs least)."""
     from ..routing.border_update import border_base
 
     if wa.domain_metric != "border":
@@ -258,9 +260,9 @@ def _single_link_times(wa, failed) -> list[float]:
     base = border_base(wa)
     out = []
     for k in np.intersect1d(wa.link_indices(failed), wa.cross).tolist():
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         base.tables(np.array([k]))
-        out.append(time.perf_counter() - t0)
+        out.append((time.perf_counter() - t0, time.process_time() - c0))
     return out
 
 
@@ -369,11 +371,15 @@ def _local_times(local: np.ndarray) -> dict:
             "reconfig_local_s_max": float(busy.max()), "reconfig_local_count": int(busy.size)}
 
 
-def _inter_times(single: np.ndarray, whole: np.ndarray, scratch: np.ndarray) -> dict:
-    """Reconfiguration after inter-domain failures: one link at a time (median, p95, max, the
-    fraction within 1 ms) and whole failure sets (median, max; from scratch: median)."""
-    out = {"reconfig_inter_single_count": int(single.size)}
-    for name, v in (("single", single), ("set", whole[whole > 0]),
+def _inter_times(single: np.ndarray, cpu: np.ndarray, whole: np.ndarray,
+                 scratch: np.ndarray) -> dict:
+    """Reconfiguration after inter-domain failures: one link at a time (wall: median, p95,
+    max, the fraction within 1 ms; CPU: median, max, fraction) and whole failure sets (median,
+    max; from scratch too)."""
+    out = {"reconfig_inter_single_count": int(single.size),
+           "reconfig_inter_single_cpu_share_within_1ms": (float((cpu <= 1e-3).mean())
+                                                          if cpu.size else None)}
+    for name, v in (("single", single), ("single_cpu", cpu), ("set", whole[whole > 0]),
                     ("set_scratch", scratch[scratch > 0])):
         has = bool(v.size)
         out[f"reconfig_inter_{name}_s_median"] = float(np.median(v)) if has else None
@@ -424,7 +430,8 @@ def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
         "gpsr_state_mean": float(g["gpsr_entries"].mean()),
         **_local_times(g["local_all"][fail]),
         "reconfig_domain_s_median": float(np.median(g["domain_s"])),
-        **_inter_times(g["single_s"], g["inter_s"][fail], g["scratch_s"][fail]),
+        **_inter_times(g["single_s"], g["single_cpu_s"], g["inter_s"][fail],
+                       g["scratch_s"][fail]),
         "flat_recompute_s_median": float(np.median(g["flat_s"])),
         "gpsr_delivered": g_deliv,
         "gpsr_delivered_min": float(np.nanmin(g_deliv)),
@@ -476,7 +483,8 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
             "hop_stretch_mean", "length_stretch_mean", "walk_hop_stretch_mean", "state_mean",
             "state_max", "flat_state", "reconfig_local_s_median", "reconfig_local_s_p95",
             "reconfig_local_s_max", "reconfig_inter_single_s_median",
-            "reconfig_inter_single_s_max", "reconfig_inter_set_s_median",
+            "reconfig_inter_single_s_max", "reconfig_inter_single_cpu_s_median",
+            "reconfig_inter_single_cpu_s_max", "reconfig_inter_set_s_median",
             "reconfig_inter_set_scratch_s_median", "flat_recompute_s_median",
             "gpsr_delivered_min", "gpsr_hop_stretch_mean", "added_intra", "energy_intra",
             "added_inter", "energy_inter", "short_pairs")

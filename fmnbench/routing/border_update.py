@@ -289,6 +289,10 @@ class BorderBase:
         # D in that column keeps its cost and its exit (every other exit only got longer):
         # only the entries that chose a failed exit, or one whose far end's D changed, move.
         gl = np.flatnonzero(lost_all)
+        if changed is not None and 4 * changed.size > self.D.size:
+            # most distances moved (many links down): every table over again, as from scratch
+            border_seconds = time.perf_counter() - t0
+            return self._dense(lost_all, D, border_seconds)
         keys = [(gl[:, None] * K + np.arange(K)).ravel()]
         if changed is not None:
             at, own = _ranges(self.e_indptr, changed // K)
@@ -324,12 +328,35 @@ class BorderBase:
                 if u.size:
                     ch, c = ch.copy() if ch is self.choice[a] else ch, c.copy()
                     # h_A(u, x) + 1 + Dist(y, T): the sum border_tables.exit_costs forms
-                    total = hx1[u] + (D[ends[None, :], T[:, None]] - 1.0)
-                    best = total.argmin(axis=1)
-                    val = total[np.arange(u.size), best]
-                    best[~np.isfinite(val)] = -1
-                    ch[u, T], c[u, T] = best, val
+                    if 4 * u.size < c.size:  # a few entries
+                        total = hx1[u] + (D[ends[None, :], T[:, None]] - 1.0)
+                        best = total.argmin(axis=1)
+                        val = total[np.arange(u.size), best]
+                        best[~np.isfinite(val)] = -1
+                        ch[u, T], c[u, T] = best, val
+                    else:  # whole columns (the entries left out come out as they were)
+                        T = np.unique(T)
+                        total = hx1[:, :, None] + (D[ends][:, T] - 1.0)[None, :, :]
+                        best = total.argmin(axis=1)
+                        val = total.min(axis=1)
+                        best[~np.isfinite(val)] = -1
+                        ch[:, T], c[:, T] = best, val
             exits[a], choice[a], cost[a] = live, ch, c
+            local[a] = time.perf_counter() - t0
+        return BorderTables(exits, choice, cost, border_seconds, local)
+
+
+    def _dense(self, lost_all, D, border_seconds) -> BorderTables:
+        """Every domain's tables from D over its live exits (each timed)."""
+        local = np.zeros(self.K)
+        exits, choice, cost = [], [], []
+        for a in range(self.K):
+            t0 = time.perf_counter()
+            live = self.exits[a][~lost_all[self.x_start[a]:self.x_start[a + 1]]]
+            ch, c = self._table(a, live, D)
+            exits.append(live)
+            choice.append(ch)
+            cost.append(c)
             local[a] = time.perf_counter() - t0
         return BorderTables(exits, choice, cost, border_seconds, local)
 
