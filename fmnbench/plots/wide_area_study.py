@@ -120,7 +120,7 @@ def _ms(rows, key) -> np.ndarray:
 
 
 def _state(plt, out, summary, data, fams, Fs):
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), width_ratios=(1, 1.5))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.4), width_ratios=(1, 1.5))
     x = np.arange(len(fams))
     w = 0.2
     F = Fs[0]
@@ -141,10 +141,10 @@ def _state(plt, out, summary, data, fams, Fs):
     ax.set_title(f"Routing state, {n} robots", fontsize=9)
     ax.legend(fontsize=6)
     ax = axes[1]
-    w = 0.075
+    w = 0.84 / (5 * len(Fs))
     for i, F in enumerate(Fs):
         rows = [summary["families"][f][f"F{F}"][0] for f in fams]
-        off = (i - (len(Fs) - 1) / 2) * 0.42
+        off = (i - (len(Fs) - 1) / 2) * 5 * w
         alpha = 1 - 0.35 * i
 
 
@@ -166,9 +166,8 @@ def _state(plt, out, summary, data, fams, Fs):
     ax.axhline(1.0, color="r", lw=0.8, ls=":", label="1 ms")
     ax.set_yscale("log")
     ax.set_xticks(x, fams)
-    ax.set_ylabel("reconfiguration after a failure set (ms)")
+    ax.set_ylabel("reconfiguration time (ms)")
     ax.set_title("Reconfiguration time (wall clock of the run that made these data)", fontsize=9)
-    ax.legend(fontsize=5.5, ncol=2, loc="upper left")
-    ax.set_ylim(top=ax.get_ylim()[1] * 30)  # room for the legend above the bars
+    ax.legend(fontsize=6, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.09))
     fig.tight_layout()
     return save_figure(fig, out / "wide_area_state")
