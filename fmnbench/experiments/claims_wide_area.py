@@ -48,6 +48,25 @@ def _rows(summary: dict, fam: str) -> list[dict]:
     return rows
 
 
+def _reconfiguration(rows: list[dict]) -> dict:
+    """The worst row's reconfiguration times (ms; wall of the run, reported, not graded):
+    local per domain and after one inter-domain link failure (median, max), the flat
+    recompute (median), and the least share of single-link updates within 1 ms of CPU."""
+    out = {}
+    for key, name, pick in (("reconfig_local_s_median", "reconfig_local_ms_median", max),
+                            ("reconfig_inter_single_s_median", "reconfig_inter_link_ms_median",
+                             max),
+                            ("reconfig_inter_single_s_max", "reconfig_inter_link_ms_max", max),
+                            ("flat_recompute_s_median", "flat_recompute_ms_median", max),
+                            ("reconfig_inter_single_cpu_share_within_1ms",
+                             "reconfig_inter_link_cpu_share_within_1ms", min)):
+        vals = [r[key] for r in rows if r.get(key) is not None]
+        if vals:
+            v = pick(vals)
+            out[name] = v if "share" in key else v * 1e3
+    return out
+
+
 def wide_area_claims(summary: dict, source: str = "", seed: int = 20190410) -> list[dict]:
     from ..core.seeds import rng
     from ..core.stats import HOLDS, combine, paired_verdict
@@ -72,7 +91,8 @@ def wide_area_claims(summary: dict, source: str = "", seed: int = 20190410) -> l
         worst = min(worst, min(d_h))
         per_family[fam] = {"failure_sets": len(d_h), "delivered_min": min(d_h),
                            "gpsr_delivered_min": min(d_g),
-                           "mlu_over_flat_mean": MLU_BOUND - qos["mean"]}
+                           "mlu_over_flat_mean": MLU_BOUND - qos["mean"],
+                           **_reconfiguration(_rows(summary, fam))}
     qos_all = combine(graded) if graded else "does not hold"
     full = bool(per_family) and worst >= 1.0 - 1e-12
     verdict = ("holds" if full and qos_all == HOLDS else

@@ -14,9 +14,11 @@ A robot u of domain A ≠ T holds, per other domain T, one exit: the live link (
 minimising ``h_A(u, x) + 1 + Dist(y, T)`` (first in sorted link order on ties): one entry per
 domain, as with the domain-hop tables. A packet walks inside A towards x, crosses to y and
 looks up y's exit there; until it enters T its cost (that sum) drops by at least one per hop,
-so the route has no loop (inside T it follows T's tables to t). When a link between domains
-fails, the border graph's distances are recomputed (domain level, ``border_seconds``) and
-every domain's exits from them (local, per domain).
+so the route has no loop (inside T it follows T's tables to t). :func:`border_tables` builds
+all of this from scratch over the live links (the border graph over all N + K nodes, K
+Dijkstras, every domain's exits): the oracle of :mod:`fmnbench.routing.border_update`, which
+updates the no-failure tables after inter-domain failures to the same arrays, bit for bit,
+and is what :meth:`WideArea.state` uses by default.
 """
 
 from __future__ import annotations

@@ -9,25 +9,31 @@ of failures it recomputes only the entries that can change and the exit tables t
 them. The result is identical, bit for bit, to the from-scratch path (tested; the
 from-scratch path stays as the oracle).
 
-**Why only tight arcs matter.** Dijkstra in floating point with positive weights computes the
-unique solution of d(v_T) = 0, d(v) = min over arcs u→v of fl(d(u) + w(u, v)) (fl: the
+**Why only tight arcs matter.** Dijkstra in floating point with positive weights computes
+the unique solution of d(v_T) = 0, d(v) = min over arcs u→v of fl(d(u) + w(u, v)) (fl: the
 rounded sum; it is monotone and fl(d + w) > d for w ≥ 1, so the vertex order of the scan
-does not matter). Call u→v tight for T when fl(d(u) + w) == d(v) < inf. Removing arcs can
-only raise d. If every vertex v ≠ v_T with d(v) < inf keeps a tight in-arc from a vertex that
-keeps its value, the old d still solves the equations of the smaller graph, so it is *the*
-solution: a column whose removed arcs are all non-tight (for a link (x, y): neither
-d(x) + 1 == d(y) nor the reverse) is reused bit for bit, and inside a column only the
-vertices that lose all their tight in-arcs (directly, or through a vertex that did) are
-*invalid* and recomputed: one Dijkstra from a super-source joined to each invalid vertex by
-its best arc from a valid one, over the arcs among invalid vertices (the same fold of
-rounded sums, so the same values). A border robot whose last inter-domain link failed leaves
-the border graph (as in the from-scratch build) with all its arcs; removing it changes no
-other distance (hop distances obey the triangle inequality, and so does the mean m_T).
+does not matter). Call u→v tight for T when fl(d(u) + w) == d(v) < inf (on D itself: Dist =
+D - 1 is rounded once more, so Dist(x, T) + 1 == Dist(y, T) can miss a tight link). Removing
+arcs can only raise d. If every vertex v ≠ v_T with d(v) < inf keeps a tight in-arc from a
+vertex that keeps its value, the old d still solves the equations of the smaller graph, so
+it is *the* solution: a column whose removed arcs are all non-tight (for a link (x, y):
+neither d(x) + 1 == d(y) nor the reverse) is reused bit for bit, and inside a column only
+the vertices that lose all their tight in-arcs (directly, or through a vertex that did) are
+*invalid* and recomputed: each from its best arc from a valid one, relaxed over the arcs
+among invalid vertices until nothing changes (the same fixed point, so the same values);
+beyond ``max_invalid`` invalid entries, the columns hit are recomputed whole by Dijkstra on
+the compact graph less the failed arcs. A border robot whose last inter-domain link failed
+leaves the border graph (as in the from-scratch build) with all its arcs; removing it
+changes no other distance (hop distances obey the triangle inequality, and so does the mean
+m_T).
 
-**Exit tables.** A domain A whose exits and whose exits' far ends y keep D in every column
-keeps its tables (the same arrays). Otherwise its live exits are the old ones less the failed
-(a sorted subsequence), and only the columns where some live y changed D, or where some robot
-chose a failed exit, are recomputed; elsewhere the chosen exit is unchanged and is renumbered.
+**Exit tables.** Distances only grow, so a robot whose chosen exit towards T is live and
+whose far end y kept D(y, T) keeps that exit and its cost (every other exit only got longer,
+and the live exits are the old ones less the failed, a sorted subsequence: the first of the
+ties stays first). Only the entries that chose a failed exit or one whose far end's D changed
+(found through a "who chose what" index) are recomputed; the other entries keep their exit,
+renumbered; a domain with none of either keeps its arrays. When most distances moved (many
+links down at once) every table is rebuilt from D, as from scratch.
 
 Measured (`python bench/bench_border_update.py`, 1000 scenario robots, domains of <= 50, the
 study's failure sets: F links of every adjacent domain pair): see the README's routing section.

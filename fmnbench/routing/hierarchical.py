@@ -31,8 +31,11 @@ protocol to handle wide-area network traffic". This module is that protocol:
   arc e along e's protection flow ξ_e (R3's rule, :mod:`fmnbench.routing.r3_plan`, replayed
   over the failures in order; a packet takes the fewest-hop path in ξ_e's support and meets
   later failures the same way). A failed inter-domain link only changes the exits: with the
-  border metric, the border graph's distances are recomputed (domain level, timed as
-  ``domain_seconds``) and then every domain's exit table (local); with H, the domain
+  border metric, the no-failure border graph's distances are updated where a failed link
+  carried a shortest path (domain level, timed as ``domain_seconds``), then the exit tables
+  of the domains whose chosen exits failed or got longer (local;
+  :mod:`fmnbench.routing.border_update`; ``state(failed, incremental=False)`` rebuilds
+  everything, the same tables); with H, the domain
   recomputes its exit distances (local) and H changes only when a domain pair loses all its
   links (its next-domain tables are recomputed, K nodes). The walk a detour makes can
   revisit a robot; the route reported is that walk with its loops cut (``walk_hops`` keeps the
