@@ -59,6 +59,16 @@ def _ranges(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return np.repeat(lo - np.cumsum(n) + n, n) + np.arange(owner.size), owner
 
 
+def _distinct(keys: np.ndarray, size: int) -> np.ndarray:
+    """The distinct values of ``keys`` (integers in 0..size-1), sorted; through a mask when
+    they are many."""
+    if keys.size < 4096:
+        return np.unique(keys)
+    mask = np.zeros(size, bool)
+    mask[keys] = True
+    return np.flatnonzero(mask)
+
+
 def _cat(parts: list, dtype) -> np.ndarray:
     return np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype)
 
@@ -140,6 +150,8 @@ class BorderBase:
         self._slot = np.zeros(V * K, np.int64)
         #: beyond this many invalid entries, the columns hit are recomputed whole
         self.max_invalid = max_invalid
+        #: every table rebuilt once more than 1 / dense_at of the distances changed
+        self.dense_at = 8
         # every exit of every domain, concatenated: its link, owner and far end's vertex
         self.x_link = np.concatenate(self.exit_link + [np.zeros(0, np.int64)])
         self.x_owner = np.repeat(np.arange(K), [len(ex) for ex in self.exits])
@@ -295,7 +307,7 @@ class BorderBase:
         # D in that column keeps its cost and its exit (every other exit only got longer):
         # only the entries that chose a failed exit, or one whose far end's D changed, move.
         gl = np.flatnonzero(lost_all)
-        if changed is not None and 4 * changed.size > self.D.size:
+        if changed is not None and self.dense_at * changed.size > self.D.size:
             # most distances moved (many links down): every table over again, as from scratch
             border_seconds = time.perf_counter() - t0
             return self._dense(lost_all, D, border_seconds)
@@ -303,10 +315,14 @@ class BorderBase:
         if changed is not None:
             at, own = _ranges(self.e_indptr, changed // K)
             keys.append(self.e_exit[at] * K + (changed % K)[own])
-        keys = np.unique(np.concatenate(keys))
+        keys = _distinct(np.concatenate(keys), self.x_link.size * K)
         at, _ = _ranges(self.c_indptr, keys)
-        o = np.argsort(self.c_row[at], kind="stable")
-        rows, cols = self.c_row[at][o], self.c_T[at][o]
+        if at.size < 4096:
+            o = np.argsort(self.c_row[at], kind="stable")
+            rows, cols = self.c_row[at][o], self.c_T[at][o]
+        else:  # many: sorted through a mask over every (row, column)
+            flat = _distinct(self.c_row[at] * K + self.c_T[at], self.r_start[-1] * K)
+            rows, cols = flat // K, flat % K
         todo = np.zeros(K, bool)
         todo[self.x_owner[gl]] = True
         todo[self.r_owner[rows]] = True
