@@ -34,6 +34,7 @@ import numpy as np
 
 from ..core.config import Field, at_least, positive, resolve
 from .run_tables import comma_names, load_run_table, run_table_key
+from .wide_area_reconfig import inter_domain_times, inter_times, local_times, single_link_times
 
 ALL_FAMILIES = ("FMN", "FMN-star", "D", "G", "RGG")
 
@@ -185,9 +186,9 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
     for j in range(n_sets + 1):
         failed = [] if j == 0 else draw_failures(wa, F, gen)
         state = wa.state(failed)
-        inter, scratch = _inter_domain_times(wa, state, failed)
+        inter, scratch = inter_domain_times(wa, state, failed)
         if j:
-            single += _single_link_times(wa, failed)
+            single += single_link_times(wa, failed)
         routes = state.routes(pairs)
         ok, hops, length, load_h = _walk_stats([r[0] for r in routes], graph.points, keys_wa,
                                                wa.graph.n_edges, per_pair)
@@ -231,38 +232,6 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
                               int(sum(t.refused for t in wa.tables)),
                               int(sizes[~wa.protected()].sum()),
                               float((graph.lengths() ** 2).sum())]))
-    return out
-
-
-def _inter_domain_times(wa, state, failed) -> tuple[float, float]:
-    """(the incremental update of the border graph and of every exit table that changed,
-    serially: ``state``'s; the from-scratch rebuild of the same tables, timed here) after the
-    failure set ``failed`` (0 for both where no link between domains failed)."""
-    from ..routing.border_tables import border_tables
-
-    idx = wa.link_indices(failed)
-    if state.border is None or not np.isin(idx, wa.cross).any():
-        return 0.0, 0.0
-    inter = state.border.border_seconds + float(state.border.local_seconds.sum())
-    t0 = time.perf_counter()
-    border_tables(wa, np.setdiff1d(wa.cross, idx), np.ones(len(wa), bool))
-    return inter, time.perf_counter() - t0
-
-
-def _single_link_times(wa, failed) -> list[tuple[float, float]]:
-    """The reconfiguration after each inter-domain link of ``failed`` alone (the border
-    graph's update and every exit table that changed, serially): (wall, CPU) seconds each
-    (CPU time: what a loaded machine disturbs least)."""
-    from ..routing.border_update import border_base
-
-    if wa.domain_metric != "border":
-        return []
-    base = border_base(wa)
-    out = []
-    for k in np.intersect1d(wa.link_indices(failed), wa.cross).tolist():
-        c0, t0 = time.process_time(), time.perf_counter()
-        base.tables(np.array([k]))
-        out.append((time.perf_counter() - t0, time.process_time() - c0))
     return out
 
 
@@ -359,38 +328,6 @@ def _ratio(num, den, ok):
     return num[m] / den[m]
 
 
-def _local_times(local: np.ndarray) -> dict:
-    """Median, 95th percentile and max of the reconfiguration time of every domain that had
-    work to do (a failed link in it or on one of its exits), over the failure sets."""
-    busy = local[local > 0]
-    if not busy.size:
-        return {"reconfig_local_s_median": None, "reconfig_local_s_p95": None,
-                "reconfig_local_s_max": None, "reconfig_local_count": 0}
-    return {"reconfig_local_s_median": float(np.median(busy)),
-            "reconfig_local_s_p95": float(np.percentile(busy, 95)),
-            "reconfig_local_s_max": float(busy.max()), "reconfig_local_count": int(busy.size)}
-
-
-def _inter_times(single: np.ndarray, cpu: np.ndarray, whole: np.ndarray,
-                 scratch: np.ndarray) -> dict:
-    """Reconfiguration after inter-domain failures: one link at a time (wall: median, p95,
-    max, the fraction within 1 ms; CPU: median, max, fraction) and whole failure sets (median,
-    max; from scratch too)."""
-    out = {"reconfig_inter_single_count": int(single.size),
-           "reconfig_inter_single_cpu_share_within_1ms": (float((cpu <= 1e-3).mean())
-                                                          if cpu.size else None)}
-    for name, v in (("single", single), ("single_cpu", cpu), ("set", whole[whole > 0]),
-                    ("set_scratch", scratch[scratch > 0])):
-        has = bool(v.size)
-        out[f"reconfig_inter_{name}_s_median"] = float(np.median(v)) if has else None
-        out[f"reconfig_inter_{name}_s_max"] = float(v.max()) if has else None
-    out["reconfig_inter_single_s_p95"] = (float(np.percentile(single, 95)) if single.size
-                                          else None)
-    out["reconfig_inter_single_share_within_1ms"] = (float((single <= 1e-3).mean()) if single.size
-                                                 else None)
-    return out
-
-
 def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
     """The summary row of one family and F (from one trial's saved arrays)."""
     g = {k[len(f"{prefix}{fam}_F{F}_"):]: v for k, v in t.items()
@@ -428,9 +365,9 @@ def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
         "protection_state_mean": float(g["protection"].mean()),
         "flat_state": int(len(entries) - 1),
         "gpsr_state_mean": float(g["gpsr_entries"].mean()),
-        **_local_times(g["local_all"][fail]),
+        **local_times(g["local_all"][fail]),
         "reconfig_domain_s_median": float(np.median(g["domain_s"])),
-        **_inter_times(g["single_s"], g["single_cpu_s"], g["inter_s"][fail],
+        **inter_times(g["single_s"], g["single_cpu_s"], g["inter_s"][fail],
                        g["scratch_s"][fail]),
         "flat_recompute_s_median": float(np.median(g["flat_s"])),
         "gpsr_delivered": g_deliv,
