@@ -35,8 +35,14 @@ ties stays first). Only the entries that chose a failed exit or one whose far en
 renumbered; a domain with none of either keeps its arrays. When most distances moved (many
 links down at once) every table is rebuilt from D, as from scratch.
 
-Measured (`python bench/bench_border_update.py`, 1000 scenario robots, domains of <= 50, the
-study's failure sets: F links of every adjacent domain pair): see the README's routing section.
+Measured, loaded (2 shared cores, load average 2.6-3.4; ``python bench/bench_border_update.py
+--links 200 --sets 3``: 1000 scenario robots, domains of <= 50, F = 1, 2, the five families;
+CPU time): one failed inter-domain link 0.57-0.73 ms median (p90 1.0-3.0 ms, 65-90 % within
+1 ms) against 10.7-33.6 ms for the rebuild; a link that carries many shortest paths
+invalidates hundreds of entries, whose invalidation and relaxation go in rounds, and moves
+many domains' choices: those take 1-13 ms. A whole failure set of the routing study (88-242
+links at once) moves 20-50 % of D: 7-28 ms against 8-33 ms rebuilt. More in the README's
+routing section.
 """
 
 from __future__ import annotations
