@@ -140,17 +140,18 @@ class BorderBase:
             M = sp.csr_matrix((self.w, (self.tail, self.head)), shape=(V, V))
             D[:, have] = dijkstra(M, directed=True, indices=B + have).T
         self.D = D
+        D.flags.writeable = False  # handed out as is where no distance changed
         fin = np.isfinite(D[self.head])
         self.tight = fin & (D[self.tail] + self.w[:, None] == D[self.head])  # (arcs, K)
         self.n_tight = np.zeros((V, K), np.int64)
         np.add.at(self.n_tight, self.head, self.tight.astype(np.int64))
-        # scratch of the updates (flat over (vertex, column)), left as found after each one
         # (vertex, column) -> the entries its tight arcs lead to: CSR over flat keys v * K + T
         ta, tT = np.nonzero(self.tight)
         frm = self.tail[ta] * K + tT
         o = np.argsort(frm, kind="stable")
         self.t_indptr = np.searchsorted(frm[o], np.arange(V * K + 1))
         self.t_arc, self.t_to = ta[o], (self.head[ta] * K + tT)[o]
+        # scratch of the updates (flat over (vertex, column)), left as found after each one
         self._left = self.n_tight.ravel().copy()
         self._invalid = np.zeros(V * K, bool)
         self._slot = np.zeros(V * K, np.int64)
