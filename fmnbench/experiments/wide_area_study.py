@@ -15,8 +15,11 @@ and the no-failure set first. For each set and pair: the hierarchical route (del
 walk hops, length), flat shortest paths recomputed on the same surviving graph (hops; the
 Euclidean shortest length from Dijkstra), GPSR on the family's own graph without the failed
 links (delivered, hops, length; against the family graph's own flat paths); the max link
-utilisation of each; the reconfiguration times (each domain's local update, H's tables, the
-flat all-pairs recompute). The same on ``snapshots`` of a motion run (the robots move; the
+utilisation of each; the reconfiguration times (each domain's local update, the border
+graph's or H's tables, the flat all-pairs recompute; after inter-domain failures the
+incremental update of the border graph and exit tables, :mod:`fmnbench.routing.border_update`,
+for the whole set and for each of its inter-domain links alone, beside the from-scratch
+rebuild). The same on ``snapshots`` of a motion run (the robots move; the
 tree, the domains and every graph are rebuilt from their positions).
 
 Trials are cached one ``.npz`` each (TrialStore keyed by the config), so a run resumes.
@@ -31,6 +34,7 @@ import numpy as np
 
 from ..core.config import Field, at_least, positive, resolve
 from .run_tables import comma_names, load_run_table, run_table_key
+from .wide_area_reconfig import inter_domain_times, inter_times, local_times, single_link_times
 
 ALL_FAMILIES = ("FMN", "FMN-star", "D", "G", "RGG")
 
@@ -91,7 +95,8 @@ def load_wide_area_config(path=None, quick=False, **overrides) -> dict:
 
 
 def store_key(run: dict) -> str:
-    return run_table_key(run, version=4)  # 4: exits by fewest robot hops over the border graph
+    # 4: exits by fewest robot hops over the border graph; 5: inter-domain reconfiguration timed
+    return run_table_key(run, version=5)
 
 
 def family_graphs(points, tree, run: dict, families) -> tuple[dict, float]:
@@ -174,12 +179,16 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
     rows = {k: [] for k in ("h_ok", "h_hops", "h_walk", "h_len", "f_hops", "f_len", "g_ok",
                             "g_hops", "g_len", "gf_hops", "gf_len", "local_all")}
     scal = {k: [] for k in ("local_s", "local_s_median", "domain_s", "flat_s", "mlu_h",
-                            "mlu_f", "mlu_g", "n_failed")}
+                            "mlu_f", "mlu_g", "n_failed", "inter_s", "scratch_s")}
+    single = []
     src = np.unique(pairs[:, 0])
     at = np.searchsorted(src, pairs[:, 0])
     for j in range(n_sets + 1):
         failed = [] if j == 0 else draw_failures(wa, F, gen)
         state = wa.state(failed)
+        inter, scratch = inter_domain_times(wa, state, failed)
+        if j:
+            single += single_link_times(wa, failed)
         routes = state.routes(pairs)
         ok, hops, length, load_h = _walk_stats([r[0] for r in routes], graph.points, keys_wa,
                                                wa.graph.n_edges, per_pair)
@@ -207,13 +216,16 @@ def evaluate(graph, dom, F: int, pairs: np.ndarray, n_sets: int, run: dict, gen)
                      ("local_s_median", float(np.median(busy)) if busy.size else 0.0),
                      ("domain_s", state.domain_seconds), ("flat_s", flat.recompute_seconds),
                      ("mlu_h", load_h.max()), ("mlu_f", load_f.max()),
-                     ("mlu_g", load_g.max()), ("n_failed", len(failed))):
+                     ("mlu_g", load_g.max()), ("n_failed", len(failed)),
+                     ("inter_s", inter), ("scratch_s", scratch)):
             scal[k].append(v)
     sizes = np.array([t.ids.size for t in wa.tables])
     out = {k: np.array(v) for k, v in rows.items()}
     out.update({k: np.array(v, float) for k, v in scal.items()})
-    out.update(entries=wa.routing_entries(), protection=wa.protection_entries(),
-               domain_of=sizes[wa.label], gpsr_entries=graph.degrees().astype(np.int64),
+    single = np.array(single, float).reshape(-1, 2)
+    out.update(single_s=single[:, 0], single_cpu_s=single[:, 1], entries=wa.routing_entries(),
+               protection=wa.protection_entries(), domain_of=sizes[wa.label],
+               gpsr_entries=graph.degrees().astype(np.int64),
                info=np.array([build_s, wa.plan_seconds, len(wa), len(wa.added_intra),
                               wa.energy_intra, len(wa.added_inter), wa.energy_inter,
                               len(wa.short_pairs), int(wa.protected().sum()),
@@ -316,18 +328,6 @@ def _ratio(num, den, ok):
     return num[m] / den[m]
 
 
-def _local_times(local: np.ndarray) -> dict:
-    """Median, 95th percentile and max of the reconfiguration time of every domain that had
-    work to do (a failed link in it or on one of its exits), over the failure sets."""
-    busy = local[local > 0]
-    if not busy.size:
-        return {"reconfig_local_s_median": None, "reconfig_local_s_p95": None,
-                "reconfig_local_s_max": None, "reconfig_local_count": 0}
-    return {"reconfig_local_s_median": float(np.median(busy)),
-            "reconfig_local_s_p95": float(np.percentile(busy, 95)),
-            "reconfig_local_s_max": float(busy.max()), "reconfig_local_count": int(busy.size)}
-
-
 def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
     """The summary row of one family and F (from one trial's saved arrays)."""
     g = {k[len(f"{prefix}{fam}_F{F}_"):]: v for k, v in t.items()
@@ -365,8 +365,10 @@ def summarise_one(t: dict, prefix: str, fam: str, F: int) -> dict:
         "protection_state_mean": float(g["protection"].mean()),
         "flat_state": int(len(entries) - 1),
         "gpsr_state_mean": float(g["gpsr_entries"].mean()),
-        **_local_times(g["local_all"][fail]),
+        **local_times(g["local_all"][fail]),
         "reconfig_domain_s_median": float(np.median(g["domain_s"])),
+        **inter_times(g["single_s"], g["single_cpu_s"], g["inter_s"][fail],
+                       g["scratch_s"][fail]),
         "flat_recompute_s_median": float(np.median(g["flat_s"])),
         "gpsr_delivered": g_deliv,
         "gpsr_delivered_min": float(np.nanmin(g_deliv)),
@@ -417,7 +419,10 @@ def run(out, config=None, quick=False, trials=None, seed=None, progress=True, cf
     cols = ("trial", "snapshot", "family", "F", "delivered_min_after_failures",
             "hop_stretch_mean", "length_stretch_mean", "walk_hop_stretch_mean", "state_mean",
             "state_max", "flat_state", "reconfig_local_s_median", "reconfig_local_s_p95",
-            "reconfig_local_s_max", "flat_recompute_s_median",
+            "reconfig_local_s_max", "reconfig_inter_single_s_median",
+            "reconfig_inter_single_s_max", "reconfig_inter_single_cpu_s_median",
+            "reconfig_inter_single_cpu_s_max", "reconfig_inter_set_s_median",
+            "reconfig_inter_set_scratch_s_median", "flat_recompute_s_median",
             "gpsr_delivered_min", "gpsr_hop_stretch_mean", "added_intra", "energy_intra",
             "added_inter", "energy_inter", "short_pairs")
     lines = [",".join(cols)]

@@ -14,9 +14,11 @@ A robot u of domain A ≠ T holds, per other domain T, one exit: the live link (
 minimising ``h_A(u, x) + 1 + Dist(y, T)`` (first in sorted link order on ties): one entry per
 domain, as with the domain-hop tables. A packet walks inside A towards x, crosses to y and
 looks up y's exit there; until it enters T its cost (that sum) drops by at least one per hop,
-so the route has no loop (inside T it follows T's tables to t). When a link between domains
-fails, the border graph's distances are recomputed (domain level, ``border_seconds``) and
-every domain's exits from them (local, per domain).
+so the route has no loop (inside T it follows T's tables to t). :func:`border_tables` builds
+all of this from scratch over the live links (the border graph over all N + K nodes, K
+Dijkstras, every domain's exits): the oracle of :mod:`fmnbench.routing.border_update`, which
+updates the no-failure tables after inter-domain failures to the same arrays, bit for bit,
+and is what :meth:`WideArea.state` uses by default.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ import time
 
 import numpy as np
 
-__all__ = ["BorderTables", "border_tables"]
+__all__ = ["BorderTables", "border_tables", "exit_costs", "live_exits"]
 
 
 class BorderTables:
@@ -85,16 +87,32 @@ def _border_distances(wa, exits) -> np.ndarray:
     return dist
 
 
-def border_tables(wa, live_cross: np.ndarray, timed: np.ndarray) -> BorderTables:
-    """The exit tables of ``wa`` (a :class:`~fmnbench.routing.hierarchical.WideArea`) over the
-    live inter-domain links ``live_cross`` (indices into ``wa.graph.edges``); the domains
-    flagged in ``timed`` (K,) count their update in ``local_seconds``."""
-    K = len(wa)
+def exit_costs(hops, lx, dist_y):
+    """(choice, cost) over the exits (x, y) of one domain: ``hops`` its (|A|, |A|) hop table,
+    ``lx`` the exits' local x, ``dist_y`` (X, C) Dist(y, T) for C target columns; the least
+    h_A(u, x) + 1 + Dist(y, T) per robot and column (first exit on ties; -1 where infinite)."""
+    total = hops[:, lx][:, :, None] + 1.0 + dist_y[None, :, :]  # (|A|, X, C)
+    ch = np.argmin(total, axis=1)
+    c = np.take_along_axis(total, ch[:, None, :], axis=1)[:, 0, :]
+    return np.where(np.isfinite(c), ch, -1), c
+
+
+def live_exits(wa, live_cross: np.ndarray) -> list:
+    """Per domain, its live links out (its robot, the other end), sorted."""
     e = wa.graph.edges[live_cross]
     both = np.vstack([e, e[:, ::-1]])
     both = both[np.lexsort((both[:, 1], both[:, 0]))]
     owner = wa.label[both[:, 0]]
-    exits = [both[owner == a] for a in range(K)]
+    return [both[owner == a] for a in range(len(wa))]
+
+
+def border_tables(wa, live_cross: np.ndarray, timed: np.ndarray) -> BorderTables:
+    """The exit tables of ``wa`` (a :class:`~fmnbench.routing.hierarchical.WideArea`) over the
+    live inter-domain links ``live_cross`` (indices into ``wa.graph.edges``), from scratch
+    (the oracle of :mod:`fmnbench.routing.border_update`); the domains flagged in ``timed``
+    (K,) count their update in ``local_seconds``."""
+    K = len(wa)
+    exits = live_exits(wa, live_cross)
     t0 = time.perf_counter()
     dist = _border_distances(wa, exits)
     border_seconds = time.perf_counter() - t0
@@ -107,12 +125,7 @@ def border_tables(wa, live_cross: np.ndarray, timed: np.ndarray) -> BorderTables
             c = np.full((size, K), np.inf)
             ch = np.full((size, K), -1, np.int64)
         else:
-            # h_A(u, x) + 1 + Dist(y, T) over the exits (x, y): (|A|, X, K)
-            total = (wa.tables[a].hops[:, wa.local[ex[:, 0]]][:, :, None]
-                     + 1.0 + dist[ex[:, 1]][None, :, :])
-            ch = np.argmin(total, axis=1)
-            c = np.take_along_axis(total, ch[:, None, :], axis=1)[:, 0, :]
-            ch = np.where(np.isfinite(c), ch, -1)
+            ch, c = exit_costs(wa.tables[a].hops, wa.local[ex[:, 0]], dist[ex[:, 1]])
         c[:, a], ch[:, a] = 0.0, -1
         choice.append(ch)
         cost.append(c)

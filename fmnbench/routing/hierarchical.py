@@ -31,8 +31,11 @@ protocol to handle wide-area network traffic". This module is that protocol:
   arc e along e's protection flow ξ_e (R3's rule, :mod:`fmnbench.routing.r3_plan`, replayed
   over the failures in order; a packet takes the fewest-hop path in ξ_e's support and meets
   later failures the same way). A failed inter-domain link only changes the exits: with the
-  border metric, the border graph's distances are recomputed (domain level, timed as
-  ``domain_seconds``) and then every domain's exit table (local); with H, the domain
+  border metric, the no-failure border graph's distances are updated where a failed link
+  carried a shortest path (domain level, timed as ``domain_seconds``), then the exit tables
+  of the domains whose chosen exits failed or got longer (local;
+  :mod:`fmnbench.routing.border_update`; ``state(failed, incremental=False)`` rebuilds
+  everything, the same tables); with H, the domain
   recomputes its exit distances (local) and H changes only when a domain pair loses all its
   links (its next-domain tables are recomputed, K nodes). The walk a detour makes can
   revisit a robot; the route reported is that walk with its loops cut (``walk_hops`` keeps the
@@ -255,9 +258,11 @@ class WideArea:
             out.append(k)
         return np.unique(np.array(out, np.int64))
 
-    def state(self, failed=()) -> WideAreaState:
-        """Reconfigure after the links ``failed`` (pairs of robot ids) went down."""
-        return WideAreaState(self, self.link_indices(failed))
+    def state(self, failed=(), incremental: bool = True) -> WideAreaState:
+        """Reconfigure after the links ``failed`` (pairs of robot ids) went down; border exits
+        updated from the no-failure state (``incremental``,
+        :mod:`fmnbench.routing.border_update`) or rebuilt from scratch (the same tables)."""
+        return WideAreaState(self, self.link_indices(failed), incremental)
 
 
 class WideAreaState:
@@ -265,7 +270,7 @@ class WideAreaState:
     next domains; ``local_seconds`` (K,) the time each domain spent reconfiguring,
     ``domain_seconds`` the time H's tables took when some domain pair lost every link."""
 
-    def __init__(self, wa: WideArea, failed: np.ndarray):
+    def __init__(self, wa: WideArea, failed: np.ndarray, incremental: bool = True):
         self.wa = wa
         self.failed = set(failed.tolist())
         e = wa.graph.edges
@@ -287,12 +292,17 @@ class WideAreaState:
         cross = [k for k in wa.cross.tolist() if k not in self.failed]
         self.border = None
         if wa.domain_metric == "border":
-            from .border_tables import border_tables
+            if incremental:  # only the domains whose exits can change update (timed)
+                from .border_update import border_base
 
-            hit = np.zeros(K, bool)
-            if any(wa.label[e[k, 0]] != wa.label[e[k, 1]] for k in failed.tolist()):
-                hit[:] = True  # H's distances change, so does every domain's exit table
-            self.border = border_tables(wa, np.array(cross, np.int64), hit)
+                self.border = border_base(wa).tables(failed)
+            else:
+                from .border_tables import border_tables
+
+                hit = np.zeros(K, bool)
+                if any(wa.label[e[k, 0]] != wa.label[e[k, 1]] for k in failed.tolist()):
+                    hit[:] = True  # rebuilt: every domain's exit table
+                self.border = border_tables(wa, np.array(cross, np.int64), hit)
             self.local_seconds += self.border.local_seconds
             self.domain_seconds = self.border.border_seconds
             return
