@@ -177,3 +177,70 @@ def test_min_pair_distance_on_crowded_rings():
     upper = float(fmn(p).lengths().min())
     assert min_pair_distance(p, upper) == pytest.approx(want, rel=1e-15, abs=0)
     assert min_pair_distance(p, 4 * upper) == pytest.approx(want, rel=1e-15, abs=0)
+
+
+def _tree_cases():
+    rng = np.random.default_rng(21)
+    ang = rng.random(1500) * 2 * np.pi
+    ring = 0.03 * np.column_stack([np.cos(ang), np.sin(ang)])
+    lattice = 0.125 * np.array(list(itertools.product(range(32), range(24))), dtype=float)
+    return {
+        "uniform": rng.random((3000, 2)),
+        "lattice": lattice,  # ties, and points on the leaves' split lines
+        "rings": np.vstack([rng.uniform(-1, 1, (800, 2)), ring + [0.5, 0.5], ring - [0.4, 0.2]]),
+        "duplicates": np.vstack([rng.random((400, 2)), [[0.25, 0.75], [0.25, 0.75]]]),
+        "far": 1e6 + 1e-3 * rng.random((1500, 2)),  # the tree's working frame shifted
+        "line": np.column_stack([np.sort(rng.random(600)), np.full(600, 0.5)]),
+    }
+
+
+@pytest.mark.parametrize("kind", list(_tree_cases()))
+@pytest.mark.parametrize("leaf_size", [None, 3, 40])
+def test_min_pair_distance_through_the_tree_is_the_grid_value(kind, leaf_size):
+    """The leaf search gives the same value, bit for bit, as the grid without the tree, and
+    the brute-force closest pair."""
+    from fmnbench.tree.build import quadtree
+
+    p = _tree_cases()[kind]
+    want = _brute_min(p)
+    tree = quadtree(p, leaf_size=leaf_size) if leaf_size else fmn(p).meta["tree"]
+    upper = float(fmn(p).lengths().min())
+    for bound in (upper, 3 * upper, float(np.hypot(*(p[0] - p[-1])))):
+        got = min_pair_distance(p, bound, tree=tree)
+        assert got == min_pair_distance(p, bound)
+        assert got == pytest.approx(want, rel=1e-12, abs=0) or want == got == 0
+
+
+def test_min_pair_distance_tree_paths(monkeypatch):
+    """Many points near leaf boundaries (all-pairs cut short: the grid on them), a stable
+    FMN's tree, and a tree on other points (ignored)."""
+    from fmnbench.metrics import step_sampling as S
+
+    p = _tree_cases()["uniform"]
+    g = fmn(p)
+    want = _brute_min(p)
+    upper = float(g.lengths().min())
+    monkeypatch.setattr(S, "_ALL_PAIRS_MAX", 1)
+    assert min_pair_distance(p, upper, tree=g.meta["tree"]) == min_pair_distance(p, upper)
+    monkeypatch.setattr(S, "_LEAF_GAP_FRACTION", 0.0)  # hand over to the grid at once
+    assert min_pair_distance(p, upper, tree=g.meta["tree"]) == min_pair_distance(p, upper)
+    monkeypatch.undo()
+    moved = p + 1e-4 * np.random.default_rng(2).standard_normal(p.shape)
+    gs = fmn(moved, previous=g, hysteresis=0.25)
+    up2 = float(gs.lengths().min())
+    assert min_pair_distance(moved, up2, tree=gs.meta["tree"]) == pytest.approx(
+        _brute_min(moved), rel=1e-12, abs=0)
+    assert min_pair_distance(moved, up2, tree=g.meta["tree"]) == min_pair_distance(moved, up2)
+    assert want == pytest.approx(min_pair_distance(p, upper), rel=1e-15, abs=0)
+
+
+@given(st.lists(st.tuples(st.integers(-12, 12), st.integers(-12, 12)), min_size=2, max_size=50),
+       st.floats(0.01, 3.0), st.integers(1, 6))
+def test_min_pair_distance_through_the_tree_on_adversarial_grids(cells, scale, leaf_size):
+    from fmnbench.tree.build import quadtree
+
+    p = np.asarray(cells, dtype=float) * scale
+    want = _brute_min(p)
+    upper = float(np.hypot(*(p[0] - p[-1])))
+    got = min_pair_distance(p, upper, tree=quadtree(p, leaf_size=leaf_size))
+    assert got == pytest.approx(want, rel=1e-12, abs=0) or (want == 0 and got == 0)

@@ -192,6 +192,15 @@ def grid_fill(points: f64_2d, cell: i32_1d, cursor: i32_1d, sorted_xy: f64_2d,
         sorted_cell[k] = c
 
 
+@ti.func
+def _nearer_sq(best: ti.f64, px: ti.f64, py: ti.f64, pts: ti.template(), q) -> ti.f64:
+    """``best`` or the squared distance from ``(px, py)`` to point ``q`` of ``pts``, whichever
+    is smaller (one expression for every closest-pair search here: the same bits)."""
+    dx = px - pts[q, 0]
+    dy = py - pts[q, 1]
+    return ti.min(best, dx * dx + dy * dy)
+
+
 @ti.kernel
 def grid_nearest_sq(sorted_xy: f64_2d, sorted_cell: i32_1d, ptr: i32_1d, nx: ti.i32,
                     ny: ti.i32, out: f64_1d):
@@ -210,9 +219,7 @@ def grid_nearest_sq(sorted_xy: f64_2d, sorted_cell: i32_1d, ptr: i32_1d, nx: ti.
             hi = ptr[a * ny + ti.min(cy + 2, ny)]  # the column's 3 cells are one run
             for q in range(lo, hi):
                 if q != k:
-                    dx = px - sorted_xy[q, 0]
-                    dy = py - sorted_xy[q, 1]
-                    best = ti.min(best, dx * dx + dy * dy)
+                    best = _nearer_sq(best, px, py, sorted_xy, q)
         out[k] = best
 
 
@@ -243,7 +250,46 @@ def hashed_nearest_sq(sorted_xy: f64_2d, sorted_keys: i64_1d, column: ti.i64, ou
             hi = _first_at_least(sorted_keys, base + 2)
             for q in range(lo, hi):
                 if q != k:
-                    ex = px - sorted_xy[q, 0]
-                    ey = py - sorted_xy[q, 1]
-                    best = ti.min(best, ex * ex + ey * ey)
+                    best = _nearer_sq(best, px, py, sorted_xy, q)
+        out[k] = best
+
+
+
+@ti.kernel
+def leaf_pair_gaps(points: f64_2d, work: f64_2d, order: i64_1d, leaves: i32_1d,
+                   start: i32_1d, end: i32_1d, level: i32_1d, ix: i64_1d, iy: i64_1d,
+                   lo_x: ti.f64, lo_y: ti.f64, root_side: ti.f64, pair_sq: f64_1d,
+                   gap: f64_1d):
+    """Per leaf ``leaves[l]`` of a quad-tree (its vertices ``order[start .. end - 1]``, its box
+    from ``level``, ``ix``, ``iy`` and the root's corner and side in the working frame):
+    ``pair_sq[l]`` the smallest squared distance between two of its ``points`` (inf for fewer
+    than two) and ``gap[k]`` the distance of the ``k``-th vertex in ``order`` to its box's
+    boundary, in the working frame (``work``). Two vertices in different leaves are at least
+    as far apart as either one's gap."""
+    for lf in range(leaves.shape[0]):
+        b = leaves[lf]
+        side = root_side / ti.pow(2.0, ti.f64(level[b]))
+        x0 = lo_x + ti.f64(ix[b]) * side
+        y0 = lo_y + ti.f64(iy[b]) * side
+        best = ti.math.inf
+        for k in range(start[b], end[b]):
+            v = order[k]
+            wx = work[v, 0] - x0
+            wy = work[v, 1] - y0
+            gap[k] = ti.min(ti.min(wx, side - wx), ti.min(wy, side - wy))
+            px = points[v, 0]
+            py = points[v, 1]
+            for q in range(k + 1, end[b]):
+                best = _nearer_sq(best, px, py, points, order[q])
+        pair_sq[lf] = best
+
+
+@ti.kernel
+def all_pairs_min_sq(points: f64_2d, out: f64_1d):
+    """``out[k]``: the smallest squared distance from point ``k`` to a later point (inf for the
+    last): every pair once, for a few points."""
+    for k in range(points.shape[0]):
+        best = ti.math.inf
+        for q in range(k + 1, points.shape[0]):
+            best = _nearer_sq(best, points[k, 0], points[k, 1], points, q)
         out[k] = best

@@ -172,7 +172,56 @@ def _hashed_min(K, p: np.ndarray, lo: np.ndarray, c: float, wx: float, wy: float
     return float(np.sqrt(best.min()))
 
 
-def min_pair_distance(points, upper: float | None = None) -> float:
+#: The leaf search of :func:`min_pair_distance` hands over to the grid when more than this
+#: fraction of the points lie near their leaf's boundary (a bound long against the leaves).
+_LEAF_GAP_FRACTION = 0.25
+#: Up to this many points near a leaf boundary, every pair of them is tried (one kernel).
+_ALL_PAIRS_MAX = 2048
+
+
+def _leaf_min_pair(K, p: np.ndarray, tree, upper: float) -> float | None:
+    """:func:`min_pair_distance` from the leaves of ``tree`` (a quad-tree on exactly the points
+    ``p``), or None when too many points lie near a leaf boundary. The closest pair lies in
+    one leaf (the smallest within-leaf distance, ``d_in``), or in two leaves, and then each of
+    its points is within that distance of its own leaf's boundary; so the points whose gap to
+    their box's boundary is at most ``min(upper, d_in)`` (few: a band of that width inside
+    each leaf's boundary) hold every closer cross-leaf pair, and a search among them alone
+    finishes the job. Exact: every value compared is the distance of an actual pair (the
+    gaps, in the tree's working frame, only choose the points, with a margin for rounding)."""
+    leaves = np.flatnonzero(tree.skip == np.arange(1, tree.n_boxes + 1)).astype(np.int32)
+    i32 = np.int32
+    lo = np.asarray(tree.work_root_center, dtype=np.float64) - 0.5 * tree.work_root_side
+    pair_sq = np.empty(len(leaves), dtype=np.float64)
+    gap = np.empty(len(p), dtype=np.float64)
+    work = np.ascontiguousarray(tree.work_vertices, dtype=np.float64)
+    order = np.ascontiguousarray(tree.vertex_order, dtype=np.int64)
+    K.leaf_pair_gaps(p, work, order, leaves,
+                     np.ascontiguousarray(tree.vertex_start, dtype=i32),
+                     np.ascontiguousarray(tree.vertex_end, dtype=i32),
+                     np.ascontiguousarray(tree.level, dtype=i32),
+                     np.ascontiguousarray(tree.ix, dtype=np.int64),
+                     np.ascontiguousarray(tree.iy, dtype=np.int64),
+                     float(lo[0]), float(lo[1]), float(tree.work_root_side), pair_sq, gap)
+    d_in = float(np.sqrt(pair_sq.min())) if len(pair_sq) else np.inf
+    bound = min(float(upper), d_in)
+    # the gaps are in the working frame (an exact power-of-two scaling of the caller's, and a
+    # shift): the bound scaled, with slack for the rounding of the shift and the corners
+    scale = float(tree.work_root_side) / float(tree.root_side)
+    slack = 1e-12 * (float(np.abs(lo).max()) + 2.0 * float(tree.work_root_side))
+    near = np.flatnonzero(gap <= bound * scale * (1.0 + 1e-9) + slack)
+    if len(near) > _LEAF_GAP_FRACTION * len(p):
+        return None
+    if len(near) < 2:
+        return d_in
+    q = np.ascontiguousarray(p[order[near]])
+    if len(near) > _ALL_PAIRS_MAX:
+        return min(d_in, min_pair_distance(q, bound))
+    best = np.empty(len(q), dtype=np.float64)
+    K.all_pairs_min_sq(q, best)
+    return min(d_in, float(np.sqrt(best.min())))
+
+
+def min_pair_distance(points, upper: float | None = None, tree=None) -> float:
     """Smallest distance between two of the points (inf for fewer than two), exact.
 
     ``upper``: any distance between two of the points (e.g. the shortest edge of a graph on
@@ -180,7 +229,12 @@ def min_pair_distance(points, upper: float | None = None) -> float:
     ``c >= upper``, so one pass over each point's 3 x 3 cells finds the closest pair; ``c`` is
     at least the mean spacing, so the grid has at most about ``3 n`` cells; where that grid
     crowds (clusters), cells of side ``upper`` on a hashed grid (sorted keys). Without ``upper``
-    (or with points that are not finite) it is scipy's cKDTree."""
+    (or with points that are not finite) it is scipy's cKDTree.
+
+    ``tree``: a quad-tree built on exactly these points (an FMN's ``meta["tree"]``); with
+    ``upper``, the search runs leaf by leaf (:func:`_leaf_min_pair`), which reads the points
+    in the tree's order instead of scattering them over a grid: the same value, several times
+    faster."""
     p = np.ascontiguousarray(points, dtype=np.float64)
     n = len(p)
     if n < 2:
@@ -195,6 +249,11 @@ def min_pair_distance(points, upper: float | None = None) -> float:
     runtime.ensure_init()
     from ..kernels import step_metrics as K
 
+    if (tree is not None and getattr(tree, "vertices", None) is not None
+            and np.array_equal(tree.vertices, p)):
+        found = _leaf_min_pair(K, p, tree, upper)
+        if found is not None:
+            return found
     box = np.array([np.inf, np.inf, -np.inf, -np.inf])
     K.bounding_box(p, box)
     lo = box[:2]

@@ -300,16 +300,22 @@ class Simulation:
             if self._last is None or self._last.step != self.step_index:
                 self.evaluate()
             force = self._last.force
+        # Whole-array numpy (no boolean gathers of the moving robots: frozen robots have
+        # v = 0, so they stay put and compute harmlessly); the same values, bit for bit, as
+        # the per-subset form of the rules in the module docstring.
         moving = ~self.frozen
         if p.mode == "damped":
             v = (self.v + (p.dt / p.mass) * force) / (1.0 + p.dt * p.damping / p.mass)
         else:
             v = np.array(force, dtype=np.float64, copy=True)
-        speed = np.hypot(v[:, 0], v[:, 1])
+        vx, vy = v[:, 0].copy(), v[:, 1].copy()
+        speed = np.hypot(vx, vy)
         over = speed > p.max_speed
         if over.any():
-            v[over] *= (p.max_speed / speed[over])[:, None]
-        v[~moving] = 0.0
+            with np.errstate(divide="ignore", invalid="ignore"):
+                scale = np.where(over, p.max_speed / speed, 1.0)  # v * 1.0 is v
+            v *= scale[:, None]
+        v[self.frozen] = 0.0
         new = self.x + p.dt * v
         if self.scenario.bounds is not None:
             lo, hi = self.scenario.bounds
@@ -324,31 +330,41 @@ class Simulation:
         if not np.isfinite(new).all():
             raise ValueError(f"robot positions became non-finite at step {self.step_index} "
                              "(dt too large?)")
-        # Goals: freeze a robot whose step segment passes within goal_radius of a goal.
-        r = p.goal_radius
-        g = self.scenario.goals_xy
-        if len(g) and moving.any():
-            moving_idx = np.flatnonzero(moving)
-            a0 = self.x[moving_idx]
-            d0 = new[moving_idx] - a0
-            reach = r + np.hypot(d0[:, 0], d0[:, 1])  # a segment within r of c starts
-            for c in g:                                # within r + its length of c
-                ac0 = c - a0
-                near = np.einsum("ij,ij->i", ac0, ac0) <= (reach * (1 + 1e-9) + 1e-300) ** 2
-                if not near.any():
-                    continue
-                idx, a, d, ac = moving_idx[near], a0[near], d0[near], ac0[near]
-                dd = np.einsum("ij,ij->i", d, d)
-                safe = np.where(dd > 0, dd, 1.0)
-                t = np.where(dd > 0, np.einsum("ij,ij->i", ac, d) / safe, 0.0)
-                t = np.clip(t, 0.0, 1.0)
-                closest = a + t[:, None] * d
-                hit = ((closest - c) ** 2).sum(axis=1) <= r * r
-                hit &= ~self.frozen[idx]
-                if hit.any():
-                    new[idx[hit]] = closest[hit]
-                    self.frozen[idx[hit]] = True
-            v[self.frozen] = 0.0
+        self._freeze_on_segments(new, moving)
+        v[self.frozen] = 0.0
         self.x = new
         self.v = v
         self.step_index += 1
+
+    def _freeze_on_segments(self, new, moving):
+        """Goals: freeze a moving robot whose step segment ``[x, new]`` passes within
+        ``goal_radius`` of a goal, at the segment's point closest to it (``new`` changed in
+        place; goals in order, a robot frozen by one is not moved by a later one)."""
+        r = self.params.goal_radius
+        g = self.scenario.goals_xy
+        if not len(g) or not moving.any():
+            return
+        x = self.x
+        dx, dy = new[:, 0] - x[:, 0], new[:, 1] - x[:, 1]
+        # a segment within r of c starts within r + its length of c (a filter only, with a
+        # margin far above rounding: sqrt for the length, not the slower, exact hypot)
+        reach = (r + np.sqrt(dx * dx + dy * dy)) * (1 + 1e-9) + 1e-300
+        reach *= reach
+        x0, y0 = x[:, 0].copy(), x[:, 1].copy()
+        for c in g:
+            ax, ay = c[0] - x0, c[1] - y0
+            near = np.flatnonzero((ax * ax + ay * ay <= reach) & moving)
+            if not len(near):
+                continue
+            a, d, ac = x[near], new[near] - x[near], c - x[near]
+            dd = np.einsum("ij,ij->i", d, d)
+            safe = np.where(dd > 0, dd, 1.0)
+            t = np.where(dd > 0, np.einsum("ij,ij->i", ac, d) / safe, 0.0)
+            t = np.clip(t, 0.0, 1.0)
+            closest = a + t[:, None] * d
+            hit = ((closest - c) ** 2).sum(axis=1) <= r * r
+            hit &= ~self.frozen[near]
+            if hit.any():
+                new[near[hit]] = closest[hit]
+                self.frozen[near[hit]] = True
+
