@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-EXECUTOR_CHOICES = ("serial", "processes", "dask")
+EXECUTOR_CHOICES = ("auto", "serial", "processes", "dask")
 
 
 def executor_options(command):
@@ -19,9 +19,11 @@ def executor_options(command):
              "(default: the CPU count).")(command)
     command = click.option(
         "--executor", type=click.Choice(EXECUTOR_CHOICES), default=None,
-        help="Where the trials run: here one by one (serial, the default), in local "
-             "processes, or on Dask (a LocalCluster unless --scheduler is given). Results are "
-             "identical; each worker's Taichi uses --threads threads.")(command)
+        help="Where the trials run: auto (the default: one worker process per core when a "
+             "sweep has at least 4 trials per core to compute, else here), here one by one "
+             "(serial), in local processes, or on Dask (a LocalCluster unless --scheduler is "
+             "given). Results are identical; each worker's Taichi uses --threads threads "
+             "(auto: 1).")(command)
     return command
 
 
@@ -32,7 +34,7 @@ def make_executor(executor, workers, scheduler):
 
     if scheduler is not None and executor not in (None, "dask"):
         raise ValueError(f"--scheduler needs --executor dask; got --executor {executor}")
-    kind = "dask" if scheduler is not None else (executor or "serial")
-    if workers is not None and kind == "serial":
+    kind = "dask" if scheduler is not None else (executor or "auto")
+    if workers is not None and kind in ("serial", "auto"):
         raise ValueError("--workers needs --executor processes or dask")
     return ExecutorSpec(kind, workers, runtime.settings()["threads"] or 1, scheduler)

@@ -4,7 +4,12 @@ sweep) saves each into its :class:`fmnbench.core.results.TrialStore` at once, so
 same whichever executor ran the trials, and the numbers are identical (each trial draws from
 its own seeded stream, wherever it runs).
 
-* ``serial`` (default): one trial after another, here.
+* ``serial`` (the API's default): one trial after another, here.
+* ``auto`` (the CLI's default): ``processes`` with one worker per core (one Taichi thread
+  each) for a sweep of at least :data:`AUTO_MIN_TASKS_PER_WORKER` trials per worker still to
+  compute on a machine of two or more cores, else ``serial`` (:meth:`ExecutorSpec.resolved`).
+  Worth it because a serial trial keeps the second core only partly busy (its Python and
+  numpy parts are single-threaded, and a worker's start, about 3 s, is a few trials' time).
 * ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` (``spawn``: Taichi is never
   forked), ``workers`` processes.
 * ``dask``: ``dask.distributed`` (``pip install fmnbench[dask]``): a running cluster when
@@ -21,7 +26,18 @@ import os
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 
-EXECUTORS = ("serial", "processes", "dask")
+EXECUTORS = ("serial", "processes", "dask", "auto")
+#: ``auto`` runs processes when each worker gets at least this many trials (a worker's start,
+#: Taichi's and the kernels' preparation, costs about two trials of fig5).
+AUTO_MIN_TASKS_PER_WORKER = 4
+
+
+def usable_cores() -> int:
+    """CPU cores this process may run on (its affinity where the OS says, else the count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
 
 
 def _run_task(fn: Callable, threads: int | None, arg):
@@ -50,6 +66,8 @@ class ExecutorSpec:
                                          or int(self.workers) != self.workers
                                          or self.workers < 1):
             raise ValueError(f"workers must be a whole number >= 1; got {self.workers!r}")
+        if self.kind == "auto" and self.workers is not None:
+            raise ValueError("--workers needs --executor processes or dask")
         if self.scheduler is not None and self.kind != "dask":
             raise ValueError("a scheduler address needs --executor dask")
         if self.kind == "dask":
@@ -62,13 +80,32 @@ class ExecutorSpec:
     def n_workers(self) -> int:
         return self.workers or os.cpu_count() or 1
 
+    def resolved(self, n_tasks: int) -> ExecutorSpec:
+        """The executor that runs ``n_tasks`` tasks: this one, or for ``auto`` processes (one
+        per usable core, one Taichi thread each) when there are at least
+        :data:`AUTO_MIN_TASKS_PER_WORKER` tasks per core and two or more cores, else serial."""
+        if self.kind != "auto":
+            return self
+        cores = usable_cores()
+        if cores >= 2 and n_tasks >= AUTO_MIN_TASKS_PER_WORKER * cores:
+            return ExecutorSpec("processes", cores, 1)
+        return ExecutorSpec("serial", None, self.threads)
+
+    def describe(self) -> str:
+        """``serial`` or e.g. ``processes x2`` (for summaries and progress bars)."""
+        return self.kind if self.kind in ("serial", "auto") else (
+            f"{self.kind} x{self.n_workers()}" if self.scheduler is None
+            else f"dask at {self.scheduler}")
+
     def map(self, fn: Callable, items: Iterable) -> Iterator[tuple]:
         """``(item, fn(item))`` for every item, in the order they finish. ``fn`` must be a
         module-level function (it is pickled to the workers)."""
         items = list(items)
         if not items:
             return
-        if self.kind == "serial":
+        if self.kind == "auto":
+            yield from self.resolved(len(items)).map(fn, items)
+        elif self.kind == "serial":
             for it in items:
                 yield it, fn(it)
         elif self.kind == "processes":

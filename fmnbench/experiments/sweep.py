@@ -20,6 +20,7 @@ with the same seed gives identical numbers.
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -270,11 +271,12 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
               cache=None, executor=None, only_fmn: bool = False) -> list[dict]:
     """Run (or resume) the sweep; returns the finished trials in order.
 
-    ``executor``: an :class:`fmnbench.core.executors.ExecutorSpec` (default serial); every finished
-    trial is saved as it arrives. ``max_trials`` stops after that many NEW trials (for tests
-    of resuming). ``only_fmn``: the RFMN rows only (:func:`compute_trial`; a store of its own).
-    A trial another process saved in the meantime is not computed again (serial executor:
-    identical runs on one folder share the work)."""
+    ``executor``: an :class:`fmnbench.core.executors.ExecutorSpec` (default serial; ``auto``
+    resolved for the trials still to do); every finished trial is saved as it arrives.
+    ``max_trials`` stops after that many NEW trials (for tests of resuming). ``only_fmn``: the
+    RFMN rows only (:func:`compute_trial`; a store of its own). A trial another process saved
+    in the meantime is not computed again (serial executor: identical runs on one folder share
+    the work)."""
     from functools import partial
 
     from tqdm import tqdm
@@ -293,6 +295,14 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
     if max_trials is not None:
         todo = todo[:max_trials]
     task = partial(_trial, sw, charges_xy, rs, only_fmn)
+    chosen = executor.resolved(len(todo))
+    if chosen.kind != "serial":
+        desc = f"{desc} ({chosen.describe()})"
+        if executor.kind == "auto" and progress:
+            tqdm.write(f"{desc}: {len(todo)} trials in {chosen.n_workers()} worker processes "
+                       "(one per core, 1 Taichi thread each); --executor serial runs them in "
+                       "this process, with the same results", file=sys.stderr)
+    executor = chosen
     with tqdm(total=sw["trials"], initial=sw["trials"] - len(todo), desc=desc,
               disable=not progress, unit="trial") as bar:
         if executor.kind == "serial":
