@@ -50,6 +50,33 @@ def test_bad_executor_specs():
         ExecutorSpec("processes", scheduler="tcp://localhost:1")
 
 
+def test_auto_executor_uses_the_cores_for_enough_trials(monkeypatch):
+    from fmnbench.core import executors as E
+
+    monkeypatch.setattr(E, "usable_cores", lambda: 2)
+    auto = ExecutorSpec("auto", threads=2)
+    few = auto.resolved(2 * E.AUTO_MIN_TASKS_PER_WORKER - 1)
+    many = auto.resolved(2 * E.AUTO_MIN_TASKS_PER_WORKER)
+    assert (few.kind, few.threads) == ("serial", 2)
+    assert (many.kind, many.workers, many.threads) == ("processes", 2, 1)
+    monkeypatch.setattr(E, "usable_cores", lambda: 1)
+    assert auto.resolved(1000).kind == "serial"
+    assert ExecutorSpec("processes", workers=3).resolved(1).workers == 3  # others as given
+    with pytest.raises(ValueError, match="workers"):
+        ExecutorSpec("auto", workers=2)
+    # map() of an undecided auto spec resolves it for its items: here, in this process
+    assert sorted(auto.map(abs, [-1, -2])) == [(-2, 2), (-1, 1)]
+
+
+def test_auto_cli_default_and_workers_need_an_executor():
+    from fmnbench.cli.options import make_executor
+
+    assert make_executor(None, None, None).kind == "auto"
+    with pytest.raises(ValueError, match="--workers needs"):
+        make_executor(None, 2, None)
+    assert make_executor("processes", 2, None).workers == 2
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["processes", "dask"])
 def test_executor_matches_serial_byte_for_byte(tmp_path, kind):

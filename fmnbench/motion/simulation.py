@@ -69,6 +69,9 @@ from .scenario import Scenario, phi_from_sums
 MODES = ("damped", "gradient")
 BASELINES = ("none", "gabriel")
 DEFAULT_CONFIG = CONFIG_DIR / "motion.toml"
+#: Robots per block of :meth:`Simulation.advance` (its numpy temporaries, about 50 bytes a
+#: robot each, stay in a core's cache).
+ADVANCE_BLOCK = 16384
 #: Seed-sequence entropy tag for the efficiency source sample ("motion" in hex).
 _SAMPLE_TAG = 0x6D6F74696F6E
 
@@ -295,28 +298,48 @@ class Simulation:
     def advance(self, force=None):
         """One step of the dynamics (module docstring) with ``force`` (default: the last
         :meth:`evaluate`'s)."""
-        p = self.params
         if force is None:
             if self._last is None or self._last.step != self.step_index:
                 self.evaluate()
             force = self._last.force
-        # Whole-array numpy (no boolean gathers of the moving robots: frozen robots have
-        # v = 0, so they stay put and compute harmlessly); the same values, bit for bit, as
-        # the per-subset form of the rules in the module docstring.
-        moving = ~self.frozen
+        force = np.asarray(force, dtype=np.float64)
+        # Blocks of robots, so that numpy's temporaries stay in cache at a million robots;
+        # every rule is per robot, so the blocks give the same values, bit for bit. Nothing
+        # changes until every new position is known to be finite.
+        n = self.n
+        new_x, new_v = np.empty_like(self.x), np.empty_like(self.v)
+        for a in range(0, n, ADVANCE_BLOCK):
+            rows = slice(a, min(n, a + ADVANCE_BLOCK))
+            new_x[rows], new_v[rows] = self._move(self.x[rows], self.v[rows], force[rows],
+                                                  self.frozen[rows])
+            if not np.isfinite(new_x[rows]).all():
+                raise ValueError(f"robot positions became non-finite at step "
+                                 f"{self.step_index} (dt too large?)")
+        if len(self.scenario.goals_xy):
+            for a in range(0, n, ADVANCE_BLOCK):
+                rows = slice(a, min(n, a + ADVANCE_BLOCK))
+                self._freeze_on_segments(self.x[rows], new_x[rows], self.frozen[rows])
+        new_v[self.frozen] = 0.0
+        self.x = new_x
+        self.v = new_v
+        self.step_index += 1
+
+    def _move(self, x, v, force, frozen):
+        """New positions and velocities of robots ``x, v`` (not frozen by goals yet), whole
+        arrays without boolean gathers (frozen robots have v = 0 and compute harmlessly)."""
+        p = self.params
         if p.mode == "damped":
-            v = (self.v + (p.dt / p.mass) * force) / (1.0 + p.dt * p.damping / p.mass)
+            v = (v + (p.dt / p.mass) * force) / (1.0 + p.dt * p.damping / p.mass)
         else:
             v = np.array(force, dtype=np.float64, copy=True)
-        vx, vy = v[:, 0].copy(), v[:, 1].copy()
-        speed = np.hypot(vx, vy)
+        speed = np.hypot(v[:, 0], v[:, 1])
         over = speed > p.max_speed
         if over.any():
             with np.errstate(divide="ignore", invalid="ignore"):
                 scale = np.where(over, p.max_speed / speed, 1.0)  # v * 1.0 is v
             v *= scale[:, None]
-        v[self.frozen] = 0.0
-        new = self.x + p.dt * v
+        v[frozen] = 0.0
+        new = x + p.dt * v
         if self.scenario.bounds is not None:
             lo, hi = self.scenario.bounds
             low, high = new < lo, new > hi
@@ -327,32 +350,24 @@ class Simulation:
                 new = np.where(low, 2 * lo - new, np.where(high, 2 * hi - new, new))
                 v = np.where(low | high, -v, v)
                 np.clip(new, lo, hi, out=new)  # only for a step longer than the box
-        if not np.isfinite(new).all():
-            raise ValueError(f"robot positions became non-finite at step {self.step_index} "
-                             "(dt too large?)")
-        self._freeze_on_segments(new, moving)
-        v[self.frozen] = 0.0
-        self.x = new
-        self.v = v
-        self.step_index += 1
+        return new, v
 
-    def _freeze_on_segments(self, new, moving):
-        """Goals: freeze a moving robot whose step segment ``[x, new]`` passes within
-        ``goal_radius`` of a goal, at the segment's point closest to it (``new`` changed in
-        place; goals in order, a robot frozen by one is not moved by a later one)."""
+    def _freeze_on_segments(self, x, new, frozen):
+        """Goals: freeze a robot not yet frozen whose step segment ``[x, new]`` passes within
+        ``goal_radius`` of a goal, at the segment's point closest to it (``new`` and
+        ``frozen``, views of the state, changed in place; goals in order, a robot frozen by
+        one is not moved by a later one)."""
         r = self.params.goal_radius
-        g = self.scenario.goals_xy
-        if not len(g) or not moving.any():
+        moving = ~frozen
+        if not moving.any():
             return
-        x = self.x
         dx, dy = new[:, 0] - x[:, 0], new[:, 1] - x[:, 1]
         # a segment within r of c starts within r + its length of c (a filter only, with a
         # margin far above rounding: sqrt for the length, not the slower, exact hypot)
         reach = (r + np.sqrt(dx * dx + dy * dy)) * (1 + 1e-9) + 1e-300
         reach *= reach
-        x0, y0 = x[:, 0].copy(), x[:, 1].copy()
-        for c in g:
-            ax, ay = c[0] - x0, c[1] - y0
+        for c in self.scenario.goals_xy:
+            ax, ay = c[0] - x[:, 0], c[1] - x[:, 1]
             near = np.flatnonzero((ax * ax + ay * ay <= reach) & moving)
             if not len(near):
                 continue
@@ -363,8 +378,7 @@ class Simulation:
             t = np.clip(t, 0.0, 1.0)
             closest = a + t[:, None] * d
             hit = ((closest - c) ** 2).sum(axis=1) <= r * r
-            hit &= ~self.frozen[near]
+            hit &= ~frozen[near]
             if hit.any():
                 new[near[hit]] = closest[hit]
-                self.frozen[near[hit]] = True
-
+                frozen[near[hit]] = True
