@@ -59,7 +59,8 @@ def parts(n: int, steps: int, sources: int, old: bool):
         _, t_few = timed(h.efficiency, few)
         _, t_cc = timed(h.n_components)
         lengths, t_len = timed(edge_length_array, g)
-        _, t_cp = timed(min_pair_distance, res.positions, float(lengths.min()))
+        _, t_cp = timed(min_pair_distance, res.positions, float(lengths.min()),
+                        g.meta.get("tree"))
         keys = edge_keys(g.edges, n)
         _, t_ch = timed(churn, prev, keys)
         prev = keys
