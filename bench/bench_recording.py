@@ -103,12 +103,13 @@ def user_run(n: int, steps: int):
     bare = ((time.perf_counter() - w0) / (steps + 1), (time.process_time() - c0) / (steps + 1))
     with tempfile.TemporaryDirectory() as tmp:
         w0, c0 = time.perf_counter(), time.process_time()
-        run_motion(sc, x0, params, steps=steps, record_every=cfg["record_every"],
+        run = run_motion(sc, x0, params, steps=steps, record_every=cfg["record_every"],
                    seed=cfg["seed"], efficiency_exact_max=cfg["efficiency_exact_max"],
                    efficiency_sources=cfg["efficiency_sources"],
                    efficiency_every=cfg["efficiency_every"], trajectory_dir=tmp)
         rec = ((time.perf_counter() - w0) / (steps + 1), (time.process_time() - c0) / (steps + 1))
-    return cfg, (statistics.median(step_w), statistics.median(step_c)), bare, rec
+    in_run = statistics.median(run.step_seconds[1:])  # step_s as the CLI's metrics.csv has it
+    return cfg, (statistics.median(step_w), statistics.median(step_c)), bare, rec, in_run
 
 
 def main():
@@ -143,16 +144,18 @@ def main():
         return
     out = []
     for n in sizes:
-        cfg, step, bare, rec = user_run(n, args.run_steps)
+        cfg, step, bare, rec, in_run = user_run(n, args.run_steps)
         out.append([f"{n:.0e}", cfg["efficiency_sources"], cfg["efficiency_every"]]
-                   + [f"{x * 1e3:.1f}" for x in (step[0], bare[0], rec[0])]
+                   + [f"{x * 1e3:.1f}" for x in (step[0], in_run, bare[0], rec[0])]
                    + [f"{rec[0] / step[0]:.2f}"]
                    + [f"{x * 1e3:.1f}" for x in (step[1], bare[1], rec[1])]
                    + [f"{rec[1] / step[1]:.2f}"])
     print(f"\nrun_motion, {args.run_steps} steps, the config's defaults: wall / CPU ms per "
-          "configuration; step: median step_s (evaluate); bare: evaluate + advance; recorded: "
+          "configuration; step: median step_s (evaluate) of a bare loop; in run: median "
+          "step_s of the recorded run (its metrics.csv); bare: evaluate + advance; recorded: "
           "the whole run; ratio recorded / step (target <= 1.5)")
-    table(out, ["N", "sources", "every", "step", "bare", "recorded", "ratio", "cpu step",
+    table(out, ["N", "sources", "every", "step", "in run", "bare", "recorded", "ratio",
+                "cpu step",
                 "cpu bare", "cpu recorded", "cpu ratio"])
 
 if __name__ == "__main__":
