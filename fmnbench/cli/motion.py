@@ -29,7 +29,7 @@ import click
 @click.option("--record-every", type=int, default=None,
               help="Record metrics / trajectory frames every k-th step (default 1). A recorded "
                    "step adds edge lengths, churn, the closest pair and a frame written to "
-                   "disk: about 0.25 of a step at 1e5 robots, 0.55 at 1e6 (CPU time).")
+                   "disk: about 0.15 of a step at 1e5 robots, 0.25 at 1e6 (CPU time).")
 @click.option("--efficiency-sources", type=int, default=None, metavar="M",
               help="Above efficiency_exact_max (5000) robots, the hop efficiency is estimated "
                    "from M fixed sources (default 48), one BFS of the FMN each: about 1/16 of "

@@ -120,19 +120,31 @@ def store_key(sw: dict) -> str:
 
 
 def _sorted_family(points, edges):
+    """``(graph, order, lengths)``: the family's canonical graph, its edges' positions by
+    increasing length (stable) and those lengths."""
     from ..core.graph import Graph
 
     g = Graph.from_edges(points, edges)
     lengths = g.lengths()
     order = np.argsort(lengths, kind="stable")
-    return g.edges[order], lengths[order]
+    return g, order, lengths[order]
+
+
+def _prefix_graph(g, order: np.ndarray, k: int):
+    """The graph of ``g``'s ``k`` shortest edges (positions ``order[:k]``): the rows of the
+    canonical (lexicographically sorted) ``g.edges`` kept in their order, which is exactly
+    ``Graph.from_edges`` of those edges, without sorting them again."""
+    from ..core.graph import Graph
+
+    return Graph(g.points, g.edges[np.sort(order[:k])])
 
 
 def _graph_metrics(points, edges, metrics_mod, sources=None):
+    """The per-r metrics of a graph on ``points``: ``edges`` an edge list, or a Graph."""
     from ..core.graph import Graph
 
-    g = Graph.from_edges(points, edges)
-    out = {"edges": len(edges)}
+    g = edges if isinstance(edges, Graph) else Graph.from_edges(points, edges)
+    out = {"edges": g.n_edges}
     out["eff_hop"] = metrics_mod.efficiency(g, "hop")
     if sources is None:
         out["eff_euclidean"] = metrics_mod.efficiency(g, "euclidean")
@@ -216,10 +228,11 @@ def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
     out = {"radii": rs, "threshold": np.float64(thr), **extra}
     t_eff = 0.0
     for name, edges in fams.items():
-        e, l = _sorted_family(pts, edges)
-        if name == "RGG":
-            keep = l <= r_top
-            e, l = e[keep], l[keep]
+        g, order, l = _sorted_family(pts, edges)
+        if name == "RGG":  # l ascending: the pairs within r_top are a prefix
+            top = int(np.count_nonzero(l <= r_top))
+            order, l = order[:top], l[:top]
+        e = g.edges[order]
         out[f"longest_{name}"] = np.float64(l[-1] if len(l) else 0.0)
         out[f"total_edges_{name}"] = np.int64(len(l))
         ks = np.searchsorted(l, rs, side="right")
@@ -229,7 +242,7 @@ def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
         for i, k in enumerate(ks):
             k = int(k)
             if k not in cache:
-                cache[k] = _graph_metrics(pts, e[:k], M, sources)
+                cache[k] = _graph_metrics(pts, _prefix_graph(g, order, k), M, sources)
             for key in PER_R:
                 rows[key][i] = cache[k][key]
         t_eff += time.perf_counter() - t1
