@@ -64,7 +64,7 @@ def test_auto_executor_uses_the_cores_for_enough_trials(monkeypatch):
     assert ExecutorSpec("processes", workers=3).resolved(1).workers == 3  # others as given
     with pytest.raises(ValueError, match="workers"):
         ExecutorSpec("auto", workers=2)
-    # map() of an undecided auto spec resolves it for its items: here, in this process
+    # map() of an unresolved auto spec (studies other than the sweep) runs here, serially
     assert sorted(auto.map(abs, [-1, -2])) == [(-2, 2), (-1, 1)]
 
 

@@ -7,7 +7,9 @@ its own seeded stream, wherever it runs).
 * ``serial`` (the API's default): one trial after another, here.
 * ``auto`` (the CLI's default): ``processes`` with one worker per core (one Taichi thread
   each) for a sweep of at least :data:`AUTO_MIN_TASKS_PER_WORKER` trials per worker still to
-  compute on a machine of two or more cores, else ``serial`` (:meth:`ExecutorSpec.resolved`).
+  compute on a machine of two or more cores, else ``serial`` (:meth:`ExecutorSpec.resolved`,
+  called by :func:`fmnbench.experiments.sweep.run_sweep`; other studies run ``auto``
+  serially).
   Worth it because a serial trial keeps the second core only partly busy (its Python and
   numpy parts are single-threaded, and a worker's start, about 3 s, is a few trials' time).
 * ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` (``spawn``: Taichi is never
@@ -103,9 +105,7 @@ class ExecutorSpec:
         items = list(items)
         if not items:
             return
-        if self.kind == "auto":
-            yield from self.resolved(len(items)).map(fn, items)
-        elif self.kind == "serial":
+        if self.kind in ("serial", "auto"):  # auto: only a sweep resolves it (resolved())
             for it in items:
                 yield it, fn(it)
         elif self.kind == "processes":
