@@ -28,6 +28,7 @@ deterministic.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import numbers
 import os
@@ -80,12 +81,42 @@ def _spread_bits(v: np.ndarray) -> np.ndarray:
     return (v | (v << 1)) & 0x55555555
 
 
+#: Inputs up to this many bytes have their labels and search order remembered (the last one
+#: of each): a sweep measures many graphs on the same points, with every vertex a source.
+_MEMO_MAX_BYTES = 1 << 20
+_memo: dict = {}
+
+
+def _remembered(name: str, arrays: tuple, extra, compute):
+    """``compute()``, or its result for the same ``arrays`` (by content) and ``extra`` as the
+    last call under ``name`` (a read-only array; small inputs only)."""
+    if sum(a.nbytes for a in arrays) > _MEMO_MAX_BYTES:
+        return compute()
+    h = hashlib.blake2b(digest_size=16)
+    for a in arrays:
+        h.update(str((a.dtype.str, a.shape)).encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    key = (h.digest(), extra)
+    last = _memo.get(name)
+    if last is not None and last[0] == key:
+        return last[1]
+    out = compute()
+    out.setflags(write=False)
+    _memo[name] = (key, out)
+    return out
+
+
 def _spatial_labels(points: np.ndarray) -> np.ndarray:
     """New int32 label of each vertex: its rank along a Morton (Z-order) curve through the
     points, so that vertices near in the plane are near in memory (measured: the BFS and
     Dijkstra kernels run faster on the relabelled graph). Efficiency does not depend on the
-    labels. Identity when the points are not all finite."""
+    labels. Identity when the points are not all finite. Remembered for the last points
+    (:func:`_remembered`)."""
     p = np.asarray(points, dtype=np.float64)
+    return _remembered("labels", (p,), None, lambda: _morton_labels(p))
+
+
+def _morton_labels(p: np.ndarray) -> np.ndarray:
     n = len(p)
     if n == 0 or p.ndim != 2 or p.shape[1] < 2 or not np.all(np.isfinite(p[:, :2])):
         return np.arange(n, dtype=np.int32)
@@ -250,11 +281,16 @@ def _reuse_order(src: np.ndarray, points, slots: int) -> np.ndarray:
     rows ready, and the vertices whose shortest paths start with one of the others lie mostly
     in the cap beyond the source (measured on 1000 uniform points, RGG(0.14), 4 sectors: 21 % of
     the vertices searched again, against 54 % for runs along the Morton order). Identity when
-    the points are not given or not all finite."""
-    idx = np.arange(len(src))
+    the points are not given or not all finite. Remembered for the last inputs."""
     if points is None:
-        return idx
+        return np.arange(len(src))
     p = np.asarray(points, dtype=np.float64)
+    return _remembered("reuse_order", (np.asarray(src), p), int(slots),
+                       lambda: _sector_order(src, p, slots))
+
+
+def _sector_order(src: np.ndarray, p: np.ndarray, slots: int) -> np.ndarray:
+    idx = np.arange(len(src))
     if p.ndim != 2 or p.shape[1] < 2 or not np.all(np.isfinite(p[:, :2])):
         return idx
     p = p[:, :2]
