@@ -20,6 +20,7 @@ with the same seed gives identical numbers.
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -119,19 +120,31 @@ def store_key(sw: dict) -> str:
 
 
 def _sorted_family(points, edges):
+    """``(graph, order, lengths)``: the family's canonical graph, its edges' positions by
+    increasing length (stable) and those lengths."""
     from ..core.graph import Graph
 
     g = Graph.from_edges(points, edges)
     lengths = g.lengths()
     order = np.argsort(lengths, kind="stable")
-    return g.edges[order], lengths[order]
+    return g, order, lengths[order]
+
+
+def _prefix_graph(g, order: np.ndarray, k: int):
+    """The graph of ``g``'s ``k`` shortest edges (positions ``order[:k]``): the rows of the
+    canonical (lexicographically sorted) ``g.edges`` kept in their order, which is exactly
+    ``Graph.from_edges`` of those edges, without sorting them again."""
+    from ..core.graph import Graph
+
+    return Graph(g.points, g.edges[np.sort(order[:k])])
 
 
 def _graph_metrics(points, edges, metrics_mod, sources=None):
+    """The per-r metrics of a graph on ``points``: ``edges`` an edge list, or a Graph."""
     from ..core.graph import Graph
 
-    g = Graph.from_edges(points, edges)
-    out = {"edges": len(edges)}
+    g = edges if isinstance(edges, Graph) else Graph.from_edges(points, edges)
+    out = {"edges": g.n_edges}
     out["eff_hop"] = metrics_mod.efficiency(g, "hop")
     if sources is None:
         out["eff_euclidean"] = metrics_mod.efficiency(g, "euclidean")
@@ -215,10 +228,11 @@ def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
     out = {"radii": rs, "threshold": np.float64(thr), **extra}
     t_eff = 0.0
     for name, edges in fams.items():
-        e, l = _sorted_family(pts, edges)
-        if name == "RGG":
-            keep = l <= r_top
-            e, l = e[keep], l[keep]
+        g, order, l = _sorted_family(pts, edges)
+        if name == "RGG":  # l ascending: the pairs within r_top are a prefix
+            top = int(np.count_nonzero(l <= r_top))
+            order, l = order[:top], l[:top]
+        e = g.edges[order]
         out[f"longest_{name}"] = np.float64(l[-1] if len(l) else 0.0)
         out[f"total_edges_{name}"] = np.int64(len(l))
         ks = np.searchsorted(l, rs, side="right")
@@ -228,7 +242,7 @@ def _family_rows(pts, fams, rs, thr, r_top, sources, extra, t):
         for i, k in enumerate(ks):
             k = int(k)
             if k not in cache:
-                cache[k] = _graph_metrics(pts, e[:k], M, sources)
+                cache[k] = _graph_metrics(pts, _prefix_graph(g, order, k), M, sources)
             for key in PER_R:
                 rows[key][i] = cache[k][key]
         t_eff += time.perf_counter() - t1
@@ -270,11 +284,12 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
               cache=None, executor=None, only_fmn: bool = False) -> list[dict]:
     """Run (or resume) the sweep; returns the finished trials in order.
 
-    ``executor``: an :class:`fmnbench.core.executors.ExecutorSpec` (default serial); every finished
-    trial is saved as it arrives. ``max_trials`` stops after that many NEW trials (for tests
-    of resuming). ``only_fmn``: the RFMN rows only (:func:`compute_trial`; a store of its own).
-    A trial another process saved in the meantime is not computed again (serial executor:
-    identical runs on one folder share the work)."""
+    ``executor``: an :class:`fmnbench.core.executors.ExecutorSpec` (default serial; ``auto``
+    resolved for the trials still to do); every finished trial is saved as it arrives.
+    ``max_trials`` stops after that many NEW trials (for tests of resuming). ``only_fmn``: the
+    RFMN rows only (:func:`compute_trial`; a store of its own). A trial another process saved
+    in the meantime is not computed again (serial executor: identical runs on one folder share
+    the work)."""
     from functools import partial
 
     from tqdm import tqdm
@@ -293,6 +308,14 @@ def run_sweep(sw: dict, out: Path, progress=True, max_trials=None, desc="sweep",
     if max_trials is not None:
         todo = todo[:max_trials]
     task = partial(_trial, sw, charges_xy, rs, only_fmn)
+    chosen = executor.resolved(len(todo))
+    if chosen.kind != "serial":
+        desc = f"{desc} ({chosen.describe()})"
+        if executor.kind == "auto" and progress:
+            tqdm.write(f"{desc}: {len(todo)} trials in {chosen.n_workers()} worker processes "
+                       "(one per core, 1 Taichi thread each); --executor serial runs them in "
+                       "this process, with the same results", file=sys.stderr)
+    executor = chosen
     with tqdm(total=sw["trials"], initial=sw["trials"] - len(todo), desc=desc,
               disable=not progress, unit="trial") as bar:
         if executor.kind == "serial":
