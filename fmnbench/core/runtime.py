@@ -16,6 +16,7 @@ import os
 import sys
 
 from .frontend import install as install_frontend_memos
+from .launch import install as install_fast_launch
 from .limits import check_threads
 
 #: Why ``configure`` refuses any ``arch`` but ``"cpu"``.
@@ -84,6 +85,7 @@ def ensure_init() -> None:
         kwargs["offline_cache"] = False
     keep_freed_memory()
     install_frontend_memos()
+    install_fast_launch()
     if taichi_banners():
         ti.init(**kwargs)
     else:

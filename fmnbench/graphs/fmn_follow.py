@@ -36,7 +36,7 @@ import time
 import numpy as np
 
 from ..core import csr, runtime
-from ..core.graph import Graph, Kind
+from ..core.graph import Graph
 from ..tree.build import QuadTree
 
 
@@ -162,9 +162,10 @@ def adjacent_clique_pairs(box, h, joined):
     cell_id = first[bin_of] + col * rows[bin_of] + row
     srt = np.argsort(cell_id, kind="stable")
     cell_ptr = csr.offsets(np.bincount(cell_id, minlength=int(first[-1])))
+    joined = np.asarray(joined, np.int64)  # keys a * g + b, a < b: rows by a, b increasing
+    joined_ptr = csr.offsets(np.bincount(joined // g, minlength=g)[:g])
     args = (np.ascontiguousarray(box, np.float64), cell_ptr, srt.astype(np.int32), top, cell,
-            cols, rows, first, size, float(x0), float(y0), 0.5 + h,
-            np.ascontiguousarray(joined, np.int64))
+            cols, rows, first, size, float(x0), float(y0), 0.5 + h, joined_ptr, joined % g)
     counts = np.zeros(g, np.int64)
     out = np.zeros((1, 2), np.int32)
     KC.touching_pairs(*args, 0, counts, counts, out)
@@ -202,6 +203,7 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
         group_components,
         keep_previous_adjacent,
         nearest_others,
+        previous_adjacent,
     )
 
     runtime.ensure_init()
@@ -230,8 +232,8 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     t1 = time.perf_counter()
 
     # 3. adjacent cliques: touching boxes, or grown boxes touching and joined before
-    old = np.asarray(previous.edges, np.int64)[np.asarray(previous.kinds) == Kind.ADJACENT]
-    a, b = group[old[:, 0]], group[old[:, 1]]
+    old_groups = previous_adjacent(previous, group)
+    _, a, b = old_groups
     joined = np.sort((np.minimum(a, b) * g + np.maximum(a, b))[a != b])  # pair keys
     pairs = adjacent_clique_pairs(box, h, joined)
     adjacent = np.zeros((len(pairs), 2), np.int64)
@@ -239,7 +241,7 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
         K.closest_pairs(np.ascontiguousarray(pairs, np.int32), gstart, gend, sorted_pts, order,
                         adjacent)
         _check_found(adjacent, "closest pair")
-        keep_previous_adjacent(adjacent, pairs, g, group, previous, work, h)
+        keep_previous_adjacent(adjacent, pairs, g, group, previous, work, h, old_groups)
     t2 = time.perf_counter()
 
     # 4. vertices alone in their clique without an adjacent edge

@@ -256,7 +256,10 @@ def _foreign_within(KB, comps, qptr, members, best, walk_args):
 
 
 def _lengths(points, pairs):
-    d = points[pairs[:, 0]] - points[pairs[:, 1]]
+    if points.dtype == np.float64 and points.flags.c_contiguous:  # rows as 16-byte items
+        d = _take_rows(points, pairs[:, 0]) - _take_rows(points, pairs[:, 1])
+    else:
+        d = points[pairs[:, 0]] - points[pairs[:, 1]]
     return np.hypot(d[:, 0], d[:, 1])
 
 
@@ -354,22 +357,35 @@ def _bridge_pairs(points: np.ndarray, label: np.ndarray, n_comp: int) -> np.ndar
     return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)
 
 
-def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, h) -> None:
+def previous_adjacent(previous, group_of):
+    """The ``adjacent`` edges of ``previous`` (rows in increasing (lower, higher) order, as
+    a Graph's) and the groups (cliques) of their two ends under ``group_of``."""
+    old = np.asarray(previous.edges, np.int64)[np.asarray(previous.kinds) == Kind.ADJACENT]
+    group_of = np.asarray(group_of)
+    return old, group_of[old[:, 0]].astype(np.int64), group_of[old[:, 1]].astype(np.int64)
+
+
+def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, h,
+                           old_groups=None) -> None:
     """Sticky adjacency, in place: the closest pair ``adjacent[i]`` of the cliques ``pairs[i]``
     (a < b) is replaced by the shortest previous ``adjacent`` edge of ``previous`` joining the
     same two cliques (``group_of``: the clique per vertex) whose length is within ``(1 + h)``
-    of it (ties: lower id, higher id)."""
-    old = np.asarray(previous.edges)[np.asarray(previous.kinds) == Kind.ADJACENT]
+    of it (ties: lower id, higher id). ``old_groups``: :func:`previous_adjacent`'s answer,
+    when the caller has it."""
+    old, a, b = old_groups if old_groups is not None else previous_adjacent(previous, group_of)
     if not len(old) or not len(pairs):
         return
-    a = np.asarray(group_of)[old[:, 0]].astype(np.int64)
-    b = np.asarray(group_of)[old[:, 1]].astype(np.int64)
     lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
     pk = pairs[:, 0].astype(np.int64) * n_groups + pairs[:, 1]
     ek = lo_b * n_groups + hi_b
     if len(pk) < 2 or (pk[1:] > pk[:-1]).all():  # sorted already (the following rule's pairs)
-        j = np.minimum(np.searchsorted(pk, ek), len(pk) - 1)
-        hit = (pk[j] == ek) & (lo_b != hi_b)
+        from ..kernels import clique_pairs as KC
+
+        # each edge's pair found in its row of pairs (by the lower clique): a short search
+        ptr = csr.offsets(np.bincount(pairs[:, 0], minlength=n_groups)[:n_groups])
+        j = np.empty(len(old), np.int64)
+        KC.pair_slots(ptr, np.ascontiguousarray(pairs[:, 1], np.int64), lo_b, hi_b, j)
+        hit = j >= 0
         old, slot = old[hit], j[hit]
     else:
         ok = np.argsort(pk)
@@ -379,10 +395,15 @@ def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, 
     length = _lengths(work, old)
     keep = length <= (1 + h) * _lengths(work, adjacent[slot])
     old, slot, length = old[keep], slot[keep], length[keep]
-    best = np.lexsort((old[:, 1], old[:, 0], length, slot))
-    first = np.ones(len(best), bool)
-    first[1:] = slot[best][1:] != slot[best][:-1]
-    adjacent[slot[best][first]] = old[best][first]
+    # per slot the least length, then the first row among equal ones: the rows are in
+    # increasing (lower, higher) order, so that is the lowest pair (a lexsort's answer)
+    least = np.full(len(pairs), np.inf)
+    np.minimum.at(least, slot, length)
+    at = np.flatnonzero(length == least[slot])
+    first = np.full(len(pairs), len(old), np.int64)
+    np.minimum.at(first, slot[at], at)
+    won = np.flatnonzero(first < len(old))
+    adjacent[won] = old[first[won]]
 
 
 def bridged_edges(K, work, groups, gstart, gend, order, adjacent, isolated, label, connect,

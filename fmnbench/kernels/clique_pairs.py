@@ -17,22 +17,34 @@ from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d
 
 
 @ti.func
-def _lower_bound(keys: ti.template(), key: ti.i64) -> ti.i64:
-    lo = ti.i64(0)
-    hi = ti.i64(keys.shape[0])
+def _in_row(ptr: ti.template(), second: ti.template(), a: ti.i64, b: ti.i64) -> ti.i64:
+    """The index r in row a, ``ptr[a]:ptr[a + 1]``, with ``second[r] == b`` (each row's
+    ``second`` increasing), or -1: a binary search within the row."""
+    lo = ti.i64(ptr[a])
+    hi = ti.i64(ptr[a + 1])
+    end = hi
     while lo < hi:
         mid = (lo + hi) // 2
-        if keys[mid] < key:
+        if second[mid] < b:
             lo = mid + 1
         else:
             hi = mid
-    return lo
+    found = ti.i64(-1)
+    if lo < end and second[lo] == b:
+        found = lo
+    return found
 
 
-@ti.func
-def _joined(joined: ti.template(), key: ti.i64) -> ti.i32:
-    at = _lower_bound(joined, key)
-    return int(at < joined.shape[0] and joined[at] == key)
+@ti.kernel
+def pair_slots(ptr: i64_1d, second: i64_1d, lo: i64_1d, hi: i64_1d, out: i64_1d):
+    """For each t, the index r of the pair (lo[t], hi[t]) among pairs sorted by (first,
+    second) (``ptr``: CSR offsets of their rows by first element; ``second``: their second
+    elements), or -1 when absent or when ``lo[t] == hi[t]``."""
+    for t in range(lo.shape[0]):
+        r = ti.i64(-1)
+        if lo[t] != hi[t]:
+            r = _in_row(ptr, second, lo[t], hi[t])
+        out[t] = r
 
 
 @ti.kernel
@@ -49,14 +61,16 @@ def touching_pairs(
     x0: ti.f64,
     y0: ti.f64,
     half_h: ti.f64,
-    joined: i64_1d,
+    joined_ptr: i64_1d,
+    joined_hi: i64_1d,
     fill: ti.i32,
     start: i64_1d,
     counts: i64_1d,
     out: i32_2d,
 ):
     """For each box a, the boxes b > a that touch it (closed), or touch it grown by h
-    (``half_h = 0.5 + h``) and whose key ``a * n + b`` is in the sorted ``joined``:
+    (``half_h = 0.5 + h``) and that are joined (b in row a of the CSR ``joined_ptr``,
+    ``joined_hi``, rows increasing):
     ``fill == 0`` counts them into ``counts[a]``, ``fill == 1`` writes (a, b) at
     ``out[start[a]:]`` in increasing b. Bin j's cells are ``cell_ptr[bin_first[j]:]``,
     ``bin_cols[j]`` columns of ``bin_rows[j]`` rows, of side ``bin_cell[j]``."""
@@ -93,7 +107,7 @@ def touching_pairs(
                         else:
                             grown = (sa + sb) * half_h
                             if dx <= grown and dy <= grown:
-                                near = _joined(joined, ti.i64(a) * n + b)
+                                near = int(_in_row(joined_ptr, joined_hi, a, b) >= 0)
                         if near:
                             if fill:
                                 out[start[a] + k, 0] = a

@@ -1,0 +1,136 @@
+"""A short launch path for Taichi kernels whose arguments are NumPy arrays and scalars.
+
+Taichi's ``Kernel.__call__`` rebuilds, at every launch, the kernel's instance key from the
+arguments (type checks, dtype conversions per array) and walks each argument through a
+generic setter (argument packs, textures, matrices, PyTorch and Paddle tensors, an
+``np.iinfo`` per array). For fmnbench's kernels (plain ndarrays of a primitive dtype and
+scalars, no templates, no return value) that is ~0.1-0.3 ms per launch, most of the cost
+of a small FMN (a 1000-agent frame of ``fmnbench track`` launches about ten kernels).
+
+:func:`install` puts a wrapper in front of ``Kernel.__call__``: a launch whose arguments
+have a *signature* (per argument: the NumPy dtype and dimension of an array, else the
+Python type of a scalar) seen before on that kernel, whose arrays are C-contiguous and
+whose instance is still compiled (``ti.init`` or ``ti.reset`` clears them) sets the
+arguments straight on the launch context and launches the same compiled kernel as
+Taichi's path would. Anything else (a first launch of a signature, which also lets
+Taichi check the arguments, keyword arguments, non-contiguous or oversized arrays,
+templates, autodiff, kernels with a return value or ``print``) goes through Taichi's own
+``__call__``. The kernel, its instance and its arguments' values are Taichi's, so the
+results are bit for bit the same. Checked against the Taichi versions in
+:data:`fmnbench.core.frontend.CHECKED`; ``FMNBENCH_FAST_LAUNCH=0`` leaves Taichi as it is.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .validate import INT32_MAX
+
+_state = {"installed": False}
+
+
+def installed() -> bool:
+    """Whether the short launch path is in effect in this process."""
+    return _state["installed"]
+
+
+def install() -> bool:
+    """Wrap ``Kernel.__call__`` with the short path (once per process); returns whether it is
+    in effect (False for ``FMNBENCH_FAST_LAUNCH=0`` or an unchecked Taichi version)."""
+    if _state["installed"]:
+        return True
+    if os.environ.get("FMNBENCH_FAST_LAUNCH", "1") == "0":
+        return False
+    import taichi as ti
+    from taichi.lang import impl, kernel_impl, runtime_ops
+    from taichi.lang.exception import handle_exception_from_cpp
+    from taichi.lang.util import cook_dtype
+    from taichi.types import ndarray_type, primitive_types
+    from taichi.types.utils import is_signed
+
+    from .frontend import CHECKED
+
+    if tuple(ti.__version__[:2]) not in CHECKED:
+        return False
+    kernel_cls = kernel_impl.Kernel
+    if getattr(kernel_cls.__call__, "_fmnbench_fast", False):
+        _state["installed"] = True
+        return True
+    taichi_call = kernel_cls.__call__
+    real_ids = primitive_types.real_type_ids
+    int_ids = primitive_types.integer_type_ids
+    prim_ids = primitive_types.type_ids
+
+    def setters_of(kernel):
+        """Per argument: "a" (ndarray of a primitive dtype), "f" (real) or "i" (signed
+        integer) scalar, or None when the kernel does not qualify (templates, a return
+        value that is not primitive scalars)."""
+        if kernel.template_slot_locations or not all(
+                id(r) in prim_ids for r in kernel.return_type or ()):
+            return None
+        out = []
+        for arg in kernel.arguments:
+            anno = arg.annotation
+            if isinstance(anno, ndarray_type.NdarrayType):
+                if anno.dtype is None or id(anno.dtype) not in prim_ids:
+                    return None
+                out.append("a")
+            elif id(anno) in real_ids:
+                out.append("f")
+            elif id(anno) in int_ids and is_signed(cook_dtype(anno)):
+                out.append("i")
+            else:
+                return None
+        return tuple(out)
+
+    def signature(args):
+        return tuple((a.dtype.num, a.ndim) if type(a) is np.ndarray else type(a) for a in args)
+
+    def fast_call(self, *args, **kwargs):
+        plan = self.__dict__.get("_fmnbench_plan")
+        if plan is None:
+            plan = self._fmnbench_plan = {"setters": setters_of(self), "keys": {}}
+        setters = plan["setters"]
+        runtime = self.runtime
+        if (kwargs or setters is None or len(args) != len(setters) or self.has_print
+                or self.autodiff_mode != kernel_impl.AutodiffMode.NONE
+                or runtime.fwd_mode_manager or runtime.target_tape):
+            return taichi_call(self, *args, **kwargs)
+        sig = signature(args)
+        key = plan["keys"].get(sig)
+        t_kernel = self.compiled_kernels.get(key) if key is not None else None
+        if t_kernel is None:  # Taichi's path: checks, compiles, launches; then remember
+            ret = taichi_call(self, *args)
+            plan["keys"][sig] = self.ensure_compiled(*args)
+            return ret
+        ctx = t_kernel.make_launch_context()
+        for i, (kind, v) in enumerate(zip(setters, args)):
+            if kind == "a":
+                if not v.flags.c_contiguous or v.size > INT32_MAX:
+                    return taichi_call(self, *args)
+                ctx.set_arg_external_array_with_shape((i,), int(v.ctypes.data), v.nbytes,
+                                                      v.shape, 0)
+            elif kind == "f":
+                ctx.set_arg_float((i,), float(v))
+            else:
+                ctx.set_arg_int((i,), int(v))
+        try:
+            prog = impl.get_runtime().prog
+            data = prog.compile_kernel(prog.config(), prog.get_device_caps(), t_kernel)
+            prog.launch_kernel(data, ctx)
+        except Exception as e:  # as Taichi's launch reports it
+            raise handle_exception_from_cpp(e) from None
+        returns = self.return_type
+        if not returns:
+            return None
+        runtime_ops.sync()
+        ret = [self.construct_kernel_ret(ctx, r, (i,)) for i, r in enumerate(returns)]
+        return ret[0] if len(ret) == 1 else ret
+
+    fast_call._fmnbench_fast = True
+    fast_call.__wrapped__ = taichi_call
+    kernel_cls.__call__ = fast_call
+    _state["installed"] = True
+    return True
