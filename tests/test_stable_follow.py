@@ -212,3 +212,22 @@ def test_adjacent_clique_pairs_kernel_against_brute_force_and_kdtree(seed):
     got = adjacent_clique_pairs(box, h, joined)
     assert got.tolist() == [list(p) for p in want]
     assert _adjacent_pairs_kdtree(box, h, joined).tolist() == got.tolist()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_touching_clique_pairs_rows_beyond_the_buffer(seed, monkeypatch):
+    """Rows longer than the one-launch buffer (a buffer of 1 pair per clique here, and a
+    large low-numbered square touching many small ones) are searched again and put in
+    their place: the pairs are still the brute force's, in order."""
+    from fmnbench.graphs import fmn_follow
+
+    box, _, _ = _boxes_case(seed)
+    big = [*np.median(box[:, :2], axis=0), np.ptp(box[:, :2], axis=0).max() * 0.5]
+    box = np.concatenate([[big], box])
+    monkeypatch.setattr(fmn_follow, "ROW_CAP", 1)
+    g = len(box)
+    want = [(a, b) for a in range(g) for b in range(a + 1, g)
+            if (np.abs(box[a, :2] - box[b, :2]) <= (box[a, 2] + box[b, 2]) * 0.5).all()]
+    got = fmn_follow.touching_clique_pairs(box)
+    assert sum(1 for a, _ in want if a == 0) > 1
+    assert got.tolist() == [list(p) for p in want]

@@ -60,9 +60,10 @@ def leaf_cliques(tree: QuadTree, free: np.ndarray):
     (C, 3) boxes in leaf order)."""
     n = len(tree.vertices)
     leaf = tree.leaf_of_vertex()[free]
-    used, number = np.unique(leaf, return_inverse=True)
+    present = np.bincount(leaf, minlength=1) > 0  # np.unique's values and inverse, unsorted
+    used = np.flatnonzero(present)
     clique_of = np.full(n, -1, np.int64)
-    clique_of[free] = number
+    clique_of[free] = (np.cumsum(present) - 1)[leaf]
     side = tree.root_side / 2.0 ** tree.level[used].astype(np.float64)
     lo = np.asarray(tree.root_center, np.float64) - tree.root_side / 2
     cx = lo[0] + (tree.ix[used] + 0.5) * side
@@ -75,14 +76,21 @@ def carried_cliques(x, clique_of, box, prev_x, h):
     n = len(x)
     n_old = len(box)
     had = clique_of >= 0
-    c = clique_of[had]
+    every = bool(had.all())  # a following FMN's previous state: no gathers needed
+    c = clique_of if every else clique_of[had]
+    xs, ps = (x, prev_x) if every else (x[had], prev_x[had])
     count = np.bincount(c, minlength=n_old).astype(np.float64)
-    d = x[had] - prev_x[had]
-    mean = np.stack([np.bincount(c, d[:, 0], n_old), np.bincount(c, d[:, 1], n_old)], axis=1)
+    mean = np.stack([np.bincount(c, xs[:, 0] - ps[:, 0], n_old),
+                     np.bincount(c, xs[:, 1] - ps[:, 1], n_old)], axis=1)
     centre = box[:, :2] + mean / np.maximum(count, 1)[:, None]
-    half = box[c, 2] * (0.5 + h)
-    inside = np.zeros(n, bool)
-    inside[had] = (np.abs(x[had] - centre[c]) <= half[:, None]).all(axis=1)
+    half = box[:, 2][c] * (0.5 + h)
+    near = ((np.abs(xs[:, 0] - centre[:, 0][c]) <= half)
+            & (np.abs(xs[:, 1] - centre[:, 1][c]) <= half))
+    if every:
+        inside = near
+    else:
+        inside = np.zeros(n, bool)
+        inside[had] = near
     kept = np.bincount(clique_of[inside], minlength=n_old)
     live = kept >= 2
     number = np.cumsum(live) - 1
@@ -129,16 +137,41 @@ def candidate_pairs(box, h):
     return np.sort(pairs, axis=1)
 
 
+#: Pairs per clique that :func:`touching_clique_pairs`'s one launch holds; the cliques with
+#: more are searched again into a buffer of their own.
+ROW_CAP = 8
+
+
 def adjacent_clique_pairs(box, h, joined):
     """Rule 3's pairs a < b of cliques (sorted by ``a * C + b``): their boxes touch, or
-    touch once grown by ``h`` and the pair's key is in the sorted array ``joined``. By the
-    kernel :func:`fmnbench.kernels.clique_pairs.touching_pairs` on a grid per octave of
-    side (the same pairs as :func:`_adjacent_pairs_kdtree`, the tests' reference)."""
+    touch once grown by ``h`` and the pair's key is in the sorted array ``joined``. The
+    touching ones by :func:`touching_clique_pairs`, the joined ones tested pair by pair
+    (the same pairs as :func:`_adjacent_pairs_kdtree`, the tests' reference)."""
     from ..kernels import clique_pairs as KC
 
     g = len(box)
     if g < 2:
         return np.zeros((0, 2), np.int64)
+    closed = touching_clique_pairs(box)
+    keys = closed[:, 0] * g + closed[:, 1]
+    joined = np.asarray(joined, np.int64)
+    if len(joined):
+        joined = joined[np.concatenate([[True], joined[1:] != joined[:-1]])]
+        grown = np.empty(len(joined), np.int32)  # (the closed ones are in keys already)
+        KC.joined_grown(np.ascontiguousarray(box, np.float64), joined, g, 0.5 + h, grown)
+        extra = joined[grown == 1]
+        keys = np.insert(keys, np.searchsorted(keys, extra), extra)
+    return np.stack([keys // g, keys % g], axis=1)
+
+
+def touching_clique_pairs(box):
+    """The pairs a < b of squares (centre x, y, side) that touch (closed), sorted by (a, b):
+    by the kernel :func:`fmnbench.kernels.clique_pairs.touching_pairs` on a grid per octave
+    of side."""
+    from ..kernels import clique_pairs as KC
+
+    runtime.ensure_init()
+    g = len(box)
     octave = np.floor(np.log2(box[:, 2])).astype(np.int64)
     used, bin_of = np.unique(octave, return_inverse=True)
     nb = len(used)
@@ -151,7 +184,7 @@ def adjacent_clique_pairs(box, h, joined):
     # cells of the reach to the bin's largest side, coarser where that would make more than
     # about eight cells per box (a bin's boxes spread over a wide area or a long line)
     area = np.sqrt((span[:, 0] + top) * (span[:, 1] + top) / (4 * size))
-    cell = np.maximum(np.maximum(top * (1 + 2 * h), area), (span.sum(axis=1) + top) / (4 * size))
+    cell = np.maximum(np.maximum(top, area), (span.sum(axis=1) + top) / (4 * size))
     col = np.floor((box[:, 0] - x0) / cell[bin_of]).astype(np.int64)
     row = np.floor((box[:, 1] - y0) / cell[bin_of]).astype(np.int64)
     cols = np.zeros(nb, np.int64)
@@ -162,17 +195,29 @@ def adjacent_clique_pairs(box, h, joined):
     cell_id = first[bin_of] + col * rows[bin_of] + row
     srt = np.argsort(cell_id, kind="stable")
     cell_ptr = csr.offsets(np.bincount(cell_id, minlength=int(first[-1])))
-    joined = np.asarray(joined, np.int64)  # keys a * g + b, a < b: rows by a, b increasing
-    joined_ptr = csr.offsets(np.bincount(joined // g, minlength=g)[:g])
     args = (np.ascontiguousarray(box, np.float64), cell_ptr, srt.astype(np.int32), top, cell,
-            cols, rows, first, size, float(x0), float(y0), 0.5 + h, joined_ptr, joined % g)
+            cols, rows, first, size, float(x0), float(y0))
     counts = np.zeros(g, np.int64)
-    out = np.zeros((1, 2), np.int32)
-    KC.touching_pairs(*args, 0, counts, counts, out)
-    start = csr.offsets(counts)
-    out = np.zeros((max(int(start[-1]), 1), 2), np.int32)
-    KC.touching_pairs(*args, 1, start, counts, out)
-    return out[: int(start[-1])].astype(np.int64)
+    out = np.empty((g * ROW_CAP, 2), np.int32)
+    KC.touching_pairs(*args, np.arange(g, dtype=np.int64), ROW_CAP, counts, counts, out)
+    held = np.minimum(counts, ROW_CAP)
+    held[counts > ROW_CAP] = 0
+    pairs = out.reshape(g, ROW_CAP, 2)[np.arange(ROW_CAP) < held[:, None]]
+    over = np.flatnonzero(counts > ROW_CAP)
+    if len(over):  # rows too long for the buffer: searched again, put in their place
+        start = csr.offsets(counts[over])
+        more = np.empty((int(start[-1]), 2), np.int32)
+        KC.touching_pairs(*args, over.astype(np.int64), 0, start, np.zeros(len(over), np.int64),
+                          more)
+        at = csr.offsets(counts)
+        mine = np.zeros(int(at[-1]), bool)
+        mine[np.repeat(at[over], counts[over]) + np.arange(int(start[-1]))
+             - np.repeat(start[:-1], counts[over])] = True
+        full = np.empty((int(at[-1]), 2), np.int32)
+        full[mine] = more
+        full[~mine] = pairs
+        pairs = full
+    return pairs.astype(np.int64)
 
 
 def _adjacent_pairs_kdtree(box, h, joined):
@@ -195,10 +240,12 @@ def _adjacent_pairs_kdtree(box, h, joined):
 def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge"):
     """Edges, kinds and info of the following stable FMN (module notes) of ``tree``'s
     vertices given the FMN ``previous`` of the same robots one step earlier."""
+    from ..kernels import clique_pairs as KC
     from ..kernels import fmn as K
     from .fmn_parts import (
         MAX_EDGES,
         _check_found,
+        _take_rows,
         bridged_edges,
         group_components,
         keep_previous_adjacent,
@@ -220,15 +267,16 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     group = np.where(group < 0, fresh_of + n_carried, group)
     box = np.concatenate([box, fresh_box])
     g = len(box)
-    order = np.argsort(group, kind="stable").astype(np.int64)
     count = np.bincount(group, minlength=g)
     gend = np.cumsum(count).astype(np.int32)
     gstart = (gend - count).astype(np.int32)
+    order = np.empty(n, np.int64)  # vertices by clique, each clique's in increasing id
+    KC.group_order(np.ascontiguousarray(group, np.int64), gstart.astype(np.int64), order)
     total = int((count * (count - 1) // 2).sum())
     if total > MAX_EDGES:
         raise ValueError(f"the cliques would have {total} edges; the input has too many "
                          "coincident points (or a leaf_size far too large) for an FMN")
-    sorted_pts = np.ascontiguousarray(work[order])
+    sorted_pts = _take_rows(work, order)
     t1 = time.perf_counter()
 
     # 3. adjacent cliques: touching boxes, or grown boxes touching and joined before

@@ -26,8 +26,7 @@ def nearest_others(K, tree: QuadTree, ids: np.ndarray) -> np.ndarray:
     pos = np.empty(len(order), np.int32)
     pos[order] = np.arange(len(order), dtype=np.int32)
     nearest = np.zeros(len(ids), np.int64)
-    K.nearest_vertex(np.ascontiguousarray(pos[ids]),
-                     np.ascontiguousarray(tree.work_vertices[order]), order,
+    K.nearest_vertex(np.ascontiguousarray(pos[ids]), _take_rows(tree.work_vertices, order), order,
                      np.ascontiguousarray(tree.work_center),
                      np.ascontiguousarray(tree.work_side), tree.vertex_start,
                      tree.vertex_end, tree.is_leaf.astype(np.int32), tree.skip, nearest)
@@ -50,8 +49,8 @@ def group_components(n_groups: int, group_of, pairs, isolated):
     b = n_groups
     m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
     _, box_label = connected_components(m, directed=False)
-    held = np.unique(box_label[np.asarray(group_of)])
-    return int(held.size), box_label[group_of]
+    label = box_label[np.asarray(group_of)]
+    return int(np.count_nonzero(np.bincount(label))), label
 
 def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
     """``a[order]`` for an (n, 2) float64 array, C-contiguous (rows moved as 16-byte items)."""

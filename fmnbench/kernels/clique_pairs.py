@@ -1,13 +1,15 @@
-"""Taichi kernel of the following stable FMN's adjacent cliques
-(:mod:`fmnbench.graphs.fmn_follow`, rule 3): the pairs of clique boxes that touch, or touch
-once grown by ``h`` and were joined by a previous ``adjacent`` edge.
+"""Taichi kernels of the following stable FMN's adjacent cliques
+(:mod:`fmnbench.graphs.fmn_follow`, rule 3): the pairs of clique boxes that touch (those that
+touch once grown by ``h`` and were joined by a previous ``adjacent`` edge are tested pair by
+pair in NumPy), the row of a pair among sorted pairs (sticky adjacency), and the members of
+each clique in vertex order.
 
 Boxes (centre x, y, side) are binned by the octave of their side and, within a bin, on a
 uniform grid of cells (column-major, ``cell_ptr``: CSR offsets of the boxes sorted by bin and
 cell, ``idx``), so a column's rows are one run of ``idx``. Each box searches, in every bin,
 the cells its reach to that bin's largest side covers (or, when those outnumber the bin's
 boxes, the whole bin), and tests the boxes after it in numbering with the same arithmetic as
-NumPy (``(side_a + side_b) * (0.5 + grow)`` against ``|centre_a - centre_b|``).
+NumPy (``(side_a + side_b) * 0.5`` against ``|centre_a - centre_b|``).
 """
 
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
@@ -60,26 +62,27 @@ def touching_pairs(
     bin_size: i64_1d,
     x0: ti.f64,
     y0: ti.f64,
-    half_h: ti.f64,
-    joined_ptr: i64_1d,
-    joined_hi: i64_1d,
-    fill: ti.i32,
+    which: i64_1d,
+    cap: ti.i64,
     start: i64_1d,
     counts: i64_1d,
     out: i32_2d,
 ):
-    """For each box a, the boxes b > a that touch it (closed), or touch it grown by h
-    (``half_h = 0.5 + h``) and that are joined (b in row a of the CSR ``joined_ptr``,
-    ``joined_hi``, rows increasing):
-    ``fill == 0`` counts them into ``counts[a]``, ``fill == 1`` writes (a, b) at
-    ``out[start[a]:]`` in increasing b. Bin j's cells are ``cell_ptr[bin_first[j]:]``,
-    ``bin_cols[j]`` columns of ``bin_rows[j]`` rows, of side ``bin_cell[j]``."""
-    n = box.shape[0]
-    for a in range(n):
+    """For each box a = ``which[t]``, the boxes b > a whose closed square touches a's
+    (``|centre_a - centre_b| <= (side_a + side_b) * 0.5`` on both axes), in increasing b:
+    ``counts[t]`` their number; the pairs (a, b) go to ``out[t * cap:]``, at most ``cap``
+    of them, or, for ``cap == 0``, all of them to ``out[start[t]:]``. Bin j's cells are
+    ``cell_ptr[bin_first[j]:]``, ``bin_cols[j]`` columns of ``bin_rows[j]`` rows, of side
+    ``bin_cell[j]``."""
+    for t in range(which.shape[0]):
+        a = which[t]
         ax, ay, sa = box[a, 0], box[a, 1], box[a, 2]
+        base = t * cap
+        if cap == 0:
+            base = start[t]
         k = ti.i64(0)
         for j in range(bin_top.shape[0]):
-            w = (sa + bin_top[j]) * half_h * (1 + 1e-9)
+            w = (sa + bin_top[j]) * 0.5 * (1 + 1e-9)
             c = bin_cell[j]
             rows = bin_rows[j]
             cx0 = ti.max(ti.i64(ti.floor((ax - w - x0) / c)), 0)
@@ -97,34 +100,50 @@ def touching_pairs(
                 while r < last:
                     b = idx[r]
                     if b > a:
-                        sb = box[b, 2]
-                        dx = ti.abs(ax - box[b, 0])
-                        dy = ti.abs(ay - box[b, 1])
-                        near = 0
-                        reach = (sa + sb) * 0.5
-                        if dx <= reach and dy <= reach:
-                            near = 1
-                        else:
-                            grown = (sa + sb) * half_h
-                            if dx <= grown and dy <= grown:
-                                near = int(_in_row(joined_ptr, joined_hi, a, b) >= 0)
-                        if near:
-                            if fill:
-                                out[start[a] + k, 0] = a
-                                out[start[a] + k, 1] = b
+                        reach = (sa + box[b, 2]) * 0.5
+                        if ti.abs(ax - box[b, 0]) <= reach and ti.abs(ay - box[b, 1]) <= reach:
+                            if cap == 0 or k < cap:
+                                out[base + k, 0] = a
+                                out[base + k, 1] = b
                             k += 1
                     r += 1
                 cx += 1
-        if fill:  # insertion sort of the row by b (rows are short)
-            s0 = start[a]
-            i = s0 + 1
-            while i < s0 + k:
+        counts[t] = k
+        if cap == 0 or k <= cap:  # insertion sort of the row by b (rows are short)
+            i = base + 1
+            while i < base + k:
                 v = out[i, 1]
                 m = i - 1
-                while m >= s0 and out[m, 1] > v:
+                while m >= base and out[m, 1] > v:
                     out[m + 1, 1] = out[m, 1]
                     m -= 1
                 out[m + 1, 1] = v
                 i += 1
-        else:
-            counts[a] = k
+
+
+@ti.kernel
+def joined_grown(box: f64_2d, keys: i64_1d, g: ti.i64, half_h: ti.f64, out: i32_1d):
+    """For each pair key ``a * g + b``: 1 when squares a and b touch once grown by h
+    (``half_h = 0.5 + h``) but not closed, else 0; NumPy's arithmetic
+    (``(side_a + side_b) * factor`` against ``|centre_a - centre_b|`` per axis)."""
+    for t in range(keys.shape[0]):
+        a = keys[t] // g
+        b = keys[t] % g
+        s = box[a, 2] + box[b, 2]
+        dx = ti.abs(box[a, 0] - box[b, 0])
+        dy = ti.abs(box[a, 1] - box[b, 1])
+        closed = dx <= s * 0.5 and dy <= s * 0.5
+        grown = dx <= s * half_h and dy <= s * half_h
+        out[t] = int(grown and not closed)
+
+
+@ti.kernel
+def group_order(group: i64_1d, cursor: i64_1d, order: i64_1d):
+    """A stable counting sort: the vertices i (in increasing i) of each group g go to
+    ``order[cursor[g]:]`` (``cursor``: each group's start, advanced in place). One serial
+    loop (the writes of a group depend on the order of its members)."""
+    ti.loop_config(serialize=True)
+    for i in range(group.shape[0]):
+        g = group[i]
+        order[cursor[g]] = i
+        cursor[g] += 1
