@@ -5,8 +5,9 @@ N = 1e5 and 1e6.
     python bench/bench_stable_rebuild.py [--n 100000] [--steps 4] [--h 0.25] [--seed 0]
 
 Motion: uniform points in [-1, 1]^2, each step a drift of 0.01 plus Gaussian noise 0.01 per
-robot (as bench/bench_stable_fmn.py). Prints the median seconds per step and the ratio to the
-plain FMN, and the following rule's last stage timings. Target (issue 21): <= 1.5x.
+robot (as bench/bench_stable_fmn.py). Prints the median seconds per step (wall, and process
+CPU time: all threads, less disturbed by a loaded machine) and the ratio to the plain FMN,
+and the following rule's median stage timings. Target (issue 21): <= 1.5x.
 """
 
 from __future__ import annotations
@@ -33,22 +34,29 @@ def main():
     fb.fmn(x[:1000])  # compile
     prev = {"follow": fb.fmn(x), "grid": fb.fmn(x)}
     times = {"plain": [], "follow": [], "grid": []}
+    cpu = {k: [] for k in times}
+    stages = []
     for _ in range(args.steps):
         x = x + drift + rng.normal(0, 0.01, x.shape)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fb.fmn(x)
         times["plain"].append(time.perf_counter() - t0)
+        cpu["plain"].append(time.process_time() - c0)
         for rule in ("follow", "grid"):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             prev[rule] = fb.fmn(x, previous=prev[rule], hysteresis=args.h, cliques=rule)
             times[rule].append(time.perf_counter() - t0)
+            cpu[rule].append(time.process_time() - c0)
+        stages.append(prev["follow"].meta["timings"])
     base = statistics.median(times["plain"])
+    base_cpu = statistics.median(cpu["plain"])
     print(f"N={args.n}, {args.steps} steps, h={args.h}")
     for rule, t in times.items():
-        m = statistics.median(t)
-        print(f"  {rule:>6}: {m:.3f} s  ({m / base:.2f}x plain)")
-    stages = prev["follow"].meta["timings"]
-    print("  follow stages (last step, s):", {k: round(v, 3) for k, v in stages.items()})
+        m, c = statistics.median(t), statistics.median(cpu[rule])
+        print(f"  {rule:>6}: {m:.3f} s  ({m / base:.2f}x plain); CPU {c:.3f} s "
+              f"({c / base_cpu:.2f}x plain)")
+    median = {k: round(statistics.median(s[k] for s in stages), 3) for k in stages[-1]}
+    print("  follow stages (median, s):", median)
 
 
 if __name__ == "__main__":

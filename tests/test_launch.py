@@ -24,6 +24,14 @@ def _axpy(a: ti.types.ndarray(dtype=ti.f64, ndim=2), idx: ti.types.ndarray(dtype
 
 
 @ti.kernel
+def _vec_sums(v: ti.types.ndarray(dtype=ti.types.vector(3, ti.u64), ndim=2),
+              out: ti.types.ndarray(dtype=ti.u64, ndim=2)):
+    for i in range(v.shape[0]):
+        for j in range(v.shape[1]):
+            out[i, j] = v[i, j][0] + 2 * v[i, j][1] + 4 * v[i, j][2]
+
+
+@ti.kernel
 def _scaled(a: ti.types.ndarray(dtype=ti.f64, ndim=1), w: ti.template()):
     for i in range(a.shape[0]):
         a[i] *= w
@@ -71,7 +79,7 @@ def test_repeated_launches_equal_taichi_and_numpy(fast):
         np.testing.assert_array_equal(out, ref)
         np.testing.assert_allclose(out, want, rtol=1e-14, atol=1e-14)
         assert n == n_ref == n_want
-    assert fast._fmnbench_plan["setters"] == ("a", "a", "f", "i", "a")
+    assert fast._fmnbench_plan["setters"] == (0, 0, "f", "i", 0)
 
 
 def test_numpy_scalars_and_new_signature(fast):
@@ -124,3 +132,14 @@ def test_templates_use_taichi_path():
     np.testing.assert_array_equal(a, np.full(4, 6.0))
     plan = _scaled._primal.__dict__.get("_fmnbench_plan")
     assert plan is None or plan["setters"] is None
+
+
+def test_vector_elements(fast):
+    """An ndarray of vectors (trailing NumPy axis): each launch reads the right elements."""
+    rng = np.random.default_rng(2)
+    for shape in ((4, 5), (1, 7), (6, 1)):
+        v = rng.integers(0, 1000, (*shape, 3)).astype(np.uint64)
+        out = np.zeros(shape, np.uint64)
+        _vec_sums(v, out)
+        np.testing.assert_array_equal(out, v[..., 0] + 2 * v[..., 1] + 4 * v[..., 2])
+    assert _vec_sums._primal._fmnbench_plan["setters"] == (1, 0)

@@ -29,3 +29,26 @@ def test_all_censored_and_jaccard():
     assert median_lifetime(d, obs) == float("inf")
     assert jaccard(np.array([1, 2]), np.array([2, 3])) == 1 / 3
     assert jaccard(np.zeros(0, np.int64), np.zeros(0, np.int64)) == 1.0
+
+
+def test_tracker_matches_a_dictionary_oracle():
+    """Random link sets over many steps (some links censored): every lifetime, in order of
+    the tracker's output, is a per-link dictionary's."""
+    rng = np.random.default_rng(11)
+    tr = LinkTracker()
+    born, ended, cut = {}, [], []
+    for step in range(40):
+        keys = np.unique(rng.integers(0, 60, int(rng.integers(0, 40))))
+        gone = rng.integers(0, 60, 5) if step % 3 == 0 else None
+        tr.update(keys, censored=gone)
+        now = set(keys.tolist())
+        for k in sorted(born):
+            if k not in now:
+                (cut if gone is not None and k in set(gone.tolist()) else ended).append(
+                    step - born.pop(k))
+        for k in now:
+            born.setdefault(k, step)
+    d, obs = tr.lifetimes()
+    running = [40 - born[k] for k in sorted(born)]
+    assert d.tolist() == ended + cut + running
+    assert obs.tolist() == [True] * len(ended) + [False] * (len(cut) + len(running))

@@ -45,7 +45,9 @@ def install() -> bool:
         return False
     import taichi as ti
     from taichi.lang import impl, kernel_impl, runtime_ops
+    from taichi.lang.enums import Layout
     from taichi.lang.exception import handle_exception_from_cpp
+    from taichi.lang.matrix import MatrixType
     from taichi.lang.util import cook_dtype
     from taichi.types import ndarray_type, primitive_types
     from taichi.types.utils import is_signed
@@ -64,8 +66,9 @@ def install() -> bool:
     prim_ids = primitive_types.type_ids
 
     def setters_of(kernel):
-        """Per argument: "a" (ndarray of a primitive dtype), "f" (real) or "i" (signed
-        integer) scalar, or None when the kernel does not qualify (templates, a return
+        """Per argument: an int for an ndarray (0 for a primitive dtype, else the axes of
+        its vector or matrix elements, which trail in NumPy), "f" (real) or "i" (signed
+        integer) for a scalar, or None when the kernel does not qualify (templates, a return
         value that is not primitive scalars)."""
         if kernel.template_slot_locations or not all(
                 id(r) in prim_ids for r in kernel.return_type or ()):
@@ -74,9 +77,15 @@ def install() -> bool:
         for arg in kernel.arguments:
             anno = arg.annotation
             if isinstance(anno, ndarray_type.NdarrayType):
-                if anno.dtype is None or id(anno.dtype) not in prim_ids:
+                if anno.dtype is None:
                     return None
-                out.append("a")
+                if id(anno.dtype) in prim_ids:
+                    out.append(0)
+                elif (anno.layout == Layout.AOS and isinstance(anno.dtype, MatrixType)
+                      and id(anno.dtype.dtype) in prim_ids):
+                    out.append(anno.dtype.ndim)  # vector/matrix elements: trailing axes
+                else:
+                    return None
             elif id(anno) in real_ids:
                 out.append("f")
             elif id(anno) in int_ids and is_signed(cook_dtype(anno)):
@@ -107,11 +116,12 @@ def install() -> bool:
             return ret
         ctx = t_kernel.make_launch_context()
         for i, (kind, v) in enumerate(zip(setters, args)):
-            if kind == "a":
+            if type(kind) is int:  # an array; kind: its element's axes
                 if not v.flags.c_contiguous or v.size > INT32_MAX:
                     return taichi_call(self, *args)
+                shape = v.shape[:-kind] if kind else v.shape
                 ctx.set_arg_external_array_with_shape((i,), int(v.ctypes.data), v.nbytes,
-                                                      v.shape, 0)
+                                                      shape, 0)
             elif kind == "f":
                 ctx.set_arg_float((i,), float(v))
             else:

@@ -55,6 +55,14 @@ def churn(prev_keys, keys) -> dict:
                 survival=kept / len(prev_keys) if len(prev_keys) else 1.0)
 
 
+def _in_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Mask of the elements of ``a`` found in the sorted array ``b`` (``np.isin``'s answer
+    by binary search, without its sort of both arrays)."""
+    if not len(b):
+        return np.zeros(len(a), bool)
+    return b[np.minimum(np.searchsorted(b, a), len(b) - 1)] == a
+
+
 class LinkTracker:
     """Birth step of every present link; the lifetimes of the links that ended."""
 
@@ -71,7 +79,7 @@ class LinkTracker:
         known to have lived at least this long."""
         self.step += 1
         keys = np.asarray(keys, dtype=np.int64)
-        missing = ~np.isin(self.keys, keys, assume_unique=True)
+        missing = ~_in_sorted(self.keys, keys)
         cut = np.zeros(len(self.keys), bool)
         if censored is not None and len(censored):
             cut = missing & np.isin(self.keys, censored)
@@ -79,7 +87,7 @@ class LinkTracker:
         self.ended.append(self.step - self.born[missing & ~cut])
         # a present link keeps its birth step; a new one is born now (both arrays sorted)
         pos = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
-        found = (self.keys[pos] == keys) if len(self.keys) else np.zeros(len(keys), bool)
+        found = _in_sorted(keys, self.keys)
         born = np.where(found, self.born[pos] if len(self.keys) else 0, self.step)
         self.keys, self.born = keys, born.astype(np.int64)
 
