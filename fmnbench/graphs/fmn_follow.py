@@ -173,14 +173,18 @@ def touching_clique_pairs(box):
     runtime.ensure_init()
     g = len(box)
     octave = np.floor(np.log2(box[:, 2])).astype(np.int64)
-    used, bin_of = np.unique(octave, return_inverse=True)
-    nb = len(used)
+    octave -= octave.min()
+    present = np.bincount(octave) > 0  # np.unique's inverse, by counting (octaves are few)
+    bin_of = (np.cumsum(present) - 1)[octave]
+    nb = int(present.sum())
     size = np.bincount(bin_of, minlength=nb).astype(np.int64)
     top = np.zeros(nb)
     np.maximum.at(top, bin_of, box[:, 2])
     x0, y0 = box[:, 0].min(), box[:, 1].min()
-    span = np.zeros((nb, 2))
-    np.maximum.at(span, bin_of, box[:, :2] - [x0, y0])
+    span = np.zeros((2, nb))
+    np.maximum.at(span[0], bin_of, box[:, 0] - x0)
+    np.maximum.at(span[1], bin_of, box[:, 1] - y0)
+    span = span.T
     # cells of the reach to the bin's largest side, coarser where that would make more than
     # about eight cells per box (a bin's boxes spread over a wide area or a long line)
     area = np.sqrt((span[:, 0] + top) * (span[:, 1] + top) / (4 * size))
@@ -193,8 +197,9 @@ def touching_clique_pairs(box):
     np.maximum.at(rows, bin_of, row + 1)
     first = csr.offsets(cols * rows)
     cell_id = first[bin_of] + col * rows[bin_of] + row
-    srt = np.argsort(cell_id, kind="stable")
     cell_ptr = csr.offsets(np.bincount(cell_id, minlength=int(first[-1])))
+    srt = np.empty(g, np.int64)  # boxes by cell, in increasing number (a stable argsort)
+    KC.group_order(cell_id, cell_ptr[:-1].copy(), srt)
     args = (np.ascontiguousarray(box, np.float64), cell_ptr, srt.astype(np.int32), top, cell,
             cols, rows, first, size, float(x0), float(y0))
     counts = np.zeros(g, np.int64)
@@ -202,7 +207,8 @@ def touching_clique_pairs(box):
     KC.touching_pairs(*args, np.arange(g, dtype=np.int64), ROW_CAP, counts, counts, out)
     held = np.minimum(counts, ROW_CAP)
     held[counts > ROW_CAP] = 0
-    pairs = out.reshape(g, ROW_CAP, 2)[np.arange(ROW_CAP) < held[:, None]]
+    # rows (a, b) of two int32 moved as one int64 item
+    pairs = out.view(np.int64).reshape(g, ROW_CAP)[np.arange(ROW_CAP) < held[:, None]]
     over = np.flatnonzero(counts > ROW_CAP)
     if len(over):  # rows too long for the buffer: searched again, put in their place
         start = csr.offsets(counts[over])
@@ -213,11 +219,11 @@ def touching_clique_pairs(box):
         mine = np.zeros(int(at[-1]), bool)
         mine[np.repeat(at[over], counts[over]) + np.arange(int(start[-1]))
              - np.repeat(start[:-1], counts[over])] = True
-        full = np.empty((int(at[-1]), 2), np.int32)
-        full[mine] = more
+        full = np.empty(int(at[-1]), np.int64)
+        full[mine] = more.view(np.int64).reshape(-1)
         full[~mine] = pairs
         pairs = full
-    return pairs.astype(np.int64)
+    return pairs.view(np.int32).reshape(-1, 2).astype(np.int64)
 
 
 def _adjacent_pairs_kdtree(box, h, joined):

@@ -58,6 +58,13 @@ def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
             .view(np.float64).reshape(-1, 2))
 
 
+def _rows_where(a: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``a[mask]`` for an (n, 2) int64 array (rows moved as 16-byte items: as bytes, never
+    through a float type)."""
+    a = np.ascontiguousarray(a, np.int64)
+    return a.view(np.dtype((np.void, 16))).reshape(-1)[mask].view(np.int64).reshape(-1, 2)
+
+
 def _check_found(ids: np.ndarray, what: str) -> None:
     """The kernels always find a candidate; an index -1 would be written out of bounds."""
     if ids.size and int(ids.min()) < 0:
@@ -385,15 +392,15 @@ def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, 
         j = np.empty(len(old), np.int64)
         KC.pair_slots(ptr, np.ascontiguousarray(pairs[:, 1], np.int64), lo_b, hi_b, j)
         hit = j >= 0
-        old, slot = old[hit], j[hit]
+        old, slot = _rows_where(old, hit), j[hit]
     else:
         ok = np.argsort(pk)
         j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
         hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
         old, slot = old[hit], ok[j[hit]]
     length = _lengths(work, old)
-    keep = length <= (1 + h) * _lengths(work, adjacent[slot])
-    old, slot, length = old[keep], slot[keep], length[keep]
+    keep = length <= (1 + h) * _lengths(work, adjacent)[slot]
+    old, slot, length = _rows_where(old, keep), slot[keep], length[keep]
     # per slot the least length, then the first row among equal ones: the rows are in
     # increasing (lower, higher) order, so that is the lowest pair (a lexsort's answer)
     least = np.full(len(pairs), np.inf)
