@@ -257,6 +257,14 @@ def _bridge_inputs():
     yield dup, np.repeat(np.arange(12) % 4, 3)
     ring = np.stack([np.cos(np.arange(24) * np.pi / 12), np.sin(np.arange(24) * np.pi / 12)], 1)
     yield np.concatenate([ring, [[0, 0]]]), np.r_[np.arange(24) % 2, 2]
+    # large components with interior vertices (whole boxes of one component, whose members
+    # the tree walk may pass over), islands inside them, on a lattice (ties) and jittered
+    g = np.arange(24.0)
+    big = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    lab = (big[:, 0] >= 11).astype(int) + 2 * (big[:, 1] >= 17)
+    lab[[100, 301, 450]] = [4, 5, 6]
+    yield big, lab
+    yield big + rng.normal(0, 0.05, big.shape), lab
 
 
 @pytest.mark.parametrize("case", range(len(list(_bridge_inputs()))))

@@ -195,6 +195,7 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
 
     from ..core.runtime import ensure_init
     from ..kernels import bridges as KB
+    from ..kernels import clique_pairs as KC
 
     ensure_init()
     order = np.asarray(tree.vertex_order, np.int64)
@@ -204,26 +205,34 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
             tree.is_leaf.astype(np.int32), tree.skip)
     vs, ve = tree.vertex_start.astype(np.int64), tree.vertex_end.astype(np.int64)
     held = ve > vs
-    comp = label.copy()
+    leaves = np.asarray(tree.leaves, np.int32)  # in pre-order: they cover the sorted vertices
+    leaf_at = np.repeat(leaves, (ve - vs)[leaves]).astype(np.int32)
+    parent = np.ascontiguousarray(tree.parent, np.int32)
+    pos = np.empty(len(order), np.int64)  # sorted position of each vertex
+    pos[order] = np.arange(len(order))
+    lab = label[order].astype(np.int32)  # component per sorted position
     chosen = []
     while n_comp > 1:
-        lab = comp[order].astype(np.int32)
         # one label per box when all its vertices share it (-1: mixed or empty)
         change = np.concatenate([[0], np.cumsum(lab[1:] != lab[:-1])])
         box_label = np.full(len(vs), -1, np.int32)
         uniform = held & (change[np.maximum(ve - 1, 0)] == change[np.minimum(vs, len(lab) - 1)])
         box_label[uniform] = lab[vs[uniform]]
         size = np.bincount(lab, minlength=n_comp)
-        queried = np.flatnonzero(lab != int(np.argmax(size))).astype(np.int32)
-        members = queried[np.argsort(lab[queried], kind="stable")].astype(np.int32)
-        qsize = np.delete(size, int(np.argmax(size)))
+        big = int(np.argmax(size))
+        # the positions of every component but the largest, by component, each in order
+        at = csr.offsets(size)
+        grouped = np.empty(len(lab), np.int64)
+        KC.group_order(lab.astype(np.int64), at[:-1].copy(), grouped)
+        members = np.concatenate([grouped[: at[big]], grouped[at[big + 1]:]]).astype(np.int32)
+        qsize = np.delete(size, big)
         qptr = csr.offsets(qsize)
         nq = len(qsize)
         walk = (qptr, members, lab, box_label, sorted_pts, *args)
         best = np.empty(nq, np.float64)
         pair = np.empty((nq, 2), np.int64)
         clear = np.empty(nq, np.int32)
-        KB.nearest_foreign(*walk, best, pair, clear)
+        KB.nearest_foreign(*walk, leaf_at, parent, best, pair, clear)
         hits, which = pair[clear == 1], np.flatnonzero(clear == 1)
         unclear = np.flatnonzero(clear == 0)
         if len(unclear):  # every pair within the margin, the exact order picks
@@ -237,10 +246,10 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
         first[1:] = which[pick][1:] != which[pick][:-1]
         e = np.unique(np.stack([lo[pick[first]], hi[pick[first]]], axis=1), axis=0)
         chosen.append(e)
-        ce = comp[e]
+        ce = lab[pos[e]]
         m = coo_matrix((np.ones(len(e), np.int8), (ce[:, 0], ce[:, 1])), shape=(n_comp, n_comp))
         n_comp, merged = connected_components(m, directed=False)
-        comp = merged[comp]
+        lab = merged[lab].astype(np.int32)
     return np.concatenate(chosen) if chosen else np.zeros((0, 2), np.int64)
 
 

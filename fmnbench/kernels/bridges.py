@@ -52,6 +52,8 @@ def nearest_foreign(
     vend: i32_1d,
     is_leaf: i32_1d,
     skip: i32_1d,
+    leaf_at: i32_1d,
+    parent: i32_1d,
     best: f64_1d,
     pair: i64_2d,
     clear: i32_1d,
@@ -60,7 +62,14 @@ def nearest_foreign(
     ``best[t]``, the least squared distance to a vertex of another component, ``pair[t]``
     (sorted positions inside, outside) of a pair at it, and ``clear[t]`` = 1 when every other
     pair lies beyond :func:`_margin` of it (then that pair is the shortest under any order
-    that agrees with the squared distances up to the margin), else 0."""
+    that agrees with the squared distances up to the margin), else 0.
+
+    The Morton neighbours of all members bound ``best`` first (``cap``); a member whose ball
+    of the current bound lies inside a box of its own component's vertices only (its leaf,
+    ``leaf_at`` per sorted position, or an ancestor by ``parent``) has no pair within the
+    bound and is not walked (the walk would prune every box), so interior members of large
+    components cost a few box tests. The bound only prunes pairs beyond ``min(b2,
+    margin(best))``, so ``best`` and ``clear`` are the exhaustive search's."""
     nboxes = sides.shape[0]
     nv = sorted_pts.shape[0]
     for t in range(qptr.shape[0] - 1):
@@ -80,7 +89,22 @@ def nearest_foreign(
                     dx = sorted_pts[j, 0] - qx
                     dy = sorted_pts[j, 1] - qy
                     cap = ti.min(cap, dx * dx + dy * dy)
+            r += 1
+        r = qptr[t]
+        while r < qptr[t + 1]:
+            p = members[r]
+            qx, qy = sorted_pts[p, 0], sorted_pts[p, 1]
             i = 0
+            b = leaf_at[p]
+            if box_label[b] == own:  # the largest box of own vertices about p
+                while parent[b] >= 0 and box_label[parent[b]] == own:
+                    b = parent[b]
+                inner = (sides[b] * 0.5 - ti.max(ti.abs(qx - centers[b, 0]),
+                                                 ti.abs(qy - centers[b, 1]))
+                         - 1e-9 * sides[b])  # the distance to its sides, less a rounding slack
+                bound = ti.min(b2, _margin(ti.min(b1, cap)))
+                if inner > 0 and inner * inner > bound:
+                    i = nboxes  # every foreign vertex lies beyond the bound
             while i < nboxes:
                 bound = ti.min(b2, _margin(ti.min(b1, cap)))
                 if _skipped(qx, qy, i, own, bound, centers, sides, vstart, vend, box_label):
