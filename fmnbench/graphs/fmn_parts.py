@@ -244,7 +244,8 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
         pick = np.lexsort((hi, lo, length, which))
         first = np.ones(len(pick), bool)
         first[1:] = which[pick][1:] != which[pick][:-1]
-        e = np.unique(np.stack([lo[pick[first]], hi[pick[first]]], axis=1), axis=0)
+        key = np.unique(lo[pick[first]] * len(order) + hi[pick[first]])  # rows, in order
+        e = np.stack([key // len(order), key % len(order)], axis=1)
         chosen.append(e)
         ce = lab[pos[e]]
         m = coo_matrix((np.ones(len(e), np.int8), (ce[:, 0], ce[:, 1])), shape=(n_comp, n_comp))

@@ -64,10 +64,11 @@ def nearest_foreign(
     pair lies beyond :func:`_margin` of it (then that pair is the shortest under any order
     that agrees with the squared distances up to the margin), else 0.
 
-    The Morton neighbours of all members bound ``best`` first (``cap``); a member whose ball
-    of the current bound lies inside a box of its own component's vertices only (its leaf,
-    ``leaf_at`` per sorted position, or an ancestor by ``parent``) has no pair within the
-    bound and is not walked (the walk would prune every box), so interior members of large
+    The Morton neighbours of all members bound ``best`` first (``cap``); each member walks
+    only the subtree of the smallest box about it that holds the ball of the current bound
+    (found from its leaf, ``leaf_at`` per sorted position, up by ``parent``): a vertex
+    outside that box lies beyond the bound, where the whole walk would prune it too, and a
+    box of the member's own component is passed over at once, so interior members of large
     components cost a few box tests. The bound only prunes pairs beyond ``min(b2,
     margin(best))``, so ``best`` and ``clear`` are the exhaustive search's."""
     nboxes = sides.shape[0]
@@ -94,18 +95,23 @@ def nearest_foreign(
         while r < qptr[t + 1]:
             p = members[r]
             qx, qy = sorted_pts[p, 0], sorted_pts[p, 1]
+            # the smallest box about p that holds the ball of the bound: every vertex
+            # outside it lies beyond the bound, so only its subtree is walked
             i = 0
+            end = nboxes
             b = leaf_at[p]
-            if box_label[b] == own:  # the largest box of own vertices about p
-                while parent[b] >= 0 and box_label[parent[b]] == own:
-                    b = parent[b]
+            bound = ti.min(b2, _margin(ti.min(b1, cap)))
+            while b >= 0:
                 inner = (sides[b] * 0.5 - ti.max(ti.abs(qx - centers[b, 0]),
                                                  ti.abs(qy - centers[b, 1]))
                          - 1e-9 * sides[b])  # the distance to its sides, less a rounding slack
-                bound = ti.min(b2, _margin(ti.min(b1, cap)))
                 if inner > 0 and inner * inner > bound:
-                    i = nboxes  # every foreign vertex lies beyond the bound
-            while i < nboxes:
+                    i = b
+                    end = skip[b]
+                    b = -1
+                else:
+                    b = parent[b]
+            while i < end:
                 bound = ti.min(b2, _margin(ti.min(b1, cap)))
                 if _skipped(qx, qy, i, own, bound, centers, sides, vstart, vend, box_label):
                     i = skip[i]
