@@ -65,3 +65,25 @@ def test_group_order_is_a_stable_argsort(seed):
     order = np.empty(len(group), np.int64)
     KC.group_order(group, csr.offsets(count)[:-1].copy(), order)
     assert order.tolist() == np.argsort(group, kind="stable").tolist()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_group_components_are_scipys(seed):
+    """Components over cliques by the union-find kernel: scipy's count and numbering."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from fmnbench.graphs.fmn_parts import group_components
+
+    ensure_init()
+    rng = np.random.default_rng(seed)
+    g = int(rng.integers(1, 300))
+    group_of = rng.integers(0, g, int(rng.integers(1, 600)))
+    pairs = np.sort(rng.integers(0, g, (int(rng.integers(0, g)), 2)), axis=1)
+    isolated = rng.integers(0, len(group_of), (int(rng.integers(0, 5)), 2))
+    e = np.concatenate([pairs, group_of[isolated]]).reshape(-1, 2)
+    m = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(g, g))
+    _, lab = connected_components(m, directed=False)
+    n, label = group_components(g, group_of, pairs, isolated)
+    assert label.tolist() == lab[group_of].tolist()
+    assert n == len(np.unique(lab[group_of]))

@@ -37,19 +37,21 @@ def nearest_others(K, tree: QuadTree, ids: np.ndarray) -> np.ndarray:
 def group_components(n_groups: int, group_of, pairs, isolated):
     """Components of rules 1-3 of a stable FMN on the graph of its cliques (``group_of``: the
     clique per vertex, cliques numbered below ``n_groups``), and a component label per
-    vertex."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    vertex (components numbered by their smallest clique, as scipy's connected_components
+    numbers them), by the union-find kernel."""
+    from ..kernels import fmn as K
 
     if len(group_of) == 0:
         return 0, np.zeros(0, np.int64)
-    e = np.asarray(pairs, np.int64).reshape(-1, 2)
+    group_of = np.asarray(group_of)
+    e = np.ascontiguousarray(pairs, dtype=np.int32).reshape(-1, 2)
     if len(isolated):
-        e = np.concatenate([e, np.asarray(group_of)[isolated].astype(np.int64)])
-    b = n_groups
-    m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
-    _, box_label = connected_components(m, directed=False)
-    label = box_label[np.asarray(group_of)]
+        e = np.concatenate([e, group_of[isolated].astype(np.int32)])
+    root = np.arange(n_groups, dtype=np.int32)
+    if len(e):
+        K.union_roots(np.ascontiguousarray(e), root)
+    box_label = (np.cumsum(root == np.arange(n_groups, dtype=np.int32)) - 1)[root]
+    label = box_label[group_of]
     return int(np.count_nonzero(np.bincount(label))), label
 
 def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
