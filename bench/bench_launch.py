@@ -12,11 +12,9 @@ import statistics
 import time
 
 import numpy as np
-import taichi as ti  # noqa: E402
 
-import fmnbench  # noqa: F401  (before taichi: its banner stays quiet)
-from fmnbench.core import runtime
-from fmnbench.kernels.types import f64_1d, i32_1d, i64_1d
+from fmnbench.core import runtime  # (before taichi: its banner stays quiet)
+from fmnbench.kernels.types import f64_1d, i32_1d, i64_1d, ti
 
 
 @ti.kernel
@@ -34,7 +32,7 @@ def main():
     runtime.ensure_init()
     from taichi.lang import kernel_impl
 
-    fast = kernel_impl.Kernel.__call__
+    fast = kernel_impl.Kernel.__call__  # the short path, installed by ensure_init
     taichi_call = getattr(fast, "__wrapped__", fast)
     f8 = [np.zeros(16) for _ in range(4)]
     i8 = [np.zeros(16, np.int64) for _ in range(3)]
