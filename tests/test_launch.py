@@ -143,3 +143,14 @@ def test_vector_elements(fast):
         _vec_sums(v, out)
         np.testing.assert_array_equal(out, v[..., 0] + 2 * v[..., 1] + 4 * v[..., 2])
     assert _vec_sums._primal._fmnbench_plan["setters"] == (1, 0)
+
+
+def test_taichi_ndarrays_use_taichi_path(fast):
+    """A Taichi ndarray where a NumPy array is expected: Taichi's path, every time."""
+    a = ti.ndarray(ti.f64, shape=(3, 2))
+    a.from_numpy(np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]))
+    idx = np.array([2, 0], np.int32)
+    for _ in range(3):
+        out = np.zeros(2)
+        _axpy(a, idx, 2.0, 1, out)
+        np.testing.assert_array_equal(out, [5.0 * 2 + 6 + 1, 1.0 * 2 + 2 + 1])

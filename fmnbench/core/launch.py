@@ -117,7 +117,8 @@ def install() -> bool:
         ctx = t_kernel.make_launch_context()
         for i, (kind, v) in enumerate(zip(setters, args)):
             if type(kind) is int:  # an array; kind: its element's axes
-                if not v.flags.c_contiguous or v.size > INT32_MAX:
+                if (type(v) is not np.ndarray or not v.flags.c_contiguous
+                        or v.size > INT32_MAX):  # (Taichi ndarrays, subclasses: its path)
                     return taichi_call(self, *args)
                 shape = v.shape[:-kind] if kind else v.shape
                 ctx.set_arg_external_array_with_shape((i,), int(v.ctypes.data), v.nbytes,
