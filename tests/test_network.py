@@ -361,3 +361,25 @@ def test_held_touching_pairs_are_adjacent_pairs_of_held_leaves(seed):
     got = _held_touching_pairs(tree)
     assert got.dtype == np.int32 and np.array_equal(got, ref)
     assert (nvb[tree.leaves] == 0).any()  # extra points make empty leaves: the filter acts
+
+
+@pytest.mark.parametrize("case", [0, 3, 25, 27, 30])
+def test_box_labels_kernel_is_the_run_test(case):
+    """The bridges' per-box component label (kernels.bridges.box_labels, bottom-up) equals
+    the direct test: a box's sorted vertices all share one label (-1: mixed or empty)."""
+    from fmnbench.core.runtime import ensure_init
+    from fmnbench.kernels import bridges as KB
+
+    ensure_init()
+    pts, lab = list(_bridge_inputs())[case]
+    for leaf in (1, 4):
+        tree = fb.quadtree(pts, leaf_size=leaf, extra_points=pts[:3] * 1.5)
+        srt = np.asarray(lab, np.int32)[tree.vertex_order]
+        out = np.empty(tree.n_boxes, np.int32)
+        KB.box_labels(srt, tree.vertex_start, tree.vertex_end,
+                      np.ascontiguousarray(tree.children, np.int32),
+                      tree.is_leaf.astype(np.int32), out)
+        want = [int(srt[s]) if e > s and (srt[s:e] == srt[s]).all() else -1
+                for s, e in zip(tree.vertex_start, tree.vertex_end)]
+        assert out.tolist() == want
+        assert (out >= 0).any() and (out == -1).any()

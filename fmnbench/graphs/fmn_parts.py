@@ -206,7 +206,7 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
             np.ascontiguousarray(tree.work_side, np.float64), tree.vertex_start, tree.vertex_end,
             tree.is_leaf.astype(np.int32), tree.skip)
     vs, ve = tree.vertex_start.astype(np.int64), tree.vertex_end.astype(np.int64)
-    held = ve > vs
+    children = np.ascontiguousarray(tree.children, np.int32)
     leaves = np.asarray(tree.leaves, np.int32)  # in pre-order: they cover the sorted vertices
     leaf_at = np.repeat(leaves, (ve - vs)[leaves]).astype(np.int32)
     parent = np.ascontiguousarray(tree.parent, np.int32)
@@ -215,11 +215,8 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
     lab = label[order].astype(np.int32)  # component per sorted position
     chosen = []
     while n_comp > 1:
-        # one label per box when all its vertices share it (-1: mixed or empty)
-        change = np.concatenate([[0], np.cumsum(lab[1:] != lab[:-1])])
-        box_label = np.full(len(vs), -1, np.int32)
-        uniform = held & (change[np.maximum(ve - 1, 0)] == change[np.minimum(vs, len(lab) - 1)])
-        box_label[uniform] = lab[vs[uniform]]
+        box_label = np.empty(len(vs), np.int32)  # all its vertices' one label, or -1
+        KB.box_labels(lab, args[2], args[3], children, args[4], box_label)
         size = np.bincount(lab, minlength=n_comp)
         big = int(np.argmax(size))
         # the positions of every component but the largest, by component, each in order

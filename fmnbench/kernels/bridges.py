@@ -14,7 +14,7 @@ component searched from (``box_label``: the one label of its vertices, -1 when m
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
-from .types import f64_1d, f64_2d, i32_1d, i64_1d, i64_2d
+from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d
 
 
 @ti.func
@@ -190,3 +190,34 @@ def foreign_pairs(
             r += 1
         if not fill:
             counts[t] = k
+
+
+@ti.kernel
+def box_labels(label: i32_1d, vstart: i32_1d, vend: i32_1d, children: i32_2d,
+               is_leaf: i32_1d, out: i32_1d):
+    """Per box, the one component ``label`` of all its vertices (sorted positions
+    ``vstart:vend``), or -1 when they are mixed or there are none: leaves scan their
+    vertices, the other boxes combine their children's (whose ranges make up theirs). One
+    thread, in reverse pre-order (children before their parent)."""
+    ti.loop_config(serialize=True)
+    for k in range(out.shape[0]):
+        i = out.shape[0] - 1 - k
+        res = -1
+        if vend[i] > vstart[i]:
+            if is_leaf[i]:
+                res = label[vstart[i]]
+                for j in range(vstart[i] + 1, vend[i]):
+                    if label[j] != res:
+                        res = -1
+            else:
+                res = -2  # no non-empty child seen yet
+                for q in range(4):
+                    c = children[i, q]
+                    if c >= 0 and vend[c] > vstart[c] and res != -1:
+                        if res == -2:
+                            res = out[c]
+                        elif out[c] != res:
+                            res = -1
+                if res == -2:
+                    res = -1
+        out[i] = res
