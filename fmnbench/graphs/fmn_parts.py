@@ -375,7 +375,7 @@ def _bridge_pairs(points: np.ndarray, label: np.ndarray, n_comp: int) -> np.ndar
 def previous_adjacent(previous, group_of):
     """The ``adjacent`` edges of ``previous`` (rows in increasing (lower, higher) order, as
     a Graph's) and the groups (cliques) of their two ends under ``group_of``."""
-    old = np.asarray(previous.edges, np.int64)[np.asarray(previous.kinds) == Kind.ADJACENT]
+    old = _rows_where(previous.edges, np.asarray(previous.kinds) == Kind.ADJACENT)
     group_of = np.asarray(group_of)
     return old, group_of[old[:, 0]].astype(np.int64), group_of[old[:, 1]].astype(np.int64)
 
@@ -392,7 +392,6 @@ def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, 
         return
     lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
     pk = pairs[:, 0].astype(np.int64) * n_groups + pairs[:, 1]
-    ek = lo_b * n_groups + hi_b
     if len(pk) < 2 or (pk[1:] > pk[:-1]).all():  # sorted already (the following rule's pairs)
         from ..kernels import clique_pairs as KC
 
@@ -403,6 +402,7 @@ def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, 
         hit = j >= 0
         old, slot = _rows_where(old, hit), j[hit]
     else:
+        ek = lo_b * n_groups + hi_b
         ok = np.argsort(pk)
         j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
         hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
