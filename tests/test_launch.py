@@ -143,6 +143,8 @@ def test_vector_elements(fast):
         _vec_sums(v, out)
         np.testing.assert_array_equal(out, v[..., 0] + 2 * v[..., 1] + 4 * v[..., 2])
     assert _vec_sums._primal._fmnbench_plan["setters"] == (1, 0)
+    with pytest.raises(ValueError, match="element shape"):  # Taichi's check, every time
+        _vec_sums(np.zeros((2, 2, 4), np.uint64), np.zeros((2, 2), np.uint64))
 
 
 def test_taichi_ndarrays_use_taichi_path(fast):

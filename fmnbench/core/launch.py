@@ -94,8 +94,12 @@ def install() -> bool:
                 return None
         return tuple(out)
 
-    def signature(args):
-        return tuple((a.dtype.num, a.ndim) if type(a) is np.ndarray else type(a) for a in args)
+    def signature(args, setters):
+        """Per argument: an array's dtype and dimension (and its element's shape, the
+        trailing axes, for vector or matrix elements), else the scalar's type."""
+        return tuple(((a.dtype.num, a.ndim, a.shape[a.ndim - k:] if type(k) is int and k
+                       else None) if type(a) is np.ndarray else type(a))
+                     for a, k in zip(args, setters))
 
     def fast_call(self, *args, **kwargs):
         plan = self.__dict__.get("_fmnbench_plan")
@@ -107,7 +111,7 @@ def install() -> bool:
                 or self.autodiff_mode != kernel_impl.AutodiffMode.NONE
                 or runtime.fwd_mode_manager or runtime.target_tape):
             return taichi_call(self, *args, **kwargs)
-        sig = signature(args)
+        sig = signature(args, setters)
         key = plan["keys"].get(sig)
         t_kernel = self.compiled_kernels.get(key) if key is not None else None
         if t_kernel is None:  # Taichi's path: checks, compiles, launches; then remember
