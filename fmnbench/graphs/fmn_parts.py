@@ -26,8 +26,7 @@ def nearest_others(K, tree: QuadTree, ids: np.ndarray) -> np.ndarray:
     pos = np.empty(len(order), np.int32)
     pos[order] = np.arange(len(order), dtype=np.int32)
     nearest = np.zeros(len(ids), np.int64)
-    K.nearest_vertex(np.ascontiguousarray(pos[ids]),
-                     np.ascontiguousarray(tree.work_vertices[order]), order,
+    K.nearest_vertex(np.ascontiguousarray(pos[ids]), _take_rows(tree.work_vertices, order), order,
                      np.ascontiguousarray(tree.work_center),
                      np.ascontiguousarray(tree.work_side), tree.vertex_start,
                      tree.vertex_end, tree.is_leaf.astype(np.int32), tree.skip, nearest)
@@ -38,25 +37,34 @@ def nearest_others(K, tree: QuadTree, ids: np.ndarray) -> np.ndarray:
 def group_components(n_groups: int, group_of, pairs, isolated):
     """Components of rules 1-3 of a stable FMN on the graph of its cliques (``group_of``: the
     clique per vertex, cliques numbered below ``n_groups``), and a component label per
-    vertex."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    vertex (components numbered by their smallest clique, as scipy's connected_components
+    numbers them), by the union-find kernel."""
+    from ..kernels import fmn as K
 
     if len(group_of) == 0:
         return 0, np.zeros(0, np.int64)
-    e = np.asarray(pairs, np.int64).reshape(-1, 2)
+    group_of = np.asarray(group_of)
+    e = np.ascontiguousarray(pairs, dtype=np.int32).reshape(-1, 2)
     if len(isolated):
-        e = np.concatenate([e, np.asarray(group_of)[isolated].astype(np.int64)])
-    b = n_groups
-    m = coo_matrix((np.ones(len(e), np.int8), (e[:, 0], e[:, 1])), shape=(b, b))
-    _, box_label = connected_components(m, directed=False)
-    held = np.unique(box_label[np.asarray(group_of)])
-    return int(held.size), box_label[group_of]
+        e = np.concatenate([e, group_of[isolated].astype(np.int32)])
+    root = np.arange(n_groups, dtype=np.int32)
+    if len(e):
+        K.union_roots(np.ascontiguousarray(e), root)
+    box_label = (np.cumsum(root == np.arange(n_groups, dtype=np.int32)) - 1)[root]
+    label = box_label[group_of]
+    return int(np.count_nonzero(np.bincount(label))), label
 
 def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
     """``a[order]`` for an (n, 2) float64 array, C-contiguous (rows moved as 16-byte items)."""
     return (np.ascontiguousarray(a, np.float64).view(np.complex128).reshape(-1).take(order)
             .view(np.float64).reshape(-1, 2))
+
+
+def _rows_where(a: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``a[mask]`` for an (n, 2) int64 array (rows moved as 16-byte items: as bytes, never
+    through a float type)."""
+    a = np.ascontiguousarray(a, np.int64)
+    return a.view(np.dtype((np.void, 16))).reshape(-1)[mask].view(np.int64).reshape(-1, 2)
 
 
 def _check_found(ids: np.ndarray, what: str) -> None:
@@ -189,6 +197,7 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
 
     from ..core.runtime import ensure_init
     from ..kernels import bridges as KB
+    from ..kernels import clique_pairs as KC
 
     ensure_init()
     order = np.asarray(tree.vertex_order, np.int64)
@@ -197,27 +206,32 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
             np.ascontiguousarray(tree.work_side, np.float64), tree.vertex_start, tree.vertex_end,
             tree.is_leaf.astype(np.int32), tree.skip)
     vs, ve = tree.vertex_start.astype(np.int64), tree.vertex_end.astype(np.int64)
-    held = ve > vs
-    comp = label.copy()
+    children = np.ascontiguousarray(tree.children, np.int32)
+    leaves = np.asarray(tree.leaves, np.int32)  # in pre-order: they cover the sorted vertices
+    leaf_at = np.repeat(leaves, (ve - vs)[leaves]).astype(np.int32)
+    parent = np.ascontiguousarray(tree.parent, np.int32)
+    pos = np.empty(len(order), np.int64)  # sorted position of each vertex
+    pos[order] = np.arange(len(order))
+    lab = label[order].astype(np.int32)  # component per sorted position
     chosen = []
     while n_comp > 1:
-        lab = comp[order].astype(np.int32)
-        # one label per box when all its vertices share it (-1: mixed or empty)
-        change = np.concatenate([[0], np.cumsum(lab[1:] != lab[:-1])])
-        box_label = np.full(len(vs), -1, np.int32)
-        uniform = held & (change[np.maximum(ve - 1, 0)] == change[np.minimum(vs, len(lab) - 1)])
-        box_label[uniform] = lab[vs[uniform]]
+        box_label = np.empty(len(vs), np.int32)  # all its vertices' one label, or -1
+        KB.box_labels(lab, args[2], args[3], children, args[4], box_label)
         size = np.bincount(lab, minlength=n_comp)
-        queried = np.flatnonzero(lab != int(np.argmax(size))).astype(np.int32)
-        members = queried[np.argsort(lab[queried], kind="stable")].astype(np.int32)
-        qsize = np.delete(size, int(np.argmax(size)))
+        big = int(np.argmax(size))
+        # the positions of every component but the largest, by component, each in order
+        at = csr.offsets(size)
+        grouped = np.empty(len(lab), np.int64)
+        KC.group_order(lab.astype(np.int64), at[:-1].copy(), grouped)
+        members = np.concatenate([grouped[: at[big]], grouped[at[big + 1]:]]).astype(np.int32)
+        qsize = np.delete(size, big)
         qptr = csr.offsets(qsize)
         nq = len(qsize)
         walk = (qptr, members, lab, box_label, sorted_pts, *args)
         best = np.empty(nq, np.float64)
         pair = np.empty((nq, 2), np.int64)
         clear = np.empty(nq, np.int32)
-        KB.nearest_foreign(*walk, best, pair, clear)
+        KB.nearest_foreign(*walk, leaf_at, parent, best, pair, clear)
         hits, which = pair[clear == 1], np.flatnonzero(clear == 1)
         unclear = np.flatnonzero(clear == 0)
         if len(unclear):  # every pair within the margin, the exact order picks
@@ -229,12 +243,13 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
         pick = np.lexsort((hi, lo, length, which))
         first = np.ones(len(pick), bool)
         first[1:] = which[pick][1:] != which[pick][:-1]
-        e = np.unique(np.stack([lo[pick[first]], hi[pick[first]]], axis=1), axis=0)
+        key = np.unique(lo[pick[first]] * len(order) + hi[pick[first]])  # rows, in order
+        e = np.stack([key // len(order), key % len(order)], axis=1)
         chosen.append(e)
-        ce = comp[e]
+        ce = lab[pos[e]]
         m = coo_matrix((np.ones(len(e), np.int8), (ce[:, 0], ce[:, 1])), shape=(n_comp, n_comp))
         n_comp, merged = connected_components(m, directed=False)
-        comp = merged[comp]
+        lab = merged[lab].astype(np.int32)
     return np.concatenate(chosen) if chosen else np.zeros((0, 2), np.int64)
 
 
@@ -256,7 +271,10 @@ def _foreign_within(KB, comps, qptr, members, best, walk_args):
 
 
 def _lengths(points, pairs):
-    d = points[pairs[:, 0]] - points[pairs[:, 1]]
+    if points.dtype == np.float64 and points.flags.c_contiguous:  # rows as 16-byte items
+        d = _take_rows(points, pairs[:, 0]) - _take_rows(points, pairs[:, 1])
+    else:
+        d = points[pairs[:, 0]] - points[pairs[:, 1]]
     return np.hypot(d[:, 0], d[:, 1])
 
 
@@ -354,35 +372,53 @@ def _bridge_pairs(points: np.ndarray, label: np.ndarray, n_comp: int) -> np.ndar
     return np.asarray(chosen, dtype=np.int64).reshape(-1, 2)
 
 
-def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, h) -> None:
+def previous_adjacent(previous, group_of):
+    """The ``adjacent`` edges of ``previous`` (rows in increasing (lower, higher) order, as
+    a Graph's) and the groups (cliques) of their two ends under ``group_of``."""
+    old = _rows_where(previous.edges, np.asarray(previous.kinds) == Kind.ADJACENT)
+    group_of = np.asarray(group_of)
+    return old, group_of[old[:, 0]].astype(np.int64), group_of[old[:, 1]].astype(np.int64)
+
+
+def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, h,
+                           old_groups=None) -> None:
     """Sticky adjacency, in place: the closest pair ``adjacent[i]`` of the cliques ``pairs[i]``
     (a < b) is replaced by the shortest previous ``adjacent`` edge of ``previous`` joining the
     same two cliques (``group_of``: the clique per vertex) whose length is within ``(1 + h)``
-    of it (ties: lower id, higher id)."""
-    old = np.asarray(previous.edges)[np.asarray(previous.kinds) == Kind.ADJACENT]
+    of it (ties: lower id, higher id). ``old_groups``: :func:`previous_adjacent`'s answer,
+    when the caller has it."""
+    old, a, b = old_groups if old_groups is not None else previous_adjacent(previous, group_of)
     if not len(old) or not len(pairs):
         return
-    a = np.asarray(group_of)[old[:, 0]].astype(np.int64)
-    b = np.asarray(group_of)[old[:, 1]].astype(np.int64)
     lo_b, hi_b = np.minimum(a, b), np.maximum(a, b)
     pk = pairs[:, 0].astype(np.int64) * n_groups + pairs[:, 1]
-    ek = lo_b * n_groups + hi_b
     if len(pk) < 2 or (pk[1:] > pk[:-1]).all():  # sorted already (the following rule's pairs)
-        j = np.minimum(np.searchsorted(pk, ek), len(pk) - 1)
-        hit = (pk[j] == ek) & (lo_b != hi_b)
-        old, slot = old[hit], j[hit]
+        from ..kernels import clique_pairs as KC
+
+        # each edge's pair found in its row of pairs (by the lower clique): a short search
+        ptr = csr.offsets(np.bincount(pairs[:, 0], minlength=n_groups)[:n_groups])
+        j = np.empty(len(old), np.int64)
+        KC.pair_slots(ptr, np.ascontiguousarray(pairs[:, 1], np.int64), lo_b, hi_b, j)
+        hit = j >= 0
+        old, slot = _rows_where(old, hit), j[hit]
     else:
+        ek = lo_b * n_groups + hi_b
         ok = np.argsort(pk)
         j = np.minimum(np.searchsorted(pk, ek, sorter=ok), len(pk) - 1)
         hit = (pk[ok[j]] == ek) & (lo_b != hi_b)
         old, slot = old[hit], ok[j[hit]]
     length = _lengths(work, old)
-    keep = length <= (1 + h) * _lengths(work, adjacent[slot])
-    old, slot, length = old[keep], slot[keep], length[keep]
-    best = np.lexsort((old[:, 1], old[:, 0], length, slot))
-    first = np.ones(len(best), bool)
-    first[1:] = slot[best][1:] != slot[best][:-1]
-    adjacent[slot[best][first]] = old[best][first]
+    keep = length <= (1 + h) * _lengths(work, adjacent)[slot]
+    old, slot, length = _rows_where(old, keep), slot[keep], length[keep]
+    # per slot the least length, then the first row among equal ones: the rows are in
+    # increasing (lower, higher) order, so that is the lowest pair (a lexsort's answer)
+    least = np.full(len(pairs), np.inf)
+    np.minimum.at(least, slot, length)
+    at = np.flatnonzero(length == least[slot])
+    first = np.full(len(pairs), len(old), np.int64)
+    np.minimum.at(first, slot[at], at)
+    won = np.flatnonzero(first < len(old))
+    adjacent[won] = old[first[won]]
 
 
 def bridged_edges(K, work, groups, gstart, gend, order, adjacent, isolated, label, connect,

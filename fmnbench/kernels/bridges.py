@@ -14,7 +14,7 @@ component searched from (``box_label``: the one label of its vertices, -1 when m
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
-from .types import f64_1d, f64_2d, i32_1d, i64_1d, i64_2d
+from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d
 
 
 @ti.func
@@ -52,6 +52,8 @@ def nearest_foreign(
     vend: i32_1d,
     is_leaf: i32_1d,
     skip: i32_1d,
+    leaf_at: i32_1d,
+    parent: i32_1d,
     best: f64_1d,
     pair: i64_2d,
     clear: i32_1d,
@@ -60,7 +62,15 @@ def nearest_foreign(
     ``best[t]``, the least squared distance to a vertex of another component, ``pair[t]``
     (sorted positions inside, outside) of a pair at it, and ``clear[t]`` = 1 when every other
     pair lies beyond :func:`_margin` of it (then that pair is the shortest under any order
-    that agrees with the squared distances up to the margin), else 0."""
+    that agrees with the squared distances up to the margin), else 0.
+
+    The Morton neighbours of all members bound ``best`` first (``cap``); each member walks
+    only the subtree of the smallest box about it that holds the ball of the current bound
+    (found from its leaf, ``leaf_at`` per sorted position, up by ``parent``): a vertex
+    outside that box lies beyond the bound, where the whole walk would prune it too, and a
+    box of the member's own component is passed over at once, so interior members of large
+    components cost a few box tests. The bound only prunes pairs beyond ``min(b2,
+    margin(best))``, so ``best`` and ``clear`` are the exhaustive search's."""
     nboxes = sides.shape[0]
     nv = sorted_pts.shape[0]
     for t in range(qptr.shape[0] - 1):
@@ -80,8 +90,28 @@ def nearest_foreign(
                     dx = sorted_pts[j, 0] - qx
                     dy = sorted_pts[j, 1] - qy
                     cap = ti.min(cap, dx * dx + dy * dy)
+            r += 1
+        r = qptr[t]
+        while r < qptr[t + 1]:
+            p = members[r]
+            qx, qy = sorted_pts[p, 0], sorted_pts[p, 1]
+            # the smallest box about p that holds the ball of the bound: every vertex
+            # outside it lies beyond the bound, so only its subtree is walked
             i = 0
-            while i < nboxes:
+            end = nboxes
+            b = leaf_at[p]
+            bound = ti.min(b2, _margin(ti.min(b1, cap)))
+            while b >= 0:
+                inner = (sides[b] * 0.5 - ti.max(ti.abs(qx - centers[b, 0]),
+                                                 ti.abs(qy - centers[b, 1]))
+                         - 1e-9 * sides[b])  # the distance to its sides, less a rounding slack
+                if inner > 0 and inner * inner > bound:
+                    i = b
+                    end = skip[b]
+                    b = -1
+                else:
+                    b = parent[b]
+            while i < end:
                 bound = ti.min(b2, _margin(ti.min(b1, cap)))
                 if _skipped(qx, qy, i, own, bound, centers, sides, vstart, vend, box_label):
                     i = skip[i]
@@ -160,3 +190,34 @@ def foreign_pairs(
             r += 1
         if not fill:
             counts[t] = k
+
+
+@ti.kernel
+def box_labels(label: i32_1d, vstart: i32_1d, vend: i32_1d, children: i32_2d,
+               is_leaf: i32_1d, out: i32_1d):
+    """Per box, the one component ``label`` of all its vertices (sorted positions
+    ``vstart:vend``), or -1 when they are mixed or there are none: leaves scan their
+    vertices, the other boxes combine their children's (whose ranges make up theirs). One
+    thread, in reverse pre-order (children before their parent)."""
+    ti.loop_config(serialize=True)
+    for k in range(out.shape[0]):
+        i = out.shape[0] - 1 - k
+        res = -1
+        if vend[i] > vstart[i]:
+            if is_leaf[i]:
+                res = label[vstart[i]]
+                for j in range(vstart[i] + 1, vend[i]):
+                    if label[j] != res:
+                        res = -1
+            else:
+                res = -2  # no non-empty child seen yet
+                for q in range(4):
+                    c = children[i, q]
+                    if c >= 0 and vend[c] > vstart[c] and res != -1:
+                        if res == -2:
+                            res = out[c]
+                        elif out[c] != res:
+                            res = -1
+                if res == -2:
+                    res = -1
+        out[i] = res
