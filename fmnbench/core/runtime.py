@@ -16,7 +16,6 @@ import os
 import sys
 
 from .frontend import install as install_frontend_memos
-from .launch import install as install_fast_launch
 from .limits import check_threads
 
 #: Why ``configure`` refuses any ``arch`` but ``"cpu"``.
@@ -85,6 +84,8 @@ def ensure_init() -> None:
         kwargs["offline_cache"] = False
     keep_freed_memory()
     install_frontend_memos()
+    from .launch import install as install_fast_launch  # here: `import fmnbench` stays light
+
     install_fast_launch()
     if taichi_banners():
         ti.init(**kwargs)
