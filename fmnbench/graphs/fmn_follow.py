@@ -248,11 +248,11 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     vertices given the FMN ``previous`` of the same robots one step earlier."""
     from ..kernels import clique_pairs as KC
     from ..kernels import fmn as K
+    from .fmn_bridges import bridged_edges
     from .fmn_parts import (
         MAX_EDGES,
         _check_found,
         _take_rows,
-        bridged_edges,
         group_components,
         keep_previous_adjacent,
         nearest_others,

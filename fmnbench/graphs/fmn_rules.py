@@ -33,16 +33,18 @@ from ..core.graph import Graph, Kind, canonical_edges
 from ..core.validate import as_points, check_choice, check_instance
 from ..tree.build import QuadTree, quadtree
 from ..tree.stable import check_split_hysteresis, stable_quadtree
-from .fmn_parts import (  # noqa: F401 (re-exported: the rules' parts live there)
-    MAX_EDGES,
+from .fmn_bridges import (  # noqa: F401 (re-exported: rule 4 lives there)
     PAIRS_MAX_COMPONENTS,
     PAIRS_MIN_POINTS,
+    bridge_edges,
+    bridged_edges,
+)
+from .fmn_parts import (  # noqa: F401 (re-exported: the rules' parts live there)
+    MAX_EDGES,
     _assemble,
     _check_found,
     _lengths,
     _take_rows,
-    bridge_edges,
-    bridged_edges,
     group_components,
     keep_previous_adjacent,
     nearest_others,

@@ -1,5 +1,5 @@
 """Taichi kernels of the FMN's bridges by Borůvka rounds on the quad-tree
-(:func:`fmnbench.graphs.fmn_parts.bridge_edges`, route ``"tree"``): for each queried
+(:func:`fmnbench.graphs.fmn_bridges.bridge_edges`, route ``"tree"``): for each queried
 component, the shortest squared distance from its vertices to a vertex of another component,
 and a pair at it; where another pair comes within a rounding margin of it, every pair within the
 margin (count, then fill).
