@@ -58,9 +58,14 @@ def test_advance_matches_the_robot_by_robot_rules(mode):
     sc = load_scenario()
     p = MotionParams(mode=mode, dt=0.05, goal_radius=0.06)  # long steps: walls and goals hit
     sim = Simulation(sc, scenario_robots(sc, 3, 400), p)
-    rng = np.random.default_rng(4)
+    assert _steps_match_the_reference(sim, p, sc, np.random.default_rng(4), 25) > 0
+
+
+def _steps_match_the_reference(sim, p, sc, rng, steps: int) -> int:
+    """``steps`` advances of ``sim`` checked against :func:`_reference_step`, bit for bit;
+    returns how many robots the goals froze (the goal rule exercised when > 0)."""
     hits = 0
-    for _ in range(25):
+    for _ in range(steps):
         res = sim.evaluate()
         force = res.force * rng.uniform(0.5, 4.0, (sim.n, 1))  # some over the speed limit
         want = _reference_step(sim.x, sim.v, sim.frozen, force, p, sc.goals_xy, sc.bounds)
@@ -69,7 +74,7 @@ def test_advance_matches_the_robot_by_robot_rules(mode):
         assert np.array_equal(sim.x, want[0]) and np.array_equal(sim.v, want[1])
         assert np.array_equal(sim.frozen, want[2])
         hits += sim.frozen.sum() - before
-    assert hits > 0  # the goal rule was exercised
+    return hits
 
 
 def test_advance_reflects_off_the_walls_and_freezes_on_segments():
@@ -85,3 +90,67 @@ def test_advance_reflects_off_the_walls_and_freezes_on_segments():
     assert sim.frozen.tolist() == [False, True, False]  # passed within 0.01 of the goal
     assert sim.x[1].tolist() == [0.5, 0.0] and sim.v[1].tolist() == [0.0, 0.0]
     assert sim.x[2, 0] == pytest.approx(-2.0 + 1.15)
+
+
+def test_advance_on_threads_matches_the_robot_by_robot_rules(monkeypatch):
+    """The threaded blocks (taken at a million robots) forced on 400 robots: same bits."""
+    import fmnbench.motion.simulation as S
+    from fmnbench.core import row_blocks
+
+    monkeypatch.setattr(S, "ADVANCE_THREAD_BLOCK", 16)  # 25 blocks of 16 robots
+    monkeypatch.setattr(row_blocks, "block_workers", lambda: 3)
+    sc = load_scenario()
+    p = MotionParams(mode="damped", dt=0.05, goal_radius=0.06)
+    sim = Simulation(sc, scenario_robots(sc, 5, 400), p)
+    assert _steps_match_the_reference(sim, p, sc, np.random.default_rng(6), 15) > 0
+
+
+def test_advance_on_threads_refuses_non_finite_positions_and_changes_nothing(monkeypatch):
+    import fmnbench.motion.simulation as S
+    from fmnbench.core import row_blocks
+
+    monkeypatch.setattr(S, "ADVANCE_THREAD_BLOCK", 8)
+    monkeypatch.setattr(row_blocks, "block_workers", lambda: 2)
+    sc = load_scenario()
+    sim = Simulation(sc, scenario_robots(sc, 1, 64), MotionParams(mode="gradient"))
+    x0, frozen0 = sim.x.copy(), sim.frozen.copy()
+    force = np.zeros((64, 2))
+    force[50] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        sim.advance(force)
+    assert np.array_equal(sim.x, x0) and np.array_equal(sim.frozen, frozen0)
+    assert sim.step_index == 0
+
+
+@pytest.mark.parametrize("threaded", [False, True])
+def test_for_blocks_covers_every_row_once_in_order(monkeypatch, threaded):
+    from fmnbench.core import row_blocks
+
+    monkeypatch.setattr(row_blocks, "block_workers", lambda: 3)
+    seen = np.zeros(1003, int)
+
+    def mark(rows):
+        seen[rows] += 1
+        return rows.start
+
+    starts = row_blocks.for_blocks(mark, 1003, 100, threaded)
+    assert starts == list(range(0, 1003, 100)) and np.all(seen == 1)
+    assert row_blocks.for_blocks(mark, 0, 100, threaded) == []
+    with pytest.raises(ValueError, match="block must be >= 1"):
+        row_blocks.for_blocks(mark, 10, 0, threaded)
+
+
+def test_for_blocks_raises_the_first_blocks_error_after_all_blocks_ran(monkeypatch):
+    from fmnbench.core import row_blocks
+
+    monkeypatch.setattr(row_blocks, "block_workers", lambda: 2)
+    ran = []
+
+    def fail(rows):
+        ran.append(rows.start)
+        if rows.start in (30, 70):
+            raise KeyError(rows.start)
+
+    with pytest.raises(KeyError) as err:
+        row_blocks.for_blocks(fail, 100, 10)
+    assert err.value.args == (30,) and sorted(ran) == list(range(0, 100, 10))

@@ -72,6 +72,9 @@ DEFAULT_CONFIG = CONFIG_DIR / "motion.toml"
 #: Robots per block of :meth:`Simulation.advance` (its numpy temporaries, about 50 bytes a
 #: robot each, stay in a core's cache).
 ADVANCE_BLOCK = 16384
+#: Rows per block when the blocks run on several threads (``core.row_blocks``): measured at
+#: 1e6 robots on 2 threads, 65536 rows 52-57 ms, 16384 75 ms, one thread 92 ms.
+ADVANCE_THREAD_BLOCK = 65536
 #: Seed-sequence entropy tag for the efficiency source sample ("motion" in hex).
 _SAMPLE_TAG = 0x6D6F74696F6E
 
@@ -306,19 +309,27 @@ class Simulation:
         # Blocks of robots, so that numpy's temporaries stay in cache at a million robots;
         # every rule is per robot, so the blocks give the same values, bit for bit. Nothing
         # changes until every new position is known to be finite.
+        # The blocks run on Taichi's threads' worth of Python threads (core.row_blocks).
+        from ..core.row_blocks import block_workers, for_blocks
+
         n = self.n
+        # Threads pay off only for many large blocks (below, one thread over cache-sized ones).
+        threaded = n >= 4 * ADVANCE_THREAD_BLOCK and block_workers() > 1
+        block = ADVANCE_THREAD_BLOCK if threaded else ADVANCE_BLOCK
         new_x, new_v = np.empty_like(self.x), np.empty_like(self.v)
-        for a in range(0, n, ADVANCE_BLOCK):
-            rows = slice(a, min(n, a + ADVANCE_BLOCK))
+
+        def move(rows):
             new_x[rows], new_v[rows] = self._move(self.x[rows], self.v[rows], force[rows],
                                                   self.frozen[rows])
-            if not np.isfinite(new_x[rows]).all():
-                raise ValueError(f"robot positions became non-finite at step "
-                                 f"{self.step_index} (dt too large?)")
+            return bool(np.isfinite(new_x[rows]).all())
+
+        if not all(for_blocks(move, n, block, threaded)):
+            raise ValueError(f"robot positions became non-finite at step "
+                             f"{self.step_index} (dt too large?)")
         if len(self.scenario.goals_xy):
-            for a in range(0, n, ADVANCE_BLOCK):
-                rows = slice(a, min(n, a + ADVANCE_BLOCK))
-                self._freeze_on_segments(self.x[rows], new_x[rows], self.frozen[rows])
+            for_blocks(lambda rows: self._freeze_on_segments(self.x[rows], new_x[rows],
+                                                             self.frozen[rows]),
+                       n, block, threaded)
         new_v[self.frozen] = 0.0
         self.x = new_x
         self.v = new_v
