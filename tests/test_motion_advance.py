@@ -154,3 +154,21 @@ def test_for_blocks_raises_the_first_blocks_error_after_all_blocks_ran(monkeypat
     with pytest.raises(KeyError) as err:
         row_blocks.for_blocks(fail, 100, 10)
     assert err.value.args == (30,) and sorted(ran) == list(range(0, 100, 10))
+
+
+def test_for_blocks_works_in_a_forked_child_of_a_process_that_used_its_threads(monkeypatch):
+    import multiprocessing as mp
+
+    from fmnbench.core import row_blocks
+
+    monkeypatch.setattr(row_blocks, "block_workers", lambda: 2)
+    assert row_blocks.for_blocks(lambda r: r.start, 40, 5) == list(range(0, 40, 5))
+    with mp.get_context("fork").Pool(1) as pool:
+        assert pool.apply(_blocks_in_child) == list(range(0, 40, 5))
+
+
+def _blocks_in_child():
+    from fmnbench.core import row_blocks
+
+    row_blocks.block_workers = lambda: 2
+    return row_blocks.for_blocks(lambda r: r.start, 40, 5)

@@ -15,6 +15,17 @@ _pool = {"executor": None, "workers": 0}
 _lock = threading.Lock()
 
 
+def _forget_pool_in_child() -> None:
+    # A forked worker process has none of its parent's threads: it starts its own pool.
+    global _lock
+    _pool["executor"], _pool["workers"] = None, 0
+    _lock = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool_in_child)
+
+
 def block_workers() -> int:
     """Threads for :func:`for_blocks`: Taichi's thread setting, else the usable cores."""
     from .runtime import _env_threads, settings
