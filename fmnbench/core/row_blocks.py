@@ -28,15 +28,10 @@ if hasattr(os, "register_at_fork"):
 
 def block_workers() -> int:
     """Threads for :func:`for_blocks`: Taichi's thread setting, else the usable cores."""
-    from .runtime import _env_threads, settings
+    from .executors import usable_cores
+    from .runtime import thread_setting
 
-    threads = settings()["threads"] or _env_threads()
-    if threads:
-        return int(threads)
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover (not Linux)
-        return os.cpu_count() or 1
+    return int(thread_setting() or usable_cores())
 
 
 def _executor(workers: int):

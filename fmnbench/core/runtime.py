@@ -69,6 +69,12 @@ def settings() -> dict:
     return dict(_settings, initialised=_initialised)
 
 
+def thread_setting() -> int | None:
+    """The thread count Taichi is told (``configure(threads=)``, else ``FMNBENCH_THREADS``);
+    None: Taichi's default, every core."""
+    return _settings["threads"] or _env_threads()
+
+
 def ensure_init() -> None:
     """Initialise Taichi once, with f64 as the default float type."""
     global _initialised
@@ -77,7 +83,7 @@ def ensure_init() -> None:
     import taichi as ti
 
     kwargs = dict(arch=ti.cpu, default_fp=ti.f64, default_ip=ti.i32, log_level=ti.WARN)
-    threads = _settings["threads"] or _env_threads()
+    threads = thread_setting()
     if threads:
         kwargs["cpu_max_num_threads"] = threads
     if os.environ.get("FMNBENCH_OFFLINE_CACHE", "1") == "0":
