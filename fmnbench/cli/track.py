@@ -43,8 +43,13 @@ import click
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/track",
               show_default=True, help="Output folder.")
 @click.option("--no-plots", is_flag=True, default=False, help="Skip figures and animation.")
+@click.option("--workers", default="auto", show_default=True, metavar="N|auto",
+              help="Cores for the plain families' frames (this process and N-1 worker "
+                   "processes, one Taichi thread each; the stable FMN stays in order here). "
+                   "auto: every usable core. The files are the same for any N but for the "
+                   "timing columns.")
 def track(traj, fmt, columns, scale, every, frame_range, families, stable, range_r, eps,
-          leaf_size, no_charges, animation_frames, out_dir, no_plots):
+          leaf_size, no_charges, animation_frames, out_dir, no_plots, workers):
     """Build every chosen network family on each frame of recorded trajectories TRAJ and
     follow its links by agent id (agents may enter and leave).
 
@@ -62,12 +67,19 @@ def track(traj, fmt, columns, scale, every, frame_range, families, stable, range
         raise ValueError(f"--leaf-size must be >= 1; got {leaf_size}")
     if not 0 < eps < 1:
         raise ValueError(f"--eps must lie in (0, 1); got {eps}")
+    n_workers = _workers(workers)
     out = results_dir(out_dir, "track")
+
+    def said(n):
+        click.echo(f"track: the plain families' frames on {n + 1} processes (this one and {n} "
+                   "workers; results identical to --workers 1)", err=True)
+
     summary = track_and_save(traj, out, fmt=fmt, columns=columns, scale=scale, every=every,
                              frames=frame_range, families=families.split(","), stable=stable,
                              range_r=range_r, eps=eps, leaf_size=leaf_size,
                              use_charges=not no_charges,
-                             animation_frames=0 if no_plots else animation_frames)
+                             animation_frames=0 if no_plots else animation_frames,
+                             workers=n_workers, on_workers=said)
     written = ["frames.csv", "summary.json", "track.npz", "provenance.json"]
     if not no_plots:
         from fmnbench.plots.track import plot
@@ -87,3 +99,18 @@ def track(traj, fmt, columns, scale, every, frame_range, families, stable, range
         lines[-1] += f", {s['edges_mean']:.0f} edges, build {s['build_s_median'] * 1e3:.2f} ms"
     click.echo("\n".join(lines))
     click.echo(f"wrote {out}: " + ", ".join(written))
+
+
+def _workers(spec: str) -> int:
+    """``--workers``: a whole number >= 1, or auto (the usable cores)."""
+    from fmnbench.core.executors import usable_cores
+
+    if str(spec).strip().lower() == "auto":
+        return usable_cores()
+    try:
+        n = int(spec)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise ValueError(f"--workers must be a whole number >= 1 or auto; got {spec!r}")
+    return n

@@ -64,8 +64,10 @@ class AnimationFrames:
 def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, frames=None,
                    families=("fmn", "gabriel", "delaunay"), stable=None, range_r=None,
                    eps=0.5e-3, leaf_size=None, use_charges=True, animation_frames=60,
-                   progress=None) -> dict:
-    """Run ``fmnbench track`` (module docstring); returns the summary."""
+                   progress=None, workers=1, on_workers=None) -> dict:
+    """Run ``fmnbench track`` (module docstring); returns the summary. ``workers``: cores
+    for the plain families (:func:`track_run.run_track`; the files are the same whatever
+    the count, but for the timing columns)."""
     out = Path(out)
     if range_r is not None and not (math.isfinite(range_r) and range_r > 0):
         raise ValueError(f"--range must be a finite number > 0; got {range_r}")
@@ -98,7 +100,7 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
 
         result = track_run.run_track(traj, fams, range_r=range_r, eps=eps,
                                      leaf_size=leaf_size, extra=extra, on_frame=on_frame,
-                                     on_row=on_row)
+                                     on_row=on_row, workers=workers, on_workers=on_workers)
     wall = time.perf_counter() - t0
     columns = {f: dict(zip(numeric, np.array(kept[f], np.float64).reshape(-1, len(numeric)).T))
                for f in fams}
@@ -127,7 +129,8 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
     write_provenance(out, config=dict(file=str(path), format=fmt, columns=columns, scale=scale,
                                       every=every, frames=frames, families=list(fams),
                                       stable=stable, range_r=range_r, eps=eps,
-                                      leaf_size=leaf_size, use_charges=use_charges),
+                                      leaf_size=leaf_size, use_charges=use_charges,
+                                      workers=workers),
                      stage="track")
     return summary
 

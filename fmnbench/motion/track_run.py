@@ -32,17 +32,16 @@ and metric), so a warm rate leaves out the first frame's compilation.
 from __future__ import annotations
 
 import dataclasses
-import re
 import time
 
 import numpy as np
 
 from .linkstats import LinkTracker, kaplan_meier, median_lifetime
+from .track_frames import STABLE, BuildSpec, build_and_measure, builder
 
 FAMILIES = ("fmn", "fmn-paper", "fmn-star", "fmn-mst", "fmn-gabriel", "fmn-edge",
             "fmn-colleague", "gabriel", "delaunay", "rgg", "rfmn", "rd", "rg")
 RANGE_FAMILIES = ("rgg", "rfmn", "rd", "rg")
-STABLE = re.compile(r"^fmn\(h=([0-9.eE+-]+)\)$")
 FIELDS = ("frame", "family", "agents", "edges", "kept", "survival", "jaccard",
           "range_violation", "components", "efficiency", "eff_per_edge", "build_s")
 #: Agent ids become dense numbers below this; a link's key is ``a * KEY_BASE + b``.
@@ -139,50 +138,6 @@ def _shared_count(a: np.ndarray, b: np.ndarray) -> int:
     return int(np.count_nonzero(b[at] == a))
 
 
-def _builder(name: str, range_r, eps: float, leaf_size, extra):
-    from ..graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS, fmn
-    from ..graphs.proximity import delaunay, gabriel, restrict, rgg
-
-    kw = dict(eps=eps, leaf_size=leaf_size, extra_points=extra)
-    variants = {"fmn": {}, "fmn-paper": dict(connect="paper"), "fmn-star": dict(clique="star"),
-                "fmn-mst": dict(clique="mst"), "fmn-gabriel": dict(clique="gabriel"),
-                "fmn-edge": dict(adjacency="edge"), "fmn-colleague": dict(adjacency="colleague"),
-                "rfmn": {}}
-    if name in variants:
-        opts = {**kw, **variants[name]}
-        if name == "rfmn":
-            return lambda x, prev: restrict(fmn(x, **opts), range_r)
-        return lambda x, prev: fmn(x, **opts)
-    m = STABLE.match(name)
-    if m:
-        h = float(m.group(1))
-
-        def stable(x, prev):
-            if prev is None:
-                return fmn(x, **kw)
-            graph, same = prev
-            if same:
-                return fmn(x, previous=graph, hysteresis=h, **kw)
-            from ..tree.stable import stable_quadtree
-
-            tree = stable_quadtree(x, graph.meta["tree"], DEFAULT_SPLIT_HYSTERESIS,
-                                   leaf_size=leaf_size, eps=eps, extra_points=extra,
-                                   incremental=False)
-            return fmn(x, tree=tree, previous=graph, hysteresis=h)
-        return stable
-    if name == "gabriel":
-        return lambda x, prev: gabriel(x)
-    if name == "delaunay":
-        return lambda x, prev: delaunay(x)
-    if name == "rgg":
-        return lambda x, prev: rgg(x, range_r)
-    if name == "rd":
-        return lambda x, prev: restrict(delaunay(x), range_r)
-    if name == "rg":
-        return lambda x, prev: restrict(gabriel(x), range_r)
-    raise ValueError(f"unknown family {name!r}")  # pragma: no cover (check_families)
-
-
 def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray):
     """The stable FMN ``graph`` of the agents ``old_ids`` as the previous graph of the agents
     ``new_ids`` at positions ``x`` (module docstring): ``(graph, same agents?)``."""
@@ -218,39 +173,57 @@ def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray)
 
 
 def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=None,
-              extra=None, on_frame=None, on_row=None) -> dict:
+              extra=None, on_frame=None, on_row=None, workers: int = 1,
+              chunk_frames: int | None = None, on_workers=None) -> dict:
     """Run ``families`` over the :class:`fmnbench.motion.trajectories.Frame` iterable
     ``frames``; returns per-frame rows (:data:`FIELDS`; None when ``on_row`` takes each row
     instead, so a long file's rows need not stay in memory) and each family's lifetimes and
     Kaplan-Meier curve. ``on_frame(index, frame, graphs)`` is called after each frame with
-    the family -> Graph dict (progress, animation frames)."""
-    from ..metrics import path_efficiency as metrics
+    the family -> Graph dict (progress, animation frames).
 
-    build = {f: _builder(f, range_r, eps, leaf_size, extra) for f in families}
+    ``workers > 1``: the plain families' graphs are built and measured on ``workers`` cores
+    (:func:`fmnbench.motion.track_workers.measured_frames`, chunks of ``chunk_frames``;
+    ``on_workers(n)`` when its ``n`` worker processes start), the rest here in frame order:
+    the same rows and lifetimes as ``workers=1`` but for the build times. If Taichi has not
+    started yet and no thread count was chosen, this process then runs one Taichi thread."""
+    spec = BuildSpec(range_r, eps, leaf_size, extra)
+    build = {f: builder(f, spec) for f in families}
+    plain = tuple(f for f in families if not STABLE.match(f))
+    if workers > 1 and plain:
+        from ..core import runtime
+        from .track_workers import CHUNK_FRAMES, measured_frames
+
+        if not runtime.settings()["initialised"] and runtime.thread_setting() is None:
+            runtime.configure(threads=1)  # a core per process
+        source = measured_frames(frames, plain, spec, workers, chunk_frames or CHUNK_FRAMES,
+                                 on_start=on_workers)
+    else:
+        source = ((fr, None) for fr in frames)
     index = AgentIndex()
     trackers = {f: LinkTracker() for f in families}
-    prev = dict.fromkeys(families)  # (graph, ids) of the last frame
+    prev = dict.fromkeys(families)  # (graph, ids) of the last frame (stable families)
     prev_keys = dict.fromkeys(families)
     prev_present = None
     rows = []
     n_frames = 0
     frame_s = []
+    nan = float("nan")
     t_frame = time.perf_counter()
-    for k, fr in enumerate(frames):
+    for k, (fr, done) in enumerate(source):
         dense = index(fr.ids)
         present = np.sort(dense)
         same_agents = prev_present is not None and np.array_equal(present, prev_present)
         graphs = {}
         for f in families:
-            t0 = time.perf_counter()
-            p = prev[f]
-            arg = (map_previous(p[0], p[1], fr.ids, fr.xy)
-                   if p is not None and STABLE.match(f) else None)
-            g = build[f](fr.xy, arg)
-            build_s = time.perf_counter() - t0
-            keys = link_keys(g.edges, dense)
+            if done is not None and f in done:
+                m = done[f]
+            else:
+                p = prev[f]
+                arg = (map_previous(p[0], p[1], fr.ids, fr.xy)
+                       if p is not None and STABLE.match(f) else None)
+                m = build_and_measure(build[f], fr.xy, arg, range_r)
+            keys = link_keys(m.edges, dense)
             row = dict(frame=fr.frame, family=f, agents=len(fr.ids), edges=len(keys))
-            nan = float("nan")
             gone = None
             if prev_keys[f] is None:
                 row.update(kept=nan, survival=nan, jaccard=nan)
@@ -268,23 +241,20 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
                            jaccard=kept / union if union else nan)
                 if not same_agents:
                     gone = np.setdiff1d(old, shared_old, assume_unique=True)
-            row["range_violation"] = nan
-            if range_r is not None:
-                lengths = g.lengths()
-                row["range_violation"] = float(np.mean(lengths > range_r)) if len(lengths) else 0.0
-            # an FMN with bridges is connected by construction (rule 4)
-            row["components"] = (1 if g.meta.get("connect") == "bridge" and len(g.edges)
-                                 else metrics.n_components(g))
-            eff = float(metrics.efficiency(g, "hop"))
-            row.update(efficiency=eff, eff_per_edge=eff / len(keys) if len(keys) else 0.0,
-                       build_s=build_s)
+            row.update(range_violation=m.range_violation, components=m.components,
+                       efficiency=m.efficiency,
+                       eff_per_edge=m.efficiency / len(keys) if len(keys) else 0.0,
+                       build_s=m.build_s)
             if on_row is None:
                 rows.append(row)
             else:
                 on_row(row)
             trackers[f].update(keys, censored=gone)
-            prev[f], prev_keys[f] = (g, fr.ids), keys
-            graphs[f] = g
+            prev_keys[f] = keys
+            if f not in plain:
+                prev[f] = (m.graph, fr.ids)
+            if on_frame is not None:
+                graphs[f] = m.graph if m.graph is not None else _graph_of(fr, m.edges, f)
         prev_present = present
         n_frames += 1
         if on_frame is not None:
@@ -303,6 +273,13 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
         out["lifetimes"][f] = dict(durations=d, observed=obs, km_t=t, km_s=s,
                                    median=median_lifetime(d, obs))
     return out
+
+
+def _graph_of(fr, edges, name):
+    """The Graph of a frame measured in a worker process (its edges only)."""
+    from ..core.graph import Graph
+
+    return Graph(fr.xy, edges, None, name, {})
 
 
 def summarize(columns: dict, lifetimes: dict, families) -> dict:

@@ -1,0 +1,135 @@
+"""fmnbench track on several cores: the plain families' frames measured in worker processes
+give the serial run's rows and lifetimes, chunk borders included."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from fmnbench.cli.main import cli
+from fmnbench.motion import track_workers
+from fmnbench.motion.track_frames import BuildSpec, measure_frames
+from fmnbench.motion.track_run import run_track
+from fmnbench.motion.trajectories import Frame
+
+TIMING = ("build_s",)
+
+
+def _frames(n_frames=7, agents=60, seed=5):
+    """Drifting agents; one leaves at frame 3 and comes back at 5, one enters at 2."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-1, 1, (agents, 2))
+    out = []
+    for f in range(n_frames):
+        x = x + rng.normal(0, 0.03, x.shape)
+        ids = np.arange(agents)
+        keep = np.ones(agents, bool)
+        if 3 <= f < 5:
+            keep[7] = False
+        if f < 2:
+            keep[11] = False
+        out.append(Frame(f, ids[keep], x[keep].copy()))
+    return out
+
+
+def _strip(rows):
+    return [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+
+
+def _same(a, b):
+    """Rows equal field by field (NaN equal to NaN)."""
+    assert len(a) == len(b)
+    for ra, rb in zip(_strip(a), _strip(b)):
+        assert ra.keys() == rb.keys()
+        for k in ra:
+            va, vb = ra[k], rb[k]
+            if isinstance(va, float) and np.isnan(va):
+                assert isinstance(vb, float) and np.isnan(vb), (k, ra, rb)
+            else:
+                assert va == vb, (k, ra, rb)
+
+
+def _lifetimes_equal(la, lb):
+    for f in la:
+        for q in ("durations", "observed", "km_t", "km_s"):
+            np.testing.assert_array_equal(la[f][q], lb[f][q])
+
+
+def test_workers_give_the_serial_rows_and_lifetimes_across_chunk_borders():
+    frames = _frames()
+    fams = ("fmn", "gabriel", "rgg", "fmn(h=0.25)")
+    serial = run_track(frames, fams, range_r=0.5)
+    # chunks of 2 frames: borders between frames 1|2, 3|4, 5|6, where agents enter and leave;
+    # here=False sends every chunk to the worker, so none is measured in this process
+    source = track_workers.measured_frames(frames, ("fmn", "gabriel", "rgg"),
+                                           BuildSpec(range_r=0.5), 2, chunk_frames=2,
+                                           here=False)
+    seen = []
+    for fr, done in source:
+        assert all(m.graph is None for m in done.values())  # measured by the worker
+        seen.append(fr.frame)
+    assert seen == list(range(7))
+    parallel = run_track(frames, fams, range_r=0.5, workers=2, chunk_frames=2)
+    _same(serial["rows"], parallel["rows"])
+    _lifetimes_equal(serial["lifetimes"], parallel["lifetimes"])
+    # every transition counted once: one survival per family per frame after the first
+    surv = [r for r in parallel["rows"] if r["family"] == "fmn" and np.isfinite(r["survival"])]
+    assert len(surv) == 6
+
+
+def test_worker_measures_equal_this_process_measures_bit_for_bit():
+    frames = _frames(n_frames=4, agents=90, seed=8)
+    spec = BuildSpec()
+    here = measure_frames(("fmn", "delaunay"), spec, [fr.xy for fr in frames])
+    got = [d for _, d in track_workers.measured_frames(frames, ("fmn", "delaunay"), spec, 2,
+                                                       chunk_frames=1, here=False)]
+    for a, b in zip(here, got):
+        for f in a:
+            np.testing.assert_array_equal(a[f].edges, b[f].edges)
+            assert (a[f].efficiency, a[f].components) == (b[f].efficiency, b[f].components)
+            assert np.isnan(b[f].range_violation)
+
+
+def test_a_failing_worker_is_reported():
+    frames = _frames(n_frames=3)
+    # rgg without a range fails in the worker's first frame
+    with pytest.raises(RuntimeError, match="a track worker process failed"):
+        list(track_workers.measured_frames(frames, ("rgg",), BuildSpec(), 2, chunk_frames=1,
+                                           here=False))
+    with pytest.raises(ValueError, match="workers must be >= 2"):
+        list(track_workers.measured_frames(frames, ("fmn",), BuildSpec(), 1))
+
+
+def test_one_chunk_starts_no_worker():
+    frames = _frames(n_frames=3)
+    started = []
+    out = list(track_workers.measured_frames(frames, ("fmn",), BuildSpec(), 2, chunk_frames=8,
+                                             on_start=started.append))
+    assert not started and len(out) == 3
+    assert all(d["fmn"].graph is not None for _, d in out)
+
+
+def test_cli_track_workers(tmp_path):
+    frames = _frames(n_frames=5, agents=30)
+    path = tmp_path / "t.txt"
+    path.write_text("".join(f"{a} {fr.frame} {x!r} {y!r}\n" for fr in frames
+                            for a, (x, y) in zip(fr.ids.tolist(), fr.xy.tolist())))
+    outs = {}
+    for w in ("1", "auto"):
+        out = tmp_path / f"out{w}"
+        res = CliRunner().invoke(cli, ["track", str(path), "--families", "fmn,gabriel",
+                                       "--no-plots", "--out", str(out), "--workers", w])
+        assert res.exit_code == 0, res.output
+        with open(out / "frames.csv") as fh:
+            outs[w] = [{k: v for k, v in r.items() if k not in TIMING}
+                       for r in csv.DictReader(fh)]
+        s = json.loads((out / "summary.json").read_text())
+        assert s["frames"] == 5
+    assert outs["1"] == outs["auto"]
+    for bad in ("0", "two", "-1"):
+        res = CliRunner().invoke(cli, ["track", str(path), "--no-plots", "--out",
+                                       str(tmp_path / "x"), "--workers", bad])
+        assert res.exit_code == 2 and "--workers must be a whole number >= 1 or auto" in \
+            res.output, res.output
