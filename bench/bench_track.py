@@ -1,22 +1,40 @@
-"""``fmnbench track`` end to end on synthetic recorded motion: frames per second and memory.
+"""``fmnbench track`` end to end on synthetic recorded motion: frames per second, serial and on
+several cores, each run a fresh ``fmnbench track`` process (what a user waits for).
 
-    python bench/bench_track.py [--agents 1000] [--frames 400] [--families fmn]
-                                [--format npy|npz|text] [--seed 0] [--repeats 1]
+    python bench/bench_track.py [--agents 1000] [--frames 300] [--families fmn]
+                                [--format npy|npz|text] [--workers 1,auto] [--repeats 3]
+                                [--seed 0] [--cold]
 
 Writes a drift + noise trajectory (:mod:`fmnbench.motion.kinds`) of ``--agents`` agents and
-``--frames`` frames in a temporary folder in the chosen format, then runs what ``fmnbench track``
-runs (:func:`fmnbench.motion.track_report.track_and_save`, no plots) and prints the warm rate
-(the first frame, which compiles the kernels, left out), the rate over the whole run, the
-file's size and the process's peak memory. With ``--repeats K`` the run is repeated in the
-same process (the later runs find the kernels compiled) and each prints its process CPU time
-per frame too (all threads; less disturbed than wall time on a loaded machine). Target
-(issue 21): >= 300 frames/s for fmn on 1000 agents.
+``--frames`` frames in a temporary folder in the chosen format, then runs
+``fmnbench track FILE --families ... --no-plots --workers W`` in a fresh process for every W
+of ``--workers``, interleaved, ``--repeats`` times, and prints per W the medians of
+
+* ``command``: frames / the whole command's wall time (Python's start, imports, Taichi's start
+  and its kernels' preparation, reading, every frame, the files);
+* ``run``: frames / the run's wall time (``summary.json``'s ``frames_per_s``: from opening the
+  file to the last frame);
+* ``warm``: the run without its first frame (``frames_per_s_warm``: the first frame prepares
+  the kernels; on several cores the workers' start still counts);
+* ``CPU``: the command's process CPU time (user + sys, its worker processes included) per
+  frame, less disturbed than wall time on a loaded machine.
+
+The kernels' offline cache is left as the earlier runs made it (warm: a second run of the
+same version); ``--cold`` turns it off (``FMNBENCH_OFFLINE_CACHE=0``: every process compiles
+every kernel). The outputs of the settings are compared (``bench/compare_results.py``'s
+rule: identical outside timing fields). Target (issue 21): >= 300 frames/s for fmn on 1000
+agents.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import resource
+import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -24,45 +42,87 @@ from pathlib import Path
 import numpy as np
 
 from fmnbench.motion import kinds
-from fmnbench.motion.track_report import track_and_save
+
+HERE = Path(__file__).resolve().parent
+
+
+def write_trajectory(path: Path, fmt: str, agents: int, frames: int, seed: int) -> Path:
+    pos = np.stack([f.xy for f in kinds.frames("drift", agents, frames - 1, seed)])
+    path = path / f"traj.{'txt' if fmt == 'text' else fmt}"
+    if fmt == "npy":
+        np.save(path, pos)
+    elif fmt == "npz":
+        np.savez(path, positions=pos)
+    else:
+        with open(path, "w") as fh:
+            for f in range(pos.shape[0]):
+                fh.writelines(f"{a} {f} {x!r} {y!r}\n"
+                              for a, (x, y) in enumerate(pos[f].tolist()))
+    return path
+
+
+def run_once(traj: Path, out: Path, families: str, workers: str, cold: bool) -> dict:
+    env = dict(os.environ)
+    if cold:
+        env["FMNBENCH_OFFLINE_CACHE"] = "0"
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    res = subprocess.run([sys.executable, "-m", "fmnbench.cli.main", "track", str(traj),
+                          "--families", families, "--no-plots", "--workers", workers,
+                          "--out", str(out)], env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if res.returncode:
+        sys.exit(f"fmnbench track failed:\n{res.stderr}")
+    s = json.loads((out / "summary.json").read_text())
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return dict(command=s["frames"] / wall, run=s["frames_per_s"],
+                warm=s["frames_per_s_warm"], cpu_ms=cpu / s["frames"] * 1e3,
+                frames=s["frames"], parallel="workers; results identical" in res.stderr)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--agents", type=int, default=1000)
-    ap.add_argument("--frames", type=int, default=400)
+    ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--families", default="fmn")
     ap.add_argument("--format", choices=("npy", "npz", "text"), default="npy")
+    ap.add_argument("--workers", default="1,auto",
+                    help="comma-separated --workers settings to compare (default 1,auto)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--cold", action="store_true",
+                    help="no offline kernel cache (every process compiles its kernels)")
     args = ap.parse_args()
+    settings = [w.strip() for w in args.workers.split(",") if w.strip()]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        pos = np.stack([f.xy for f in kinds.frames("drift", args.agents, args.frames - 1,
-                                                   args.seed)])
-        path = tmp / f"traj.{'txt' if args.format == 'text' else args.format}"
-        if args.format == "npy":
-            np.save(path, pos)
-        elif args.format == "npz":
-            np.savez(path, positions=pos)
-        else:
-            with open(path, "w") as fh:
-                for f in range(pos.shape[0]):
-                    fh.writelines(f"{a} {f} {x!r} {y!r}\n"
-                                  for a, (x, y) in enumerate(pos[f].tolist()))
-        del pos
-        size = path.stat().st_size
+        traj = write_trajectory(tmp, args.format, args.agents, args.frames, args.seed)
+        size = traj.stat().st_size
+        got = {w: [] for w in settings}
         for rep in range(max(args.repeats, 1)):
-            c0 = time.process_time()
-            s = track_and_save(path, tmp / f"out{rep}", families=args.families.split(","),
-                               animation_frames=0)
-            cpu = (time.process_time() - c0) / s["frames"]
-            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-            print(f"{args.agents} agents, {s['frames']} frames ({args.format}, "
-                  f"{size / 2**20:.1f} MiB), families {args.families}: warm "
-                  f"{s['frames_per_s_warm']:.0f} frames/s, whole run {s['frames_per_s']:.0f} "
-                  f"frames/s; CPU {cpu * 1e3:.2f} ms per frame (run {rep + 1}); peak memory "
-                  f"{peak:.0f} MiB", flush=True)
+            for w in settings:
+                got[w].append(run_once(traj, tmp / f"out_{w}_{rep}", args.families, w,
+                                       args.cold))
+        print(f"{args.agents} agents, {args.frames} frames ({args.format}, "
+              f"{size / 2**20:.1f} MiB), families {args.families}, "
+              f"{'cold' if args.cold else 'warm'} kernel cache, medians of "
+              f"{max(args.repeats, 1)} fresh processes:")
+        for w in settings:
+            med = {q: statistics.median(r[q] for r in got[w])
+                   for q in ("command", "run", "warm", "cpu_ms")}
+            mode = "parallel" if all(r["parallel"] for r in got[w]) else (
+                "serial" if not any(r["parallel"] for r in got[w]) else "mixed")
+            print(f"  --workers {w} ({mode}): command {med['command']:.0f} frames/s, run "
+                  f"{med['run']:.0f}, warm {med['warm']:.0f}; CPU {med['cpu_ms']:.2f} ms per "
+                  "frame", flush=True)
+        if len(settings) > 1:
+            outs = [str(tmp / f"out_{w}_0") for w in settings]
+            for other in outs[1:]:
+                res = subprocess.run([sys.executable, str(HERE / "compare_results.py"),
+                                      outs[0], other], capture_output=True, text=True)
+                print(f"  {Path(other).name} vs {Path(outs[0]).name}: "
+                      + (res.stdout.strip().splitlines() or ["?"])[-1])
 
 
 if __name__ == "__main__":

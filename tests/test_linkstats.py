@@ -52,3 +52,24 @@ def test_tracker_matches_a_dictionary_oracle():
     running = [40 - born[k] for k in sorted(born)]
     assert d.tolist() == ended + cut + running
     assert obs.tolist() == [True] * len(ended) + [False] * (len(cut) + len(running))
+
+
+def test_kaplan_meier_equals_the_factor_by_factor_product():
+    """The one-sort curve against the definition: per distinct ended lifetime t, a pass over
+    every lifetime for those at risk (>= t) and those ended at t, multiplied in order."""
+    rng = np.random.default_rng(4)
+    for n in (1, 7, 500):
+        d = rng.integers(1, 30, n)
+        obs = rng.random(n) < 0.6
+        times = np.unique(d[obs])
+        want, s = [], 1.0
+        for t in times:
+            s *= 1.0 - int(np.count_nonzero((d == t) & obs)) / int(np.count_nonzero(d >= t))
+            want.append(s)
+        t_got, s_got = kaplan_meier(d, obs)
+        assert t_got.tolist() == times.tolist()
+        assert s_got.tolist() == want  # bit for bit
+        below = [t for t, v in zip(times, want) if v <= 0.5]
+        assert median_lifetime(d, obs) == (float(below[0]) if below else float("inf"))
+    t, s = kaplan_meier(np.array([2, 3]), np.array([False, False]))
+    assert t.size == 0 and s.size == 0 and median_lifetime([2, 3], [False, False]) == np.inf

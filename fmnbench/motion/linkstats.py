@@ -55,14 +55,6 @@ def churn(prev_keys, keys) -> dict:
                 survival=kept / len(prev_keys) if len(prev_keys) else 1.0)
 
 
-def _in_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Mask of the elements of ``a`` found in the sorted array ``b`` (``np.isin``'s answer
-    by binary search, without its sort of both arrays)."""
-    if not len(b):
-        return np.zeros(len(a), bool)
-    return b[np.minimum(np.searchsorted(b, a), len(b) - 1)] == a
-
-
 class LinkTracker:
     """Birth step of every present link; the lifetimes of the links that ended."""
 
@@ -79,16 +71,25 @@ class LinkTracker:
         known to have lived at least this long."""
         self.step += 1
         keys = np.asarray(keys, dtype=np.int64)
-        missing = ~_in_sorted(self.keys, keys)
-        cut = np.zeros(len(self.keys), bool)
+        old = self.keys
+        # one binary search of the new keys in the old ones gives both directions: the old
+        # keys found are exactly those at the found positions (both arrays sorted, unique)
+        if len(old):
+            pos = np.minimum(np.searchsorted(old, keys), len(old) - 1)
+            found = old[pos] == keys
+            missing = np.ones(len(old), bool)
+            missing[pos[found]] = False
+            born = np.where(found, self.born[pos], self.step)
+        else:
+            found = np.zeros(len(keys), bool)
+            missing = np.zeros(0, bool)
+            born = np.full(len(keys), self.step, np.int64)
+        cut = np.zeros(len(old), bool)
         if censored is not None and len(censored):
-            cut = missing & np.isin(self.keys, censored)
+            cut = missing & np.isin(old, censored)
             self.cut.append(self.step - self.born[cut])
         self.ended.append(self.step - self.born[missing & ~cut])
-        # a present link keeps its birth step; a new one is born now (both arrays sorted)
-        pos = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
-        found = _in_sorted(keys, self.keys)
-        born = np.where(found, self.born[pos] if len(self.keys) else 0, self.step)
+        # a present link keeps its birth step; a new one is born now
         self.keys, self.born = keys, born.astype(np.int64)
 
     def lifetimes(self) -> tuple[np.ndarray, np.ndarray]:
@@ -103,21 +104,24 @@ class LinkTracker:
 
 
 def kaplan_meier(durations, observed) -> tuple[np.ndarray, np.ndarray]:
-    """``(t, S(t))`` at the distinct ended lifetimes (module docstring); S starts at 1."""
+    """``(t, S(t))`` at the distinct ended lifetimes (module docstring); S starts at 1.
+
+    The counts come from one sort (those at risk at t: the lifetimes >= t) and the product
+    from ``np.cumprod``, which multiplies in order: the same numbers as the product taken
+    factor by factor, in one pass instead of a pass over every lifetime per distinct t."""
     d = np.asarray(durations, dtype=np.int64)
     obs = np.asarray(observed, dtype=bool)
-    times = np.unique(d[obs])
-    surv, s = [], 1.0
-    for t in times:
-        at_risk = int(np.count_nonzero(d >= t))
-        deaths = int(np.count_nonzero((d == t) & obs))
-        s *= 1.0 - deaths / at_risk
-        surv.append(s)
-    return times, np.asarray(surv)
+    times, deaths = np.unique(d[obs], return_counts=True)
+    at_risk = len(d) - np.searchsorted(np.sort(d), times, side="left")
+    return times, np.cumprod(1.0 - deaths / at_risk)
+
+
+def median_of_curve(t: np.ndarray, s: np.ndarray) -> float:
+    """The smallest t with S(t) <= 1/2 of a :func:`kaplan_meier` curve (inf if none)."""
+    below = np.flatnonzero(s <= 0.5)
+    return float(t[below[0]]) if below.size else float("inf")
 
 
 def median_lifetime(durations, observed) -> float:
     """The smallest t with S(t) <= 1/2 (inf when more than half the links outlive the run)."""
-    t, s = kaplan_meier(durations, observed)
-    below = np.flatnonzero(s <= 0.5)
-    return float(t[below[0]]) if below.size else float("inf")
+    return median_of_curve(*kaplan_meier(durations, observed))

@@ -36,7 +36,7 @@ import time
 
 import numpy as np
 
-from .linkstats import LinkTracker, kaplan_meier, median_lifetime
+from .linkstats import LinkTracker, kaplan_meier, median_of_curve
 from .track_frames import STABLE, BuildSpec, build_and_measure, builder
 
 FAMILIES = ("fmn", "fmn-paper", "fmn-star", "fmn-mst", "fmn-gabriel", "fmn-edge",
@@ -271,7 +271,7 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
         d, obs = trackers[f].lifetimes()
         t, s = kaplan_meier(d, obs)
         out["lifetimes"][f] = dict(durations=d, observed=obs, km_t=t, km_s=s,
-                                   median=median_lifetime(d, obs))
+                                   median=median_of_curve(t, s))
     return out
 
 
