@@ -2,6 +2,7 @@
 give the serial run's rows and lifetimes, chunk borders included."""
 
 import csv
+import functools
 import json
 
 import numpy as np
@@ -57,7 +58,7 @@ def _lifetimes_equal(la, lb):
             np.testing.assert_array_equal(la[f][q], lb[f][q])
 
 
-def test_workers_give_the_serial_rows_and_lifetimes_across_chunk_borders():
+def test_workers_give_the_serial_rows_and_lifetimes_across_chunk_borders(monkeypatch):
     frames = _frames()
     fams = ("fmn", "gabriel", "rgg", "fmn(h=0.25)")
     serial = run_track(frames, fams, range_r=0.5)
@@ -71,6 +72,9 @@ def test_workers_give_the_serial_rows_and_lifetimes_across_chunk_borders():
         assert all(m.graph is None for m in done.values())  # measured by the worker
         seen.append(fr.frame)
     assert seen == list(range(7))
+    # run_track with every plain family's chunk measured by the worker (the stable FMN here)
+    monkeypatch.setattr(track_workers, "measured_frames",
+                        functools.partial(track_workers.measured_frames, here=False))
     parallel = run_track(frames, fams, range_r=0.5, workers=2, chunk_frames=2)
     _same(serial["rows"], parallel["rows"])
     _lifetimes_equal(serial["lifetimes"], parallel["lifetimes"])
@@ -103,11 +107,11 @@ def test_a_failing_worker_is_reported():
 
 
 def test_one_chunk_starts_no_worker():
-    frames = _frames(n_frames=3)
+    frames = _frames(n_frames=track_workers.START_MIN_FRAMES, agents=20)
     started = []
     out = list(track_workers.measured_frames(frames, ("fmn",), BuildSpec(), 2, chunk_frames=8,
                                              on_start=started.append))
-    assert not started and len(out) == 3
+    assert not started and len(out) == track_workers.START_MIN_FRAMES
     assert all(d["fmn"].graph is not None for _, d in out)
 
 

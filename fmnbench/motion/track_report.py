@@ -40,8 +40,12 @@ class AnimationFrames:
         self.stride = 1
         self.kept = []  # (index, frame number, ids, xy, edges)
 
+    def wants(self, k) -> bool:
+        """Whether :meth:`offer` would keep the ``k``-th frame."""
+        return self.limit > 0 and not k % self.stride
+
     def offer(self, k, fr, edges):
-        if self.limit <= 0 or k % self.stride:
+        if not self.wants(k):
             return
         self.kept.append((k, fr.frame, fr.ids, fr.xy, np.asarray(edges, np.int32)))
         if len(self.kept) >= max(self.limit, 2):
@@ -81,7 +85,8 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
     anim = AnimationFrames(animation_frames)
 
     def on_frame(k, fr, graphs):
-        anim.offer(k, fr, graphs[fams[0]].edges)
+        if anim.wants(k):  # (a graph measured in a worker is made only then)
+            anim.offer(k, fr, graphs[fams[0]].edges)
         if progress is not None:
             progress(k, fr)
 

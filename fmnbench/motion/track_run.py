@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -253,12 +254,11 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
             prev_keys[f] = keys
             if f not in plain:
                 prev[f] = (m.graph, fr.ids)
-            if on_frame is not None:
-                graphs[f] = m.graph if m.graph is not None else _graph_of(fr, m.edges, f)
+            graphs[f] = m
         prev_present = present
         n_frames += 1
         if on_frame is not None:
-            on_frame(k, fr, graphs)
+            on_frame(k, fr, FrameGraphs(fr, graphs))
         now = time.perf_counter()  # reading the frame, every family and metric, the callback
         frame_s.append(now - t_frame)
         t_frame = now
@@ -275,11 +275,26 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
     return out
 
 
-def _graph_of(fr, edges, name):
-    """The Graph of a frame measured in a worker process (its edges only)."""
-    from ..core.graph import Graph
+class FrameGraphs(Mapping):
+    """A frame's family -> Graph (what ``on_frame`` gets); a graph measured in a worker
+    process (its edges only) is made on first access."""
 
-    return Graph(fr.xy, edges, None, name, {})
+    def __init__(self, fr, measured: dict):
+        self._fr, self._m = fr, measured
+
+    def __getitem__(self, family):
+        m = self._m[family]
+        if m.graph is None:
+            from ..core.graph import Graph
+
+            m.graph = Graph(self._fr.xy, m.edges, None, family, {})
+        return m.graph
+
+    def __iter__(self):
+        return iter(self._m)
+
+    def __len__(self) -> int:
+        return len(self._m)
 
 
 def summarize(columns: dict, lifetimes: dict, families) -> dict:

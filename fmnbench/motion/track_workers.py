@@ -14,9 +14,9 @@ costs about as much as a few hundred 1000-agent frames, so this process does not
 it measures chunks itself meanwhile, and a worker is given chunks only once it says it is
 ready (after measuring the first frame once, which prepares its kernels), at most
 :data:`WORKER_DEPTH` at a time, so that it never waits for this process and this one waits at
-the end for at most that many of its chunks. A file of at most one chunk starts no worker.
-Memory: at most :data:`PENDING_PER_CORE` chunks per core are in flight (read, not yet handed
-back).
+the end for at most that many of its chunks. A file of fewer than 1 +
+:data:`START_MIN_FRAMES` frames starts no worker. Memory: at most :data:`PENDING_PER_CORE`
+chunks per core are in flight (read, not yet handed back), and the frames read ahead.
 """
 
 from __future__ import annotations
@@ -31,6 +31,9 @@ from .track_frames import BuildSpec, builder, measure_frames
 CHUNK_FRAMES = 8
 #: Chunks a ready worker holds at once (one measured, one waiting in its pipe).
 WORKER_DEPTH = 2
+#: Workers start only for at least this many frames after the first (a worker's start is
+#: about 200 frames' time: fewer would be done before it is ready); read ahead to know.
+START_MIN_FRAMES = 64
 #: Chunks in flight per core (this process's included) before this process waits.
 PENDING_PER_CORE = 4
 
@@ -160,9 +163,24 @@ def measured_frames(frames, names, spec: BuildSpec, workers: int,
             else:
                 raise RuntimeError(f"a track worker process failed:\n{msg[1]}")
 
+    def read() -> list:
+        return list(itertools.islice(it, chunk_frames))
+
     try:
-        chunk = list(itertools.islice(it, chunk_frames))
-        first = True
+        # the first chunk is the first frame alone (its kernels' preparation: a run's warm
+        # rate leaves out just that frame, as in the serial run)
+        chunk, ahead = list(itertools.islice(it, 1)), deque()
+        if chunk:
+            while here and sum(map(len, ahead)) < START_MIN_FRAMES:
+                nxt = read()
+                if not nxt:
+                    break
+                ahead.append(nxt)
+            if not here or sum(map(len, ahead)) >= START_MIN_FRAMES:  # before any work
+                pool = [_Worker(names, spec, chunk[0].xy, threads)
+                        for _ in range(workers - 1)]
+                if on_start is not None:
+                    on_start(len(pool))
         while chunk or pending:
             collect(block=False)
             while pending and pending[0].results is not None:
@@ -175,11 +193,6 @@ def measured_frames(frames, names, spec: BuildSpec, workers: int,
             if len(pending) >= limit:
                 collect(block=True)
                 continue
-            if pool is None and (not first or not here):  # > 1 chunk: start the workers
-                pool = [_Worker(names, spec, chunk[0].xy, threads)
-                        for _ in range(workers - 1)]
-                if on_start is not None:
-                    on_start(len(pool))
             free = [w for w in pool or () if w.ready and w.held < WORKER_DEPTH]
             if not free and not here:
                 collect(block=True)
@@ -194,8 +207,7 @@ def measured_frames(frames, names, spec: BuildSpec, workers: int,
                 e = _Entry(chunk, measure_frames(names, spec, [fr.xy for fr in chunk],
                                                  builders))
             pending.append(e)
-            first = False
-            chunk = list(itertools.islice(it, chunk_frames))
+            chunk = ahead.popleft() if ahead else read()
     finally:
         for w in pool or ():
             w.stop()

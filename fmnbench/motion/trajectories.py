@@ -111,6 +111,9 @@ class Trajectories:
     def _array_frames(self):
         for number, pos in enumerate(self._array()):
             pos = np.asarray(pos, dtype=np.float64)
+            if np.isfinite(pos).all():  # every agent present (a copy: pos may be mapped)
+                yield number, np.arange(len(pos), dtype=np.int64), np.array(pos, order="C")
+                continue
             nan = np.isnan(pos)
             if np.isinf(pos).any():
                 a = int(np.flatnonzero(np.isinf(pos).any(axis=1))[0])
