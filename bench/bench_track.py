@@ -78,7 +78,7 @@ def run_once(traj: Path, out: Path, families: str, workers: str, cold: bool) -> 
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return dict(command=s["frames"] / wall, run=s["frames_per_s"],
                 warm=s["frames_per_s_warm"], cpu_ms=cpu / s["frames"] * 1e3,
-                frames=s["frames"], parallel="workers; results identical" in res.stderr)
+                frames=s["frames"], parallel="results identical to --workers 1" in res.stderr)
 
 
 def main():

@@ -137,3 +137,18 @@ def test_cli_track_workers(tmp_path):
                                        str(tmp_path / "x"), "--workers", bad])
         assert res.exit_code == 2 and "--workers must be a whole number >= 1 or auto" in \
             res.output, res.output
+
+
+def test_provenance_holds_the_options_not_the_per_frame_columns(tmp_path):
+    """provenance.json's config names --columns as given (it once held every per-frame
+    column, growing with the file) and the workers."""
+    from fmnbench.motion.track_report import track_and_save
+
+    frames = _frames(n_frames=4, agents=20)
+    path = tmp_path / "t.txt"
+    path.write_text("".join(f"{fr.frame} {a} {x!r} {y!r}\n" for fr in frames
+                            for a, (x, y) in zip(fr.ids.tolist(), fr.xy.tolist())))
+    track_and_save(path, tmp_path / "o", columns="frame,id,x,y", families=("fmn",),
+                   animation_frames=0)
+    cfg = json.loads((tmp_path / "o" / "provenance.json").read_text())["config"]
+    assert cfg["columns"] == "frame,id,x,y" and cfg["workers"] == 1

@@ -72,7 +72,7 @@ def track(traj, fmt, columns, scale, every, frame_range, families, stable, range
 
     def said(n):
         click.echo(f"track: the plain families' frames on {n + 1} processes (this one and {n} "
-                   "workers; results identical to --workers 1)", err=True)
+                   f"worker{'s' if n > 1 else ''}; results identical to --workers 1)", err=True)
 
     summary = track_and_save(traj, out, fmt=fmt, columns=columns, scale=scale, every=every,
                              frames=frame_range, families=families.split(","), stable=stable,

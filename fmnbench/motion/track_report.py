@@ -107,13 +107,13 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
                                      leaf_size=leaf_size, extra=extra, on_frame=on_frame,
                                      on_row=on_row, workers=workers, on_workers=on_workers)
     wall = time.perf_counter() - t0
-    columns = {f: dict(zip(numeric, np.array(kept[f], np.float64).reshape(-1, len(numeric)).T))
-               for f in fams}
+    per_frame = {f: dict(zip(numeric, np.array(kept[f], np.float64).reshape(-1, len(numeric)).T))
+                 for f in fams}
     arrays = {}
     for f in fams:
         for q in PER_FRAME:
-            arrays[f"{q}_{f}"] = columns[f][q]
-        arrays[f"frame_{f}"] = columns[f]["frame"].astype(np.int64)
+            arrays[f"{q}_{f}"] = per_frame[f][q]
+        arrays[f"frame_{f}"] = per_frame[f]["frame"].astype(np.int64)
         life = result["lifetimes"][f]
         arrays[f"km_t_{f}"], arrays[f"km_s_{f}"] = life["km_t"], life["km_s"]
     arrays.update(anim.arrays())
@@ -126,7 +126,7 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
         "frames_per_s_warm": (float((result["frames"] - 1) / result["frame_s"][1:].sum())
                               if result["frames"] > 1 and result["frame_s"][1:].sum() > 0
                               else None),
-        "per_family": track_run.summarize(columns, result["lifetimes"], fams),
+        "per_family": track_run.summarize(per_frame, result["lifetimes"], fams),
         "notes": dict(traj.notes),
         "animation_family": fams[0],
     }
