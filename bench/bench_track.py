@@ -17,7 +17,8 @@ of ``--workers``, interleaved, ``--repeats`` times, and prints per W the medians
 * ``warm``: the run without its first frame (``frames_per_s_warm``: the first frame prepares
   the kernels; on several cores the workers' start still counts);
 * ``CPU``: the command's process CPU time (user + sys, its worker processes included) per
-  frame, less disturbed than wall time on a loaded machine.
+  frame, less disturbed than wall time on a loaded machine;
+* peak memory: the largest resident set of the command and its workers.
 
 The kernels' offline cache is left as the earlier runs made it (warm: a second run of the
 same version); ``--cold`` turns it off (``FMNBENCH_OFFLINE_CACHE=0``: every process compiles
@@ -31,7 +32,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -65,20 +65,25 @@ def run_once(traj: Path, out: Path, families: str, workers: str, cold: bool) -> 
     env = dict(os.environ)
     if cold:
         env["FMNBENCH_OFFLINE_CACHE"] = "0"
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    res = subprocess.run([sys.executable, "-m", "fmnbench.cli.main", "track", str(traj),
-                          "--families", families, "--no-plots", "--workers", workers,
-                          "--out", str(out)], env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if res.returncode:
-        sys.exit(f"fmnbench track failed:\n{res.stderr}")
+    log = out.with_suffix(".stderr")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(log, "w") as err, open(os.devnull, "w") as null:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen([sys.executable, "-m", "fmnbench.cli.main", "track", str(traj),
+                                 "--families", families, "--no-plots", "--workers", workers,
+                                 "--out", str(out)], env=env, stdout=null, stderr=err)
+        # this child's own resource use, its reaped worker processes included
+        _, status, use = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+    said = log.read_text()
+    if os.waitstatus_to_exitcode(status):
+        sys.exit(f"fmnbench track failed:\n{said}")
     s = json.loads((out / "summary.json").read_text())
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return dict(command=s["frames"] / wall, run=s["frames_per_s"],
-                warm=s["frames_per_s_warm"], cpu_ms=cpu / s["frames"] * 1e3,
-                frames=s["frames"], parallel="results identical to --workers 1" in res.stderr)
+                warm=s["frames_per_s_warm"],
+                cpu_ms=(use.ru_utime + use.ru_stime) / s["frames"] * 1e3,
+                peak_mib=use.ru_maxrss / 1024, frames=s["frames"],
+                parallel="results identical to --workers 1" in said)
 
 
 def main():
@@ -110,12 +115,13 @@ def main():
               f"{max(args.repeats, 1)} fresh processes:")
         for w in settings:
             med = {q: statistics.median(r[q] for r in got[w])
-                   for q in ("command", "run", "warm", "cpu_ms")}
+                   for q in ("command", "run", "warm", "cpu_ms", "peak_mib")}
             mode = "parallel" if all(r["parallel"] for r in got[w]) else (
                 "serial" if not any(r["parallel"] for r in got[w]) else "mixed")
             print(f"  --workers {w} ({mode}): command {med['command']:.0f} frames/s, run "
                   f"{med['run']:.0f}, warm {med['warm']:.0f}; CPU {med['cpu_ms']:.2f} ms per "
-                  "frame", flush=True)
+                  f"frame; peak memory {med['peak_mib']:.0f} MiB (largest process)",
+                  flush=True)
         if len(settings) > 1:
             outs = [str(tmp / f"out_{w}_0") for w in settings]
             for other in outs[1:]:

@@ -62,6 +62,7 @@ def test_workers_give_the_serial_rows_and_lifetimes_across_chunk_borders(monkeyp
     frames = _frames()
     fams = ("fmn", "gabriel", "rgg", "fmn(h=0.25)")
     serial = run_track(frames, fams, range_r=0.5)
+    assert serial["rows"]
     # chunks of 2 frames: borders between frames 1|2, 3|4, 5|6, where agents enter and leave;
     # here=False sends every chunk to the worker, so none is measured in this process
     source = track_workers.measured_frames(frames, ("fmn", "gabriel", "rgg"),
@@ -75,7 +76,18 @@ def test_workers_give_the_serial_rows_and_lifetimes_across_chunk_borders(monkeyp
     # run_track with every plain family's chunk measured by the worker (the stable FMN here)
     monkeypatch.setattr(track_workers, "measured_frames",
                         functools.partial(track_workers.measured_frames, here=False))
-    parallel = run_track(frames, fams, range_r=0.5, workers=2, chunk_frames=2)
+    edges = {}
+    parallel = run_track(frames, fams, range_r=0.5, workers=2, chunk_frames=2,
+                         on_frame=lambda k, fr, g: edges.setdefault(k, {
+                             f: np.array(g[f].edges) for f in g}))
+    want = {}
+    run_track(frames, fams, range_r=0.5, on_frame=lambda k, fr, g: want.setdefault(k, {
+        f: np.array(g[f].edges) for f in g}))
+    assert edges.keys() == want.keys()
+    for k in want:  # the graphs handed to on_frame, made from a worker's edges
+        assert list(edges[k]) == list(fams)
+        for f in fams:
+            np.testing.assert_array_equal(edges[k][f], want[k][f])
     _same(serial["rows"], parallel["rows"])
     _lifetimes_equal(serial["lifetimes"], parallel["lifetimes"])
     # every transition counted once: one survival per family per frame after the first
@@ -106,32 +118,40 @@ def test_a_failing_worker_is_reported():
         list(track_workers.measured_frames(frames, ("fmn",), BuildSpec(), 1))
 
 
-def test_one_chunk_starts_no_worker():
-    frames = _frames(n_frames=track_workers.START_MIN_FRAMES, agents=20)
-    started = []
-    out = list(track_workers.measured_frames(frames, ("fmn",), BuildSpec(), 2, chunk_frames=8,
-                                             on_start=started.append))
-    assert not started and len(out) == track_workers.START_MIN_FRAMES
-    assert all(d["fmn"].graph is not None for _, d in out)
+def test_workers_start_only_for_enough_work():
+    frames = _frames(n_frames=5, agents=20)
+    after_first = sum(len(fr.ids) for fr in frames[1:])
+    for start_min, starts in ((after_first + 1, False), (after_first, True)):
+        started = []
+        out = list(track_workers.measured_frames(frames, ("fmn",), BuildSpec(), 2,
+                                                 chunk_frames=2, on_start=started.append,
+                                                 start_min=start_min))
+        assert started == ([1] if starts else []) and [fr.frame for fr, _ in out] == list(
+            range(5))
+    # the default: about a second of one core's work
+    assert track_workers.START_MIN_AGENT_FRAMES == 150_000
 
 
-def test_cli_track_workers(tmp_path):
-    frames = _frames(n_frames=5, agents=30)
+def test_cli_track_workers(tmp_path, monkeypatch):
+    frames = _frames(n_frames=12, agents=20)
+    monkeypatch.setattr(track_workers, "START_MIN_AGENT_FRAMES", 100)
     path = tmp_path / "t.txt"
     path.write_text("".join(f"{a} {fr.frame} {x!r} {y!r}\n" for fr in frames
                             for a, (x, y) in zip(fr.ids.tolist(), fr.xy.tolist())))
     outs = {}
-    for w in ("1", "auto"):
+    for w in ("1", "2"):
         out = tmp_path / f"out{w}"
         res = CliRunner().invoke(cli, ["track", str(path), "--families", "fmn,gabriel",
                                        "--no-plots", "--out", str(out), "--workers", w])
         assert res.exit_code == 0, res.output
+        said = "results identical to --workers 1" in res.output
+        assert said == (w == "2"), res.output
         with open(out / "frames.csv") as fh:
             outs[w] = [{k: v for k, v in r.items() if k not in TIMING}
                        for r in csv.DictReader(fh)]
         s = json.loads((out / "summary.json").read_text())
-        assert s["frames"] == 5
-    assert outs["1"] == outs["auto"]
+        assert s["frames"] == len(frames)
+    assert outs["1"] == outs["2"]
     for bad in ("0", "two", "-1"):
         res = CliRunner().invoke(cli, ["track", str(path), "--no-plots", "--out",
                                        str(tmp_path / "x"), "--workers", bad])

@@ -175,7 +175,7 @@ def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray)
 
 def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=None,
               extra=None, on_frame=None, on_row=None, workers: int = 1,
-              chunk_frames: int | None = None, on_workers=None) -> dict:
+              chunk_frames: int | None = None, on_workers=None, **worker_options) -> dict:
     """Run ``families`` over the :class:`fmnbench.motion.trajectories.Frame` iterable
     ``frames``; returns per-frame rows (:data:`FIELDS`; None when ``on_row`` takes each row
     instead, so a long file's rows need not stay in memory) and each family's lifetimes and
@@ -184,7 +184,8 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
 
     ``workers > 1``: the plain families' graphs are built and measured on ``workers`` cores
     (:func:`fmnbench.motion.track_workers.measured_frames`, chunks of ``chunk_frames``;
-    ``on_workers(n)`` when its ``n`` worker processes start), the rest here in frame order:
+    ``on_workers(n)`` when its ``n`` worker processes start; ``worker_options`` go to it),
+    the rest here in frame order:
     the same rows and lifetimes as ``workers=1`` but for the build times. If Taichi has not
     started yet and no thread count was chosen, this process then runs one Taichi thread."""
     spec = BuildSpec(range_r, eps, leaf_size, extra)
@@ -197,7 +198,7 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
         if not runtime.settings()["initialised"] and runtime.thread_setting() is None:
             runtime.configure(threads=1)  # a core per process
         source = measured_frames(frames, plain, spec, workers, chunk_frames or CHUNK_FRAMES,
-                                 on_start=on_workers)
+                                 on_start=on_workers, **worker_options)
     else:
         source = ((fr, None) for fr in frames)
     index = AgentIndex()

@@ -14,9 +14,10 @@ costs about as much as a few hundred 1000-agent frames, so this process does not
 it measures chunks itself meanwhile, and a worker is given chunks only once it says it is
 ready (after measuring the first frame once, which prepares its kernels), at most
 :data:`WORKER_DEPTH` at a time, so that it never waits for this process and this one waits at
-the end for at most that many of its chunks. A file of fewer than 1 +
-:data:`START_MIN_FRAMES` frames starts no worker. Memory: at most :data:`PENDING_PER_CORE`
-chunks per core are in flight (read, not yet handed back), and the frames read ahead.
+the end for at most that many of its chunks. A file whose frames after the first hold fewer
+than :data:`START_MIN_AGENT_FRAMES` agents in all starts no worker. Memory: at most
+:data:`PENDING_PER_CORE` chunks per core are in flight (read, not yet handed back), and the
+frames read ahead (about that many agents).
 """
 
 from __future__ import annotations
@@ -31,9 +32,10 @@ from .track_frames import BuildSpec, builder, measure_frames
 CHUNK_FRAMES = 8
 #: Chunks a ready worker holds at once (one measured, one waiting in its pipe).
 WORKER_DEPTH = 2
-#: Workers start only for at least this many frames after the first (a worker's start is
-#: about 200 frames' time: fewer would be done before it is ready); read ahead to know.
-START_MIN_FRAMES = 64
+#: Workers start only when the frames after the first hold at least this many agents in all
+#: (read ahead to know): a worker's start (about a second of a core: Python, Taichi, its
+#: kernels) is about 150 frames of 1000 agents; fewer would be done before it is ready.
+START_MIN_AGENT_FRAMES = 150_000
 #: Chunks in flight per core (this process's included) before this process waits.
 PENDING_PER_CORE = 4
 
@@ -47,6 +49,7 @@ def _worker_main(conn, names, spec: BuildSpec, warm_xy, threads: int) -> None:
         if not runtime.settings()["initialised"]:
             runtime.configure(threads=threads)
         builders = {f: builder(f, spec) for f in names}
+        _prepare_hop_kernel(builders[names[0]](warm_xy, None))
         measure_frames(names, spec, [warm_xy], builders, keep_graphs=False)
         conn.send(("ready",))
         while True:
@@ -65,6 +68,16 @@ def _worker_main(conn, names, spec: BuildSpec, warm_xy, threads: int) -> None:
             pass
     finally:
         conn.close()
+
+
+def _prepare_hop_kernel(graph) -> None:
+    """Compile the exact hop efficiency's kernel now: a worker measures many frames, so
+    NumPy's first-frames path (for a process that may measure only a few, see
+    :func:`fmnbench.metrics.path_efficiency._hop_batch_totals`) would only delay it."""
+    from ..metrics import path_efficiency
+
+    if graph.n_nodes >= 2 and graph.n_edges:
+        path_efficiency._hop_batch_totals(graph, engine="kernel")
 
 
 def _serve(fd: int) -> None:
@@ -102,6 +115,8 @@ class _Worker:
         self.held = 0  # chunks sent, not yet back
 
     def stop(self) -> None:
+        """Ask it to stop, then end it: nothing of it is awaited any more (its Python's and
+        Taichi's shutdown would only delay the caller)."""
         import subprocess
 
         try:
@@ -110,8 +125,8 @@ class _Worker:
         except OSError:  # pragma: no cover (already gone)
             pass
         try:
-            self.proc.wait(timeout=2 if self.ready else 0.01)
-        except subprocess.TimeoutExpired:  # still starting (or stuck): nothing of it awaited
+            self.proc.wait(timeout=0.05 if self.ready else 0.0)
+        except subprocess.TimeoutExpired:
             self.proc.terminate()
             self.proc.wait(timeout=5)
         self.conn.close()
@@ -126,16 +141,20 @@ class _Entry:
 
 def measured_frames(frames, names, spec: BuildSpec, workers: int,
                     chunk_frames: int = CHUNK_FRAMES, threads: int = 1, on_start=None,
-                    here: bool = True):
+                    here: bool = True, start_min: int | None = None):
     """``(frame, {family: Measured})`` for every frame of the iterable ``frames``, in order,
     the plain families ``names`` measured by this process and ``workers - 1`` worker
     processes (module docstring). Only what this process measured keeps its graphs
     (``Measured.graph``; else None). ``on_start(n)`` is called when ``n`` workers start.
-    ``here=False``: this process measures nothing, every chunk waits for a worker (tests)."""
+    ``here=False``: this process measures nothing, every chunk waits for a worker (tests).
+    Workers start when the frames after the first hold ``start_min`` agents in all (default
+    :data:`START_MIN_AGENT_FRAMES`)."""
     from multiprocessing.connection import wait
 
     if workers < 2:
         raise ValueError(f"workers must be >= 2 here; got {workers}")
+    if start_min is None:
+        start_min = START_MIN_AGENT_FRAMES
     builders = {f: builder(f, spec) for f in names}
     it = iter(frames)
     pending: deque[_Entry] = deque()
@@ -171,12 +190,14 @@ def measured_frames(frames, names, spec: BuildSpec, workers: int,
         # rate leaves out just that frame, as in the serial run)
         chunk, ahead = list(itertools.islice(it, 1)), deque()
         if chunk:
-            while here and sum(map(len, ahead)) < START_MIN_FRAMES:
+            agents = 0
+            while here and agents < start_min:
                 nxt = read()
                 if not nxt:
                     break
                 ahead.append(nxt)
-            if not here or sum(map(len, ahead)) >= START_MIN_FRAMES:  # before any work
+                agents += sum(len(fr.ids) for fr in nxt)
+            if not here or agents >= start_min:  # the workers start before any work
                 pool = [_Worker(names, spec, chunk[0].xy, threads)
                         for _ in range(workers - 1)]
                 if on_start is not None:
