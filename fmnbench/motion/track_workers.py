@@ -71,9 +71,9 @@ def _worker_main(conn, names, spec: BuildSpec, warm_xy, threads: int) -> None:
 
 
 def _prepare_hop_kernel(graph) -> None:
-    """Compile the exact hop efficiency's kernel now: a worker measures many frames, so
-    NumPy's first-frames path (for a process that may measure only a few, see
-    :func:`fmnbench.metrics.path_efficiency._hop_batch_totals`) would only delay it."""
+    """Compile the exact hop efficiency's kernel now: a process with many frames to measure
+    would spend NumPy's first-frames budget (for a process that may measure only a few, see
+    :func:`fmnbench.metrics.path_efficiency._hop_batch_totals`) before compiling it anyway."""
     from ..metrics import path_efficiency
 
     if graph.n_nodes >= 2 and graph.n_edges:
@@ -202,6 +202,8 @@ def measured_frames(frames, names, spec: BuildSpec, workers: int,
                         for _ in range(workers - 1)]
                 if on_start is not None:
                     on_start(len(pool))
+                if here:  # a long run here too (see _prepare_hop_kernel)
+                    _prepare_hop_kernel(builders[names[0]](chunk[0].xy, None))
         while chunk or pending:
             collect(block=False)
             while pending and pending[0].results is not None:
