@@ -172,3 +172,25 @@ def test_provenance_holds_the_options_not_the_per_frame_columns(tmp_path):
                    animation_frames=0)
     cfg = json.loads((tmp_path / "o" / "provenance.json").read_text())["config"]
     assert cfg["columns"] == "frame,id,x,y" and cfg["workers"] == 1
+
+
+def test_workers_end_when_the_run_fails(monkeypatch):
+    """An error in the caller's bookkeeping mid-run ends the worker processes at once."""
+    stopped = []
+    stop = track_workers._Worker.stop
+
+    def recorded(self):
+        stop(self)
+        stopped.append(self.proc.poll())
+
+    monkeypatch.setattr(track_workers._Worker, "stop", recorded)
+    monkeypatch.setattr(track_workers, "measured_frames",
+                        functools.partial(track_workers.measured_frames, here=False))
+
+    def on_row(row):
+        if row["frame"] == 3:
+            raise KeyError("stop here")
+
+    with pytest.raises(KeyError, match="stop here"):
+        run_track(_frames(), ("fmn",), workers=2, chunk_frames=2, on_row=on_row)
+    assert len(stopped) == 1 and stopped[0] is not None  # ended, reaped

@@ -31,7 +31,9 @@ and metric), so a warm rate leaves out the first frame's compilation.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import os
 import time
 from collections.abc import Mapping
 
@@ -191,7 +193,7 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
     spec = BuildSpec(range_r, eps, leaf_size, extra)
     build = {f: builder(f, spec) for f in families}
     plain = tuple(f for f in families if not STABLE.match(f))
-    if workers > 1 and plain:
+    if workers > 1 and plain and os.name == "posix":  # (workers: POSIX file passing)
         from ..core import runtime
         from .track_workers import CHUNK_FRAMES, measured_frames
 
@@ -211,58 +213,59 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
     frame_s = []
     nan = float("nan")
     t_frame = time.perf_counter()
-    for k, (fr, done) in enumerate(source):
-        dense = index(fr.ids)
-        present = np.sort(dense)
-        same_agents = prev_present is not None and np.array_equal(present, prev_present)
-        graphs = {}
-        for f in families:
-            if done is not None and f in done:
-                m = done[f]
-            else:
-                p = prev[f]
-                arg = (map_previous(p[0], p[1], fr.ids, fr.xy)
-                       if p is not None and STABLE.match(f) else None)
-                m = build_and_measure(build[f], fr.xy, arg, range_r)
-            keys = link_keys(m.edges, dense)
-            row = dict(frame=fr.frame, family=f, agents=len(fr.ids), edges=len(keys))
-            gone = None
-            if prev_keys[f] is None:
-                row.update(kept=nan, survival=nan, jaccard=nan)
-            else:
-                old = prev_keys[f]
-                if same_agents:  # every link's endpoints are present in both frames
-                    shared_old, shared_new = old, keys
+    with contextlib.closing(source):  # workers end with the run, also on an error
+        for k, (fr, done) in enumerate(source):
+            dense = index(fr.ids)
+            present = np.sort(dense)
+            same_agents = prev_present is not None and np.array_equal(present, prev_present)
+            graphs = {}
+            for f in families:
+                if done is not None and f in done:
+                    m = done[f]
                 else:
-                    shared_old = old[_endpoints_in(old, present)]
-                    shared_new = keys[_endpoints_in(keys, prev_present)]
-                kept = _shared_count(shared_old, shared_new)
-                union = len(shared_old) + len(shared_new) - kept
-                row.update(kept=kept,
-                           survival=kept / len(shared_old) if len(shared_old) else nan,
-                           jaccard=kept / union if union else nan)
-                if not same_agents:
-                    gone = np.setdiff1d(old, shared_old, assume_unique=True)
-            row.update(range_violation=m.range_violation, components=m.components,
-                       efficiency=m.efficiency,
-                       eff_per_edge=m.efficiency / len(keys) if len(keys) else 0.0,
-                       build_s=m.build_s)
-            if on_row is None:
-                rows.append(row)
-            else:
-                on_row(row)
-            trackers[f].update(keys, censored=gone)
-            prev_keys[f] = keys
-            if f not in plain:
-                prev[f] = (m.graph, fr.ids)
-            graphs[f] = m
-        prev_present = present
-        n_frames += 1
-        if on_frame is not None:
-            on_frame(k, fr, FrameGraphs(fr, graphs))
-        now = time.perf_counter()  # reading the frame, every family and metric, the callback
-        frame_s.append(now - t_frame)
-        t_frame = now
+                    p = prev[f]
+                    arg = (map_previous(p[0], p[1], fr.ids, fr.xy)
+                           if p is not None and STABLE.match(f) else None)
+                    m = build_and_measure(build[f], fr.xy, arg, range_r)
+                keys = link_keys(m.edges, dense)
+                row = dict(frame=fr.frame, family=f, agents=len(fr.ids), edges=len(keys))
+                gone = None
+                if prev_keys[f] is None:
+                    row.update(kept=nan, survival=nan, jaccard=nan)
+                else:
+                    old = prev_keys[f]
+                    if same_agents:  # every link's endpoints are present in both frames
+                        shared_old, shared_new = old, keys
+                    else:
+                        shared_old = old[_endpoints_in(old, present)]
+                        shared_new = keys[_endpoints_in(keys, prev_present)]
+                    kept = _shared_count(shared_old, shared_new)
+                    union = len(shared_old) + len(shared_new) - kept
+                    row.update(kept=kept,
+                               survival=kept / len(shared_old) if len(shared_old) else nan,
+                               jaccard=kept / union if union else nan)
+                    if not same_agents:
+                        gone = np.setdiff1d(old, shared_old, assume_unique=True)
+                row.update(range_violation=m.range_violation, components=m.components,
+                           efficiency=m.efficiency,
+                           eff_per_edge=m.efficiency / len(keys) if len(keys) else 0.0,
+                           build_s=m.build_s)
+                if on_row is None:
+                    rows.append(row)
+                else:
+                    on_row(row)
+                trackers[f].update(keys, censored=gone)
+                prev_keys[f] = keys
+                if f not in plain:
+                    prev[f] = (m.graph, fr.ids)
+                graphs[f] = m
+            prev_present = present
+            n_frames += 1
+            if on_frame is not None:
+                on_frame(k, fr, FrameGraphs(fr, graphs))
+            now = time.perf_counter()  # reading the frame, every family and metric, the callback
+            frame_s.append(now - t_frame)
+            t_frame = now
     if n_frames == 0:
         raise ValueError("no frame to process: every frame was outside --frames, skipped by "
                          "--every or held fewer than 2 agents")
