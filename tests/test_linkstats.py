@@ -8,8 +8,8 @@ from fmnbench.motion.linkstats import LinkTracker, jaccard, kaplan_meier, median
 def test_lifetimes_and_censoring_by_hand():
     # steps: 0: {1,2,3}  1: {1,3,4}  2: {1,4}  3: {1,5}
     tr = LinkTracker()
-    for keys in ([1, 2, 3], [1, 3, 4], [1, 4], [1, 5]):
-        tr.update(np.array(keys))
+    kept = [tr.update(np.array(keys)) for keys in ([1, 2, 3], [1, 3, 4], [1, 4], [1, 5])]
+    assert kept == [0, 2, 2, 1]  # the links found again at each step
     d, obs = tr.lifetimes()
     got = sorted(zip(d.tolist(), obs.tolist()))
     # 2 lived 1 step, 3 lived 2, 4 lived 2 (ended); 1 is 4 steps and 5 is 1 step, censored

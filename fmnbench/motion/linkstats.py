@@ -65,10 +65,11 @@ class LinkTracker:
         self.cut: list[np.ndarray] = []  # lifetimes of links censored before the end
         self.step = -1
 
-    def update(self, keys: np.ndarray, censored=None) -> None:
+    def update(self, keys: np.ndarray, censored=None) -> int:
         """The links present at the next step (sorted unique keys). Present links missing now
         whose keys are in ``censored`` (e.g. an endpoint left the data) are censored: only
-        known to have lived at least this long."""
+        known to have lived at least this long. Returns how many of ``keys`` were present
+        at the step before (the links kept)."""
         self.step += 1
         keys = np.asarray(keys, dtype=np.int64)
         old = self.keys
@@ -91,6 +92,7 @@ class LinkTracker:
         self.ended.append(self.step - self.born[missing & ~cut])
         # a present link keeps its birth step; a new one is born now
         self.keys, self.born = keys, born.astype(np.int64)
+        return int(np.count_nonzero(found))
 
     def lifetimes(self) -> tuple[np.ndarray, np.ndarray]:
         """``(durations, observed)``: every link's lifetime in steps and whether it ended

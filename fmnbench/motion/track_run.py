@@ -133,14 +133,6 @@ def _endpoints_in(keys: np.ndarray, present: np.ndarray) -> np.ndarray:
     return isin(a) & isin(b)
 
 
-def _shared_count(a: np.ndarray, b: np.ndarray) -> int:
-    """|a ∩ b| of two sorted unique key arrays (by binary search, no merge sort)."""
-    if not len(a) or not len(b):
-        return 0
-    at = np.minimum(np.searchsorted(b, a), len(b) - 1)
-    return int(np.count_nonzero(b[at] == a))
-
-
 def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray):
     """The stable FMN ``graph`` of the agents ``old_ids`` as the previous graph of the agents
     ``new_ids`` at positions ``x`` (module docstring): ``(graph, same agents?)``."""
@@ -229,23 +221,24 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
                     m = build_and_measure(build[f], fr.xy, arg, range_r)
                 keys = link_keys(m.edges, dense)
                 row = dict(frame=fr.frame, family=f, agents=len(fr.ids), edges=len(keys))
-                gone = None
                 if prev_keys[f] is None:
+                    trackers[f].update(keys)
                     row.update(kept=nan, survival=nan, jaccard=nan)
                 else:
                     old = prev_keys[f]
                     if same_agents:  # every link's endpoints are present in both frames
-                        shared_old, shared_new = old, keys
+                        n_old, n_new, gone = len(old), len(keys), None
                     else:
-                        shared_old = old[_endpoints_in(old, present)]
-                        shared_new = keys[_endpoints_in(keys, prev_present)]
-                    kept = _shared_count(shared_old, shared_new)
-                    union = len(shared_old) + len(shared_new) - kept
-                    row.update(kept=kept,
-                               survival=kept / len(shared_old) if len(shared_old) else nan,
+                        shared = _endpoints_in(old, present)
+                        n_old = int(np.count_nonzero(shared))
+                        n_new = int(np.count_nonzero(_endpoints_in(keys, prev_present)))
+                        gone = old[~shared]  # (sorted) links that lost an endpoint: censored
+                    # a link in both frames has its endpoints present in both: the links kept
+                    # are all those the tracker finds again
+                    kept = trackers[f].update(keys, censored=gone)
+                    union = n_old + n_new - kept
+                    row.update(kept=kept, survival=kept / n_old if n_old else nan,
                                jaccard=kept / union if union else nan)
-                    if not same_agents:
-                        gone = np.setdiff1d(old, shared_old, assume_unique=True)
                 row.update(range_violation=m.range_violation, components=m.components,
                            efficiency=m.efficiency,
                            eff_per_edge=m.efficiency / len(keys) if len(keys) else 0.0,
@@ -254,7 +247,6 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
                     rows.append(row)
                 else:
                     on_row(row)
-                trackers[f].update(keys, censored=gone)
                 prev_keys[f] = keys
                 if f not in plain:
                     prev[f] = (m.graph, fr.ids)
