@@ -2,7 +2,7 @@
 several cores, each run a fresh ``fmnbench track`` process (what a user waits for).
 
     python bench/bench_track.py [--agents 1000] [--frames 300] [--families fmn]
-                                [--format npy|npz|text] [--workers 1,auto] [--repeats 3]
+                                [--format npy|npz|text] [--workers 1,2] [--repeats 3]
                                 [--seed 0] [--cold]
 
 Writes a drift + noise trajectory (:mod:`fmnbench.motion.kinds`) of ``--agents`` agents and
@@ -92,8 +92,9 @@ def main():
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--families", default="fmn")
     ap.add_argument("--format", choices=("npy", "npz", "text"), default="npy")
-    ap.add_argument("--workers", default="1,auto",
-                    help="comma-separated --workers settings to compare (default 1,auto)")
+    ap.add_argument("--workers", default="1,2",
+                    help="comma-separated --workers settings to compare (default 1,2: serial "
+                         "and two cores; auto may choose 1 on a busy machine)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--cold", action="store_true",

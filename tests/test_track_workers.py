@@ -194,3 +194,12 @@ def test_workers_end_when_the_run_fails(monkeypatch):
     with pytest.raises(KeyError, match="stop here"):
         run_track(_frames(), ("fmn",), workers=2, chunk_frames=2, on_row=on_row)
     assert len(stopped) == 1 and stopped[0] is not None  # ended, reaped
+
+
+def test_auto_workers_every_core_unless_busy():
+    assert track_workers.auto_workers(2, load=0.2) == 2
+    assert track_workers.auto_workers(2, load=1.49) == 2
+    assert track_workers.auto_workers(2, load=1.5) == 1
+    assert track_workers.auto_workers(8, load=3.0) == 8
+    assert track_workers.auto_workers(1, load=0.0) == 1
+    assert track_workers.auto_workers(4) in (1, 4)  # the machine's own load average

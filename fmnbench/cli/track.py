@@ -46,7 +46,8 @@ import click
 @click.option("--workers", default="auto", show_default=True, metavar="N|auto",
               help="Cores for the plain families' frames (this process and N-1 worker "
                    "processes, one Taichi thread each; the stable FMN stays in order here). "
-                   "auto: every usable core. The files are the same for any N but for the "
+                   "auto: every usable core, or 1 when the 1-minute load average says the "
+                   "machine is already busy. The files are the same for any N but for the "
                    "timing columns.")
 def track(traj, fmt, columns, scale, every, frame_range, families, stable, range_r, eps,
           leaf_size, no_charges, animation_frames, out_dir, no_plots, workers):
@@ -102,11 +103,12 @@ def track(traj, fmt, columns, scale, every, frame_range, families, stable, range
 
 
 def _workers(spec: str) -> int:
-    """``--workers``: a whole number >= 1, or auto (the usable cores)."""
+    """``--workers``: a whole number >= 1, or auto (:func:`auto_workers`)."""
     from fmnbench.core.executors import usable_cores
+    from fmnbench.motion.track_workers import auto_workers
 
     if str(spec).strip().lower() == "auto":
-        return usable_cores()
+        return auto_workers(usable_cores())
     try:
         n = int(spec)
     except ValueError:

@@ -23,6 +23,7 @@ frames read ahead (about that many agents).
 from __future__ import annotations
 
 import itertools
+import os
 import traceback
 from collections import deque
 
@@ -38,6 +39,18 @@ WORKER_DEPTH = 2
 START_MIN_AGENT_FRAMES = 150_000
 #: Chunks in flight per core (this process's included) before this process waits.
 PENDING_PER_CORE = 4
+
+
+def auto_workers(cores: int, load: float | None = None) -> int:
+    """``--workers auto``: ``cores``, or 1 when the machine is already busy (the 1-minute
+    load average, or ``load``, at least ``cores - 0.5``): there a worker's start and its
+    frames take time from this process rather than from idle cores."""
+    if load is None:
+        try:
+            load = os.getloadavg()[0]
+        except (AttributeError, OSError):  # pragma: no cover (not POSIX)
+            load = 0.0
+    return 1 if cores < 2 or load >= cores - 0.5 else int(cores)
 
 
 def _worker_main(conn, names, spec: BuildSpec, warm_xy, threads: int) -> None:
