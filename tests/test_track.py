@@ -393,3 +393,28 @@ def test_fig7_kinds_paired_intervals():
         assert min(diffs) - 1e-12 <= lo <= hi <= max(diffs) + 1e-12
         assert all(0 < v["survival_mean"][f] <= 1 for f in v["survival_mean"])
     assert paired_kinds(per_kind, 0.25, seed=3) == out  # seeded
+
+
+def test_npy_frames_streamed_fortran_and_truncated(tmp_path):
+    """.npy frames are read one by one (no memory map), in C or Fortran order; a truncated
+    file is refused at once, naming the sizes."""
+    pos = _synthetic(frames=4, agents=7)
+    np.save(tmp_path / "c.npy", pos)
+    np.save(tmp_path / "f.npy", np.asfortranarray(pos))
+    got = {}
+    for name in ("c", "f"):
+        frames = list(open_trajectories(tmp_path / f"{name}.npy"))
+        got[name] = frames
+        for fr in frames:
+            np.testing.assert_array_equal(fr.xy, pos[fr.frame, fr.ids])
+    assert [fr.frame for fr in got["c"]] == [fr.frame for fr in got["f"]] == [0, 1, 2, 3]
+    raw = (tmp_path / "c.npy").read_bytes()
+    (tmp_path / "cut.npy").write_bytes(raw[:-16])
+    with pytest.raises(ValueError, match="the array is truncated"):
+        open_trajectories(tmp_path / "cut.npy")
+    (tmp_path / "fake.npy").write_bytes(b"1 2 3\n")
+    with pytest.raises(ValueError, match="not a valid .npy file"):
+        open_trajectories(tmp_path / "fake.npy")
+    np.save(tmp_path / "obj.npy", np.array([[[{"a": 1}, 2]]], dtype=object), allow_pickle=True)
+    with pytest.raises(ValueError, match="Python objects"):
+        open_trajectories(tmp_path / "obj.npy")

@@ -196,11 +196,25 @@ def open_trajectories(path, fmt: str = "auto", columns: str | None = None, scale
 
 def _array_reader(path: Path, label: str):
     """A callable yielding the (agents, 2) frames of the array one by one, without loading
-    it whole, and the ambient charges (or None)."""
+    it whole (plain reads, not a memory map: what was read stays neither in memory nor in
+    this process's resident pages), and the ambient charges (or None)."""
     if path.suffix.lower() == ".npy":
-        arr = _load_npy(path, label)
-        _check_shape(arr.shape, arr.dtype, label)
-        return (lambda: iter(arr)), None
+        with open(path, "rb") as fh:
+            try:
+                shape, fortran, dtype = _npy_header(fh)
+            except (ValueError, EOFError):
+                raise ValueError(f"{label}: cannot read it: it is not a valid .npy "
+                                 "file") from None
+            start = fh.tell()
+        if dtype.hasobject:
+            raise ValueError(f"{label}: cannot read it: it holds Python objects")
+        _check_shape(shape, dtype, label)
+        need = start + int(np.prod(shape)) * dtype.itemsize
+        if path.stat().st_size < need:
+            raise ValueError(f"{label}: cannot read it: the array is truncated "
+                             f"({path.stat().st_size} bytes, its header says {need})")
+        return (lambda: _streamed(lambda: open(path, "rb"), shape, fortran, dtype, label,
+                                  "array")), None
     try:
         zf = zipfile.ZipFile(path)
     except (zipfile.BadZipFile, OSError):
@@ -216,41 +230,45 @@ def _array_reader(path: Path, label: str):
         raise ValueError(f"{label}: name the frames array 'positions' (it holds "
                          f"{', '.join(names) or 'no arrays'})")
 
-    def header(fh):
-        version = np.lib.format.read_magic(fh)
-        read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
-                else np.lib.format.read_array_header_2_0)
-        return read(fh)
-
     with zipfile.ZipFile(path) as zf, zf.open(f"{key}.npy") as fh:
         try:
-            shape, fortran, dtype = header(fh)
+            shape, fortran, dtype = _npy_header(fh)
         except ValueError:
             raise ValueError(f"{label}: its {key!r} array is not a valid .npy member") from None
     _check_shape(shape, dtype, label)
 
-    def frames():
-        with zipfile.ZipFile(path) as zf, zf.open(f"{key}.npy") as fh:
-            header(fh)
-            if fortran:  # not frame-contiguous: read whole (rare; np.save writes C order)
-                yield from np.lib.format.read_array(fh).reshape(shape, order="F")
-                return
-            size = int(np.prod(shape[1:])) * dtype.itemsize
-            for _ in range(shape[0]):
-                buf = fh.read(size)
-                if len(buf) != size:
-                    raise ValueError(f"{label}: the array {key!r} is truncated")
-                yield np.frombuffer(buf, dtype=dtype).reshape(shape[1:])
+    def member():
+        with zipfile.ZipFile(path) as zf:
+            return zf.open(f"{key}.npy")
 
-    return frames, extra
+    return (lambda: _streamed(member, shape, fortran, dtype, label, f"array {key!r}")), extra
 
 
-def _load_npy(path: Path, label: str):
-    try:
-        return np.load(path, mmap_mode="r", allow_pickle=False)
-    except ValueError as exc:
-        why = "it holds Python objects" if "pickle" in str(exc) else "it is not a valid .npy file"
-        raise ValueError(f"{label}: cannot read it: {why}") from None
+def _npy_header(fh):
+    """``(shape, fortran order, dtype)`` of the .npy stream ``fh``, left at its data."""
+    version = np.lib.format.read_magic(fh)
+    read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+            else np.lib.format.read_array_header_2_0)
+    return read(fh)
+
+
+def _streamed(open_stream, shape, fortran, dtype, label: str, name: str):
+    """The frames of a frames x agents x 2 .npy stream, read one by one."""
+    with open_stream() as fh:
+        _npy_header(fh)
+        if fortran:  # not frame-contiguous: read whole (rare; np.save writes C order)
+            count = int(np.prod(shape))
+            buf = fh.read(count * dtype.itemsize)
+            if len(buf) != count * dtype.itemsize:
+                raise ValueError(f"{label}: the {name} is truncated")
+            yield from np.frombuffer(buf, dtype=dtype).reshape(shape, order="F")
+            return
+        size = int(np.prod(shape[1:])) * dtype.itemsize
+        for _ in range(shape[0]):
+            buf = fh.read(size)
+            if len(buf) != size:
+                raise ValueError(f"{label}: the {name} is truncated")
+            yield np.frombuffer(buf, dtype=dtype).reshape(shape[1:])
 
 
 def _check_shape(shape, dtype, label: str):
