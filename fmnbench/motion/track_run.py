@@ -27,6 +27,11 @@ links longer than R; NaN without a range), components (1 for an FMN with bridges
 its rule 4; else counted), efficiency (hop, exact), eff_per_edge and build_s (the family's
 build time). :func:`run_track` also returns each frame's seconds (``frame_s``: every family
 and metric), so a warm rate leaves out the first frame's compilation.
+
+A frame's graph-only measures are :mod:`fmnbench.motion.track_frames`'; with ``workers > 1``
+the plain families' frames are measured on several cores (:mod:`fmnbench.motion.track_workers`)
+and handed back in order, and everything here (ids, survival, lifetimes, the stable FMN) runs
+as in the serial run.
 """
 
 from __future__ import annotations

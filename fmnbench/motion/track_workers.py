@@ -4,13 +4,13 @@ A plain family's graph on a frame depends on that frame alone, so chunks of
 :data:`CHUNK_FRAMES` frames are measured (:func:`fmnbench.motion.track_frames.measure_frames`)
 wherever a core is free: in this process, and in ``workers - 1`` worker processes (fresh
 Pythons: Taichi is never forked; one Taichi thread each). :func:`measured_frames` yields the
-frames in their order with their measures; everything that depends on the frames before (agent ids,
-survival, lifetimes, the stable FMN) stays with the caller, which runs it in order, so the
+frames in their order with their measures; everything that depends on the frames before
+(agent ids, survival, lifetimes, the stable FMN) stays with the caller, in order, so the
 results are those of the serial run, bit for bit (the kernels' results do not depend on the
 thread count or the process).
 
 Why this shape: a worker's start (a fresh Python, Taichi's start and its kernels' preparation)
-costs about as much as a few hundred 1000-agent frames, so this process does not wait for it:
+costs about as much as 150 frames of 1000 agents, so this process does not wait for it:
 it measures chunks itself meanwhile, and a worker is given chunks only once it says it is
 ready (after measuring the first frame once, which prepares its kernels), at most
 :data:`WORKER_DEPTH` at a time, so that it never waits for this process and this one waits at
@@ -120,7 +120,7 @@ class _Worker:
         self.proc = subprocess.Popen(
             [sys.executable, "-c",
              f"from fmnbench.motion.track_workers import _serve; _serve({fd})"],
-            pass_fds=(fd,), stdin=subprocess.DEVNULL)
+            pass_fds=(fd,), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
         theirs.close()
         self.conn = Connection(ours.detach())
         self.conn.send((tuple(names), spec, warm_xy, threads))
