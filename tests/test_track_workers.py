@@ -203,3 +203,23 @@ def test_auto_workers_every_core_unless_busy():
     assert track_workers.auto_workers(8, load=3.0) == 8
     assert track_workers.auto_workers(1, load=0.0) == 1
     assert track_workers.auto_workers(4) in (1, 4)  # the machine's own load average
+
+
+def test_large_frames_make_short_chunks(monkeypatch):
+    """Chunks end once they hold CHUNK_AGENTS agents; the frames still come back in order."""
+    monkeypatch.setattr(track_workers, "CHUNK_AGENTS", 50)  # 3 frames of 19-20 agents
+    frames = _frames(n_frames=9, agents=20)
+    sent = []
+    send = track_workers._Worker.__init__
+
+    def spy(self, *a, **k):
+        send(self, *a, **k)
+        real = self.conn.send
+        self.conn.send = lambda msg: (sent.append(msg), real(msg))[1]
+
+    monkeypatch.setattr(track_workers._Worker, "__init__", spy)
+    out = [fr.frame for fr, _ in track_workers.measured_frames(
+        frames, ("fmn",), BuildSpec(), 2, chunk_frames=8, here=False)]
+    assert out == list(range(9))
+    sizes = [len(m[1]) for m in sent if isinstance(m, tuple) and len(m) == 2]
+    assert sizes and max(sizes) == 3 and sum(sizes) == 9  # frame 0 alone, then chunks of 3

@@ -1,13 +1,13 @@
 """The plain families' frames of ``fmnbench track`` measured on several cores.
 
 A plain family's graph on a frame depends on that frame alone, so chunks of
-:data:`CHUNK_FRAMES` frames are measured (:func:`fmnbench.motion.track_frames.measure_frames`)
-wherever a core is free: in this process, and in ``workers - 1`` worker processes (fresh
-Pythons: Taichi is never forked; one Taichi thread each). :func:`measured_frames` yields the
-frames in their order with their measures; everything that depends on the frames before
-(agent ids, survival, lifetimes, the stable FMN) stays with the caller, in order, so the
-results are those of the serial run, bit for bit (the kernels' results do not depend on the
-thread count or the process).
+:data:`CHUNK_FRAMES` frames (fewer if large) are measured
+(:func:`fmnbench.motion.track_frames.measure_frames`) wherever a core is free: in this
+process, and in ``workers - 1`` worker processes (fresh Pythons: Taichi is never forked; one
+Taichi thread each). :func:`measured_frames` yields the frames in their order with their
+measures; everything that depends on the frames before (agent ids, survival, lifetimes, the
+stable FMN) stays with the caller, in order, so the results are those of the serial run, bit
+for bit (the kernels' results do not depend on the thread count or the process).
 
 Why this shape: a worker's start (a fresh Python, Taichi's start and its kernels' preparation)
 costs about as much as 150 frames of 1000 agents, so this process does not wait for it:
@@ -29,8 +29,11 @@ from collections import deque
 
 from .track_frames import BuildSpec, builder, measure_frames
 
-#: Frames per chunk (a 1000-agent fmn frame is ~5 ms of one core).
+#: Frames per chunk (a 1000-agent fmn frame is ~5 ms of one core) ...
 CHUNK_FRAMES = 8
+#: ... or fewer, once they hold this many agents (large frames: this process waits at the
+#: end for at most a worker's :data:`WORKER_DEPTH` chunks).
+CHUNK_AGENTS = 8000
 #: Chunks a ready worker holds at once (one measured, one waiting in its pipe).
 WORKER_DEPTH = 2
 #: Workers start only when the frames after the first hold at least this many agents in all
@@ -196,7 +199,13 @@ def measured_frames(frames, names, spec: BuildSpec, workers: int,
                 raise RuntimeError(f"a track worker process failed:\n{msg[1]}")
 
     def read() -> list:
-        return list(itertools.islice(it, chunk_frames))
+        out, agents = [], 0
+        for fr in itertools.islice(it, chunk_frames):  # at most chunk_frames, ...
+            out.append(fr)
+            agents += len(fr.ids)
+            if agents >= CHUNK_AGENTS:  # ... fewer when the frames are large
+                break
+        return out
 
     try:
         # the first chunk is the first frame alone (its kernels' preparation: a run's warm
