@@ -40,8 +40,12 @@ class AnimationFrames:
         self.stride = 1
         self.kept = []  # (index, frame number, ids, xy, edges)
 
+    def wants(self, k) -> bool:
+        """Whether :meth:`offer` would keep the ``k``-th frame."""
+        return self.limit > 0 and not k % self.stride
+
     def offer(self, k, fr, edges):
-        if self.limit <= 0 or k % self.stride:
+        if not self.wants(k):
             return
         self.kept.append((k, fr.frame, fr.ids, fr.xy, np.asarray(edges, np.int32)))
         if len(self.kept) >= max(self.limit, 2):
@@ -64,8 +68,10 @@ class AnimationFrames:
 def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, frames=None,
                    families=("fmn", "gabriel", "delaunay"), stable=None, range_r=None,
                    eps=0.5e-3, leaf_size=None, use_charges=True, animation_frames=60,
-                   progress=None) -> dict:
-    """Run ``fmnbench track`` (module docstring); returns the summary."""
+                   progress=None, workers=1, on_workers=None) -> dict:
+    """Run ``fmnbench track`` (module docstring); returns the summary. ``workers``: cores
+    for the plain families (:func:`track_run.run_track`; the files are the same whatever
+    the count, but for the timing columns)."""
     out = Path(out)
     if range_r is not None and not (math.isfinite(range_r) and range_r > 0):
         raise ValueError(f"--range must be a finite number > 0; got {range_r}")
@@ -79,7 +85,8 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
     anim = AnimationFrames(animation_frames)
 
     def on_frame(k, fr, graphs):
-        anim.offer(k, fr, graphs[fams[0]].edges)
+        if anim.wants(k):  # (a graph measured in a worker is made only then)
+            anim.offer(k, fr, graphs[fams[0]].edges)
         if progress is not None:
             progress(k, fr)
 
@@ -98,15 +105,15 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
 
         result = track_run.run_track(traj, fams, range_r=range_r, eps=eps,
                                      leaf_size=leaf_size, extra=extra, on_frame=on_frame,
-                                     on_row=on_row)
+                                     on_row=on_row, workers=workers, on_workers=on_workers)
     wall = time.perf_counter() - t0
-    columns = {f: dict(zip(numeric, np.array(kept[f], np.float64).reshape(-1, len(numeric)).T))
-               for f in fams}
+    per_frame = {f: dict(zip(numeric, np.array(kept[f], np.float64).reshape(-1, len(numeric)).T))
+                 for f in fams}
     arrays = {}
     for f in fams:
         for q in PER_FRAME:
-            arrays[f"{q}_{f}"] = columns[f][q]
-        arrays[f"frame_{f}"] = columns[f]["frame"].astype(np.int64)
+            arrays[f"{q}_{f}"] = per_frame[f][q]
+        arrays[f"frame_{f}"] = per_frame[f]["frame"].astype(np.int64)
         life = result["lifetimes"][f]
         arrays[f"km_t_{f}"], arrays[f"km_s_{f}"] = life["km_t"], life["km_s"]
     arrays.update(anim.arrays())
@@ -119,7 +126,7 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
         "frames_per_s_warm": (float((result["frames"] - 1) / result["frame_s"][1:].sum())
                               if result["frames"] > 1 and result["frame_s"][1:].sum() > 0
                               else None),
-        "per_family": track_run.summarize(columns, result["lifetimes"], fams),
+        "per_family": track_run.summarize(per_frame, result["lifetimes"], fams),
         "notes": dict(traj.notes),
         "animation_family": fams[0],
     }
@@ -127,7 +134,8 @@ def track_and_save(path, out, fmt="auto", columns=None, scale=1.0, every=1, fram
     write_provenance(out, config=dict(file=str(path), format=fmt, columns=columns, scale=scale,
                                       every=every, frames=frames, families=list(fams),
                                       stable=stable, range_r=range_r, eps=eps,
-                                      leaf_size=leaf_size, use_charges=use_charges),
+                                      leaf_size=leaf_size, use_charges=use_charges,
+                                      workers=workers),
                      stage="track")
     return summary
 

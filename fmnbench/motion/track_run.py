@@ -27,22 +27,29 @@ links longer than R; NaN without a range), components (1 for an FMN with bridges
 its rule 4; else counted), efficiency (hop, exact), eff_per_edge and build_s (the family's
 build time). :func:`run_track` also returns each frame's seconds (``frame_s``: every family
 and metric), so a warm rate leaves out the first frame's compilation.
+
+A frame's graph-only measures are :mod:`fmnbench.motion.track_frames`'; with ``workers > 1``
+the plain families' frames are measured on several cores (:mod:`fmnbench.motion.track_workers`)
+and handed back in order, and everything here (ids, survival, lifetimes, the stable FMN) runs
+as in the serial run.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-import re
+import os
 import time
+from collections.abc import Mapping
 
 import numpy as np
 
-from .linkstats import LinkTracker, kaplan_meier, median_lifetime
+from .linkstats import LinkTracker, kaplan_meier, median_of_curve
+from .track_frames import STABLE, BuildSpec, build_and_measure, builder
 
 FAMILIES = ("fmn", "fmn-paper", "fmn-star", "fmn-mst", "fmn-gabriel", "fmn-edge",
             "fmn-colleague", "gabriel", "delaunay", "rgg", "rfmn", "rd", "rg")
 RANGE_FAMILIES = ("rgg", "rfmn", "rd", "rg")
-STABLE = re.compile(r"^fmn\(h=([0-9.eE+-]+)\)$")
 FIELDS = ("frame", "family", "agents", "edges", "kept", "survival", "jaccard",
           "range_violation", "components", "efficiency", "eff_per_edge", "build_s")
 #: Agent ids become dense numbers below this; a link's key is ``a * KEY_BASE + b``.
@@ -131,58 +138,6 @@ def _endpoints_in(keys: np.ndarray, present: np.ndarray) -> np.ndarray:
     return isin(a) & isin(b)
 
 
-def _shared_count(a: np.ndarray, b: np.ndarray) -> int:
-    """|a ∩ b| of two sorted unique key arrays (by binary search, no merge sort)."""
-    if not len(a) or not len(b):
-        return 0
-    at = np.minimum(np.searchsorted(b, a), len(b) - 1)
-    return int(np.count_nonzero(b[at] == a))
-
-
-def _builder(name: str, range_r, eps: float, leaf_size, extra):
-    from ..graphs.fmn_rules import DEFAULT_SPLIT_HYSTERESIS, fmn
-    from ..graphs.proximity import delaunay, gabriel, restrict, rgg
-
-    kw = dict(eps=eps, leaf_size=leaf_size, extra_points=extra)
-    variants = {"fmn": {}, "fmn-paper": dict(connect="paper"), "fmn-star": dict(clique="star"),
-                "fmn-mst": dict(clique="mst"), "fmn-gabriel": dict(clique="gabriel"),
-                "fmn-edge": dict(adjacency="edge"), "fmn-colleague": dict(adjacency="colleague"),
-                "rfmn": {}}
-    if name in variants:
-        opts = {**kw, **variants[name]}
-        if name == "rfmn":
-            return lambda x, prev: restrict(fmn(x, **opts), range_r)
-        return lambda x, prev: fmn(x, **opts)
-    m = STABLE.match(name)
-    if m:
-        h = float(m.group(1))
-
-        def stable(x, prev):
-            if prev is None:
-                return fmn(x, **kw)
-            graph, same = prev
-            if same:
-                return fmn(x, previous=graph, hysteresis=h, **kw)
-            from ..tree.stable import stable_quadtree
-
-            tree = stable_quadtree(x, graph.meta["tree"], DEFAULT_SPLIT_HYSTERESIS,
-                                   leaf_size=leaf_size, eps=eps, extra_points=extra,
-                                   incremental=False)
-            return fmn(x, tree=tree, previous=graph, hysteresis=h)
-        return stable
-    if name == "gabriel":
-        return lambda x, prev: gabriel(x)
-    if name == "delaunay":
-        return lambda x, prev: delaunay(x)
-    if name == "rgg":
-        return lambda x, prev: rgg(x, range_r)
-    if name == "rd":
-        return lambda x, prev: restrict(delaunay(x), range_r)
-    if name == "rg":
-        return lambda x, prev: restrict(gabriel(x), range_r)
-    raise ValueError(f"unknown family {name!r}")  # pragma: no cover (check_families)
-
-
 def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray):
     """The stable FMN ``graph`` of the agents ``old_ids`` as the previous graph of the agents
     ``new_ids`` at positions ``x`` (module docstring): ``(graph, same agents?)``."""
@@ -218,80 +173,96 @@ def map_previous(graph, old_ids: np.ndarray, new_ids: np.ndarray, x: np.ndarray)
 
 
 def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=None,
-              extra=None, on_frame=None, on_row=None) -> dict:
+              extra=None, on_frame=None, on_row=None, workers: int = 1,
+              chunk_frames: int | None = None, on_workers=None, **worker_options) -> dict:
     """Run ``families`` over the :class:`fmnbench.motion.trajectories.Frame` iterable
     ``frames``; returns per-frame rows (:data:`FIELDS`; None when ``on_row`` takes each row
     instead, so a long file's rows need not stay in memory) and each family's lifetimes and
     Kaplan-Meier curve. ``on_frame(index, frame, graphs)`` is called after each frame with
-    the family -> Graph dict (progress, animation frames)."""
-    from ..metrics import path_efficiency as metrics
+    the family -> Graph dict (progress, animation frames).
 
-    build = {f: _builder(f, range_r, eps, leaf_size, extra) for f in families}
+    ``workers > 1``: the plain families' graphs are built and measured on ``workers`` cores
+    (:func:`fmnbench.motion.track_workers.measured_frames`, chunks of ``chunk_frames``;
+    ``on_workers(n)`` when its ``n`` worker processes start; ``worker_options`` go to it),
+    the rest here in frame order:
+    the same rows and lifetimes as ``workers=1`` but for the build times. If Taichi has not
+    started yet and no thread count was chosen, this process then runs one Taichi thread."""
+    spec = BuildSpec(range_r, eps, leaf_size, extra)
+    build = {f: builder(f, spec) for f in families}
+    plain = tuple(f for f in families if not STABLE.match(f))
+    if workers > 1 and plain and os.name == "posix":  # (workers: POSIX file passing)
+        from ..core import runtime
+        from .track_workers import CHUNK_FRAMES, measured_frames
+
+        if not runtime.settings()["initialised"] and runtime.thread_setting() is None:
+            runtime.configure(threads=1)  # a core per process
+        source = measured_frames(frames, plain, spec, workers, chunk_frames or CHUNK_FRAMES,
+                                 on_start=on_workers, **worker_options)
+    else:
+        source = ((fr, None) for fr in frames)
     index = AgentIndex()
     trackers = {f: LinkTracker() for f in families}
-    prev = dict.fromkeys(families)  # (graph, ids) of the last frame
+    prev = dict.fromkeys(families)  # (graph, ids) of the last frame (stable families)
     prev_keys = dict.fromkeys(families)
     prev_present = None
     rows = []
     n_frames = 0
     frame_s = []
+    nan = float("nan")
     t_frame = time.perf_counter()
-    for k, fr in enumerate(frames):
-        dense = index(fr.ids)
-        present = np.sort(dense)
-        same_agents = prev_present is not None and np.array_equal(present, prev_present)
-        graphs = {}
-        for f in families:
-            t0 = time.perf_counter()
-            p = prev[f]
-            arg = (map_previous(p[0], p[1], fr.ids, fr.xy)
-                   if p is not None and STABLE.match(f) else None)
-            g = build[f](fr.xy, arg)
-            build_s = time.perf_counter() - t0
-            keys = link_keys(g.edges, dense)
-            row = dict(frame=fr.frame, family=f, agents=len(fr.ids), edges=len(keys))
-            nan = float("nan")
-            gone = None
-            if prev_keys[f] is None:
-                row.update(kept=nan, survival=nan, jaccard=nan)
-            else:
-                old = prev_keys[f]
-                if same_agents:  # every link's endpoints are present in both frames
-                    shared_old, shared_new = old, keys
+    with contextlib.closing(source):  # workers end with the run, also on an error
+        for k, (fr, done) in enumerate(source):
+            dense = index(fr.ids)
+            present = np.sort(dense)
+            same_agents = prev_present is not None and np.array_equal(present, prev_present)
+            graphs = {}
+            for f in families:
+                if done is not None and f in done:
+                    m = done[f]
                 else:
-                    shared_old = old[_endpoints_in(old, present)]
-                    shared_new = keys[_endpoints_in(keys, prev_present)]
-                kept = _shared_count(shared_old, shared_new)
-                union = len(shared_old) + len(shared_new) - kept
-                row.update(kept=kept,
-                           survival=kept / len(shared_old) if len(shared_old) else nan,
-                           jaccard=kept / union if union else nan)
-                if not same_agents:
-                    gone = np.setdiff1d(old, shared_old, assume_unique=True)
-            row["range_violation"] = nan
-            if range_r is not None:
-                lengths = g.lengths()
-                row["range_violation"] = float(np.mean(lengths > range_r)) if len(lengths) else 0.0
-            # an FMN with bridges is connected by construction (rule 4)
-            row["components"] = (1 if g.meta.get("connect") == "bridge" and len(g.edges)
-                                 else metrics.n_components(g))
-            eff = float(metrics.efficiency(g, "hop"))
-            row.update(efficiency=eff, eff_per_edge=eff / len(keys) if len(keys) else 0.0,
-                       build_s=build_s)
-            if on_row is None:
-                rows.append(row)
-            else:
-                on_row(row)
-            trackers[f].update(keys, censored=gone)
-            prev[f], prev_keys[f] = (g, fr.ids), keys
-            graphs[f] = g
-        prev_present = present
-        n_frames += 1
-        if on_frame is not None:
-            on_frame(k, fr, graphs)
-        now = time.perf_counter()  # reading the frame, every family and metric, the callback
-        frame_s.append(now - t_frame)
-        t_frame = now
+                    p = prev[f]
+                    arg = (map_previous(p[0], p[1], fr.ids, fr.xy)
+                           if p is not None and STABLE.match(f) else None)
+                    m = build_and_measure(build[f], fr.xy, arg, range_r)
+                keys = link_keys(m.edges, dense)
+                row = dict(frame=fr.frame, family=f, agents=len(fr.ids), edges=len(keys))
+                if prev_keys[f] is None:
+                    trackers[f].update(keys)
+                    row.update(kept=nan, survival=nan, jaccard=nan)
+                else:
+                    old = prev_keys[f]
+                    if same_agents:  # every link's endpoints are present in both frames
+                        n_old, n_new, gone = len(old), len(keys), None
+                    else:
+                        shared = _endpoints_in(old, present)
+                        n_old = int(np.count_nonzero(shared))
+                        n_new = int(np.count_nonzero(_endpoints_in(keys, prev_present)))
+                        gone = old[~shared]  # (sorted) links that lost an endpoint: censored
+                    # a link in both frames has its endpoints present in both: the links kept
+                    # are all those the tracker finds again
+                    kept = trackers[f].update(keys, censored=gone)
+                    union = n_old + n_new - kept
+                    row.update(kept=kept, survival=kept / n_old if n_old else nan,
+                               jaccard=kept / union if union else nan)
+                row.update(range_violation=m.range_violation, components=m.components,
+                           efficiency=m.efficiency,
+                           eff_per_edge=m.efficiency / len(keys) if len(keys) else 0.0,
+                           build_s=m.build_s)
+                if on_row is None:
+                    rows.append(row)
+                else:
+                    on_row(row)
+                prev_keys[f] = keys
+                if f not in plain:
+                    prev[f] = (m.graph, fr.ids)
+                graphs[f] = m
+            prev_present = present
+            n_frames += 1
+            if on_frame is not None:
+                on_frame(k, fr, FrameGraphs(fr, graphs))
+            now = time.perf_counter()  # reading the frame, every family and metric, the callback
+            frame_s.append(now - t_frame)
+            t_frame = now
     if n_frames == 0:
         raise ValueError("no frame to process: every frame was outside --frames, skipped by "
                          "--every or held fewer than 2 agents")
@@ -301,8 +272,30 @@ def run_track(frames, families, range_r=None, eps: float = 0.5e-3, leaf_size=Non
         d, obs = trackers[f].lifetimes()
         t, s = kaplan_meier(d, obs)
         out["lifetimes"][f] = dict(durations=d, observed=obs, km_t=t, km_s=s,
-                                   median=median_lifetime(d, obs))
+                                   median=median_of_curve(t, s))
     return out
+
+
+class FrameGraphs(Mapping):
+    """A frame's family -> Graph (what ``on_frame`` gets); a graph measured in a worker
+    process (its edges only) is made on first access."""
+
+    def __init__(self, fr, measured: dict):
+        self._fr, self._m = fr, measured
+
+    def __getitem__(self, family):
+        m = self._m[family]
+        if m.graph is None:
+            from ..core.graph import Graph
+
+            m.graph = Graph(self._fr.xy, m.edges, None, family, {})
+        return m.graph
+
+    def __iter__(self):
+        return iter(self._m)
+
+    def __len__(self) -> int:
+        return len(self._m)
 
 
 def summarize(columns: dict, lifetimes: dict, families) -> dict:
