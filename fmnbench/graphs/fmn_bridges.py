@@ -91,7 +91,13 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
     lengths order pairs alike up to rounding); else a second walk lists the pairs within that
     margin and the exact order picks among them. Under a strict total order these edges are
     edges of the unique minimum spanning tree of the components, so the result is
-    Kruskal's."""
+    Kruskal's.
+
+    The vertices stay grouped by their original component (``label``) through the rounds; a
+    round's component is a list of original ones (``root``: the current component of each),
+    so a round costs no pass over all vertices, and each vertex keeps a lower bound on its
+    distance to the other components (``lb``), which lets the walks pass over the interior
+    vertices of large components."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -112,31 +118,42 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
     parent = np.ascontiguousarray(tree.parent, np.int32)
     pos = np.empty(len(order), np.int64)  # sorted position of each vertex
     pos[order] = np.arange(len(order))
-    lab = label[order].astype(np.int32)  # component per sorted position
+    lab0 = label[order].astype(np.int32)  # original component per sorted position
+    size0 = np.bincount(lab0, minlength=n_comp)
+    pstart = csr.offsets(size0)
+    grouped = np.empty(len(lab0), np.int64)  # the positions by original component, in order
+    KC.group_order(lab0.astype(np.int64), pstart[:-1].copy(), grouped)
+    grouped = grouped.astype(np.int32)
+    root = np.arange(n_comp, dtype=np.int32)  # current component of each original one
+    base = np.full(len(vs), -1, np.int32)  # per box, all its vertices' one original label, or -1
+    box_label = np.empty(len(vs), np.int32)
+    KB.box_labels_mapped(lab0, root, base, args[2], args[3], children, args[4], box_label)
+    base = box_label
+    lb = np.zeros(len(lab0))
+    n_cur = n_comp
     chosen = []
-    while n_comp > 1:
-        box_label = np.empty(len(vs), np.int32)  # all its vertices' one label, or -1
-        KB.box_labels(lab, args[2], args[3], children, args[4], box_label)
-        size = np.bincount(lab, minlength=n_comp)
-        big = int(np.argmax(size))
-        # the positions of every component but the largest, by component, each in order
-        at = csr.offsets(size)
-        grouped = np.empty(len(lab), np.int64)
-        KC.group_order(lab.astype(np.int64), at[:-1].copy(), grouped)
-        members = np.concatenate([grouped[: at[big]], grouped[at[big + 1]:]]).astype(np.int32)
-        qsize = np.delete(size, big)
-        qptr = csr.offsets(qsize)
-        nq = len(qsize)
-        walk = (qptr, members, lab, box_label, sorted_pts, *args)
+    while n_cur > 1:
+        parts_of = np.bincount(root, minlength=n_cur)
+        big = int(np.argmax(np.bincount(root, weights=size0, minlength=n_cur)))
+        # the original components of every current one but the largest, by current one
+        parts = np.argsort(root, kind="stable")
+        parts = parts[root[parts] != big].astype(np.int64)
+        own_of = np.delete(np.arange(n_cur, dtype=np.int32), big)
+        cptr = csr.offsets(np.delete(parts_of, big))
+        nq = len(own_of)
         best = np.empty(nq, np.float64)
         pair = np.empty((nq, 2), np.int64)
         clear = np.empty(nq, np.int32)
-        KB.nearest_foreign(*walk, leaf_at, parent, best, pair, clear)
+        KB.nearest_foreign(cptr, parts, pstart, grouped, own_of, lab0, root, box_label,
+                           sorted_pts, *args, leaf_at, parent, lb, best, pair, clear)
         hits, which = pair[clear == 1], np.flatnonzero(clear == 1)
         unclear = np.flatnonzero(clear == 0)
         if len(unclear):  # every pair within the margin, the exact order picks
-            more, at = _foreign_within(KB, unclear, qptr, members, best, walk[2:])
-            hits, which = np.concatenate([hits, more]), np.concatenate([which, at])
+            sub_ptr, sub = _members_of(unclear, cptr, parts, pstart, grouped)
+            walk = (root[lab0], box_label, sorted_pts, *args)
+            more = _foreign_within(KB, sub_ptr, sub, best[unclear], walk)
+            hits = np.concatenate([hits, more[0]])
+            which = np.concatenate([which, unclear[more[1]]])
         u, v = order[hits[:, 0]], order[hits[:, 1]]
         lo, hi = np.minimum(u, v), np.maximum(u, v)
         length = _lengths(points, np.stack([lo, hi], axis=1))
@@ -146,28 +163,42 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
         key = np.unique(lo[pick[first]] * len(order) + hi[pick[first]])  # rows, in order
         e = np.stack([key // len(order), key % len(order)], axis=1)
         chosen.append(e)
-        ce = lab[pos[e]]
-        m = coo_matrix((np.ones(len(e), np.int8), (ce[:, 0], ce[:, 1])), shape=(n_comp, n_comp))
-        n_comp, merged = connected_components(m, directed=False)
-        lab = merged[lab].astype(np.int32)
+        ce = root[lab0[pos[e]]]
+        m = coo_matrix((np.ones(len(e), np.int8), (ce[:, 0], ce[:, 1])), shape=(n_cur, n_cur))
+        n_cur, merged = connected_components(m, directed=False)
+        root = merged[root].astype(np.int32)
+        if n_cur > 1:
+            box_label = np.empty(len(vs), np.int32)
+            KB.box_labels_mapped(lab0, root, base, args[2], args[3], children, args[4],
+                                 box_label)
     return np.concatenate(chosen) if chosen else np.zeros((0, 2), np.int64)
 
 
-def _foreign_within(KB, comps, qptr, members, best, walk_args):
-    """The pairs (sorted positions) within the rounding margin of ``best`` out of the queried
-    components ``comps`` (indices into ``qptr``), and the component of each."""
-    size = qptr[comps + 1] - qptr[comps]
-    sub_ptr = csr.offsets(size)
-    sub = members[np.repeat(qptr[comps] - sub_ptr[:-1], size) + np.arange(int(sub_ptr[-1]))]
-    walk = (sub_ptr, np.ascontiguousarray(sub, np.int32), *walk_args)
-    bound = best[comps] * (1 + KB.REL) + KB.ABS
-    counts = np.zeros(len(comps), np.int64)
+def _members_of(ts, cptr, parts, pstart, grouped):
+    """CSR offsets and sorted positions of the queried components ``ts`` (each the original
+    components ``parts[cptr[t]:cptr[t + 1]]``, held at ``grouped[pstart[c]:pstart[c + 1]]``)."""
+    own = parts[np.concatenate([np.arange(cptr[t], cptr[t + 1]) for t in ts])]
+    size = pstart[own + 1] - pstart[own]
+    at = csr.offsets(size)
+    sub = grouped[np.repeat(pstart[own] - at[:-1], size) + np.arange(int(at[-1]))]
+    per = np.add.reduceat(size, csr.offsets(cptr[ts + 1] - cptr[ts])[:-1])
+    return csr.offsets(per), np.ascontiguousarray(sub, np.int32)
+
+
+def _foreign_within(KB, sub_ptr, sub, best, walk_args):
+    """The pairs (sorted positions) within the rounding margin of ``best`` out of the
+    components whose sorted positions are ``sub[sub_ptr[t]:sub_ptr[t + 1]]``, and the index
+    t of each (``walk_args``: current labels per position, box labels, points, tree)."""
+    walk = (sub_ptr, sub, *walk_args)
+    bound = best * (1 + KB.REL) + KB.ABS
+    n = len(sub_ptr) - 1
+    counts = np.zeros(n, np.int64)
     hits = np.zeros((1, 2), np.int64)
     KB.foreign_pairs(*walk, bound, 0, sub_ptr, counts, hits)
     start = csr.offsets(counts)
     hits = np.zeros((max(int(start[-1]), 1), 2), np.int64)
     KB.foreign_pairs(*walk, bound, 1, start, counts, hits)
-    return hits[: int(start[-1])], np.repeat(comps, counts)
+    return hits[: int(start[-1])], np.repeat(np.arange(n), counts)
 
 
 def _union_find(n):
