@@ -52,52 +52,51 @@ def clique_state(graph: Graph):
     if "clique_of" in graph.meta:
         return (np.asarray(graph.meta["clique_of"], np.int64),
                 np.asarray(graph.meta["clique_box"], np.float64).reshape(-1, 3), prev_x)
-    return (*leaf_cliques(tree, np.arange(graph.n_nodes)), prev_x)
+    clique_of = np.full(graph.n_nodes, -1, np.int64)
+    return clique_of, fresh_cliques(tree, clique_of, 0), prev_x
 
 
-def leaf_cliques(tree: QuadTree, free: np.ndarray):
-    """The vertices ``free`` grouped by their leaf: (clique per vertex, -1 for the others;
-    (C, 3) boxes in leaf order)."""
-    n = len(tree.vertices)
-    leaf = tree.leaf_of_vertex()[free]
-    present = np.bincount(leaf, minlength=1) > 0  # np.unique's values and inverse, unsorted
-    used = np.flatnonzero(present)
-    clique_of = np.full(n, -1, np.int64)
-    clique_of[free] = (np.cumsum(present) - 1)[leaf]
+def fresh_cliques(tree: QuadTree, group: np.ndarray, first: int) -> np.ndarray:
+    """Rule 2, in place: the free vertices (``group < 0``) of each leaf form one clique,
+    numbered from ``first`` in leaf order; returns their (C, 3) boxes (the leaves)."""
+    from ..kernels import follow as KF
+
+    runtime.ensure_init()
+    leaves = np.asarray(tree.leaves, np.int32)
+    order = np.ascontiguousarray(tree.vertex_order, np.int64)
+    present = np.empty(len(leaves), np.int32)
+    KF.leaves_with_free(leaves, tree.vertex_start, tree.vertex_end, order, group, present)
+    used = leaves[present == 1]
+    if len(used):
+        KF.assign_free(used, tree.vertex_start, tree.vertex_end, order,
+                       np.arange(first, first + len(used), dtype=np.int64), group)
     side = tree.root_side / 2.0 ** tree.level[used].astype(np.float64)
     lo = np.asarray(tree.root_center, np.float64) - tree.root_side / 2
     cx = lo[0] + (tree.ix[used] + 0.5) * side
     cy = lo[1] + (tree.iy[used] + 0.5) * side
-    return clique_of, np.stack([cx, cy, side], axis=1).reshape(-1, 3)
+    return np.stack([cx, cy, side], axis=1).reshape(-1, 3)
 
 
 def carried_cliques(x, clique_of, box, prev_x, h):
     """Rule 1: (clique per vertex, -1 for free ones; boxes of the carried cliques)."""
-    n = len(x)
+    from ..kernels import follow as KF
+
+    runtime.ensure_init()
     n_old = len(box)
-    had = clique_of >= 0
-    every = bool(had.all())  # a following FMN's previous state: no gathers needed
-    c = clique_of if every else clique_of[had]
-    xs, ps = (x, prev_x) if every else (x[had], prev_x[had])
-    count = np.bincount(c, minlength=n_old).astype(np.float64)
-    mean = np.stack([np.bincount(c, xs[:, 0] - ps[:, 0], n_old),
-                     np.bincount(c, xs[:, 1] - ps[:, 1], n_old)], axis=1)
-    centre = box[:, :2] + mean / np.maximum(count, 1)[:, None]
-    half = box[:, 2][c] * (0.5 + h)
-    near = ((np.abs(xs[:, 0] - centre[:, 0][c]) <= half)
-            & (np.abs(xs[:, 1] - centre[:, 1][c]) <= half))
-    if every:
-        inside = near
-    else:
-        inside = np.zeros(n, bool)
-        inside[had] = near
-    kept = np.bincount(clique_of[inside], minlength=n_old)
+    clique_of = np.ascontiguousarray(clique_of, np.int64)
+    x = np.ascontiguousarray(x, np.float64)
+    count = np.zeros(n_old, np.int64)
+    sums = np.zeros((n_old, 2))
+    KF.clique_sums(clique_of, x, np.ascontiguousarray(prev_x, np.float64), count, sums)
+    centre = box[:, :2] + sums / np.maximum(count.astype(np.float64), 1)[:, None]
+    inside = np.empty(len(x), np.int32)
+    kept = np.zeros(n_old, np.int64)
+    KF.members_inside(clique_of, x, centre, np.ascontiguousarray(box[:, 2] * (0.5 + h)),
+                      inside, kept)
     live = kept >= 2
-    number = np.cumsum(live) - 1
-    out = np.full(n, -1, np.int64)
-    stays = inside.copy()
-    stays[inside] = live[clique_of[inside]]
-    out[stays] = number[clique_of[stays]]
+    number = np.where(live, np.cumsum(live) - 1, -1)
+    out = np.empty(len(x), np.int64)
+    KF.carried_numbers(clique_of, inside, number, out)
     moved = np.concatenate([centre, box[:, 2:]], axis=1)[live]
     return out, moved
 
@@ -268,10 +267,8 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     if len(old_of) != n:
         raise ValueError(f"previous has {len(old_of)} vertices; points have {n}")
     group, box = carried_cliques(x, old_of, old_box, prev_x, h)
-    fresh_of, fresh_box = leaf_cliques(tree, np.flatnonzero(group < 0))
     n_carried = len(box)
-    group = np.where(group < 0, fresh_of + n_carried, group)
-    box = np.concatenate([box, fresh_box])
+    box = np.concatenate([box, fresh_cliques(tree, group, n_carried)])
     g = len(box)
     count = np.bincount(group, minlength=g)
     gend = np.cumsum(count).astype(np.int32)
