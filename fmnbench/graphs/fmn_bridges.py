@@ -108,16 +108,15 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
     ensure_init()
     order = np.asarray(tree.vertex_order, np.int64)
     sorted_pts = _take_rows(points, order)
+    is_leaf = tree.is_leaf
     args = (np.ascontiguousarray(tree.work_center, np.float64),
             np.ascontiguousarray(tree.work_side, np.float64), tree.vertex_start, tree.vertex_end,
-            tree.is_leaf.astype(np.int32), tree.skip)
-    vs, ve = tree.vertex_start.astype(np.int64), tree.vertex_end.astype(np.int64)
+            is_leaf.astype(np.int32), tree.skip)
+    vs, ve = tree.vertex_start, tree.vertex_end
     children = np.ascontiguousarray(tree.children, np.int32)
-    leaves = np.asarray(tree.leaves, np.int32)  # in pre-order: they cover the sorted vertices
-    leaf_at = np.repeat(leaves, (ve - vs)[leaves]).astype(np.int32)
+    leaves = np.flatnonzero(is_leaf).astype(np.int32)  # pre-order: they cover the sorted ones
+    leaf_at = np.repeat(leaves, ve[leaves] - vs[leaves])
     parent = np.ascontiguousarray(tree.parent, np.int32)
-    pos = np.empty(len(order), np.int64)  # sorted position of each vertex
-    pos[order] = np.arange(len(order))
     lab0 = label[order].astype(np.int32)  # original component per sorted position
     size0 = np.bincount(lab0, minlength=n_comp)
     pstart = csr.offsets(size0)
@@ -163,7 +162,7 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
         key = np.unique(lo[pick[first]] * len(order) + hi[pick[first]])  # rows, in order
         e = np.stack([key // len(order), key % len(order)], axis=1)
         chosen.append(e)
-        ce = root[lab0[pos[e]]]
+        ce = root[label[e]]
         m = coo_matrix((np.ones(len(e), np.int8), (ce[:, 0], ce[:, 1])), shape=(n_cur, n_cur))
         n_cur, merged = connected_components(m, directed=False)
         root = merged[root].astype(np.int32)
