@@ -3,11 +3,17 @@ the plain FMN, interleaved in one run; build only (tree + edges), no metrics, so
 N = 1e5 and 1e6.
 
     python bench/bench_stable_rebuild.py [--n 100000] [--steps 4] [--h 0.25] [--seed 0]
+                                         [--cpu-stages]
 
 Motion: uniform points in [-1, 1]^2, each step a drift of 0.01 plus Gaussian noise 0.01 per
 robot (as bench/bench_stable_fmn.py). Prints the median seconds per step (wall, and process
 CPU time: all threads, less disturbed by a loaded machine) and the ratio to the plain FMN,
 and the following rule's median stage timings. Target (issue 21): <= 1.5x.
+
+``--cpu-stages``: the stage timings (and the wall column) in process CPU time instead, by
+replacing ``time.perf_counter``, which the FMN's stage timers read, with
+``time.process_time`` (less disturbed by a loaded machine; to compare two versions of the
+code, run under each, e.g. ``PYTHONPATH=<other checkout>``, alternating).
 """
 
 from __future__ import annotations
@@ -27,7 +33,10 @@ def main():
     ap.add_argument("--steps", type=int, default=4)
     ap.add_argument("--h", type=float, default=0.25)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cpu-stages", action="store_true")
     args = ap.parse_args()
+    if args.cpu_stages:
+        time.perf_counter = time.process_time
     rng = np.random.default_rng(np.random.SeedSequence(args.seed))
     x = rng.uniform(-1, 1, (args.n, 2))
     drift = 0.01 * np.array([1.0, 0.5]) / np.hypot(1.0, 0.5)

@@ -26,7 +26,28 @@ import numpy as np
 
 from ..core import csr
 from ..core.validate import INT32_MAX
-from .build import MAX_LEVEL, QuadTree, _raw_keys, _sorted, _tree, leaf_adjacency
+from .build import MAX_LEVEL, RADIX_MIN, QuadTree, _raw_keys, _sorted, _tree, leaf_adjacency
+
+#: :func:`_sorted_ranked` ranks the keys' top this many bits.
+RANK_BITS = 16
+
+
+def _sorted_ranked(keys):
+    """``(order, keys[order])`` of :func:`fmnbench.tree.build._sorted`, sorting in its stead
+    the keys with their top :data:`RANK_BITS` bits replaced by their rank among the top bits
+    present, a map that keeps the order of any two keys and their equality, hence the same
+    stable order. Why: a tracked root that doubled holds the points in a part of it (a
+    centred square uses 4 of the 16 two-level prefixes), so the radix sort's first pass,
+    on the top bits, fills a few large buckets; ranked, they spread as for a fitted root
+    (about half the sort's time at 1e6 points)."""
+    if len(keys) < RADIX_MIN:
+        return _sorted(keys)
+    shift = np.uint64(2 * MAX_LEVEL - RANK_BITS)
+    top = (keys >> shift).astype(np.int64)
+    present = np.bincount(top, minlength=1 << RANK_BITS) > 0
+    rank = (np.cumsum(present) - 1).astype(np.uint64)
+    order, _ = _sorted((rank[top] << shift) | (keys & ((np.uint64(1) << shift) - np.uint64(1))))
+    return order, keys[order]
 
 
 def _spread(v):
@@ -79,8 +100,8 @@ def rebuild(previous: QuadTree, vertices, extra, leaf_size, frame, wv, we, root,
 
     vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
     t1 = time.perf_counter()
-    vorder, vkeys = _sorted(vkeys_raw)
-    eorder, ekeys = _sorted(ekeys_raw)
+    vorder, vkeys = _sorted_ranked(vkeys_raw)
+    eorder, ekeys = _sorted_ranked(ekeys_raw)
     t2 = time.perf_counter()
 
     P = previous
