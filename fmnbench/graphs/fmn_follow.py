@@ -293,6 +293,28 @@ def _adjacent_pairs_kdtree(box, h, joined):
     return pairs
 
 
+class _TreeViews:
+    """``tree`` with its derived views (``is_leaf``, ``leaves``, ``work_side``,
+    ``work_center``: each a pass over all boxes on every read) computed once; the following
+    rule's stages read them several times. Everything else is the tree's."""
+
+    _MEMO = ("is_leaf", "leaves", "work_side", "work_center")
+
+    def __init__(self, tree: QuadTree):
+        self._tree = tree
+        self._memo = {}
+
+    def __getattr__(self, name):
+        if name not in _TreeViews._MEMO:
+            return getattr(self._tree, name)
+        if name not in self._memo:
+            if name == "leaves":
+                self._memo[name] = np.flatnonzero(self.is_leaf).astype(np.int32)
+            else:
+                self._memo[name] = getattr(self._tree, name)
+        return self._memo[name]
+
+
 def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge"):
     """Edges, kinds and info of the following stable FMN (module notes) of ``tree``'s
     vertices given the FMN ``previous`` of the same robots one step earlier."""
@@ -311,6 +333,7 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
 
     runtime.ensure_init()
     t0 = time.perf_counter()
+    tree = _TreeViews(tree)
     x = np.asarray(tree.vertices, np.float64)
     work = np.ascontiguousarray(tree.work_vertices, np.float64)
     n = len(x)
