@@ -14,7 +14,7 @@ from ..core import csr
 from ..core.graph import Kind
 from ..core.validate import check_choice
 from ..tree.build import QuadTree
-from .fmn_parts import _assemble, _lengths, _take_rows
+from .fmn_parts import _assemble, _lengths, _take_rows, sorted_work
 
 #: The component-pair route of :func:`bridge_edges` runs for at most this many components
 #: (its lazy heap holds a bound for every pair) and at least this many points.
@@ -107,7 +107,7 @@ def _bridge_tree(points: np.ndarray, label: np.ndarray, n_comp: int, tree: QuadT
 
     ensure_init()
     order = np.asarray(tree.vertex_order, np.int64)
-    sorted_pts = _take_rows(points, order)
+    sorted_pts = sorted_work(tree) if points is tree.work_vertices else _take_rows(points, order)
     is_leaf = tree.is_leaf
     args = (np.ascontiguousarray(tree.work_center, np.float64),
             np.ascontiguousarray(tree.work_side, np.float64), tree.vertex_start, tree.vertex_end,

@@ -295,10 +295,12 @@ def _adjacent_pairs_kdtree(box, h, joined):
 
 class _TreeViews:
     """``tree`` with its derived views (``is_leaf``, ``leaves``, ``work_side``,
-    ``work_center``: each a pass over all boxes on every read) computed once; the following
-    rule's stages read them several times. Everything else is the tree's."""
+    ``work_center``: each a pass over all boxes on every read) and its working vertices in
+    vertex order (``sorted_work``, :func:`fmnbench.graphs.fmn_parts.sorted_work`) computed
+    once; the following rule's stages read them several times. Everything else is the
+    tree's."""
 
-    _MEMO = ("is_leaf", "leaves", "work_side", "work_center")
+    _MEMO = ("is_leaf", "leaves", "work_side", "work_center", "sorted_work")
 
     def __init__(self, tree: QuadTree):
         self._tree = tree
@@ -310,6 +312,10 @@ class _TreeViews:
         if name not in self._memo:
             if name == "leaves":
                 self._memo[name] = np.flatnonzero(self.is_leaf).astype(np.int32)
+            elif name == "sorted_work":
+                from .fmn_parts import _take_rows
+
+                self._memo[name] = _take_rows(self._tree.work_vertices, self._tree.vertex_order)
             else:
                 self._memo[name] = getattr(self._tree, name)
         return self._memo[name]

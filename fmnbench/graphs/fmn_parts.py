@@ -23,7 +23,7 @@ def nearest_others(K, tree: QuadTree, ids: np.ndarray) -> np.ndarray:
     pos = np.empty(len(order), np.int32)
     pos[order] = np.arange(len(order), dtype=np.int32)
     nearest = np.zeros(len(ids), np.int64)
-    K.nearest_vertex(np.ascontiguousarray(pos[ids]), _take_rows(tree.work_vertices, order), order,
+    K.nearest_vertex(np.ascontiguousarray(pos[ids]), sorted_work(tree), order,
                      np.ascontiguousarray(tree.work_center),
                      np.ascontiguousarray(tree.work_side), tree.vertex_start,
                      tree.vertex_end, tree.is_leaf.astype(np.int32), tree.skip, nearest)
@@ -50,6 +50,14 @@ def group_components(n_groups: int, group_of, pairs, isolated):
     box_label = (np.cumsum(root == np.arange(n_groups, dtype=np.int32)) - 1)[root]
     label = box_label[group_of]
     return int(np.count_nonzero(np.bincount(label))), label
+
+def sorted_work(tree: QuadTree) -> np.ndarray:
+    """The tree's working vertices in its (Morton) vertex order, C-contiguous; a tree view
+    that holds them (:class:`fmnbench.graphs.fmn_follow` keeps one per rebuild) gives its
+    own."""
+    held = getattr(tree, "sorted_work", None)
+    return held if held is not None else _take_rows(tree.work_vertices, tree.vertex_order)
+
 
 def _take_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
     """``a[order]`` for an (n, 2) float64 array, C-contiguous (rows moved as 16-byte items)."""
