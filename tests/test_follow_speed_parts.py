@@ -1,12 +1,11 @@
 """The stable FMN's faster parts against their definitions: the ranked sort of the incremental
-tree (tree/incremental.py) against the plain Morton sort, and the follow rule's per-vertex
-kernels (kernels/follow.py) against NumPy's formulas (the code they replaced, kept for
-small inputs), and the tree route's bridges against Kruskal on Delaunay edges."""
+tree (tree/incremental.py) against the plain Morton sort, the follow rule's fresh cliques
+(numbered in place) against the leaves of the free vertices, and the tree route's bridges
+(rounds over grouped components with carried lower bounds) against Kruskal on Delaunay
+edges."""
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 import fmnbench as fb
 from fmnbench.graphs import fmn_follow as F
@@ -32,37 +31,15 @@ def test_ranked_sort_is_the_morton_sort(kind):
     assert np.array_equal(order, want) and np.array_equal(sk, keys[want])
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(2, 300), st.integers(1, 40), st.integers(0, 2**32 - 1),
-       st.sampled_from([0.0, 0.25, 1.0]), st.booleans())
-def test_carried_cliques_kernels_are_numpy(n, n_old, seed, h, lattice):
-    rng = np.random.default_rng(seed)
-    if lattice:  # points and boxes on a lattice: members exactly on the box sides
-        prev_x = rng.integers(-4, 5, (n, 2)).astype(np.float64) / 4
-        x = prev_x + rng.integers(-2, 3, (n, 2)) / 8
-        box = np.column_stack([rng.integers(-4, 5, (n_old, 2)) / 4,
-                               2.0 ** -rng.integers(0, 3, n_old)])
-    else:
-        prev_x = rng.normal(size=(n, 2))
-        x = prev_x + rng.normal(0, 0.1, (n, 2))
-        box = np.column_stack([rng.normal(size=(n_old, 2)), rng.uniform(0.1, 2, n_old)])
-    clique_of = rng.integers(-1, n_old, n)
-    got = F.carried_cliques(x, clique_of, box, prev_x, h, kernels=True)
-    want = F.carried_cliques(x, clique_of, box, prev_x, h, kernels=False)
-    assert np.array_equal(got[0], want[0])
-    assert np.array_equal(got[1], want[1])  # bit for bit: the same sums in the same order
-
-
-@pytest.mark.parametrize("kernels", [True, False])
 @pytest.mark.parametrize("seed", range(4))
-def test_fresh_cliques_are_the_free_vertices_by_leaf(seed, kernels):
+def test_fresh_cliques_are_the_free_vertices_by_leaf(seed):
     rng = np.random.default_rng(seed)
     x = rng.uniform(-1, 1, (500, 2)) ** 3
     tree = fb.quadtree(x, leaf_size=4, extra_points=rng.uniform(-1, 1, (50, 2)))
     group = np.where(rng.random(500) < 0.4, rng.integers(0, 7, 500), -1)
     first = 7
     got = group.copy()
-    boxes = F.fresh_cliques(tree, got, first, kernels=kernels)
+    boxes = F.fresh_cliques(tree, got, first)
     leaf = tree.leaf_of_vertex()
     free = group < 0
     used = np.unique(leaf[free])  # leaves with a free vertex, in leaf (pre-)order

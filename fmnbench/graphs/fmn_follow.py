@@ -56,36 +56,14 @@ def clique_state(graph: Graph):
     return clique_of, fresh_cliques(tree, clique_of, 0), prev_x
 
 
-#: From this many vertices on, rules 1-2's passes over all vertices run as kernels
-#: (:mod:`fmnbench.kernels.follow`); below, in NumPy (the same results: five launches cost
-#: more than NumPy's passes over a few thousand vertices).
-KERNEL_MIN = 20_000
-
-
-def fresh_cliques(tree: QuadTree, group: np.ndarray, first: int,
-                  kernels: bool | None = None) -> np.ndarray:
+def fresh_cliques(tree: QuadTree, group: np.ndarray, first: int) -> np.ndarray:
     """Rule 2, in place: the free vertices (``group < 0``) of each leaf form one clique,
-    numbered from ``first`` in leaf order; returns their (C, 3) boxes (the leaves).
-    ``kernels``: by :mod:`fmnbench.kernels.follow` (default: from :data:`KERNEL_MIN`
-    vertices) or by NumPy."""
-    leaves = np.asarray(tree.leaves, np.int32)
-    if len(group) >= KERNEL_MIN if kernels is None else kernels:
-        from ..kernels import follow as KF
-
-        runtime.ensure_init()
-        order = np.ascontiguousarray(tree.vertex_order, np.int64)
-        present = np.empty(len(leaves), np.int32)
-        KF.leaves_with_free(leaves, tree.vertex_start, tree.vertex_end, order, group, present)
-        used = leaves[present == 1]
-        if len(used):
-            KF.assign_free(used, tree.vertex_start, tree.vertex_end, order,
-                           np.arange(first, first + len(used), dtype=np.int64), group)
-    else:
-        free = np.flatnonzero(group < 0)
-        leaf = tree.leaf_of_vertex()[free]
-        present = np.bincount(leaf, minlength=1) > 0  # np.unique's values and inverse
-        used = np.flatnonzero(present).astype(np.int32)
-        group[free] = first + (np.cumsum(present) - 1)[leaf]
+    numbered from ``first`` in leaf order; returns their (C, 3) boxes (the leaves)."""
+    free = np.flatnonzero(group < 0)
+    leaf = tree.leaf_of_vertex()[free]
+    present = np.bincount(leaf, minlength=1) > 0  # np.unique's values and inverse, unsorted
+    used = np.flatnonzero(present)
+    group[free] = first + (np.cumsum(present) - 1)[leaf]
     side = tree.root_side / 2.0 ** tree.level[used].astype(np.float64)
     lo = np.asarray(tree.root_center, np.float64) - tree.root_side / 2
     cx = lo[0] + (tree.ix[used] + 0.5) * side
@@ -93,36 +71,8 @@ def fresh_cliques(tree: QuadTree, group: np.ndarray, first: int,
     return np.stack([cx, cy, side], axis=1).reshape(-1, 3)
 
 
-def carried_cliques(x, clique_of, box, prev_x, h, kernels: bool | None = None):
-    """Rule 1: (clique per vertex, -1 for free ones; boxes of the carried cliques).
-    ``kernels``: as :func:`fresh_cliques`'s."""
-    n_old = len(box)
-    clique_of = np.ascontiguousarray(clique_of, np.int64)
-    x = np.ascontiguousarray(x, np.float64)
-    prev_x = np.ascontiguousarray(prev_x, np.float64)
-    if not (len(x) >= KERNEL_MIN if kernels is None else kernels):
-        return _carried_numpy(x, clique_of, box, prev_x, h)
-    from ..kernels import follow as KF
-
-    runtime.ensure_init()
-    count = np.zeros(n_old, np.int64)
-    sums = np.zeros((n_old, 2))
-    KF.clique_sums(clique_of, x, prev_x, count, sums)
-    centre = box[:, :2] + sums / np.maximum(count.astype(np.float64), 1)[:, None]
-    inside = np.empty(len(x), np.int32)
-    kept = np.zeros(n_old, np.int64)
-    KF.members_inside(clique_of, x, centre, np.ascontiguousarray(box[:, 2] * (0.5 + h)),
-                      inside, kept)
-    live = kept >= 2
-    number = np.where(live, np.cumsum(live) - 1, -1)
-    out = np.empty(len(x), np.int64)
-    KF.carried_numbers(clique_of, inside, number, out)
-    moved = np.concatenate([centre, box[:, 2:]], axis=1)[live]
-    return out, moved
-
-
-def _carried_numpy(x, clique_of, box, prev_x, h):
-    """:func:`carried_cliques` in NumPy."""
+def carried_cliques(x, clique_of, box, prev_x, h):
+    """Rule 1: (clique per vertex, -1 for free ones; boxes of the carried cliques)."""
     n = len(x)
     n_old = len(box)
     had = clique_of >= 0
