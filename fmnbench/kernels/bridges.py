@@ -79,9 +79,11 @@ def nearest_foreign(
     box of the member's own component is passed over at once, so interior members of large
     components cost a few box tests. ``lb`` (per sorted position, kept across Borůvka
     rounds) is a lower bound on the squared distance from the vertex to any vertex of
-    another component: a walk leaves there the least distance it met or, if less, the bound
-    beyond which it pruned; components only merge, so it stays a lower bound, and a member
-    whose ``lb`` exceeds the bound is passed over without a walk. The bound only prunes
+    another component: the distance to the sides of the largest box about it that holds only
+    its component's vertices (``box_label``), or what its walk left there (the least
+    distance it met or, if less, the bound beyond which it pruned); components only merge,
+    so it stays a lower bound, and a member whose ``lb`` exceeds the bound is passed over
+    without a walk. The bound only prunes
     pairs beyond ``min(b2, margin(best))``, so ``best`` and ``clear`` are the exhaustive
     search's."""
     nboxes = sides.shape[0]
