@@ -12,6 +12,7 @@ component searched from (``box_label``: the one label of its vertices, -1 when m
 """
 
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
+import numpy as np
 import taichi as ti
 
 from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d
@@ -260,8 +261,6 @@ def box_labels(label, vstart, vend, children, is_leaf, out) -> None:
     ``vstart:vend``), or -1 when they are mixed or there are none, into ``out``: leaves scan
     their vertices, the other boxes combine their children's (whose ranges make up theirs);
     :func:`box_labels_mapped` with no base and the identity map."""
-    import numpy as np
-
     label = np.ascontiguousarray(label, np.int32)
     top = int(label.max()) + 1 if len(label) else 1
     box_labels_mapped(label, np.arange(top, dtype=np.int32), np.full(len(out), -1, np.int32),
