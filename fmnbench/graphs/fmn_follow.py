@@ -52,23 +52,23 @@ def clique_state(graph: Graph):
     if "clique_of" in graph.meta:
         return (np.asarray(graph.meta["clique_of"], np.int64),
                 np.asarray(graph.meta["clique_box"], np.float64).reshape(-1, 3), prev_x)
-    return (*leaf_cliques(tree, np.arange(graph.n_nodes)), prev_x)
+    clique_of = np.full(graph.n_nodes, -1, np.int64)
+    return clique_of, fresh_cliques(tree, clique_of, 0), prev_x
 
 
-def leaf_cliques(tree: QuadTree, free: np.ndarray):
-    """The vertices ``free`` grouped by their leaf: (clique per vertex, -1 for the others;
-    (C, 3) boxes in leaf order)."""
-    n = len(tree.vertices)
+def fresh_cliques(tree: QuadTree, group: np.ndarray, first: int) -> np.ndarray:
+    """Rule 2, in place: the free vertices (``group < 0``) of each leaf form one clique,
+    numbered from ``first`` in leaf order; returns their (C, 3) boxes (the leaves)."""
+    free = np.flatnonzero(group < 0)
     leaf = tree.leaf_of_vertex()[free]
     present = np.bincount(leaf, minlength=1) > 0  # np.unique's values and inverse, unsorted
     used = np.flatnonzero(present)
-    clique_of = np.full(n, -1, np.int64)
-    clique_of[free] = (np.cumsum(present) - 1)[leaf]
+    group[free] = first + (np.cumsum(present) - 1)[leaf]
     side = tree.root_side / 2.0 ** tree.level[used].astype(np.float64)
     lo = np.asarray(tree.root_center, np.float64) - tree.root_side / 2
     cx = lo[0] + (tree.ix[used] + 0.5) * side
     cy = lo[1] + (tree.iy[used] + 0.5) * side
-    return clique_of, np.stack([cx, cy, side], axis=1).reshape(-1, 3)
+    return np.stack([cx, cy, side], axis=1).reshape(-1, 3)
 
 
 def carried_cliques(x, clique_of, box, prev_x, h):
@@ -243,6 +243,34 @@ def _adjacent_pairs_kdtree(box, h, joined):
     return pairs
 
 
+class _TreeViews:
+    """``tree`` with its derived views (``is_leaf``, ``leaves``, ``work_side``,
+    ``work_center``: each a pass over all boxes on every read) and its working vertices in
+    vertex order (``sorted_work``, :func:`fmnbench.graphs.fmn_parts.sorted_work`) computed
+    once; the following rule's stages read them several times. Everything else is the
+    tree's."""
+
+    _MEMO = ("is_leaf", "leaves", "work_side", "work_center", "sorted_work")
+
+    def __init__(self, tree: QuadTree):
+        self._tree = tree
+        self._memo = {}
+
+    def __getattr__(self, name):
+        if name not in _TreeViews._MEMO:
+            return getattr(self._tree, name)
+        if name not in self._memo:
+            if name == "leaves":
+                self._memo[name] = np.flatnonzero(self.is_leaf).astype(np.int32)
+            elif name == "sorted_work":
+                from .fmn_parts import _take_rows
+
+                self._memo[name] = _take_rows(self._tree.work_vertices, self._tree.vertex_order)
+            else:
+                self._memo[name] = getattr(self._tree, name)
+        return self._memo[name]
+
+
 def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "bridge"):
     """Edges, kinds and info of the following stable FMN (module notes) of ``tree``'s
     vertices given the FMN ``previous`` of the same robots one step earlier."""
@@ -261,6 +289,7 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
 
     runtime.ensure_init()
     t0 = time.perf_counter()
+    tree = _TreeViews(tree)
     x = np.asarray(tree.vertices, np.float64)
     work = np.ascontiguousarray(tree.work_vertices, np.float64)
     n = len(x)
@@ -268,10 +297,8 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     if len(old_of) != n:
         raise ValueError(f"previous has {len(old_of)} vertices; points have {n}")
     group, box = carried_cliques(x, old_of, old_box, prev_x, h)
-    fresh_of, fresh_box = leaf_cliques(tree, np.flatnonzero(group < 0))
     n_carried = len(box)
-    group = np.where(group < 0, fresh_of + n_carried, group)
-    box = np.concatenate([box, fresh_box])
+    box = np.concatenate([box, fresh_cliques(tree, group, n_carried)])
     g = len(box)
     count = np.bincount(group, minlength=g)
     gend = np.cumsum(count).astype(np.int32)
