@@ -32,6 +32,13 @@ def _vec_sums(v: ti.types.ndarray(dtype=ti.types.vector(3, ti.u64), ndim=2),
 
 
 @ti.kernel
+def _vec2_norms(v: ti.types.ndarray(dtype=ti.math.vec2, ndim=1),
+                out: ti.types.ndarray(dtype=ti.f64, ndim=1)):
+    for i in range(v.shape[0]):
+        out[i] = v[i][0] * v[i][0] + v[i][1] * v[i][1]
+
+
+@ti.kernel
 def _scaled(a: ti.types.ndarray(dtype=ti.f64, ndim=1), w: ti.template()):
     for i in range(a.shape[0]):
         a[i] *= w
@@ -123,15 +130,24 @@ def test_bad_arguments_still_raise(fast):
         _axpy(a, idx, 1.0, 0, out, out)  # too many arguments
 
 
-def test_templates_use_taichi_path():
-    """Kernels with template arguments keep Taichi's path (and work)."""
-    ensure_init()
-    a = np.ones(4)
-    _scaled(a, 3)
-    _scaled(a, 2)
-    np.testing.assert_array_equal(a, np.full(4, 6.0))
-    plan = _scaled._primal.__dict__.get("_fmnbench_plan")
-    assert plan is None or plan["setters"] is None
+def test_int_templates_take_the_short_path(fast):
+    """An ``int`` template selects the compiled instance: each value launches its own
+    instance on the short path (the same results as Taichi's path); any other template
+    value (here a float) goes through Taichi's path, every time."""
+    for w in (3, 2, 3, 5, 2):
+        a = np.arange(4.0)
+        _scaled(a, w)
+        np.testing.assert_array_equal(a, np.arange(4.0) * w)
+    plan = _scaled._primal._fmnbench_plan
+    assert plan["setters"] == (0, "t")
+    assert {sig[1] for sig in plan["keys"]} == {(int, 2), (int, 3), (int, 5)}
+    for _ in range(2):
+        a = np.arange(4.0)
+        _scaled(a, 1.5)
+        np.testing.assert_array_equal(a, np.arange(4.0) * 1.5)
+    a = np.arange(4.0)
+    _scaled(a, 3)  # the int instance again, after the float one
+    np.testing.assert_array_equal(a, np.arange(4.0) * 3)
 
 
 def test_vector_elements(fast):
@@ -145,6 +161,19 @@ def test_vector_elements(fast):
     assert _vec_sums._primal._fmnbench_plan["setters"] == (1, 0)
     with pytest.raises(ValueError, match="element shape"):  # Taichi's check, every time
         _vec_sums(np.zeros((2, 2, 4), np.uint64), np.zeros((2, 2), np.uint64))
+
+
+def test_vec2_elements_take_the_short_path(fast):
+    """``ti.math.vec2`` elements (their f64 is cooked at ti.init: an object equal to, not
+    the same as, Taichi's f64) take the short path and read the right elements."""
+    _vec2_norms(np.zeros((1, 2)), np.zeros(1))
+    assert _vec2_norms._primal._fmnbench_plan["setters"] == (1, 0)
+    rng = np.random.default_rng(3)
+    for n in (5, 1, 9):
+        v = rng.normal(size=(n, 2))
+        out = np.zeros(n)
+        _vec2_norms(v, out)
+        np.testing.assert_array_equal(out, v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
 
 
 def test_taichi_ndarrays_use_taichi_path(fast):

@@ -9,14 +9,18 @@ of a small FMN (a 1000-agent frame of ``fmnbench track`` launches about ten kern
 
 :func:`install` puts a wrapper in front of ``Kernel.__call__``: a launch whose arguments
 have a *signature* (per argument: the NumPy dtype and dimension of an array, else the
-Python type of a scalar) seen before on that kernel, whose arrays are C-contiguous and
+Python type of a scalar, and the value of an ``int`` template argument, which selects the
+compiled instance) seen before on that kernel, whose arrays are C-contiguous and
 whose instance is still compiled (``ti.init`` or ``ti.reset`` clears them) sets the
 arguments straight on the launch context and launches the same compiled kernel as
 Taichi's path would. Anything else (a first launch of a signature, which also lets
 Taichi check the arguments, keyword arguments, non-contiguous or oversized arrays,
-templates, autodiff, kernels with a return value or ``print``) goes through Taichi's own
-``__call__``. The kernel, its instance and its arguments' values are Taichi's, so the
-results are bit for bit the same. Checked against the Taichi versions in
+templates of any other value than a plain ``int``, autodiff, kernels with a return value
+that is not scalars or with ``print``) goes through Taichi's own ``__call__``. Arrays of
+vectors or matrices of a primitive dtype (``ti.math.vec2``, whose dtype object is not
+one of Taichi's primitive type objects but equals one) take the short path too. The
+kernel, its instance and its arguments' values are Taichi's, so the results are bit for
+bit the same. Checked against the Taichi versions in
 :data:`fmnbench.core.frontend.CHECKED`; ``FMNBENCH_FAST_LAUNCH=0`` leaves Taichi as it is.
 """
 
@@ -49,7 +53,7 @@ def install() -> bool:
     from taichi.lang.exception import handle_exception_from_cpp
     from taichi.lang.matrix import MatrixType
     from taichi.lang.util import cook_dtype
-    from taichi.types import ndarray_type, primitive_types
+    from taichi.types import ndarray_type, primitive_types, template
     from taichi.types.utils import is_signed
 
     from .frontend import CHECKED
@@ -64,25 +68,31 @@ def install() -> bool:
     real_ids = primitive_types.real_type_ids
     int_ids = primitive_types.integer_type_ids
     prim_ids = primitive_types.type_ids
+    prim_types = tuple(primitive_types.all_types)
+
+    def is_primitive(dtype):
+        # an element dtype cooked at ti.init (``vec2``'s f64) is a new object equal to f64
+        return id(dtype) in prim_ids or any(dtype == t for t in prim_types)
 
     def setters_of(kernel):
         """Per argument: an int for an ndarray (0 for a primitive dtype, else the axes of
         its vector or matrix elements, which trail in NumPy), "f" (real) or "i" (signed
-        integer) for a scalar, or None when the kernel does not qualify (templates, a return
-        value that is not primitive scalars)."""
-        if kernel.template_slot_locations or not all(
-                id(r) in prim_ids for r in kernel.return_type or ()):
+        integer) for a scalar, "t" for a template, or None when the kernel does not qualify
+        (a return value that is not primitive scalars, other argument types)."""
+        if not all(id(r) in prim_ids for r in kernel.return_type or ()):
             return None
         out = []
         for arg in kernel.arguments:
             anno = arg.annotation
-            if isinstance(anno, ndarray_type.NdarrayType):
+            if isinstance(anno, template):
+                out.append("t")
+            elif isinstance(anno, ndarray_type.NdarrayType):
                 if anno.dtype is None:
                     return None
                 if id(anno.dtype) in prim_ids:
                     out.append(0)
                 elif (anno.layout == Layout.AOS and isinstance(anno.dtype, MatrixType)
-                      and id(anno.dtype.dtype) in prim_ids):
+                      and is_primitive(anno.dtype.dtype)):
                     out.append(anno.dtype.ndim)  # vector/matrix elements: trailing axes
                 else:
                     return None
@@ -96,9 +106,12 @@ def install() -> bool:
 
     def signature(args, setters):
         """Per argument: an array's dtype and dimension (and its element's shape, the
-        trailing axes, for vector or matrix elements), else the scalar's type."""
+        trailing axes, for vector or matrix elements), else the scalar's type; a template's
+        value with its type (a plain ``int`` only takes the short path)."""
         return tuple(((a.dtype.num, a.ndim, a.shape[a.ndim - k:] if type(k) is int and k
-                       else None) if type(a) is np.ndarray else type(a))
+                       else None) if type(a) is np.ndarray
+                      else (type(a), a if type(a) is int else None) if k == "t"
+                      else type(a))
                      for a, k in zip(args, setters))
 
     def fast_call(self, *args, **kwargs):
@@ -119,7 +132,13 @@ def install() -> bool:
             plan["keys"][sig] = self.ensure_compiled(*args)
             return ret
         ctx = t_kernel.make_launch_context()
-        for i, (kind, v) in enumerate(zip(setters, args)):
+        i = -1  # the launch context's slot: templates have none
+        for kind, v in zip(setters, args):
+            if kind == "t":  # compiled into the instance (its value is in the signature)
+                if type(v) is not int:
+                    return taichi_call(self, *args)
+                continue
+            i += 1
             if type(kind) is int:  # an array; kind: its element's axes
                 if (type(v) is not np.ndarray or not v.flags.c_contiguous
                         or v.size > INT32_MAX):  # (Taichi ndarrays, subclasses: its path)
