@@ -351,3 +351,31 @@ def test_fmm_leaf_size_rule():
     assert [F.fmm_leaf_size(p) for p in (2, 10, 19, 31, 40)] == [5, 18, 32, 51, 64]
     plan = F.plan(np.random.default_rng(0).uniform(-1, 1, (500, 2)), np.ones(500), eps=0.5e-3)
     assert plan.tree.leaf_size == F.fmm_leaf_size(F.nterms(0.5e-3))
+
+
+def test_few_sources_many_targets_direct_rows_and_accuracy():
+    """A swarm of targets in the field of a few charges (the motion step's shape): the direct
+    rows hold only boxes with sources, found from the source leaves' own adjacency rows; they
+    are the rows of the target leaves' filtered rows (the other way, forced), and the FMM
+    meets the direct sum."""
+    rng = np.random.default_rng(11)
+    sources = np.concatenate([rng.uniform(-1, 1, (40, 2)), _clusters(rng, 30)])
+    q = rng.uniform(-1, 1, len(sources))
+    targets = np.concatenate([rng.uniform(-1, 1, (6000, 2)), _clusters(rng, 2000)])
+    plan = F.plan(sources, q, targets=targets, eps=0.5e-3, leaf_size=6)
+    assert 4 * len(plan.src_leaves) < len(plan.trg_leaves)  # the source leaves' rows
+    d = plan.idx_direct[:plan.ptr_direct[-1]]
+    assert len(d) and (plan.nsrc[d] > 0).all()
+    row_of = np.full(plan.B, -1, np.int64)
+    row_of[plan.trg_leaves] = np.arange(len(plan.trg_leaves))
+    has_src = plan.nsrc > 0
+    few = plan._adjacent_sources(row_of, has_src)
+    plan.src_leaves = np.concatenate([plan.src_leaves] * 4 + [plan.trg_leaves])  # force
+    many = plan._adjacent_sources(row_of, has_src)
+    np.testing.assert_array_equal(few[0], many[0])
+    np.testing.assert_array_equal(few[1], many[1])
+    assert few[0][-1] > 0
+    for eps in (0.5e-3, 0.5e-6):
+        pot, grad = F.fmm(sources, q, targets=targets, eps=eps)[:2]
+        dpot, dgrad = F.direct(sources, q, targets=targets)
+        assert _rel(pot, dpot) < eps and _rel(grad, dgrad) < eps

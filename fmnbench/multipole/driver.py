@@ -292,16 +292,20 @@ class _Plan:
     def _direct_lists(self):
         """Every direct (P2P) interaction of each target leaf, one CSR over the rows of
         ``trg_leaves``: the leaf itself and its adjacent leaves (list 1), the boxes of its
-        list 3 with at most p sources, and its list 4 when it holds at most p targets. One
-        kernel sums them all (M2P and P2L skip these boxes): the P2P code is compiled once,
-        not in three kernels (each copy cost a fresh process ~0.1 s of Taichi's front end
-        and LLVM's compile)."""
+        list 3 with at most p sources, and its list 4 when it holds at most p targets; only
+        boxes holding sources (the others add nothing). One kernel sums them all (M2P and
+        P2L skip these boxes): the P2P code is compiled once, not in three kernels (each copy
+        cost a fresh process ~0.1 s of Taichi's front end and LLVM's compile)."""
         tl, p = self.trg_leaves, self.p
         nl = len(tl)
         if nl == 0:
             return np.zeros(1, np.int64), np.zeros(1, np.int32)
-        itself = (np.arange(nl + 1, dtype=np.int64), tl)
-        adjacent = csr.take_rows(self.adj_ptr, self.adj_idx, tl)
+        has_src = self.nsrc > 0
+        own = has_src[tl]
+        itself = (csr.offsets(own), tl[own])
+        row_of = np.full(self.B, -1, np.int64)
+        row_of[tl] = np.arange(nl)
+        adjacent = self._adjacent_sources(row_of, has_src)
         n3 = int(self.ptr3[-1])
         row3 = np.repeat(np.arange(nl), np.diff(self.ptr3))
         small = self.nsrc[self.idx3[:n3]] <= p
@@ -310,14 +314,46 @@ class _Plan:
         # trg_boxes, both in box order, so the rows come in leaf order)
         tb = self.trg_boxes
         direct = (self.is_leaf[tb] == 1) & (self.ntrg[tb] <= p)
-        row_of = np.full(self.B, -1, np.int64)
-        row_of[tl] = np.arange(nl)
         rows4 = np.flatnonzero(direct)
         _, idx4 = csr.take_rows(self.ptr4, self.idx4, rows4)
         counts4 = np.zeros(nl, np.int64)
         counts4[row_of[tb[rows4]]] = np.diff(self.ptr4)[rows4]
         ptr, idx = csr.concat_rows([itself, adjacent, list3, (csr.offsets(counts4), idx4)])
         return ptr, (np.ascontiguousarray(idx, np.int32) if len(idx) else np.zeros(1, np.int32))
+
+    def _adjacent_sources(self, row_of, has_src):
+        """List 1 without the leaf itself: per row of ``trg_leaves``, its adjacent leaves
+        that hold sources, in box order (as in the tree's adjacency rows). Few source leaves
+        (a swarm in a field of a few charges): from their own rows, the adjacency being
+        symmetric; else the target leaves' rows, filtered."""
+        tl = self.trg_leaves
+        nl = len(tl)
+        sl = self.src_leaves
+        if 4 * len(sl) < nl:
+            ptr, t = csr.take_rows(self.adj_ptr, self.adj_idx, sl)
+            c = np.repeat(sl.astype(np.int64), np.diff(ptr))
+            rows = row_of[t]
+            keep = rows >= 0  # adjacent leaves that hold targets
+            rows, c = rows[keep], c[keep]
+            order = np.argsort(rows * self.B + c, kind="stable")
+            return csr.offsets(np.bincount(rows, minlength=nl)), c[order].astype(np.int32)
+        ptr, idx = csr.take_rows(self.adj_ptr, self.adj_idx, tl)
+        keep = has_src[idx]
+        if keep.all():
+            return ptr, idx
+        rows = np.repeat(np.arange(nl), np.diff(ptr))
+        return csr.offsets(np.bincount(rows[keep], minlength=nl)), idx[keep]
+
+    @staticmethod
+    def busy_rows(items, ptr):
+        """``(items', ptr')``: the items whose CSR rows are not empty and their rows' pointer
+        (the entries stay where they are: empty rows hold none). A kernel over them does
+        what it does over all items, minus the items with nothing to add."""
+        counts = np.diff(ptr)
+        busy = counts > 0
+        if busy.all():
+            return items, ptr
+        return np.ascontiguousarray(items[busy]), csr.offsets(counts[busy])
 
     def list_sizes(self) -> dict:
         return {"list1": int(self.adj_ptr[-1]) + len(self.trg_leaves),
@@ -345,6 +381,12 @@ def _evaluate(plan: _Plan, timings: dict):
         ti.sync()
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
 
+    # The lists' kernels run over the boxes with something in their rows only (a swarm in a
+    # field of a few charges: a tenth of the boxes or less), the same sums.
+    tb2, ptr2 = plan.busy_rows(tb, plan.ptr2)
+    tb4, ptr4 = plan.busy_rows(tb, plan.ptr4)
+    tl3, ptr3 = plan.busy_rows(tl, plan.ptr3)
+    tld, ptrd = plan.busy_rows(tl, plan.ptr_direct)
     # M2M and L2L loop over the quadrant tables at any p; M2L is unrolled with offset tables,
     # or a loop kernel for large p.
     dpow, spow = _child_shifts(p)
@@ -365,7 +407,7 @@ def _evaluate(plan: _Plan, timings: dict):
         shifts, log_d = _m2l_offsets(p)
 
         def m2l():
-            K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
+            K.m2l_unrolled(tb2, ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
                            p, M, L)
     else:
         m2l_work = np.zeros((max(B, 1), p + 1, 2))
@@ -374,7 +416,7 @@ def _evaluate(plan: _Plan, timings: dict):
                                             np.maximum(kk[None, :] - 1, 0)])
 
         def m2l():
-            K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, m2l_work)
+            K.m2l(tb2, ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, m2l_work)
 
     unrolled = p <= UNROLL_MAX_P
     # The boxes M2M fills (non-leaves holding sources), deepest level first: few when the
@@ -408,21 +450,24 @@ def _evaluate(plan: _Plan, timings: dict):
         stage("p2m", lambda: p2m_kernel(plan.src_leaves, plan.sstart, plan.send, plan.spts,
                                         plan.sq, plan.center, plan.side, p, M))
     stage("m2m", up)
-    if len(tb):
+    if len(tb2):
         stage("m2l", m2l)
-        stage("p2l", lambda: p2l_kernel(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
+    if len(tb4):
+        stage("p2l", lambda: p2l_kernel(tb4, ptr4, plan.idx4, plan.is_leaf, plan.sstart,
                                         plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
                                         plan.center, plan.side, p, p, L))
     stage("l2l", down)
     if len(tl):
         stage("l2p", lambda: K.l2p(tl, plan.tstart, plan.tend, plan.tpts, plan.center,
                                    plan.side, p, L, pot, grad))
-        stage("m2p", lambda: K.m2p(tl, plan.ptr3, plan.idx3, plan.sstart, plan.send,
+    if len(tl3):
+        stage("m2p", lambda: K.m2p(tl3, ptr3, plan.idx3, plan.sstart, plan.send,
                                    plan.tstart, plan.tend, plan.tpts, plan.center, plan.side, p,
                                    p, M, pot, grad))
-        stage("p2p", lambda: K.p2p(tl, plan.ptr_direct, plan.idx_direct, plan.sstart,
-                                   plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
-                                   plan.tpts, pot, grad))
+    if len(tld):
+        stage("p2p", lambda: K.p2p(tld, ptrd, plan.idx_direct, plan.sstart, plan.send,
+                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts, pot,
+                                   grad))
     out_pot = np.empty(nt)
     out_grad = np.empty((nt, 2))
     out_pot[plan.torder] = pot
