@@ -365,29 +365,39 @@ def p2l_unrolled(boxes: i32_1d, ptr: i64_1d, idx: i32_1d, is_leaf: i32_1d, sstar
 
 # ---- downward pass ------------------------------------------------------------------------------
 @ti.kernel
-def l2l_tables(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, parent: i32_1d,
-               ntrg: i32_1d, ix: i64_1d, iy: i64_1d, dpow: c_2d, spow: c_2d, binom: f64_2d,
-               p: ti.i32, L: c_2d, work: c_2d):
-    """L[b] += the parent's local expansion shifted to b, for the target boxes ids[lo:hi],
-    with the tables of :func:`m2m_tables` (b in quadrant q of its parent):
+def l2l_children(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, children: i32_2d,
+                 ntrg: i32_1d, dpow: c_2d, spow: c_2d, binom: f64_2d, p: ti.i32, L: c_2d,
+                 work: c_2d):
+    """L[b] += the parent's local expansion shifted to b, for every child b holding targets
+    of the parents ids[lo:hi], with the tables of :func:`m2m_tables` (b in quadrant q):
     L_m += (1/(2 d_q))^m sum_{l >= m} C(l, m) d_q^l B_l. Loops at run time, for any p (as
-    :func:`m2m_tables`: L2L is ~1% of a warm FMM).
+    :func:`m2m_tables`). One item per parent, its four children side by side: four
+    independent sums per term (one child per item waited on one chain of additions), each
+    child's in the same order of operations as one at a time. ``work``: four scratch rows
+    per parallel item (row 4 w + q: the parent's terms times d_q^l).
 
     ``serial``: ids[lo:hi] may span several levels, parents first, run in order on one thread
     (the small top levels in one launch); otherwise ids[lo:hi] is one level."""
     for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
         for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
-            b = ids[lo + t]
-            a = parent[b]
-            if a >= 0 and ntrg[b] > 0:
-                q = ti.cast((ix[b] & 1) + 2 * (iy[b] & 1), ti.i32)
-                for l in range(p + 1):
-                    work[w, l] = cmul(L[a, l], dpow[q, l])
-                for m in range(p + 1):
-                    v = vec2(0.0, 0.0)
-                    for l in range(m, p + 1):
-                        v += binom[l, m] * work[w, l]
-                    L[b, m] = L[b, m] + cmul(v, spow[q, m])
+            a = ids[lo + t]
+            for l in range(p + 1):
+                x = L[a, l]
+                for q in ti.static(range(4)):
+                    work[4 * w + q, l] = cmul(x, dpow[q, l])
+            for m in range(p + 1):
+                v = ti.Matrix.zero(ti.f64, 4, 2)
+                for l in range(m, p + 1):
+                    c = binom[l, m]
+                    for q in ti.static(range(4)):
+                        y = c * work[4 * w + q, l]
+                        v[q, 0] += y[0]
+                        v[q, 1] += y[1]
+                for q in ti.static(range(4)):
+                    b = children[a, q]
+                    if b >= 0:
+                        if ntrg[b] > 0:
+                            L[b, m] = L[b, m] + cmul(vec2(v[q, 0], v[q, 1]), spow[q, m])
 
 
 # ---- evaluation at targets ----------------------------------------------------------------------

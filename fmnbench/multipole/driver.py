@@ -399,9 +399,16 @@ def _evaluate(plan: _Plan, timings: dict):
         K.m2m_tables(ids, lo, hi, int(serial), plan.children, plan.is_leaf, plan.nsrc, dpow,
                      spow, binom, p, M, work)
 
+    # L2L from the parents' side (the four children of one parent in one item): the parents
+    # holding targets by level, and four scratch rows per item.
+    down_ids = plan.by_level[(plan.is_leaf[plan.by_level] == 0)
+                             & (plan.ntrg[plan.by_level] > 0)]
+    dlb = np.searchsorted(plan.level[down_ids], np.arange(plan.depth + 2))
+    down_work = np.empty((4 * max(int(np.diff(dlb).max()) if len(dlb) > 1 else 1, 1), p + 1, 2))
+
     def l2l(lo, hi, serial=False):
-        K.l2l_tables(plan.by_level, lo, hi, int(serial), plan.parent, plan.ntrg, plan.ix,
-                     plan.iy, dpow, spow, binom, p, L, work)
+        K.l2l_children(down_ids, lo, hi, int(serial), plan.children, plan.ntrg, dpow, spow,
+                       binom, p, L, down_work)
 
     if p <= UNROLL_MAX_P:
         shifts, log_d = _m2l_offsets(p)
@@ -438,11 +445,12 @@ def _evaluate(plan: _Plan, timings: dict):
                 m2m(int(lb[lev]), int(lb[lev + 1]))
 
     def down():
-        if top > 1:
-            l2l(int(lb[1]), int(lb[top]), True)
-        for lev in range(top, plan.depth + 1):
-            if lb[lev + 1] > lb[lev]:
-                l2l(int(lb[lev]), int(lb[lev + 1]))
+        # children of levels 1 .. top - 1 (parents of levels 0 .. top - 2) in one serial launch
+        if top > 1 and dlb[top - 1] > 0:
+            l2l(0, int(dlb[top - 1]), True)
+        for lev in range(top - 1, plan.depth):
+            if dlb[lev + 1] > dlb[lev]:
+                l2l(int(dlb[lev]), int(dlb[lev + 1]))
 
     p2m_kernel = K.p2m_unrolled if unrolled else K.p2m
     p2l_kernel = K.p2l_unrolled if unrolled else K.p2l
