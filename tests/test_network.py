@@ -383,3 +383,38 @@ def test_box_labels_kernel_is_the_run_test(case):
                 for s, e in zip(tree.vertex_start, tree.vertex_end)]
         assert out.tolist() == want
         assert (out >= 0).any() and (out == -1).any()
+
+
+@pytest.mark.parametrize("kind", ["random", "lattice", "duplicates"])
+def test_closest_pairs_kernel_equals_brute_force(kind):
+    """The closest pair of each pair of point ranges, ties to the smallest (min id, max id),
+    against a brute force over all candidates: the kernel's branch-free minimum and its
+    tie pass (a lattice: many pairs at the smallest distance; duplicates: distance 0)."""
+    from fmnbench.core.runtime import ensure_init
+    from fmnbench.kernels.fmn import closest_pairs
+
+    ensure_init()
+    rng = np.random.default_rng({"random": 1, "lattice": 2, "duplicates": 3}[kind])
+    if kind == "random":
+        pts = rng.uniform(-1, 1, (400, 2))
+    else:
+        g = np.arange(20) * 0.125
+        pts = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+        if kind == "duplicates":
+            pts[rng.integers(0, len(pts), 80)] = pts[rng.integers(0, len(pts), 80)]
+    n = len(pts)
+    order = rng.permutation(n).astype(np.int64)  # sorted position -> vertex id
+    cuts = np.sort(rng.choice(np.arange(1, n), 60, replace=False))
+    start = np.concatenate([[0], cuts]).astype(np.int32)
+    end = np.concatenate([cuts, [n]]).astype(np.int32)
+    pairs = rng.integers(0, len(start), (300, 2)).astype(np.int32)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    out = np.empty((len(pairs), 2), np.int64)
+    closest_pairs(np.ascontiguousarray(pairs), start, end, np.ascontiguousarray(pts), order, out)
+    for (a, b), got in zip(pairs, out):
+        ia, ib = np.arange(start[a], end[a]), np.arange(start[b], end[b])
+        d = ((pts[ia][:, None] - pts[ib][None]) ** 2).sum(-1)
+        u, v = np.meshgrid(order[ia], order[ib], indexing="ij")
+        lo, hi = np.minimum(u, v), np.maximum(u, v)
+        best = min(zip(d.ravel(), lo.ravel(), hi.ravel()))
+        assert tuple(got) == best[1:]

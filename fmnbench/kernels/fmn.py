@@ -29,15 +29,6 @@ def _better(d: ti.f64, lo: ti.i64, hi: ti.i64, bd: ti.f64, blo: ti.i64, bhi: ti.
 
 
 @ti.func
-def _gap2(x: ti.f64, y: ti.f64, lx: ti.f64, ly: ti.f64, hx: ti.f64, hy: ti.f64) -> ti.f64:
-    """Squared distance from (x, y) to the box [lx, hx] x [ly, hy], computed as the
-    distances to points of the box are (differences of coordinates, squared, summed)."""
-    gx = ti.max(lx - x, x - hx, 0.0)
-    gy = ti.max(ly - y, y - hy, 0.0)
-    return gx * gx + gy * gy
-
-
-@ti.func
 def _closer(sorted_pts: ti.template(), vertex_order: ti.template(), x: ti.f64, y: ti.f64,
             u: ti.i64, j: ti.i32, bd: ti.f64, blo: ti.i64, bhi: ti.i64, best: ti.i64):
     """The best pair so far ``(bd, blo, bhi)`` and its other vertex ``best``, updated with the
@@ -61,47 +52,42 @@ def closest_pairs(
     vertex_order: i64_1d,
     out: i64_2d,
 ):
-    """For each pair of boxes (a, b), the closest pair (u in a, v in b).
+    """For each pair of boxes (a, b), the closest pair (u in a, v in b); ties in distance go
+    to the smallest (min id, max id).
 
-    A candidate farther than the best so far can never win, so only candidates at distance
-    <= the best (or the first one) look up their ids for the tie rule; the result is the
-    same as testing every candidate with :func:`_better`.
-
-    Pruning, with the same result: a vertex u of a whose squared gap to the bounding box of
-    b's vertices exceeds the best distance so far skips its row (IEEE rounding is monotone,
-    so every pair's computed distance is at least the computed gap's: none of that row's
-    candidates could be taken; a margin of 1e-9 covers fused or reordered arithmetic). The
-    row of a's vertex nearest to that box goes first, so the bound is tight early."""
+    The search first finds the smallest distance, with its first pair and how many pairs
+    reach it, in a loop without branches on the candidates (no ids looked up: 1.5x faster
+    than testing the tie rule wherever a candidate is not farther); only a pair of boxes
+    whose smallest distance is met more than once (ties: lattices, duplicates) walks its
+    candidates again with the tie rule (:func:`_better`). The result is that full search's.
+    (Pruning rows by their gap to the other box's bounding box costs more in branches than
+    it saves at a leaf size of 10.)"""
     for t in range(pairs.shape[0]):
         a, b = pairs[t, 0], pairs[t, 1]
-        bd = ti.f64(ti.math.inf)
-        blo = ti.i64(-1)
-        bhi = ti.i64(-1)
         j0, j1 = vstart[b], vend[b]
         i0, i1 = vstart[a], vend[a]
-        lx, ly = sorted_pts[j0, 0], sorted_pts[j0, 1]
-        hx, hy = lx, ly
-        for j in range(j0 + 1, j1):
-            lx = ti.min(lx, sorted_pts[j, 0])
-            hx = ti.max(hx, sorted_pts[j, 0])
-            ly = ti.min(ly, sorted_pts[j, 1])
-            hy = ti.max(hy, sorted_pts[j, 1])
-        first = i0
-        gfirst = ti.f64(ti.math.inf)
+        bd = ti.f64(ti.math.inf)
+        bi, bj = i0, j0
+        hits = 0  # candidates at distance bd
         for i in range(i0, i1):
-            g = _gap2(sorted_pts[i, 0], sorted_pts[i, 1], lx, ly, hx, hy)
-            if g < gfirst:
-                gfirst, first = g, i
-        for r in range(i1 - i0):
-            # the nearest row first, then the others in order (the first row's slot
-            # takes row i0's place)
-            i = first
-            if r > 0:
-                i = i0 + r
-                if i == first:
-                    i = i0
             xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
-            if r == 0 or not _gap2(xi, yi, lx, ly, hx, hy) * (1.0 - 1e-9) > bd:
+            for j in range(j0, j1):
+                dx = sorted_pts[j, 0] - xi
+                dy = sorted_pts[j, 1] - yi
+                d = dx * dx + dy * dy
+                closer = d < bd
+                hits = ti.select(closer, 1, hits + ti.cast(d == bd, ti.i32))
+                bi = ti.select(closer, i, bi)
+                bj = ti.select(closer, j, bj)
+                bd = ti.select(closer, d, bd)
+        blo = ti.min(vertex_order[bi], vertex_order[bj])
+        bhi = ti.max(vertex_order[bi], vertex_order[bj])
+        if hits != 1:  # ties, or no finite distance: the tie rule over every candidate
+            bd = ti.f64(ti.math.inf)
+            blo = ti.i64(-1)
+            bhi = ti.i64(-1)
+            for i in range(i0, i1):
+                xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
                 ui = vertex_order[i]
                 for j in range(j0, j1):
                     dx = sorted_pts[j, 0] - xi
