@@ -186,3 +186,42 @@ def test_serial_top_split_equals_the_level_loop(monkeypatch, kind, limits):
                  "adjacent_ptr", "adjacent_idx"):
         a, b = getattr(ref, name), getattr(got, name)
         assert a.dtype == b.dtype and np.array_equal(a, b), name
+
+
+def _same_trees(a, b):
+    for name in ("vertex_order", "extra_order", "level", "ix", "iy", "parent", "children",
+                 "skip", "vertex_start", "vertex_end", "extra_start", "extra_end",
+                 "adjacent_ptr", "adjacent_idx"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+@pytest.mark.parametrize("case", ["moved", "ties", "not_a_permutation", "wrong_length"])
+def test_order_hint_gives_the_same_tree(case):
+    """The sort seeded by a guess (last step's order of points that moved a little) gives the
+    tree of the plain build: with distinct keys by the seeded sort, with equal keys (the order
+    among them would follow the guess) or a guess that is no permutation by the plain one."""
+    from fmnbench.tree import build as B
+
+    rng = np.random.default_rng(31)
+    x = rng.uniform(-1, 1, (3000, 2))
+    extra = rng.uniform(-1, 1, (50, 2))
+    hint = fb.quadtree(x, extra_points=extra).vertex_order
+    x = x + rng.normal(0, 0.01, x.shape)
+    if case == "ties":
+        x[100:140] = x[7]  # coincident points: equal keys
+    if case == "not_a_permutation":
+        hint = hint.copy()
+        hint[5] = hint[6]
+    if case == "wrong_length":
+        hint = hint[:-1]
+    calls = []
+    real = B.morton_sort
+    B.morton_sort = lambda *a, **k: calls.append(1) or real(*a, **k)
+    try:
+        seeded = fb.quadtree(x, extra_points=extra, order_hint=hint)
+    finally:
+        B.morton_sort = real
+    _same_trees(seeded, fb.quadtree(x, extra_points=extra))
+    # the seeded sort answered for the vertices unless it could not (the extra points and
+    # the boxes' pre-order: plain sorts)
+    assert len(calls) == (2 if case == "moved" else 3)

@@ -276,10 +276,14 @@ def numpy_argsort(keys: np.ndarray) -> np.ndarray:
     return order[np.argsort(keys[order], kind="stable")]
 
 
-def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> QuadTree:
+def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None,
+             order_hint=None) -> QuadTree:
     """Build the adaptive quad-tree of ``points`` (vertices) and ``extra_points``.
 
     ``leaf_size`` defaults to FMMLIB2D's value for ``eps``; see the module docstring.
+    ``order_hint``: a guess of the vertices' Morton order, e.g. the previous step's
+    ``vertex_order`` of points that moved a little (:class:`fmnbench.motion.Simulation`);
+    the tree is the same with or without it (see :func:`_sorted`).
     """
     vertices, extra, leaf_size = _tree_inputs(points, extra_points, leaf_size, eps)
     runtime.ensure_init()
@@ -287,7 +291,7 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     frame, lo, hi = frame_and_box(vertices, extra)
     wv, we = frame.to_work(vertices), frame.to_work(extra)
     return _build(vertices, extra, leaf_size, frame, wv, we, _fitted_root(frame, lo, hi), None,
-                  None, t0)
+                  None, t0, order_hint)
 
 
 def _tree_inputs(points, extra_points, leaf_size, eps):
@@ -315,16 +319,18 @@ def _fitted_root(frame, lo, hi):
     return lo, pad, side, center
 
 
-def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0):
+def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0,
+           order_hint=None):
     """The tree of the working points ``wv``, ``we`` in the root ``(lo, pad, side, center)``.
 
     ``thresholds(level, ix, iy)`` (None: ``leaf_size`` everywhere) gives the leaf size of each
-    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`."""
+    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`; ``order_hint``
+    a guess of the vertices' order (:func:`_sorted`)."""
     from ..kernels import tree as K
 
     vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
     t1 = time.perf_counter()
-    vorder, vkeys = _sorted(vkeys_raw)
+    vorder, vkeys = _sorted(vkeys_raw, order_hint)
     eorder, ekeys = _sorted(ekeys_raw)
     # Taichi needs non-empty buffers; a one-element dummy is never read when ranges are empty.
     vkeys_k = vkeys if len(vkeys) else np.zeros(1, np.uint64)
@@ -427,8 +433,24 @@ def _raw_keys(K, wv, we, root):
     return keys_of(wv), keys_of(we)
 
 
-def _sorted(keys):
-    """``(order, keys[order])``: the stable Morton order and the sorted keys."""
+def _sorted(keys, hint=None):
+    """``(order, keys[order])``: the stable Morton order and the sorted keys.
+
+    ``hint`` (below :data:`RADIX_MIN` keys, where NumPy sorts): a guess of the order, e.g. the
+    previous step's of points that moved a little. The keys in that order are nearly sorted,
+    which NumPy's stable sort (timsort) finishes about 1.5x faster than
+    :func:`numpy_argsort` sorts them from scratch. Used only when no two keys are equal:
+    then the sorted order is unique, so the answer is the same (equal keys would come in
+    the hint's order rather than by index; a hint that is no permutation repeats a key)."""
+    n = len(keys)
+    if hint is not None and len(hint) == n and 2 <= n < RADIX_MIN:
+        hint = np.asarray(hint)
+        if hint.dtype == np.int64 and hint.ndim == 1:
+            guess = keys.take(hint)
+            by = np.argsort(guess, kind="stable")
+            ordered = guess.take(by)
+            if (ordered[1:] != ordered[:-1]).all():
+                return hint.take(by), ordered
     return morton_sort(keys)
 
 
