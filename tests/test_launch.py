@@ -185,3 +185,15 @@ def test_taichi_ndarrays_use_taichi_path(fast):
         out = np.zeros(2)
         _axpy(a, idx, 2.0, 1, out)
         np.testing.assert_array_equal(out, [5.0 * 2 + 6 + 1, 1.0 * 2 + 2 + 1])
+
+
+def test_data_pointer_reader_equals_ctypes():
+    """The short path's pointer reader gives ``a.ctypes.data`` for arrays, views, slices and
+    dtypes it never probed."""
+    read = launch.data_pointer_reader()
+    rng = np.random.default_rng(9)
+    base = rng.normal(size=(50, 6))
+    arrays = [base, base[7:], base[:, 2:], base.T, base.astype(np.int8), np.zeros(0),
+              np.ascontiguousarray(base[::3]), base.view(np.complex128).reshape(-1)]
+    for a in arrays:
+        assert read(a) == a.ctypes.data

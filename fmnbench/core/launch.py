@@ -40,6 +40,32 @@ def installed() -> bool:
     return _state["installed"]
 
 
+def data_pointer_reader():
+    """A function of a NumPy array that returns its data pointer, ``a.ctypes.data``.
+
+    ``a.ctypes`` builds a ctypes helper object per call (~3-7 us, as much as setting the
+    argument on the launch context); the pointer is the first field after the object
+    header in NumPy's array struct (``PyArrayObject_fields.data``), read here straight from
+    the object's memory (~0.6 us). That layout is checked once per process on arrays and
+    views against ``a.ctypes.data``; where it does not hold, the reader is ``a.ctypes.data``.
+    """
+    import ctypes
+    import sys
+
+    read = ctypes.c_uint64.from_address
+    offset = object.__basicsize__  # the header: refcount and type (more in debug builds)
+
+    def fast(a):
+        return read(id(a) + offset).value
+
+    base = np.arange(64, dtype=np.float64)
+    probes = (base, base[3:], base.reshape(8, 8)[2:], np.zeros((3, 2), np.int32),
+              np.empty(0))
+    if sys.maxsize == 2**63 - 1 and all(fast(a) == a.ctypes.data for a in probes):
+        return fast
+    return lambda a: int(a.ctypes.data)
+
+
 def install() -> bool:
     """Wrap ``Kernel.__call__`` with the short path (once per process); returns whether it is
     in effect (False for ``FMNBENCH_FAST_LAUNCH=0`` or an unchecked Taichi version)."""
@@ -60,6 +86,7 @@ def install() -> bool:
 
     if tuple(ti.__version__[:2]) not in CHECKED:
         return False
+    data_of = data_pointer_reader()
     kernel_cls = kernel_impl.Kernel
     if getattr(kernel_cls.__call__, "_fmnbench_fast", False):
         _state["installed"] = True
@@ -144,7 +171,7 @@ def install() -> bool:
                         or v.size > INT32_MAX):  # (Taichi ndarrays, subclasses: its path)
                     return taichi_call(self, *args)
                 shape = v.shape[:-kind] if kind else v.shape
-                ctx.set_arg_external_array_with_shape((i,), int(v.ctypes.data), v.nbytes,
+                ctx.set_arg_external_array_with_shape((i,), data_of(v), v.nbytes,
                                                       shape, 0)
             elif kind == "f":
                 ctx.set_arg_float((i,), float(v))
