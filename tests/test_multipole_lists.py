@@ -80,12 +80,15 @@ def test_coarse_table_holds_the_touching_coarser_leaves():
     plan = F.plan(x, np.ones(len(x)), eps=0.5e-3, leaf_size=2)
     # rebuild the table the plan builds, then check it against its definition
     B = plan.B
-    col = np.empty((B, 9), np.int32)
-    coarse = np.empty((B, KL.COARSE_MAX), np.int32)
+    col = np.full((B, 9), -1, np.int32)
+    coarse = np.full((B, KL.COARSE_MAX), -1, np.int32)
     c2, c4, ovf = (np.zeros(B, np.int32), np.zeros(B, np.int32), np.zeros(1, np.int32))
+    busy = np.zeros(B, np.int32)
     KL.colleagues_level(plan.by_level, 0, B, 1, plan.level, plan.ix, plan.iy, plan.parent,
-                        plan.children, plan.is_leaf, plan.nsrc, col, coarse, c2, c4, ovf)
+                        plan.children, plan.is_leaf, plan.nsrc, col, coarse, c2, c4, ovf, busy)
     assert ovf[0] == 0
+    # busy: whether a box's rows hold any box (the boxes below one without are skipped)
+    np.testing.assert_array_equal(busy, ((col >= 0).any(1) | (coarse >= 0).any(1)))
     lev = plan.level.astype(np.int64)
     s = 30 - lev
     x0, x1 = plan.ix << s, (plan.ix + 1) << s

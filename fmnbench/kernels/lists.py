@@ -51,18 +51,20 @@ def _child_step(s: ti.i32, q: ti.i32, qx: ti.i32, qy: ti.i32):
 def _colleague_row(b: ti.i32, level: ti.template(), ix: ti.template(), iy: ti.template(),
                    parent: ti.template(), children: ti.template(), is_leaf: ti.template(),
                    nsrc: ti.template(), col: ti.template(), coarse: ti.template(),
-                   cnt2: ti.template(), cnt4: ti.template(), overflow: ti.template()):
-    """The rows of box b in the tables of :func:`colleagues_level`, from its parent's."""
+                   cnt2: ti.template(), cnt4: ti.template(), overflow: ti.template(),
+                   busy: ti.template()):
+    """The rows of box b in the tables of :func:`colleagues_level` (which come filled with
+    -1), from its parent's; and ``busy[b]``: whether b's rows hold any box. A box whose
+    parent's rows are empty has empty rows (every entry comes from them), so it skips the
+    walk over them."""
     a = parent[b]
-    for s in range(9):
-        col[b, s] = -1
-    for m in range(COARSE_MAX):
-        coarse[b, m] = -1
     n2 = 0
     n4 = 0
+    filled = 0
     if a < 0:
         col[b, 4] = b
-    else:
+        filled = 1
+    elif busy[a] != 0:
         qx = ti.cast(ix[b] & 1, ti.i32)
         qy = ti.cast(iy[b] & 1, ti.i32)
         for s in range(9):
@@ -74,6 +76,7 @@ def _colleague_row(b: ti.i32, level: ti.template(), ix: ti.template(), iy: ti.te
                         dx, dy = _child_step(s, q, qx, qy)
                         if -1 <= dx <= 1 and -1 <= dy <= 1:
                             col[b, (dx + 1) * 3 + dy + 1] = c
+                            filled = 1
                         else:
                             n2 += 1
         k = 0
@@ -101,8 +104,11 @@ def _colleague_row(b: ti.i32, level: ti.template(), ix: ti.template(), iy: ti.te
                     k += 1
                 else:
                     n4 += 1
+        if k > 0:
+            filled = 1
     cnt2[b] = n2
     cnt4[b] = n4
+    busy[b] = filled
 
 
 @ti.kernel
@@ -123,15 +129,18 @@ def colleagues_level(
     cnt2: i32_1d,
     cnt4: i32_1d,
     overflow: i32_1d,
+    busy: i32_1d,
 ):
-    """For the boxes ids[lo:hi], from their parents' rows: the colleague rows ``col``
+    """For the boxes ids[lo:hi], from their parents' rows (``col`` and ``coarse`` come filled
+    with -1; the rows of the boxes ids[lo:hi] get their entries): the colleague rows ``col``
     restricted to boxes holding sources (every list holds only such boxes, and they are the
     children of the parent's colleagues holding sources, so with few sources most rows stay
     empty and the walks of :func:`list_3_rows` stop at once; the root keeps ``col[0, 4] =
     0``);
     ``coarse[b]``, the leaves with sources coarser than b that touch b (-1 padded), ordered
     by level from the finest, then by colleague slot; and the sizes of lists 2 and 4
-    (``cnt2``, ``cnt4`` by box).
+    (``cnt2``, ``cnt4`` by box); ``busy[b]``, whether b's rows hold any box (the boxes
+    below one without are skipped: their rows are empty too).
 
     The leaves coarser than b touching parent(b) are parent(b)'s leaf colleagues and
     ``coarse[parent(b)]``; those touching b go to ``coarse[b]``, the others are list 4 of b
@@ -145,7 +154,7 @@ def colleagues_level(
     for w in range(ti.select(serial != 0, 1, hi - lo)):  # one item, or one per row
         for t in range(ti.select(serial != 0, 0, w), ti.select(serial != 0, hi - lo, w + 1)):
             _colleague_row(ids[lo + t], level, ix, iy, parent, children, is_leaf, nsrc, col,
-                           coarse, cnt2, cnt4, overflow)
+                           coarse, cnt2, cnt4, overflow, busy)
 
 
 @ti.kernel

@@ -239,13 +239,15 @@ class _Plan:
         # Colleagues (same-level touching boxes), the coarser leaves touching each box and
         # the sizes of lists 2 and 4, level by level from the root.
         nb = max(B, 1)
-        self.col = np.empty((nb, 9), np.int32)
-        coarse = np.empty((nb, KL.COARSE_MAX), np.int32)
+        # (-1: no box; a memset costs less than the kernel's writes, box by box)
+        self.col = np.full((nb, 9), -1, np.int32)
+        coarse = np.full((nb, KL.COARSE_MAX), -1, np.int32)
         cnt2 = np.zeros(nb, np.int32)
         cnt4 = np.zeros(nb, np.int32)
         overflow = np.zeros(1, np.int32)
+        busy = np.zeros(nb, np.int32)  # whether a box's rows hold any box
         args = (self.level, self.ix, self.iy, self.parent, self.children, self.is_leaf,
-                self.nsrc, self.col, coarse, cnt2, cnt4, overflow)
+                self.nsrc, self.col, coarse, cnt2, cnt4, overflow, busy)
         lb = self.level_bounds
         top = 0  # the levels above `top` go in one serial launch (a launch costs more)
         while top <= depth and lb[top + 1] <= SERIAL_BOXES:
@@ -276,9 +278,10 @@ class _Plan:
         args3 = (tl, self.level, self.ix, self.iy, self.children, self.skip, self.col,
                  self.is_leaf, self.nsrc)
         c3 = np.zeros(max(len(tl), 1), np.int32)
-        if len(tl):
-            KL.list_3_rows(np.arange(len(tl), dtype=np.int32), *args3, 0,
-                           np.zeros(1, np.int64), c3, np.zeros(1, np.int32))
+        # (list 3 comes from the colleague row: a leaf whose rows are empty has none)
+        rows = np.flatnonzero(busy[tl]).astype(np.int32)
+        if len(rows):
+            KL.list_3_rows(rows, *args3, 0, np.zeros(1, np.int64), c3, np.zeros(1, np.int32))
         self.ptr3 = csr.offsets(c3[:len(tl)])
         self.idx3 = np.zeros(max(int(self.ptr3[-1]), 1), np.int32)
         rows = np.flatnonzero(c3[:len(tl)]).astype(np.int32)
