@@ -31,7 +31,7 @@ import numpy as np
 from ..core import csr, runtime
 from ..core.graph import Graph, Kind, canonical_edges
 from ..core.validate import as_points, check_choice, check_instance
-from ..tree.build import QuadTree, quadtree
+from ..tree.build import QuadTree, quadtree, sorted_work_vertices
 from ..tree.stable import check_split_hysteresis, stable_quadtree
 from .fmn_bridges import (  # noqa: F401 (re-exported: rule 4 lives there)
     PAIRS_MAX_COMPONENTS,
@@ -154,7 +154,8 @@ def fmn(
     else:
         check_instance(tree, QuadTree, "tree", "fmnbench.QuadTree (or None)")
         pts = as_points(points, "points")
-        if pts.shape != tree.vertices.shape or not np.array_equal(pts, tree.vertices):
+        if pts is not tree.vertices and (pts.shape != tree.vertices.shape
+                                         or not np.array_equal(pts, tree.vertices)):
             raise ValueError("tree was built on other vertices than points")
     t1 = time.perf_counter()
     if stable and cliques == "follow":
@@ -204,7 +205,7 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     t0 = time.perf_counter()
     work = tree.work_vertices
     order = tree.vertex_order
-    sorted_pts = _take_rows(work, order)
+    sorted_pts = sorted_work_vertices(tree)  # (the FMM's targets, when it made the tree)
     is_leaf = _leaf_mask(tree)
     leaves = np.flatnonzero(is_leaf).astype(np.int32)
     vs, ve = tree.vertex_start, tree.vertex_end

@@ -44,7 +44,7 @@ from ..core.validate import (
     check_leaf_size,
     frame_of,
 )
-from ..tree.build import QuadTree, quadtree
+from ..tree.build import QuadTree, quadtree, sorted_work_vertices
 
 #: Largest expansion order whose M2L, P2M and P2L kernels are compiled unrolled (M2L's compile
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
@@ -131,16 +131,19 @@ def _child_shifts(p: int):
 
 def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
     check_instance(tree, QuadTree, "tree", "fmnbench.QuadTree (or None)")
+
+    def same(a, b):  # (the very array, as a motion step passes it: finite, so equal)
+        return a is b or (a.shape == b.shape and np.array_equal(a, b))
+
     if not targets_given:
-        if tree.vertices.shape != sources.shape or not np.array_equal(tree.vertices, sources):
+        if not same(tree.vertices, sources):
             raise ValueError(
                 "tree was not built on these sources (its vertices must be the sources)")
     else:
-        if tree.vertices.shape != targets.shape or not np.array_equal(tree.vertices, targets):
+        if not same(tree.vertices, targets):
             raise ValueError(
                 "tree was not built on these targets (its vertices must be the targets)")
-        if tree.extra_points.shape != sources.shape or not np.array_equal(tree.extra_points,
-                                                                            sources):
+        if not same(tree.extra_points, sources):
             raise ValueError("tree was not built with these sources as extra_points")
     return tree
 
@@ -222,10 +225,10 @@ class _Plan:
             self.sstart, self.send, self.sorder = self.tstart, self.tend, self.torder
         self.nsrc = (self.send - self.sstart).astype(np.int32)
         self.ntrg = (self.tend - self.tstart).astype(np.int32)
-        wsrc = tree.work_extra if targets_given else tree.work_vertices
-        self.spts = _permute_rows(wsrc, self.sorder)
+        # (the vertices in Morton order: the one array the tree's FMN reads too)
+        self.tpts = sorted_work_vertices(tree)
+        self.spts = _permute_rows(tree.work_extra, self.sorder) if targets_given else self.tpts
         self.sq = charges.take(self.sorder)
-        self.tpts = _permute_rows(tree.work_vertices, self.torder) if targets_given else self.spts
         self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
         self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
         self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)
@@ -373,7 +376,8 @@ def _evaluate(plan: _Plan, timings: dict):
     nt = len(plan.tpts)
     pot = np.zeros(nt)
     grad = np.zeros((nt, 2))
-    M = np.zeros((B, p + 1, 2))
+    # P2M and M2M write every row they fill (the boxes holding sources, the only ones read)
+    M = np.empty((B, p + 1, 2))
     L = np.zeros((B, p + 1, 2))
     lb = plan.level_bounds
     tb, tl = plan.trg_boxes, plan.trg_leaves

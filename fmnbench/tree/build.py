@@ -519,6 +519,18 @@ def _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eor
     )
 
 
+def sorted_work_vertices(tree: QuadTree) -> np.ndarray:
+    """``tree.work_vertices[tree.vertex_order]`` (C-contiguous), made once per tree: the
+    FMM's targets and the FMN's vertices in Morton order are this one array (callers only
+    read it)."""
+    got = tree.__dict__.get("_sorted_work_vertices")
+    if got is None:
+        rows = np.ascontiguousarray(tree.work_vertices, np.float64).view(np.complex128)
+        got = rows.reshape(-1).take(tree.vertex_order).view(np.float64).reshape(-1, 2)
+        tree.__dict__["_sorted_work_vertices"] = got
+    return got
+
+
 def box_keys(level, ix, iy) -> np.ndarray:
     """One int64 per box (level, ix, iy): boxes of lower levels first, then row-major (the
     clique keys of :func:`fmnbench.graphs.fmn_rules.leaf_keys`)."""
