@@ -218,8 +218,14 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
             f"the leaf cliques would have {total} edges; the input has too many coincident "
             "points (or a leaf_size far too large) for an FMN"
         )
-    leaf_of = np.empty(n, dtype=np.int32)
-    leaf_of[order] = np.repeat(leaves, k)  # leaves in pre-order cover the sorted vertices
+    leaf_map = []
+
+    def leaf_of():  # the leaf of each vertex, made when needed (isolated vertices, bridges)
+        if not leaf_map:
+            leaf_map.append(np.empty(n, dtype=np.int32))
+            leaf_map[0][order] = np.repeat(leaves, k)  # leaves in pre-order cover the order
+        return leaf_map[0]
+
     t1 = time.perf_counter()
 
     # Rule 2: closest pair of each pair of adjacent leaves that both hold vertices.
@@ -244,11 +250,12 @@ def fmn_edges(tree: QuadTree, connect: str = "bridge", adjacency: str = "touchin
     t3 = time.perf_counter()
 
     # Components on the leaf graph: a leaf's vertices are one clique, so leaves stand for them.
-    n_comp, vertex_label = _leaf_components(tree, leaf_of, pairs, isolated, leaves)
+    n_comp, box_label = _box_components(
+        tree, pairs, leaf_of()[isolated] if len(isolated) else isolated, leaves)
     info = {"components_paper": n_comp, "n_bridge_edges": 0}
     bridges = np.zeros((0, 2), np.int64)
     if connect == "bridge" and n_comp > 1:
-        bridges = bridge_edges(work, vertex_label, tree=tree)
+        bridges = bridge_edges(work, box_label[leaf_of()], tree=tree)
         info["n_bridge_edges"] = len(bridges)
     t4 = time.perf_counter()
 
@@ -592,17 +599,24 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
     """Number of components of the FMN before bridging, and a component label per vertex:
     components of the box graph numbered in order of their smallest box (the numbering of
     ``scipy.sparse.csgraph.connected_components``), by a union-find kernel."""
+    if len(tree.vertices) == 0:
+        return 0, np.zeros(0, np.int64)
+    n_comp, box_label = _box_components(tree, pairs, leaf_of[isolated], leaves)
+    return n_comp, box_label[leaf_of]
+
+
+def _box_components(tree: QuadTree, pairs: np.ndarray, isolated_leaves: np.ndarray,
+                    leaves: np.ndarray | None = None):
+    """:func:`_leaf_components` on the boxes: the number of components holding vertices and a
+    label per box, from the leaf pairs of rule 2 and the leaf pairs of the isolated edges."""
     from ..kernels import fmn as K
 
-    n = len(tree.vertices)
-    if n == 0:
-        return 0, np.zeros(0, np.int64)
     if leaves is None:
         leaves = tree.leaves
     counts = tree.vertex_end[leaves] - tree.vertex_start[leaves]
     e = np.ascontiguousarray(pairs, dtype=np.int32).reshape(-1, 2)
-    if len(isolated):
-        e = np.concatenate([e, leaf_of[isolated].astype(np.int32)])
+    if len(isolated_leaves):
+        e = np.concatenate([e, np.asarray(isolated_leaves, np.int32).reshape(-1, 2)])
     b = tree.n_boxes
     root = np.arange(b, dtype=np.int32)
     if len(e):
@@ -610,4 +624,4 @@ def _leaf_components(tree: QuadTree, leaf_of: np.ndarray, pairs: np.ndarray,
     is_root = root == np.arange(b, dtype=np.int32)
     box_label = (np.cumsum(is_root) - 1)[root]
     held = np.bincount(box_label[leaves[counts > 0]], minlength=1) > 0
-    return int(held.sum()), box_label[leaf_of]
+    return int(held.sum()), box_label
