@@ -317,9 +317,9 @@ class _Plan:
         small = self.nsrc[self.idx3[:n3]] <= p
         list3 = (csr.offsets(np.bincount(row3[small], minlength=nl)), self.idx3[:n3][small])
         # list 4 of the leaves with at most p targets (trg_leaves is a subsequence of
-        # trg_boxes, both in box order, so the rows come in leaf order)
+        # trg_boxes, both in box order, so the rows come in leaf order), where it has boxes
         tb = self.trg_boxes
-        direct = (self.is_leaf[tb] == 1) & (self.ntrg[tb] <= p)
+        direct = (self.is_leaf[tb] == 1) & (self.ntrg[tb] <= p) & (np.diff(self.ptr4) > 0)
         rows4 = np.flatnonzero(direct)
         _, idx4 = csr.take_rows(self.ptr4, self.idx4, rows4)
         counts4 = np.zeros(nl, np.int64)

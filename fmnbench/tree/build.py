@@ -131,7 +131,14 @@ class QuadTree:
         """(B, 2) box centres in the working frame."""
         s = self.work_side
         lo = self.work_root_center - self.work_root_side / 2
-        return np.stack([lo[0] + (self.ix + 0.5) * s, lo[1] + (self.iy + 0.5) * s], axis=1)
+        # lo + (i + 0.5) s per axis, in place in the two columns (the same roundings)
+        out = np.empty((len(s), 2))
+        out[:, 0] = self.ix
+        out[:, 1] = self.iy
+        out += 0.5
+        out *= s[:, None]
+        out += lo
+        return out
 
     @property
     def side(self) -> np.ndarray:
