@@ -418,12 +418,13 @@ def l2p(leaves: i32_1d, tstart: i32_1d, tend: i32_1d, tpts: f64_2d, center: f64_
             fi = ti.Vector.zero(ti.f64, LANES) + L[b, p][1]
             gr = p * fr
             gi = p * fi
-            for jj in range(p):
+            for jj in range(p - 1):  # terms l = p - 1 .. 1 (f and f'), then l = 0 (f)
                 l = p - 1 - jj
                 c = L[b, l]
                 fr, fi = fr * ur - fi * ui + c[0], fr * ui + fi * ur + c[1]
-                if l >= 1:
-                    gr, gi = gr * ur - gi * ui + l * c[0], gr * ui + gi * ur + l * c[1]
+                gr, gi = gr * ur - gi * ui + l * c[0], gr * ui + gi * ur + l * c[1]
+            c = L[b, 0]
+            fr, fi = fr * ur - fi * ui + c[0], fr * ui + fi * ur + c[1]
             _lane_store(pot, grad, k0, i1, fr, gr / r, -gi / r)
 
 
