@@ -13,6 +13,7 @@ overflowing or NaN distance can never leave an index at -1.
 import taichi as ti
 
 from ..core.graph import Kind
+from .fmm_ops import _lane_points
 from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
 
 #: Vertices whose leaf mates :func:`merge_rows` touches ahead of merging their rows.
@@ -75,12 +76,7 @@ def closest_pairs(
         lane_hits = ti.Vector([0] * CLOSE_LANES, ti.i32)  # candidates at the lane's minimum
         for blk in range((i1 - i0 + CLOSE_LANES - 1) // CLOSE_LANES):
             k0 = i0 + CLOSE_LANES * blk
-            px = ti.Vector.zero(ti.f64, CLOSE_LANES)
-            py = ti.Vector.zero(ti.f64, CLOSE_LANES)
-            for l in ti.static(range(CLOSE_LANES)):
-                i = ti.min(k0 + l, i1 - 1)
-                px[l] = sorted_pts[i, 0]
-                py[l] = sorted_pts[i, 1]
+            px, py = _lane_points(sorted_pts, k0, i1, CLOSE_LANES)
             for j in range(j0, j1):
                 dx = sorted_pts[j, 0] - px
                 dy = sorted_pts[j, 1] - py
