@@ -88,11 +88,11 @@ def _log(x: ti.f64) -> ti.f64:
 
 
 @ti.func
-def _lane_points(tpts: ti.template(), i0: ti.i32, i1: ti.i32, lanes: ti.template() = LANES):
-    """x and y of the points i0 .. i0 + lanes - 1 (lanes past i1 - 1 repeat it)."""
-    px = ti.Vector.zero(ti.f64, lanes)
-    py = ti.Vector.zero(ti.f64, lanes)
-    for l in ti.static(range(lanes)):
+def _lane_points(tpts: ti.template(), i0: ti.i32, i1: ti.i32):
+    """x and y of the targets i0 .. i0 + LANES - 1 (lanes past i1 - 1 repeat it)."""
+    px = ti.Vector.zero(ti.f64, LANES)
+    py = ti.Vector.zero(ti.f64, LANES)
+    for l in ti.static(range(LANES)):
         i = ti.min(i0 + l, i1 - 1)
         px[l] = tpts[i, 0]
         py[l] = tpts[i, 1]

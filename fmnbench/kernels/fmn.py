@@ -13,14 +13,10 @@ overflowing or NaN distance can never leave an index at -1.
 import taichi as ti
 
 from ..core.graph import Kind
-from .fmm_ops import _lane_points
 from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
 
 #: Vertices whose leaf mates :func:`merge_rows` touches ahead of merging their rows.
 PREFETCH = 16
-
-#: Vertices of one box that :func:`closest_pairs` measures against the other box's at once.
-CLOSE_LANES = 4
 
 #: Kind code of the leaf-clique edges, a compile-time constant of :func:`merge_rows`.
 _CLIQUE = int(Kind.CLIQUE)
@@ -59,45 +55,31 @@ def closest_pairs(
     """For each pair of boxes (a, b), the closest pair (u in a, v in b); ties in distance go
     to the smallest (min id, max id).
 
-    The search first finds the smallest distance, with a pair at it and how many pairs reach
-    it, without branches on the candidates (no ids looked up: 1.5x faster than testing the
-    tie rule wherever a candidate is not farther), ``CLOSE_LANES`` vertices of a at a time
-    against each vertex of b (one lane's minimum per vertex slot, merged at the end); only
-    a pair of boxes whose smallest distance is met more than once (ties: lattices,
-    duplicates) walks its candidates again with the tie rule (:func:`_better`). The result
-    is that full search's."""
+    The search first finds the smallest distance, with its first pair and how many pairs
+    reach it, in a loop without branches on the candidates (no ids looked up: 1.5x faster
+    than testing the tie rule wherever a candidate is not farther); only a pair of boxes
+    whose smallest distance is met more than once (ties: lattices, duplicates) walks its
+    candidates again with the tie rule (:func:`_better`). The result is that full search's.
+    (Pruning rows by their gap to the other box's bounding box costs more in branches than
+    it saves at a leaf size of 10.)"""
     for t in range(pairs.shape[0]):
         a, b = pairs[t, 0], pairs[t, 1]
         j0, j1 = vstart[b], vend[b]
         i0, i1 = vstart[a], vend[a]
-        lane_d = ti.Vector([ti.math.inf] * CLOSE_LANES, ti.f64)
-        lane_i = ti.Vector([i0] * CLOSE_LANES, ti.i32)
-        lane_j = ti.Vector([j0] * CLOSE_LANES, ti.i32)
-        lane_hits = ti.Vector([0] * CLOSE_LANES, ti.i32)  # candidates at the lane's minimum
-        for blk in range((i1 - i0 + CLOSE_LANES - 1) // CLOSE_LANES):
-            k0 = i0 + CLOSE_LANES * blk
-            px, py = _lane_points(sorted_pts, k0, i1, CLOSE_LANES)
-            for j in range(j0, j1):
-                dx = sorted_pts[j, 0] - px
-                dy = sorted_pts[j, 1] - py
-                d = dx * dx + dy * dy
-                for l in ti.static(range(CLOSE_LANES)):
-                    live = k0 + l < i1  # (the last block's spare lanes repeat a vertex)
-                    closer = live and d[l] < lane_d[l]
-                    same = live and d[l] == lane_d[l]
-                    lane_hits[l] = ti.select(closer, 1, lane_hits[l] + ti.cast(same, ti.i32))
-                    lane_i[l] = ti.select(closer, k0 + l, lane_i[l])
-                    lane_j[l] = ti.select(closer, j, lane_j[l])
-                    lane_d[l] = ti.select(closer, d[l], lane_d[l])
-        bd = lane_d[0]
-        for l in ti.static(range(1, CLOSE_LANES)):
-            bd = ti.min(bd, lane_d[l])
-        hits = 0
+        bd = ti.f64(ti.math.inf)
         bi, bj = i0, j0
-        for l in ti.static(range(CLOSE_LANES)):
-            if lane_d[l] == bd:
-                hits += lane_hits[l]
-                bi, bj = lane_i[l], lane_j[l]
+        hits = 0  # candidates at distance bd
+        for i in range(i0, i1):
+            xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
+            for j in range(j0, j1):
+                dx = sorted_pts[j, 0] - xi
+                dy = sorted_pts[j, 1] - yi
+                d = dx * dx + dy * dy
+                closer = d < bd
+                hits = ti.select(closer, 1, hits + ti.cast(d == bd, ti.i32))
+                bi = ti.select(closer, i, bi)
+                bj = ti.select(closer, j, bj)
+                bd = ti.select(closer, d, bd)
         blo = ti.min(vertex_order[bi], vertex_order[bj])
         bhi = ti.max(vertex_order[bi], vertex_order[bj])
         if hits != 1:  # ties, or no finite distance: the tie rule over every candidate
