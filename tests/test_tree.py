@@ -222,6 +222,6 @@ def test_order_hint_gives_the_same_tree(case):
     finally:
         B.morton_sort = real
     _same_trees(seeded, fb.quadtree(x, extra_points=extra))
-    # the seeded sort answered for the vertices unless it could not (the extra points and
-    # the boxes' pre-order: plain sorts)
-    assert len(calls) == (2 if case == "moved" else 3)
+    # the seeded sort answered for the vertices unless it could not (the extra points: a
+    # plain sort)
+    assert len(calls) == (1 if case == "moved" else 2)

@@ -401,7 +401,11 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     # level by level, so a stable sort by the padded key alone puts an ancestor (same padded
     # key as its first descendants) before them.
     full = prefix << (2 * (MAX_LEVEL - level_arr)).astype(np.uint64)
-    order = np.ascontiguousarray(morton_argsort(full), dtype=np.int64)
+    # Each level's keys come sorted (children in their parents' order, by quadrant): NumPy's
+    # stable sort (timsort) merges those runs ~5x faster than morton_argsort's radix passes
+    # sort them from scratch; the radix kernels for very large trees.
+    order = np.ascontiguousarray(np.argsort(full, kind="stable") if len(full) < RADIX_MIN
+                                 else morton_argsort(full), dtype=np.int64)
     nb = order.size
     boxes = {"level": np.empty(nb, np.int32), "ix": np.empty(nb, np.int64),
              "iy": np.empty(nb, np.int64), "parent": np.empty(nb, np.int32),
