@@ -2,6 +2,7 @@
 the Delaunay + Gabriel rebuild, side by side in one run.
 
     python bench/bench_motion.py [--sizes 1e4,1e5] [--repeats 7] [--threads N] [--repel]
+                                 [--steps-only] [--baseline /path/to/another/checkout]
 
 * compile: the first step (Taichi JIT compilation + run) is reported separately;
 * step: warm median of ``Simulation.evaluate()`` + ``advance()`` (the robots really move, so
@@ -11,6 +12,14 @@ the Delaunay + Gabriel rebuild, side by side in one run.
   (``fmn(x, tree=...)``, what a motion step adds), tree + FMN from scratch (``fmn(x)``), and
   ``gabriel(x)`` (scipy Delaunay + Gabriel test); ratio Delaunay+Gabriel / FMN (target >= 10x at
   1e5); plus the edge survival of both graphs over a few real steps.
+
+``--steps-only`` skips the rebuild table (the Delaunay + Gabriel side takes ~30 s at 1e6).
+The step columns are wall times (``step``: the evaluate, FMM + tree + FMN, what the CLI's
+``step_s`` times); ``step CPU`` is the process's CPU time (all threads) of the same
+evaluate, the steadier figure on a loaded machine. ``--baseline`` runs the step table of
+that checkout (its ``fmnbench`` first on ``PYTHONPATH``, e.g. ``git archive`` of an older
+commit) in fresh processes alternating with this one's, per size and ``--rounds`` times, and
+prints both (same scenario, seed and steps, so the same work).
 """
 
 from __future__ import annotations
@@ -38,7 +47,12 @@ def main():
     ap.add_argument("--repel", action="store_true",
                     help="robots are charges too, each 2/N (total 2, as N=1000 at the default)")
     ap.add_argument("--gabriel-repeats", type=int, default=3)
+    ap.add_argument("--steps-only", action="store_true")
+    ap.add_argument("--baseline", default=None)
+    ap.add_argument("--rounds", type=int, default=2)
     args = ap.parse_args()
+    if args.baseline:
+        return _alternate(args)
 
     import fmnbench as fb
     from fmnbench.graphs.fmn_rules import fmn
@@ -68,12 +82,13 @@ def main():
         sim.evaluate()
         sim.advance()
         first = time.perf_counter() - t
-        tot, parts = [], {"fmm": [], "tree": [], "fmn": []}
+        tot, parts, cpu = [], {"fmm": [], "tree": [], "fmn": []}, []
         adv = []
         for _ in range(args.repeats):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             res = sim.evaluate()
             t1 = time.perf_counter()
+            cpu.append(time.process_time() - c)
             sim.advance(res.force)
             t2 = time.perf_counter()
             tot.append(t1 - t)
@@ -83,10 +98,13 @@ def main():
         med = statistics.median(tot)
         tgt = targets.get(n)
         step_rows.append((n, f"{first:.3f}", f"{med * 1e3:.1f}",
+                          f"{statistics.median(cpu) * 1e3:.1f}",
                           *(f"{statistics.median(parts[k]) * 1e3:.1f}" for k in parts),
                           f"{statistics.median(adv) * 1e3:.1f}",
                           "" if tgt is None
                           else f"{tgt * 1e3:.0f} ({'ok' if med <= tgt else 'MISS'})"))
+        if args.steps_only:
+            continue
 
         # rebuild side by side on the same configuration, interleaved
         x = sim.x.copy()
@@ -122,10 +140,34 @@ def main():
 
     print(f"\nmotion step, warm medians of {args.repeats} (eps={args.eps}, "
           f"robots_repel={args.repel}); ms unless noted")
-    table(step_rows, ["N", "first step s", "step", "FMM", "tree", "FMN", "advance", "target"])
+    table(step_rows, ["N", "first step s", "step", "step CPU", "FMM", "tree", "FMN", "advance",
+                      "target"])
+    if args.steps_only:
+        return
     print("\nrebuild per step (ms, medians) and edge survival (kept / previous, mean of 3 steps)")
     table(rebuild_rows, ["N", "FMN (FMM tree)", "tree+FMN", "Delaunay+Gabriel",
                          "D+G / FMN", "D+G / (tree+FMN)", "FMN survival", "Gabriel survival"])
+
+
+def _alternate(args):
+    """The step table of this checkout and of ``--baseline``, fresh processes alternating."""
+    import os
+    import subprocess
+
+    here = str(Path(__file__).resolve())
+    base_env = dict(os.environ, PYTHONPATH=os.path.abspath(args.baseline) + os.pathsep
+                    + os.environ.get("PYTHONPATH", ""))
+    flags = ["--repeats", str(args.repeats), "--eps", str(args.eps), "--seed", str(args.seed),
+             "--steps-only"] + (["--repel"] if args.repel else []) + (
+        ["--threads", str(args.threads)] if args.threads else [])
+    print("N, first step s, step, step CPU, FMM, tree, FMN, advance (ms), target")
+    for n in args.sizes.split(","):
+        for r in range(args.rounds):
+            for name, env in (("this", None), ("baseline", base_env)):
+                out = subprocess.run([sys.executable, here, "--sizes", n, *flags], env=env,
+                                     capture_output=True, text=True, check=True).stdout
+                row = out.strip().splitlines()[-1]
+                print(f"round {r + 1} {name:>8}: {row}")
 
 
 if __name__ == "__main__":
