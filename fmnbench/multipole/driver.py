@@ -27,6 +27,7 @@ multiplied by ``2**e`` (exact).
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from typing import NamedTuple
@@ -94,6 +95,7 @@ def fmm_leaf_size(p: int) -> int:
     return int(min(round(FMM_LEAF_PER_TERM * (int(p) + 1)), FMM_LEAF_MAX))
 
 
+@functools.lru_cache(maxsize=8)
 def _binomials(n: int) -> np.ndarray:
     c = np.zeros((n + 1, n + 1))
     for i in range(n + 1):
@@ -103,6 +105,7 @@ def _binomials(n: int) -> np.ndarray:
     return c
 
 
+@functools.lru_cache(maxsize=8)
 def _m2l_offsets(p: int):
     """For the 7 x 7 integer offsets d = dx + i dy (row o = 7 (dx + 3) + dy + 3): d^-k for
     k = 0..p as (49, p+1, 2) re/im, and log|d| (49,); the centre row (d = 0) is unused."""
@@ -114,6 +117,7 @@ def _m2l_offsets(p: int):
     return np.ascontiguousarray(np.stack([inv.real, inv.imag], axis=-1)), np.log(np.abs(d))
 
 
+@functools.lru_cache(maxsize=8)
 def _child_shifts(p: int):
     """Offsets of the quadrant-q child's centre from its parent's, in parent sides:
     d_q = (+-1/4) + i (+-1/4) (x sign from bit 0 of q, y from bit 1); returns d_q^l and
@@ -396,6 +400,7 @@ def _evaluate(plan: _Plan, timings: dict):
     tld, ptrd = plan.busy_rows(tl, plan.ptr_direct)
     # M2M and L2L loop over the quadrant tables at any p; M2L is unrolled with offset tables,
     # or a loop kernel for large p.
+    # (the tables of a p, made once per process and shared: the kernels only read them)
     dpow, spow = _child_shifts(p)
     binom = _binomials(2 * p + 1)
     # one scratch row per parallel item of a launch: at most a level's boxes (or one, serial)
