@@ -413,8 +413,8 @@ def _evaluate(plan: _Plan, timings: dict):
 
     # L2L from the parents' side (the four children of one parent in one item): the parents
     # holding targets by level, and four scratch rows per item.
-    down_ids = plan.by_level[(plan.is_leaf[plan.by_level] == 0)
-                             & (plan.ntrg[plan.by_level] > 0)]
+    inner = plan.is_leaf == 0
+    down_ids = plan.by_level[(inner & (plan.ntrg > 0))[plan.by_level]]
     dlb = np.searchsorted(plan.level[down_ids], np.arange(plan.depth + 2))
     down_work = np.empty((4 * max(int(np.diff(dlb).max()) if len(dlb) > 1 else 1, 1), p + 1, 2))
 
@@ -440,8 +440,7 @@ def _evaluate(plan: _Plan, timings: dict):
     unrolled = p <= UNROLL_MAX_P
     # The boxes M2M fills (non-leaves holding sources), deepest level first: few when the
     # sources are few, then one serial launch does them all.
-    up_ids = plan.by_level[(plan.is_leaf[plan.by_level] == 0)
-                           & (plan.nsrc[plan.by_level] > 0)][::-1].copy()
+    up_ids = plan.by_level[(inner & (plan.nsrc > 0))[plan.by_level]][::-1].copy()
     # The top levels of L2L, while they hold at most SERIAL_BOXES boxes, in one serial launch.
     top = 1
     while top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
