@@ -124,7 +124,9 @@ class QuadTree:
     @property
     def work_side(self) -> np.ndarray:
         """(B,) box sides in the working frame."""
-        return self.work_root_side / np.exp2(self.level.astype(np.float64))
+        # the root side over 2**level, as a table of the levels (the same divisions)
+        by_level = self.work_root_side / np.exp2(np.arange(MAX_LEVEL + 1, dtype=np.float64))
+        return by_level[self.level]
 
     @property
     def work_center(self) -> np.ndarray:
