@@ -383,7 +383,7 @@ def l2l_children(ids: i32_1d, lo: ti.i32, hi: ti.i32, serial: ti.i32, children: 
             a = ids[lo + t]
             for l in range(p + 1):
                 x = L[a, l]
-                for q in ti.static(range(4)):
+                for q in range(4):  # (a runtime loop: one copy of the body to prepare)
                     work[4 * w + q, l] = cmul(x, dpow[q, l])
             for m in range(p + 1):
                 v = ti.Matrix.zero(ti.f64, 4, 2)
