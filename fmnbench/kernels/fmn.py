@@ -52,29 +52,52 @@ def closest_pairs(
     vertex_order: i64_1d,
     out: i64_2d,
 ):
-    """For each pair of boxes (a, b), the closest pair (u in a, v in b).
+    """For each pair of boxes (a, b), the closest pair (u in a, v in b); ties in distance go
+    to the smallest (min id, max id).
 
-    A candidate farther than the best so far can never win, so only candidates at distance
-    <= the best (or the first one) look up their ids for the tie rule; the result is the
-    same as testing every candidate with :func:`_better`."""
+    The search first finds the smallest distance, with its first pair and how many pairs
+    reach it, in a loop without branches on the candidates (no ids looked up: 1.5x faster
+    than testing the tie rule wherever a candidate is not farther); only a pair of boxes
+    whose smallest distance is met more than once (ties: lattices, duplicates) walks its
+    candidates again with the tie rule (:func:`_better`). The result is that full search's.
+    (Pruning rows by their gap to the other box's bounding box costs more in branches than
+    it saves at a leaf size of 10.)"""
     for t in range(pairs.shape[0]):
         a, b = pairs[t, 0], pairs[t, 1]
-        bd = ti.f64(ti.math.inf)
-        blo = ti.i64(-1)
-        bhi = ti.i64(-1)
         j0, j1 = vstart[b], vend[b]
-        for i in range(vstart[a], vend[a]):
+        i0, i1 = vstart[a], vend[a]
+        bd = ti.f64(ti.math.inf)
+        bi, bj = i0, j0
+        hits = 0  # candidates at distance bd
+        for i in range(i0, i1):
             xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
-            ui = vertex_order[i]
             for j in range(j0, j1):
                 dx = sorted_pts[j, 0] - xi
                 dy = sorted_pts[j, 1] - yi
                 d = dx * dx + dy * dy
-                if d <= bd or blo < 0:
-                    uj = vertex_order[j]
-                    lo, hi = ti.min(ui, uj), ti.max(ui, uj)
-                    if _better(d, lo, hi, bd, blo, bhi):
-                        bd, blo, bhi = d, lo, hi
+                closer = d < bd
+                hits = ti.select(closer, 1, hits + ti.cast(d == bd, ti.i32))
+                bi = ti.select(closer, i, bi)
+                bj = ti.select(closer, j, bj)
+                bd = ti.select(closer, d, bd)
+        blo = ti.min(vertex_order[bi], vertex_order[bj])
+        bhi = ti.max(vertex_order[bi], vertex_order[bj])
+        if hits != 1:  # ties, or no finite distance: the tie rule over every candidate
+            bd = ti.f64(ti.math.inf)
+            blo = ti.i64(-1)
+            bhi = ti.i64(-1)
+            for i in range(i0, i1):
+                xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
+                ui = vertex_order[i]
+                for j in range(j0, j1):
+                    dx = sorted_pts[j, 0] - xi
+                    dy = sorted_pts[j, 1] - yi
+                    d = dx * dx + dy * dy
+                    if d <= bd or blo < 0:
+                        uj = vertex_order[j]
+                        lo, hi = ti.min(ui, uj), ti.max(ui, uj)
+                        if _better(d, lo, hi, bd, blo, bhi):
+                            bd, blo, bhi = d, lo, hi
         out[t, 0] = blo
         out[t, 1] = bhi
 

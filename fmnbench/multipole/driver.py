@@ -27,13 +27,14 @@ multiplied by ``2**e`` (exact).
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from typing import NamedTuple
 
 import numpy as np
 
-from ..core import csr, runtime
+from ..core import runtime
 from ..core.validate import (
     Frame,
     as_charges,
@@ -45,14 +46,11 @@ from ..core.validate import (
     frame_of,
 )
 from ..tree.build import QuadTree, quadtree
+from .fmm_plan import SERIAL_BOXES, _pairs, _Plan
 
 #: Largest expansion order whose M2L, P2M and P2L kernels are compiled unrolled (M2L's compile
 #: time grows about as p^3.5: ~2 s at p = 19, ~8 s at p = 28); larger p use the loop kernels.
 UNROLL_MAX_P = 30
-
-#: The top levels of the tree, while they hold at most this many boxes in all, get their
-#: colleague rows in one serial launch rather than one parallel launch per level.
-SERIAL_BOXES = 6000
 
 _STAGES = ("tree", "lists", "p2m", "m2m", "m2l", "p2l", "l2l", "l2p", "m2p", "p2p")
 
@@ -94,6 +92,7 @@ def fmm_leaf_size(p: int) -> int:
     return int(min(round(FMM_LEAF_PER_TERM * (int(p) + 1)), FMM_LEAF_MAX))
 
 
+@functools.lru_cache(maxsize=8)
 def _binomials(n: int) -> np.ndarray:
     c = np.zeros((n + 1, n + 1))
     for i in range(n + 1):
@@ -103,6 +102,7 @@ def _binomials(n: int) -> np.ndarray:
     return c
 
 
+@functools.lru_cache(maxsize=8)
 def _m2l_offsets(p: int):
     """For the 7 x 7 integer offsets d = dx + i dy (row o = 7 (dx + 3) + dy + 3): d^-k for
     k = 0..p as (49, p+1, 2) re/im, and log|d| (49,); the centre row (d = 0) is unused."""
@@ -114,6 +114,7 @@ def _m2l_offsets(p: int):
     return np.ascontiguousarray(np.stack([inv.real, inv.imag], axis=-1)), np.log(np.abs(d))
 
 
+@functools.lru_cache(maxsize=8)
 def _child_shifts(p: int):
     """Offsets of the quadrant-q child's centre from its parent's, in parent sides:
     d_q = (+-1/4) + i (+-1/4) (x sign from bit 0 of q, y from bit 1); returns d_q^l and
@@ -131,16 +132,19 @@ def _child_shifts(p: int):
 
 def _check_tree(tree, targets_given: bool, sources, targets) -> QuadTree:
     check_instance(tree, QuadTree, "tree", "fmnbench.QuadTree (or None)")
+
+    def same(a, b):  # (the very array, as a motion step passes it: finite, so equal)
+        return a is b or (a.shape == b.shape and np.array_equal(a, b))
+
     if not targets_given:
-        if tree.vertices.shape != sources.shape or not np.array_equal(tree.vertices, sources):
+        if not same(tree.vertices, sources):
             raise ValueError(
                 "tree was not built on these sources (its vertices must be the sources)")
     else:
-        if tree.vertices.shape != targets.shape or not np.array_equal(tree.vertices, targets):
+        if not same(tree.vertices, targets):
             raise ValueError(
                 "tree was not built on these targets (its vertices must be the targets)")
-        if tree.extra_points.shape != sources.shape or not np.array_equal(tree.extra_points,
-                                                                            sources):
+        if not same(tree.extra_points, sources):
             raise ValueError("tree was not built with these sources as extra_points")
     return tree
 
@@ -156,17 +160,6 @@ def _prepare(sources, charges, targets, eps, leaf_size):
     if leaf_size is not None:
         leaf_size = check_leaf_size(leaf_size)
     return sources, charges, targets, targets_given, eps, leaf_size
-
-
-def _pairs(a: np.ndarray) -> np.ndarray:
-    """A C-contiguous (n, 2) float64 array viewed as n complex numbers (one 16-byte item per
-    row: numpy permutes those several times faster than rows of a 2-D array)."""
-    return np.ascontiguousarray(a, np.float64).view(np.complex128).reshape(-1)
-
-
-def _permute_rows(a: np.ndarray, order: np.ndarray) -> np.ndarray:
-    """``a[order]`` for an (n, 2) float64 array."""
-    return _pairs(a).take(order).view(np.float64).reshape(-1, 2)
 
 
 def _coincident_charge(sources: np.ndarray, charges: np.ndarray, targets) -> np.ndarray:
@@ -191,140 +184,6 @@ def _to_caller(frame: Frame, pot, grad, sources, charges, targets):
     return pot, np.ldexp(grad, frame.exponent)
 
 
-class _Plan:
-    """Box arrays, source/target ranges, sorted points and interaction lists of one tree (in
-    its working frame; ``sources`` only give the count, the tree holds their coordinates)."""
-
-    def __init__(self, tree: QuadTree, targets_given: bool, sources, charges, p: int):
-        from ..kernels import lists as KL
-
-        self.tree = tree
-        B = tree.n_boxes
-        self.B, self.p = B, p
-        self.level = np.ascontiguousarray(tree.level, np.int32)
-        self.ix = np.ascontiguousarray(tree.ix, np.int64)
-        self.iy = np.ascontiguousarray(tree.iy, np.int64)
-        self.parent = np.ascontiguousarray(tree.parent, np.int32)
-        self.children = np.ascontiguousarray(tree.children, np.int32)
-        self.skip = np.ascontiguousarray(tree.skip, np.int32)
-        c = tree.children  # a leaf has no child: the sign bit set in all four ids
-        self.is_leaf = ((c[:, 0] & c[:, 1] & c[:, 2] & c[:, 3]) < 0).astype(np.int32)
-        self.center = np.ascontiguousarray(tree.work_center)
-        self.side = np.ascontiguousarray(tree.work_side)
-        self.tstart = np.ascontiguousarray(tree.vertex_start, np.int32)
-        self.tend = np.ascontiguousarray(tree.vertex_end, np.int32)
-        self.torder = tree.vertex_order
-        if targets_given:
-            self.sstart = np.ascontiguousarray(tree.extra_start, np.int32)
-            self.send = np.ascontiguousarray(tree.extra_end, np.int32)
-            self.sorder = tree.extra_order
-        else:
-            self.sstart, self.send, self.sorder = self.tstart, self.tend, self.torder
-        self.nsrc = (self.send - self.sstart).astype(np.int32)
-        self.ntrg = (self.tend - self.tstart).astype(np.int32)
-        wsrc = tree.work_extra if targets_given else tree.work_vertices
-        self.spts = _permute_rows(wsrc, self.sorder)
-        self.sq = charges.take(self.sorder)
-        self.tpts = _permute_rows(tree.work_vertices, self.torder) if targets_given else self.spts
-        self.src_leaves = np.flatnonzero((self.is_leaf == 1) & (self.nsrc > 0)).astype(np.int32)
-        self.trg_leaves = np.flatnonzero((self.is_leaf == 1) & (self.ntrg > 0)).astype(np.int32)
-        self.trg_boxes = np.flatnonzero((self.ntrg > 0) & (self.parent >= 0)).astype(np.int32)
-        # (int8 levels: numpy's stable sort is then a radix sort; levels are <= 30)
-        by_level = np.argsort(self.level.astype(np.int8), kind="stable").astype(np.int32)
-        self.by_level = by_level
-        depth = int(self.level.max()) if B else 0
-        self.level_bounds = np.searchsorted(self.level[by_level], np.arange(depth + 2))
-        self.depth = depth
-
-        # Colleagues (same-level touching boxes), the coarser leaves touching each box and
-        # the sizes of lists 2 and 4, level by level from the root.
-        nb = max(B, 1)
-        self.col = np.empty((nb, 9), np.int32)
-        coarse = np.empty((nb, KL.COARSE_MAX), np.int32)
-        cnt2 = np.zeros(nb, np.int32)
-        cnt4 = np.zeros(nb, np.int32)
-        overflow = np.zeros(1, np.int32)
-        args = (self.level, self.ix, self.iy, self.parent, self.children, self.is_leaf,
-                self.nsrc, self.col, coarse, cnt2, cnt4, overflow)
-        lb = self.level_bounds
-        top = 0  # the levels above `top` go in one serial launch (a launch costs more)
-        while top <= depth and lb[top + 1] <= SERIAL_BOXES:
-            top += 1
-        if top:
-            KL.colleagues_level(by_level, 0, int(lb[top]), 1, *args)
-        for lev in range(top, depth + 1):
-            if lb[lev + 1] > lb[lev]:
-                KL.colleagues_level(by_level, int(lb[lev]), int(lb[lev + 1]), 0, *args)
-        if overflow[0]:
-            raise RuntimeError("a box touches more coarser leaves than COARSE_MAX (internal "
-                               "error)")
-
-        # Lists 2 and 4 (rows: positions in trg_boxes), filled only for non-empty rows.
-        tb = self.trg_boxes
-        c2, c4 = cnt2[tb], cnt4[tb]
-        self.ptr2, self.ptr4 = csr.offsets(c2), csr.offsets(c4)
-        self.idx2 = np.zeros(max(int(self.ptr2[-1]), 1), np.int32)
-        self.idx4 = np.zeros(max(int(self.ptr4[-1]), 1), np.int32)
-        rows = np.flatnonzero((c2 > 0) | (c4 > 0)).astype(np.int32)
-        if len(rows):
-            KL.fill_24(rows, tb, self.level, self.ix, self.iy, self.parent, self.children,
-                       self.is_leaf, self.nsrc, self.col, coarse, self.ptr2, self.ptr4,
-                       self.idx2, self.idx4)
-
-        # List 3 (rows: positions in trg_leaves): count every row, fill the non-empty ones.
-        tl = self.trg_leaves
-        args3 = (tl, self.level, self.ix, self.iy, self.children, self.skip, self.col,
-                 self.is_leaf, self.nsrc)
-        c3 = np.zeros(max(len(tl), 1), np.int32)
-        if len(tl):
-            KL.list_3_rows(np.arange(len(tl), dtype=np.int32), *args3, 0,
-                           np.zeros(1, np.int64), c3, np.zeros(1, np.int32))
-        self.ptr3 = csr.offsets(c3[:len(tl)])
-        self.idx3 = np.zeros(max(int(self.ptr3[-1]), 1), np.int32)
-        rows = np.flatnonzero(c3[:len(tl)]).astype(np.int32)
-        if len(rows):
-            KL.list_3_rows(rows, *args3, 1, self.ptr3, c3, self.idx3)
-        self.adj_ptr = np.ascontiguousarray(tree.adjacent_ptr, np.int64)
-        self.adj_idx = (np.ascontiguousarray(tree.adjacent_idx, np.int32)
-                        if len(tree.adjacent_idx) else np.zeros(1, np.int32))
-        self.ptr_direct, self.idx_direct = self._direct_lists()
-
-    def _direct_lists(self):
-        """Every direct (P2P) interaction of each target leaf, one CSR over the rows of
-        ``trg_leaves``: the leaf itself and its adjacent leaves (list 1), the boxes of its
-        list 3 with at most p sources, and its list 4 when it holds at most p targets. One
-        kernel sums them all (M2P and P2L skip these boxes): the P2P code is compiled once,
-        not in three kernels (each copy cost a fresh process ~0.1 s of Taichi's front end
-        and LLVM's compile)."""
-        tl, p = self.trg_leaves, self.p
-        nl = len(tl)
-        if nl == 0:
-            return np.zeros(1, np.int64), np.zeros(1, np.int32)
-        itself = (np.arange(nl + 1, dtype=np.int64), tl)
-        adjacent = csr.take_rows(self.adj_ptr, self.adj_idx, tl)
-        n3 = int(self.ptr3[-1])
-        row3 = np.repeat(np.arange(nl), np.diff(self.ptr3))
-        small = self.nsrc[self.idx3[:n3]] <= p
-        list3 = (csr.offsets(np.bincount(row3[small], minlength=nl)), self.idx3[:n3][small])
-        # list 4 of the leaves with at most p targets (trg_leaves is a subsequence of
-        # trg_boxes, both in box order, so the rows come in leaf order)
-        tb = self.trg_boxes
-        direct = (self.is_leaf[tb] == 1) & (self.ntrg[tb] <= p)
-        row_of = np.full(self.B, -1, np.int64)
-        row_of[tl] = np.arange(nl)
-        rows4 = np.flatnonzero(direct)
-        _, idx4 = csr.take_rows(self.ptr4, self.idx4, rows4)
-        counts4 = np.zeros(nl, np.int64)
-        counts4[row_of[tb[rows4]]] = np.diff(self.ptr4)[rows4]
-        ptr, idx = csr.concat_rows([itself, adjacent, list3, (csr.offsets(counts4), idx4)])
-        return ptr, (np.ascontiguousarray(idx, np.int32) if len(idx) else np.zeros(1, np.int32))
-
-    def list_sizes(self) -> dict:
-        return {"list1": int(self.adj_ptr[-1]) + len(self.trg_leaves),
-                "list2": int(self.ptr2[-1]), "list3": int(self.ptr3[-1]),
-                "list4": int(self.ptr4[-1])}
-
-
 def _evaluate(plan: _Plan, timings: dict):
     import taichi as ti
 
@@ -334,7 +193,8 @@ def _evaluate(plan: _Plan, timings: dict):
     nt = len(plan.tpts)
     pot = np.zeros(nt)
     grad = np.zeros((nt, 2))
-    M = np.zeros((B, p + 1, 2))
+    # P2M and M2M write every row they fill (the boxes holding sources, the only ones read)
+    M = np.empty((B, p + 1, 2))
     L = np.zeros((B, p + 1, 2))
     lb = plan.level_bounds
     tb, tl = plan.trg_boxes, plan.trg_leaves
@@ -345,8 +205,15 @@ def _evaluate(plan: _Plan, timings: dict):
         ti.sync()
         timings[name] = timings.get(name, 0.0) + time.perf_counter() - t0
 
+    # The lists' kernels run over the boxes with something in their rows only (a swarm in a
+    # field of a few charges: a tenth of the boxes or less), the same sums.
+    tb2, ptr2 = plan.busy_rows(tb, plan.ptr2)
+    tb4, ptr4 = plan.busy_rows(tb, plan.ptr4)
+    tl3, ptr3 = plan.busy_rows(tl, plan.ptr3)
+    tld, ptrd = plan.busy_rows(tl, plan.ptr_direct)
     # M2M and L2L loop over the quadrant tables at any p; M2L is unrolled with offset tables,
     # or a loop kernel for large p.
+    # (the tables of a p, made once per process and shared: the kernels only read them)
     dpow, spow = _child_shifts(p)
     binom = _binomials(2 * p + 1)
     # one scratch row per parallel item of a launch: at most a level's boxes (or one, serial)
@@ -357,15 +224,22 @@ def _evaluate(plan: _Plan, timings: dict):
         K.m2m_tables(ids, lo, hi, int(serial), plan.children, plan.is_leaf, plan.nsrc, dpow,
                      spow, binom, p, M, work)
 
+    # L2L from the parents' side (the four children of one parent in one item): the parents
+    # holding targets by level, and four scratch rows per item.
+    inner = plan.is_leaf == 0
+    down_ids = plan.by_level[(inner & (plan.ntrg > 0))[plan.by_level]]
+    dlb = np.searchsorted(plan.level[down_ids], np.arange(plan.depth + 2))
+    down_work = np.empty((4 * max(int(np.diff(dlb).max()) if len(dlb) > 1 else 1, 1), p + 1, 2))
+
     def l2l(lo, hi, serial=False):
-        K.l2l_tables(plan.by_level, lo, hi, int(serial), plan.parent, plan.ntrg, plan.ix,
-                     plan.iy, dpow, spow, binom, p, L, work)
+        K.l2l_children(down_ids, lo, hi, int(serial), plan.children, plan.ntrg, dpow, spow,
+                       binom, p, L, down_work)
 
     if p <= UNROLL_MAX_P:
         shifts, log_d = _m2l_offsets(p)
 
         def m2l():
-            K.m2l_unrolled(tb, plan.ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
+            K.m2l_unrolled(tb2, ptr2, plan.idx2, plan.ix, plan.iy, plan.side, shifts, log_d,
                            p, M, L)
     else:
         m2l_work = np.zeros((max(B, 1), p + 1, 2))
@@ -374,13 +248,12 @@ def _evaluate(plan: _Plan, timings: dict):
                                             np.maximum(kk[None, :] - 1, 0)])
 
         def m2l():
-            K.m2l(tb, plan.ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, m2l_work)
+            K.m2l(tb2, ptr2, plan.idx2, plan.center, plan.side, hankel, p, M, L, m2l_work)
 
     unrolled = p <= UNROLL_MAX_P
     # The boxes M2M fills (non-leaves holding sources), deepest level first: few when the
     # sources are few, then one serial launch does them all.
-    up_ids = plan.by_level[(plan.is_leaf[plan.by_level] == 0)
-                           & (plan.nsrc[plan.by_level] > 0)][::-1].copy()
+    up_ids = plan.by_level[(inner & (plan.nsrc > 0))[plan.by_level]][::-1].copy()
     # The top levels of L2L, while they hold at most SERIAL_BOXES boxes, in one serial launch.
     top = 1
     while top <= plan.depth and lb[top + 1] <= SERIAL_BOXES:
@@ -396,11 +269,12 @@ def _evaluate(plan: _Plan, timings: dict):
                 m2m(int(lb[lev]), int(lb[lev + 1]))
 
     def down():
-        if top > 1:
-            l2l(int(lb[1]), int(lb[top]), True)
-        for lev in range(top, plan.depth + 1):
-            if lb[lev + 1] > lb[lev]:
-                l2l(int(lb[lev]), int(lb[lev + 1]))
+        # children of levels 1 .. top - 1 (parents of levels 0 .. top - 2) in one serial launch
+        if top > 1 and dlb[top - 1] > 0:
+            l2l(0, int(dlb[top - 1]), True)
+        for lev in range(top - 1, plan.depth):
+            if dlb[lev + 1] > dlb[lev]:
+                l2l(int(dlb[lev]), int(dlb[lev + 1]))
 
     p2m_kernel = K.p2m_unrolled if unrolled else K.p2m
     p2l_kernel = K.p2l_unrolled if unrolled else K.p2l
@@ -408,21 +282,24 @@ def _evaluate(plan: _Plan, timings: dict):
         stage("p2m", lambda: p2m_kernel(plan.src_leaves, plan.sstart, plan.send, plan.spts,
                                         plan.sq, plan.center, plan.side, p, M))
     stage("m2m", up)
-    if len(tb):
+    if len(tb2):
         stage("m2l", m2l)
-        stage("p2l", lambda: p2l_kernel(tb, plan.ptr4, plan.idx4, plan.is_leaf, plan.sstart,
+    if len(tb4):
+        stage("p2l", lambda: p2l_kernel(tb4, ptr4, plan.idx4, plan.is_leaf, plan.sstart,
                                         plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
                                         plan.center, plan.side, p, p, L))
     stage("l2l", down)
     if len(tl):
         stage("l2p", lambda: K.l2p(tl, plan.tstart, plan.tend, plan.tpts, plan.center,
                                    plan.side, p, L, pot, grad))
-        stage("m2p", lambda: K.m2p(tl, plan.ptr3, plan.idx3, plan.sstart, plan.send,
+    if len(tl3):
+        stage("m2p", lambda: K.m2p(tl3, ptr3, plan.idx3, plan.sstart, plan.send,
                                    plan.tstart, plan.tend, plan.tpts, plan.center, plan.side, p,
                                    p, M, pot, grad))
-        stage("p2p", lambda: K.p2p(tl, plan.ptr_direct, plan.idx_direct, plan.sstart,
-                                   plan.send, plan.tstart, plan.tend, plan.spts, plan.sq,
-                                   plan.tpts, pot, grad))
+    if len(tld):
+        stage("p2p", lambda: K.p2p(tld, ptrd, plan.idx_direct, plan.sstart, plan.send,
+                                   plan.tstart, plan.tend, plan.spts, plan.sq, plan.tpts, pot,
+                                   grad))
     out_pot = np.empty(nt)
     out_grad = np.empty((nt, 2))
     out_pot[plan.torder] = pot

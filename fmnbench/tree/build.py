@@ -124,14 +124,23 @@ class QuadTree:
     @property
     def work_side(self) -> np.ndarray:
         """(B,) box sides in the working frame."""
-        return self.work_root_side / np.exp2(self.level.astype(np.float64))
+        # the root side over 2**level, as a table of the levels (the same divisions)
+        by_level = self.work_root_side / np.exp2(np.arange(MAX_LEVEL + 1, dtype=np.float64))
+        return by_level[self.level]
 
     @property
     def work_center(self) -> np.ndarray:
         """(B, 2) box centres in the working frame."""
         s = self.work_side
         lo = self.work_root_center - self.work_root_side / 2
-        return np.stack([lo[0] + (self.ix + 0.5) * s, lo[1] + (self.iy + 0.5) * s], axis=1)
+        # lo + (i + 0.5) s per axis, in place in the two columns (the same roundings)
+        out = np.empty((len(s), 2))
+        out[:, 0] = self.ix
+        out[:, 1] = self.iy
+        out += 0.5
+        out *= s[:, None]
+        out += lo
+        return out
 
     @property
     def side(self) -> np.ndarray:
@@ -276,10 +285,14 @@ def numpy_argsort(keys: np.ndarray) -> np.ndarray:
     return order[np.argsort(keys[order], kind="stable")]
 
 
-def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> QuadTree:
+def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None,
+             order_hint=None) -> QuadTree:
     """Build the adaptive quad-tree of ``points`` (vertices) and ``extra_points``.
 
     ``leaf_size`` defaults to FMMLIB2D's value for ``eps``; see the module docstring.
+    ``order_hint``: a guess of the vertices' Morton order, e.g. the previous step's
+    ``vertex_order`` of points that moved a little (:class:`fmnbench.motion.Simulation`);
+    the tree is the same with or without it (see :func:`_sorted`).
     """
     vertices, extra, leaf_size = _tree_inputs(points, extra_points, leaf_size, eps)
     runtime.ensure_init()
@@ -287,7 +300,7 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> 
     frame, lo, hi = frame_and_box(vertices, extra)
     wv, we = frame.to_work(vertices), frame.to_work(extra)
     return _build(vertices, extra, leaf_size, frame, wv, we, _fitted_root(frame, lo, hi), None,
-                  None, t0)
+                  None, t0, order_hint)
 
 
 def _tree_inputs(points, extra_points, leaf_size, eps):
@@ -315,16 +328,18 @@ def _fitted_root(frame, lo, hi):
     return lo, pad, side, center
 
 
-def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0):
+def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0,
+           order_hint=None):
     """The tree of the working points ``wv``, ``we`` in the root ``(lo, pad, side, center)``.
 
     ``thresholds(level, ix, iy)`` (None: ``leaf_size`` everywhere) gives the leaf size of each
-    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`."""
+    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`; ``order_hint``
+    a guess of the vertices' order (:func:`_sorted`)."""
     from ..kernels import tree as K
 
     vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
     t1 = time.perf_counter()
-    vorder, vkeys = _sorted(vkeys_raw)
+    vorder, vkeys = _sorted(vkeys_raw, order_hint)
     eorder, ekeys = _sorted(ekeys_raw)
     # Taichi needs non-empty buffers; a one-element dummy is never read when ranges are empty.
     vkeys_k = vkeys if len(vkeys) else np.zeros(1, np.uint64)
@@ -388,7 +403,11 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
     # level by level, so a stable sort by the padded key alone puts an ancestor (same padded
     # key as its first descendants) before them.
     full = prefix << (2 * (MAX_LEVEL - level_arr)).astype(np.uint64)
-    order = np.ascontiguousarray(morton_argsort(full), dtype=np.int64)
+    # Each level's keys come sorted (children in their parents' order, by quadrant): NumPy's
+    # stable sort (timsort) merges those runs ~5x faster than morton_argsort's radix passes
+    # sort them from scratch; the radix kernels for very large trees.
+    order = np.ascontiguousarray(np.argsort(full, kind="stable") if len(full) < RADIX_MIN
+                                 else morton_argsort(full), dtype=np.int64)
     nb = order.size
     boxes = {"level": np.empty(nb, np.int32), "ix": np.empty(nb, np.int64),
              "iy": np.empty(nb, np.int64), "parent": np.empty(nb, np.int32),
@@ -427,8 +446,24 @@ def _raw_keys(K, wv, we, root):
     return keys_of(wv), keys_of(we)
 
 
-def _sorted(keys):
-    """``(order, keys[order])``: the stable Morton order and the sorted keys."""
+def _sorted(keys, hint=None):
+    """``(order, keys[order])``: the stable Morton order and the sorted keys.
+
+    ``hint`` (below :data:`RADIX_MIN` keys, where NumPy sorts): a guess of the order, e.g. the
+    previous step's of points that moved a little. The keys in that order are nearly sorted,
+    which NumPy's stable sort (timsort) finishes about 1.5x faster than
+    :func:`numpy_argsort` sorts them from scratch. Used only when no two keys are equal:
+    then the sorted order is unique, so the answer is the same (equal keys would come in
+    the hint's order rather than by index; a hint that is no permutation repeats a key)."""
+    n = len(keys)
+    if hint is not None and len(hint) == n and 2 <= n < RADIX_MIN:
+        hint = np.asarray(hint)
+        if hint.dtype == np.int64 and hint.ndim == 1:
+            guess = keys.take(hint)
+            by = np.argsort(guess, kind="stable")
+            ordered = guess.take(by)
+            if (ordered[1:] != ordered[:-1]).all():
+                return hint.take(by), ordered
     return morton_sort(keys)
 
 
@@ -495,6 +530,18 @@ def _tree(vertices, extra, leaf_size, frame, wv, we, root, root_box, vorder, eor
                                     frame.length_to_caller(np.asarray(pad, np.float64))]),
         previous_root=root_box,
     )
+
+
+def sorted_work_vertices(tree: QuadTree) -> np.ndarray:
+    """``tree.work_vertices[tree.vertex_order]`` (C-contiguous), made once per tree: the
+    FMM's targets and the FMN's vertices in Morton order are this one array (callers only
+    read it)."""
+    got = tree.__dict__.get("_sorted_work_vertices")
+    if got is None:
+        rows = np.ascontiguousarray(tree.work_vertices, np.float64).view(np.complex128)
+        got = rows.reshape(-1).take(tree.vertex_order).view(np.float64).reshape(-1, 2)
+        tree.__dict__["_sorted_work_vertices"] = got
+    return got
 
 
 def box_keys(level, ix, iy) -> np.ndarray:
