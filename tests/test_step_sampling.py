@@ -20,6 +20,7 @@ from fmnbench.metrics import path_efficiency as M
 from fmnbench.metrics.step_sampling import (
     HopSampler,
     edge_length_array,
+    edge_lengths_shared,
     min_pair_distance,
     shared_edge_count,
 )
@@ -244,3 +245,56 @@ def test_min_pair_distance_through_the_tree_on_adversarial_grids(cells, scale, l
     upper = float(np.hypot(*(p[0] - p[-1])))
     got = min_pair_distance(p, upper, tree=quadtree(p, leaf_size=leaf_size))
     assert got == pytest.approx(want, rel=1e-12, abs=0) or (want == 0 and got == 0)
+
+
+def _edge_pairs(edges):
+    return {(int(i), int(j)) for i, j in np.asarray(edges).reshape(-1, 2)}
+
+
+@pytest.mark.parametrize("name", list(_graphs()))
+def test_edge_lengths_shared_is_lengths_bounds_and_the_shared_edges(name):
+    """One pass gives the old kernel's lengths (same bits), numpy's min / max, and the shared
+    edges of a set-intersection oracle, against a previous graph that shares some edges."""
+    g = _graphs()[name]
+    rng = np.random.default_rng(len(name))
+    keep = g.edges[rng.random(g.n_edges) < 0.6]
+    extra = rng.integers(0, g.n_nodes, size=(200, 2))
+    prev = Graph.from_edges(g.points, np.concatenate([keep, extra[extra[:, 0] != extra[:, 1]]]))
+    lengths, lo, hi, shared = edge_lengths_shared(g, prev.edges)
+    old = edge_length_array(g)
+    assert lengths.tobytes() == old.tobytes()
+    assert lo == old.min() and hi == old.max()
+    assert shared == len(_edge_pairs(g.edges) & _edge_pairs(prev.edges))
+    assert edge_lengths_shared(g, None)[3] is None
+    assert edge_lengths_shared(g, g.edges)[3] == g.n_edges
+    assert edge_lengths_shared(g, np.zeros((0, 2), np.int64))[3] == 0
+
+
+@given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40)), max_size=150),
+       st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40)), max_size=150))
+def test_edge_lengths_shared_counts_any_two_edge_sets(a, b):
+    pts = np.random.default_rng(1).random((41, 2))
+    ga = Graph.from_edges(pts, np.array([e for e in a if e[0] != e[1]], np.int64).reshape(-1, 2))
+    gb = Graph.from_edges(pts, np.array([e for e in b if e[0] != e[1]], np.int64).reshape(-1, 2))
+    lengths, lo, hi, shared = edge_lengths_shared(ga, gb.edges)
+    assert shared == len(_edge_pairs(ga.edges) & _edge_pairs(gb.edges))
+    if ga.n_edges:
+        assert lo == lengths.min() and hi == lengths.max()
+    else:
+        assert math.isnan(lo) and math.isnan(hi)
+
+
+def test_edge_lengths_shared_over_many_chunks_and_nan():
+    rng = np.random.default_rng(3)
+    pts = rng.random((30_000, 2))
+    g = rgg(pts, 0.012)  # about 200 000 edges: many chunks of the merge
+    prev = Graph.from_edges(pts, g.edges[rng.random(g.n_edges) < 0.5])
+    lengths, lo, hi, shared = edge_lengths_shared(g, prev.edges)
+    assert g.n_edges > 5 * 4096
+    assert shared == prev.n_edges
+    assert lo == lengths.min() and hi == lengths.max()
+    bad = pts.copy()
+    bad[g.edges[7, 0]] = np.nan  # numpy's NaN-propagating bounds
+    gbad = Graph(bad, g.edges)
+    _, lo, hi, _ = edge_lengths_shared(gbad, None)
+    assert math.isnan(lo) and math.isnan(hi)

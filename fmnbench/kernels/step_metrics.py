@@ -166,6 +166,70 @@ def edge_lengths(points: f64_2d, edges: i64_2d, out: f64_1d):
         out[e] = ti.sqrt(dx * dx + dy * dy)
 
 
+@ti.func
+def _first_edge_at_least(edges: ti.template(), rows: ti.i32, n: ti.i64,
+                         target: ti.i64) -> ti.i32:
+    """The first of the first ``rows`` rows of the canonical (sorted) ``edges`` whose key
+    ``i * n + j`` is at least ``target``."""
+    lo = 0
+    hi = rows
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if edges[mid, 0] * n + edges[mid, 1] < target:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@ti.kernel
+def edge_lengths_shared(points: f64_2d, edges: i64_2d, prev: i64_2d, n_prev: ti.i32,
+                        n: ti.i64, out: f64_1d, bounds: f64_2d) -> ti.i64:
+    """One pass over the canonical ``edges`` in chunks of ``MERGE_CHUNK``: ``out[e]`` the
+    length of edge ``e`` (the expression of :func:`edge_lengths`, so the same bits),
+    ``bounds[c]`` the (min, max, count of NaN or infinite) of chunk ``c``'s lengths (by the
+    bits: fast math drops ``d != d``), and the number of edges also in the
+    first ``n_prev`` rows of the canonical ``prev`` (returned): each chunk finds its start in
+    ``prev`` by binary search, then merges, with keys ``i * n + j`` formed on the fly."""
+    ne = edges.shape[0]
+    npv = n_prev
+    found = ti.i64(0)
+    for c in range((ne + MERGE_CHUNK - 1) // MERGE_CHUNK):
+        start = c * MERGE_CHUNK
+        stop = ti.min(start + MERGE_CHUNK, ne)
+        lo = ti.f64(ti.math.inf)
+        hi = ti.f64(-ti.math.inf)
+        nans = 0.0
+        for e in range(start, stop):
+            i = edges[e, 0]
+            j = edges[e, 1]
+            dx = points[i, 0] - points[j, 0]
+            dy = points[i, 1] - points[j, 1]
+            d = ti.sqrt(dx * dx + dy * dy)
+            out[e] = d
+            lo = ti.min(lo, d)
+            hi = ti.max(hi, d)
+            if (ti.bit_cast(d, ti.u64) >> ti.u64(52)) & ti.u64(0x7FF) == ti.u64(0x7FF):
+                nans += 1.0
+        bounds[c, 0] = lo
+        bounds[c, 1] = hi
+        bounds[c, 2] = nans
+        here = ti.i64(0)
+        if npv > 0:
+            e = start
+            y = edges[e, 0] * n + edges[e, 1]
+            k = _first_edge_at_least(prev, npv, n, y)
+            while e < stop and k < npv:
+                y = edges[e, 0] * n + edges[e, 1]
+                x = prev[k, 0] * n + prev[k, 1]
+                if x == y:
+                    here += 1
+                e += ti.cast(x >= y, ti.i32)
+                k += ti.cast(x <= y, ti.i32)
+        found += here
+    return found
+
+
 @ti.kernel
 def grid_count(points: f64_2d, lo_x: ti.f64, lo_y: ti.f64, inv_c: ti.f64, nx: ti.i32,
                ny: ti.i32, cell: i32_1d, ptr: i32_1d):

@@ -22,7 +22,7 @@ from ..core import runtime
 from ..core.graph import Graph
 
 __all__ = ["HopSampler", "vertex_labels", "shared_edge_count", "sample_estimate",
-           "component_count", "edge_length_array", "min_pair_distance"]
+           "component_count", "edge_length_array", "edge_lengths_shared", "min_pair_distance"]
 
 
 def vertex_labels(graph: Graph) -> np.ndarray:
@@ -147,6 +147,36 @@ def edge_length_array(graph: Graph) -> np.ndarray:
     K.edge_lengths(np.ascontiguousarray(graph.points, dtype=np.float64),
                    np.ascontiguousarray(graph.edges, dtype=np.int64), out)
     return out
+
+
+def edge_lengths_shared(graph: Graph, prev_edges=None) -> tuple[np.ndarray, float, float,
+                                                                  int | None]:
+    """``(lengths, shortest, longest, shared)`` in one pass over the edges: the lengths of
+    :func:`edge_length_array` (the same bits), their min and max (NaN-propagating like
+    numpy's; NaN for no edges), and how many edges ``graph`` shares with the canonical edge
+    array ``prev_edges`` (sorted unique ``i < j`` rows, as a :class:`Graph` holds them; None
+    gives None): what a recorded motion step needs for its edge lengths, closest-pair bound
+    and churn, without the edge keys and the second pass over the edges."""
+    m = graph.n_edges
+    if prev_edges is not None:
+        prev_edges = np.ascontiguousarray(prev_edges, dtype=np.int64).reshape(-1, 2)
+    if m == 0:
+        nan = float("nan")
+        return np.zeros(0), nan, nan, (0 if prev_edges is not None else None)
+    runtime.ensure_init()
+    from ..kernels import step_metrics as K
+
+    out = np.empty(m, dtype=np.float64)
+    bounds = np.empty(((m + K.MERGE_CHUNK - 1) // K.MERGE_CHUNK, 3), dtype=np.float64)
+    n_prev = 0 if prev_edges is None else len(prev_edges)
+    prev = prev_edges if n_prev else np.zeros((1, 2), np.int64)  # (no empty ndarrays)
+    shared = int(K.edge_lengths_shared(np.ascontiguousarray(graph.points, dtype=np.float64),
+                                       np.ascontiguousarray(graph.edges, dtype=np.int64),
+                                       prev, n_prev, graph.n_nodes, out, bounds))
+    lo, hi = float(bounds[:, 0].min()), float(bounds[:, 1].max())
+    if bounds[:, 2].any():  # NaN or inf: numpy's own min / max (the kernel's skip NaN)
+        lo, hi = float(out.min()), float(out.max())
+    return out, lo, hi, (shared if prev_edges is not None else None)
 
 
 #: Points in a cell of the mean-spacing grid above which :func:`min_pair_distance` switches

@@ -47,12 +47,21 @@ def churn(prev_keys, keys) -> dict:
     """Edge churn between two edge-key sets: kept, added, removed, Jaccard, survival
     (kept / previous). NaN-filled when there is no previous set."""
     if prev_keys is None:
+        return churn_counts(None, len(keys), None)
+    kept, _ = _overlap(prev_keys, keys)
+    return churn_counts(len(prev_keys), len(keys), kept)
+
+
+def churn_counts(n_prev: int | None, n_now: int, kept: int | None) -> dict:
+    """:func:`churn` from the sizes of the two edge sets and how many edges they share
+    (``n_prev`` None: no previous set, NaN-filled)."""
+    if n_prev is None:
         nan = float("nan")
         return dict(kept=nan, added=nan, removed=nan, jaccard=nan, survival=nan)
-    kept, union = _overlap(prev_keys, keys)
-    return dict(kept=kept, added=len(keys) - kept, removed=len(prev_keys) - kept,
+    union = n_prev + n_now - kept
+    return dict(kept=kept, added=n_now - kept, removed=n_prev - kept,
                 jaccard=kept / union if union else 1.0,
-                survival=kept / len(prev_keys) if len(prev_keys) else 1.0)
+                survival=kept / n_prev if n_prev else 1.0)
 
 
 def _in_sorted(a: np.ndarray, b: np.ndarray) -> np.ndarray:

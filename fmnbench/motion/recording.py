@@ -8,7 +8,6 @@ See :mod:`fmnbench.motion` for the dynamics and the efficiency sampling rule.
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,9 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from ..core.results import atomic_path, save_npz
-from .linkstats import churn, edge_keys
+from .linkstats import churn, churn_counts, edge_keys
 from .scenario import Scenario
 from .simulation import _SAMPLE_TAG, BASELINES, MotionParams, Simulation, StepResult, check_steps
+from .trajectory_writer import TrajectoryWriter
 
 # ---- per-step records --------------------------------------------------------------------------
 
@@ -47,71 +47,6 @@ def efficiency_sample(n: int, m: int, seed: int) -> np.ndarray:
     """The run's fixed source sample for the efficiency estimate (module docstring)."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF, _SAMPLE_TAG]))
     return np.sort(rng.choice(n, size=min(m, n), replace=False)).astype(np.int64)
-
-
-# ---- trajectory store --------------------------------------------------------------------------
-
-
-class TrajectoryWriter:
-    """Frames written to disk as the run goes, memory bounded.
-
-    ``positions.npy`` (R, N, 2) float32 (or ``dtype``) and ``frozen.npy`` (R, N) bool are
-    ``np.memmap`` files preallocated for the R recorded configurations and flushed every
-    ``flush_every`` frames; ``progress`` counts the frames written. :meth:`close`
-    consolidates them, with the record steps, the final float64 state and the ambient
-    charges, into ``trajectories.npz`` (uncompressed ``np.savez``, which streams the memmaps
-    in 16 MiB chunks) and removes the memmaps. An interrupted run leaves the memmaps and
-    ``trajectory_progress.txt``.
-    """
-
-    def __init__(self, directory, n_frames: int, n: int, flush_every: int = 10,
-                 dtype=np.float32):
-        from numpy.lib.format import open_memmap
-
-        self.dir = Path(directory)
-        self.dir.mkdir(parents=True, exist_ok=True)
-        self.n_frames = int(n_frames)
-        self.pos = open_memmap(self.dir / "positions.npy", mode="w+", dtype=dtype,
-                               shape=(self.n_frames, n, 2))
-        self.frz = open_memmap(self.dir / "frozen.npy", mode="w+", dtype=np.bool_,
-                               shape=(self.n_frames, n))
-        self.steps = np.full(self.n_frames, -1, dtype=np.int64)
-        self.count = 0
-        self.flush_every = flush_every
-
-    def write(self, step: int, positions, frozen):
-        if self.count >= self.n_frames:
-            raise ValueError("more frames than preallocated")
-        self.pos[self.count] = positions
-        self.frz[self.count] = frozen
-        self.steps[self.count] = step
-        self.count += 1
-        if self.count % self.flush_every == 0 or self.count == self.n_frames:
-            self.pos.flush()
-            self.frz.flush()
-            done = self.steps[:self.count].tolist()
-            (self.dir / "trajectory_progress.txt").write_text(
-                f"{self.count} of {self.n_frames} frames; steps {done}\n")
-
-    def close(self, path, **extra) -> Path:
-        self.pos.flush()
-        self.frz.flush()
-        path = Path(path)
-        k = self.count
-        save_npz(path, compressed=False, positions=self.pos[:k], frozen=self.frz[:k],
-                 steps=self.steps[:k], **extra)
-        names = [self.pos.filename, self.frz.filename]
-        del self.pos, self.frz
-        for f in names:
-            try:
-                os.remove(f)
-            except OSError:  # pragma: no cover
-                pass
-        try:
-            os.remove(self.dir / "trajectory_progress.txt")
-        except OSError:
-            pass
-        return path
 
 
 # ---- the run -----------------------------------------------------------------------------------
@@ -153,7 +88,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
                graph_steps=(), keep=None, trajectory_dtype="float32") -> MotionRun:
     """Run ``steps`` steps; evaluate configurations ``x_0 .. x_steps`` (FMM + tree + FMN each);
     record metrics on :func:`record_steps`. ``trajectory_dir``: write frames there
-    (:class:`TrajectoryWriter`, consolidated into ``trajectories.npz``); the FMNs of the
+    (:class:`TrajectoryWriter`, streamed into ``trajectories.npz``); the FMNs of the
     configurations in ``graph_steps`` are kept too (``frames.npz``: what an animation draws);
     ``trajectory_dtype`` ("float32" or "float64") is the positions' type.
     The sampled hop efficiency (above ``efficiency_exact_max`` robots) is computed on every
@@ -186,7 +121,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
               if trajectory_dir is not None else None)
     records = []
     totals = {"fmm": 0.0, "tree": 0.0, "fmn": 0.0, "advance": 0.0, "gabriel": 0.0, "steps": 0}
-    prev_keys = prev_gab = None
+    prev_edges = prev_gab = None  # the previous configuration's FMN edges (churn)
     last = None
     step_seconds, gabriel_seconds = [], []
     t_start = time.perf_counter()
@@ -200,9 +135,6 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
                 extra = keeper.extra_force(sim.x)
                 if extra is not None:
                     res.force = res.force + extra
-            keys = edge_keys(res.graph.edges, n)
-            ch = churn(prev_keys, keys)
-            prev_keys = keys
             gab = None
             if baseline == "gabriel":
                 from ..graphs.proximity import gabriel
@@ -223,7 +155,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
                                 + keep_s)
             if k in rec_at:
                 due = k == steps or len(records) % efficiency_every == 0
-                rec = _record(k, k * sim.params.dt, res, ch, gab, sim,
+                rec = _record(k, k * sim.params.dt, res, prev_edges, gab, sim,
                               sample if due or sample is None else False, metrics)
                 if keeper is not None:
                     rec.update(_range_record(res, keeper, range_state, keep_s))
@@ -235,6 +167,7 @@ def run_motion(scenario: Scenario, robots, params: MotionParams | None = None,
             if k in graph_steps:
                 frame_graphs[k] = (res.graph.edges.astype(np.int32), res.graph.kinds)
             last = res
+            prev_edges = res.graph.edges
             if k < steps:
                 ta = time.perf_counter()
                 x_old, frozen_old = sim.x, sim.frozen.copy()
@@ -276,15 +209,17 @@ def _save_frame_graphs(path: Path, graphs: dict) -> Path:
     return save_npz(path, steps=steps, edge_ptr=offsets(counts), edges=edges, kinds=kinds)
 
 
-def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) -> dict:
-    """The metrics of configuration ``k``; ``sample``: None (exact efficiency), the source
-    sample, or False (efficiency not due: NaN). The sampled efficiency, components, edge
-    lengths and closest pair come from the kernels of :mod:`fmnbench.metrics.step_sampling`
-    (one CSR build for the searches)."""
+def _record(k, t, res: StepResult, prev_edges, gab, sim: Simulation, sample, metrics) -> dict:
+    """The metrics of configuration ``k``; ``prev_edges``: the FMN edges of configuration
+    ``k - 1`` (None for the first), for the churn; ``sample``: None (exact efficiency), the
+    source sample, or False (efficiency not due: NaN). The sampled efficiency, components,
+    edge lengths, churn and closest pair come from the kernels of
+    :mod:`fmnbench.metrics.step_sampling` (one pass over the edges for their lengths and the
+    churn, one CSR build for the searches)."""
     from ..metrics.step_sampling import (
         HopSampler,
         component_count,
-        edge_length_array,
+        edge_lengths_shared,
         min_pair_distance,
     )
 
@@ -298,7 +233,8 @@ def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) ->
     else:
         eff, se = HopSampler(g).efficiency(sample)
         m = len(sample)
-    lengths = edge_length_array(g)
+    lengths, shortest, longest, kept = edge_lengths_shared(g, prev_edges)
+    ch = churn_counts(None if prev_edges is None else len(prev_edges), g.n_edges, kept)
     rec = dict(
         step=k, time=t, n_robots=n, n_edges=g.n_edges, n_components=component_count(g),
         components_paper=int(g.meta.get("components_paper", -1)),
@@ -307,10 +243,9 @@ def _record(k, t, res: StepResult, ch, gab, sim: Simulation, sample, metrics) ->
         edges_kept=ch["kept"], edges_added=ch["added"], edges_removed=ch["removed"],
         edge_jaccard=ch["jaccard"], edge_survival=ch["survival"],
         edge_mean=float(lengths.mean()) if len(lengths) else nan,
-        edge_max=float(lengths.max()) if len(lengths) else nan,
+        edge_max=longest,
         at_goal_fraction=float(sim.frozen.mean()),
-        min_robot_distance=min_pair_distance(res.positions,
-                                             float(lengths.min()) if len(lengths) else None,
+        min_robot_distance=min_pair_distance(res.positions, shortest if len(lengths) else None,
                                              tree=g.meta.get("tree")),
         phi_mean=float(res.phi.mean()),
         fmm_s=res.timings["fmm"], tree_s=res.timings["tree"], fmn_s=res.timings["fmn"],
