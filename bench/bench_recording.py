@@ -7,9 +7,13 @@ On a loaded machine wall times mean little; the CPU-time columns (process CPU se
 threads) give the same ratios where the parallel parts scale alike.
 
 Part 1, per recorded metric (interleaved with the steps, medians over the warm steps): the
-simulation step (FMM + tree + FMN, ``step_s``), the CSR build, the sampled hop efficiency per
-source (this branch's per-source BFS, and the bit-parallel ``efficiency(graph, sources=...)``
-for the old cost at ``--sources``), components, edge lengths, the closest pair, churn.
+simulation step (FMM + tree + FMN, ``step_s``), the dynamics' update (``advance``), the CSR
+build, the sampled hop efficiency per source (the per-source BFS, and the bit-parallel
+``efficiency(graph, sources=...)`` for the old cost at ``--sources``), components, the
+closest pair; the edge pass (lengths, their min and max, the churn) the old way (edge keys,
+churn by keys, the length kernel, numpy's min / max) and the new (one kernel,
+``edge_lengths_shared``), and the trajectory frame the old way (memmaps, copied into the npz
+at the end) and the new (streamed into the npz), each pair in the same step.
 
 Part 2, the run a user gets: ``run_motion`` with the motion config's defaults (trajectory
 written to a temporary folder, like ``fmnbench motion``), wall and CPU time per configuration,
@@ -19,11 +23,14 @@ against the median ``step_s`` of a bare loop over the same configurations; targe
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from common import table, timed  # noqa: E402
@@ -36,21 +43,74 @@ def _cpu(fn, *args):
     return out, time.process_time() - c
 
 
+def _old_lengths_churn(g, prev_keys, n):
+    """The recorded step's edge pass before issue 19f: edge keys, churn by keys, the length
+    kernel, numpy's min and max."""
+    from fmnbench.metrics.step_sampling import edge_length_array
+    from fmnbench.motion.linkstats import churn, edge_keys
+
+    keys = edge_keys(g.edges, n)
+    ch = churn(prev_keys, keys)
+    lengths = edge_length_array(g)
+    return keys, ch, float(lengths.min()), float(lengths.max())
+
+
+class _MemmapFrames:
+    """The trajectory store before issue 19f: frames into ``np.memmap`` files, copied into
+    the npz at the end (``np.savez``), the memmaps removed."""
+
+    def __init__(self, directory, n_frames, n):
+        from numpy.lib.format import open_memmap
+
+        self.dir = Path(directory)
+        self.pos = open_memmap(self.dir / "p.npy", mode="w+", dtype=np.float32,
+                               shape=(n_frames, n, 2))
+        self.frz = open_memmap(self.dir / "f.npy", mode="w+", dtype=np.bool_,
+                               shape=(n_frames, n))
+        self.k = 0
+
+    def write(self, step, positions, frozen):
+        self.pos[self.k] = positions
+        self.frz[self.k] = frozen
+        self.k += 1
+
+    def close(self, path, **extra):
+        self.pos.flush()
+        self.frz.flush()
+        np.savez(path, positions=self.pos[:self.k], frozen=self.frz[:self.k], **extra)
+        names = [self.pos.filename, self.frz.filename]
+        del self.pos, self.frz
+        for f in names:
+            os.remove(f)
+
+
 def parts(n: int, steps: int, sources: int, old: bool):
     from fmnbench.metrics import path_efficiency as M
-    from fmnbench.metrics.step_sampling import HopSampler, edge_length_array, min_pair_distance
-    from fmnbench.motion.linkstats import churn, edge_keys
+    from fmnbench.metrics.step_sampling import (
+        HopSampler,
+        edge_length_array,
+        edge_lengths_shared,
+        min_pair_distance,
+    )
     from fmnbench.motion.recording import efficiency_sample
     from fmnbench.motion.scenario import load_scenario, scenario_robots
     from fmnbench.motion.simulation import MotionParams, Simulation
+    from fmnbench.motion.trajectory_writer import TrajectoryWriter
 
     sc = load_scenario()
     sim = Simulation(sc, scenario_robots(sc, 0, n), MotionParams())
     sample = efficiency_sample(n, sources, 0)
     few = sample[: max(2, sources // 10)]
-    rows = {k: [] for k in ("step", "csr", "bfs/src", "old/src", "components", "lengths",
-                            "closest", "churn", "cpu step", "cpu record", "cpu bfs/src")}
-    prev = None
+    rows = {k: [] for k in ("step", "advance", "csr", "bfs/src", "old/src", "components",
+                            "closest", "edges old", "edges new", "frame old", "frame new",
+                            "cpu step", "cpu record", "cpu bfs/src", "cpu edges old",
+                            "cpu edges new")}
+    prev = prev_keys = None
+    tmp = tempfile.TemporaryDirectory()
+    (Path(tmp.name) / "old").mkdir()
+    writers = {"frame old": _MemmapFrames(Path(tmp.name) / "old", steps + 1, n),
+               "frame new": TrajectoryWriter(Path(tmp.name) / "new", steps + 1, n)}
+    close_s = {}
     for k in range(steps + 1):
         (res, dt), c_step = _cpu(timed, sim.evaluate)
         g = res.graph
@@ -61,21 +121,36 @@ def parts(n: int, steps: int, sources: int, old: bool):
         lengths, t_len = timed(edge_length_array, g)
         _, t_cp = timed(min_pair_distance, res.positions, float(lengths.min()),
                         g.meta.get("tree"))
-        keys = edge_keys(g.edges, n)
-        _, t_ch = timed(churn, prev, keys)
-        prev = keys
         c_rec = time.process_time() - c0
+        # the edge pass, old and new, interleaved (the old one's keys are its next churn's)
+        (out_old, t_eo), c_eo = _cpu(timed, _old_lengths_churn, g, prev_keys, n)
+        prev_keys = out_old[0]
+        (out_new, t_en), c_en = _cpu(timed, edge_lengths_shared, g, prev)
+        prev = g.edges
+        assert out_new[1:3] == out_old[2:4]
+        if k and out_new[3] != out_old[1]["kept"]:
+            raise AssertionError("the fused churn differs from the old one")
+        t_fr = {}
+        for name, w in writers.items():
+            _, t_fr[name] = timed(w.write, k, res.positions, sim.frozen)
         _, c_src = _cpu(h.source_sums, few)
         t_old = float("nan")
         if old and k == steps:
             _, t_old = timed(M.efficiency, g, "hop", sources=sample)
-        sim.advance(res.force)
+        _, t_adv = timed(sim.advance, res.force)
         if k == 0:
             continue  # compilation
-        for key, v in zip(rows, (dt, t_csr, t_few / len(few), t_old / len(sample), t_cc, t_len,
-                                 t_cp, t_ch, c_step, c_rec, c_src / len(few))):
+        for key, v in zip(rows, (dt, t_adv, t_csr, t_few / len(few), t_old / len(sample), t_cc,
+                                 t_cp, t_eo, t_en, t_fr["frame old"], t_fr["frame new"],
+                                 c_step, c_rec, c_src / len(few), c_eo, c_en)):
             rows[key].append(v)
+    extra = dict(final_positions=sim.x, charges_xy=sc.charges_xy)
+    for name, w in writers.items():
+        _, close_s[name] = timed(w.close, Path(tmp.name) / f"{name[6:]}.npz", **extra)
+    tmp.cleanup()
     med = {k: statistics.median(v) if k != "old/src" else v[-1] for k, v in rows.items()}
+    for name in writers:  # the close, per frame, in the frame's column
+        med[name] += close_s[name] / (steps + 1)
     return med
 
 
@@ -137,9 +212,13 @@ def main():
                     + [f"{med['bfs/src'] / step:.4f}"])
     print("per recorded step, ms (medians over warm steps; old/src: bit-parallel BFS, "
           f"{args.sources} sources, one call; cpu: process CPU ms, cpu record: csr + "
-          f"{max(2, args.sources // 10)} sources + components + lengths + closest + churn)")
-    table(rows, ["N", "step", "csr", "bfs/src", "old/src", "components", "lengths", "closest",
-                 "churn", "cpu step", "cpu record", "cpu bfs/src", "bfs/src / step"])
+          f"{max(2, args.sources // 10)} sources + components + lengths + closest; edges old: "
+          "edge keys + churn + length kernel + numpy min/max, edges new: edge_lengths_shared; "
+          "frame old: memmap write + the npz copy at close, per frame; frame new: "
+          "TrajectoryWriter, streamed, its close per frame included)")
+    table(rows, ["N", "step", "advance", "csr", "bfs/src", "old/src", "components", "closest",
+                 "edges old", "edges new", "frame old", "frame new", "cpu step", "cpu record",
+                 "cpu bfs/src", "cpu edges old", "cpu edges new", "bfs/src / step"])
     if args.no_run:
         return
     out = []

@@ -182,25 +182,32 @@ def _first_edge_at_least(edges: ti.template(), rows: ti.i32, n: ti.i64,
     return lo
 
 
+#: Edges per chunk of :func:`edge_lengths_shared` (a chunk per loop iteration, handed out
+#: one at a time: ``block_dim=1``).
+EDGE_CHUNK = 2048
+
+
 @ti.kernel
 def edge_lengths_shared(points: f64_2d, edges: i64_2d, prev: i64_2d, n_prev: ti.i32,
                         n: ti.i64, out: f64_1d, bounds: f64_2d) -> ti.i64:
-    """One pass over the canonical ``edges`` in chunks of ``MERGE_CHUNK``: ``out[e]`` the
+    """One pass over the canonical ``edges`` in chunks of ``EDGE_CHUNK``: ``out[e]`` the
     length of edge ``e`` (the expression of :func:`edge_lengths`, so the same bits),
-    ``bounds[c]`` the (min, max, count of NaN or infinite) of chunk ``c``'s lengths (by the
-    bits: fast math drops ``d != d``), and the number of edges also in the
-    first ``n_prev`` rows of the canonical ``prev`` (returned): each chunk finds its start in
-    ``prev`` by binary search, then merges, with keys ``i * n + j`` formed on the fly."""
+    ``bounds[c]`` the (min, max, sum) of chunk ``c``'s lengths (the sum only flags a NaN or
+    an infinite length: fast math drops ``d != d``, and ``ti.min`` skips NaN), and the number
+    of edges also in the first ``n_prev`` rows of the canonical ``prev`` (returned): each
+    chunk finds its start in ``prev`` by binary search, then merges, with keys ``i * n + j``
+    formed on the fly."""
     ne = edges.shape[0]
     npv = n_prev
     found = ti.i64(0)
-    for c in range((ne + MERGE_CHUNK - 1) // MERGE_CHUNK):
-        start = c * MERGE_CHUNK
-        stop = ti.min(start + MERGE_CHUNK, ne)
+    ti.loop_config(block_dim=1)
+    for c in range((ne + EDGE_CHUNK - 1) // EDGE_CHUNK):
+        start = c * EDGE_CHUNK
+        stop = ti.min(start + EDGE_CHUNK, ne)
         lo = ti.f64(ti.math.inf)
         hi = ti.f64(-ti.math.inf)
-        nans = 0.0
-        for e in range(start, stop):
+        total = 0.0
+        for e in range(start, stop):  # branch-free: the random reads of the points overlap
             i = edges[e, 0]
             j = edges[e, 1]
             dx = points[i, 0] - points[j, 0]
@@ -209,16 +216,14 @@ def edge_lengths_shared(points: f64_2d, edges: i64_2d, prev: i64_2d, n_prev: ti.
             out[e] = d
             lo = ti.min(lo, d)
             hi = ti.max(hi, d)
-            if (ti.bit_cast(d, ti.u64) >> ti.u64(52)) & ti.u64(0x7FF) == ti.u64(0x7FF):
-                nans += 1.0
+            total += d
         bounds[c, 0] = lo
         bounds[c, 1] = hi
-        bounds[c, 2] = nans
+        bounds[c, 2] = total
         here = ti.i64(0)
-        if npv > 0:
+        if npv > 0:  # the merge, over the chunk's edges again (in cache) and prev's run
             e = start
-            y = edges[e, 0] * n + edges[e, 1]
-            k = _first_edge_at_least(prev, npv, n, y)
+            k = _first_edge_at_least(prev, npv, n, edges[start, 0] * n + edges[start, 1])
             while e < stop and k < npv:
                 y = edges[e, 0] * n + edges[e, 1]
                 x = prev[k, 0] * n + prev[k, 1]

@@ -167,14 +167,14 @@ def edge_lengths_shared(graph: Graph, prev_edges=None) -> tuple[np.ndarray, floa
     from ..kernels import step_metrics as K
 
     out = np.empty(m, dtype=np.float64)
-    bounds = np.empty(((m + K.MERGE_CHUNK - 1) // K.MERGE_CHUNK, 3), dtype=np.float64)
+    bounds = np.empty(((m + K.EDGE_CHUNK - 1) // K.EDGE_CHUNK, 3), dtype=np.float64)
     n_prev = 0 if prev_edges is None else len(prev_edges)
     prev = prev_edges if n_prev else np.zeros((1, 2), np.int64)  # (no empty ndarrays)
     shared = int(K.edge_lengths_shared(np.ascontiguousarray(graph.points, dtype=np.float64),
                                        np.ascontiguousarray(graph.edges, dtype=np.int64),
                                        prev, n_prev, graph.n_nodes, out, bounds))
     lo, hi = float(bounds[:, 0].min()), float(bounds[:, 1].max())
-    if bounds[:, 2].any():  # NaN or inf: numpy's own min / max (the kernel's skip NaN)
+    if not np.isfinite(bounds[:, 2]).all():  # a NaN or inf length: numpy's min and max
         lo, hi = float(out.min()), float(out.max())
     return out, lo, hi, (shared if prev_edges is not None else None)
 
