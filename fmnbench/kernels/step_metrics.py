@@ -18,7 +18,7 @@ Parallelism as in :mod:`fmnbench.kernels.paths` (``n_slots`` scratch rows, an ou
 import taichi as ti
 
 from .paths import STRIDE
-from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d, u64_2d
+from .types import f64_1d, f64_2d, i32_1d, i64_1d, i64_2d, u64_1d
 
 
 @ti.kernel
@@ -43,26 +43,31 @@ def csr_fill(edges: i64_2d, labels: i32_1d, cursor: i32_1d, indices: i32_1d):
 
 
 @ti.kernel
-def bfs_inverse_sums(indptr: i32_1d, indices: i32_1d, sources: i32_1d, seen: u64_2d,
-                     queue: i32_2d, out: f64_1d):
+def bfs_inverse_sums(indptr: i32_1d, indices: i32_1d, sources: i32_1d, n_slots: ti.i32,
+                     seen: u64_1d, queue: i32_1d, out: f64_1d):
     """``out[i] = sum over vertices v != sources[i] reachable from it of 1 / hops``: one queue
     BFS per source, slot ``t`` searching sources ``t, t + n_slots, ...``, level by level (a
     level is a run of the queue), the vertices seen in a bitmap (``n / 8`` bytes: it stays in
-    cache). ``seen`` (shape ``(n_slots, ceil(n / 64))``) must be 0 on entry and is left so;
-    ``queue``: i32 scratch of shape ``(n_slots, n)``."""
+    cache). ``seen``: ``n_slots`` rows of ``ceil(n / 64)`` words, flat, 0 on entry and left
+    so (cleared word by word after a search that reached more vertices than the row has
+    words, else vertex by vertex from the queue); ``queue``: i32 scratch of ``n_slots`` rows
+    of ``n``, flat (flat rows: no second index to scale per access)."""
     n_src = sources.shape[0]
-    n_slots = seen.shape[0]
+    words = seen.shape[0] // n_slots
+    n = queue.shape[0] // n_slots
     one = ti.u64(1)
     for it in range(n_slots * STRIDE):
         if it % STRIDE == 0:
             t = it // STRIDE
+            sb = t * words  # this slot's bitmap and queue
+            qb = t * n
             i = t
             while i < n_src:
                 s = sources[i]
-                seen[t, s >> 6] |= one << ti.cast(s & 63, ti.u64)
-                queue[t, 0] = s
-                head = 0
-                tail = 1
+                seen[sb + (s >> 6)] |= one << ti.cast(s & 63, ti.u64)
+                queue[qb] = s
+                head = qb
+                tail = qb + 1
                 total = 0.0
                 d = 0
                 while head < tail:
@@ -70,20 +75,24 @@ def bfs_inverse_sums(indptr: i32_1d, indices: i32_1d, sources: i32_1d, seen: u64
                     inv = 1.0 / d
                     end = tail  # the vertices at d - 1 hops
                     while head < end:
-                        u = queue[t, head]
+                        u = queue[head]
                         head += 1
                         for k in range(indptr[u], indptr[u + 1]):
                             x = indices[k]
                             bit = one << ti.cast(x & 63, ti.u64)
-                            w = seen[t, x >> 6]
+                            w = seen[sb + (x >> 6)]
                             if w & bit == ti.u64(0):
-                                seen[t, x >> 6] = w | bit
-                                queue[t, tail] = x
+                                seen[sb + (x >> 6)] = w | bit
+                                queue[tail] = x
                                 tail += 1
                                 total += inv
                 out[i] = total
-                for q in range(tail):
-                    seen[t, queue[t, q] >> 6] = ti.u64(0)
+                if tail - qb > words:
+                    for q in range(sb, sb + words):
+                        seen[q] = ti.u64(0)
+                else:
+                    for q in range(qb, tail):
+                        seen[sb + (queue[q] >> 6)] = ti.u64(0)
                 i += n_slots
 
 

@@ -89,11 +89,12 @@ class HopSampler:
         if len(src) == 0 or len(self.indices) == 0:
             return out
         threads = runtime.settings().get("threads") or os.cpu_count() or 1
-        slots = int(max(1, min(len(src), 4 * threads)))
-        seen = np.zeros((slots, (self.n + 63) // 64), dtype=np.uint64)
-        queue = np.empty((slots, self.n), dtype=np.int32)
+        # (the kernel's flat queue of ``slots`` rows of n is indexed in int32)
+        slots = int(max(1, min(len(src), 4 * threads, (2**31 - 1) // self.n)))
+        seen = np.zeros(slots * ((self.n + 63) // 64), dtype=np.uint64)
+        queue = np.empty(slots * self.n, dtype=np.int32)
         self._k.bfs_inverse_sums(self.indptr, self.indices,
-                                 np.ascontiguousarray(self.labels[src], dtype=np.int32),
+                                 np.ascontiguousarray(self.labels[src], dtype=np.int32), slots,
                                  seen, queue, out)
         return out
 
