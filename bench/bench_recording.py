@@ -198,6 +198,7 @@ def main():
     ap.add_argument("--sources", type=int, default=200)
     ap.add_argument("--no-old", action="store_true", help="skip the bit-parallel BFS timing")
     ap.add_argument("--no-run", action="store_true", help="skip part 2")
+    ap.add_argument("--no-parts", action="store_true", help="skip part 1")
     ap.add_argument("--threads", type=int, default=None)
     args = ap.parse_args()
     import fmnbench as fb
@@ -205,20 +206,22 @@ def main():
     fb.configure(threads=args.threads)
     sizes = [int(float(s)) for s in args.sizes.split(",")]
     rows = []
-    for n in sizes:
+    for n in sizes if not args.no_parts else ():
         med = parts(n, args.steps, args.sources, not args.no_old)
         step = med["step"]
         rows.append([f"{n:.0e}"] + [f"{med[k] * 1e3:.2f}" for k in med]
                     + [f"{med['bfs/src'] / step:.4f}"])
-    print("per recorded step, ms (medians over warm steps; old/src: bit-parallel BFS, "
-          f"{args.sources} sources, one call; cpu: process CPU ms, cpu record: csr + "
-          f"{max(2, args.sources // 10)} sources + components + lengths + closest; edges old: "
-          "edge keys + churn + length kernel + numpy min/max, edges new: edge_lengths_shared; "
-          "frame old: memmap write + the npz copy at close, per frame; frame new: "
-          "TrajectoryWriter, streamed, its close per frame included)")
-    table(rows, ["N", "step", "advance", "csr", "bfs/src", "old/src", "components", "closest",
-                 "edges old", "edges new", "frame old", "frame new", "cpu step", "cpu record",
-                 "cpu bfs/src", "cpu edges old", "cpu edges new", "bfs/src / step"])
+    if rows:
+        print("per recorded step, ms (medians over warm steps; old/src: bit-parallel BFS, "
+              f"{args.sources} sources, one call; cpu: process CPU ms, cpu record: csr + "
+              f"{max(2, args.sources // 10)} sources + components + lengths + closest; edges "
+              "old: edge keys + churn + length kernel + numpy min/max, edges new: "
+              "edge_lengths_shared; frame old: memmap write + the npz copy at close, per "
+              "frame; frame new: TrajectoryWriter, streamed, its close per frame included)")
+        table(rows, ["N", "step", "advance", "csr", "bfs/src", "old/src", "components",
+                     "closest", "edges old", "edges new", "frame old", "frame new", "cpu step",
+                     "cpu record", "cpu bfs/src", "cpu edges old", "cpu edges new",
+                     "bfs/src / step"])
     if args.no_run:
         return
     out = []
