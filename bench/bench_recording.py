@@ -176,12 +176,14 @@ def user_run(n: int, steps: int):
         if k < steps:
             sim.advance(res.force)
     bare = ((time.perf_counter() - w0) / (steps + 1), (time.process_time() - c0) / (steps + 1))
+    with tempfile.TemporaryDirectory() as tmp:  # compile the recording's kernels first
+        run_motion(sc, x0, params, steps=2, seed=cfg["seed"], trajectory_dir=tmp)
     with tempfile.TemporaryDirectory() as tmp:
         w0, c0 = time.perf_counter(), time.process_time()
         run = run_motion(sc, x0, params, steps=steps, record_every=cfg["record_every"],
-                   seed=cfg["seed"], efficiency_exact_max=cfg["efficiency_exact_max"],
-                   efficiency_sources=cfg["efficiency_sources"],
-                   efficiency_every=cfg["efficiency_every"], trajectory_dir=tmp)
+                         seed=cfg["seed"], efficiency_exact_max=cfg["efficiency_exact_max"],
+                         efficiency_sources=cfg["efficiency_sources"],
+                         efficiency_every=cfg["efficiency_every"], trajectory_dir=tmp)
         rec = ((time.perf_counter() - w0) / (steps + 1), (time.process_time() - c0) / (steps + 1))
     in_run = statistics.median(run.step_seconds[1:])  # step_s as the CLI's metrics.csv has it
     return cfg, (statistics.median(step_w), statistics.median(step_c)), bare, rec, in_run
@@ -234,11 +236,12 @@ def main():
                    + [f"{rec[1] / step[1]:.2f}"])
     print(f"\nrun_motion, {args.run_steps} steps, the config's defaults: wall / CPU ms per "
           "configuration; step: median step_s (evaluate) of a bare loop; in run: median "
-          "step_s of the recorded run (its metrics.csv); bare: evaluate + advance; recorded: "
-          "the whole run; ratio recorded / step (target <= 1.5)")
+          "step_s of the recorded run (its metrics.csv); bare: evaluate + advance (the first, "
+          "compiling step included); recorded: the whole run (after a 2-step run that "
+          "compiles the recording's kernels); ratio recorded / step (target <= 1.5)")
     table(out, ["N", "sources", "every", "step", "in run", "bare", "recorded", "ratio",
-                "cpu step",
-                "cpu bare", "cpu recorded", "cpu ratio"])
+                "cpu step", "cpu bare", "cpu recorded", "cpu ratio"])
+
 
 if __name__ == "__main__":
     main()

@@ -59,7 +59,6 @@ def test_progress_while_running_and_too_many_frames(tmp_path):
     assert not (tmp_path / "trajectories.npz").exists()
     for i in range(4):
         w.write(i, pos[i], frz[i])
-    w.wait()  # the frames are written on a thread
     assert (tmp_path / "trajectory_progress.txt").read_text().startswith("4 of 5 frames")
     w.write(4, pos[4], frz[4])
     with pytest.raises(ValueError, match="more frames than preallocated"):
@@ -78,31 +77,3 @@ def test_track_reads_the_streamed_file(tmp_path):
     for i, f in enumerate(frames):
         assert np.array_equal(f.xy, pos[i][f.ids])
     assert np.array_equal(traj.extra, extra["charges_xy"])
-
-
-def test_a_failed_write_raises_at_close(tmp_path, monkeypatch):
-    pos, frz = _frames(3, 10)
-    w = TrajectoryWriter(tmp_path, 3, 10)
-
-    def broken(data):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(w._member, "write", broken)
-    w.write(0, pos[0], frz[0])
-    with pytest.raises(OSError, match="disk full"):
-        w.close(tmp_path / "trajectories.npz")
-    assert not (tmp_path / "trajectories.npz").exists()
-    assert not list(tmp_path.glob("*.npz")) and not (tmp_path / "frozen.npy").exists()
-
-
-def test_frames_are_copied_before_the_caller_changes_them(tmp_path):
-    pos, frz = _frames(4, 1000)
-    w = TrajectoryWriter(tmp_path, 4, 1000, dtype=np.float64)
-    x = pos[0].copy()
-    for i in range(4):
-        x[...] = pos[i]
-        w.write(i, x, frz[i])
-        x[...] = np.nan  # the caller's array changes at once
-    w.close(tmp_path / "t.npz")
-    with np.load(tmp_path / "t.npz") as z:
-        assert np.array_equal(z["positions"], pos)

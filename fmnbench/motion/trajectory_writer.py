@@ -8,11 +8,6 @@ at the end, with the record steps and the caller's arrays (:meth:`TrajectoryWrit
 after which the file is renamed into place. The result reads as ``np.savez`` would have
 written it: the same members, in the same order, the same arrays.
 
-The copy into the file (the CRC and the write, both outside the GIL) runs on one background
-thread while the run computes its next step; a frame's positions are converted into one of
-two buffers first, so the caller's array may change at once. :meth:`close` waits for the
-thread, and a write that failed raises there (or at the next :meth:`write`).
-
 A run that stops early (fewer frames than preallocated) still gets its frames: the
 ``positions.npy`` member's header names the planned frame count, so :meth:`close` copies the
 frames written into a fresh npz instead (the old consolidation, only on that path).
@@ -23,7 +18,6 @@ from __future__ import annotations
 
 import os
 import zipfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -50,9 +44,7 @@ class TrajectoryWriter:
         self.steps = np.full(self.n_frames, -1, dtype=np.int64)
         self.count = 0
         self.flush_every = flush_every
-        self._frames = [np.empty((self.n, 2), dtype=self.dtype) for _ in range(2)]
-        self._pending = [None, None]  # the write of each buffer in flight
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="trajectory")
+        self._frame = np.empty((self.n, 2), dtype=self.dtype)  # one frame, converted
         self._part = self.dir / ".trajectories.part.npz"
         self._zip = zipfile.ZipFile(self._part, mode="w", compression=zipfile.ZIP_STORED,
                                     allowZip64=True)
@@ -63,50 +55,23 @@ class TrajectoryWriter:
     def write(self, step: int, positions, frozen):
         if self.count >= self.n_frames:
             raise ValueError("more frames than preallocated")
-        b = self.count % 2
-        if self._pending[b] is not None:
-            self._pending[b].result()  # that buffer's last frame is in the file (or raises)
-        buf = self._frames[b]
-        buf[...] = positions
-        self._pending[b] = self._pool.submit(self._member.write, memoryview(buf).cast("B"))
+        self._frame[...] = positions
+        self._member.write(memoryview(self._frame).cast("B"))
         self.frz[self.count] = frozen
         self.steps[self.count] = step
         self.count += 1
         if self.count % self.flush_every == 0 or self.count == self.n_frames:
+            self._zip.fp.flush()
             self.frz.flush()
-            self._pool.submit(self._progress, self.count, self.steps[:self.count].tolist())
-
-    def _progress(self, count: int, done: list) -> None:
-        """(On the writer thread, after the frames before it.)"""
-        self._zip.fp.flush()
-        (self.dir / "trajectory_progress.txt").write_text(
-            f"{count} of {self.n_frames} frames; steps {done}\n")
-
-    def wait(self) -> None:
-        """Until every frame given so far is in the file (and the progress file says so);
-        raises what a write raised."""
-        self._pool.submit(lambda: None).result()
-        for fut in self._pending:
-            if fut is not None and fut.done():
-                fut.result()
-
-    def _drain(self) -> None:
-        """Wait for the writer thread; raise what a write raised."""
-        self._pool.shutdown(wait=True)
-        for fut in self._pending:
-            if fut is not None:
-                fut.result()
+            done = self.steps[:self.count].tolist()
+            (self.dir / "trajectory_progress.txt").write_text(
+                f"{self.count} of {self.n_frames} frames; steps {done}\n")
 
     def close(self, path, **extra) -> Path:
         """The frames written, the record steps and ``extra`` (name: array) as the npz at
         ``path``; removes the scratch files."""
         path = Path(path)
         k = self.count
-        try:
-            self._drain()
-        except BaseException:
-            self._abandon()
-            raise
         self._member.close()
         if k == self.n_frames:
             for name, value in dict(frozen=self.frz[:k], steps=self.steps[:k], **extra).items():
@@ -127,19 +92,6 @@ class TrajectoryWriter:
         _remove(name)
         _remove(self.dir / "trajectory_progress.txt")
         return path
-
-
-    def _abandon(self) -> None:
-        """After a failed write: no file at all (the frames in it are not all there)."""
-        for close in (self._member.close, self._zip.close):
-            try:
-                close()
-            except (OSError, ValueError):
-                pass
-        _remove(self._part)
-        name = self.frz.filename
-        del self.frz
-        _remove(name)
 
 
 def _write_header(fh, shape: tuple, dtype: np.dtype) -> None:
