@@ -28,16 +28,19 @@ import click
                                  "charges in the FMM), ji-egerstedt, lambda2 (centralised), none.")
 @click.option("--record-every", type=int, default=None,
               help="Record metrics / trajectory frames every k-th step (default 1). A recorded "
-                   "step adds edge lengths, churn, the closest pair and a frame written to "
-                   "disk: about 0.15 of a step at 1e5 robots, 0.25 at 1e6 (CPU time).")
+                   "step adds edge lengths and churn (one pass over the edges), the closest "
+                   "pair and a frame streamed into trajectories.npz: about 0.15 of a step at "
+                   "1e5 robots, 0.25 at 1e6; a step not recorded costs the step and the "
+                   "dynamics' update only.")
 @click.option("--efficiency-sources", type=int, default=None, metavar="M",
               help="Above efficiency_exact_max (5000) robots, the hop efficiency is estimated "
-                   "from M fixed sources (default 48), one BFS of the FMN each: about 1/16 of "
-                   "a step per source on 2 threads.")
+                   "from M fixed sources (default 48), one BFS of the FMN each: about 0.03-0.06 "
+                   "of a step per source on 2 threads.")
 @click.option("--efficiency-every", type=int, default=None, metavar="K",
               help="Estimate it on every K-th recorded step and the last (default 16; the "
-                   "others get NaN): the defaults add about 3 sources, 0.2 of a step, per "
-                   "step. The exact efficiency (up to 5000 robots) is on every recorded step.")
+                   "others get NaN): the defaults add about 3 sources, 0.1-0.15 of a step, "
+                   "per step. The exact efficiency (up to 5000 robots) is on every recorded "
+                   "step.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/motion",
               show_default=True, help="Output folder.")
 @click.option("--no-plots", is_flag=True, default=False, help="Skip figures and animation.")

@@ -45,10 +45,10 @@ estimate of :func:`fmnbench.metrics.efficiency` from ``efficiency_sources`` sour
 once per run (the same sample every step, from ``SeedSequence([seed, 0x6d6f74696f6e])``: common
 random numbers, so changes over time are not sampling noise) with its standard error, on every
 ``efficiency_every``-th recorded configuration and the last. Each source costs one BFS of the
-FMN (:mod:`fmnbench.metrics.step_sampling`), about 1/16 of a simulation step on 2 threads, so
-the defaults (48 sources every 16th recorded step) add about 3 sources' BFS, 0.2 of a step, per
-step; ``efficiency_every = 1`` with 200 sources (the defaults before) costs about 12 steps per
-recorded step.
+FMN (:mod:`fmnbench.metrics.step_sampling`), about 0.03-0.06 of a simulation step on 2
+threads, so the defaults (48 sources every 16th recorded step) add about 3 sources' BFS, 0.1-0.15
+of a step, per step; ``efficiency_every = 1`` with 200 sources (the defaults before) costs about
+6-12 steps per recorded step.
 """
 
 from __future__ import annotations
