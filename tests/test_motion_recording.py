@@ -73,3 +73,44 @@ def test_efficiency_every_is_checked():
     sc = load_scenario()
     with pytest.raises(ValueError, match="efficiency_every"):
         run_motion(sc, scenario_robots(sc, 0, 10), steps=2, efficiency_every=0)
+
+
+def test_churn_with_record_every_is_against_the_step_before(tmp_path):
+    """``--record-every 2``: a recorded step's churn compares its FMN with the previous step's
+    (not recorded), read back from the animation's saved graphs of every step."""
+    sc = load_scenario()
+    steps = 6
+    run = run_motion(sc, scenario_robots(sc, 2, 250), MotionParams(), steps=steps, seed=2,
+                     record_every=2, efficiency_exact_max=10, trajectory_dir=tmp_path,
+                     graph_steps=range(steps + 1))
+    with np.load(tmp_path / "frames.npz") as z:
+        ptr, edges = z["edge_ptr"], z["edges"].astype(np.int64)
+        per_step = {int(k): edges[ptr[i]:ptr[i + 1]] for i, k in enumerate(z["steps"])}
+    assert [r["step"] for r in run.records] == [0, 2, 4, 6]
+    assert math.isnan(run.records[0]["edges_kept"])
+    for r in run.records[1:]:
+        now = set(edge_keys(per_step[r["step"]], 250).tolist())
+        before = set(edge_keys(per_step[r["step"] - 1], 250).tolist())
+        assert r["edges_kept"] == len(now & before)
+        assert r["edges_added"] == len(now - before)
+        assert r["edges_removed"] == len(before - now)
+        assert r["edge_jaccard"] == len(now & before) / len(now | before)
+    with np.load(tmp_path / "trajectories.npz") as z:
+        assert list(z["steps"]) == [0, 2, 4, 6] and z["positions"].shape == (4, 250, 2)
+
+
+def test_a_run_stopped_early_keeps_its_frames(tmp_path):
+    sc = load_scenario()
+
+    def stop(rec, res):
+        if rec["step"] == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_motion(sc, scenario_robots(sc, 3, 120), MotionParams(), steps=5, seed=3,
+                   trajectory_dir=tmp_path, on_record=stop)
+    with np.load(tmp_path / "trajectories.npz") as z:
+        assert list(z["steps"]) == [0, 1, 2]
+        assert z["positions"].shape == (3, 120, 2) and z["frozen"].shape == (3, 120)
+        assert np.isfinite(z["positions"]).all()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["trajectories.npz"]
