@@ -29,8 +29,8 @@ import click
 @click.option("--record-every", type=int, default=None,
               help="Record metrics / trajectory frames every k-th step (default 1). A recorded "
                    "step adds edge lengths and churn (one pass over the edges), the closest "
-                   "pair and a frame streamed into trajectories.npz: about 0.15 of a step at "
-                   "1e5 robots, 0.25 at 1e6; a step not recorded costs the step and the "
+                   "pair and a frame streamed into trajectories.npz: about 0.12 of a step at "
+                   "1e5 robots, 0.22 at 1e6; a step not recorded costs the step and the "
                    "dynamics' update only.")
 @click.option("--efficiency-sources", type=int, default=None, metavar="M",
               help="Above efficiency_exact_max (5000) robots, the hop efficiency is estimated "
