@@ -18,7 +18,7 @@ Parallelism as in :mod:`fmnbench.kernels.paths` (``n_slots`` scratch rows, an ou
 import taichi as ti
 
 from .paths import STRIDE
-from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d, u64_2d
+from .types import f64_1d, f64_2d, i32_1d, i64_1d, i64_2d, u64_1d
 
 
 @ti.kernel
@@ -43,26 +43,31 @@ def csr_fill(edges: i64_2d, labels: i32_1d, cursor: i32_1d, indices: i32_1d):
 
 
 @ti.kernel
-def bfs_inverse_sums(indptr: i32_1d, indices: i32_1d, sources: i32_1d, seen: u64_2d,
-                     queue: i32_2d, out: f64_1d):
+def bfs_inverse_sums(indptr: i32_1d, indices: i32_1d, sources: i32_1d, n_slots: ti.i32,
+                     seen: u64_1d, queue: i32_1d, out: f64_1d):
     """``out[i] = sum over vertices v != sources[i] reachable from it of 1 / hops``: one queue
     BFS per source, slot ``t`` searching sources ``t, t + n_slots, ...``, level by level (a
     level is a run of the queue), the vertices seen in a bitmap (``n / 8`` bytes: it stays in
-    cache). ``seen`` (shape ``(n_slots, ceil(n / 64))``) must be 0 on entry and is left so;
-    ``queue``: i32 scratch of shape ``(n_slots, n)``."""
+    cache). ``seen``: ``n_slots`` rows of ``ceil(n / 64)`` words, flat, 0 on entry and left
+    so (cleared word by word after a search that reached more vertices than the row has
+    words, else vertex by vertex from the queue); ``queue``: i32 scratch of ``n_slots`` rows
+    of ``n``, flat (flat rows: no second index to scale per access)."""
     n_src = sources.shape[0]
-    n_slots = seen.shape[0]
+    words = seen.shape[0] // n_slots
+    n = queue.shape[0] // n_slots
     one = ti.u64(1)
     for it in range(n_slots * STRIDE):
         if it % STRIDE == 0:
             t = it // STRIDE
+            sb = t * words  # this slot's bitmap and queue
+            qb = t * n
             i = t
             while i < n_src:
                 s = sources[i]
-                seen[t, s >> 6] |= one << ti.cast(s & 63, ti.u64)
-                queue[t, 0] = s
-                head = 0
-                tail = 1
+                seen[sb + (s >> 6)] |= one << ti.cast(s & 63, ti.u64)
+                queue[qb] = s
+                head = qb
+                tail = qb + 1
                 total = 0.0
                 d = 0
                 while head < tail:
@@ -70,20 +75,24 @@ def bfs_inverse_sums(indptr: i32_1d, indices: i32_1d, sources: i32_1d, seen: u64
                     inv = 1.0 / d
                     end = tail  # the vertices at d - 1 hops
                     while head < end:
-                        u = queue[t, head]
+                        u = queue[head]
                         head += 1
                         for k in range(indptr[u], indptr[u + 1]):
                             x = indices[k]
                             bit = one << ti.cast(x & 63, ti.u64)
-                            w = seen[t, x >> 6]
+                            w = seen[sb + (x >> 6)]
                             if w & bit == ti.u64(0):
-                                seen[t, x >> 6] = w | bit
-                                queue[t, tail] = x
+                                seen[sb + (x >> 6)] = w | bit
+                                queue[tail] = x
                                 tail += 1
                                 total += inv
                 out[i] = total
-                for q in range(tail):
-                    seen[t, queue[t, q] >> 6] = ti.u64(0)
+                if tail - qb > words:
+                    for q in range(sb, sb + words):
+                        seen[q] = ti.u64(0)
+                else:
+                    for q in range(qb, tail):
+                        seen[sb + (queue[q] >> 6)] = ti.u64(0)
                 i += n_slots
 
 
@@ -164,6 +173,75 @@ def edge_lengths(points: f64_2d, edges: i64_2d, out: f64_1d):
         dx = points[i, 0] - points[j, 0]
         dy = points[i, 1] - points[j, 1]
         out[e] = ti.sqrt(dx * dx + dy * dy)
+
+
+@ti.func
+def _first_edge_at_least(edges: ti.template(), rows: ti.i32, n: ti.i64,
+                         target: ti.i64) -> ti.i32:
+    """The first of the first ``rows`` rows of the canonical (sorted) ``edges`` whose key
+    ``i * n + j`` is at least ``target``."""
+    lo = 0
+    hi = rows
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if edges[mid, 0] * n + edges[mid, 1] < target:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+#: Edges per chunk of :func:`edge_lengths_shared` (a chunk per loop iteration, handed out
+#: one at a time: ``block_dim=1``).
+EDGE_CHUNK = 2048
+
+
+@ti.kernel
+def edge_lengths_shared(points: f64_2d, edges: i64_2d, prev: i64_2d, n_prev: ti.i32,
+                        n: ti.i64, out: f64_1d, bounds: f64_2d) -> ti.i64:
+    """One pass over the canonical ``edges`` in chunks of ``EDGE_CHUNK``: ``out[e]`` the
+    length of edge ``e`` (the expression of :func:`edge_lengths`, so the same bits),
+    ``bounds[c]`` the (min, max, sum) of chunk ``c``'s lengths (the sum only flags a NaN or
+    an infinite length: fast math drops ``d != d``, and ``ti.min`` skips NaN), and the number
+    of edges also in the first ``n_prev`` rows of the canonical ``prev`` (returned): each
+    chunk finds its start in ``prev`` by binary search, then merges, with keys ``i * n + j``
+    formed on the fly."""
+    ne = edges.shape[0]
+    npv = n_prev
+    found = ti.i64(0)
+    ti.loop_config(block_dim=1)
+    for c in range((ne + EDGE_CHUNK - 1) // EDGE_CHUNK):
+        start = c * EDGE_CHUNK
+        stop = ti.min(start + EDGE_CHUNK, ne)
+        lo = ti.f64(ti.math.inf)
+        hi = ti.f64(-ti.math.inf)
+        total = 0.0
+        for e in range(start, stop):  # branch-free: the random reads of the points overlap
+            i = edges[e, 0]
+            j = edges[e, 1]
+            dx = points[i, 0] - points[j, 0]
+            dy = points[i, 1] - points[j, 1]
+            d = ti.sqrt(dx * dx + dy * dy)
+            out[e] = d
+            lo = ti.min(lo, d)
+            hi = ti.max(hi, d)
+            total += d
+        bounds[c, 0] = lo
+        bounds[c, 1] = hi
+        bounds[c, 2] = total
+        here = ti.i64(0)
+        if npv > 0:  # the merge, over the chunk's edges again (in cache) and prev's run
+            e = start
+            k = _first_edge_at_least(prev, npv, n, edges[start, 0] * n + edges[start, 1])
+            while e < stop and k < npv:
+                y = edges[e, 0] * n + edges[e, 1]
+                x = prev[k, 0] * n + prev[k, 1]
+                if x == y:
+                    here += 1
+                e += ti.cast(x >= y, ti.i32)
+                k += ti.cast(x <= y, ti.i32)
+        found += here
+    return found
 
 
 @ti.kernel
