@@ -103,3 +103,63 @@ def test_csr_is_the_arcs_sorted_by_row_then_column(n):
         np.testing.assert_array_equal(np.sort(e[edge], axis=1),
                                       np.sort(np.stack([rows, indices], 1), axis=1))
         assert indptr.dtype == indices.dtype == edge.dtype == np.int64
+
+
+def _long_canonical(rng, n: int, m: int) -> np.ndarray:
+    """m distinct canonical rows on n vertices, sorted (canonical_edges as the oracle)."""
+    from fmnbench.core.graph import canonical_edges
+
+    e = canonical_edges(rng.integers(0, n, size=(int(m * 1.3), 2)))[0]
+    assert len(e) >= m
+    return np.ascontiguousarray(e[:m])
+
+
+def _whole_array_error(points, edges, kinds):
+    """The message of the whole-array rule (blocks off: a list shorter than a block)."""
+    from fmnbench.core import graph as G
+
+    keep = G._CHECK_BLOCK
+    G._CHECK_BLOCK = len(edges) + 1
+    try:
+        G._check_canonical(points, edges, kinds)
+    except ValueError as exc:
+        return str(exc)
+    finally:
+        G._CHECK_BLOCK = keep
+    return None
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_long_edge_lists_checked_in_blocks_like_the_whole_array(seed):
+    from fmnbench.core.graph import _CHECK_BLOCK
+
+    rng = np.random.default_rng(seed)
+    n, m = 3000, 4 * _CHECK_BLOCK + 123  # threaded blocks, a short last one
+    pts = rng.uniform(size=(n, 2))
+    good = _long_canonical(rng, n, m)
+    kinds = rng.integers(0, 4, size=m).astype(np.int8)
+    assert len(fb.Graph(pts, good, kinds).edges) == m  # accepted, with and without kinds
+    assert len(fb.Graph(pts, good).edges) == m
+    # breaches at the blocks' borders (the row shared by two blocks) and inside them
+    rows = [0, 1, _CHECK_BLOCK - 1, _CHECK_BLOCK, 2 * _CHECK_BLOCK, m - 2, m - 1,
+            int(rng.integers(1, m - 1))]
+    for r in rows:
+        for breach in ("swap", "loop", "dup_prev", "negative", "high", "kind"):
+            e, k = good.copy(), kinds.copy()
+            if breach == "swap":
+                e[r] = e[r, ::-1]
+            elif breach == "loop":
+                e[r, 1] = e[r, 0]
+            elif breach == "dup_prev":
+                e[r] = e[r - 1] if r > 0 else e[1]
+            elif breach == "negative":
+                e[r, 0] = -1
+            elif breach == "high":
+                e[r, 1] = n
+            else:
+                k[r] = 4
+            want = _whole_array_error(pts, e, k)
+            assert want is not None, (r, breach)
+            with pytest.raises(ValueError) as got:
+                fb.Graph(pts, e, k)
+            assert str(got.value) == want, (r, breach)

@@ -78,6 +78,10 @@ def _check_canonical(points: np.ndarray, edges: np.ndarray, kinds: np.ndarray | 
         )
     if m == 0:
         return
+    if m >= _CHECK_BLOCK and _rows_canonical(edges, n) and (
+            kinds is None or (int(kinds.min()) >= 0 and int(kinds.max()) < len(Kind))):
+        return
+    # the whole-array check: small inputs, and the error message of a failed block check
     i, j = edges[:, 0], edges[:, 1]
     ordered = bool((i < j).all())
     # with i < j in every row the smallest endpoint is a first one, the largest a second one
@@ -101,6 +105,31 @@ def _check_canonical(points: np.ndarray, edges: np.ndarray, kinds: np.ndarray | 
             f"are {edges[bad[0]].tolist()}, {edges[bad[0] + 1].tolist()} "
             "(Graph.from_edges canonicalises)"
         )
+
+
+#: Rows per block of :func:`_rows_canonical`: the block's temporaries stay in cache.
+_CHECK_BLOCK = 1 << 16
+
+
+def _rows_canonical(edges: np.ndarray, n: int) -> bool:
+    """Whether every row of the (E, 2) int64 ``edges`` lies in [0, n) with i < j and the rows
+    strictly increase lexicographically: the whole-array rule of :func:`_check_canonical`,
+    block by block (each block also holds the next block's first row, so every neighbouring
+    pair is compared once), on a few threads for long lists (NumPy releases the GIL).
+    False on any breach; the caller then finds and names it."""
+    from .row_blocks import for_blocks
+
+    m = len(edges)
+
+    def block(rows: slice) -> bool:
+        e = edges[rows.start:min(m, rows.stop + 1)]
+        i, j = e[:, 0], e[:, 1]
+        if not bool((i < j).all()) or int(i.min()) < 0 or int(j.max()) >= n:
+            return False
+        key = i * np.int64(n) + j  # in range, so no overflow (n < 2^31)
+        return bool((key[1:] > key[:-1]).all())
+
+    return all(for_blocks(block, m, _CHECK_BLOCK))
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
