@@ -66,6 +66,25 @@ def test_equals_stable_argsort(kind, n):
     check(_keys(kind, n, np.random.default_rng(n)))
 
 
+@pytest.mark.parametrize("n", [2, 3, 1000, 1024, 1025, 65537])
+@pytest.mark.parametrize("kind", KINDS)
+def test_numpy_path_equals_stable_argsort(kind, n):
+    # below radix_min: the packed (top bits, index) sort and its repair of top-bit ties
+    check(_keys(kind, n, np.random.default_rng(n + 1)), radix_min=n + 1)
+
+
+@pytest.mark.parametrize("n", [5, 1000, 4097])
+def test_numpy_path_ties_below_the_packed_bits(n):
+    """Keys that differ only in the low bits the packing drops (60-bit keys and an index of
+    up to 13 bits leave 51 of them): the repair orders them by the full key, ties by index."""
+    rng = np.random.default_rng(n)
+    top = rng.integers(0, 4, n, dtype=np.uint64) << np.uint64(58)
+    low = rng.integers(0, 64, n, dtype=np.uint64)  # below the kept bits
+    check(top | low, radix_min=n + 1)
+    check(np.repeat(top[: n // 5 + 1] | low[: n // 5 + 1], 5), radix_min=5 * n)
+    check(top | (low << np.uint64(12)), radix_min=n + 1)  # distinct in the kept bits
+
+
 @pytest.mark.parametrize("kind", ["random60", "duplicates", "top_tie", "few_bits"])
 def test_equals_stable_argsort_many_chunks(kind):
     # more keys than RADIX_CHUNK * RADIX_CHUNKS: full chunks and a short last chunk
@@ -105,6 +124,7 @@ def test_hypothesis_keys(values, lo, width, repeat):
     mask = np.uint64(((1 << width) - 1) << lo & (2**64 - 1)) if width else np.uint64(0)
     keys = np.repeat(keys & mask, repeat)  # only bits lo..lo+width-1 live, runs of ties
     check(keys)
+    check(keys, radix_min=len(keys) + 1)  # the NumPy path
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -286,12 +286,10 @@ class Simulation:
         # The FMN's leaf size (FMMLIB2D's table), not the FMM's own: the tree serves both.
         leaf_size = p.leaf_size or leaf_size_for_eps(p.eps)
         if tree is None and self._last is not None:
-            # the same tree as the FMM would build; its sort starts from last step's order
+            # the same tree as the FMM would build
             from ..tree.build import quadtree
 
-            tree = quadtree(self.x, leaf_size=leaf_size, eps=p.eps, extra_points=sources,
-                            order_hint=getattr(self._last.graph.meta.get("tree"),
-                                               "vertex_order", None))
+            tree = quadtree(self.x, leaf_size=leaf_size, eps=p.eps, extra_points=sources)
             tree_s = time.perf_counter() - t0
         res = fmm(sources, q, targets=self.x, eps=p.eps, grad=True, leaf_size=leaf_size,
                   return_tree=True, return_timings=True, tree=tree)

@@ -239,15 +239,14 @@ def morton_sort(keys: np.ndarray, radix_min: int | None = None):
     thread and in cache, is split by its own top 8 differing bits and the pieces are
     insertion-sorted (up to :data:`INSERTION_MAX` keys) or LSD-sorted by the bits that differ
     within them (:func:`fmnbench.kernels.sort.sort_buckets`). Every step is stable, so ties
-    keep their input order. Below ``radix_min``: :func:`numpy_argsort`. Scratch besides the
+    keep their input order. Below ``radix_min``: :func:`numpy_sort`. Scratch besides the
     two results: two int32 index arrays of ``len(keys)`` (the bucket pass borrows ``order``'s
     memory for its keys).
     """
     keys = np.ascontiguousarray(keys, dtype=np.uint64)
     n = len(keys)
     if n < (RADIX_MIN if radix_min is None else max(int(radix_min), 2)):
-        order = numpy_argsort(keys)
-        return order, keys[order]
+        return numpy_sort(keys)
     varying = int(np.bitwise_or.reduce(keys) ^ np.bitwise_and.reduce(keys))
     if varying == 0:
         return np.arange(n, dtype=np.int64), keys.copy()
@@ -271,28 +270,45 @@ def morton_sort(keys: np.ndarray, radix_min: int | None = None):
 
 
 def numpy_argsort(keys: np.ndarray) -> np.ndarray:
-    """``np.argsort(keys, kind="stable")`` for 60-bit Morton keys, about 3x faster.
+    """``np.argsort(keys, kind="stable")`` for uint64 keys (60-bit Morton keys, box keys)."""
+    return numpy_sort(keys)[0]
 
-    Two stable 16-bit radix passes (numpy sorts 16-bit integers by radix) order the keys by
-    their top 32 bits (levels 1-16); a final stable sort by the full key then only has to
-    repair runs of equal top bits, which timsort does in near-linear time.
+
+def numpy_sort(keys: np.ndarray):
+    """``(order, keys[order])`` with ``order = np.argsort(keys, kind="stable")`` (int64).
+
+    Each key's top bits and its index share one uint64 (the index in the low
+    ``(n - 1).bit_length()`` bits), and NumPy's unstable sort of 64-bit integers (SIMD
+    quicksort, about 2x faster than the stable argsort of nearly sorted keys) orders them by
+    (top bits, index); the index is unique, so that order is the same for any sort. When the
+    keys have bits to spare it is the stable order itself; otherwise only keys whose top bits
+    are equal can be out of order, and a stable sort by the full key (near-linear: one run
+    with a few short descents) repairs them, equal keys staying by index.
     """
-    if len(keys) < 2:
-        return np.arange(len(keys))
-    top = (keys >> np.uint64(2 * MAX_LEVEL - 32)).astype(np.uint32)
-    order = np.argsort((top & 0xFFFF).astype(np.uint16), kind="stable")
-    order = order[np.argsort((top >> 16).astype(np.uint16)[order], kind="stable")]
-    return order[np.argsort(keys[order], kind="stable")]
+    keys = np.ascontiguousarray(keys, dtype=np.uint64)
+    n = len(keys)
+    if n < 2:
+        return np.arange(n, dtype=np.int64), keys.copy()
+    b = (n - 1).bit_length()
+    drop = max(0, int(keys.max()).bit_length() + b - 64)
+    packed = keys >> np.uint64(drop)
+    packed <<= np.uint64(b)
+    packed |= np.arange(n, dtype=np.uint64)
+    packed.sort()
+    order = (packed & np.uint64((1 << b) - 1)).view(np.int64)
+    ordered = keys.take(order)
+    if drop:
+        top = packed >> np.uint64(b)
+        if not (top[1:] != top[:-1]).all():
+            by = np.argsort(ordered, kind="stable")
+            order, ordered = order.take(by), ordered.take(by)
+    return order, ordered
 
 
-def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None,
-             order_hint=None) -> QuadTree:
+def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None) -> QuadTree:
     """Build the adaptive quad-tree of ``points`` (vertices) and ``extra_points``.
 
     ``leaf_size`` defaults to FMMLIB2D's value for ``eps``; see the module docstring.
-    ``order_hint``: a guess of the vertices' Morton order, e.g. the previous step's
-    ``vertex_order`` of points that moved a little (:class:`fmnbench.motion.Simulation`);
-    the tree is the same with or without it (see :func:`_sorted`).
     """
     vertices, extra, leaf_size = _tree_inputs(points, extra_points, leaf_size, eps)
     runtime.ensure_init()
@@ -300,7 +316,7 @@ def quadtree(points, leaf_size=None, eps: float = 0.5e-3, extra_points=None,
     frame, lo, hi = frame_and_box(vertices, extra)
     wv, we = frame.to_work(vertices), frame.to_work(extra)
     return _build(vertices, extra, leaf_size, frame, wv, we, _fitted_root(frame, lo, hi), None,
-                  None, t0, order_hint)
+                  None, t0)
 
 
 def _tree_inputs(points, extra_points, leaf_size, eps):
@@ -328,18 +344,16 @@ def _fitted_root(frame, lo, hi):
     return lo, pad, side, center
 
 
-def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0,
-           order_hint=None):
+def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box, t0):
     """The tree of the working points ``wv``, ``we`` in the root ``(lo, pad, side, center)``.
 
     ``thresholds(level, ix, iy)`` (None: ``leaf_size`` everywhere) gives the leaf size of each
-    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`; ``order_hint``
-    a guess of the vertices' order (:func:`_sorted`)."""
+    box of a level; ``root_box`` is stored as :attr:`QuadTree.previous_root`."""
     from ..kernels import tree as K
 
     vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
     t1 = time.perf_counter()
-    vorder, vkeys = _sorted(vkeys_raw, order_hint)
+    vorder, vkeys = _sorted(vkeys_raw)
     eorder, ekeys = _sorted(ekeys_raw)
     # Taichi needs non-empty buffers; a one-element dummy is never read when ranges are empty.
     vkeys_k = vkeys if len(vkeys) else np.zeros(1, np.uint64)
@@ -446,24 +460,8 @@ def _raw_keys(K, wv, we, root):
     return keys_of(wv), keys_of(we)
 
 
-def _sorted(keys, hint=None):
-    """``(order, keys[order])``: the stable Morton order and the sorted keys.
-
-    ``hint`` (below :data:`RADIX_MIN` keys, where NumPy sorts): a guess of the order, e.g. the
-    previous step's of points that moved a little. The keys in that order are nearly sorted,
-    which NumPy's stable sort (timsort) finishes about 1.5x faster than
-    :func:`numpy_argsort` sorts them from scratch. Used only when no two keys are equal:
-    then the sorted order is unique, so the answer is the same (equal keys would come in
-    the hint's order rather than by index; a hint that is no permutation repeats a key)."""
-    n = len(keys)
-    if hint is not None and len(hint) == n and 2 <= n < RADIX_MIN:
-        hint = np.asarray(hint)
-        if hint.dtype == np.int64 and hint.ndim == 1:
-            guess = keys.take(hint)
-            by = np.argsort(guess, kind="stable")
-            ordered = guess.take(by)
-            if (ordered[1:] != ordered[:-1]).all():
-                return hint.take(by), ordered
+def _sorted(keys):
+    """``(order, keys[order])``: the stable Morton order and the sorted keys."""
     return morton_sort(keys)
 
 
