@@ -385,17 +385,18 @@ def test_box_labels_kernel_is_the_run_test(case):
         assert (out >= 0).any() and (out == -1).any()
 
 
-@pytest.mark.parametrize("kind", ["random", "lattice", "duplicates"])
+@pytest.mark.parametrize("kind", ["random", "lattice", "duplicates", "small"])
 def test_closest_pairs_kernel_equals_brute_force(kind):
     """The closest pair of each pair of point ranges, ties to the smallest (min id, max id),
-    against a brute force over all candidates: the kernel's branch-free minimum and its
-    tie pass (a lattice: many pairs at the smallest distance; duplicates: distance 0)."""
+    against a brute force over all candidates: the kernel's branch-free minimum (two rows
+    at a time) and its tie pass (a lattice: many pairs at the smallest distance;
+    duplicates: distance 0; small: ranges of 1-3 points, odd and even rows)."""
     from fmnbench.core.runtime import ensure_init
     from fmnbench.kernels.fmn import closest_pairs
 
     ensure_init()
-    rng = np.random.default_rng({"random": 1, "lattice": 2, "duplicates": 3}[kind])
-    if kind == "random":
+    rng = np.random.default_rng({"random": 1, "lattice": 2, "duplicates": 3, "small": 4}[kind])
+    if kind in ("random", "small"):
         pts = rng.uniform(-1, 1, (400, 2))
     else:
         g = np.arange(20) * 0.125
@@ -405,6 +406,9 @@ def test_closest_pairs_kernel_equals_brute_force(kind):
     n = len(pts)
     order = rng.permutation(n).astype(np.int64)  # sorted position -> vertex id
     cuts = np.sort(rng.choice(np.arange(1, n), 60, replace=False))
+    if kind == "small":
+        cuts = np.cumsum(rng.integers(1, 4, 150))
+        cuts = cuts[cuts < n]
     start = np.concatenate([[0], cuts]).astype(np.int32)
     end = np.concatenate([cuts, [n]]).astype(np.int32)
     pairs = rng.integers(0, len(start), (300, 2)).astype(np.int32)

@@ -66,20 +66,34 @@ def closest_pairs(
         a, b = pairs[t, 0], pairs[t, 1]
         j0, j1 = vstart[b], vend[b]
         i0, i1 = vstart[a], vend[a]
-        bd = ti.f64(ti.math.inf)
-        bi, bj = i0, j0
-        hits = 0  # candidates at distance bd
-        for i in range(i0, i1):
-            xi, yi = sorted_pts[i, 0], sorted_pts[i, 1]
+        # two rows of a at a time, each with its own minimum (two independent chains of
+        # selects); a missing second row is NaN, which is never closer nor equal
+        bd0, bd1 = ti.f64(ti.math.inf), ti.f64(ti.math.inf)
+        bi0, bj0, bi1, bj1 = i0, j0, i0, j0
+        h0, h1 = 0, 0  # candidates at distance bd0, bd1
+        for k in range((i1 - i0 + 1) // 2):
+            i = i0 + 2 * k
+            x0, y0 = sorted_pts[i, 0], sorted_pts[i, 1]
+            x1, y1 = ti.f64(ti.math.nan), ti.f64(ti.math.nan)
+            if i + 1 < i1:
+                x1, y1 = sorted_pts[i + 1, 0], sorted_pts[i + 1, 1]
             for j in range(j0, j1):
-                dx = sorted_pts[j, 0] - xi
-                dy = sorted_pts[j, 1] - yi
-                d = dx * dx + dy * dy
-                closer = d < bd
-                hits = ti.select(closer, 1, hits + ti.cast(d == bd, ti.i32))
-                bi = ti.select(closer, i, bi)
-                bj = ti.select(closer, j, bj)
-                bd = ti.select(closer, d, bd)
+                xj, yj = sorted_pts[j, 0], sorted_pts[j, 1]
+                dx0, dy0 = xj - x0, yj - y0
+                dx1, dy1 = xj - x1, yj - y1
+                d0 = dx0 * dx0 + dy0 * dy0
+                d1 = dx1 * dx1 + dy1 * dy1
+                c0, c1 = d0 < bd0, d1 < bd1
+                h0 = ti.select(c0, 1, h0 + ti.cast(d0 == bd0, ti.i32))
+                h1 = ti.select(c1, 1, h1 + ti.cast(d1 == bd1, ti.i32))
+                bi0, bj0, bd0 = ti.select(c0, i, bi0), ti.select(c0, j, bj0), ti.select(c0, d0, bd0)
+                bi1 = ti.select(c1, i + 1, bi1)
+                bj1, bd1 = ti.select(c1, j, bj1), ti.select(c1, d1, bd1)
+        # the two rows' minima: the smaller (a lone candidate is the one with a hit)
+        first = bd0 < bd1 or (bd0 == bd1 and h0 > 0)
+        bd = ti.min(bd0, bd1)
+        hits = ti.select(bd0 == bd, h0, 0) + ti.select(bd1 == bd, h1, 0)
+        bi, bj = ti.select(first, bi0, bi1), ti.select(first, bj0, bj1)
         blo = ti.min(vertex_order[bi], vertex_order[bj])
         bhi = ti.max(vertex_order[bi], vertex_order[bj])
         if hits != 1:  # ties, or no finite distance: the tie rule over every candidate
