@@ -1,6 +1,7 @@
 """The tree's key sort: the radix kernels (:func:`fmnbench.tree.morton_sort`) against the
-NumPy path (:func:`fmnbench.tree.build.numpy_argsort` + the gather of the sorted keys, the sort of
-the tree build before the kernels), in one run, interleaved.
+NumPy path (:func:`fmnbench.tree.build.numpy_sort`: (top bits, index) packed in one uint64,
+NumPy's sort, ties of the top bits repaired; the sort below ``RADIX_MIN``), in one run,
+interleaved.
 
     python bench/bench_sort.py [--sizes 1e3,1e4,1e5,1e6,1e7] [--repeats 5] [--seed 0]
                                [--points uniform,clustered] [--tree-sizes 1e6,1e7]
@@ -76,10 +77,9 @@ def _spread(v: np.ndarray) -> np.ndarray:
 
 
 def old_sort(keys):
-    from fmnbench.tree.build import numpy_argsort
+    from fmnbench.tree.build import numpy_sort
 
-    order = numpy_argsort(keys)
-    return order, np.ascontiguousarray(keys[order])
+    return numpy_sort(keys)
 
 
 def new_sort(keys):
