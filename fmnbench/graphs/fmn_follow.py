@@ -282,10 +282,10 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
         _check_found,
         _take_rows,
         group_components,
-        keep_previous_adjacent,
         nearest_others,
         previous_adjacent,
     )
+    from .fmn_sticky import keep_sticky_adjacent
 
     runtime.ensure_init()
     t0 = time.perf_counter()
@@ -322,7 +322,7 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
         K.closest_pairs(np.ascontiguousarray(pairs, np.int32), gstart, gend, sorted_pts, order,
                         adjacent)
         _check_found(adjacent, "closest pair")
-        keep_previous_adjacent(adjacent, pairs, g, group, previous, work, h, old_groups)
+        keep_sticky_adjacent(adjacent, pairs, g, work, h, old_groups)
     t2 = time.perf_counter()
 
     # 4. vertices alone in their clique without an adjacent edge

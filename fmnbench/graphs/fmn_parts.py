@@ -167,13 +167,17 @@ def keep_previous_adjacent(adjacent, pairs, n_groups, group_of, previous, work, 
         old, slot = old[hit], ok[j[hit]]
     length = _lengths(work, old)
     keep = length <= (1 + h) * _lengths(work, adjacent)[slot]
-    old, slot, length = _rows_where(old, keep), slot[keep], length[keep]
-    # per slot the least length, then the first row among equal ones: the rows are in
-    # increasing (lower, higher) order, so that is the lowest pair (a lexsort's answer)
-    least = np.full(len(pairs), np.inf)
+    _put_shortest(adjacent, _rows_where(old, keep), slot[keep], length[keep])
+
+
+def _put_shortest(adjacent, old, slot, length) -> None:
+    """In place: ``adjacent[s]`` becomes the shortest row of ``old`` with ``slot == s``
+    (``length``: the rows' lengths), the first among equal ones: the rows are in increasing
+    (lower, higher) order, so that is the lowest pair (a lexsort's answer)."""
+    least = np.full(len(adjacent), np.inf)
     np.minimum.at(least, slot, length)
     at = np.flatnonzero(length == least[slot])
-    first = np.full(len(pairs), len(old), np.int64)
+    first = np.full(len(adjacent), len(old), np.int64)
     np.minimum.at(first, slot[at], at)
     won = np.flatnonzero(first < len(old))
     adjacent[won] = old[first[won]]

@@ -15,7 +15,7 @@ NumPy (``(side_a + side_b) * 0.5`` against ``|centre_a - centre_b|``).
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
-from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d
+from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d
 
 
 @ti.func
@@ -147,3 +147,33 @@ def group_order(group: i64_1d, cursor: i64_1d, order: i64_1d):
         g = group[i]
         order[cursor[g]] = i
         cursor[g] += 1
+
+
+@ti.kernel
+def sticky_candidates(ptr: i64_1d, second: i64_1d, a: i64_1d, b: i64_1d, old: i64_2d,
+                      closest: i64_2d, work: f64_2d, bound: ti.f64, out: i64_1d):
+    """Sticky adjacency's candidates: for each previous edge t (ends ``old[t]``, in the
+    cliques ``a[t]``, ``b[t]``), the index r of its pair of cliques among the sorted pairs
+    (as :func:`pair_slots`), or -1 when absent, when ``a[t] == b[t]``, or when its squared
+    length exceeds ``bound`` times that of the pair's closest pair ``closest[r]`` (``bound``
+    a little over ``(1 + h) ** 2``, so an edge cut here is longer than ``(1 + h)`` times the
+    closest pair whatever the rounding; squares outside ``[1e-290, 1e290]`` are never cut,
+    where their rounding is not relative)."""
+    for t in range(a.shape[0]):
+        lo = ti.min(a[t], b[t])
+        hi = ti.max(a[t], b[t])
+        r = ti.i64(-1)
+        if lo != hi:
+            r = _in_row(ptr, second, lo, hi)
+        if r >= 0:
+            p, q = old[t, 0], old[t, 1]
+            dx = work[p, 0] - work[q, 0]
+            dy = work[p, 1] - work[q, 1]
+            u, v = closest[r, 0], closest[r, 1]
+            ex = work[u, 0] - work[v, 0]
+            ey = work[u, 1] - work[v, 1]
+            s_old = dx * dx + dy * dy
+            s_new = ex * ex + ey * ey
+            if s_new >= 1e-290 and s_old <= 1e290 and s_old > bound * s_new:
+                r = -1
+        out[t] = r
