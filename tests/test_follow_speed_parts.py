@@ -75,3 +75,16 @@ def test_tree_bridges_on_lattice_ties_over_many_rounds(seed):
     want = FB.bridge_edges(tree.work_vertices, lab, method="delaunay")
     assert sorted(map(tuple, got.tolist())) == sorted(map(tuple, want.tolist()))
     assert len(calls) >= 2  # ties resolved by the exact order, in more than one round
+
+
+def test_max_by_bin_is_maximum_at_on_floats():
+    # non-negative floats of every scale (zeros, subnormals, inf) and empty bins
+    rng = np.random.default_rng(5)
+    vals = np.concatenate([rng.uniform(0, 1, 200) * 10.0 ** rng.integers(-300, 300, 200),
+                           [0.0, 5e-324, np.inf, 1.0, 1.0]])
+    bins = rng.integers(0, 9, len(vals))
+    bins[bins == 4] = 5  # bin 4 empty
+    want = np.zeros(9)
+    np.maximum.at(want, bins, vals)
+    got = F._max_by_bin(vals, bins, 9)
+    assert got.tobytes() == want.tobytes()

@@ -212,6 +212,10 @@ def test_adjacent_clique_pairs_kernel_against_brute_force_and_kdtree(seed):
     got = adjacent_clique_pairs(box, h, joined)
     assert got.tolist() == [list(p) for p in want]
     assert _adjacent_pairs_kdtree(box, h, joined).tolist() == got.tolist()
+    # the joined keys in any order, with repeats (as the following rule passes them)
+    rng = np.random.default_rng(seed)
+    shuffled = rng.permutation(np.concatenate([joined, joined[: len(joined) // 3]]))
+    assert adjacent_clique_pairs(box, h, shuffled).tolist() == got.tolist()
 
 
 @pytest.mark.parametrize("seed", range(3))

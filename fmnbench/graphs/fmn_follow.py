@@ -144,24 +144,45 @@ ROW_CAP = 8
 
 def adjacent_clique_pairs(box, h, joined):
     """Rule 3's pairs a < b of cliques (sorted by ``a * C + b``): their boxes touch, or
-    touch once grown by ``h`` and the pair's key is in the sorted array ``joined``. The
-    touching ones by :func:`touching_clique_pairs`, the joined ones tested pair by pair
-    (the same pairs as :func:`_adjacent_pairs_kdtree`, the tests' reference)."""
+    touch once grown by ``h`` and the pair's key is in ``joined`` (keys ``a * C + b``,
+    a < b, in any order, repeats allowed). The touching ones by
+    :func:`touching_clique_pairs`, the joined ones tested pair by pair (the same pairs as
+    :func:`_adjacent_pairs_kdtree`, the tests' reference); only the few joined ones that
+    touch once grown, not closed, are sorted, and merged into the touching ones' rows."""
     from ..kernels import clique_pairs as KC
 
     g = len(box)
     if g < 2:
         return np.zeros((0, 2), np.int64)
     closed = touching_clique_pairs(box)
-    keys = closed[:, 0] * g + closed[:, 1]
-    joined = np.asarray(joined, np.int64)
-    if len(joined):
-        joined = joined[np.concatenate([[True], joined[1:] != joined[:-1]])]
-        grown = np.empty(len(joined), np.int32)  # (the closed ones are in keys already)
-        KC.joined_grown(np.ascontiguousarray(box, np.float64), joined, g, 0.5 + h, grown)
-        extra = joined[grown == 1]
-        keys = np.insert(keys, np.searchsorted(keys, extra), extra)
-    return np.stack([keys // g, keys % g], axis=1)
+    joined = np.ascontiguousarray(joined, np.int64)
+    if not len(joined):
+        return closed
+    grown = np.empty(len(joined), np.int32)  # (the closed ones are in closed already)
+    KC.joined_grown(np.ascontiguousarray(box, np.float64), joined, g, 0.5 + h, grown)
+    extra = np.sort(joined[grown == 1])
+    if not len(extra):
+        return closed
+    extra = extra[np.concatenate([[True], extra[1:] != extra[:-1]])]
+    # each extra pair's row in the merged pairs: its place among the closed ones' keys
+    at = np.searchsorted(closed[:, 0] * g + closed[:, 1], extra) + np.arange(len(extra))
+    mine = np.zeros(len(closed) + len(extra), bool)
+    mine[at] = True
+    out = np.empty((len(mine), 2), np.int64)
+    out[at, 0], out[at, 1] = extra // g, extra % g
+    rows = out.view(np.dtype((np.void, 16))).reshape(-1)  # rows moved as 16-byte items
+    rows[~mine] = np.ascontiguousarray(closed, np.int64).view(rows.dtype).reshape(-1)
+    return out
+
+
+def _max_by_bin(values, bin_of, nb):
+    """The largest of the non-negative floats ``values`` in each bin (0 in an empty one): as
+    their bit patterns (int64, ordered as the floats are when >= 0), since NumPy's
+    ``maximum.at`` is ten times faster on integers than on floats."""
+    bits = np.ascontiguousarray(values, np.float64).view(np.int64)
+    out = np.zeros(nb, np.int64)
+    np.maximum.at(out, bin_of, bits)
+    return out.view(np.float64)
 
 
 def touching_clique_pairs(box):
@@ -178,13 +199,10 @@ def touching_clique_pairs(box):
     bin_of = (np.cumsum(present) - 1)[octave]
     nb = int(present.sum())
     size = np.bincount(bin_of, minlength=nb).astype(np.int64)
-    top = np.zeros(nb)
-    np.maximum.at(top, bin_of, box[:, 2])
+    top = _max_by_bin(box[:, 2], bin_of, nb)
     x0, y0 = box[:, 0].min(), box[:, 1].min()
-    span = np.zeros((2, nb))
-    np.maximum.at(span[0], bin_of, box[:, 0] - x0)
-    np.maximum.at(span[1], bin_of, box[:, 1] - y0)
-    span = span.T
+    span = np.stack([_max_by_bin(box[:, 0] - x0, bin_of, nb),
+                     _max_by_bin(box[:, 1] - y0, bin_of, nb)], axis=1)
     # cells of the reach to the bin's largest side, coarser where that would make more than
     # about eight cells per box (a bin's boxes spread over a wide area or a long line)
     area = np.sqrt((span[:, 0] + top) * (span[:, 1] + top) / (4 * size))
@@ -315,7 +333,7 @@ def follow_fmn_edges(tree: QuadTree, previous: Graph, h: float, connect: str = "
     # 3. adjacent cliques: touching boxes, or grown boxes touching and joined before
     old_groups = previous_adjacent(previous, group)
     _, a, b = old_groups
-    joined = np.sort((np.minimum(a, b) * g + np.maximum(a, b))[a != b])  # pair keys
+    joined = (np.minimum(a, b) * g + np.maximum(a, b))[a != b]  # pair keys, unsorted
     pairs = adjacent_clique_pairs(box, h, joined)
     adjacent = np.zeros((len(pairs), 2), np.int64)
     if len(pairs):
