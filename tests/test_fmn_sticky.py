@@ -56,3 +56,20 @@ def test_sticky_keeps_an_edge_exactly_one_plus_h_longer():
         adjacent = np.array([[0, 1]])
         keep_sticky_adjacent(adjacent, pairs, 2, work, h, groups)
         assert adjacent.tolist() == [want]
+
+
+@pytest.mark.parametrize("shrink, kept", [(0.0, True), (1e-12, False), (-1e-12, True)])
+def test_sticky_within_the_squares_margin_takes_the_exact_test(shrink, kept):
+    # the previous edge (2, 3), length 5, against a closest pair (0, 1) of length
+    # 4 * (1 - shrink): within 1e-9 of (1 + h) on the squares, so neither cut nor kept by
+    # them; the exact test (np.hypot) decides, as the oracle's
+    work = np.array([[0.0, 0.0], [4.0 * (1 - shrink), 0.0], [0.0, 1.0], [3.0, 5.0]])
+    group = np.array([0, 1, 0, 1])
+    old = np.array([[2, 3]])
+    groups = (old, group[old[:, 0]], group[old[:, 1]])
+    pairs = np.array([[0, 1]])
+    want, got = np.array([[0, 1]]), np.array([[0, 1]])
+    runtime.ensure_init()
+    keep_previous_adjacent(want, pairs, 2, group, None, work, 0.25, groups)
+    keep_sticky_adjacent(got, pairs, 2, work, 0.25, groups)
+    assert got.tolist() == want.tolist() == [[2, 3] if kept else [0, 1]]

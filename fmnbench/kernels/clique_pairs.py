@@ -15,7 +15,7 @@ NumPy (``(side_a + side_b) * 0.5`` against ``|centre_a - centre_b|``).
 # No "from __future__ import annotations": Taichi reads the annotations as objects.
 import taichi as ti
 
-from .types import f64_1d, f64_2d, i32_1d, i32_2d, i64_1d, i64_2d
+from .types import f64_1d, f64_2d, i8_1d, i32_1d, i32_2d, i64_1d, i64_2d
 
 
 @ti.func
@@ -151,18 +151,22 @@ def group_order(group: i64_1d, cursor: i64_1d, order: i64_1d):
 
 @ti.kernel
 def sticky_candidates(ptr: i64_1d, second: i64_1d, a: i64_1d, b: i64_1d, old: i64_2d,
-                      closest: i64_2d, work: f64_2d, bound: ti.f64, out: i64_1d):
+                      closest: i64_2d, work: f64_2d, bound: ti.f64, sure_bound: ti.f64,
+                      out: i64_1d, sure: i8_1d):
     """Sticky adjacency's candidates: for each previous edge t (ends ``old[t]``, in the
     cliques ``a[t]``, ``b[t]``), the index r of its pair of cliques among the sorted pairs
     (as :func:`pair_slots`), or -1 when absent, when ``a[t] == b[t]``, or when its squared
     length exceeds ``bound`` times that of the pair's closest pair ``closest[r]`` (``bound``
     a little over ``(1 + h) ** 2``, so an edge cut here is longer than ``(1 + h)`` times the
     closest pair whatever the rounding; squares outside ``[1e-290, 1e290]`` are never cut,
-    where their rounding is not relative)."""
+    where their rounding is not relative). ``sure[t]``: 1 when the squared length is within
+    ``sure_bound`` (a little under ``(1 + h) ** 2``) times the closest pair's, so the edge
+    passes the exact test whatever the rounding, else 0."""
     for t in range(a.shape[0]):
         lo = ti.min(a[t], b[t])
         hi = ti.max(a[t], b[t])
         r = ti.i64(-1)
+        k = ti.i8(0)
         if lo != hi:
             r = _in_row(ptr, second, lo, hi)
         if r >= 0:
@@ -174,6 +178,10 @@ def sticky_candidates(ptr: i64_1d, second: i64_1d, a: i64_1d, b: i64_1d, old: i6
             ey = work[u, 1] - work[v, 1]
             s_old = dx * dx + dy * dy
             s_new = ex * ex + ey * ey
-            if s_new >= 1e-290 and s_old <= 1e290 and s_old > bound * s_new:
+            normal = s_new >= 1e-290 and s_old <= 1e290
+            if normal and s_old > bound * s_new:
                 r = -1
+            elif normal and s_old <= sure_bound * s_new:
+                k = ti.i8(1)
         out[t] = r
+        sure[t] = k
