@@ -353,8 +353,8 @@ def _build(vertices, extra, leaf_size, frame, wv, we, root, thresholds, root_box
 
     vkeys_raw, ekeys_raw = _raw_keys(K, wv, we, root)
     t1 = time.perf_counter()
-    vorder, vkeys = _sorted(vkeys_raw)
-    eorder, ekeys = _sorted(ekeys_raw)
+    vorder, vkeys = morton_sort(vkeys_raw)
+    eorder, ekeys = morton_sort(ekeys_raw)
     # Taichi needs non-empty buffers; a one-element dummy is never read when ranges are empty.
     vkeys_k = vkeys if len(vkeys) else np.zeros(1, np.uint64)
     ekeys_k = ekeys if len(ekeys) else np.zeros(1, np.uint64)
@@ -458,11 +458,6 @@ def _raw_keys(K, wv, we, root):
         return keys
 
     return keys_of(wv), keys_of(we)
-
-
-def _sorted(keys):
-    """``(order, keys[order])``: the stable Morton order and the sorted keys."""
-    return morton_sort(keys)
 
 
 #: The split's top levels run in one serial launch (:func:`fmnbench.kernels.tree.split_top`)

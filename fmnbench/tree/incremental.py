@@ -26,14 +26,14 @@ import numpy as np
 
 from ..core import csr
 from ..core.validate import INT32_MAX
-from .build import MAX_LEVEL, RADIX_MIN, QuadTree, _raw_keys, _sorted, _tree, leaf_adjacency
+from .build import MAX_LEVEL, RADIX_MIN, QuadTree, _raw_keys, _tree, leaf_adjacency, morton_sort
 
 #: :func:`_sorted_ranked` ranks the keys' top this many bits.
 RANK_BITS = 16
 
 
 def _sorted_ranked(keys):
-    """``(order, keys[order])`` of :func:`fmnbench.tree.build._sorted`, sorting in its stead
+    """``(order, keys[order])`` of :func:`fmnbench.tree.build.morton_sort`, sorting in its stead
     the keys with their top :data:`RANK_BITS` bits replaced by their rank among the top bits
     present, a map that keeps the order of any two keys and their equality, hence the same
     stable order. Why: a tracked root that doubled holds the points in a part of it (a
@@ -41,12 +41,12 @@ def _sorted_ranked(keys):
     on the top bits, fills a few large buckets; ranked, they spread as for a fitted root
     (about half the sort's time at 1e6 points)."""
     if len(keys) < RADIX_MIN:
-        return _sorted(keys)
+        return morton_sort(keys)
     shift = np.uint64(2 * MAX_LEVEL - RANK_BITS)
     top = (keys >> shift).astype(np.int64)
     present = np.bincount(top, minlength=1 << RANK_BITS) > 0
     rank = (np.cumsum(present) - 1).astype(np.uint64)
-    order, _ = _sorted((rank[top] << shift) | (keys & ((np.uint64(1) << shift) - np.uint64(1))))
+    order, _ = morton_sort((rank[top] << shift) | (keys & ((np.uint64(1) << shift) - np.uint64(1))))
     return order, keys[order]
 
 
